@@ -1,0 +1,72 @@
+cmake_minimum_required(VERSION 3.25)
+project(rewardc VERSION 0.1.0 LANGUAGES CXX)
+
+# --- toolchain -------------------------------------------------------------
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "build type" FORCE)
+endif()
+
+find_program(CCACHE_PROGRAM ccache)
+if(CCACHE_PROGRAM)
+  set(CMAKE_CXX_COMPILER_LAUNCHER "${CCACHE_PROGRAM}")
+endif()
+
+option(REWARDC_WERROR "treat warnings in project code as errors" ON)
+option(REWARDC_BUILD_TESTS "build the test suite" ON)
+option(REWARDC_BUILD_BENCH "build the benchmarks" ON)
+option(REWARDC_SANITIZE "build with AddressSanitizer and UBSan" OFF)
+
+# Warnings apply to project targets only (generated ANTLR code opts out).
+set(REWARDC_WARNINGS -Wall -Wextra)
+if(REWARDC_WERROR)
+  list(APPEND REWARDC_WARNINGS -Werror)
+endif()
+# GCC 12 reports -Wrestrict inside std::string's operator+ at -O2/-O3 (GCC bug
+# 105329, fixed in GCC 13): a false positive in the standard library.
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+  list(APPEND REWARDC_WARNINGS -Wno-restrict)
+endif()
+if(REWARDC_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+# rewardc_target_defaults(target): warnings and the repo-root include path.
+function(rewardc_target_defaults target)
+  target_compile_options(${target} PRIVATE ${REWARDC_WARNINGS})
+  target_include_directories(${target} PUBLIC ${PROJECT_SOURCE_DIR})
+endfunction()
+
+# --- dependencies (Debian packages; see scripts/install-deps) --------------
+find_package(Threads REQUIRED)
+find_package(fmt REQUIRED)
+find_package(nlohmann_json REQUIRED)
+find_package(PkgConfig REQUIRED)
+find_package(tomlplusplus REQUIRED)
+find_package(antlr4-runtime REQUIRED)
+find_package(CLI11 CONFIG REQUIRED)
+find_package(Eigen3 REQUIRED NO_MODULE)
+pkg_check_modules(ODE REQUIRED IMPORTED_TARGET ode)
+
+# --- layers, lowest first (docs/ARCHITECTURE.md) ----------------------------
+add_subdirectory(runtime)
+add_subdirectory(tasks)
+add_subdirectory(grammar)
+add_subdirectory(compiler)
+add_subdirectory(sim)
+add_subdirectory(rl)
+add_subdirectory(cli)
+
+if(REWARDC_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  include(GoogleTest)
+  add_subdirectory(tests)
+endif()
+if(REWARDC_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()

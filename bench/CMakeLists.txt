@@ -1,0 +1,16 @@
+# benchmarks: programs that print a table and write JSON (never timed tests).
+
+# sim_bench: quadcopter env steps per second per core.
+add_executable(sim_bench sim_bench.cc)
+rewardc_target_defaults(sim_bench)
+target_link_libraries(sim_bench PRIVATE rewardc_sim fmt::fmt nlohmann_json::nlohmann_json)
+
+# ppo_bench: PPO samples per second and where the time goes (pendulum).
+add_executable(ppo_bench ppo_bench.cc)
+rewardc_target_defaults(ppo_bench)
+target_link_libraries(ppo_bench PRIVATE rewardc_rl fmt::fmt nlohmann_json::nlohmann_json)
+
+# pendulum_reproduce: the pendulum learning check run by scripts/reproduce-pendulum.
+add_executable(pendulum_reproduce pendulum_reproduce.cc)
+rewardc_target_defaults(pendulum_reproduce)
+target_link_libraries(pendulum_reproduce PRIVATE rewardc_rl fmt::fmt nlohmann_json::nlohmann_json)

@@ -1,0 +1,99 @@
+// ppo_bench: PPO training throughput on the pendulum, and where the time goes.
+//
+// Prints a table of samples per second (rollout + update) for a few batch
+// shapes and thread counts, with the share of env stepping, reward
+// evaluation, rollout inference and the update, and writes the same as JSON
+// (default ppo_bench.json; `--json PATH` to change, `--steps N` per row).
+#include <fmt/format.h>
+
+#include <cstdlib>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "rl/ppo.h"
+#include "sim/pendulum.h"
+
+namespace {
+
+struct Row {
+  const char* name;
+  int envs;
+  int rollout_steps;
+  int epochs;
+  int mini_batches;
+  int hidden;
+  int threads;
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string json_path = "ppo_bench.json";
+  int64_t steps = 200'000;
+  for (int i = 1; i + 1 < argc; i += 2) {
+    const std::string arg = argv[i];
+    if (arg == "--json") {
+      json_path = argv[i + 1];
+    } else if (arg == "--steps") {
+      steps = std::atoll(argv[i + 1]);
+    } else {
+      fmt::print(stderr, "usage: ppo_bench [--json PATH] [--steps N]\n");
+      return 2;
+    }
+  }
+  const std::vector<Row> rows = {
+      {"pendulum tuned", 8, 128, 4, 8, 64, 1},
+      {"pendulum 64 envs", 64, 32, 4, 8, 64, 1},
+      {"pendulum 64 envs, 2 thr", 64, 32, 4, 8, 64, 2},
+      {"wide 256-256, 64 envs", 64, 32, 4, 4, 256, 1},
+      {"wide 256-256, 2 thr", 64, 32, 4, 4, 256, 2},
+  };
+  fmt::print("{:<26} {:>6} {:>4} {:>7} {:>12} {:>7} {:>7} {:>7} {:>7}\n", "config", "envs", "thr",
+             "params", "samples/s", "env%", "rew%", "fwd%", "upd%");
+  nlohmann::json out = nlohmann::json::array();
+  for (const Row& r : rows) {
+    rewardc::sim::PendulumEnv env(rewardc::sim::PendulumOptions{.num_envs = r.envs});
+    rewardc::sim::PendulumGymReward reward(env.layout());
+    rewardc::rl::PpoConfig c;
+    c.total_steps = steps;
+    c.rollout_steps = r.rollout_steps;
+    c.learning_epochs = r.epochs;
+    c.mini_batches = r.mini_batches;
+    c.network.hidden = {r.hidden, r.hidden};
+    c.num_threads = r.threads;
+    rewardc::rl::Rng rng(1);
+    const rewardc::rl::TrainResult result = rewardc::rl::Train(env, reward, c, rng);
+    if (!result.ok()) {
+      fmt::print(stderr, "{}: {}\n", r.name, result.error);
+      return 1;
+    }
+    const rewardc::rl::TrainSummary& s = result.summary;
+    const rewardc::rl::TrainTimings& t = s.timings;
+    const double total = s.wall_time_seconds;
+    const auto pct = [&](double x) { return 100.0 * x / total; };
+    fmt::print("{:<26} {:>6} {:>4} {:>7} {:>12.0f} {:>7.1f} {:>7.1f} {:>7.1f} {:>7.1f}\n", r.name,
+               r.envs, r.threads, result.policy.model.num_params(), s.steps_per_second,
+               pct(t.env_step), pct(t.reward), pct(t.forward), pct(t.update));
+    out.push_back({{"config", r.name},
+                   {"envs", r.envs},
+                   {"rollout_steps", r.rollout_steps},
+                   {"learning_epochs", r.epochs},
+                   {"mini_batches", r.mini_batches},
+                   {"hidden", {r.hidden, r.hidden}},
+                   {"threads", r.threads},
+                   {"params", result.policy.model.num_params()},
+                   {"steps", s.total_steps},
+                   {"samples_per_second", s.steps_per_second},
+                   {"seconds",
+                    {{"total", total},
+                     {"env_step", t.env_step},
+                     {"reward", t.reward},
+                     {"forward", t.forward},
+                     {"update", t.update}}}});
+  }
+  std::ofstream(json_path) << out.dump(2) << "\n";
+  fmt::print("\nwrote {}\n", json_path);
+  return 0;
+}

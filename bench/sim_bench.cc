@@ -1,0 +1,121 @@
+// Steps per second of the quadcopter env on one core.
+//
+// Consumes: an optional output path (default sim_bench.json). Produces: a
+// table on stdout and the same numbers as JSON. Each case steps a batch of
+// N envs (on one thread unless the row says otherwise) with a fixed policy
+// for a fixed number of control steps, resetting finished envs as training
+// would. "steps" counts env steps (one control step of one env); the
+// "hover" rows include the scripted policy's own cost.
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+#include "sim/quadcopter.h"
+#include "sim/quadcopter_controllers.h"
+#include "sim/quadcopter_env.h"
+
+namespace {
+
+struct Case {
+  std::string task;    // "hovering" | "wind_field" | "velocity_tracking"
+  std::string policy;  // "zero" | "hover" (the hover policy's own cost included)
+  int num_envs = 1;
+  int num_threads = 1;
+};
+
+struct Result {
+  Case c;
+  long steps = 0;
+  double seconds = 0.0;
+  // env steps per second of one core's time
+  double steps_per_second() const { return steps / (seconds * c.num_threads); }
+};
+
+rewardc::sim::QuadcopterTaskConfig ConfigFor(const std::string& task) {
+  if (task == "wind_field") return rewardc::sim::WindFieldConfig();
+  if (task == "velocity_tracking") return rewardc::sim::VelocityTrackingConfig();
+  return rewardc::sim::HoveringConfig();
+}
+
+Result Run(const Case& c) {
+  using rewardc::sim::kQuadcopterActDim;
+  rewardc::sim::QuadcopterEnv env(rewardc::sim::QuadcopterModel{}, ConfigFor(c.task),
+                                  {.num_envs = c.num_envs, .num_threads = c.num_threads});
+  env.Reset(1);
+  std::vector<float> actions(static_cast<size_t>(c.num_envs) * kQuadcopterActDim, 0.0f);
+  const bool hover = c.policy == "hover";
+  // enough work for a stable figure: about two million env steps per case
+  const int control_steps = std::max(200, 2'000'000 / c.num_envs);
+  auto run = [&](int steps) {
+    for (int s = 0; s < steps; ++s) {
+      if (hover) rewardc::sim::HoverPolicy(env, actions);
+      env.Step(actions);
+      env.ResetDone();
+    }
+  };
+  run(std::max(1, control_steps / 20));  // warm-up
+  const auto start = std::chrono::steady_clock::now();
+  run(control_steps);
+  const auto stop = std::chrono::steady_clock::now();
+  Result r;
+  r.c = c;
+  r.steps = static_cast<long>(control_steps) * c.num_envs;
+  // per core: wall time times the threads that stepped
+  r.seconds = std::chrono::duration<double>(stop - start).count();
+  return r;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const std::string out_path = argc > 1 ? argv[1] : "sim_bench.json";
+  std::vector<Case> cases;
+  for (int n : {1, 64, 1024}) {
+    cases.push_back({"hovering", "zero", n});
+    cases.push_back({"hovering", "hover", n});
+  }
+  cases.push_back({"wind_field", "hover", 1024});
+  cases.push_back({"velocity_tracking", "hover", 1024});
+  // the same batch split over two threads (per-core figure, so ideal scaling
+  // keeps it equal to the one-thread row)
+  cases.push_back({"hovering", "zero", 1024, 2});
+
+  fmt::print("{:<18} {:<7} {:>6} {:>8} {:>12} {:>14} {:>10}\n", "task", "policy", "envs", "threads",
+             "env steps", "steps/s/core", "ns/step");
+  nlohmann::json rows = nlohmann::json::array();
+  for (const Case& c : cases) {
+    const Result r = Run(c);
+    const double sps = r.steps_per_second();
+    fmt::print("{:<18} {:<7} {:>6} {:>8} {:>12} {:>14.0f} {:>10.1f}\n", c.task, c.policy,
+               c.num_envs, c.num_threads, r.steps, sps, 1e9 / sps);
+    rows.push_back({{"task", c.task},
+                    {"policy", c.policy},
+                    {"num_envs", c.num_envs},
+                    {"threads", c.num_threads},
+                    {"env_steps", r.steps},
+                    {"seconds", r.seconds},
+                    {"steps_per_second_per_core", sps}});
+  }
+  const rewardc::sim::QuadcopterModel model;
+  nlohmann::json doc = {{"benchmark", "sim_bench"},
+                        {"env", "quadcopter"},
+                        {"physics_substeps", model.substeps},
+                        {"control_hz", 100.0},
+                        {"goal_steps_per_second_per_core", 500000},
+                        {"results", rows}};
+  std::FILE* f = std::fopen(out_path.c_str(), "w");
+  if (f == nullptr) {
+    fmt::print(stderr, "sim_bench: cannot write {}\n", out_path);
+    return 1;
+  }
+  const std::string text = doc.dump(2) + "\n";
+  std::fwrite(text.data(), 1, text.size(), f);
+  std::fclose(f);
+  fmt::print("wrote {}\n", out_path);
+  return 0;
+}

@@ -1,0 +1,10 @@
+# cli: the rewardc executable. May include every other folder.
+add_library(rewardc_cli_lib io.cc check.cc info.cc)
+rewardc_target_defaults(rewardc_cli_lib)
+target_link_libraries(rewardc_cli_lib PUBLIC rewardc_compiler rewardc_tasks CLI11::CLI11 fmt::fmt nlohmann_json::nlohmann_json)
+
+add_executable(rewardc main.cc)
+rewardc_target_defaults(rewardc)
+target_link_libraries(rewardc PRIVATE rewardc_cli_lib)
+# the executable sits at build/rewardc, as the README says
+set_target_properties(rewardc PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

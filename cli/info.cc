@@ -1,0 +1,141 @@
+// `rewardc tasks`, `rewardc builtins`, `rewardc explain CODE`: reference
+// information, printed from the same tables the compiler uses.
+#include <iostream>
+#include <map>
+#include <string>
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+#include "cli/commands.h"
+#include "cli/io.h"
+#include "compiler/builtins.h"
+#include "compiler/diagnostics.h"
+#include "tasks/task_spec.h"
+
+namespace rewardc::cli {
+namespace {
+
+const char* Prefix(compiler::Library m) {
+  switch (m) {
+    case compiler::Library::kNumpy: return "np.";
+    case compiler::Library::kTorch: return "torch.";
+    case compiler::Library::kMath: return "math.";
+    case compiler::Library::kMethod: return "x.";
+    case compiler::Library::kBuiltins: return "";
+  }
+  return "";
+}
+
+int RunTasks(const std::string& id, const std::string& format) {
+  std::vector<std::string> ids = id.empty() ? tasks::ListTaskIds() : std::vector<std::string>{id};
+  nlohmann::json out = nlohmann::json::array();
+  int status = kExitOk;
+  for (const std::string& t : ids) {
+    tasks::LoadResult r = tasks::LoadTask(t);
+    if (!r.spec) {
+      for (const tasks::TaskError& e : r.errors) std::cerr << tasks::ToString(e) << "\n";
+      status = kExitUsage;
+      continue;
+    }
+    const tasks::TaskSpec& spec = *r.spec;
+    if (format == "json") {
+      nlohmann::json obs = nlohmann::json::array();
+      for (const tasks::Observable& o : spec.observables) {
+        obs.push_back({{"name", o.name}, {"type", tasks::ObsTypeName(o)}, {"dim", o.dim}, {"unit", o.unit},
+                       {"meaning", o.meaning}, {"invariant", o.invariant}});
+      }
+      out.push_back({{"id", spec.id}, {"title", spec.title}, {"robot", spec.robot}, {"observables", obs},
+                     {"goals", spec.prompt.goals}, {"path", spec.path.string()}});
+      continue;
+    }
+    if (id.empty()) {
+      std::cout << fmt::format("{:<30} {}\n", spec.id, spec.title);
+      continue;
+    }
+    std::cout << spec.id << ": " << spec.title << "\n\nobservables:\n";
+    for (const tasks::Observable& o : spec.observables) {
+      std::cout << fmt::format("  {:<16} {:<6} {:<7} {}{}\n", o.name, tasks::ObsTypeName(o), o.unit, o.meaning,
+                               o.invariant.empty() ? "" : " (" + o.invariant + ")");
+    }
+    std::cout << "\ngoals:\n";
+    for (size_t i = 0; i < spec.prompt.goals.size(); ++i) std::cout << "  " << i + 1 << ". " << spec.prompt.goals[i] << "\n";
+    if (!spec.goals.empty()) {
+      std::cout << "\nsuccess (STL):\n";
+      for (const tasks::Goal& g : spec.goals) std::cout << "  " << g.name << ": " << g.formula << "\n";
+    }
+  }
+  if (format == "json") std::cout << (id.empty() ? out : out[0]).dump(2) << "\n";
+  return status;
+}
+
+int RunBuiltins(const std::string& module, const std::string& format) {
+  nlohmann::json out = nlohmann::json::array();
+  std::map<std::string, std::vector<const compiler::Builtin*>> groups;
+  for (const compiler::Builtin& b : compiler::AllBuiltins()) {
+    const std::string m = compiler::ModuleName(b.library);
+    if (!module.empty() && module != m) continue;
+    groups[m].push_back(&b);
+    out.push_back({{"module", m}, {"name", std::string(Prefix(b.library)) + b.name}, {"signature", b.signature},
+                   {"keywords", b.keywords}, {"doc", b.doc},
+                   {"min_args", b.min_args}, {"max_args", b.max_args}});
+  }
+  if (format == "json") {
+    std::cout << out.dump(2) << "\n";
+    return kExitOk;
+  }
+  for (const auto& [m, list] : groups) {
+    std::cout << m << ":\n";
+    for (const compiler::Builtin* b : list) std::cout << fmt::format("  {:<40} {}\n", b->signature, b->doc);
+    std::cout << "\n";
+  }
+  return kExitOk;
+}
+
+int RunExplain(const std::string& code) {
+  if (code.empty()) {
+    for (const compiler::CodeInfo& info : compiler::AllCodes()) {
+      std::cout << fmt::format("{}  {}\n", info.id, info.summary);
+    }
+    return kExitOk;
+  }
+  std::optional<compiler::Code> c = compiler::CodeFromId(code);
+  if (!c) {
+    std::cerr << "rewardc: unknown diagnostic code `" << code << "` (run `rewardc explain` for the list)\n";
+    return kExitUsage;
+  }
+  const compiler::CodeInfo& info = compiler::Info(*c);
+  std::cout << info.id << " (" << (info.severity == compiler::Severity::kError ? "error" : "warning")
+            << "): " << info.summary << "\n\n" << info.explanation << "\n";
+  return kExitOk;
+}
+
+}  // namespace
+
+void AddTasks(CLI::App& app, Runner* run) {
+  auto id = std::make_shared<std::string>();
+  auto format = std::make_shared<std::string>("text");
+  CLI::App* cmd = app.add_subcommand("tasks", "list the tasks, or show one task's observables and goals");
+  cmd->add_option("task", *id, "a task id or path (omit to list all)");
+  cmd->add_option("--format,-f", *format, "output format")->check(CLI::IsMember({"text", "json"}));
+  cmd->callback([=] { *run = [=] { return RunTasks(*id, *format); }; });
+}
+
+void AddBuiltins(CLI::App& app, Runner* run) {
+  auto module = std::make_shared<std::string>();
+  auto format = std::make_shared<std::string>("text");
+  CLI::App* cmd = app.add_subcommand("builtins", "list every function and constant a reward may use");
+  cmd->add_option("--module,-m", *module, "only this module")
+      ->check(CLI::IsMember({"numpy", "torch", "math", "builtins", "method"}));
+  cmd->add_option("--format,-f", *format, "output format")->check(CLI::IsMember({"text", "json"}));
+  cmd->callback([=] { *run = [=] { return RunBuiltins(*module, *format); }; });
+}
+
+void AddExplain(CLI::App& app, Runner* run) {
+  auto code = std::make_shared<std::string>();
+  CLI::App* cmd = app.add_subcommand("explain", "explain a diagnostic code (omit the code to list all)");
+  cmd->add_option("code", *code, "a code such as E0101");
+  cmd->callback([=] { *run = [=] { return RunExplain(*code); }; });
+}
+
+}  // namespace rewardc::cli

@@ -1,0 +1,30 @@
+// rewardc: a compiler and optimiser for LLM-written robot reward functions.
+#include <iostream>
+
+#include <CLI/CLI.hpp>
+
+#include "cli/commands.h"
+#include "cli/io.h"
+
+int main(int argc, char** argv) {
+  CLI::App app{"rewardc: compile, check and optimise reward functions for robot RL"};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", "rewardc 0.1.0");
+  rewardc::cli::Runner run;
+  rewardc::cli::AddCheck(app, &run);
+  rewardc::cli::AddFmt(app, &run);
+  rewardc::cli::AddTasks(app, &run);
+  rewardc::cli::AddBuiltins(app, &run);
+  rewardc::cli::AddExplain(app, &run);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    app.exit(e);
+    return rewardc::cli::kExitUsage;
+  }
+  return run ? run() : rewardc::cli::kExitUsage;
+}

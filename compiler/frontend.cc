@@ -1,0 +1,91 @@
+#include "compiler/frontend.h"
+
+#include <pthread.h>
+
+#include <algorithm>
+#include <functional>
+#include <utility>
+
+#include "compiler/extract.h"
+#include "compiler/parse.h"
+
+namespace rewardc::compiler {
+namespace {
+
+// Stack for the front-end thread: recursion in the parser and the checker is
+// bounded by the input limits to a few thousand frames of under 1 KiB.
+constexpr size_t kFrontEndStackBytes = 256u << 20;
+
+void RunWithLargeStack(const std::function<void()>& fn) {
+  pthread_attr_t attr;
+  pthread_attr_init(&attr);
+  pthread_attr_setstacksize(&attr, kFrontEndStackBytes);
+  pthread_t thread;
+  auto trampoline = [](void* arg) -> void* {
+    (*static_cast<const std::function<void()>*>(arg))();
+    return nullptr;
+  };
+  if (pthread_create(&thread, &attr, trampoline, const_cast<std::function<void()>*>(&fn)) != 0) {
+    pthread_attr_destroy(&attr);
+    fn();  // no thread available: run here
+    return;
+  }
+  pthread_join(thread, nullptr);
+  pthread_attr_destroy(&attr);
+}
+
+std::unique_ptr<SourceFile> Load(std::string name, std::string text, DiagnosticSink& sink) {
+  const std::vector<Utf8Problem> problems = SanitizeUtf8(text);
+  auto source = std::make_unique<SourceFile>(std::move(name), std::move(text));
+  for (const Utf8Problem& p : problems) {
+    const uint32_t at = source->LineStart(p.line) + static_cast<uint32_t>(p.column - 1);
+    sink.Emit(Code::E0001, Span{at, at + 1}, "invalid UTF-8 or NUL byte in the input");
+  }
+  return source;
+}
+
+// When input was cut short (a limit) or a bracket never closed, everything
+// after that point was read wrongly: drop the parser's complaints about it and
+// skip checking. Returns whether that happened.
+bool DropConsequences(DiagnosticSink& sink) {
+  std::vector<Diagnostic>& diags = sink.diagnostics();
+  uint32_t cut = UINT32_MAX;
+  for (const Diagnostic& d : diags) {
+    if (d.code == Code::E0002 || d.code == Code::E0005) cut = std::min(cut, d.span.begin);
+  }
+  if (cut == UINT32_MAX) return false;
+  diags.erase(std::remove_if(diags.begin(), diags.end(),
+                             [&](const Diagnostic& d) {
+                               return (d.code == Code::E0013 || d.code == Code::E0008) && d.span.begin >= cut;
+                             }),
+              diags.end());
+  return true;
+}
+
+}  // namespace
+
+FrontEnd RunFrontEnd(std::string name, std::string text, const tasks::TaskSpec& task,
+                     const CheckOptions& options) {
+  FrontEnd fe;
+  RunWithLargeStack([&] {
+    fe.source = Load(std::move(name), std::move(text), fe.sink);
+    if (ExtractCode(*fe.source, fe.sink)) {
+      fe.module = Parse(*fe.source, fe.sink);
+      if (!DropConsequences(fe.sink)) fe.check = Check(fe.module, *fe.source, task, fe.sink, options);
+    }
+    fe.sink.SortByPosition();
+  });
+  return fe;
+}
+
+FrontEnd ParseOnly(std::string name, std::string text) {
+  FrontEnd fe;
+  RunWithLargeStack([&] {
+    fe.source = Load(std::move(name), std::move(text), fe.sink);
+    if (ExtractCode(*fe.source, fe.sink)) fe.module = Parse(*fe.source, fe.sink);
+    fe.sink.SortByPosition();
+  });
+  return fe;
+}
+
+}  // namespace rewardc::compiler

@@ -1,0 +1,837 @@
+#include "compiler/parse.h"
+
+#include <cstdlib>
+#include <set>
+#include <string>
+#include <utility>
+
+#include "RewardLexer.h"
+#include "RewardParser.h"
+#include "antlr4-runtime.h"
+#include "grammar/token_source.h"
+
+namespace rewardc::compiler {
+namespace {
+
+using grammar::LayoutIssue;
+using grammar::LayoutIssueKind;
+using grammar::gen::RewardLexer;
+using grammar::gen::RewardParser;
+using P = RewardParser;
+
+// --- syntax errors ---------------------------------------------------------
+
+// How a token type reads in a message: `:`, a name, end of line.
+std::string Describe(const antlr4::dfa::Vocabulary& vocab, size_t type) {
+  switch (type) {
+    case antlr4::Token::EOF: return "end of input";
+    case RewardLexer::NEWLINE: return "end of line";
+    case RewardLexer::INDENT: return "an indented block";
+    case RewardLexer::DEDENT: return "end of block";
+    case RewardLexer::NAME: return "a name";
+    case RewardLexer::NUMBER: return "a number";
+    case RewardLexer::STRING: return "a string";
+    default: break;
+  }
+  std::string lit = vocab.getLiteralName(type);
+  if (lit.size() >= 2 && lit.front() == '\'') lit = lit.substr(1, lit.size() - 2);
+  if (lit.empty()) lit = vocab.getSymbolicName(type);
+  return "`" + lit + "`";
+}
+
+std::string DescribeFound(const antlr4::Token* tok, const antlr4::dfa::Vocabulary& vocab) {
+  const size_t type = tok->getType();
+  if (type == RewardLexer::NAME || type == RewardLexer::NUMBER) return "`" + tok->getText() + "`";
+  return Describe(vocab, type);
+}
+
+class SyntaxErrorListener : public antlr4::BaseErrorListener {
+ public:
+  SyntaxErrorListener(DiagnosticSink& sink, const grammar::LayoutTokenSource& layout)
+      : sink_(sink), layout_(layout) {}
+
+  void syntaxError(antlr4::Recognizer* recognizer, antlr4::Token* tok, size_t line, size_t,
+                   const std::string&, std::exception_ptr) override {
+    if (tok == nullptr) return;
+    if (tok->getType() == antlr4::Token::EOF && layout_.input_truncated()) return;
+    if (count_ >= kMaxSyntaxErrors || !lines_.insert(line).second) return;  // one per line
+    ++count_;
+    auto* parser = dynamic_cast<antlr4::Parser*>(recognizer);
+    const antlr4::dfa::Vocabulary& vocab = recognizer->getVocabulary();
+    const Span span = TokenSpan(tok);
+    if (tok->getType() == RewardLexer::INDENT) {
+      Diagnostic& d = sink_.Emit(Code::E0008, span, "unexpected indent");
+      d.notes.push_back("the line before it does not open a block with `:`");
+      return;
+    }
+    std::string expected;
+    if (parser != nullptr) {
+      const antlr4::misc::IntervalSet set = parser->getExpectedTokens();
+      std::vector<std::string> names;
+      for (size_t t : set.toList()) {
+        if (t == RewardLexer::INDENT || t == RewardLexer::DEDENT) continue;
+        names.push_back(Describe(vocab, t));
+      }
+      if (!names.empty() && names.size() <= 4) {
+        for (size_t i = 0; i < names.size(); ++i) {
+          expected += (i == 0 ? "" : i + 1 == names.size() ? " or " : ", ") + names[i];
+        }
+      }
+    }
+    std::string msg = expected.empty() ? "unexpected " + DescribeFound(tok, vocab)
+                                       : "expected " + expected + ", found " + DescribeFound(tok, vocab);
+    sink_.Emit(Code::E0013, span, msg);
+  }
+
+  static Span TokenSpan(const antlr4::Token* tok) {
+    const size_t b = tok->getStartIndex();
+    const size_t e = tok->getStopIndex() + 1;
+    if (tok->getType() == antlr4::Token::EOF || b == static_cast<size_t>(-1)) {
+      return Span{static_cast<uint32_t>(b == static_cast<size_t>(-1) ? 0 : b),
+                  static_cast<uint32_t>(b == static_cast<size_t>(-1) ? 0 : b)};
+    }
+    return Span{static_cast<uint32_t>(b), static_cast<uint32_t>(e < b ? b : e)};
+  }
+
+ private:
+  DiagnosticSink& sink_;
+  const grammar::LayoutTokenSource& layout_;
+  std::set<size_t> lines_;
+  int count_ = 0;
+};
+
+void ReportLayout(const SourceFile& src, const LayoutIssue& issue, DiagnosticSink& sink) {
+  Span span{static_cast<uint32_t>(issue.start), static_cast<uint32_t>(issue.stop)};
+  if (span.end < span.begin) span.end = span.begin;
+  switch (issue.kind) {
+    case LayoutIssueKind::kUnknownChar:
+      if (issue.text == "\x1A") return;  // replaced invalid UTF-8 / NUL: reported as E0001
+      sink.Emit(Code::E0003, span, "unexpected character `" + issue.text + "`");
+      return;
+    case LayoutIssueKind::kUnterminatedString:
+      sink.Emit(Code::E0004, span, "unterminated string literal");
+      return;
+    case LayoutIssueKind::kUnclosedBracket: {
+      Diagnostic& d = sink.Emit(Code::E0005, span, "`" + issue.text + "` is never closed");
+      d.notes.push_back("every line after it was read as part of the same statement");
+      return;
+    }
+    case LayoutIssueKind::kUnmatchedClose:
+      sink.Emit(Code::E0006, span, "unmatched `" + issue.text + "`");
+      return;
+    case LayoutIssueKind::kMismatchedClose: {
+      Diagnostic& d = sink.Emit(Code::E0007, span,
+                                "expected `" + issue.text.substr(0, 1) + "`, found `" +
+                                    issue.text.substr(1) + "`");
+      const uint32_t open = src.LineStart(static_cast<int>(issue.other_line)) +
+                            static_cast<uint32_t>(issue.other_column);
+      d.labels.push_back(Label{Span{open, open + 1}, "the bracket opened here"});
+      return;
+    }
+    case LayoutIssueKind::kBadDedent:
+      sink.Emit(Code::E0009, span, "unindent does not match any outer indentation level");
+      return;
+    case LayoutIssueKind::kTabsSpaces:
+      sink.Emit(Code::E0010, span, "inconsistent use of tabs and spaces in indentation");
+      return;
+    case LayoutIssueKind::kMissingColon: {
+      Span at{span.end, span.end};
+      Diagnostic& d = sink.Emit(Code::E0011, at, "expected `:` at the end of the `" + issue.text + "` line");
+      d.helps.push_back("add `:` here; checking went on as if it were present");
+      return;
+    }
+    case LayoutIssueKind::kMissingDef: {
+      Diagnostic& d = sink.Emit(Code::E0012, span,
+                                "this line looks like a function definition without `def`");
+      d.notes.push_back("it is followed by an indented block, as a function body would be");
+      d.helps.push_back("write `def " + issue.text + "(...):`; checking went on as if it were");
+      return;
+    }
+    case LayoutIssueKind::kTooDeep:
+      sink.Emit(Code::E0002, span,
+                "nesting is too deep (limits: " + std::to_string(grammar::kMaxBracketDepth) +
+                    " brackets, " + std::to_string(grammar::kMaxIndentDepth) +
+                    " indentation levels); the rest of the input was not read");
+      return;
+    case LayoutIssueKind::kTooManyTokens:
+      sink.Emit(Code::E0002, span,
+                "too many tokens (limits: " + std::to_string(grammar::kMaxLineTokens) +
+                    " on one line, " + std::to_string(grammar::kMaxFileTokens) +
+                    " in a file); the rest of the input was not read");
+      return;
+  }
+}
+
+// --- parse tree to AST -----------------------------------------------------
+
+class Builder {
+ public:
+  Builder(const SourceFile& src, DiagnosticSink& sink) : src_(src), sink_(sink) {}
+
+  Module BuildModule(P::File_inputContext* ctx) {
+    Module module;
+    if (ctx == nullptr) return module;
+    for (P::StmtContext* s : ctx->stmt()) {
+      if (auto* c = s->compound_stmt()) {
+        if (auto* f = dynamic_cast<P::FuncDefContext*>(c)) {
+          module.functions.push_back(BuildFunction(f));
+          continue;
+        }
+      }
+      Block block;
+      BuildStmt(s, block);
+      for (StmtPtr& st : block) {
+        if (st->kind == StmtKind::kImport || st->kind == StmtKind::kFromImport) {
+          module.imports.push_back(std::move(st));
+        } else {
+          module.other.push_back(std::move(st));
+        }
+      }
+    }
+    return module;
+  }
+
+ private:
+  Span SpanOf(antlr4::ParserRuleContext* ctx) const {
+    if (ctx == nullptr || ctx->getStart() == nullptr) return {};
+    const size_t b = ctx->getStart()->getStartIndex();
+    size_t e = b;
+    if (ctx->getStop() != nullptr && ctx->getStop()->getStopIndex() != static_cast<size_t>(-1)) {
+      e = ctx->getStop()->getStopIndex() + 1;
+    }
+    if (b == static_cast<size_t>(-1)) return {};
+    return Span{static_cast<uint32_t>(b), static_cast<uint32_t>(e < b ? b : e)};
+  }
+  static Span SpanOf(antlr4::tree::TerminalNode* node) {
+    if (node == nullptr) return {};
+    const antlr4::Token* t = node->getSymbol();
+    const size_t b = t->getStartIndex();
+    const size_t e = t->getStopIndex() + 1;
+    return Span{static_cast<uint32_t>(b), static_cast<uint32_t>(e < b ? b : e)};
+  }
+  static std::string TextOf(antlr4::tree::TerminalNode* node) {
+    return node == nullptr ? std::string() : node->getText();
+  }
+
+  ExprPtr Make(ExprKind kind, Span span) {
+    auto e = std::make_unique<Expr>();
+    e->kind = kind;
+    e->span = span;
+    return e;
+  }
+  ExprPtr ErrorExpr(Span span) { return Make(ExprKind::kError, span); }
+
+  // --- functions and statements ---
+
+  std::unique_ptr<Function> BuildFunction(P::FuncDefContext* ctx) {
+    auto fn = std::make_unique<Function>();
+    fn->name = TextOf(ctx->NAME());
+    fn->span = SpanOf(ctx);
+    fn->name_span = SpanOf(ctx->NAME());
+    fn->header = Join(SpanOf(ctx->DEF()), SpanOf(ctx->RPAREN() ? ctx->RPAREN() : ctx->NAME()));
+    if (auto* params = ctx->parameters()) {
+      for (P::ParameterContext* p : params->parameter()) {
+        Param param;
+        param.span = SpanOf(p);
+        if (auto* plain = dynamic_cast<P::PlainParamContext*>(p)) {
+          param.name = TextOf(plain->NAME());
+          param.span = SpanOf(plain->NAME());
+          if (plain->COLON() && !plain->test().empty()) param.annotation = BuildTest(plain->test(0));
+          if (plain->ASSIGN() && !plain->test().empty()) {
+            param.default_value = BuildTest(plain->test().back());
+          }
+        } else if (auto* star = dynamic_cast<P::StarParamContext*>(p)) {
+          param.star = true;
+          param.name = (star->POWER() ? "**" : "*") + TextOf(star->NAME());
+        } else {
+          param.star = true;
+          param.name = "/";
+        }
+        fn->params.push_back(std::move(param));
+      }
+    }
+    if (ctx->ARROW() && ctx->test()) fn->returns = BuildTest(ctx->test());
+    BuildSuite(ctx->suite(), fn->body);
+    // a leading string is the docstring, not a statement
+    if (!fn->body.empty() && fn->body.front()->kind == StmtKind::kExpr && fn->body.front()->value &&
+        fn->body.front()->value->kind == ExprKind::kString) {
+      fn->docstring = fn->body.front()->value->text;
+      fn->body.erase(fn->body.begin());
+    }
+    return fn;
+  }
+
+  void BuildSuite(P::SuiteContext* ctx, Block& out) {
+    if (ctx == nullptr) return;
+    if (auto* simple = ctx->simple_stmts()) {
+      BuildSimpleStmts(simple, out);
+      return;
+    }
+    for (P::StmtContext* s : ctx->stmt()) BuildStmt(s, out);
+  }
+
+  void BuildStmt(P::StmtContext* ctx, Block& out) {
+    if (ctx == nullptr) return;
+    if (auto* simple = ctx->simple_stmts()) {
+      BuildSimpleStmts(simple, out);
+    } else if (auto* compound = ctx->compound_stmt()) {
+      out.push_back(BuildCompound(compound));
+    }
+  }
+
+  void BuildSimpleStmts(P::Simple_stmtsContext* ctx, Block& out) {
+    for (P::Simple_stmtContext* s : ctx->simple_stmt()) out.push_back(BuildSimple(s));
+  }
+
+  StmtPtr MakeStmt(StmtKind kind, antlr4::ParserRuleContext* ctx) {
+    auto s = std::make_unique<Stmt>();
+    s->kind = kind;
+    s->span = SpanOf(ctx);
+    if (ctx != nullptr && ctx->getStart() != nullptr) {
+      const antlr4::Token* t = ctx->getStart();
+      s->keyword = Span{static_cast<uint32_t>(t->getStartIndex()),
+                        static_cast<uint32_t>(t->getStopIndex() + 1)};
+    }
+    return s;
+  }
+
+  StmtPtr BuildSimple(P::Simple_stmtContext* ctx) {
+    if (auto* c = dynamic_cast<P::ReturnStmtContext*>(ctx)) {
+      StmtPtr s = MakeStmt(StmtKind::kReturn, c);
+      if (c->testlist()) s->value = BuildTestlist(c->testlist());
+      return s;
+    }
+    if (dynamic_cast<P::PassStmtContext*>(ctx)) return MakeStmt(StmtKind::kPass, ctx);
+    if (auto* c = dynamic_cast<P::ImportStmtContext*>(ctx)) {
+      StmtPtr s = MakeStmt(StmtKind::kImport, c);
+      for (P::Dotted_as_nameContext* d : c->dotted_as_name()) {
+        const std::string module = d->dotted_name() ? d->dotted_name()->getText() : "";
+        s->names.push_back(module);
+        s->aliases.push_back(d->NAME() ? TextOf(d->NAME()) : module.substr(0, module.find('.')));
+        s->name_spans.push_back(SpanOf(d));
+      }
+      return s;
+    }
+    if (auto* c = dynamic_cast<P::FromImportStmtContext*>(ctx)) {
+      StmtPtr s = MakeStmt(StmtKind::kFromImport, c);
+      s->text = c->dotted_name() ? c->dotted_name()->getText() : "";
+      if (auto* targets = c->import_targets()) {
+        if (targets->MUL()) {
+          s->names.push_back("*");
+          s->aliases.push_back("*");
+          s->name_spans.push_back(SpanOf(targets->MUL()));
+        }
+        for (P::Import_as_nameContext* n : targets->import_as_name()) {
+          const auto names = n->NAME();
+          if (names.empty()) continue;
+          s->names.push_back(TextOf(names[0]));
+          s->aliases.push_back(TextOf(names.back()));
+          s->name_spans.push_back(SpanOf(n));
+        }
+      }
+      return s;
+    }
+    if (auto* c = dynamic_cast<P::GlobalStmtContext*>(ctx)) {
+      StmtPtr s = MakeStmt(StmtKind::kUnsupported, c);
+      s->text = c->GLOBAL() ? "global" : "nonlocal";
+      return s;
+    }
+    if (auto* c = dynamic_cast<P::UnsupportedStmtContext*>(ctx)) {
+      StmtPtr s = MakeStmt(StmtKind::kUnsupported, c);
+      s->text = c->getStart() ? c->getStart()->getText() : "?";
+      return s;
+    }
+    if (auto* c = dynamic_cast<P::AugAssignStmtContext*>(ctx)) {
+      StmtPtr s = MakeStmt(StmtKind::kAugAssign, c);
+      auto lists = c->testlist();
+      if (lists.size() == 2) {
+        s->targets.push_back(BuildTestlist(lists[0]));
+        s->value = BuildTestlist(lists[1]);
+      } else {
+        s->kind = StmtKind::kError;
+      }
+      if (auto* a = c->augassign()) s->op = AugOp(a->getStart()->getType());
+      return s;
+    }
+    if (auto* c = dynamic_cast<P::AnnAssignStmtContext*>(ctx)) {
+      StmtPtr s = MakeStmt(StmtKind::kAnnAssign, c);
+      auto lists = c->testlist();
+      if (!lists.empty()) s->targets.push_back(BuildTestlist(lists[0]));
+      if (c->test()) s->annotation = BuildTest(c->test());
+      if (lists.size() == 2) s->value = BuildTestlist(lists[1]);
+      if (lists.empty()) s->kind = StmtKind::kError;
+      return s;
+    }
+    if (auto* c = dynamic_cast<P::AssignStmtContext*>(ctx)) {
+      StmtPtr s = MakeStmt(StmtKind::kAssign, c);
+      auto lists = c->testlist();
+      for (size_t i = 0; i + 1 < lists.size(); ++i) s->targets.push_back(BuildTestlist(lists[i]));
+      if (!lists.empty()) s->value = BuildTestlist(lists.back());
+      if (lists.size() < 2) s->kind = StmtKind::kError;
+      return s;
+    }
+    if (auto* c = dynamic_cast<P::ExprStmtContext*>(ctx)) {
+      StmtPtr s = MakeStmt(StmtKind::kExpr, c);
+      s->value = c->testlist() ? BuildTestlist(c->testlist()) : ErrorExpr(SpanOf(c));
+      return s;
+    }
+    return MakeStmt(StmtKind::kError, ctx);
+  }
+
+  static Op AugOp(size_t type) {
+    switch (type) {
+      case RewardLexer::ADD_ASSIGN: return Op::kAdd;
+      case RewardLexer::SUB_ASSIGN: return Op::kSub;
+      case RewardLexer::MUL_ASSIGN: return Op::kMul;
+      case RewardLexer::DIV_ASSIGN: return Op::kDiv;
+      case RewardLexer::IDIV_ASSIGN: return Op::kFloorDiv;
+      case RewardLexer::MOD_ASSIGN: return Op::kMod;
+      case RewardLexer::POWER_ASSIGN: return Op::kPow;
+      case RewardLexer::AT_ASSIGN: return Op::kMatMul;
+      case RewardLexer::AND_ASSIGN: return Op::kBitAnd;
+      case RewardLexer::OR_ASSIGN: return Op::kBitOr;
+      case RewardLexer::XOR_ASSIGN: return Op::kBitXor;
+      case RewardLexer::LSHIFT_ASSIGN: return Op::kLShift;
+      default: return Op::kRShift;
+    }
+  }
+
+  StmtPtr BuildCompound(P::Compound_stmtContext* ctx) {
+    if (auto* c = dynamic_cast<P::FuncDefContext*>(ctx)) {
+      StmtPtr s = MakeStmt(StmtKind::kFunctionDef, c);
+      s->function = BuildFunction(c);
+      return s;
+    }
+    if (auto* c = dynamic_cast<P::IfStmtContext*>(ctx)) {
+      StmtPtr s = MakeStmt(StmtKind::kIf, c);
+      s->value = c->test() ? BuildTest(c->test()) : ErrorExpr(SpanOf(c));
+      BuildSuite(c->suite(), s->body);
+      // elif chains become nested ifs in the else branch
+      Block* tail = &s->orelse;
+      for (P::Elif_clauseContext* e : c->elif_clause()) {
+        StmtPtr nested = MakeStmt(StmtKind::kIf, e);
+        nested->is_elif = true;
+        nested->value = e->test() ? BuildTest(e->test()) : ErrorExpr(SpanOf(e));
+        BuildSuite(e->suite(), nested->body);
+        tail->push_back(std::move(nested));
+        tail = &tail->back()->orelse;
+      }
+      if (auto* e = c->else_clause()) BuildSuite(e->suite(), *tail);
+      return s;
+    }
+    if (auto* c = dynamic_cast<P::ForStmtContext*>(ctx)) {
+      StmtPtr s = MakeStmt(StmtKind::kFor, c);
+      s->targets.push_back(BuildTargetlist(c->targetlist()));
+      s->value = c->testlist() ? BuildTestlist(c->testlist()) : ErrorExpr(SpanOf(c));
+      BuildSuite(c->suite(), s->body);
+      if (auto* e = c->else_clause()) BuildSuite(e->suite(), s->orelse);
+      return s;
+    }
+    if (auto* c = dynamic_cast<P::WhileStmtContext*>(ctx)) {
+      StmtPtr s = MakeStmt(StmtKind::kWhile, c);
+      s->text = "while";
+      return s;
+    }
+    StmtPtr s = MakeStmt(StmtKind::kUnsupported, ctx);
+    s->text = ctx != nullptr && ctx->getStart() ? ctx->getStart()->getText() : "?";
+    return s;
+  }
+
+  ExprPtr BuildTargetlist(P::TargetlistContext* ctx) {
+    if (ctx == nullptr) return ErrorExpr({});
+    auto targets = ctx->target();
+    if (targets.size() == 1 && ctx->COMMA().empty()) return BuildTarget(targets[0]);
+    ExprPtr tuple = Make(ExprKind::kTuple, SpanOf(ctx));
+    for (P::TargetContext* t : targets) tuple->args.push_back(BuildTarget(t));
+    return tuple;
+  }
+  ExprPtr BuildTarget(P::TargetContext* ctx) {
+    if (ctx->NAME()) {
+      ExprPtr e = Make(ExprKind::kName, SpanOf(ctx));
+      e->text = TextOf(ctx->NAME());
+      return e;
+    }
+    return BuildTargetlist(ctx->targetlist());
+  }
+
+  // --- expressions ---
+
+  ExprPtr BuildTestlist(P::TestlistContext* ctx) {
+    if (ctx == nullptr) return ErrorExpr({});
+    auto tests = ctx->test();
+    if (tests.size() == 1 && ctx->COMMA().empty()) return BuildTest(tests[0]);
+    ExprPtr tuple = Make(ExprKind::kTuple, SpanOf(ctx));
+    for (P::TestContext* t : tests) tuple->args.push_back(BuildTest(t));
+    return tuple;
+  }
+
+  ExprPtr BuildTest(P::TestContext* ctx) {
+    if (auto* c = dynamic_cast<P::CondTestContext*>(ctx)) {
+      auto exprs = c->expr();
+      if (c->IF() == nullptr) return exprs.empty() ? ErrorExpr(SpanOf(c)) : BuildExpr(exprs[0]);
+      ExprPtr e = Make(ExprKind::kIfExp, SpanOf(c));
+      if (exprs.size() != 2 || c->test() == nullptr) return ErrorExpr(SpanOf(c));
+      e->args.push_back(BuildExpr(exprs[1]));  // condition
+      e->args.push_back(BuildExpr(exprs[0]));  // value when true
+      e->args.push_back(BuildTest(c->test()));  // value when false
+      return e;
+    }
+    if (auto* c = dynamic_cast<P::LambdaTestContext*>(ctx)) return Make(ExprKind::kLambda, SpanOf(c));
+    return ErrorExpr(SpanOf(ctx));
+  }
+
+  ExprPtr Binary(Op op, P::ExprContext* lhs, P::ExprContext* rhs, Span span) {
+    if (lhs == nullptr || rhs == nullptr) return ErrorExpr(span);
+    ExprPtr e = Make(ExprKind::kBinary, span);
+    e->op = op;
+    e->args.push_back(BuildExpr(lhs));
+    e->args.push_back(BuildExpr(rhs));
+    return e;
+  }
+
+  // `a and b and c` is one node with three operands (likewise `or`).
+  ExprPtr Flat(ExprKind kind, P::ExprContext* lhs, P::ExprContext* rhs, Span span) {
+    if (lhs == nullptr || rhs == nullptr) return ErrorExpr(span);
+    ExprPtr left = BuildExpr(lhs);
+    ExprPtr e;
+    if (left->kind == kind && !left->parenthesized) {
+      e = std::move(left);
+      e->span = span;
+    } else {
+      e = Make(kind, span);
+      e->args.push_back(std::move(left));
+    }
+    e->args.push_back(BuildExpr(rhs));
+    return e;
+  }
+
+  static Op CompareOp(P::Comp_opContext* c) {
+    if (c->LT()) return Op::kLt;
+    if (c->GT()) return Op::kGt;
+    if (c->EQ()) return Op::kEq;
+    if (c->GE()) return Op::kGe;
+    if (c->LE()) return Op::kLe;
+    if (c->NE()) return Op::kNe;
+    if (c->IN()) return c->NOT() ? Op::kNotIn : Op::kIn;
+    return c->NOT() ? Op::kIsNot : Op::kIs;
+  }
+
+  ExprPtr BuildExpr(P::ExprContext* ctx) {
+    if (ctx == nullptr) return ErrorExpr({});
+    const Span span = SpanOf(ctx);
+    if (auto* c = dynamic_cast<P::AtomExprContext*>(ctx)) return BuildAtom(c->atom());
+    if (auto* c = dynamic_cast<P::AttributeExprContext*>(ctx)) {
+      if (c->expr() == nullptr || c->NAME() == nullptr) return ErrorExpr(span);
+      ExprPtr e = Make(ExprKind::kAttribute, span);
+      e->text = TextOf(c->NAME());
+      e->args.push_back(BuildExpr(c->expr()));
+      return e;
+    }
+    if (auto* c = dynamic_cast<P::CallExprContext*>(ctx)) return BuildCall(c, span);
+    if (auto* c = dynamic_cast<P::SubscriptExprContext*>(ctx)) {
+      if (c->expr() == nullptr || c->subscriptlist() == nullptr) return ErrorExpr(span);
+      ExprPtr e = Make(ExprKind::kSubscript, span);
+      e->args.push_back(BuildExpr(c->expr()));
+      for (P::SubscriptContext* s : c->subscriptlist()->subscript()) e->args.push_back(BuildSubscript(s));
+      return e;
+    }
+    if (auto* c = dynamic_cast<P::PowerExprContext*>(ctx)) {
+      return Binary(Op::kPow, c->expr(0), c->expr(1), span);
+    }
+    if (auto* c = dynamic_cast<P::UnaryExprContext*>(ctx)) {
+      if (c->expr() == nullptr) return ErrorExpr(span);
+      ExprPtr operand = BuildExpr(c->expr());
+      const size_t t = c->op->getType();
+      const Op op = t == RewardLexer::SUB ? Op::kNeg : t == RewardLexer::ADD ? Op::kPos : Op::kInvert;
+      ExprPtr e = Make(ExprKind::kUnary, span);
+      e->op = op;
+      e->args.push_back(std::move(operand));
+      return e;
+    }
+    if (auto* c = dynamic_cast<P::MulExprContext*>(ctx)) {
+      const size_t t = c->op->getType();
+      const Op op = t == RewardLexer::MUL    ? Op::kMul
+                    : t == RewardLexer::DIV  ? Op::kDiv
+                    : t == RewardLexer::IDIV ? Op::kFloorDiv
+                    : t == RewardLexer::MOD  ? Op::kMod
+                                             : Op::kMatMul;
+      return Binary(op, c->expr(0), c->expr(1), span);
+    }
+    if (auto* c = dynamic_cast<P::AddExprContext*>(ctx)) {
+      return Binary(c->op->getType() == RewardLexer::ADD ? Op::kAdd : Op::kSub, c->expr(0),
+                    c->expr(1), span);
+    }
+    if (auto* c = dynamic_cast<P::ShiftExprContext*>(ctx)) {
+      return Binary(c->op->getType() == RewardLexer::LSHIFT ? Op::kLShift : Op::kRShift,
+                    c->expr(0), c->expr(1), span);
+    }
+    if (auto* c = dynamic_cast<P::BitAndExprContext*>(ctx)) return Binary(Op::kBitAnd, c->expr(0), c->expr(1), span);
+    if (auto* c = dynamic_cast<P::BitXorExprContext*>(ctx)) return Binary(Op::kBitXor, c->expr(0), c->expr(1), span);
+    if (auto* c = dynamic_cast<P::BitOrExprContext*>(ctx)) return Binary(Op::kBitOr, c->expr(0), c->expr(1), span);
+    if (auto* c = dynamic_cast<P::CompareExprContext*>(ctx)) {
+      if (c->expr(0) == nullptr || c->expr(1) == nullptr || c->comp_op() == nullptr) return ErrorExpr(span);
+      ExprPtr left = BuildExpr(c->expr(0));
+      ExprPtr e;
+      if (left->kind == ExprKind::kCompare && !left->parenthesized) {
+        e = std::move(left);  // a < b < c: one chain
+        e->span = span;
+      } else {
+        e = Make(ExprKind::kCompare, span);
+        e->args.push_back(std::move(left));
+      }
+      e->ops.push_back(CompareOp(c->comp_op()));
+      e->args.push_back(BuildExpr(c->expr(1)));
+      return e;
+    }
+    if (auto* c = dynamic_cast<P::NotExprContext*>(ctx)) {
+      if (c->expr() == nullptr) return ErrorExpr(span);
+      ExprPtr e = Make(ExprKind::kNot, span);
+      e->args.push_back(BuildExpr(c->expr()));
+      return e;
+    }
+    if (auto* c = dynamic_cast<P::AndExprContext*>(ctx)) return Flat(ExprKind::kAnd, c->expr(0), c->expr(1), span);
+    if (auto* c = dynamic_cast<P::OrExprContext*>(ctx)) return Flat(ExprKind::kOr, c->expr(0), c->expr(1), span);
+    if (dynamic_cast<P::AwaitExprContext*>(ctx)) {
+      ExprPtr e = Make(ExprKind::kUnsupported, span);
+      e->text = "await";
+      return e;
+    }
+    return ErrorExpr(span);
+  }
+
+  ExprPtr BuildCall(P::CallExprContext* c, Span span) {
+    if (c->expr() == nullptr) return ErrorExpr(span);
+    ExprPtr e = Make(ExprKind::kCall, span);
+    e->args.push_back(BuildExpr(c->expr()));
+    if (auto* list = c->arglist()) {
+      for (P::ArgumentContext* a : list->argument()) {
+        if (auto* k = dynamic_cast<P::KeywordArgContext*>(a)) {
+          e->keywords.push_back(TextOf(k->NAME()));
+          e->keyword_spans.push_back(SpanOf(k->NAME()));
+          e->kwargs.push_back(k->test() ? BuildTest(k->test()) : ErrorExpr(SpanOf(k)));
+        } else if (auto* p = dynamic_cast<P::PositionalArgContext*>(a)) {
+          if (p->comp_for()) {
+            e->args.push_back(Make(ExprKind::kComprehension, SpanOf(p)));
+          } else {
+            e->args.push_back(p->test() ? BuildTest(p->test()) : ErrorExpr(SpanOf(p)));
+          }
+        } else {
+          ExprPtr star = Make(ExprKind::kUnsupported, SpanOf(a));
+          star->text = "*args";
+          e->args.push_back(std::move(star));
+        }
+      }
+    }
+    return e;
+  }
+
+  ExprPtr BuildSubscript(P::SubscriptContext* ctx) {
+    if (auto* s = dynamic_cast<P::IndexSubscriptContext*>(ctx)) {
+      return s->test() ? BuildTest(s->test()) : ErrorExpr(SpanOf(s));
+    }
+    auto* s = dynamic_cast<P::SliceSubscriptContext*>(ctx);
+    if (s == nullptr) return ErrorExpr(SpanOf(ctx));
+    ExprPtr e = Make(ExprKind::kSlice, SpanOf(s));
+    e->args.push_back(s->lo ? BuildTest(s->lo) : nullptr);
+    e->args.push_back(s->hi ? BuildTest(s->hi) : nullptr);
+    e->args.push_back(s->step ? BuildTest(s->step) : nullptr);
+    return e;
+  }
+
+  ExprPtr BuildAtom(P::AtomContext* ctx) {
+    if (ctx == nullptr) return ErrorExpr({});
+    const Span span = SpanOf(ctx);
+    if (auto* c = dynamic_cast<P::ParenAtomContext*>(ctx)) {
+      ExprPtr inner = BuildTestlist(c->testlist());
+      inner->parenthesized = true;
+      if (inner->kind == ExprKind::kTuple) inner->span = span;
+      return inner;
+    }
+    if (dynamic_cast<P::EmptyTupleAtomContext*>(ctx)) return Make(ExprKind::kTuple, span);
+    if (dynamic_cast<P::EmptyListAtomContext*>(ctx)) return Make(ExprKind::kList, span);
+    if (dynamic_cast<P::EmptyDictAtomContext*>(ctx)) return Make(ExprKind::kDict, span);
+    if (dynamic_cast<P::GenAtomContext*>(ctx) || dynamic_cast<P::ListCompAtomContext*>(ctx)) {
+      return Make(ExprKind::kComprehension, span);
+    }
+    if (auto* c = dynamic_cast<P::ListAtomContext*>(ctx)) {
+      ExprPtr e = Make(ExprKind::kList, span);
+      if (auto* list = c->testlist()) {
+        for (P::TestContext* t : list->test()) e->args.push_back(BuildTest(t));
+      }
+      return e;
+    }
+    if (auto* c = dynamic_cast<P::DictAtomContext*>(ctx)) {
+      ExprPtr e = Make(ExprKind::kDict, span);
+      for (P::Dict_entryContext* entry : c->dict_entry()) {
+        if (entry->comp_for()) return Make(ExprKind::kComprehension, span);
+        auto tests = entry->test();
+        if (tests.size() != 2) {
+          ExprPtr u = Make(ExprKind::kUnsupported, SpanOf(entry));
+          u->text = "**";
+          return u;
+        }
+        e->args.push_back(BuildTest(tests[0]));
+        e->args.push_back(BuildTest(tests[1]));
+      }
+      return e;
+    }
+    if (auto* c = dynamic_cast<P::SetAtomContext*>(ctx)) {
+      if (c->comp_for()) return Make(ExprKind::kComprehension, span);
+      ExprPtr e = Make(ExprKind::kUnsupported, span);
+      e->text = "set";
+      return e;
+    }
+    if (auto* c = dynamic_cast<P::NameAtomContext*>(ctx)) {
+      ExprPtr e = Make(ExprKind::kName, span);
+      e->text = TextOf(c->NAME());
+      return e;
+    }
+    if (auto* c = dynamic_cast<P::NumberAtomContext*>(ctx)) return BuildNumber(TextOf(c->NUMBER()), span);
+    if (auto* c = dynamic_cast<P::StringAtomContext*>(ctx)) return BuildString(c, span);
+    if (dynamic_cast<P::EllipsisAtomContext*>(ctx)) return Make(ExprKind::kEllipsis, span);
+    if (dynamic_cast<P::TrueAtomContext*>(ctx) || dynamic_cast<P::FalseAtomContext*>(ctx)) {
+      ExprPtr e = Make(ExprKind::kBool, span);
+      e->number = dynamic_cast<P::TrueAtomContext*>(ctx) ? 1 : 0;
+      e->text = ctx->getText();
+      return e;
+    }
+    if (dynamic_cast<P::NoneAtomContext*>(ctx)) return Make(ExprKind::kNone, span);
+    return ErrorExpr(span);
+  }
+
+  // Python's rules: underscores only between digits; no leading zeros on
+  // nonzero decimal ints; complex numbers are outside the language.
+  ExprPtr BuildNumber(const std::string& text, Span span) {
+    ExprPtr e = Make(ExprKind::kNumber, span);
+    e->text = text;
+    auto bad = [&](const std::string& why) {
+      sink_.Emit(Code::E0015, span, "invalid number literal `" + text + "`: " + why);
+      e->kind = ExprKind::kError;
+      return std::move(e);
+    };
+    if (text.empty()) return bad("empty");
+    const char last = text.back();
+    if (last == 'j' || last == 'J') return bad("complex numbers are not supported");
+    for (size_t i = 0; i < text.size(); ++i) {
+      if (text[i] != '_') continue;
+      const bool ok = i > 0 && i + 1 < text.size() && std::isxdigit(static_cast<unsigned char>(text[i + 1])) &&
+                      (std::isxdigit(static_cast<unsigned char>(text[i - 1])) ||
+                       ((text[i - 1] == 'x' || text[i - 1] == 'X' || text[i - 1] == 'o' ||
+                         text[i - 1] == 'O' || text[i - 1] == 'b' || text[i - 1] == 'B') && i == 2));
+      if (!ok) return bad("`_` may only separate digits");
+    }
+    std::string digits;
+    for (char ch : text) {
+      if (ch != '_') digits += ch;
+    }
+    if (digits.size() > 1 && digits[0] == '0' && (digits[1] == 'x' || digits[1] == 'X' ||
+                                                  digits[1] == 'o' || digits[1] == 'O' ||
+                                                  digits[1] == 'b' || digits[1] == 'B')) {
+      const int base = (digits[1] == 'x' || digits[1] == 'X') ? 16 : (digits[1] == 'o' || digits[1] == 'O') ? 8 : 2;
+      e->number = static_cast<double>(std::strtoull(digits.c_str() + 2, nullptr, base));
+      e->is_int = true;
+      return e;
+    }
+    const bool is_int = digits.find_first_of(".eE") == std::string::npos;
+    if (is_int && digits.size() > 1 && digits[0] == '0' &&
+        digits.find_first_not_of('0') != std::string::npos) {
+      return bad("leading zeros are not allowed in decimal integers");
+    }
+    e->number = std::strtod(digits.c_str(), nullptr);
+    e->is_int = is_int;
+    return e;
+  }
+
+  ExprPtr BuildString(P::StringAtomContext* c, Span span) {
+    ExprPtr e = Make(ExprKind::kString, span);
+    for (antlr4::tree::TerminalNode* node : c->STRING()) {
+      std::string raw = node->getText();
+      size_t i = 0;
+      bool is_raw = false;
+      while (i < raw.size() && raw[i] != '\'' && raw[i] != '"') {
+        const char p = static_cast<char>(std::tolower(static_cast<unsigned char>(raw[i])));
+        if (p == 'b' || p == 'f') {
+          ExprPtr u = Make(ExprKind::kUnsupported, span);
+          u->text = p == 'b' ? "bytes literal" : "f-string";
+          return u;
+        }
+        is_raw |= p == 'r';
+        ++i;
+      }
+      const bool triple = raw.compare(i, 3, "\"\"\"") == 0 || raw.compare(i, 3, "'''") == 0;
+      const size_t q = triple ? 3 : 1;
+      if (raw.size() < i + 2 * q) continue;  // unterminated: already reported
+      const std::string body = raw.substr(i + q, raw.size() - i - 2 * q);
+      if (is_raw) {
+        e->text += body;
+        continue;
+      }
+      for (size_t k = 0; k < body.size(); ++k) {
+        if (body[k] != '\\' || k + 1 == body.size()) {
+          e->text += body[k];
+          continue;
+        }
+        const char n = body[++k];
+        switch (n) {
+          case 'n': e->text += '\n'; break;
+          case 't': e->text += '\t'; break;
+          case '\\': e->text += '\\'; break;
+          case '\'': e->text += '\''; break;
+          case '"': e->text += '"'; break;
+          case '\n': break;
+          default: e->text += '\\'; e->text += n; break;
+        }
+      }
+    }
+    return e;
+  }
+
+  const SourceFile& src_;
+  DiagnosticSink& sink_;
+};
+
+}  // namespace
+
+Module Parse(const SourceFile& source, DiagnosticSink& sink) {
+  if (source.text().size() > kMaxSourceBytes) {
+    sink.Emit(Code::E0002, Span{0, 0},
+              "the input is " + std::to_string(source.text().size()) + " bytes; the limit is " +
+                  std::to_string(kMaxSourceBytes) + " bytes");
+    return Module{};
+  }
+  antlr4::ANTLRInputStream input(source.code());
+  RewardLexer lexer(&input);
+  lexer.removeErrorListeners();
+  grammar::LayoutTokenSource layout(&lexer);
+  antlr4::CommonTokenStream tokens(&layout);
+  RewardParser parser(&tokens);
+  parser.removeErrorListeners();
+
+  // Stage 1: fast SLL prediction, giving up at the first error.
+  parser.getInterpreter<antlr4::atn::ParserATNSimulator>()->setPredictionMode(
+      antlr4::atn::PredictionMode::SLL);
+  parser.setErrorHandler(std::make_shared<antlr4::BailErrorStrategy>());
+  P::File_inputContext* tree = nullptr;
+  try {
+    tree = parser.file_input();
+  } catch (const antlr4::ParseCancellationException&) {
+    tree = nullptr;
+  }
+  // Stage 2 (only for text with errors): full LL with recovery and messages.
+  if (tree == nullptr) {
+    tokens.seek(0);
+    parser.reset();
+    parser.getInterpreter<antlr4::atn::ParserATNSimulator>()->setPredictionMode(
+        antlr4::atn::PredictionMode::LL);
+    parser.setErrorHandler(std::make_shared<antlr4::DefaultErrorStrategy>());
+    SyntaxErrorListener listener(sink, layout);
+    parser.addErrorListener(&listener);
+    tree = parser.file_input();
+    parser.removeErrorListeners();
+  }
+  for (const LayoutIssue& issue : layout.issues()) ReportLayout(source, issue, sink);
+  Builder builder(source, sink);
+  return builder.BuildModule(tree);
+}
+
+}  // namespace rewardc::compiler

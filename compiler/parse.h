@@ -1,0 +1,22 @@
+// Parsing: reward text to AST.
+//
+// Consumes: a SourceFile. Produces: a Module (AST) and syntax diagnostics in
+// the sink. This is the only compiler file that sees ANTLR. It never fails:
+// text it cannot read becomes kError nodes, already diagnosed.
+#pragma once
+
+#include "compiler/ast.h"
+#include "compiler/diagnostics.h"
+#include "compiler/source.h"
+
+namespace rewardc::compiler {
+
+// Largest input accepted: a reward is a few kB; 1 MiB bounds time and memory.
+inline constexpr size_t kMaxSourceBytes = 1 << 20;
+// Syntax errors reported per file before the rest is skipped: past a few,
+// later ones are mostly consequences of the first.
+inline constexpr int kMaxSyntaxErrors = 10;
+
+Module Parse(const SourceFile& source, DiagnosticSink& sink);
+
+}  // namespace rewardc::compiler

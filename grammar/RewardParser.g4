@@ -1,0 +1,136 @@
+// Syntax of the reward language: a Python 3 subset (docs/language.md).
+//
+// Consumes: tokens from grammar/token_source.cc (with INDENT/DEDENT).
+// Produces: an ANTLR parse tree; compiler/parse.cc turns it into the AST.
+// The grammar accepts more than the language (while, lambda, comprehensions,
+// nested def, ...) so that the checker can reject those with a message that
+// names the construct instead of a bare syntax error.
+parser grammar RewardParser;
+
+options { tokenVocab = RewardLexer; }
+
+// module: statements up to end of input
+file_input : ( NEWLINE | stmt )* EOF ;
+
+stmt : simple_stmts | compound_stmt ;
+
+// simple_stmt (';' simple_stmt)* NEWLINE
+simple_stmts : simple_stmt ( SEMI simple_stmt )* SEMI? NEWLINE ;
+
+simple_stmt
+  : RETURN testlist?                                          # returnStmt
+  | PASS                                                      # passStmt
+  | IMPORT dotted_as_name ( COMMA dotted_as_name )*           # importStmt
+  | FROM dotted_name IMPORT import_targets                    # fromImportStmt
+  | ( GLOBAL | NONLOCAL ) NAME ( COMMA NAME )*                # globalStmt
+  | ( BREAK | CONTINUE | RAISE test? | YIELD testlist? | DEL testlist | ASSERT test ( COMMA test )? )  # unsupportedStmt
+  | testlist augassign testlist                               # augAssignStmt
+  | testlist COLON test ( ASSIGN testlist )?                  # annAssignStmt
+  | testlist ( ASSIGN testlist )+                             # assignStmt
+  | testlist                                                  # exprStmt
+  ;
+
+augassign
+  : ADD_ASSIGN | SUB_ASSIGN | MUL_ASSIGN | DIV_ASSIGN | IDIV_ASSIGN | MOD_ASSIGN | POWER_ASSIGN
+  | AT_ASSIGN | AND_ASSIGN | OR_ASSIGN | XOR_ASSIGN | LSHIFT_ASSIGN | RSHIFT_ASSIGN
+  ;
+
+dotted_name : NAME ( DOT NAME )* ;
+dotted_as_name : dotted_name ( AS NAME )? ;
+import_targets
+  : MUL
+  | LPAREN import_as_name ( COMMA import_as_name )* COMMA? RPAREN
+  | import_as_name ( COMMA import_as_name )*
+  ;
+import_as_name : NAME ( AS NAME )? ;
+
+compound_stmt
+  : DEF NAME LPAREN parameters? RPAREN ( ARROW test )? COLON suite     # funcDef
+  | IF test COLON suite elif_clause* else_clause?                       # ifStmt
+  | FOR targetlist IN testlist COLON suite else_clause?                 # forStmt
+  | WHILE test COLON suite else_clause?                                 # whileStmt
+  | ( CLASS | WITH | TRY | ASYNC ) ~COLON* COLON suite                  # unsupportedBlock
+  ;
+elif_clause : ELIF test COLON suite ;
+else_clause : ELSE COLON suite ;
+
+// a block: either on the same line, or indented on the lines that follow
+suite : simple_stmts | NEWLINE INDENT stmt+ DEDENT ;
+
+parameters : parameter ( COMMA parameter )* COMMA? ;
+parameter
+  : NAME ( COLON test )? ( ASSIGN test )?     # plainParam
+  | ( MUL | POWER ) NAME? ( COLON test )?     # starParam
+  | DIV                                       # slashParam
+  ;
+
+targetlist : target ( COMMA target )* COMMA? ;
+target : NAME | LPAREN targetlist RPAREN | LBRACK targetlist RBRACK ;
+
+// conditional expressions and lambdas sit above the operator levels
+test
+  : expr ( IF expr ELSE test )?               # condTest
+  | LAMBDA parameters? COLON test             # lambdaTest
+  ;
+
+testlist : test ( COMMA test )* COMMA? ;
+
+// Operators, highest precedence first (ANTLR resolves left recursion).
+expr
+  : atom                                                    # atomExpr
+  | expr DOT NAME                                           # attributeExpr
+  | expr LPAREN arglist? RPAREN                             # callExpr
+  | expr LBRACK subscriptlist RBRACK                        # subscriptExpr
+  | AWAIT expr                                              # awaitExpr
+  | <assoc=right> expr POWER expr                           # powerExpr
+  | op=( ADD | SUB | TILDE ) expr                           # unaryExpr
+  | expr op=( MUL | AT | DIV | IDIV | MOD ) expr            # mulExpr
+  | expr op=( ADD | SUB ) expr                              # addExpr
+  | expr op=( LSHIFT | RSHIFT ) expr                        # shiftExpr
+  | expr AMP expr                                           # bitAndExpr
+  | expr CARET expr                                         # bitXorExpr
+  | expr PIPE expr                                          # bitOrExpr
+  | expr comp_op expr                                       # compareExpr
+  | NOT expr                                                # notExpr
+  | expr AND expr                                           # andExpr
+  | expr OR expr                                            # orExpr
+  ;
+
+comp_op : LT | GT | EQ | GE | LE | NE | IN | NOT IN | IS | IS NOT ;
+
+atom
+  : LPAREN RPAREN                                           # emptyTupleAtom
+  | LPAREN test comp_for RPAREN                             # genAtom
+  | LPAREN testlist RPAREN                                  # parenAtom
+  | LBRACK RBRACK                                           # emptyListAtom
+  | LBRACK test comp_for RBRACK                             # listCompAtom
+  | LBRACK testlist RBRACK                                  # listAtom
+  | LBRACE RBRACE                                           # emptyDictAtom
+  | LBRACE dict_entry ( COMMA dict_entry )* COMMA? RBRACE   # dictAtom
+  | LBRACE test ( comp_for | ( COMMA test )* COMMA? ) RBRACE  # setAtom
+  | NAME                                                    # nameAtom
+  | NUMBER                                                  # numberAtom
+  | STRING+                                                 # stringAtom
+  | ELLIPSIS                                                # ellipsisAtom
+  | TRUE                                                    # trueAtom
+  | FALSE                                                   # falseAtom
+  | NONE                                                    # noneAtom
+  ;
+
+dict_entry : test COLON test ( comp_for )? | POWER expr ;
+
+// comprehension clauses are parsed only to be rejected with a clear message
+comp_for : FOR targetlist IN expr ( IF expr )* comp_for? ;
+
+subscriptlist : subscript ( COMMA subscript )* COMMA? ;
+subscript
+  : test                                                    # indexSubscript
+  | lo=test? COLON hi=test? ( COLON step=test? )?           # sliceSubscript
+  ;
+
+arglist : argument ( COMMA argument )* COMMA? ;
+argument
+  : NAME ASSIGN test                                        # keywordArg
+  | test comp_for?                                          # positionalArg
+  | ( MUL | POWER ) test                                    # starArg
+  ;

@@ -1,0 +1,92 @@
+// What a training run reports: a learning curve (one row per PPO iteration)
+// and a summary, with the convergence test that the summary quotes.
+//
+// Consumes: the per-iteration statistics the trainer collects. Produces: CSV
+// text for the curve, JSON and a short text report for the summary.
+//
+// Convergence, as used here: take the curve's mean episode reward, smooth it
+// with a trailing moving average (a window of smoothing_fraction of the
+// rows), and call its last value the final value. The run converged at the
+// first step from which the smoothed curve stays within a band of the final
+// value up to the end; the band is band_fraction of the smoothed curve's
+// range (max - min). The run "converged" when that stretch covers at least
+// tail_fraction of the training steps. A curve that is still climbing at the
+// end leaves the band early in its tail and so does not count; a flat curve
+// (nothing learned, nothing lost) counts as converged at its first row.
+#pragma once
+
+#include <cstdint>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+namespace rewardc::rl {
+
+struct CurveRow {
+  int64_t step = 0;                // env steps (summed over envs) at the end of the iteration
+  int64_t episodes = 0;            // episodes that ended during the iteration
+  double episode_reward = 0.0;     // mean return of those episodes; carried from the previous
+                                   // row when none ended (NaN before the first one)
+  double episode_length = 0.0;     // their mean length in steps, carried the same way
+  std::vector<double> components;  // per-step mean of each reward component over the iteration
+};
+
+struct LearningCurve {
+  std::vector<std::string> component_names;  // column names of CurveRow::components
+  std::vector<CurveRow> rows;
+
+  // Header `step,episodes,episode_reward,episode_length,<components...>`,
+  // one line per row; NaN is written as an empty cell.
+  std::string ToCsv() const;
+  // Writes ToCsv() to path; returns an error message, empty on success.
+  std::string WriteCsv(const std::string& path) const;
+};
+
+struct ConvergenceOptions {
+  double smoothing_fraction = 0.1;  // moving-average window, as a fraction of the rows (>= 1 row)
+  double band_fraction = 0.1;       // band half-width, as a fraction of the smoothed range
+  double tail_fraction = 0.2;       // the in-band stretch must cover this fraction of the steps
+};
+
+struct Convergence {
+  bool converged = false;
+  int64_t step = -1;         // where the final in-band stretch begins, -1 without data
+  double final_value = 0.0;  // last smoothed episode reward
+  double band = 0.0;         // half-width used
+};
+
+Convergence DetectConvergence(const LearningCurve& curve, const ConvergenceOptions& options);
+
+// Seconds spent per phase, summed over the run.
+struct TrainTimings {
+  double env_step = 0.0;  // VecEnv::Step and ResetDone
+  double reward = 0.0;    // RewardFunction::Evaluate
+  double forward = 0.0;   // rollout inference: normalisation, networks, sampling, bootstraps
+  double update = 0.0;    // GAE, normalisers, gradients, clipping, Adam
+};
+
+struct TrainSummary {
+  bool converged = false;       // see the convergence rule above
+  int64_t converged_step = -1;  // first step of the final in-band stretch (-1 if none)
+  int64_t total_steps = 0;      // env steps taken, summed over envs
+  int iterations = 0;           // rollout + update cycles
+  int64_t episodes = 0;         // episodes that ended
+  // Averages over the last report_fraction of training (episodes that ended there):
+  double mean_episode_length = 0.0;
+  double mean_episode_reward = 0.0;
+  std::vector<std::string> component_names;
+  std::vector<double> component_means;  // per-step mean of each component, same window
+  double wall_time_seconds = 0.0;
+  double steps_per_second = 0.0;
+  TrainTimings timings;
+  double final_learning_rate = 0.0;
+  int64_t nonfinite_rewards = 0;  // NaN / Inf rewards, replaced by 0
+  int64_t skipped_updates = 0;    // minibatches whose gradient was not finite
+  std::string message;            // one line on how the run ended
+
+  nlohmann::json ToJson() const;
+  // A few lines for a terminal.
+  std::string BriefReport() const;
+};
+
+}  // namespace rewardc::rl

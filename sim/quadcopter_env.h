@@ -1,0 +1,140 @@
+// A batch of independent quadcopters, one ODE world per env.
+//
+// Consumes: a QuadcopterModel (constants), a QuadcopterTaskConfig (the task)
+// and per step the rotor commands (num_envs x 4) in [-1, 1]. Produces: the
+// VecEnv outputs (policy observation, named observables, termination flags).
+//
+// Per control step and env: the commands map to thrust fractions (a + 1) / 2;
+// the normalised rotor speeds follow sqrt(command) through a first-order lag;
+// each rotor pushes along body +z with max_rotor_thrust * speed^2 (plus a small
+// per-env noise) and twists the body about z with yaw_torque_per_thrust times
+// that thrust. Gravity, linear and rotational drag and, inside the wind
+// region, the wind force act on the body. The episode terminates when the
+// copter leaves the safe box or turns upside down, and is truncated at
+// max_episode_steps.
+//
+// Policy observation (float), in order, world frame:
+//   [0, 3)    kReachTarget: target_pos - pos (m);  kTrackVelocity: target_vel - vel (m/s)
+//   [3, 12)   rotation matrix columns: body x, y, z axes
+//   [12, 15)  linear velocity (m/s)
+//   [15, 18)  angular velocity * kAngVelObsScale
+//   [18]      kTrackVelocity only: target height - z (m)
+#pragma once
+
+#include <ode/ode.h>
+
+#include <cstdint>
+#include <memory>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "runtime/obs_layout.h"
+#include "sim/quadcopter.h"
+#include "sim/rng.h"
+#include "sim/thread_pool.h"
+#include "sim/vec_env.h"
+
+namespace rewardc::sim {
+
+// Angular rates reach about 10 rad/s in aggressive flight; this brings them
+// to order one in the policy observation.
+inline constexpr double kAngVelObsScale = 0.1;
+
+struct QuadcopterEnvOptions {
+  int num_envs = 1;     // batch size
+  int num_threads = 1;  // threads stepping the batch (the caller counts as one)
+};
+
+class QuadcopterEnv : public VecEnv {
+ public:
+  // The config's observables must all be known (see QuadcopterObservableDim);
+  // ConfigFromSpec drops unknown ones and reports them.
+  QuadcopterEnv(const QuadcopterModel& model, const QuadcopterTaskConfig& config,
+                const QuadcopterEnvOptions& options);
+  ~QuadcopterEnv() override;
+
+  QuadcopterEnv(const QuadcopterEnv&) = delete;
+  QuadcopterEnv& operator=(const QuadcopterEnv&) = delete;
+
+  // VecEnv
+  int num_envs() const override { return n_; }
+  int obs_dim() const override { return obs_dim_; }
+  int act_dim() const override { return kQuadcopterActDim; }
+  double control_dt() const override { return config_.control_dt(); }
+  int max_episode_steps() const override { return config_.max_episode_steps(); }
+  const runtime::ObsLayout& layout() const override { return layout_; }
+  void Reset(uint64_t seed) override;
+  void Step(std::span<const float> actions) override;
+  // Resets the flagged envs and clears their flags.
+  void ResetDone() override;
+  std::span<const float> policy_obs() const override { return policy_obs_; }
+  const runtime::ObsBatch& observables() const override { return obs_; }
+  std::span<const uint8_t> terminated() const override { return terminated_; }
+  std::span<const uint8_t> truncated() const override { return truncated_; }
+  std::span<const int> episode_step() const override { return episode_step_; }
+
+  const QuadcopterModel& model() const { return model_; }
+  const QuadcopterTaskConfig& config() const { return config_; }
+
+  // State after the last Step / reset, row-major per env, world frame.
+  std::span<const double> pos() const { return pos_; }                  // (n x 3) m
+  std::span<const double> quat() const { return quat_; }                // (n x 4) w, x, y, z
+  std::span<const double> rot() const { return rot_; }                  // (n x 9) row-major R
+  std::span<const double> linvel() const { return linvel_; }            // (n x 3) m/s
+  std::span<const double> angvel() const { return angvel_; }            // (n x 3) rad/s
+  std::span<const double> target_pos() const { return target_pos_; }    // (n x 3) m
+  std::span<const double> target_vel() const { return target_vel_; }    // (n x 3) m/s
+  std::span<const double> rotor_speed() const { return rotor_speed_; }  // (n x 4) in [0, 1]
+  std::span<const double> last_action() const { return last_action_; }  // (n x 4) in [-1, 1]
+
+ private:
+  void ResetEnv(int i);
+  void StepEnv(int i, const float* action);
+  void ReadBodyState(int i);  // ODE body -> pos_, quat_, rot_, linvel_, angvel_
+  void CheckDone(int i);
+  void WriteOutputs(int i);  // policy_obs_ and obs_ of env i
+
+  const QuadcopterModel model_;
+  const QuadcopterTaskConfig config_;
+  const int n_;
+  const int obs_dim_;
+  runtime::ObsLayout layout_;
+
+  // Component offset in layout_ of each known observable, -1 when not declared.
+  int off_copter_pos_ = -1, off_copter_rot_ = -1, off_target_pos_ = -1, off_angvels_ = -1;
+  int off_actions_ = -1, off_linvels_ = -1, off_target_vel_ = -1;
+  // Per-substep gain of the motor lag: 1 - exp(-h / motor_time_constant).
+  double motor_gain_ = 0.0;
+
+  std::vector<dWorldID> worlds_;                       // (n) one world per env
+  std::vector<dThreadingImplementationID> threading_;  // (n) one per world
+  std::vector<dBodyID> bodies_;                        // (n) the copter of each world
+  std::vector<Rng> rngs_;                              // (n) per-env randomness
+  std::unique_ptr<ThreadPool> pool_;
+
+  std::vector<double> pos_;          // (n x 3)
+  std::vector<double> quat_;         // (n x 4)
+  std::vector<double> rot_;          // (n x 9)
+  std::vector<double> linvel_;       // (n x 3)
+  std::vector<double> angvel_;       // (n x 3)
+  std::vector<double> target_pos_;   // (n x 3)
+  std::vector<double> target_vel_;   // (n x 3)
+  std::vector<double> rotor_speed_;  // (n x 4) normalised rotor speed, lagged
+  std::vector<double> last_action_;  // (n x 4) clamped actions of the last step
+
+  std::vector<float> policy_obs_;    // (n x obs_dim)
+  runtime::ObsBatch obs_;            // (layout total_dim x n), component-major
+  std::vector<uint8_t> terminated_;  // (n)
+  std::vector<uint8_t> truncated_;   // (n)
+  std::vector<int> episode_step_;    // (n)
+};
+
+// Builds an env for a loaded task spec. Returns nullptr and fills *errors if
+// the spec's [env] section or observables do not fit the quadcopter.
+std::unique_ptr<QuadcopterEnv> MakeQuadcopterEnv(const tasks::TaskSpec& spec,
+                                                 const QuadcopterEnvOptions& options,
+                                                 std::vector<std::string>* errors,
+                                                 const QuadcopterModel& model = {});
+
+}  // namespace rewardc::sim

@@ -1,0 +1,126 @@
+// Task specifications: one TOML file per task (tasks/<robot>/<task>.toml).
+//
+// Consumes: a task id ("quadcopter/hovering") or a path to a .toml file.
+// Produces: a TaskSpec, or a list of errors with file:line:col locations.
+// This is a data layer: it knows nothing of parsing reward text, simulating
+// or training. Sections that later stages interpret (env, success, metrics,
+// ppo) are carried as typed values; their meaning lives in those stages.
+// The file format is documented in docs/task-format.md.
+#pragma once
+
+#include <filesystem>
+#include <map>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <variant>
+#include <vector>
+
+namespace rewardc::tasks {
+
+// The type of an observable, as the reward language sees it.
+enum class ObsKind {
+  kScalar,      // float
+  kVector,      // vec<dim>
+  kQuaternion,  // vec<4> with a unit-norm invariant
+};
+
+struct Observable {
+  std::string name;  // e.g. "copter_pos"; names match the paper's prompts
+  ObsKind kind = ObsKind::kVector;
+  int dim = 3;            // 1 for scalars, 4 for quaternions
+  std::string meaning;    // one line for the prompt and the docs
+  std::string unit;       // "m", "m/s", "rad/s", "" for dimensionless
+  std::string invariant;  // free text, e.g. "unit quaternion, order w, x, y, z"
+};
+
+// Machine-checked task rules (besides the prose rules in the prompt).
+struct TaskRules {
+  bool positive_components = false;  // every reward component must be >= 0
+};
+
+// The four parts of the zero-shot prompt, in the task's own words.
+struct PromptParts {
+  std::string environment;         // what the robot and the scene are
+  std::vector<std::string> goals;  // numbered task goals
+  std::vector<std::string> rules;  // task-specific rules (common ones are added by llm/)
+};
+
+// One success goal: an STL formula over the observables.
+struct Goal {
+  std::string name;     // "Goal 1"
+  std::string text;     // what it means in words
+  std::string formula;  // STL text, e.g. "eventually[0, 7](norm(copter_pos - target_pos) <= 0.2)"
+  int line = 0;         // where the formula starts in the task file (for diagnostics)
+};
+
+// How a metric's per-step values are reduced to one number.
+enum class MetricAggregate {
+  kMean,  // mean over every step of every trial (the default)
+  kMax,   // maximum over the steps of each trial, then mean over trials
+  kMin,   // minimum over the steps of each trial, then mean over trials
+};
+
+// One objective metric for the feedback: an expression averaged over all steps.
+struct Metric {
+  std::string name;  // "distance_to_target"
+  std::string text;  // the feedback line's label
+  std::string expr;  // expression over the observables, in the STL predicate syntax
+  int line = 0;
+  MetricAggregate aggregate = MetricAggregate::kMean;  // `aggregate = "max"` in the file
+};
+
+// A value in a free-form section ([env], [ppo]).
+using Value = std::variant<bool, double, std::string, std::vector<double>>;
+using ValueMap = std::map<std::string, Value>;
+
+struct TaskSpec {
+  std::string id;                       // "<robot>/<task>"
+  std::string robot;                    // "quadcopter" | "quadruped" | "manipulator"
+  std::string title;                    // "Quadcopter hovering"
+  std::filesystem::path path;           // the .toml file it was read from
+  std::filesystem::path manual_reward;  // absolute path of the manual reward, if any
+  PromptParts prompt;
+  std::vector<Observable> observables;
+  TaskRules rules;
+  ValueMap env;                 // [env]: simulation settings, read by sim/
+  std::vector<Goal> goals;      // [[success.goals]]
+  std::vector<Metric> metrics;  // [[metrics]]
+  ValueMap ppo;                 // [ppo]: training hyperparameters, read by rl/
+
+  const Observable* FindObservable(std::string_view name) const;
+};
+
+// A problem found while reading a task file.
+struct TaskError {
+  std::string file;
+  int line = 0;  // 1-based; 0 when unknown
+  int column = 0;
+  std::string message;  // lowercase, no trailing period
+};
+
+struct LoadResult {
+  std::optional<TaskSpec> spec;  // set when errors is empty
+  std::vector<TaskError> errors;
+};
+
+// The folder holding the shipped task files. Resolution order: the
+// REWARDC_TASKS_DIR environment variable, then the source tree's tasks/
+// folder compiled in at build time.
+std::filesystem::path TasksDir();
+
+// Loads a task by id ("quadcopter/hovering") or by a path to a .toml file.
+LoadResult LoadTask(std::string_view id_or_path);
+// Loads a task from TOML text (file is used for locations only).
+LoadResult LoadTaskFromString(std::string_view text, std::string file);
+
+// Ids of every shipped task, sorted.
+std::vector<std::string> ListTaskIds();
+
+// The observable's type as the task file spells it: "float", "vec3", "quat".
+std::string ObsTypeName(const Observable& obs);
+
+// "file:line:col: error: message" (line and column left out when unknown).
+std::string ToString(const TaskError& error);
+
+}  // namespace rewardc::tasks

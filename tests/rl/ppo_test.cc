@@ -1,0 +1,196 @@
+#include "rl/ppo.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+#include <vector>
+
+#include "rl/policy_file.h"
+#include "sim/pendulum.h"
+
+namespace rewardc::rl {
+namespace {
+
+// A small, fast configuration for the pendulum.
+PpoConfig PendulumConfig(int64_t total_steps) {
+  PpoConfig c;
+  c.total_steps = total_steps;
+  c.rollout_steps = 64;
+  c.gamma = 0.95;
+  c.learning_epochs = 4;
+  c.mini_batches = 4;
+  c.learning_rate = 1e-3;
+  c.kl_threshold = 0.016;
+  c.value_loss_scale = 1.0;
+  c.reward_scale = 0.1;
+  c.network.hidden = {32, 32};
+  c.grad_chunk_size = 64;
+  return c;
+}
+
+// Mean return of the deterministic policy over episodes from fixed starts.
+double EvaluateReturn(const Policy& policy, int episodes) {
+  sim::PendulumEnv env(sim::PendulumOptions{.num_envs = episodes});
+  sim::PendulumGymReward reward(env.layout());
+  env.Reset(12345);
+  std::vector<float> actions(episodes);
+  std::vector<double> r(episodes);
+  double total = 0.0;
+  ActScratch scratch;
+  for (int t = 0; t < env.max_episode_steps(); ++t) {
+    Act(policy, env.policy_obs(), episodes, actions, scratch);
+    env.Step(actions);
+    reward.Evaluate(env.observables(), r, {});
+    for (double v : r) total += v;
+  }
+  return total / episodes;
+}
+
+TEST(PpoTest, ValidatorNamesTheBadField) {
+  EXPECT_EQ(ValidatePpoConfig(PpoConfig{}), "");
+  PpoConfig c;
+  c.gamma = 1.5;
+  EXPECT_NE(ValidatePpoConfig(c).find("`gamma`"), std::string::npos);
+  c = PpoConfig{};
+  c.learning_rate = 0.0;
+  EXPECT_NE(ValidatePpoConfig(c).find("`learning_rate`"), std::string::npos);
+  c = PpoConfig{};
+  c.mini_batches = 3;
+  EXPECT_EQ(ValidatePpoConfig(c), "");
+  EXPECT_NE(ValidatePpoConfig(c, 4).find("`mini_batches`"), std::string::npos);  // 3 ∤ 128
+  c = PpoConfig{};
+  c.network.activation = Activation::kIdentity;
+  EXPECT_NE(ValidatePpoConfig(c).find("activation"), std::string::npos);
+  c = PpoConfig{};
+  c.reward_scale = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_NE(ValidatePpoConfig(c).find("`reward_scale`"), std::string::npos);
+}
+
+TEST(PpoTest, TrainReturnsTheValidationError) {
+  sim::PendulumEnv env(sim::PendulumOptions{.num_envs = 3});
+  sim::PendulumGymReward reward(env.layout());
+  PpoConfig c = PendulumConfig(1000);
+  c.mini_batches = 5;  // 64 * 3 = 192 is not a multiple of 5
+  Rng rng(1);
+  const TrainResult result = Train(env, reward, c, rng);
+  EXPECT_FALSE(result.ok());
+  EXPECT_NE(result.error.find("`mini_batches`"), std::string::npos);
+}
+
+TrainResult ShortRun(int threads, bool shared) {
+  sim::PendulumEnv env(sim::PendulumOptions{.num_envs = 4});
+  sim::PendulumGymReward reward(env.layout());
+  PpoConfig c = PendulumConfig(4 * 64 * 4);  // 4 iterations
+  c.num_threads = threads;
+  c.grad_chunk_size = 16;  // 64-sample minibatches in 4 chunks
+  c.network.shared = shared;
+  c.entropy_loss_scale = 0.001;
+  Rng rng(99);
+  return Train(env, reward, c, rng);
+}
+
+TEST(PpoTest, BitIdenticalAcrossThreadCounts) {
+  for (bool shared : {false, true}) {
+    const TrainResult one = ShortRun(1, shared);
+    const TrainResult two = ShortRun(2, shared);
+    ASSERT_TRUE(one.ok()) << one.error;
+    ASSERT_TRUE(two.ok()) << two.error;
+    EXPECT_EQ(one.policy.model.params(), two.policy.model.params());
+    EXPECT_EQ(SerializePolicy(one.policy), SerializePolicy(two.policy));
+    ASSERT_EQ(one.curve.rows.size(), two.curve.rows.size());
+    for (size_t i = 0; i < one.curve.rows.size(); ++i) {
+      EXPECT_EQ(one.curve.rows[i].components, two.curve.rows[i].components);
+    }
+    // and training changed the parameters at all
+    Rng rng(99);
+    ActorCritic fresh(3, 1, one.policy.model.config());
+    fresh.Initialize(rng);
+    EXPECT_NE(fresh.params(), one.policy.model.params());
+  }
+}
+
+TEST(PpoTest, SummaryAndCurveDescribeTheRun) {
+  sim::PendulumEnv env(sim::PendulumOptions{.num_envs = 2});
+  sim::PendulumGymReward reward(env.layout());
+  PpoConfig c = PendulumConfig(2 * 64 * 10);  // 10 iterations, 1280 steps
+  int calls = 0;
+  int64_t last_step = 0;
+  Rng rng(5);
+  const TrainResult result = Train(env, reward, c, rng, [&](const TrainProgress& p) {
+    ++calls;
+    EXPECT_GT(p.step, last_step);
+    last_step = p.step;
+    EXPECT_EQ(p.iterations, 10);
+  });
+  ASSERT_TRUE(result.ok()) << result.error;
+  EXPECT_EQ(calls, 10);
+  const TrainSummary& s = result.summary;
+  EXPECT_EQ(s.total_steps, 1280);
+  EXPECT_EQ(s.iterations, 10);
+  EXPECT_EQ(s.episodes, 6);  // 2 envs x 3 complete 200-step episodes in 640 steps each
+  EXPECT_DOUBLE_EQ(s.mean_episode_length, 200.0);
+  ASSERT_EQ(s.component_names.size(), 3u);
+  // the components add up to the per-step reward; the reward is negative
+  double per_step = 0.0;
+  for (double v : s.component_means) per_step += v;
+  EXPECT_LT(per_step, 0.0);
+  ASSERT_EQ(result.curve.rows.size(), 10u);
+  EXPECT_TRUE(std::isnan(result.curve.rows[0].episode_reward));  // no episode ended yet
+  EXPECT_FALSE(std::isnan(result.curve.rows[9].episode_reward));
+  EXPECT_EQ(s.nonfinite_rewards, 0);
+  EXPECT_EQ(s.skipped_updates, 0);
+  EXPECT_GT(s.final_learning_rate, 0.0);
+}
+
+// Not finite rewards are counted and replaced, and training goes on.
+class NanReward final : public runtime::RewardFunction {
+ public:
+  const std::vector<std::string>& component_names() const override { return names_; }
+  void Evaluate(const runtime::ObsBatch& obs, std::span<double> rewards,
+                std::span<double>) override {
+    for (int e = 0; e < obs.size(); ++e) rewards[e] = e == 0 ? std::nan("") : -1.0;
+  }
+
+ private:
+  std::vector<std::string> names_;
+};
+
+TEST(PpoTest, NonFiniteRewardsAreCounted) {
+  sim::PendulumEnv env(sim::PendulumOptions{.num_envs = 2});
+  NanReward reward;
+  Rng rng(5);
+  const TrainResult result = Train(env, reward, PendulumConfig(256), rng);
+  ASSERT_TRUE(result.ok()) << result.error;
+  EXPECT_EQ(result.summary.nonfinite_rewards, 128);  // env 0 on each of 2 x 64 steps
+  for (float p : result.policy.model.params()) ASSERT_TRUE(std::isfinite(p));
+}
+
+TEST(PpoTest, PendulumLearnsInAShortRun) {
+  // untrained policy against a policy trained for 60k steps, on the same starts;
+  // the settings of bench/pendulum_reproduce.cc
+  sim::PendulumEnv env(sim::PendulumOptions{.num_envs = 8});
+  sim::PendulumGymReward reward(env.layout());
+  PpoConfig c = PendulumConfig(60'000);
+  c.rollout_steps = 128;
+  c.mini_batches = 8;
+  c.kl_adaptive_lr = false;
+  c.grad_chunk_size = 128;
+  c.network.hidden = {64, 64};
+  Rng rng(2024);
+  const TrainResult trained = Train(env, reward, c, rng);
+  ASSERT_TRUE(trained.ok()) << trained.error;
+  Rng fresh_rng(2024);
+  Policy untrained;
+  untrained.model = ActorCritic(3, 1, c.network);
+  untrained.model.Initialize(fresh_rng);
+  untrained.obs_normalizer = RunningNormalizer(3);
+  untrained.value_normalizer = RunningNormalizer(1);
+  const double before = EvaluateReturn(untrained, 32);
+  const double after = EvaluateReturn(trained.policy, 32);
+  // a random-ish policy scores about -1200; learning must clearly beat it
+  EXPECT_GT(after, before + 300.0) << "before " << before << " after " << after;
+}
+
+}  // namespace
+}  // namespace rewardc::rl

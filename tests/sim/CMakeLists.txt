@@ -1,0 +1,2 @@
+file(GLOB SIM_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cc)
+rewardc_add_test(sim_tests SOURCES ${SIM_TEST_SOURCES} LIBS rewardc_sim)

@@ -1,0 +1,512 @@
+// Tests for tasks/task_spec: the nine shipped task files, and one test per
+// class of malformed input, each checking the reported line.
+#include "tasks/task_spec.h"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <cctype>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <set>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace rewardc::tasks {
+namespace {
+
+namespace fs = std::filesystem;
+using ::testing::ElementsAreArray;
+using ::testing::HasSubstr;
+
+// --- shipped tasks -----------------------------------------------------------
+
+const std::vector<std::string> kShippedIds = {
+    "manipulator/ball_balancing", "manipulator/ball_catching",    "manipulator/ball_pushing",
+    "quadcopter/hovering",        "quadcopter/velocity_tracking", "quadcopter/wind_field",
+    "quadruped/running",          "quadruped/velocity_tracking",  "quadruped/walking_to_target",
+};
+
+// The observables each task declares, as the paper's prompts name them
+// (corpus/paper/README.md), with their types in this project's spelling.
+using ObsList = std::vector<std::pair<std::string, std::string>>;
+const std::map<std::string, ObsList>& PaperObservables() {
+  static const ObsList kQuadruped = {{"robot_pos", "vec3"},
+                                     {"robot_rot", "quat"},
+                                     {"robot_linvel", "vec3"},
+                                     {"robot_angvel", "vec3"},
+                                     {"actions", "vec12"}};
+  static const auto kWith = [](ObsList list, std::pair<std::string, std::string> extra) {
+    list.push_back(std::move(extra));
+    return list;
+  };
+  static const ObsList kCopterTarget = {{"copter_pos", "vec3"}, {"copter_rot", "quat"},
+                                        {"target_pos", "vec3"}, {"copter_angvels", "vec3"},
+                                        {"actions", "vec4"},    {"copter_linvels", "vec3"}};
+  static const std::map<std::string, ObsList> kTable = {
+      {"manipulator/ball_catching",
+       {{"ball_pos", "vec3"},
+        {"ball_vel", "vec3"},
+        {"container_pos", "vec3"},
+        {"container_rot", "quat"}}},
+      {"manipulator/ball_balancing",
+       {{"ball_pos", "vec3"}, {"ball_vel", "vec3"}, {"tray_pos", "vec3"}, {"tray_rot", "quat"}}},
+      {"manipulator/ball_pushing",
+       {{"gripper_pos", "vec3"}, {"ball_pos", "vec3"}, {"hole_pos", "vec3"}, {"ball_vel", "vec3"}}},
+      {"quadruped/velocity_tracking", kWith(kQuadruped, {"target_vel", "vec3"})},
+      {"quadruped/running", kQuadruped},
+      {"quadruped/walking_to_target", kWith(kQuadruped, {"target_pos", "vec3"})},
+      {"quadcopter/hovering", kCopterTarget},
+      {"quadcopter/wind_field", kCopterTarget},
+      {"quadcopter/velocity_tracking",
+       {{"copter_pos", "vec3"},
+        {"copter_rot", "quat"},
+        {"target_vel", "vec3"},
+        {"copter_angvels", "vec3"},
+        {"actions", "vec4"},
+        {"copter_linvels", "vec3"}}},
+  };
+  return kTable;
+}
+
+std::string Render(const LoadResult& result) {
+  std::string out;
+  for (const TaskError& e : result.errors) out += ToString(e) + "\n";
+  return out;
+}
+
+// Identifiers in an STL formula or metric expression.
+std::set<std::string> Identifiers(const std::string& text) {
+  std::set<std::string> out;
+  for (size_t i = 0; i < text.size();) {
+    if (std::isalpha(static_cast<unsigned char>(text[i])) || text[i] == '_') {
+      size_t j = i;
+      while (j < text.size() &&
+             (std::isalnum(static_cast<unsigned char>(text[j])) || text[j] == '_')) {
+        ++j;
+      }
+      out.insert(text.substr(i, j - i));
+      i = j;
+    } else {
+      ++i;
+    }
+  }
+  return out;
+}
+
+TEST(ShippedTasks, ListTaskIdsListsTheNineTasks) {
+  EXPECT_THAT(ListTaskIds(), ElementsAreArray(kShippedIds));
+}
+
+TEST(ShippedTasks, EveryTaskLoadsWithoutErrors) {
+  for (const std::string& id : kShippedIds) {
+    SCOPED_TRACE(id);
+    const LoadResult result = LoadTask(id);
+    ASSERT_TRUE(result.errors.empty()) << Render(result);
+    ASSERT_TRUE(result.spec.has_value());
+    const TaskSpec& spec = *result.spec;
+    EXPECT_EQ(spec.id, id);
+    EXPECT_EQ(spec.robot, id.substr(0, id.find('/')));
+    EXPECT_FALSE(spec.title.empty());
+    EXPECT_TRUE(spec.path.is_absolute());
+    EXPECT_EQ(spec.path.filename(), fs::path(id).filename().string() + ".toml");
+    EXPECT_FALSE(spec.prompt.environment.empty());
+    EXPECT_FALSE(spec.prompt.goals.empty());
+    EXPECT_TRUE(spec.manual_reward.is_absolute());
+    EXPECT_TRUE(fs::is_regular_file(spec.manual_reward)) << spec.manual_reward;
+    EXPECT_GE(spec.goals.size(), 2u);
+    EXPECT_GE(spec.metrics.size(), 5u);
+    EXPECT_TRUE(spec.ppo.empty()) << "[ppo] is filled by rl/, not by the task author";
+    EXPECT_TRUE(spec.env.count("control_hz")) << "sim/ needs the control rate";
+    EXPECT_TRUE(spec.env.count("episode_seconds")) << "sim/ needs the episode length";
+  }
+}
+
+TEST(ShippedTasks, ObservablesMatchThePaperTable) {
+  for (const auto& [id, expected] : PaperObservables()) {
+    SCOPED_TRACE(id);
+    const LoadResult result = LoadTask(id);
+    ASSERT_TRUE(result.spec.has_value()) << Render(result);
+    ObsList actual;
+    for (const Observable& obs : result.spec->observables) {
+      actual.emplace_back(obs.name, ObsTypeName(obs));
+      EXPECT_FALSE(obs.meaning.empty()) << obs.name;
+      if (obs.kind == ObsKind::kQuaternion) {
+        EXPECT_THAT(obs.invariant, HasSubstr("w, x, y, z")) << obs.name;
+      }
+    }
+    EXPECT_EQ(actual, expected);
+  }
+}
+
+TEST(ShippedTasks, OnlyWalkingToTargetRequiresPositiveComponents) {
+  for (const std::string& id : kShippedIds) {
+    const LoadResult result = LoadTask(id);
+    ASSERT_TRUE(result.spec.has_value()) << Render(result);
+    const bool walking = id == "quadruped/walking_to_target";
+    EXPECT_EQ(result.spec->rules.positive_components, walking) << id;
+    if (walking) {
+      ASSERT_EQ(result.spec->prompt.rules.size(), 1u);
+      EXPECT_THAT(result.spec->prompt.rules[0], HasSubstr("positive"));
+    }
+  }
+}
+
+// Formulas and metrics may only name observables, `actions` (which the
+// evaluator always records) and the words of the formula syntax.
+TEST(ShippedTasks, FormulasAndMetricsNameOnlyKnownIdentifiers) {
+  const std::set<std::string> keywords = {"always", "eventually", "and", "or",  "not", "norm",
+                                          "abs",    "mean",       "sum", "min", "max", "actions"};
+  for (const std::string& id : kShippedIds) {
+    SCOPED_TRACE(id);
+    const LoadResult result = LoadTask(id);
+    ASSERT_TRUE(result.spec.has_value()) << Render(result);
+    const TaskSpec& spec = *result.spec;
+    std::vector<std::string> texts;
+    for (const Goal& g : spec.goals) {
+      texts.push_back(g.formula);
+      EXPECT_GT(g.line, 0);
+      EXPECT_TRUE(g.formula.rfind("always[", 0) == 0 || g.formula.rfind("eventually[", 0) == 0)
+          << g.formula;
+    }
+    for (const Metric& m : spec.metrics) texts.push_back(m.expr);
+    for (const std::string& text : texts) {
+      for (const std::string& word : Identifiers(text)) {
+        EXPECT_TRUE(keywords.count(word) || spec.FindObservable(word) != nullptr)
+            << "`" << word << "` in `" << text << "`";
+      }
+    }
+  }
+}
+
+TEST(ShippedTasks, EnvCarriesThePaperRanges) {
+  const LoadResult wind = LoadTask("quadcopter/wind_field");
+  ASSERT_TRUE(wind.spec.has_value()) << Render(wind);
+  EXPECT_EQ(std::get<double>(wind.spec->env.at("wind_x_min")), 0.2);
+  EXPECT_EQ(std::get<double>(wind.spec->env.at("wind_x_max")), 0.6);
+  EXPECT_EQ(std::get<std::vector<double>>(wind.spec->env.at("target_x")),
+            (std::vector<double>{1.0, 2.0}));
+  const LoadResult walking = LoadTask("quadruped/walking_to_target");
+  ASSERT_TRUE(walking.spec.has_value()) << Render(walking);
+  EXPECT_EQ(std::get<std::vector<double>>(walking.spec->env.at("target_x")),
+            (std::vector<double>{1.0, 3.0}));
+  const LoadResult running = LoadTask("quadruped/running");
+  ASSERT_TRUE(running.spec.has_value()) << Render(running);
+  bool has_max = false;
+  for (const Metric& m : running.spec->metrics) has_max |= m.aggregate == MetricAggregate::kMax;
+  EXPECT_TRUE(has_max) << "running reports the maximum forward speed";
+}
+
+// --- the loader on small texts -----------------------------------------------
+
+// A minimal valid task. Line numbers matter: tests below edit single lines.
+constexpr const char* kMinimal = R"toml(id = "toy/reach"
+robot = "toy"
+title = "Toy reach"
+
+[prompt]
+environment = "a point moves in a plane"
+goals = ["reach the target"]
+
+[[observables]]
+name = "pos"
+type = "vec2"
+meaning = "position"
+
+[[observables]]
+name = "rot"
+type = "quat"
+meaning = "orientation"
+
+[env]
+control_hz = 50
+flag = true
+start = [0, 1.5]
+mode = "fast"
+
+[[success.goals]]
+name = "Goal 1"
+text = "reach"
+formula = "eventually[0, 5](norm(pos) <= 0.1)"
+
+[[metrics]]
+name = "distance"
+text = "average distance"
+expr = "norm(pos)"
+)toml";
+
+// kMinimal with line `line` (1-based) replaced by `text` (may hold newlines).
+std::string WithLine(int line, const std::string& text) {
+  std::string out;
+  int current = 1;
+  size_t start = 0;
+  const std::string src = kMinimal;
+  while (start < src.size()) {
+    size_t end = src.find('\n', start);
+    if (end == std::string::npos) end = src.size();
+    out += current == line ? text : src.substr(start, end - start);
+    out += "\n";
+    start = end + 1;
+    ++current;
+  }
+  return out;
+}
+
+// Loads `text` and expects exactly one error, on `line`, whose message holds `fragment`.
+void ExpectOneError(const std::string& text, int line, const std::string& fragment) {
+  const LoadResult result = LoadTaskFromString(text, "memory.toml");
+  EXPECT_FALSE(result.spec.has_value());
+  ASSERT_EQ(result.errors.size(), 1u) << Render(result);
+  const TaskError& e = result.errors[0];
+  EXPECT_EQ(e.file, "memory.toml");
+  EXPECT_EQ(e.line, line) << e.message;
+  EXPECT_GT(e.column, 0) << e.message;
+  EXPECT_THAT(e.message, HasSubstr(fragment));
+  EXPECT_FALSE(e.message.empty());
+  EXPECT_NE(e.message.back(), '.');
+  EXPECT_FALSE(std::isupper(static_cast<unsigned char>(e.message[0]))) << e.message;
+}
+
+TEST(LoadTaskFromString, MinimalTaskLoads) {
+  const LoadResult result = LoadTaskFromString(kMinimal, "memory.toml");
+  ASSERT_TRUE(result.errors.empty()) << Render(result);
+  const TaskSpec& spec = *result.spec;
+  EXPECT_EQ(spec.id, "toy/reach");
+  EXPECT_EQ(spec.prompt.goals, std::vector<std::string>{"reach the target"});
+  ASSERT_EQ(spec.observables.size(), 2u);
+  EXPECT_EQ(spec.observables[0].kind, ObsKind::kVector);
+  EXPECT_EQ(spec.observables[0].dim, 2);
+  EXPECT_EQ(spec.observables[1].kind, ObsKind::kQuaternion);
+  EXPECT_EQ(spec.observables[1].dim, 4);
+  EXPECT_THAT(spec.observables[1].invariant, HasSubstr("w, x, y, z"));
+  ASSERT_NE(spec.FindObservable("rot"), nullptr);
+  EXPECT_EQ(spec.FindObservable("rot")->name, "rot");
+  EXPECT_EQ(spec.FindObservable("nope"), nullptr);
+  EXPECT_FALSE(spec.rules.positive_components);
+  EXPECT_TRUE(spec.manual_reward.empty());
+  EXPECT_EQ(std::get<double>(spec.env.at("control_hz")), 50.0);
+  EXPECT_EQ(std::get<bool>(spec.env.at("flag")), true);
+  EXPECT_EQ(std::get<std::vector<double>>(spec.env.at("start")), (std::vector<double>{0, 1.5}));
+  EXPECT_EQ(std::get<std::string>(spec.env.at("mode")), "fast");
+  ASSERT_EQ(spec.goals.size(), 1u);
+  EXPECT_EQ(spec.goals[0].line, 28);
+  EXPECT_EQ(spec.goals[0].formula, "eventually[0, 5](norm(pos) <= 0.1)");
+  ASSERT_EQ(spec.metrics.size(), 1u);
+  EXPECT_EQ(spec.metrics[0].line, 33);
+  EXPECT_EQ(spec.metrics[0].aggregate, MetricAggregate::kMean);
+  EXPECT_TRUE(spec.ppo.empty());
+}
+
+TEST(LoadTaskFromString, ObservableTypes) {
+  const std::map<std::string, std::pair<ObsKind, int>> good = {
+      {"float", {ObsKind::kScalar, 1}},    {"vec1", {ObsKind::kVector, 1}},
+      {"vec3", {ObsKind::kVector, 3}},     {"vec12", {ObsKind::kVector, 12}},
+      {"quat", {ObsKind::kQuaternion, 4}},
+  };
+  for (const auto& [type, kind_dim] : good) {
+    const LoadResult result =
+        LoadTaskFromString(WithLine(11, "type = \"" + type + "\""), "memory.toml");
+    ASSERT_TRUE(result.spec.has_value()) << type << "\n" << Render(result);
+    EXPECT_EQ(result.spec->observables[0].kind, kind_dim.first) << type;
+    EXPECT_EQ(result.spec->observables[0].dim, kind_dim.second) << type;
+    EXPECT_EQ(ObsTypeName(result.spec->observables[0]), type);
+  }
+  for (const std::string type : {"vec", "vec0", "vec03", "vector3", "vec3x", "double", "vec999"}) {
+    SCOPED_TRACE(type);
+    ExpectOneError(WithLine(11, "type = \"" + type + "\""), 11, "unknown observable type");
+  }
+}
+
+TEST(LoadTaskFromString, TomlSyntaxError) {
+  ExpectOneError(WithLine(3, "title = Toy reach"), 3, "invalid toml");
+  ExpectOneError(WithLine(7, "goals = [\"a\",, ]"), 7, "invalid toml");
+}
+
+TEST(LoadTaskFromString, DuplicateTomlKeyIsASyntaxError) {
+  ExpectOneError(WithLine(3, "title = \"a\"\ntitle = \"b\""), 4, "invalid toml");
+}
+
+TEST(LoadTaskFromString, MissingRequiredKeys) {
+  ExpectOneError(WithLine(1, ""), 1, "missing required key `id`");
+  ExpectOneError(WithLine(2, ""), 1, "missing required key `robot`");
+  ExpectOneError(WithLine(3, ""), 1, "missing required key `title`");
+  ExpectOneError(WithLine(6, ""), 5, "missing required key `environment` in [prompt]");
+  ExpectOneError(WithLine(7, ""), 5, "missing required key `goals` in [prompt]");
+  ExpectOneError(WithLine(10, ""), 9, "missing required key `name` in observable 1");
+  ExpectOneError(WithLine(11, ""), 9, "missing required key `type` in observable 1");
+  ExpectOneError(WithLine(28, ""), 25, "missing required key `formula` in success goal 1");
+  ExpectOneError(WithLine(33, ""), 30, "missing required key `expr` in metric 1");
+}
+
+TEST(LoadTaskFromString, MissingSections) {
+  // Without the [prompt] header its keys land at the top level (unknown keys too).
+  const LoadResult result = LoadTaskFromString(WithLine(5, ""), "memory.toml");
+  EXPECT_FALSE(result.spec.has_value());
+  EXPECT_THAT(Render(result), HasSubstr("missing required key `prompt`"));
+
+  std::string text = kMinimal;
+  const size_t first = text.find("[[observables]]");
+  const size_t env = text.find("[env]");
+  text.erase(first, env - first);
+  const LoadResult no_obs = LoadTaskFromString(text, "memory.toml");
+  ASSERT_EQ(no_obs.errors.size(), 1u) << Render(no_obs);
+  EXPECT_EQ(no_obs.errors[0].line, 1);
+  EXPECT_THAT(no_obs.errors[0].message, HasSubstr("missing required key `observables`"));
+}
+
+TEST(LoadTaskFromString, WrongValueTypes) {
+  ExpectOneError(WithLine(3, "title = 3"), 3, "`title` must be a string, not an integer");
+  ExpectOneError(WithLine(6, "environment = [\"a\"]"), 6,
+                 "`environment` in [prompt] must be a string, not an array");
+  ExpectOneError(WithLine(7, "goals = [\"a\", 2]"), 7, "must be strings, not an integer");
+  ExpectOneError(WithLine(7, "goals = \"a\""), 7, "must be an array of strings");
+  ExpectOneError(WithLine(11, "type = 3"), 11, "`type` in observable 1 must be a string");
+  ExpectOneError(std::string(kMinimal) + "[rules]\npositive_components = \"yes\"\n", 35,
+                 "`positive_components` in [rules] must be a boolean, not a string");
+}
+
+TEST(LoadTaskFromString, EnvValuesMustBeSimple) {
+  ExpectOneError(WithLine(22, "start = [0, \"one\"]"), 22,
+                 "elements of `start` in [env] must be numbers");
+  ExpectOneError(WithLine(22, "start = { x = 1 }"), 22, "`start` in [env] must be");
+  ExpectOneError(WithLine(22, "start = 1979-05-27"), 22, "not a date");
+}
+
+TEST(LoadTaskFromString, DuplicateObservableNames) {
+  ExpectOneError(WithLine(15, "name = \"pos\""), 15,
+                 "duplicate observable name `pos` (first declared on line 10)");
+}
+
+TEST(LoadTaskFromString, ObservableNameMustBeAnIdentifier) {
+  ExpectOneError(WithLine(10, "name = \"my pos\""), 10, "not an identifier");
+}
+
+TEST(LoadTaskFromString, UnknownKeys) {
+  const LoadResult result =
+      LoadTaskFromString(WithLine(3, "title = \"x\"\nextra = 1"), "memory.toml");
+  ASSERT_EQ(result.errors.size(), 1u) << Render(result);
+  EXPECT_EQ(result.errors[0].line, 4);
+  EXPECT_THAT(result.errors[0].message, HasSubstr("unknown key `extra`"));
+  ExpectOneError(WithLine(12, "meaning = \"p\"\nunits = \"m\""), 13,
+                 "unknown key `units` in observable 1; did you mean `unit`?");
+  ExpectOneError(WithLine(7, "goals = [\"g\"]\nrule = []"), 8, "unknown key `rule` in [prompt]");
+}
+
+TEST(LoadTaskFromString, UnknownKeyWithMissingKeyGivesBothErrors) {
+  const LoadResult result = LoadTaskFromString(WithLine(3, "titel = \"Toy reach\""), "memory.toml");
+  ASSERT_EQ(result.errors.size(), 2u) << Render(result);
+  EXPECT_EQ(result.errors[0].line, 1);
+  EXPECT_THAT(result.errors[0].message, HasSubstr("missing required key `title`"));
+  EXPECT_EQ(result.errors[1].line, 3);
+  EXPECT_EQ(result.errors[1].column, 1);
+  EXPECT_THAT(result.errors[1].message, HasSubstr("unknown key `titel`; did you mean `title`?"));
+}
+
+TEST(LoadTaskFromString, IdMustMatchTheFileLocation) {
+  const LoadResult ok = LoadTaskFromString(kMinimal, "some/where/toy/reach.toml");
+  EXPECT_TRUE(ok.errors.empty()) << Render(ok);
+  const LoadResult bad = LoadTaskFromString(kMinimal, "some/where/toy/reaching.toml");
+  ASSERT_EQ(bad.errors.size(), 1u) << Render(bad);
+  EXPECT_EQ(bad.errors[0].line, 1);
+  EXPECT_THAT(bad.errors[0].message, HasSubstr("does not match the file's location"));
+  EXPECT_THAT(bad.errors[0].message, HasSubstr("`toy/reaching`"));
+  ExpectOneError(WithLine(1, "id = \"reach\""), 1, "must have the form `<robot>/<task>`");
+  ExpectOneError(WithLine(2, "robot = \"other\""), 2, "robot `other` does not match");
+}
+
+TEST(LoadTaskFromString, ManualRewardMustExist) {
+  ExpectOneError(WithLine(3, "title = \"t\"\nmanual_reward = \"missing_manual.py\""), 4,
+                 "manual reward file");
+}
+
+TEST(LoadTaskFromString, GoalsAndMetrics) {
+  ExpectOneError(std::string(kMinimal) +
+                     "\n[[success.goals]]\nname = \"Goal 1\"\ntext = \"t\"\nformula = \"f\"\n",
+                 36, "duplicate goal name `Goal 1` (first declared on line 26)");
+  ExpectOneError(WithLine(33, "expr = \"norm(pos)\"\naggregate = \"median\""), 34,
+                 "unknown aggregate `median`");
+  const LoadResult max =
+      LoadTaskFromString(WithLine(33, "expr = \"pos[0]\"\naggregate = \"max\""), "memory.toml");
+  ASSERT_TRUE(max.spec.has_value()) << Render(max);
+  EXPECT_EQ(max.spec->metrics[0].aggregate, MetricAggregate::kMax);
+  ExpectOneError(WithLine(28, "formula = \"f\"\nformla = \"g\""), 29,
+                 "unknown key `formla` in success goal 1; did you mean `formula`?");
+}
+
+TEST(LoadTaskFromString, NeverThrowsOnOddInput) {
+  for (const std::string& text : {std::string(), std::string("\0\xff\xfe", 3), std::string("[[["),
+                                  std::string("id = \"\xc3\x28\"")}) {
+    LoadResult result;
+    EXPECT_NO_THROW(result = LoadTaskFromString(text, "odd.toml"));
+    EXPECT_FALSE(result.spec.has_value());
+    EXPECT_FALSE(result.errors.empty());
+  }
+}
+
+// --- files on disk -------------------------------------------------------------
+
+class TempTasksDir : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    root_ =
+        fs::temp_directory_path() /
+        ("rewardc_tasks_test_" + std::to_string(::testing::UnitTest::GetInstance()->random_seed()) +
+         "_" + ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(root_);
+    fs::create_directories(root_ / "toy");
+  }
+  void TearDown() override {
+    unsetenv("REWARDC_TASKS_DIR");
+    fs::remove_all(root_);
+  }
+  void Write(const fs::path& path, const std::string& text) { std::ofstream(root_ / path) << text; }
+  fs::path root_;
+};
+
+TEST_F(TempTasksDir, ManualRewardResolvesRelativeToTheTaskFile) {
+  Write("toy/reach_manual.py", "import numpy as np\n");
+  Write("toy/reach.toml", WithLine(3, "title = \"t\"\nmanual_reward = \"reach_manual.py\""));
+  const LoadResult result = LoadTask((root_ / "toy/reach.toml").string());
+  ASSERT_TRUE(result.spec.has_value()) << Render(result);
+  EXPECT_TRUE(result.spec->manual_reward.is_absolute());
+  EXPECT_EQ(result.spec->manual_reward,
+            fs::absolute(root_ / "toy/reach_manual.py").lexically_normal());
+  EXPECT_EQ(result.spec->path, fs::absolute(root_ / "toy/reach.toml").lexically_normal());
+}
+
+TEST_F(TempTasksDir, EnvironmentVariableChoosesTheTasksDir) {
+  Write("toy/reach.toml", kMinimal);
+  Write("toy/notes.txt", "not a task");
+  setenv("REWARDC_TASKS_DIR", root_.c_str(), 1);
+  EXPECT_EQ(TasksDir(), root_);
+  EXPECT_THAT(ListTaskIds(), ElementsAreArray({"toy/reach"}));
+  const LoadResult by_id = LoadTask("toy/reach");
+  ASSERT_TRUE(by_id.spec.has_value()) << Render(by_id);
+  EXPECT_EQ(by_id.spec->id, "toy/reach");
+}
+
+TEST_F(TempTasksDir, UnknownIdAndMissingFileAreErrors) {
+  setenv("REWARDC_TASKS_DIR", root_.c_str(), 1);
+  const LoadResult unknown = LoadTask("toy/nothing");
+  ASSERT_EQ(unknown.errors.size(), 1u);
+  EXPECT_THAT(unknown.errors[0].message, HasSubstr("unknown task `toy/nothing`"));
+  const LoadResult missing = LoadTask((root_ / "toy/nothing.toml").string());
+  ASSERT_EQ(missing.errors.size(), 1u);
+  EXPECT_THAT(missing.errors[0].message, HasSubstr("cannot open task file"));
+}
+
+TEST_F(TempTasksDir, ErrorsInAFileNameTheFile) {
+  Write("toy/reach.toml", WithLine(11, "type = \"vec\""));
+  const fs::path path = root_ / "toy/reach.toml";
+  const LoadResult result = LoadTask(path.string());
+  ASSERT_EQ(result.errors.size(), 1u) << Render(result);
+  EXPECT_EQ(result.errors[0].file, fs::absolute(path).lexically_normal().string());
+  EXPECT_EQ(ToString(result.errors[0]),
+            result.errors[0].file + ":11:8: error: " + result.errors[0].message);
+}
+
+}  // namespace
+}  // namespace rewardc::tasks
