@@ -1,5 +1,11 @@
 # benchmarks: programs that print a table and write JSON (never timed tests).
 
+# check_bench: front-end speed on the paper corpus (or the shipped manual rewards).
+add_executable(check_bench check_bench.cc)
+rewardc_target_defaults(check_bench)
+target_compile_definitions(check_bench PRIVATE REWARDC_SOURCE_DIR="${PROJECT_SOURCE_DIR}" REWARDC_BINARY_DIR="${PROJECT_BINARY_DIR}")
+target_link_libraries(check_bench PRIVATE rewardc_compiler rewardc_tasks fmt::fmt nlohmann_json::nlohmann_json)
+
 # sim_bench: quadcopter env steps per second per core.
 add_executable(sim_bench sim_bench.cc)
 rewardc_target_defaults(sim_bench)

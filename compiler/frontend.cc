@@ -34,7 +34,17 @@ void RunWithLargeStack(const std::function<void()>& fn) {
   pthread_attr_destroy(&attr);
 }
 
-std::unique_ptr<SourceFile> Load(std::string name, std::string text, DiagnosticSink& sink) {
+// Input over the size limit gives an empty SourceFile, a diagnostic and *too_large.
+std::unique_ptr<SourceFile> Load(std::string name, std::string text, DiagnosticSink& sink, bool* too_large) {
+  *too_large = text.size() > kMaxSourceBytes;
+  if (*too_large) {
+    const size_t size = text.size();
+    auto empty = std::make_unique<SourceFile>(std::move(name), std::string());
+    sink.Emit(Code::E0002, Span{0, 0},
+              "the input is " + std::to_string(size) + " bytes; the limit is " + std::to_string(kMaxSourceBytes) +
+                  " bytes");
+    return empty;
+  }
   const std::vector<Utf8Problem> problems = SanitizeUtf8(text);
   auto source = std::make_unique<SourceFile>(std::move(name), std::move(text));
   for (const Utf8Problem& p : problems) {
@@ -68,8 +78,13 @@ FrontEnd RunFrontEnd(std::string name, std::string text, const tasks::TaskSpec& 
                      const CheckOptions& options) {
   FrontEnd fe;
   RunWithLargeStack([&] {
-    fe.source = Load(std::move(name), std::move(text), fe.sink);
-    if (ExtractCode(*fe.source, fe.sink)) {
+    bool too_large = false;
+    fe.source = Load(std::move(name), std::move(text), fe.sink, &too_large);
+    if (!too_large) {
+      if (!ExtractCode(*fe.source, fe.sink)) {
+        fe.sink.SortByPosition();
+        return;
+      }
       fe.module = Parse(*fe.source, fe.sink);
       if (!DropConsequences(fe.sink)) fe.check = Check(fe.module, *fe.source, task, fe.sink, options);
     }
@@ -81,8 +96,9 @@ FrontEnd RunFrontEnd(std::string name, std::string text, const tasks::TaskSpec& 
 FrontEnd ParseOnly(std::string name, std::string text) {
   FrontEnd fe;
   RunWithLargeStack([&] {
-    fe.source = Load(std::move(name), std::move(text), fe.sink);
-    if (ExtractCode(*fe.source, fe.sink)) fe.module = Parse(*fe.source, fe.sink);
+    bool too_large = false;
+    fe.source = Load(std::move(name), std::move(text), fe.sink, &too_large);
+    if (!too_large && ExtractCode(*fe.source, fe.sink)) fe.module = Parse(*fe.source, fe.sink);
     fe.sink.SortByPosition();
   });
   return fe;

@@ -8,6 +8,7 @@
 #include "RewardLexer.h"
 #include "RewardParser.h"
 #include "antlr4-runtime.h"
+#include "grammar/limits.h"
 #include "grammar/token_source.h"
 
 namespace rewardc::compiler {

@@ -47,15 +47,31 @@ struct Style {
   const char* reset;
 };
 
+// Longest source line shown whole; longer ones are cut to a window around the mark.
+constexpr int kMaxShownColumns = 120;
+
 void Snippet(const SourceFile& src, Span span, char mark, const std::string& label, const char* color,
              const Style& st, int gutter, std::string& out) {
   const LineCol a = src.Position(span.begin);
   const LineCol b = src.Position(span.end);
   const std::string_view line = src.Line(a.line);
-  out += fmt::format("{}{:>{}} |{} {}\n", st.blue, a.line, gutter, st.reset, Expand(line));
-  const int from = DisplayColumn(line, a.column);
-  int to = b.line == a.line ? DisplayColumn(line, b.column) : DisplayColumn(line, static_cast<int>(line.size()) + 1);
+  std::string shown = Expand(line);
+  int from = DisplayColumn(line, a.column);
+  int to = b.line == a.line ? DisplayColumn(line, b.column) : static_cast<int>(shown.size());
   if (to <= from) to = from + 1;
+  if (static_cast<int>(shown.size()) > kMaxShownColumns) {
+    // a window of the line around the mark, with `...` where it was cut (ASCII-safe cut)
+    const int start = std::max(0, from - kMaxShownColumns / 3);
+    const int len = std::min<int>(kMaxShownColumns, static_cast<int>(shown.size()) - start);
+    std::string window = (start > 0 ? "..." : "") + shown.substr(start, len);
+    if (start + len < static_cast<int>(shown.size())) window += "...";
+    const int shift = start - (start > 0 ? 3 : 0);
+    from -= shift;
+    to = std::min(to - shift, static_cast<int>(window.size()));
+    if (to <= from) to = from + 1;
+    shown = window;
+  }
+  out += fmt::format("{}{:>{}} |{} {}\n", st.blue, a.line, gutter, st.reset, shown);
   out += fmt::format("{}{:>{}} |{} {}{}{}", st.blue, "", gutter, st.reset, std::string(from, ' '), color,
                      std::string(to - from, mark));
   if (!label.empty()) out += " " + label;

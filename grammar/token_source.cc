@@ -83,7 +83,10 @@ void LayoutTokenSource::Report(LayoutIssueKind kind, const Token& at, std::strin
 
 LayoutTokenSource::TokenPtr LayoutTokenSource::MakeToken(size_t type, const std::string& text,
                                                          const Token& at, bool after) {
-  auto tok = std::make_unique<CommonToken>(type, text);
+  // a source is required: ANTLR's error recovery asks a token for its source
+  auto tok = std::make_unique<CommonToken>(std::make_pair(static_cast<antlr4::TokenSource*>(this), lexer_->getInputStream()),
+                                           type, Token::DEFAULT_CHANNEL, 0, 0);
+  tok->setText(text);
   tok->setLine(at.getLine());
   if (after) {
     // just past `at` (at is on one line for every caller)
@@ -199,11 +202,11 @@ void LayoutTokenSource::EmitLine(bool next_is_deeper) {
     if (static_cast<int>(indents_.size()) >= kMaxIndentDepth) {
       Report(LayoutIssueKind::kTooDeep, first);
       truncated_ = true;
+      eof_ = MakeToken(Token::EOF, "<EOF>", first, false);  // before `first` goes with line_
       line_.clear();
       next_line_.clear();
       have_next_ = false;
       at_eof_ = true;
-      eof_ = MakeToken(Token::EOF, "<EOF>", first, false);
       return;
     }
     indents_.push_back(line_indent_);
@@ -276,7 +279,12 @@ std::unique_ptr<Token> LayoutTokenSource::nextToken() {
       continue;
     }
     // end of input: close every open block, then EOF
-    if (!eof_) eof_ = std::make_unique<CommonToken>(Token::EOF, "<EOF>");
+    if (!eof_) {
+      auto eof = std::make_unique<CommonToken>(std::make_pair(static_cast<antlr4::TokenSource*>(this), lexer_->getInputStream()),
+                                               Token::EOF, Token::DEFAULT_CHANNEL, 0, 0);
+      eof->setText("<EOF>");
+      eof_ = std::move(eof);
+    }
     while (!indents_.empty()) {
       indents_.pop_back();
       out_.push_back(MakeToken(RewardLexer::DEDENT, "<DEDENT>", *eof_, false));

@@ -16,3 +16,9 @@ foreach(dir runtime tasks grammar compiler sim rl cli)
     add_subdirectory(${dir})
   endif()
 endforeach()
+
+# The include layering of docs/ARCHITECTURE.md.
+find_package(Python3 COMPONENTS Interpreter)
+if(Python3_Interpreter_FOUND)
+  add_test(NAME check_layers COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/check-layers)
+endif()

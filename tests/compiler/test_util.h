@@ -1,0 +1,55 @@
+// Helpers shared by the compiler tests.
+#pragma once
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <string>
+
+#include "compiler/frontend.h"
+#include "compiler/render.h"
+#include "tasks/task_spec.h"
+
+namespace rewardc::compiler::testing {
+
+inline std::string ReadFile(const std::filesystem::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+// The shared material (paper corpus) sits beside the project: ../shared.
+// REWARDC_SHARED_DIR overrides; an empty path means it is absent.
+inline std::filesystem::path SharedDir() {
+  if (const char* env = std::getenv("REWARDC_SHARED_DIR")) return env;
+  const std::filesystem::path p = std::filesystem::path(REWARDC_SOURCE_DIR).parent_path() / "shared";
+  return std::filesystem::exists(p / "corpus") ? p : std::filesystem::path();
+}
+
+inline const tasks::TaskSpec& Task(const std::string& id) {
+  static std::map<std::string, tasks::TaskSpec> cache;
+  auto it = cache.find(id);
+  if (it == cache.end()) {
+    tasks::LoadResult r = tasks::LoadTask(id);
+    if (!r.spec) {
+      std::fprintf(stderr, "cannot load task %s\n", id.c_str());
+      std::abort();
+    }
+    it = cache.emplace(id, std::move(*r.spec)).first;
+  }
+  return it->second;
+}
+
+inline std::string Rendered(const FrontEnd& fe) { return RenderText(*fe.source, fe.sink.diagnostics()); }
+
+inline bool HasCode(const FrontEnd& fe, const char* id) {
+  for (const Diagnostic& d : fe.sink.diagnostics()) {
+    if (std::string(Info(d.code).id) == id) return true;
+  }
+  return false;
+}
+
+}  // namespace rewardc::compiler::testing

@@ -1,0 +1,10 @@
+import numpy as np
+
+
+def reward_function(copter_pos, target_pos):
+    d = np.linalg.norm(copter_pos - target_pos)
+    bonus = 0.0
+    if d < 0.5:
+        bonus = 1.0
+    # expect: error E0009 10:7
+      return bonus - d

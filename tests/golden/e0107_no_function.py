@@ -1,0 +1,3 @@
+import numpy as np
+
+# expect: error E0107 1:1
