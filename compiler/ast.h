@@ -112,6 +112,7 @@ struct Stmt {
   std::vector<std::string> names;    // imports: dotted module names
   std::vector<std::string> aliases;  // imports: bound names
   std::vector<Span> name_spans;
+  Span module_span;                    // kFromImport: the module's dotted name
   std::unique_ptr<Function> function;  // kFunctionDef
 };
 

@@ -1,6 +1,7 @@
 #include "compiler/check.h"
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <functional>
 #include <limits>
@@ -183,7 +184,7 @@ class Checker {
   };
 
   Diagnostic& Warn(Code code, Span span, std::string message) {
-    if (!options_.warnings || (ctx_ && ctx_->quiet)) {
+    if (!options_.warnings || (ctx_ && ctx_->quiet) || quiet_warnings_ > 0) {
       scratch_ = Diagnostic{};
       return scratch_;
     }
@@ -233,8 +234,9 @@ class Checker {
       if (root == "typing" || root == "__future__") continue;  // annotations only
       Library m;
       if (!ModuleFromName(root, &m)) {
-        Diagnostic& d = Error(Code::E0105, s.name_spans[i],
-                              fmt::format("`{}` cannot be imported in a reward", root));
+        const Span where = s.kind == StmtKind::kFromImport ? s.module_span : s.name_spans[i];
+        if (s.kind == StmtKind::kFromImport && i > 0) continue;  // one report per `from` line
+        Diagnostic& d = Error(Code::E0105, where, fmt::format("`{}` cannot be imported in a reward", root));
         d.notes.push_back("only `numpy`, `torch` and `math` are available");
         continue;
       }
@@ -289,6 +291,7 @@ class Checker {
     FnContext* saved = ctx_;
     ctx_ = &ctx;
     call_stack_.push_back(&fn);
+    const int errors_before = sink_.error_count();
     State st;
     std::set<std::string> param_names;
     for (const Param& p : fn.params) {
@@ -302,6 +305,13 @@ class Checker {
       }
       Type t;
       bool observable = false;
+      if (p.name == "self") {
+        Diagnostic& d = Error(Code::E0103, p.span, "`self` is not available in a reward function");
+        d.notes.push_back("a reward is a plain function of the observables, not a method");
+        d.helps.push_back("remove `self` from the parameters");
+        BindParam(st, p, Type::Error(), false);
+        continue;
+      }
       if (const tasks::Observable* o = task_.FindObservable(p.name)) {
         t = ObservableType(*o);
         observable = true;
@@ -340,6 +350,12 @@ class Checker {
     call_stack_.pop_back();
     bool nested = false;
     for (const StmtPtr& s : fn.body) nested = nested || s->kind == StmtKind::kFunctionDef;
+    bool errors_inside = sink_.error_count() > errors_before;
+    for (const Diagnostic& d : sink_.diagnostics()) {
+      errors_inside = errors_inside || (d.severity == Severity::kError && d.span.begin >= fn.span.begin &&
+                                        d.span.begin < fn.span.end);
+    }
+    if (errors_inside) MarkTextualUses(fn);
     ReportUnused(/*params=*/!nested);  // a pasted-twice header: its parameters are not the point
     Components(ctx);
     result_.observables.clear();
@@ -457,6 +473,39 @@ class Checker {
     }
     defs_.push_back(std::move(def));
     return static_cast<int>(defs_.size()) - 1;
+  }
+
+  // After errors, parts of the function were not checked (a rejected construct,
+  // text the parser skipped): a name that occurs there is not "unused".
+  void MarkTextualUses(const Function& fn) {
+    const std::string_view text = src_.Text(fn.span);
+    std::map<std::string, int> count;
+    for (size_t i = 0; i < text.size();) {
+      const char c = text[i];
+      if (c == '#') {  // a comment runs to the end of the line
+        while (i < text.size() && text[i] != '\n') ++i;
+        continue;
+      }
+      if (c == '"' || c == '\'') {  // a string (one line is enough for this purpose)
+        size_t j = i + 1;
+        while (j < text.size() && text[j] != c && text[j] != '\n') j += text[j] == '\\' ? 2 : 1;
+        i = j + 1;
+        continue;
+      }
+      if (std::isalpha(static_cast<unsigned char>(c)) || c == '_') {
+        size_t j = i;
+        while (j < text.size() && (std::isalnum(static_cast<unsigned char>(text[j])) || text[j] == '_')) ++j;
+        ++count[std::string(text.substr(i, j - i))];
+        i = j;
+      } else {
+        ++i;
+      }
+    }
+    std::map<std::string, int> defs_seen;
+    for (const Def& d : defs_) ++defs_seen[d.name];
+    for (Def& d : defs_) {
+      if (!d.used && count[d.name] > defs_seen[d.name]) d.used = true;
+    }
   }
 
   void ReportUnused(bool params) {
@@ -684,10 +733,22 @@ class Checker {
       case StmtKind::kWhile: {
         Diagnostic& d = Error(Code::E0301, s.keyword, "`while` loops are not part of the language");
         d.notes.push_back("a reward must always terminate; loop with `for i in range(N)` and a constant N");
+        // its parts still read names (no cascade of "unused" warnings)
+        ++quiet_warnings_;
+        State inside = st;
+        if (s.value) CheckExpr(*s.value, inside);
+        CheckBlock(s.body, inside);
+        st = Merge(st, inside, s.keyword);
+        --quiet_warnings_;
         return;
       }
       case StmtKind::kUnsupported:
         Error(Code::E0301, s.keyword, fmt::format("`{}` is not part of the language", s.text));
+        // `try:` / `with ...:` bodies are read as straight-line code, so the
+        // names they assign are known afterwards (one mistake, one message)
+        ++quiet_warnings_;
+        CheckBlock(s.body, st);
+        --quiet_warnings_;
         return;
       case StmtKind::kReturn: {
         Type t = Type::Make(TypeKind::kNone, 0);
@@ -716,6 +777,12 @@ class Checker {
           d.notes.push_back("it repeats the enclosing function's `def` line: the header was probably pasted twice");
         }
         d.notes.push_back("functions can only be defined at the top level of the file");
+        // the name is bound here, as in Python: later calls refer to it, silently
+        Def def;
+        def.name = s.function->name;
+        def.span = s.function->name_span;
+        def.used = true;
+        st.vars[s.function->name] = Var{Type::Error(), true, {NewDef(std::move(def))}};
         return;
       }
     }
@@ -858,6 +925,9 @@ class Checker {
 
   void ValidateReturn(const Type& t, const Stmt& s) {
     if (t.is_error() || t.is_scalar()) return;
+    for (const Type& e : t.elems) {
+      if (e.is_error()) return;  // already reported
+    }
     const Span span = s.value ? s.value->span : s.keyword;
     if (t.kind == TypeKind::kTuple && t.elems.size() == 2 && t.elems[1].kind == TypeKind::kDict) {
       if (!t.elems[0].is_scalar() && !t.elems[0].is_error()) {
@@ -1516,6 +1586,7 @@ class Checker {
     // keywords
     std::optional<double> axis;
     bool has_axis = false;
+    Span axis_span = call.span;
     std::optional<double> order;
     Type kw_min, kw_max;
     bool has_min = false, has_max = false;
@@ -1535,6 +1606,7 @@ class Checker {
       }
       if (kw == "axis" || kw == "dim") {
         has_axis = true;
+        axis_span = Join(call.keyword_spans[k], call.kwargs[k]->span);
         if (kt.kind == TypeKind::kNone) continue;
         if (kt.kind != TypeKind::kInt || !kt.constant) {
           Error(Code::E0208, call.kwargs[k]->span, fmt::format("`{}` must be an integer constant", kw));
@@ -1721,6 +1793,7 @@ class Checker {
             }
             axis = *second.constant;
             has_axis = true;
+            axis_span = ArgSpan(call, receiver, 1);
           }
         }
         if (order && !(*order == 1 || *order == 2 || std::isinf(*order))) {
@@ -1733,7 +1806,7 @@ class Checker {
           const double a = *axis;
           const bool ok = a == -1 || (batched_lib ? a == 1 : a == 0);
           if (!ok) {
-            Diagnostic& d = Error(Code::E0204, call.span,
+            Diagnostic& d = Error(Code::E0204, axis_span,
                                   fmt::format("`{}` over axis {} is not supported", name, a));
             if (a == 0 && batched_lib) {
               d.notes.push_back("in batched (torch-style) code, axis 0 is the batch of environments");
@@ -1976,6 +2049,7 @@ class Checker {
   std::set<std::string> free_observables_;
   std::set<std::string> unknown_names_;
   bool listed_observables_ = false;
+  int quiet_warnings_ = 0;  // > 0 inside constructs already rejected
   std::vector<std::string> read_obs_;
   std::set<const Function*> called_;
   std::vector<const Function*> call_stack_;

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <functional>
+#include <set>
 #include <utility>
 
 #include "compiler/extract.h"
@@ -54,22 +55,31 @@ std::unique_ptr<SourceFile> Load(std::string name, std::string text, DiagnosticS
   return source;
 }
 
-// When input was cut short (a limit) or a bracket never closed, everything
-// after that point was read wrongly: drop the parser's complaints about it and
-// skip checking. Returns whether that happened.
-bool DropConsequences(DiagnosticSink& sink) {
+// Parser complaints that only repeat an earlier report are dropped:
+//  - on a line whose characters were already reported (E0001, E0003, E0004):
+//    syntax errors and "unreachable code", which the parser's recovery produced;
+//  - after input was cut short (a limit) or a bracket never closed, where
+//    everything was read wrongly; checking is then skipped (returns true).
+bool DropConsequences(const SourceFile& src, DiagnosticSink& sink) {
   std::vector<Diagnostic>& diags = sink.diagnostics();
+  std::set<int> bad_lines;
   uint32_t cut = UINT32_MAX;
   for (const Diagnostic& d : diags) {
+    if (d.code == Code::E0003 || d.code == Code::E0004 || d.code == Code::E0001) {
+      bad_lines.insert(src.Position(d.span.begin).line);
+    }
     if (d.code == Code::E0002 || d.code == Code::E0005) cut = std::min(cut, d.span.begin);
   }
-  if (cut == UINT32_MAX) return false;
   diags.erase(std::remove_if(diags.begin(), diags.end(),
                              [&](const Diagnostic& d) {
-                               return (d.code == Code::E0013 || d.code == Code::E0008) && d.span.begin >= cut;
+                               const bool parser = d.code == Code::E0013 || d.code == Code::E0008;
+                               // what the parser's recovery made of a bad line is not news
+                               const bool recovery = parser || d.code == Code::W0302;
+                               return (parser && d.span.begin >= cut) ||
+                                      (recovery && bad_lines.count(src.Position(d.span.begin).line));
                              }),
               diags.end());
-  return true;
+  return cut != UINT32_MAX;
 }
 
 }  // namespace
@@ -86,7 +96,10 @@ FrontEnd RunFrontEnd(std::string name, std::string text, const tasks::TaskSpec& 
         return;
       }
       fe.module = Parse(*fe.source, fe.sink);
-      if (!DropConsequences(fe.sink)) fe.check = Check(fe.module, *fe.source, task, fe.sink, options);
+      if (!DropConsequences(*fe.source, fe.sink)) {
+        fe.check = Check(fe.module, *fe.source, task, fe.sink, options);
+        DropConsequences(*fe.source, fe.sink);  // the checker's echoes of a bad character
+      }
     }
     fe.sink.SortByPosition();
   });

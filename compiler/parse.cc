@@ -132,6 +132,11 @@ void ReportLayout(const SourceFile& src, const LayoutIssue& issue, DiagnosticSin
     case LayoutIssueKind::kBadDedent:
       sink.Emit(Code::E0009, span, "unindent does not match any outer indentation level");
       return;
+    case LayoutIssueKind::kUnexpectedIndent: {
+      Diagnostic& d = sink.Emit(Code::E0008, span, "unexpected indent");
+      d.notes.push_back("the line before it does not open a block with `:`; it was read at the outer level");
+      return;
+    }
     case LayoutIssueKind::kTabsSpaces:
       sink.Emit(Code::E0010, span, "inconsistent use of tabs and spaces in indentation");
       return;
@@ -316,6 +321,7 @@ class Builder {
     if (auto* c = dynamic_cast<P::FromImportStmtContext*>(ctx)) {
       StmtPtr s = MakeStmt(StmtKind::kFromImport, c);
       s->text = c->dotted_name() ? c->dotted_name()->getText() : "";
+      s->module_span = SpanOf(c->dotted_name());
       if (auto* targets = c->import_targets()) {
         if (targets->MUL()) {
           s->names.push_back("*");
@@ -431,10 +437,16 @@ class Builder {
     if (auto* c = dynamic_cast<P::WhileStmtContext*>(ctx)) {
       StmtPtr s = MakeStmt(StmtKind::kWhile, c);
       s->text = "while";
+      if (c->test()) s->value = BuildTest(c->test());
+      BuildSuite(c->suite(), s->body);
       return s;
     }
     StmtPtr s = MakeStmt(StmtKind::kUnsupported, ctx);
     s->text = ctx != nullptr && ctx->getStart() ? ctx->getStart()->getText() : "?";
+    // `try:` and `with ...:` keep their first block, read as straight-line code by the checker
+    if (auto* c = dynamic_cast<P::UnsupportedBlockContext*>(ctx)) {
+      if ((c->TRY() || c->WITH()) && !c->suite().empty()) BuildSuite(c->suite(0), s->body);
+    }
     return s;
   }
 

@@ -49,7 +49,8 @@ compound_stmt
   | IF test COLON suite elif_clause* else_clause?                       # ifStmt
   | FOR targetlist IN testlist COLON suite else_clause?                 # forStmt
   | WHILE test COLON suite else_clause?                                 # whileStmt
-  | ( CLASS | WITH | TRY | ASYNC ) ~COLON* COLON suite                  # unsupportedBlock
+  | ( CLASS | WITH | TRY | ASYNC ) ~COLON* COLON suite
+    ( ( EXCEPT | FINALLY | ELSE ) ~COLON* COLON suite )*                 # unsupportedBlock
   ;
 elif_clause : ELIF test COLON suite ;
 else_clause : ELSE COLON suite ;

@@ -142,6 +142,8 @@ void LayoutTokenSource::ReadLogicalLine() {
     if (type == RewardLexer::UNTERMINATED_STRING) {
       Report(LayoutIssueKind::kUnterminatedString, *tok);
       static_cast<CommonToken*>(tok.get())->setType(RewardLexer::STRING);
+      // the string swallowed the rest of its line, closing brackets included
+      while (!brackets_.empty() && brackets_.back()->getLine() == tok->getLine()) brackets_.pop_back();
     }
     if (++file_tokens_ > kMaxFileTokens ||
         static_cast<int>(next_line_.size()) >= kMaxLineTokens) {
@@ -197,7 +199,14 @@ void LayoutTokenSource::EmitLine(bool next_is_deeper) {
     return (a.width8 < b.width8) != (a.width1 < b.width1) ||
            (a.width8 == b.width8) != (a.width1 == b.width1);
   };
-  if (tab_dependent(line_indent_, top)) Report(LayoutIssueKind::kTabsSpaces, first);
+  if (tab_dependent(line_indent_, top)) {
+    // its level depends on the tab width: report once, then read it with
+    // 8-column tabs (as a block only where a header opened one)
+    if (!reported_tabs_) Report(LayoutIssueKind::kTabsSpaces, first);
+    reported_tabs_ = true;
+    line_indent_.width1 = line_indent_.width8;
+    if (line_indent_.width8 > top.width8 && !last_opened_block_) line_indent_ = top;
+  }
   if (line_indent_.width8 > top.width8) {
     if (static_cast<int>(indents_.size()) >= kMaxIndentDepth) {
       Report(LayoutIssueKind::kTooDeep, first);
@@ -209,15 +218,34 @@ void LayoutTokenSource::EmitLine(bool next_is_deeper) {
       at_eof_ = true;
       return;
     }
-    indents_.push_back(line_indent_);
-    out_.push_back(MakeToken(RewardLexer::INDENT, "<INDENT>", first, false));
+    Indent level = line_indent_;
+    if (!last_opened_block_) {
+      // no header opens this block: a phantom level keeps the lines that follow at
+      // the same depth together, and the parser never sees it
+      Report(LayoutIssueKind::kUnexpectedIndent, first);
+      level.phantom = true;
+    } else {
+      out_.push_back(MakeToken(RewardLexer::INDENT, "<INDENT>", first, false));
+    }
+    indents_.push_back(level);
   } else if (line_indent_.width8 < top.width8) {
     while (!indents_.empty() && indents_.back().width8 > line_indent_.width8) {
+      const int below = indents_.size() >= 2 ? indents_[indents_.size() - 2].width8 : 0;
+      if (below < line_indent_.width8) {
+        // between two levels: no block matches. Read the line at the nearer one
+        // (the outer on a tie), but never at the top level of the file.
+        Report(LayoutIssueKind::kBadDedent, first);
+        const int to_outer = line_indent_.width8 - below;
+        const int to_inner = indents_.back().width8 - line_indent_.width8;
+        if (indents_.size() >= 2 && to_outer <= to_inner) {
+          if (!indents_.back().phantom) out_.push_back(MakeToken(RewardLexer::DEDENT, "<DEDENT>", first, false));
+          indents_.pop_back();
+        }
+        break;
+      }
+      if (!indents_.back().phantom) out_.push_back(MakeToken(RewardLexer::DEDENT, "<DEDENT>", first, false));
       indents_.pop_back();
-      out_.push_back(MakeToken(RewardLexer::DEDENT, "<DEDENT>", first, false));
     }
-    const int outer = indents_.empty() ? 0 : indents_.back().width8;
-    if (outer != line_indent_.width8) Report(LayoutIssueKind::kBadDedent, first);
   }
 
   // repairs of block headers, only when an indented block follows
@@ -251,6 +279,7 @@ void LayoutTokenSource::EmitLine(bool next_is_deeper) {
     }
   }
 
+  last_opened_block_ = ends_with_colon || add_colon;
   if (add_def) out_.push_back(MakeToken(RewardLexer::DEF, "def", first, false));
   TokenPtr after_last = MakeToken(RewardLexer::NEWLINE, "\n", last, true);
   TokenPtr colon = add_colon ? MakeToken(RewardLexer::COLON, ":", last, true) : nullptr;
@@ -286,8 +315,8 @@ std::unique_ptr<Token> LayoutTokenSource::nextToken() {
       eof_ = std::move(eof);
     }
     while (!indents_.empty()) {
+      if (!indents_.back().phantom) out_.push_back(MakeToken(RewardLexer::DEDENT, "<DEDENT>", *eof_, false));
       indents_.pop_back();
-      out_.push_back(MakeToken(RewardLexer::DEDENT, "<DEDENT>", *eof_, false));
     }
     out_.push_back(std::make_unique<CommonToken>(eof_.get()));
   }

@@ -26,6 +26,7 @@ enum class LayoutIssueKind {
   kUnmatchedClose,       // a closing bracket with no opening one
   kMismatchedClose,      // `(` closed by `]`
   kBadDedent,            // an unindent to a level that no outer block has
+  kUnexpectedIndent,     // a deeper line that no block header opens (read at the outer level)
   kTabsSpaces,           // indentation whose meaning depends on the tab width
   kMissingColon,         // a block header without `:` (repaired)
   kMissingDef,           // `name(args)` at top level followed by a block (repaired)
@@ -68,6 +69,7 @@ class LayoutTokenSource : public antlr4::TokenSource {
   struct Indent {
     int width8 = 0;  // tabs advance to the next multiple of 8
     int width1 = 0;  // tabs count as one column
+    bool phantom = false;  // pushed for an unexpected indent: no INDENT / DEDENT tokens
   };
 
   void ReadLogicalLine();  // fills line_ with the next non-blank logical line
@@ -93,6 +95,8 @@ class LayoutTokenSource : public antlr4::TokenSource {
   bool truncated_ = false;
   int file_tokens_ = 0;
   bool started_ = false;
+  bool last_opened_block_ = false;  // the previous logical line ended with `:`
+  bool reported_tabs_ = false;      // kTabsSpaces is reported once per file
 };
 
 }  // namespace rewardc::grammar
