@@ -59,6 +59,7 @@ add_subdirectory(grammar)
 add_subdirectory(compiler)
 add_subdirectory(sim)
 add_subdirectory(rl)
+add_subdirectory(eval)
 add_subdirectory(cli)
 
 if(REWARDC_BUILD_TESTS)

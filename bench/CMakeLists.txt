@@ -20,3 +20,19 @@ target_link_libraries(ppo_bench PRIVATE rewardc_rl fmt::fmt nlohmann_json::nlohm
 add_executable(pendulum_reproduce pendulum_reproduce.cc)
 rewardc_target_defaults(pendulum_reproduce)
 target_link_libraries(pendulum_reproduce PRIVATE rewardc_rl fmt::fmt nlohmann_json::nlohmann_json)
+
+# rewardc_handwritten_rewards: the nine manual rewards written by hand in C++
+# (the training reward of quadcopter_train, the baseline for compiled rewards).
+add_library(rewardc_handwritten_rewards STATIC handwritten_rewards.cc)
+rewardc_target_defaults(rewardc_handwritten_rewards)
+target_link_libraries(rewardc_handwritten_rewards PUBLIC rewardc_runtime fmt::fmt)
+
+# quadcopter_train: PPO on a quadcopter task's manual reward, then 100 trials' success rate.
+add_executable(quadcopter_train quadcopter_train.cc)
+rewardc_target_defaults(quadcopter_train)
+target_link_libraries(quadcopter_train PRIVATE rewardc_handwritten_rewards rewardc_rl rewardc_sim rewardc_tasks fmt::fmt nlohmann_json::nlohmann_json)
+
+# stl_bench: STL monitor cost per sample.
+add_executable(stl_bench stl_bench.cc)
+rewardc_target_defaults(stl_bench)
+target_link_libraries(stl_bench PRIVATE rewardc_runtime fmt::fmt nlohmann_json::nlohmann_json)

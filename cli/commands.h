@@ -16,5 +16,6 @@ void AddFmt(CLI::App& app, Runner* run);
 void AddTasks(CLI::App& app, Runner* run);
 void AddBuiltins(CLI::App& app, Runner* run);
 void AddExplain(CLI::App& app, Runner* run);
+void AddCompile(CLI::App& app, Runner* run);  // also params and reward
 
 }  // namespace rewardc::cli

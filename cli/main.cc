@@ -16,6 +16,7 @@ int main(int argc, char** argv) {
   rewardc::cli::AddTasks(app, &run);
   rewardc::cli::AddBuiltins(app, &run);
   rewardc::cli::AddExplain(app, &run);
+  rewardc::cli::AddCompile(app, &run);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

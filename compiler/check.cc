@@ -12,6 +12,7 @@
 #include <fmt/format.h>
 
 #include "compiler/builtins.h"
+#include "compiler/components.h"
 #include "compiler/fold.h"
 
 namespace rewardc::compiler {
@@ -962,7 +963,12 @@ class Checker {
       value = value->args[0].get();
     }
     std::vector<Component> terms;
-    Decompose(*value, false, ctx, terms, 0);
+    const DefinitionOf definition = [&](const Expr& name) -> const Expr* {
+      auto it = ctx.defs_at_last_return.find(name.text);
+      if (it == ctx.defs_at_last_return.end() || it->second.size() != 1) return nullptr;
+      return defs_[it->second[0]].value;
+    };
+    for (const Term& t : DecomposeSum(*value, definition, src_)) terms.push_back({t.name, t.expr->span, t.negated});
     if (!result_.returns_components_dict) result_.components = terms;
     if (task_.rules.positive_components) {
       for (const Component& c : terms) {
@@ -973,49 +979,6 @@ class Checker {
             .helps.push_back("turn the penalty into a bonus, e.g. `w / (1 + x)` instead of `- w * x`");
       }
     }
-  }
-
-  void Decompose(const Expr& e, bool negated, const FnContext& ctx, std::vector<Component>& out, int depth) {
-    if (depth > 16) return;
-    if (e.kind == ExprKind::kBinary && (e.op == Op::kAdd || e.op == Op::kSub)) {
-      Decompose(*e.args[0], negated, ctx, out, depth + 1);
-      Decompose(*e.args[1], e.op == Op::kSub ? !negated : negated, ctx, out, depth + 1);
-      return;
-    }
-    if (e.kind == ExprKind::kUnary && e.op == Op::kNeg) {
-      Decompose(*e.args[0], !negated, ctx, out, depth + 1);
-      return;
-    }
-    if (e.kind == ExprKind::kName) {
-      auto it = ctx.defs_at_last_return.find(e.text);
-      if (it != ctx.defs_at_last_return.end() && it->second.size() == 1) {
-        const Def& d = defs_[it->second[0]];
-        const Expr* v = d.value;
-        if (v && ((v->kind == ExprKind::kBinary && (v->op == Op::kAdd || v->op == Op::kSub)) ||
-                  (v->kind == ExprKind::kUnary && v->op == Op::kNeg))) {
-          Decompose(*v, negated, ctx, out, depth + 1);
-          return;
-        }
-        if (v) {
-          const bool neg = negated != NegativeScale(*v);
-          out.push_back({e.text, e.span, neg});
-          return;
-        }
-      }
-      out.push_back({e.text, e.span, negated});
-      return;
-    }
-    if (e.type.constant) return;  // a constant offset is not a component
-    out.push_back({TextOf(e), e.span, negated != NegativeScale(e)});
-  }
-
-  // `-0.1 * x` or `x * -2`: a term scaled by a negative constant.
-  static bool NegativeScale(const Expr& e) {
-    if (e.kind != ExprKind::kBinary || (e.op != Op::kMul && e.op != Op::kDiv)) return false;
-    for (const ExprPtr& a : e.args) {
-      if (a->type.constant && *a->type.constant < 0) return true;
-    }
-    return false;
   }
 
   // --- expressions ---

@@ -1,0 +1,49 @@
+// Lowering: a checked AST to a batched runtime program.
+//
+// Consumes: a Module without errors (compiler/check.h), its CheckResult, the
+// SourceFile and the task. Produces: a runtime::Program that evaluates the
+// reward for a batch of envs (structure-of-arrays observables), with one
+// parameter slot per numeric literal and one output per component.
+//
+// Vectors are scalarised; `if` and conditional expressions become masked
+// selects (both sides are computed, one is kept, so a division by zero on the
+// side not taken cannot change the result); loops are unrolled; helper
+// functions are inlined. Common subexpressions are shared, constants folded,
+// values that depend only on parameters hoisted out of the per-env loop, and
+// everything the outputs do not need is dropped.
+#pragma once
+
+#include <memory>
+#include <string>
+
+#include "compiler/ast.h"
+#include "compiler/check.h"
+#include "compiler/frontend.h"
+#include "compiler/source.h"
+#include "runtime/obs_layout.h"
+#include "runtime/program.h"
+#include "tasks/task_spec.h"
+
+namespace rewardc::compiler {
+
+// The observation layout of a task: its observables in declaration order.
+runtime::ObsLayout MakeLayout(const tasks::TaskSpec& task);
+
+// Lowers a checked module. The layout must be MakeLayout(task) (or one with
+// the same fields in the same order).
+std::unique_ptr<runtime::Program> Lower(const Module& module, const CheckResult& check, const SourceFile& source,
+                                        const tasks::TaskSpec& task, const runtime::ObsLayout& layout);
+
+// Front end + lowering in one call. program is null when there are errors
+// (then front_end.sink holds them).
+struct Compiled {
+  FrontEnd front_end;
+  runtime::ObsLayout layout;
+  std::unique_ptr<runtime::Program> program;
+};
+Compiled Compile(std::string name, std::string text, const tasks::TaskSpec& task);
+
+// The program listing with source positions (`rewardc compile --dump`).
+std::string DumpProgram(const runtime::Program& program, const SourceFile& source);
+
+}  // namespace rewardc::compiler

@@ -1,0 +1,351 @@
+#include "eval/evaluate.h"
+
+#include <algorithm>
+#include <cassert>
+#include <cmath>
+#include <limits>
+#include <utility>
+
+#include <fmt/format.h>
+
+#include "rl/policy_file.h"
+#include "sim/quadcopter_env.h"
+
+namespace rewardc::eval {
+namespace {
+
+constexpr std::string_view kScriptedPrefix = "scripted:";
+
+// What one env slot records while its trial runs.
+struct SlotRecord {
+  bool active = false;
+  int trial = -1;
+  int steps = 0;
+  bool terminated = false;
+  // per goal: the signals, time-major (samples x num_signals of the goal)
+  std::vector<std::vector<double>> goal_samples;
+  // per metric: running sum, extremes and count over the trial's steps
+  std::vector<double> metric_sum, metric_max, metric_min;
+  std::vector<int64_t> metric_count, metric_nonfinite;
+};
+
+// Per trial, what the report needs of the metrics (kept so that sums are
+// taken in trial order whatever the batching).
+struct TrialMetrics {
+  std::vector<double> sum, max, min;
+  std::vector<int64_t> count, nonfinite;
+};
+
+// Evaluates every signal of every goal on the batch: values (signals x n).
+void EvaluateGoalSignals(const std::vector<EvalGoal>& goals, const runtime::ObsBatch& obs, int n,
+                         std::vector<std::vector<double>>* values) {
+  values->resize(goals.size());
+  for (size_t g = 0; g < goals.size(); ++g) {
+    std::vector<double>& v = (*values)[g];
+    v.assign(goals[g].signals.size() * n, 0.0);
+    for (size_t s = 0; s < goals[g].signals.size(); ++s) {
+      goals[g].signals[s]->Evaluate(obs, std::span<double>(v.data() + s * n, n), {});
+    }
+  }
+}
+
+void AppendSample(const std::vector<std::vector<double>>& values, int n, int slot, SlotRecord* rec,
+                  int64_t* nonfinite) {
+  for (size_t g = 0; g < values.size(); ++g) {
+    const size_t num_signals = values[g].size() / n;
+    for (size_t s = 0; s < num_signals; ++s) {
+      const double x = values[g][s * n + slot];
+      if (!std::isfinite(x)) ++*nonfinite;
+      rec->goal_samples[g].push_back(x);
+    }
+  }
+}
+
+}  // namespace
+
+PolicyFn PolicyFromRl(std::shared_ptr<const rl::Policy> policy) {
+  auto scratch = std::make_shared<rl::ActScratch>();
+  return [policy, scratch](const sim::VecEnv& env, std::span<float> actions) {
+    rl::Act(*policy, env.policy_obs(), env.num_envs(), actions, *scratch);
+  };
+}
+
+PolicyFn PolicyFromScripted(sim::ScriptedPolicy policy) {
+  return [policy](const sim::VecEnv& env, std::span<float> actions) {
+    const auto* copter = dynamic_cast<const sim::QuadcopterEnv*>(&env);
+    assert(copter != nullptr && "scripted controllers drive a QuadcopterEnv");
+    policy(*copter, actions);
+  };
+}
+
+std::string ResolvePolicy(std::string_view spec, PolicyFn* out) {
+  if (spec.starts_with(kScriptedPrefix)) {
+    const sim::ScriptedPolicy policy = sim::FindScriptedPolicy(spec);
+    if (policy == nullptr) {
+      std::string known;
+      for (const std::string& name : sim::ScriptedPolicyNames()) {
+        known += (known.empty() ? "" : ", ") + name;
+      }
+      return fmt::format("unknown scripted policy `{}` (known: {})", spec, known);
+    }
+    *out = PolicyFromScripted(policy);
+    return "";
+  }
+  auto policy = std::make_shared<rl::Policy>();
+  if (std::string error = rl::LoadPolicy(std::string(spec), policy.get()); !error.empty()) {
+    return error;
+  }
+  *out = PolicyFromRl(std::move(policy));
+  return "";
+}
+
+std::shared_ptr<SignalFunction> MakeSignal(LambdaSignal::Fn fn) {
+  return std::make_shared<LambdaSignal>(std::move(fn));
+}
+
+uint64_t TrialBatchSeed(uint64_t seed, int batch) {
+  if (batch == 0) return seed;
+  // splitmix64 of the pair, so neighbouring batches get unrelated seeds
+  uint64_t z = seed + 0x9E3779B97F4A7C15ULL * (static_cast<uint64_t>(batch) + 1);
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
+  return z ^ (z >> 31);
+}
+
+std::string ValidateEvalInputs(const sim::VecEnv& env, const std::vector<EvalGoal>& goals,
+                               const std::vector<EvalMetric>& metrics, const EvalOptions& options) {
+  if (options.trials < 1) return fmt::format("trials must be at least 1, got {}", options.trials);
+  if (env.num_envs() < 1) return "the env has no envs";
+  if (!(env.control_dt() > 0.0)) return "the env's control step must be positive";
+  for (const EvalGoal& goal : goals) {
+    const int num_signals = static_cast<int>(goal.signals.size());
+    if (std::string error = runtime::ValidateStl(goal.formula, num_signals); !error.empty()) {
+      return fmt::format("goal `{}`: {}", goal.name, error);
+    }
+    for (const auto& signal : goal.signals) {
+      if (signal == nullptr) return fmt::format("goal `{}`: a signal function is null", goal.name);
+    }
+  }
+  for (const EvalMetric& metric : metrics) {
+    if (metric.value == nullptr)
+      return fmt::format("metric `{}`: its function is null", metric.name);
+  }
+  return "";
+}
+
+std::string Evaluate(sim::VecEnv& env, const PolicyFn& policy, const std::vector<EvalGoal>& goals,
+                     const std::vector<EvalMetric>& metrics, const EvalOptions& options,
+                     EvalReport* out) {
+  if (std::string error = ValidateEvalInputs(env, goals, metrics, options); !error.empty()) {
+    return error;
+  }
+  const int n = env.num_envs();
+  const int trials = options.trials;
+  const int num_goals = static_cast<int>(goals.size());
+  const int num_metrics = static_cast<int>(metrics.size());
+  const double dt = env.control_dt();
+  // a guard against an env that never ends an episode
+  const int step_limit = std::max(1, env.max_episode_steps());
+
+  EvalReport report;
+  report.task = options.task;
+  report.trials = trials;
+  report.seed = options.seed;
+  report.num_envs = n;
+  report.control_dt = dt;
+  report.good_threshold = options.good_threshold;
+  report.trial_results.resize(trials);
+  std::vector<TrialMetrics> trial_metrics(trials);
+
+  std::vector<SlotRecord> slots(n);
+  std::vector<float> actions(static_cast<size_t>(n) * env.act_dim());  // (n x act_dim)
+  std::vector<std::vector<double>> signal_values;                      // per goal (signals x n)
+  std::vector<double> metric_values(n);                                // (n)
+  runtime::StlWorkspace stl_ws;
+  std::vector<double> trace;  // (signals x T) of the trial being monitored
+
+  // judges a finished trial: monitors every goal, stores its metrics
+  const auto finish = [&](SlotRecord& rec) {
+    TrialResult& result = report.trial_results[rec.trial];
+    result.index = rec.trial;
+    result.steps = rec.steps;
+    result.terminated = rec.terminated;
+    result.goals.resize(num_goals);
+    result.success = true;
+    double first_time = std::numeric_limits<double>::infinity();
+    for (int g = 0; g < num_goals; ++g) {
+      const std::vector<double>& samples = rec.goal_samples[g];
+      const int k = static_cast<int>(goals[g].signals.size());
+      const int length = rec.steps + 1;
+      assert(samples.size() == static_cast<size_t>(k) * length && "one sample per signal and step");
+      trace.resize(samples.size());
+      for (int t = 0; t < length; ++t) {
+        for (int s = 0; s < k; ++s) trace[static_cast<size_t>(s) * length + t] = samples[t * k + s];
+      }
+      const runtime::StlResult r = runtime::MonitorStl(
+          goals[g].formula, {.values = trace, .num_signals = k, .length = length, .dt = dt},
+          &stl_ws);
+      result.goals[g] = {.satisfied = r.satisfied,
+                         .robustness = r.robustness,
+                         .worst_time = r.worst_time,
+                         .worst_signal = r.worst_signal,
+                         .decision_time = r.decision_time};
+      if (!r.satisfied) {
+        result.success = false;
+        if (r.decision_time < first_time) {
+          first_time = r.decision_time;
+          result.first_failed_goal = g;
+        }
+      }
+    }
+    TrialMetrics& tm = trial_metrics[rec.trial];
+    tm.sum = rec.metric_sum;
+    tm.max = rec.metric_max;
+    tm.min = rec.metric_min;
+    tm.count = rec.metric_count;
+    tm.nonfinite = rec.metric_nonfinite;
+    rec.active = false;
+  };
+
+  const int num_batches = (trials + n - 1) / n;
+  for (int batch = 0; batch < num_batches; ++batch) {
+    const int first = batch * n;
+    const int count = std::min(n, trials - first);
+    env.Reset(TrialBatchSeed(options.seed, batch));
+    for (int j = 0; j < n; ++j) {
+      SlotRecord& rec = slots[j];
+      rec.active = j < count;
+      rec.trial = first + j;
+      rec.steps = 0;
+      rec.terminated = false;
+      rec.goal_samples.assign(num_goals, {});
+      rec.metric_sum.assign(num_metrics, 0.0);
+      rec.metric_max.assign(num_metrics, -std::numeric_limits<double>::infinity());
+      rec.metric_min.assign(num_metrics, std::numeric_limits<double>::infinity());
+      rec.metric_count.assign(num_metrics, 0);
+      rec.metric_nonfinite.assign(num_metrics, 0);
+    }
+    // step 0: the state right after the reset
+    EvaluateGoalSignals(goals, env.observables(), n, &signal_values);
+    for (int j = 0; j < count; ++j) {
+      AppendSample(signal_values, n, j, &slots[j], &report.nonfinite_signals);
+    }
+    int active = count;
+    for (int step = 1; active > 0; ++step) {
+      policy(env, actions);
+      env.Step(actions);
+      const runtime::ObsBatch& obs = env.observables();
+      EvaluateGoalSignals(goals, obs, n, &signal_values);
+      for (int j = 0; j < n; ++j) {
+        if (slots[j].active)
+          AppendSample(signal_values, n, j, &slots[j], &report.nonfinite_signals);
+      }
+      for (int m = 0; m < num_metrics; ++m) {
+        metrics[m].value->Evaluate(obs, metric_values, {});
+        for (int j = 0; j < n; ++j) {
+          SlotRecord& rec = slots[j];
+          if (!rec.active) continue;
+          const double x = metric_values[j];
+          if (!std::isfinite(x)) {
+            ++rec.metric_nonfinite[m];
+            continue;
+          }
+          rec.metric_sum[m] += x;
+          rec.metric_max[m] = std::max(rec.metric_max[m], x);
+          rec.metric_min[m] = std::min(rec.metric_min[m], x);
+          ++rec.metric_count[m];
+        }
+      }
+      const std::span<const uint8_t> terminated = env.terminated();
+      const std::span<const uint8_t> truncated = env.truncated();
+      for (int j = 0; j < n; ++j) {
+        SlotRecord& rec = slots[j];
+        if (!rec.active) continue;
+        rec.steps = step;
+        if (terminated[j] || truncated[j] || step >= step_limit) {
+          rec.terminated = terminated[j] != 0;
+          finish(rec);
+          --active;
+        }
+      }
+      // envs whose trial is over keep running from a fresh reset; their
+      // outputs are ignored
+      env.ResetDone();
+    }
+  }
+
+  // --- aggregate, in trial order --------------------------------------------
+  int successes = 0;
+  int64_t total_steps = 0;
+  int terminated = 0;
+  for (const TrialResult& t : report.trial_results) {
+    successes += t.success ? 1 : 0;
+    total_steps += t.steps;
+    terminated += t.terminated ? 1 : 0;
+  }
+  report.success_rate = static_cast<double>(successes) / trials;
+  report.good = report.success_rate >= options.good_threshold;
+  report.mean_episode_steps = static_cast<double>(total_steps) / trials;
+  report.terminated_share = static_cast<double>(terminated) / trials;
+
+  report.goals.resize(num_goals);
+  for (int g = 0; g < num_goals; ++g) {
+    GoalReport& gr = report.goals[g];
+    gr.name = goals[g].name;
+    int satisfied = 0, first_failures = 0;
+    double rob_sum = 0.0, violation_time_sum = 0.0;
+    gr.robustness_min = std::numeric_limits<double>::infinity();
+    for (const TrialResult& t : report.trial_results) {
+      const GoalTrial& gt = t.goals[g];
+      satisfied += gt.satisfied ? 1 : 0;
+      rob_sum += gt.robustness;
+      if (gt.robustness < gr.robustness_min || gr.worst_trial < 0) {
+        gr.robustness_min = gt.robustness;
+        gr.worst_trial = t.index;
+        gr.worst_trial_time = gt.worst_time;
+      }
+      if (!gt.satisfied) {
+        ++gr.violated_trials;
+        violation_time_sum += gt.worst_time;
+      }
+      if (t.first_failed_goal == g) ++first_failures;
+    }
+    gr.success_rate = static_cast<double>(satisfied) / trials;
+    gr.robustness_mean = rob_sum / trials;
+    gr.violation_time_mean = gr.violated_trials > 0 ? violation_time_sum / gr.violated_trials : 0.0;
+    gr.first_failure_share = static_cast<double>(first_failures) / trials;
+  }
+
+  report.metrics.resize(num_metrics);
+  for (int m = 0; m < num_metrics; ++m) {
+    MetricReport& mr = report.metrics[m];
+    mr.name = metrics[m].name;
+    mr.aggregate = metrics[m].aggregate;
+    double sum = 0.0;
+    int64_t count = 0;
+    for (const TrialMetrics& tm : trial_metrics) {
+      mr.nonfinite += tm.nonfinite[m];
+      if (tm.count[m] == 0) continue;  // no finite value in this trial
+      switch (mr.aggregate) {
+        case tasks::MetricAggregate::kMean:
+          sum += tm.sum[m];
+          count += tm.count[m];
+          break;
+        case tasks::MetricAggregate::kMax:
+          sum += tm.max[m];
+          ++count;
+          break;
+        case tasks::MetricAggregate::kMin:
+          sum += tm.min[m];
+          ++count;
+          break;
+      }
+    }
+    mr.value = count > 0 ? sum / count : std::numeric_limits<double>::quiet_NaN();
+  }
+
+  *out = std::move(report);
+  return "";
+}
+
+}  // namespace rewardc::eval

@@ -1,0 +1,371 @@
+#include "runtime/program.h"
+
+#include <algorithm>
+#include <cassert>
+#include <cmath>
+
+#include <fmt/format.h>
+
+#include "runtime/scalar_ops.h"
+
+namespace rewardc::runtime {
+namespace {
+
+// An operand resolved for one chunk: a pointer (varying) or a value (uniform).
+struct Arg {
+  const double* p;
+  double s;
+  bool scalar;
+};
+
+// d = f(a, b) over m envs, with either operand possibly a scalar.
+template <class F>
+inline void Binary(double* __restrict d, Arg a, Arg b, int m, F f) {
+  if (a.scalar) {
+    const double x = a.s;
+    const double* __restrict y = b.p;
+    for (int i = 0; i < m; ++i) d[i] = f(x, y[i]);
+  } else if (b.scalar) {
+    const double* __restrict x = a.p;
+    const double y = b.s;
+    for (int i = 0; i < m; ++i) d[i] = f(x[i], y);
+  } else {
+    const double* __restrict x = a.p;
+    const double* __restrict y = b.p;
+    for (int i = 0; i < m; ++i) d[i] = f(x[i], y[i]);
+  }
+}
+
+template <class F>
+inline void Unary(double* __restrict d, Arg a, int m, F f) {
+  const double* __restrict x = a.p;
+  for (int i = 0; i < m; ++i) d[i] = f(x[i]);
+}
+
+// Ternary ops: operands may each be scalar; strides of 0 or 1.
+template <class F>
+inline void Ternary(double* __restrict d, Arg a, Arg b, Arg c, int m, F f) {
+  const double* pa = a.scalar ? &a.s : a.p;
+  const double* pb = b.scalar ? &b.s : b.p;
+  const double* pc = c.scalar ? &c.s : c.p;
+  const int sa = a.scalar ? 0 : 1, sb = b.scalar ? 0 : 1, sc = c.scalar ? 0 : 1;
+  if (sa && sb && sc) {
+    for (int i = 0; i < m; ++i) d[i] = f(pa[i], pb[i], pc[i]);
+  } else {
+    for (int i = 0; i < m; ++i) d[i] = f(pa[i * sa], pb[i * sb], pc[i * sc]);
+  }
+}
+
+}  // namespace
+
+const char* OpCodeName(OpCode code) {
+  switch (code) {
+    case OpCode::kAdd: return "add";
+    case OpCode::kSub: return "sub";
+    case OpCode::kMul: return "mul";
+    case OpCode::kDiv: return "div";
+    case OpCode::kFloorDiv: return "floordiv";
+    case OpCode::kMod: return "mod";
+    case OpCode::kPow: return "pow";
+    case OpCode::kMinimum: return "minimum";
+    case OpCode::kMaximum: return "maximum";
+    case OpCode::kPyMin: return "pymin";
+    case OpCode::kPyMax: return "pymax";
+    case OpCode::kArctan2: return "arctan2";
+    case OpCode::kHypot: return "hypot";
+    case OpCode::kCopysign: return "copysign";
+    case OpCode::kFmod: return "fmod";
+    case OpCode::kLt: return "lt";
+    case OpCode::kLe: return "le";
+    case OpCode::kGt: return "gt";
+    case OpCode::kGe: return "ge";
+    case OpCode::kEq: return "eq";
+    case OpCode::kNe: return "ne";
+    case OpCode::kAnd: return "and";
+    case OpCode::kOr: return "or";
+    case OpCode::kXor: return "xor";
+    case OpCode::kNeg: return "neg";
+    case OpCode::kAbs: return "abs";
+    case OpCode::kExp: return "exp";
+    case OpCode::kLog: return "log";
+    case OpCode::kLog2: return "log2";
+    case OpCode::kLog10: return "log10";
+    case OpCode::kLog1p: return "log1p";
+    case OpCode::kExpm1: return "expm1";
+    case OpCode::kSqrt: return "sqrt";
+    case OpCode::kSquare: return "square";
+    case OpCode::kTanh: return "tanh";
+    case OpCode::kSinh: return "sinh";
+    case OpCode::kCosh: return "cosh";
+    case OpCode::kSin: return "sin";
+    case OpCode::kCos: return "cos";
+    case OpCode::kTan: return "tan";
+    case OpCode::kArcsin: return "arcsin";
+    case OpCode::kArccos: return "arccos";
+    case OpCode::kArctan: return "arctan";
+    case OpCode::kSign: return "sign";
+    case OpCode::kFloor: return "floor";
+    case OpCode::kCeil: return "ceil";
+    case OpCode::kRound: return "round";
+    case OpCode::kSigmoid: return "sigmoid";
+    case OpCode::kRelu: return "relu";
+    case OpCode::kReciprocal: return "reciprocal";
+    case OpCode::kDeg2Rad: return "deg2rad";
+    case OpCode::kRad2Deg: return "rad2deg";
+    case OpCode::kIsNan: return "isnan";
+    case OpCode::kIsInf: return "isinf";
+    case OpCode::kIsFinite: return "isfinite";
+    case OpCode::kNot: return "not";
+    case OpCode::kTruth: return "truth";
+    case OpCode::kSelect: return "select";
+    case OpCode::kClip: return "clip";
+    case OpCode::kCopy: return "copy";
+  }
+  return "?";
+}
+
+int Arity(OpCode code) {
+  if (code == OpCode::kSelect || code == OpCode::kClip) return 3;
+  if (code >= OpCode::kNeg && code <= OpCode::kTruth) return 1;
+  if (code == OpCode::kCopy) return 1;
+  return 2;
+}
+
+double ApplyScalar(OpCode code, double a, double b, double c) {
+  using namespace ops;
+  switch (code) {
+    case OpCode::kAdd: return a + b;
+    case OpCode::kSub: return a - b;
+    case OpCode::kMul: return a * b;
+    case OpCode::kDiv: return Div(a, b);
+    case OpCode::kFloorDiv: return FloorDiv(a, b);
+    case OpCode::kMod: return Mod(a, b);
+    case OpCode::kPow: return Pow(a, b);
+    case OpCode::kMinimum: return Minimum(a, b);
+    case OpCode::kMaximum: return Maximum(a, b);
+    case OpCode::kPyMin: return PyMin(a, b);
+    case OpCode::kPyMax: return PyMax(a, b);
+    case OpCode::kArctan2: return std::atan2(a, b);
+    case OpCode::kHypot: return std::hypot(a, b);
+    case OpCode::kCopysign: return std::copysign(a, b);
+    case OpCode::kFmod: return std::fmod(a, b);
+    case OpCode::kLt: return a < b;
+    case OpCode::kLe: return a <= b;
+    case OpCode::kGt: return a > b;
+    case OpCode::kGe: return a >= b;
+    case OpCode::kEq: return a == b;
+    case OpCode::kNe: return a != b;
+    case OpCode::kAnd: return (a != 0) && (b != 0);
+    case OpCode::kOr: return (a != 0) || (b != 0);
+    case OpCode::kXor: return (a != 0) != (b != 0);
+    case OpCode::kNeg: return -a;
+    case OpCode::kAbs: return std::fabs(a);
+    case OpCode::kExp: return std::exp(a);
+    case OpCode::kLog: return std::log(a);
+    case OpCode::kLog2: return std::log2(a);
+    case OpCode::kLog10: return std::log10(a);
+    case OpCode::kLog1p: return std::log1p(a);
+    case OpCode::kExpm1: return std::expm1(a);
+    case OpCode::kSqrt: return std::sqrt(a);
+    case OpCode::kSquare: return a * a;
+    case OpCode::kTanh: return std::tanh(a);
+    case OpCode::kSinh: return std::sinh(a);
+    case OpCode::kCosh: return std::cosh(a);
+    case OpCode::kSin: return std::sin(a);
+    case OpCode::kCos: return std::cos(a);
+    case OpCode::kTan: return std::tan(a);
+    case OpCode::kArcsin: return std::asin(a);
+    case OpCode::kArccos: return std::acos(a);
+    case OpCode::kArctan: return std::atan(a);
+    case OpCode::kSign: return Sign(a);
+    case OpCode::kFloor: return std::floor(a);
+    case OpCode::kCeil: return std::ceil(a);
+    case OpCode::kRound: return Round(a);
+    case OpCode::kSigmoid: return Sigmoid(a);
+    case OpCode::kRelu: return Relu(a);
+    case OpCode::kReciprocal: return 1.0 / a;
+    case OpCode::kDeg2Rad: return a * (M_PI / 180.0);
+    case OpCode::kRad2Deg: return a * (180.0 / M_PI);
+    case OpCode::kIsNan: return std::isnan(a);
+    case OpCode::kIsInf: return std::isinf(a);
+    case OpCode::kIsFinite: return std::isfinite(a);
+    case OpCode::kNot: return a == 0;
+    case OpCode::kTruth: return Truth(a);
+    case OpCode::kSelect: return a != 0 ? b : c;
+    case OpCode::kClip: return Clip(a, b, c);
+    case OpCode::kCopy: return a;
+  }
+  return kNan;
+}
+
+void Program::Finalize() {
+  component_names_.clear();
+  for (const Output& c : components) component_names_.push_back(c.name);
+  uniforms_ = uniform_init;
+  regs_.assign(static_cast<size_t>(num_registers) * kChunk, 0.0);
+  stats_ = NonFiniteStats{};
+  stats_.components.assign(components.size(), 0);
+  uniforms_dirty_ = true;
+}
+
+void Program::SetParam(int index, double value) {
+  params[index].value = value;
+  uniforms_dirty_ = true;
+}
+
+int Program::FindParam(const std::string& name) const {
+  for (size_t i = 0; i < params.size(); ++i) {
+    if (params[i].name == name) return static_cast<int>(i);
+  }
+  return -1;
+}
+
+void Program::ResetParams() {
+  for (Param& p : params) p.value = p.original;
+  uniforms_dirty_ = true;
+}
+
+void Program::RunUniforms() {
+  uniforms_ = uniform_init;
+  for (size_t i = 0; i < params.size(); ++i) uniforms_[param_uniform[i]] = params[i].value;
+  auto val = [&](const Operand& o) { return uniforms_[o.index]; };
+  for (const Instr& in : uniform_code) uniforms_[in.dst] = ApplyScalar(in.code, val(in.a), val(in.b), val(in.c));
+  uniforms_dirty_ = false;
+}
+
+void Program::Evaluate(const ObsBatch& obs, std::span<double> rewards, std::span<double> comps) {
+  using namespace ops;
+  const int n = obs.size();
+  assert(static_cast<int>(rewards.size()) >= n && "one reward per env");
+  assert((comps.empty() || comps.size() >= components.size() * static_cast<size_t>(n)) &&
+         "components: (num_components x n) or empty");
+  if (uniforms_dirty_) RunUniforms();
+  if (regs_.size() < static_cast<size_t>(num_registers) * kChunk) regs_.assign(static_cast<size_t>(num_registers) * kChunk, 0.0);
+  const double* obs_data = obs.data().data();
+  double* regs = regs_.data();
+  stats_.total = 0;
+  std::fill(stats_.components.begin(), stats_.components.end(), 0);
+  ok_ = true;
+
+  for (int start = 0; start < n; start += kChunk) {
+    const int m = std::min(kChunk, n - start);
+    auto arg = [&](const Operand& o) -> Arg {
+      switch (o.source) {
+        case Source::kRegister: return Arg{regs + static_cast<size_t>(o.index) * kChunk, 0, false};
+        case Source::kObs: return Arg{obs_data + static_cast<size_t>(o.index) * n + start, 0, false};
+        case Source::kUniform: break;
+      }
+      return Arg{nullptr, uniforms_[o.index], true};
+    };
+    for (const Instr& in : varying_code) {
+      double* d = regs + static_cast<size_t>(in.dst) * kChunk;
+      const Arg a = arg(in.a);
+      switch (in.code) {
+        // binary arithmetic: the hot path; simple lambdas vectorise
+        case OpCode::kAdd: Binary(d, a, arg(in.b), m, [](double x, double y) { return x + y; }); break;
+        case OpCode::kSub: Binary(d, a, arg(in.b), m, [](double x, double y) { return x - y; }); break;
+        case OpCode::kMul: Binary(d, a, arg(in.b), m, [](double x, double y) { return x * y; }); break;
+        case OpCode::kDiv: Binary(d, a, arg(in.b), m, [](double x, double y) { return x / y; }); break;
+        case OpCode::kPow: {
+          const Arg b = arg(in.b);
+          if (b.scalar && b.s == 2.0) {  // x ** 2: exact, and far cheaper than pow
+            Unary(d, a, m, [](double x) { return x * x; });
+          } else {
+            Binary(d, a, b, m, [](double x, double y) { return std::pow(x, y); });
+          }
+          break;
+        }
+        case OpCode::kLt: Binary(d, a, arg(in.b), m, [](double x, double y) { return x < y ? 1.0 : 0.0; }); break;
+        case OpCode::kLe: Binary(d, a, arg(in.b), m, [](double x, double y) { return x <= y ? 1.0 : 0.0; }); break;
+        case OpCode::kGt: Binary(d, a, arg(in.b), m, [](double x, double y) { return x > y ? 1.0 : 0.0; }); break;
+        case OpCode::kGe: Binary(d, a, arg(in.b), m, [](double x, double y) { return x >= y ? 1.0 : 0.0; }); break;
+        case OpCode::kEq: Binary(d, a, arg(in.b), m, [](double x, double y) { return x == y ? 1.0 : 0.0; }); break;
+        case OpCode::kNe: Binary(d, a, arg(in.b), m, [](double x, double y) { return x != y ? 1.0 : 0.0; }); break;
+        case OpCode::kMinimum: Binary(d, a, arg(in.b), m, Minimum); break;
+        case OpCode::kMaximum: Binary(d, a, arg(in.b), m, Maximum); break;
+        case OpCode::kPyMin: Binary(d, a, arg(in.b), m, PyMin); break;
+        case OpCode::kPyMax: Binary(d, a, arg(in.b), m, PyMax); break;
+        case OpCode::kAbs: Unary(d, a, m, [](double x) { return std::fabs(x); }); break;
+        case OpCode::kNeg: Unary(d, a, m, [](double x) { return -x; }); break;
+        case OpCode::kSquare: Unary(d, a, m, [](double x) { return x * x; }); break;
+        case OpCode::kSqrt: Unary(d, a, m, [](double x) { return std::sqrt(x); }); break;
+        case OpCode::kSelect: {
+          const Arg b = arg(in.b), c = arg(in.c);
+          Ternary(d, a, b, c, m, [](double x, double y, double z) { return x != 0 ? y : z; });
+          break;
+        }
+        case OpCode::kClip: Ternary(d, a, arg(in.b), arg(in.c), m, Clip); break;
+        default: {
+          // everything else through the scalar definition (still one dispatch per chunk)
+          const int k = Arity(in.code);
+          if (k == 1) {
+            const OpCode code = in.code;
+            Unary(d, a, m, [code](double x) { return ApplyScalar(code, x, 0, 0); });
+          } else if (k == 2) {
+            const OpCode code = in.code;
+            Binary(d, a, arg(in.b), m, [code](double x, double y) { return ApplyScalar(code, x, y, 0); });
+          } else {
+            const OpCode code = in.code;
+            Ternary(d, a, arg(in.b), arg(in.c), m, [code](double x, double y, double z) { return ApplyScalar(code, x, y, z); });
+          }
+        }
+      }
+    }
+    // outputs, with non-finite values counted (and replaced by 0 unless the policy fails the run)
+    auto emit = [&](const Output& out, double* dst, int64_t* count) {
+      const Arg v = arg(out.value);
+      for (int i = 0; i < m; ++i) {
+        double x = v.scalar ? v.s : v.p[i];
+        if (!std::isfinite(x)) {
+          ++*count;
+          if (policy_ == NonFinitePolicy::kReplaceWithZero) x = 0.0;
+        }
+        dst[i] = x;
+      }
+    };
+    emit(total, rewards.data() + start, &stats_.total);
+    if (!comps.empty()) {
+      for (size_t c = 0; c < components.size(); ++c) {
+        emit(components[c], comps.data() + c * static_cast<size_t>(n) + start, &stats_.components[c]);
+      }
+    }
+  }
+  stats_.cumulative += stats_.total;
+  if (stats_.total > 0 && policy_ == NonFinitePolicy::kFail) ok_ = false;
+}
+
+std::string Program::Dump() const {
+  auto name = [&](const Operand& o) -> std::string {
+    switch (o.source) {
+      case Source::kRegister: return fmt::format("r{}", o.index);
+      case Source::kObs: return o.index < obs_names.size() ? obs_names[o.index] : fmt::format("obs{}", o.index);
+      case Source::kUniform: break;
+    }
+    for (size_t i = 0; i < param_uniform.size(); ++i) {
+      if (param_uniform[i] == static_cast<int>(o.index)) return fmt::format("${}", params[i].name);
+    }
+    return fmt::format("u{}={}", o.index, uniform_init[o.index]);
+  };
+  std::string out;
+  out += fmt::format("; {} params, {} uniform ops, {} varying ops, {} registers\n", params.size(),
+                     uniform_code.size(), varying_code.size(), num_registers);
+  for (size_t i = 0; i < params.size(); ++i) {
+    out += fmt::format("param ${} = {} ({}, {}:{})\n", params[i].name, params[i].value, params[i].role,
+                       params[i].line, params[i].column);
+  }
+  auto line = [&](const Instr& in, char kind) {
+    std::string s = fmt::format("{}{} = {}", kind, in.dst, OpCodeName(in.code));
+    const int k = Arity(in.code);
+    s += " " + name(in.a);
+    if (k >= 2) s += ", " + name(in.b);
+    if (k >= 3) s += ", " + name(in.c);
+    return s;
+  };
+  for (const Instr& in : uniform_code) out += fmt::format("{:<48} ; @{}..{}\n", line(in, 'u'), in.begin, in.end);
+  for (const Instr& in : varying_code) out += fmt::format("{:<48} ; @{}..{}\n", line(in, 'r'), in.begin, in.end);
+  out += fmt::format("total = {}\n", name(total.value));
+  for (const Output& c : components) out += fmt::format("component {}{} = {}\n", c.negated ? "-" : "", c.name, name(c.value));
+  return out;
+}
+
+}  // namespace rewardc::runtime

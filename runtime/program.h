@@ -1,0 +1,149 @@
+// A batched reward program: the target of lowering (compiler/lower.h).
+//
+// Consumes: an ObsBatch of n environments and the current parameter values.
+// Produces: n totals, n values per component, and counts of non-finite
+// results. Vectors are scalarised by the compiler, so every op works on one
+// number per env: an op processes a whole chunk of envs per call (dispatch is
+// paid once per chunk, as in vectorised query engines).
+//
+// Values are of three kinds:
+//   constant  fixed at compile time (folded away)
+//   uniform   the same for every env: depends only on parameters; computed
+//             once per Evaluate as a scalar, so a tuned weight needs no recompile
+//   varying   one value per env, computed chunk by chunk into registers
+#pragma once
+
+#include <cstdint>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "runtime/obs_layout.h"
+#include "runtime/reward.h"
+
+namespace rewardc::runtime {
+
+// Elementwise operations (one or more scalar operands, one result).
+enum class OpCode : uint8_t {
+  // binary arithmetic (numpy float64 semantics)
+  kAdd, kSub, kMul, kDiv, kFloorDiv, kMod, kPow,
+  kMinimum, kMaximum,   // numpy: NaN propagates
+  kPyMin, kPyMax,       // Python's min/max of two: the first wins ties, NaN does not propagate
+  kArctan2, kHypot, kCopysign, kFmod,
+  // comparisons and logic, giving 0 or 1
+  kLt, kLe, kGt, kGe, kEq, kNe, kAnd, kOr, kXor,
+  // unary
+  kNeg, kAbs, kExp, kLog, kLog2, kLog10, kLog1p, kExpm1, kSqrt, kSquare, kTanh, kSinh, kCosh,
+  kSin, kCos, kTan, kArcsin, kArccos, kArctan, kSign, kFloor, kCeil, kRound, kSigmoid, kRelu,
+  kReciprocal, kDeg2Rad, kRad2Deg, kIsNan, kIsInf, kIsFinite, kNot, kTruth,
+  // ternary
+  kSelect,  // a != 0 ? b : c (both sides already computed; only one is kept)
+  kClip,    // minimum(maximum(a, b), c)
+  kCopy,
+};
+const char* OpCodeName(OpCode code);
+int Arity(OpCode code);
+// The scalar semantics of one op (used for uniform values, folding and tests).
+double ApplyScalar(OpCode code, double a, double b, double c);
+
+// Where an operand comes from.
+enum class Source : uint8_t {
+  kRegister,   // a varying value computed earlier in the chunk
+  kObs,        // a varying value read straight from the ObsBatch: component `index`
+  kUniform,    // a uniform value: uniforms[index]
+};
+
+struct Operand {
+  Source source = Source::kUniform;
+  uint32_t index = 0;
+};
+
+// A named tunable constant: a numeric literal of the source.
+struct Param {
+  std::string name;   // the variable it is assigned to, or "<role>@line:col"
+  std::string role;   // weight | threshold | exponent | offset | epsilon | bound | constant
+  double value = 0;
+  double original = 0;
+  bool is_int = false;  // written as an integer literal
+  uint32_t begin = 0, end = 0;  // source span (code point offsets)
+  int line = 0, column = 0;
+};
+
+// One op of the program; its result is a register (varying) or a uniform.
+struct Instr {
+  OpCode code;
+  bool uniform;        // computed once per Evaluate (all operands uniform)
+  uint32_t dst;        // register or uniform index
+  Operand a, b, c;
+  uint32_t begin = 0, end = 0;  // source span it came from
+};
+
+// An output: the total or one component.
+struct Output {
+  std::string name;
+  Operand value;
+  bool negated = false;  // subtracted from the total (components only)
+};
+
+// What to do when a result is NaN or infinite.
+enum class NonFinitePolicy {
+  kReplaceWithZero,  // count it, use 0 (the run goes on)
+  kFail,             // count it; Evaluate reports failure
+};
+
+struct NonFiniteStats {
+  int64_t total = 0;                  // non-finite totals in the last Evaluate
+  std::vector<int64_t> components;    // per component
+  int64_t cumulative = 0;             // over every Evaluate since Reset
+};
+
+class Program : public RewardFunction {
+ public:
+  // Chunk of envs processed per op call: small enough for the registers to stay in L1/L2.
+  static constexpr int kChunk = 256;
+
+  Program() = default;
+
+  // --- built by the compiler ---
+  std::vector<Instr> uniform_code;   // run once per Evaluate, in order
+  std::vector<Instr> varying_code;   // run per chunk, in order
+  std::vector<double> uniform_init;  // initial uniform table (constants; params are refreshed)
+  std::vector<int> param_uniform;    // param i lives in uniforms[param_uniform[i]]
+  std::vector<Param> params;
+  Output total;
+  std::vector<Output> components;
+  uint32_t num_registers = 0;
+  std::vector<std::string> obs_names;  // component index -> "copter_pos[2]" (for dumps)
+  std::vector<std::pair<int, int>> obs_map;  // component index -> (field, k) in the task layout
+
+  // --- RewardFunction ---
+  const std::vector<std::string>& component_names() const override { return component_names_; }
+  void Evaluate(const ObsBatch& obs, std::span<double> rewards, std::span<double> components) override;
+
+  // Finishes construction (call after filling the fields above).
+  void Finalize();
+  // Parameters: change without recompiling.
+  void SetParam(int index, double value);
+  int FindParam(const std::string& name) const;
+  void ResetParams();
+
+  void set_non_finite_policy(NonFinitePolicy p) { policy_ = p; }
+  const NonFiniteStats& non_finite() const { return stats_; }
+  // False after an Evaluate that met a non-finite value under kFail.
+  bool ok() const { return ok_; }
+
+  // One op per line with its source span, for `rewardc compile --dump`.
+  std::string Dump() const;
+
+ private:
+  void RunUniforms();
+  std::vector<std::string> component_names_;
+  std::vector<double> uniforms_;
+  std::vector<double> regs_;  // (num_registers x kChunk)
+  NonFinitePolicy policy_ = NonFinitePolicy::kReplaceWithZero;
+  NonFiniteStats stats_;
+  bool ok_ = true;
+  bool uniforms_dirty_ = true;
+};
+
+}  // namespace rewardc::runtime

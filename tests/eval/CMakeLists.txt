@@ -1,0 +1,2 @@
+file(GLOB EVAL_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cc)
+rewardc_add_test(eval_tests SOURCES ${EVAL_TEST_SOURCES} LIBS rewardc_eval)

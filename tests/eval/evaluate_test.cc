@@ -1,0 +1,198 @@
+// The evaluator on the quadcopter hovering task, with hand-written goal
+// signals and metrics standing in for compiled ones.
+#include "eval/evaluate.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "rl/policy_file.h"
+#include "rl/rng.h"
+#include "runtime/stl.h"
+#include "sim/quadcopter_env.h"
+#include "tasks/task_spec.h"
+#include "tests/eval/hovering_goals.h"
+
+namespace rewardc::eval {
+namespace {
+
+using testing_support::HoveringGoals;
+using testing_support::HoveringMetrics;
+using testing_support::LoadHovering;
+using testing_support::MakeHoveringEnv;
+
+EvalReport RunHovering(std::string_view policy_name, int num_envs, int num_threads,
+                       int trials = 100, uint64_t seed = 5) {
+  const tasks::TaskSpec spec = LoadHovering();
+  auto env = MakeHoveringEnv(spec, num_envs, num_threads);
+  PolicyFn policy;
+  EXPECT_EQ(ResolvePolicy(policy_name, &policy), "");
+  EvalReport report;
+  const std::string error = Evaluate(*env, policy, HoveringGoals(*env), HoveringMetrics(*env),
+                                     {.task = spec.id, .trials = trials, .seed = seed}, &report);
+  EXPECT_EQ(error, "");
+  return report;
+}
+
+TEST(EvaluateTest, HoverControllerSucceedsOnHovering) {
+  const EvalReport report = RunHovering("scripted:hover", 100, 2);
+  EXPECT_EQ(report.trials, 100);
+  ASSERT_EQ(report.goals.size(), 2u);
+  EXPECT_GE(report.goals[0].success_rate, 0.95);
+  EXPECT_EQ(report.goals[1].success_rate, 1.0);
+  EXPECT_GE(report.success_rate, 0.95);
+  EXPECT_TRUE(report.good);
+  EXPECT_EQ(report.verdict(), "good");
+  EXPECT_GT(report.goals[1].robustness_min, 0.0);
+  // the controller finishes close to the target and flies the full 7 s
+  EXPECT_EQ(report.terminated_share, 0.0);
+  EXPECT_NEAR(report.mean_episode_steps, 700.0, 1e-9);
+  ASSERT_EQ(report.metrics.size(), 3u);
+  EXPECT_GT(report.metrics[0].value, 0.0);  // mean distance: positive, below the start distance
+  EXPECT_LT(report.metrics[0].value, 2.0);
+  EXPECT_GT(report.metrics[1].value, 1.0);  // max height: climbs from 1 m to about 2 m
+  EXPECT_LT(report.metrics[1].value, 2.5);
+  for (const TrialResult& t : report.trial_results) {
+    EXPECT_EQ(t.success, t.goals[0].satisfied && t.goals[1].satisfied);
+    EXPECT_EQ(t.first_failed_goal < 0, t.success);
+  }
+}
+
+TEST(EvaluateTest, ZeroPolicyFailsEveryTrial) {
+  const EvalReport report = RunHovering("scripted:zero", 50, 1);
+  EXPECT_EQ(report.success_rate, 0.0);
+  EXPECT_EQ(report.verdict(), "bad");
+  EXPECT_EQ(report.goals[0].success_rate, 0.0);  // it sinks, never reaching a target at z = 2
+  EXPECT_EQ(report.goals[1].success_rate, 0.0);  // and leaves the height band
+  EXPECT_LT(report.goals[1].robustness_min, 0.0);
+  EXPECT_EQ(report.goals[1].violated_trials, 100);
+  EXPECT_EQ(report.terminated_share, 1.0);
+  // the height band breaks while the distance goal is still open, so goal 2
+  // fails first in every trial
+  EXPECT_DOUBLE_EQ(report.goals[1].first_failure_share, 1.0);
+  EXPECT_DOUBLE_EQ(report.goals[0].first_failure_share, 0.0);
+  // the worst violation of the band is at the end of the (shortened) trace
+  for (const TrialResult& t : report.trial_results) {
+    EXPECT_LT(t.steps, 700);
+    EXPECT_NEAR(t.goals[1].worst_time, t.steps * report.control_dt, 1e-9);
+  }
+}
+
+void ExpectSameReport(const EvalReport& a, const EvalReport& b) {
+  EXPECT_EQ(a.success_rate, b.success_rate);
+  EXPECT_EQ(a.mean_episode_steps, b.mean_episode_steps);
+  ASSERT_EQ(a.goals.size(), b.goals.size());
+  for (size_t g = 0; g < a.goals.size(); ++g) {
+    EXPECT_EQ(a.goals[g].success_rate, b.goals[g].success_rate);
+    EXPECT_EQ(a.goals[g].robustness_mean, b.goals[g].robustness_mean);
+    EXPECT_EQ(a.goals[g].robustness_min, b.goals[g].robustness_min);
+    EXPECT_EQ(a.goals[g].worst_trial_time, b.goals[g].worst_trial_time);
+  }
+  ASSERT_EQ(a.metrics.size(), b.metrics.size());
+  for (size_t m = 0; m < a.metrics.size(); ++m) EXPECT_EQ(a.metrics[m].value, b.metrics[m].value);
+  ASSERT_EQ(a.trial_results.size(), b.trial_results.size());
+  for (size_t t = 0; t < a.trial_results.size(); ++t) {
+    EXPECT_EQ(a.trial_results[t].steps, b.trial_results[t].steps);
+    for (size_t g = 0; g < a.goals.size(); ++g) {
+      EXPECT_EQ(a.trial_results[t].goals[g].robustness, b.trial_results[t].goals[g].robustness);
+    }
+  }
+}
+
+TEST(EvaluateTest, ThreadCountDoesNotChangeTheReport) {
+  const EvalReport one = RunHovering("scripted:hover", 40, 1, 100, 9);
+  const EvalReport two = RunHovering("scripted:hover", 40, 2, 100, 9);
+  ExpectSameReport(one, two);
+  // and a rerun with the same seed repeats it exactly
+  ExpectSameReport(one, RunHovering("scripted:hover", 40, 1, 100, 9));
+}
+
+TEST(EvaluateTest, PartialLastBatchRunsExactlyTheTrialsAsked) {
+  const EvalReport report = RunHovering("scripted:hover", 16, 1, 37);
+  EXPECT_EQ(report.trials, 37);
+  ASSERT_EQ(report.trial_results.size(), 37u);
+  for (int t = 0; t < 37; ++t) EXPECT_EQ(report.trial_results[t].index, t);
+}
+
+TEST(EvaluateTest, OneBatchUsesStreamIOfTheSeedForTrialI) {
+  // trial i of a single batch is env i after Reset(seed): the first 10 trials
+  // of a 20-env batch match a 10-env batch
+  const EvalReport small = RunHovering("scripted:hover", 10, 1, 10, 3);
+  const EvalReport big = RunHovering("scripted:hover", 20, 1, 20, 3);
+  for (int t = 0; t < 10; ++t) {
+    EXPECT_EQ(small.trial_results[t].goals[0].robustness, big.trial_results[t].goals[0].robustness);
+  }
+}
+
+TEST(EvaluateTest, RunsATrainedPolicyFromItsFile) {
+  // an untrained network: it should run and be judged, whatever it does
+  const tasks::TaskSpec spec = LoadHovering();
+  auto env = MakeHoveringEnv(spec, 8, 1);
+  rl::Rng rng(3);
+  rl::Policy policy;
+  policy.model = rl::ActorCritic(env->obs_dim(), env->act_dim(), rl::NetworkConfig{.hidden = {16}});
+  policy.model.Initialize(rng);
+  policy.obs_normalizer = rl::RunningNormalizer(env->obs_dim());
+  policy.value_normalizer = rl::RunningNormalizer(1);
+  const std::string path =
+      (std::filesystem::temp_directory_path() / "rewardc_eval_test_policy.bin").string();
+  ASSERT_EQ(rl::SavePolicy(policy, path), "");
+  PolicyFn fn;
+  ASSERT_EQ(ResolvePolicy(path, &fn), "");
+  EvalReport from_file, direct;
+  ASSERT_EQ(
+      Evaluate(*env, fn, HoveringGoals(*env), HoveringMetrics(*env), {.trials = 8}, &from_file),
+      "");
+  ASSERT_EQ(Evaluate(*env, PolicyFromRl(std::make_shared<rl::Policy>(policy)), HoveringGoals(*env),
+                     HoveringMetrics(*env), {.trials = 8}, &direct),
+            "");
+  std::filesystem::remove(path);
+  EXPECT_EQ(from_file.trials, 8);
+  EXPECT_EQ(from_file.success_rate, direct.success_rate);
+  EXPECT_EQ(from_file.goals[0].robustness_mean, direct.goals[0].robustness_mean);
+  EXPECT_EQ(from_file.metrics[2].value, direct.metrics[2].value);
+  EXPECT_GT(from_file.metrics[2].value, 0.0);  // the network's actions are not all zero
+}
+
+TEST(EvaluateTest, RejectsBadInputs) {
+  const tasks::TaskSpec spec = LoadHovering();
+  auto env = MakeHoveringEnv(spec, 4, 1);
+  PolicyFn policy;
+  ASSERT_EQ(ResolvePolicy("scripted:hover", &policy), "");
+  EvalReport report;
+  EXPECT_NE(Evaluate(*env, policy, {}, {}, {.trials = 0}, &report), "");
+  std::vector<EvalGoal> goals = HoveringGoals(*env);
+  goals[0].signals.clear();  // the formula reads signal 0, now missing
+  EXPECT_NE(Evaluate(*env, policy, goals, {}, {}, &report), "");
+  std::vector<EvalMetric> metrics = HoveringMetrics(*env);
+  metrics[0].value = nullptr;
+  EXPECT_NE(Evaluate(*env, policy, HoveringGoals(*env), metrics, {}, &report), "");
+  EXPECT_NE(ResolvePolicy("scripted:nope", &policy), "");
+  EXPECT_NE(ResolvePolicy("/no/such/policy.bin", &policy), "");
+}
+
+TEST(EvaluateTest, NonFiniteValuesAreCountedNotFatal) {
+  const tasks::TaskSpec spec = LoadHovering();
+  auto env = MakeHoveringEnv(spec, 5, 1);
+  PolicyFn policy;
+  ASSERT_EQ(ResolvePolicy("scripted:hover", &policy), "");
+  EvalGoal goal{.name = "Goal 1"};
+  runtime::AddAlways(&goal.formula, 0, 7, runtime::AddPredicate(&goal.formula, 0));
+  goal.signals.push_back(MakeSignal([](const runtime::ObsBatch&, std::span<double> out) {
+    for (double& x : out) x = std::nan("");
+  }));
+  EvalMetric metric{.name = "nan", .value = goal.signals[0]};
+  EvalReport report;
+  ASSERT_EQ(Evaluate(*env, policy, {goal}, {metric}, {.trials = 5}, &report), "");
+  EXPECT_EQ(report.goals[0].success_rate, 0.0);
+  EXPECT_GT(report.nonfinite_signals, 0);
+  EXPECT_GT(report.metrics[0].nonfinite, 0);
+  EXPECT_TRUE(std::isnan(report.metrics[0].value));
+}
+
+}  // namespace
+}  // namespace rewardc::eval

@@ -1,0 +1,2 @@
+file(GLOB RUNTIME_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cc)
+rewardc_add_test(runtime_tests SOURCES ${RUNTIME_TEST_SOURCES} LIBS rewardc_runtime)
