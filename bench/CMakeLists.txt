@@ -36,3 +36,9 @@ target_link_libraries(quadcopter_train PRIVATE rewardc_handwritten_rewards rewar
 add_executable(stl_bench stl_bench.cc)
 rewardc_target_defaults(stl_bench)
 target_link_libraries(stl_bench PRIVATE rewardc_runtime fmt::fmt nlohmann_json::nlohmann_json)
+
+# lower_bench: compiled manual rewards vs hand-written C++, CPython and numpy; compile time.
+add_executable(lower_bench lower_bench.cc)
+rewardc_target_defaults(lower_bench)
+target_compile_definitions(lower_bench PRIVATE REWARDC_SOURCE_DIR="${PROJECT_SOURCE_DIR}" REWARDC_NUMPY_PYTHON="${REWARDC_NUMPY_PYTHON}")
+target_link_libraries(lower_bench PRIVATE rewardc_handwritten_rewards rewardc_compiler rewardc_tasks fmt::fmt nlohmann_json::nlohmann_json)

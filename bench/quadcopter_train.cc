@@ -65,6 +65,7 @@ struct EvalResult {
   // Last time (s) the distance or velocity error exceeded its tolerance,
   // averaged over the trials where it did: when the copter settles.
   double mean_settle_time = 0.0;
+  nlohmann::json per_trial = nlohmann::json::array();  // success, settle time, first violation
   double seconds = 0.0;
   double rate() const { return trials > 0 ? static_cast<double>(successes) / trials : 0.0; }
 };
@@ -89,6 +90,7 @@ EvalResult Evaluate(const rewardc::rl::Policy& policy, const rewardc::tasks::Tas
   std::vector<uint8_t> running(trials, 1);
   std::vector<double> final_error(trials, 0.0);
   std::vector<double> settle_time(trials, 0.0);
+  std::vector<double> first_violation(trials, -1.0);  // first time a goal stopped holding (s)
   const double dt = env->control_dt();
 
   // judges the current state of every running trial at time t
@@ -102,6 +104,7 @@ EvalResult Evaluate(const rewardc::rl::Policy& policy, const rewardc::tasks::Tas
       uint8_t* g = &goal[e * num_goals];
       const double z = pos[e * 3 + 2];
       const bool safe = z >= kSafeZMin && z <= kSafeZMax;
+      const uint8_t held[3] = {g[0], g[1], num_goals > 2 ? g[2] : uint8_t{1}};
       if (velocity) {
         double sq = 0.0;
         for (int k = 0; k < 3; ++k) {
@@ -128,6 +131,9 @@ EvalResult Evaluate(const rewardc::rl::Policy& policy, const rewardc::tasks::Tas
         }
         if (!safe) g[1] = 0;
       }
+      const bool lost = (velocity && held[0] && !g[0]) || (held[1] && !g[1]) ||
+                        (num_goals > 2 && held[2] && !g[2]);
+      if (lost && first_violation[e] < 0.0) first_violation[e] = t;
     }
   };
 
@@ -159,6 +165,12 @@ EvalResult Evaluate(const rewardc::rl::Policy& policy, const rewardc::tasks::Tas
       all &= goal[e * num_goals + k] != 0;
     }
     r.successes += all ? 1 : 0;
+    r.per_trial.push_back({{"success", all},
+                           {"settle_time", settle_time[e]},
+                           {"first_violation", first_violation[e]},
+                           {"final_error", final_error[e]},
+                           {"target_pos", {env->target_pos()[e * 3], env->target_pos()[e * 3 + 1]}},
+                           {"target_vel", {env->target_vel()[e * 3], env->target_vel()[e * 3 + 1]}}});
     r.mean_final_error += final_error[e] / trials;
     if (settle_time[e] > 0.0) {
       r.mean_settle_time += settle_time[e];
@@ -374,6 +386,7 @@ int main(int argc, char** argv) {
       {"first_step_at_target", reached_step},
       {"first_seconds_at_target", reached_step >= 0 ? nlohmann::json(reached_seconds) : nullptr},
       {"evaluations", evals},
+      {"per_trial", eval.per_trial},
       {"summary", s.ToJson()},
   };
   std::ofstream(json_path) << out.dump(2) << "\n";

@@ -17,6 +17,7 @@ int main(int argc, char** argv) {
   rewardc::cli::AddBuiltins(app, &run);
   rewardc::cli::AddExplain(app, &run);
   rewardc::cli::AddCompile(app, &run);
+  rewardc::cli::AddEval(app, &run);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -139,12 +139,24 @@ class Checker {
           DiagnosticSink& sink, const CheckOptions& options)
       : module_(module), src_(src), task_(task), sink_(sink), options_(options) {}
 
-  CheckResult Run() {
-    // the conventional aliases work without an import, as in the paper's prompts
+  // the conventional aliases work without an import, as in the paper's prompts
+  void InitAliases() {
     aliases_["np"] = {Library::kNumpy, ""};
     aliases_["numpy"] = {Library::kNumpy, ""};
     aliases_["torch"] = {Library::kTorch, ""};
     aliases_["math"] = {Library::kMath, ""};
+  }
+
+  // One task-file expression: observables are free names, without W0103.
+  Type RunExpression(Expr& e) {
+    InitAliases();
+    free_names_are_observables_ = true;
+    State st;
+    return CheckExpr(e, st);
+  }
+
+  CheckResult Run() {
+    InitAliases();
     for (const StmtPtr& s : module_.imports) Import(*s);
     for (const StmtPtr& s : module_.other) ModuleStatement(*s);
 
@@ -619,6 +631,12 @@ class Checker {
       return BuiltinType(it->second);
     }
     if (const Builtin* b = FindBuiltin(Library::kBuiltins, name)) return BuiltinType(b);
+    // task-file expressions call numpy's functions unqualified: norm(x), sqrt(x), clip(x, a, b)
+    if (free_names_are_observables_) {
+      if (const Builtin* b = FindBuiltin(Library::kNumpy, name == "norm" ? "linalg.norm" : name)) {
+        return BuiltinType(b);
+      }
+    }
     if (auto it = functions_.find(name); it != functions_.end()) {
       Type t = Type::Make(TypeKind::kFunction, 0);
       t.name = name;
@@ -626,7 +644,7 @@ class Checker {
       return t;
     }
     if (const tasks::Observable* o = task_.FindObservable(name)) {
-      if (!free_observables_.count(name)) {
+      if (!free_observables_.count(name) && !free_names_are_observables_) {
         free_observables_.insert(name);
         Warn(Code::W0103, e.span, fmt::format("observable `{}` is used but is not a parameter", name))
             .helps.push_back(fmt::format("add `{}` to the function's parameters", name));
@@ -2013,6 +2031,7 @@ class Checker {
   std::set<std::string> unknown_names_;
   bool listed_observables_ = false;
   int quiet_warnings_ = 0;  // > 0 inside constructs already rejected
+  bool free_names_are_observables_ = false;  // task-file expressions
   std::vector<std::string> read_obs_;
   std::set<const Function*> called_;
   std::vector<const Function*> call_stack_;
@@ -2021,6 +2040,13 @@ class Checker {
 };
 
 }  // namespace
+
+Type CheckExpression(Expr& expr, const SourceFile& source, const tasks::TaskSpec& task, DiagnosticSink& sink) {
+  static Module empty;
+  static const CheckOptions options;
+  Checker checker(empty, source, task, sink, options);
+  return checker.RunExpression(expr);
+}
 
 CheckResult Check(Module& module, const SourceFile& source, const tasks::TaskSpec& task,
                   DiagnosticSink& sink, const CheckOptions& options) {

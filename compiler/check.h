@@ -46,4 +46,8 @@ struct CheckOptions {
 CheckResult Check(Module& module, const SourceFile& source, const tasks::TaskSpec& task,
                   DiagnosticSink& sink, const CheckOptions& options = {});
 
+// Checks one expression of a task file (a metric, an STL predicate's side):
+// observables are free names there, the builtins are those of rewards.
+Type CheckExpression(Expr& expr, const SourceFile& source, const tasks::TaskSpec& task, DiagnosticSink& sink);
+
 }  // namespace rewardc::compiler

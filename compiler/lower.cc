@@ -197,6 +197,19 @@ class Lowerer {
           const runtime::ObsLayout& layout)
       : module_(module), check_(check), src_(src), task_(task), layout_(layout) {}
 
+  // A standalone value: plus - minus.
+  std::unique_ptr<runtime::Program> RunDifference(const Expr& plus, const Expr* minus) {
+    Flow flow;
+    LVal a = LowerExpr(plus, flow, "constant");
+    if (minus != nullptr) {
+      const LVal b = LowerExpr(*minus, flow, "constant");
+      a = Map2(a, b, [&](V x, V y) { return g_.Op(OpCode::kSub, x, y, Const(0), plus.span); });
+    }
+    flow.ret = a;
+    flow.ret_mask = Const(1);
+    return Emit(flow);
+  }
+
   std::unique_ptr<runtime::Program> Run() {
     for (const auto& fn : module_.functions) functions_[fn->name] = fn.get();
     for (const StmtPtr& s : module_.other) {
@@ -219,7 +232,7 @@ class Lowerer {
       }
     }
     LowerBlock(fn.body, flow);
-    return Emit(flow, fn);
+    return Emit(flow);
   }
 
  private:
@@ -896,7 +909,7 @@ class Lowerer {
 
   // --- emitting the program ---
 
-  std::unique_ptr<runtime::Program> Emit(Flow& flow, const Function& fn) {
+  std::unique_ptr<runtime::Program> Emit(Flow& flow) {
     auto prog = std::make_unique<runtime::Program>();
     // outputs
     LVal total = flow.ret;
@@ -917,7 +930,6 @@ class Lowerer {
       }
       if (comps.size() < 2) comps.clear();  // a single term is the total itself
     }
-    (void)fn;
     const V total_v = total.kind == LVal::kNum && !total.c.empty() ? total.c[0] : Const(std::nan(""));
 
     // reachability from the outputs
@@ -1039,6 +1051,7 @@ class Lowerer {
  public:
   // The entry's last top-level return: components are read from it.
   void FindLastReturn() {
+    if (check_.entry == nullptr) return;
     const Function& fn = *check_.entry;
     int returns = 0;
     std::function<void(const Block&)> count = [&](const Block& b) {
@@ -1085,6 +1098,14 @@ std::unique_ptr<runtime::Program> Lower(const Module& module, const CheckResult&
   Lowerer lowerer(module, check, source, task, layout);
   lowerer.FindLastReturn();
   return lowerer.Run();
+}
+
+std::unique_ptr<runtime::Program> LowerDifference(const Expr& plus, const Expr* minus, const SourceFile& source,
+                                                  const tasks::TaskSpec& task, const runtime::ObsLayout& layout) {
+  static const Module empty;
+  static const CheckResult no_entry;
+  Lowerer lowerer(empty, no_entry, source, task, layout);
+  return lowerer.RunDifference(plus, minus);
 }
 
 Compiled Compile(std::string name, std::string text, const tasks::TaskSpec& task) {

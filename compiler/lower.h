@@ -34,6 +34,12 @@ runtime::ObsLayout MakeLayout(const tasks::TaskSpec& task);
 std::unique_ptr<runtime::Program> Lower(const Module& module, const CheckResult& check, const SourceFile& source,
                                         const tasks::TaskSpec& task, const runtime::ObsLayout& layout);
 
+// A program computing `plus - minus` (or `plus` when minus is null) for each
+// env, from checked task-file expressions over the observables. STL
+// predicates become signals this way: `d <= 0.2` is the signal `0.2 - d`.
+std::unique_ptr<runtime::Program> LowerDifference(const Expr& plus, const Expr* minus, const SourceFile& source,
+                                                  const tasks::TaskSpec& task, const runtime::ObsLayout& layout);
+
 // Front end + lowering in one call. program is null when there are errors
 // (then front_end.sink holds them).
 struct Compiled {

@@ -1,6 +1,7 @@
 #include "compiler/parse.h"
 
 #include <cstdlib>
+#include <functional>
 #include <set>
 #include <string>
 #include <utility>
@@ -173,6 +174,20 @@ void ReportLayout(const SourceFile& src, const LayoutIssue& issue, DiagnosticSin
 class Builder {
  public:
   Builder(const SourceFile& src, DiagnosticSink& sink) : src_(src), sink_(sink) {}
+
+  ExprPtr Test(P::TestContext* ctx) { return BuildTest(ctx); }
+  // `a -> b -> c` is implies(a, implies(b, c))
+  ExprPtr Implies(P::Stl_impliesContext* ctx) {
+    ExprPtr lhs = BuildTest(ctx->test());
+    if (!ctx->ARROW() || !ctx->stl_implies()) return lhs;
+    ExprPtr call = Make(ExprKind::kCall, SpanOf(ctx));
+    ExprPtr callee = Make(ExprKind::kName, SpanOf(ctx->ARROW()));
+    callee->text = "implies";
+    call->args.push_back(std::move(callee));
+    call->args.push_back(std::move(lhs));
+    call->args.push_back(Implies(ctx->stl_implies()));
+    return call;
+  }
 
   Module BuildModule(P::File_inputContext* ctx) {
     Module module;
@@ -845,6 +860,36 @@ Module Parse(const SourceFile& source, DiagnosticSink& sink) {
   for (const LayoutIssue& issue : layout.issues()) ReportLayout(source, issue, sink);
   Builder builder(source, sink);
   return builder.BuildModule(tree);
+}
+
+ExprPtr ParseExpression(const SourceFile& source, ExprText what, DiagnosticSink& sink) {
+  if (source.text().size() > kMaxSourceBytes) {
+    sink.Emit(Code::E0002, Span{0, 0}, "the text exceeds the size limit");
+    return nullptr;
+  }
+  antlr4::ANTLRInputStream input(source.code());
+  RewardLexer lexer(&input);
+  lexer.removeErrorListeners();
+  grammar::LayoutTokenSource layout(&lexer);
+  antlr4::CommonTokenStream tokens(&layout);
+  RewardParser parser(&tokens);
+  parser.removeErrorListeners();
+  SyntaxErrorListener listener(sink, layout);
+  parser.addErrorListener(&listener);
+  Builder builder(source, sink);
+  ExprPtr out;
+  const int before = sink.error_count();
+  if (what == ExprText::kMetric) {
+    P::Expr_fileContext* tree = parser.expr_file();
+    for (const LayoutIssue& issue : layout.issues()) ReportLayout(source, issue, sink);
+    if (sink.error_count() == before && tree->test()) out = builder.Test(tree->test());
+  } else {
+    P::Stl_fileContext* tree = parser.stl_file();
+    for (const LayoutIssue& issue : layout.issues()) ReportLayout(source, issue, sink);
+    if (sink.error_count() == before && tree->stl_implies()) out = builder.Implies(tree->stl_implies());
+  }
+  parser.removeErrorListeners();
+  return out;
 }
 
 }  // namespace rewardc::compiler

@@ -19,4 +19,12 @@ inline constexpr int kMaxSyntaxErrors = 10;
 
 Module Parse(const SourceFile& source, DiagnosticSink& sink);
 
+// What a task-file text holds.
+enum class ExprText {
+  kMetric,  // one expression
+  kStl,     // an STL formula: an expression, or `a -> b` (read as implies(a, b))
+};
+// Parses one expression (null, with diagnostics, when it cannot be read).
+ExprPtr ParseExpression(const SourceFile& source, ExprText what, DiagnosticSink& sink);
+
 }  // namespace rewardc::compiler

@@ -12,6 +12,13 @@ options { tokenVocab = RewardLexer; }
 // module: statements up to end of input
 file_input : ( NEWLINE | stmt )* EOF ;
 
+// Task-file texts: an STL success formula, a metric expression (docs/task-format.md).
+// STL temporal operators are written like calls, `always[0, 7](...)`, so a
+// formula is an expression, with `->` (implies) at the lowest precedence.
+stl_file : NEWLINE* stl_implies NEWLINE* EOF ;
+stl_implies : test ( ARROW stl_implies )? ;
+expr_file : NEWLINE* test NEWLINE* EOF ;
+
 stmt : simple_stmts | compound_stmt ;
 
 // simple_stmt (';' simple_stmt)* NEWLINE

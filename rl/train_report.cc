@@ -111,6 +111,39 @@ nlohmann::json TrainSummary::ToJson() const {
   };
 }
 
+std::string TrainSummary::FromJson(const nlohmann::json& j, TrainSummary* out) {
+  if (!j.is_object()) return "a training summary must be a JSON object";
+  auto number = [&](const char* key, double fallback) {
+    if (!j.contains(key) || !j[key].is_number()) return fallback;
+    return j[key].get<double>();
+  };
+  for (const char* key : {"converged", "total_steps", "mean_episode_length", "mean_episode_reward"}) {
+    if (!j.contains(key)) return fmt::format("the training summary has no `{}`", key);
+  }
+  TrainSummary s;
+  s.converged = j["converged"].is_boolean() && j["converged"].get<bool>();
+  s.converged_step = static_cast<int64_t>(number("converged_step", -1));
+  s.total_steps = static_cast<int64_t>(number("total_steps", 0));
+  s.iterations = static_cast<int>(number("iterations", 0));
+  s.episodes = static_cast<int64_t>(number("episodes", 0));
+  s.mean_episode_length = number("mean_episode_length", 0);
+  s.mean_episode_reward = number("mean_episode_reward", 0);
+  if (j.contains("component_means") && j["component_means"].is_object()) {
+    for (const auto& [name, v] : j["component_means"].items()) {
+      s.component_names.push_back(name);
+      s.component_means.push_back(v.is_number() ? v.get<double>() : std::nan(""));
+    }
+  }
+  s.wall_time_seconds = number("wall_time_seconds", 0);
+  s.steps_per_second = number("steps_per_second", 0);
+  s.final_learning_rate = number("final_learning_rate", 0);
+  s.nonfinite_rewards = static_cast<int64_t>(number("nonfinite_rewards", 0));
+  s.skipped_updates = static_cast<int64_t>(number("skipped_updates", 0));
+  if (j.contains("message") && j["message"].is_string()) s.message = j["message"].get<std::string>();
+  *out = std::move(s);
+  return "";
+}
+
 std::string TrainSummary::BriefReport() const {
   std::string out = fmt::format(
       "{}\nsteps {} in {:.2f} s ({:.0f} steps/s), {} iterations, {} episodes\n"

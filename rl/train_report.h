@@ -85,6 +85,8 @@ struct TrainSummary {
   std::string message;            // one line on how the run ended
 
   nlohmann::json ToJson() const;
+  // Reads what ToJson wrote; returns an error message (empty on success).
+  static std::string FromJson(const nlohmann::json& j, TrainSummary* out);
   // A few lines for a terminal.
   std::string BriefReport() const;
 };

@@ -1,0 +1,129 @@
+// `rewardc eval --task T --policy P`: run a policy for n trials and report
+// success per STL goal, robustness, metrics, and the feedback text the LLM
+// would receive.
+#include <filesystem>
+#include <iostream>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "cli/commands.h"
+#include "cli/io.h"
+#include "cli/task_env.h"
+#include "compiler/lower.h"
+#include "compiler/spec.h"
+#include "eval/evaluate.h"
+#include "eval/report.h"
+#include "rl/train_report.h"
+#include "tasks/task_spec.h"
+
+namespace rewardc::cli {
+namespace {
+
+struct EvalArgs {
+  std::string task;
+  std::string policy;
+  std::string summary;
+  std::string format = "text";
+  int trials = 100;
+  uint64_t seed = 0;
+  int threads = 2;
+};
+
+int RunEval(const EvalArgs& a) {
+  tasks::LoadResult r = tasks::LoadTask(a.task);
+  if (!r.spec) {
+    for (const tasks::TaskError& e : r.errors) std::cerr << tasks::ToString(e) << "\n";
+    return kExitUsage;
+  }
+  const tasks::TaskSpec& task = *r.spec;
+  if (a.trials < 1) {
+    std::cerr << "rewardc: --trials must be at least 1\n";
+    return kExitUsage;
+  }
+  std::string error;
+  std::unique_ptr<sim::VecEnv> env = MakeTaskEnv(task, std::min(a.trials, 100), a.threads, &error);
+  if (!env) {
+    std::cerr << "rewardc: " << error << "\n";
+    return kExitUsage;
+  }
+  const compiler::CompiledSpec spec = compiler::CompileSpec(task, env->layout());
+  if (!spec.ok()) {
+    std::cerr << spec.errors << "rewardc: the task's success spec or metrics do not compile\n";
+    return kExitUsage;
+  }
+  eval::PolicyFn policy;
+  error = eval::ResolvePolicy(a.policy, &policy);
+  if (!error.empty()) {
+    std::cerr << "rewardc: " << error << "\n";
+    return kExitUsage;
+  }
+  // the training summary: given, or the summary.json beside the policy file
+  std::optional<rl::TrainSummary> summary;
+  std::string summary_path = a.summary;
+  if (summary_path.empty() && a.policy.rfind("scripted:", 0) != 0) {
+    const auto beside = std::filesystem::path(a.policy).parent_path() / "summary.json";
+    if (std::filesystem::exists(beside)) summary_path = beside.string();
+  }
+  if (!summary_path.empty()) {
+    std::optional<std::string> text = ReadInput(summary_path, &error);
+    if (!text) {
+      std::cerr << "rewardc: " << error << "\n";
+      return kExitUsage;
+    }
+    nlohmann::json j = nlohmann::json::parse(*text, nullptr, false);
+    rl::TrainSummary s;
+    error = j.is_discarded() ? "not valid JSON" : rl::TrainSummary::FromJson(j, &s);
+    if (!error.empty()) {
+      std::cerr << "rewardc: " << summary_path << ": " << error << "\n";
+      return kExitUsage;
+    }
+    summary = std::move(s);
+  }
+
+  std::vector<eval::EvalGoal> goals;
+  for (const compiler::CompiledGoal& g : spec.goals) {
+    eval::EvalGoal goal;
+    goal.name = g.name;
+    goal.formula = g.formula;
+    for (const auto& s : g.signals) goal.signals.push_back(s);
+    goals.push_back(std::move(goal));
+  }
+  std::vector<eval::EvalMetric> metrics;
+  for (const compiler::CompiledMetric& m : spec.metrics) metrics.push_back(eval::EvalMetric{m.name, m.value, m.aggregate});
+  eval::EvalOptions options;
+  options.task = task.id;
+  options.trials = a.trials;
+  options.seed = a.seed;
+  eval::EvalReport report;
+  error = eval::Evaluate(*env, policy, goals, metrics, options, &report);
+  if (!error.empty()) {
+    std::cerr << "rewardc: evaluation failed: " << error << "\n";
+    return kExitUsage;
+  }
+  if (a.format == "json") {
+    nlohmann::json j = eval::ToJson(report);
+    if (summary) j["training"] = summary->ToJson();
+    std::cout << j.dump(2) << "\n";
+  } else {
+    std::cout << eval::RenderFeedback(report, task, summary ? &*summary : nullptr);
+  }
+  return kExitOk;
+}
+
+}  // namespace
+
+void AddEval(CLI::App& app, Runner* run) {
+  auto a = std::make_shared<EvalArgs>();
+  CLI::App* cmd = app.add_subcommand("eval", "evaluate a policy on a task: STL success, robustness, metrics, feedback");
+  cmd->add_option("--task,-t", a->task, "task id or path to a task .toml")->required();
+  cmd->add_option("--policy,-p", a->policy, "a policy file (rewardc train), or scripted:hover / scripted:zero")->required();
+  cmd->add_option("--trials,-n", a->trials, "trials from random initial states");
+  cmd->add_option("--seed,-s", a->seed, "seed of the initial states");
+  cmd->add_option("--threads", a->threads, "threads stepping the simulation")->check(CLI::Range(1, 64));
+  cmd->add_option("--summary", a->summary, "training summary JSON to include (default: summary.json beside the policy)");
+  cmd->add_option("--format,-f", a->format, "output format")->check(CLI::IsMember({"text", "json"}));
+  cmd->callback([a, run] { *run = [a] { return RunEval(*a); }; });
+}
+
+}  // namespace rewardc::cli

@@ -1,0 +1,327 @@
+// Differential test: compiled rewards against CPython + numpy.
+//
+// Every reward that compiles (the paper corpus, the golden files, the tasks'
+// manual rewards, and thousands of generated programs from random_program.h)
+// is evaluated on seeded random observations, edge values included, and its
+// totals and components must equal what Python computes from the same source
+// (pyref/ref.py, which explains how each style of reward is run). All cases
+// of one test travel to one python3 process in one JSON file.
+//
+// Components are compared for every reward: against the returned dict when
+// the reward returns (total, dict), else against the named variables or term
+// texts evaluated in the reward's locals at its return (a trace in ref.py).
+// A case on which Python raises (ZeroDivisionError with pure Python floats,
+// ValueError from math.sqrt, ...) is skipped and counted. Skips cleanly
+// without a python3 that can import numpy (found by CMake).
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <random>
+#include <regex>
+#include <string>
+#include <vector>
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+#include "compiler/lower.h"
+#include "runtime/program.h"
+#include "tests/compiler/random_program.h"
+#include "tests/compiler/test_util.h"
+
+namespace rewardc::compiler {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+// Agreement: 1e-12 relative, with an absolute floor of 1e-12 for values that
+// cancel to near zero; NaN matches only NaN and inf only the same inf.
+constexpr double kRelTol = 1e-12;
+constexpr double kAbsTol = 1e-12;
+// Envs per case: the first five are the edge rows of FillObs, the rest random.
+constexpr int kEnvsPerCase = 12;
+// Generated programs per task (nine tasks).
+constexpr int kRandomProgramsPerTask = 300;
+constexpr int kRandomEnvsPerCase = 8;
+// Mismatches printed in full (the rest are only counted).
+constexpr int kMaxReported = 12;
+
+bool Close(double want, double got) {
+  if (std::isnan(want) || std::isnan(got)) return std::isnan(want) && std::isnan(got);
+  if (std::isinf(want) || std::isinf(got)) return want == got;
+  return std::fabs(want - got) <= kRelTol * std::max(std::fabs(want), std::fabs(got)) + kAbsTol;
+}
+
+std::string Hex(double x) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%a", x);
+  return buf;
+}
+double FromHex(const std::string& s) { return std::strtod(s.c_str(), nullptr); }
+
+// One reward evaluated on one batch of envs.
+struct Case {
+  std::string id;
+  std::string source;
+  std::unique_ptr<Compiled> compiled;
+  runtime::ObsBatch obs;
+  std::vector<double> totals;      // (n)
+  std::vector<double> components;  // (num_components x n)
+};
+
+// Observations: row 0 zeros, 1 negatives, 2 large (1e8), 3 huge (1e200),
+// 4 tiny (1e-160); the rest mix normal values, thresholds the rewards use and
+// edge values per component. Quaternions are unit (identity on row 0).
+void FillObs(const tasks::TaskSpec& task, runtime::ObsBatch& obs, uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> normal(0.0, 1.5);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  const std::vector<double> special = {0.0, 0.5, 1.0, -1.0, 0.8, 3.0, 0.4, 2.0, -0.0, 1e-300, 1e10, 0.03, 0.1};
+  auto pick_special = [&] { return special[static_cast<size_t>(unit(rng) * special.size()) % special.size()]; };
+  const int n = obs.size();
+  for (size_t f = 0; f < task.observables.size(); ++f) {
+    const tasks::Observable& o = task.observables[f];
+    std::vector<double> v(o.dim);
+    for (int e = 0; e < n; ++e) {
+      for (int k = 0; k < o.dim; ++k) {
+        const double sign = unit(rng) < 0.5 ? -1.0 : 1.0;
+        switch (e) {
+          case 0: v[k] = 0.0; break;
+          case 1: v[k] = -1.0 - 2.0 * unit(rng); break;
+          case 2: v[k] = sign * 1e8 * (1.0 + unit(rng)); break;
+          case 3: v[k] = sign * 1e200 * (1.0 + unit(rng)); break;
+          case 4: v[k] = sign * 1e-160 * (1.0 + unit(rng)); break;
+          default: {
+            const double r = unit(rng);
+            v[k] = r < 0.7 ? normal(rng) : r < 0.85 ? pick_special() : 20.0 * unit(rng) - 10.0;
+          }
+        }
+      }
+      if (o.kind == tasks::ObsKind::kQuaternion) {
+        if (e == 0) {
+          v = {1.0, 0.0, 0.0, 0.0};
+        } else {
+          double norm = 0;
+          for (double& x : v) {
+            x = normal(rng);
+            norm += x * x;
+          }
+          norm = std::sqrt(norm);
+          for (double& x : v) x /= norm;
+        }
+      }
+      obs.SetEnv(static_cast<int>(f), e, v);
+    }
+  }
+}
+
+// Compiles `source` for task; returns null when it does not compile.
+std::unique_ptr<Case> MakeCase(std::string id, std::string source, const tasks::TaskSpec& task, int n,
+                               uint64_t seed) {
+  auto c = std::make_unique<Case>();
+  c->id = std::move(id);
+  c->source = source;
+  c->compiled = std::make_unique<Compiled>(Compile(c->id, std::move(source), task));
+  if (c->compiled->program == nullptr) return c;
+  c->obs = runtime::ObsBatch(&c->compiled->layout, n);
+  FillObs(task, c->obs, seed);
+  runtime::Program& p = *c->compiled->program;
+  p.set_non_finite_policy(runtime::NonFinitePolicy::kFail);  // keep NaN and inf as they are
+  c->totals.assign(n, 0.0);
+  c->components.assign(p.components.size() * n, 0.0);
+  p.Evaluate(c->obs, c->totals, c->components);
+  return c;
+}
+
+json CaseJson(const Case& c) {
+  json fields = json::array();
+  json obs = json::object();
+  const int n = c.obs.size();
+  for (size_t f = 0; f < c.compiled->layout.fields().size(); ++f) {
+    const runtime::ObsField& field = c.compiled->layout.fields()[f];
+    fields.push_back({field.name, field.dim});
+    json values = json::array();
+    for (double x : c.obs.Field(static_cast<int>(f))) values.push_back(Hex(x));
+    obs[field.name] = std::move(values);
+  }
+  json comps = json::array();
+  for (const runtime::Output& o : c.compiled->program->components) comps.push_back(o.name);
+  return {{"id", c.id}, {"source", c.source}, {"fields", fields}, {"n", n}, {"obs", obs}, {"components", comps}};
+}
+
+// Runs ref.py on every case; returns its results by position (empty on failure).
+std::vector<json> RunPython(const std::vector<const Case*>& cases) {
+  json cases_json = json::array();
+  for (const Case* c : cases) cases_json.push_back(CaseJson(*c));
+  const fs::path dir = fs::temp_directory_path();
+  const std::string stem = fmt::format("rewardc_diff_{}_{}", ::getpid(), cases.size());
+  const fs::path in = dir / (stem + "_in.json"), out = dir / (stem + "_out.json");
+  std::ofstream(in) << json{{"cases", cases_json}}.dump();
+  const std::string script = std::string(REWARDC_SOURCE_DIR) + "/tests/compiler/pyref/ref.py";
+  const std::string command = fmt::format("'{}' '{}' '{}' '{}'", REWARDC_NUMPY_PYTHON, script, in.string(), out.string());
+  const int rc = std::system(command.c_str());
+  std::vector<json> results;
+  if (rc == 0) {
+    json all = json::parse(testing::ReadFile(out));
+    for (json& r : all["results"]) results.push_back(std::move(r));
+  }
+  fs::remove(in);
+  fs::remove(out);
+  return results;
+}
+
+std::string EnvText(const Case& c, int e) {
+  std::string s;
+  for (size_t f = 0; f < c.compiled->layout.fields().size(); ++f) {
+    const runtime::ObsField& field = c.compiled->layout.fields()[f];
+    std::vector<double> v(field.dim);
+    c.obs.GetEnv(static_cast<int>(f), e, v);
+    s += fmt::format("  {} = [{}]\n", field.name, fmt::join(v, ", "));
+  }
+  return s;
+}
+
+struct Summary {
+  int cases = 0;         // compared with Python
+  int skipped = 0;       // Python raised
+  int values = 0;        // numbers compared
+  int mismatched = 0;    // cases with at least one mismatch
+  int from_dict = 0, traced = 0, torch_style = 0;
+  std::map<std::string, int> skip_reasons;
+};
+
+// Compares every case with its Python result; adds a failure per mismatching case.
+Summary Compare(const std::vector<const Case*>& cases, const std::vector<json>& results) {
+  Summary s;
+  int reported = 0;
+  for (size_t i = 0; i < cases.size(); ++i) {
+    const Case& c = *cases[i];
+    const json& r = results[i];
+    if (r.contains("error") && !r["error"].is_null()) {
+      ++s.skipped;
+      const std::string what = r["error"].get<std::string>();
+      ++s.skip_reasons[what.substr(0, what.find(':'))];
+      continue;
+    }
+    ++s.cases;
+    if (r["style"] == "torch") ++s.torch_style;
+    const runtime::Program& p = *c.compiled->program;
+    if (!p.components.empty()) ++(r["from_dict"].get<bool>() ? s.from_dict : s.traced);
+    const int n = c.obs.size();
+    std::string diff;
+    auto check = [&](const std::string& what, const json& want, const double* got) {
+      for (int e = 0; e < n; ++e) {
+        ++s.values;
+        const double w = FromHex(want[e].get<std::string>());
+        if (!Close(w, got[e]) && diff.size() < 4000) {
+          diff += fmt::format("{} env {}: python {:.17g}, compiled {:.17g}\n{}", what, e, w, got[e], EnvText(c, e));
+        }
+      }
+    };
+    check("total", r["totals"], c.totals.data());
+    for (size_t k = 0; k < p.components.size(); ++k) {
+      check("component " + p.components[k].name, r["components"][p.components[k].name], c.components.data() + k * n);
+    }
+    if (!diff.empty()) {
+      ++s.mismatched;
+      if (reported++ < kMaxReported) ADD_FAILURE() << c.id << "\n" << c.source << "\n" << diff;
+    }
+  }
+  return s;
+}
+
+void Print(const char* what, const Summary& s, int not_compiled) {
+  std::printf("[differential] %s: %d cases compared (%d values; %d torch-style; components from dict %d, "
+              "traced %d), %d mismatched, %d skipped (python raised), %d did not compile\n",
+              what, s.cases, s.values, s.torch_style, s.from_dict, s.traced, s.mismatched, s.skipped, not_compiled);
+  for (const auto& [reason, count] : s.skip_reasons) std::printf("[differential]   skipped: %s x%d\n", reason.c_str(), count);
+}
+
+bool HavePython() { return std::string(REWARDC_NUMPY_PYTHON).size() > 0; }
+
+// The task a golden file names (`# task: ...`), quadcopter/hovering by default.
+std::string GoldenTask(const std::string& text) {
+  std::smatch m;
+  static const std::regex re("# task: (\\S+)");
+  return std::regex_search(text, m, re) ? m[1].str() : "quadcopter/hovering";
+}
+
+TEST(Differential, ShippedRewardsMatchPython) {
+  if (!HavePython()) GTEST_SKIP() << "no python3 that can import numpy";
+  std::vector<std::unique_ptr<Case>> owned;
+  int not_compiled = 0;
+  uint64_t seed = 1;
+  auto add = [&](std::string id, const fs::path& path, const std::string& task) {
+    owned.push_back(MakeCase(std::move(id), testing::ReadFile(path), testing::Task(task), kEnvsPerCase, seed++));
+    if (owned.back()->compiled->program == nullptr) {
+      ++not_compiled;
+      owned.pop_back();
+    }
+  };
+  // the tasks' manual rewards
+  for (const std::string& id : tasks::ListTaskIds()) add("manual:" + id, testing::Task(id).manual_reward, id);
+  // golden files (the ones without errors compile)
+  for (const auto& entry : fs::directory_iterator(fs::path(REWARDC_SOURCE_DIR) / "tests/golden")) {
+    if (entry.path().extension() != ".py") continue;
+    add("golden:" + entry.path().filename().string(), entry.path(), GoldenTask(testing::ReadFile(entry.path())));
+  }
+  // the paper corpus
+  if (!testing::SharedDir().empty()) {
+    const fs::path dir = testing::SharedDir() / "corpus/paper";
+    std::istringstream index(testing::ReadFile(dir / "INDEX.tsv"));
+    std::string line;
+    std::getline(index, line);  // header
+    while (std::getline(index, line)) {
+      const size_t tab = line.find('\t');
+      const size_t tab2 = line.find('\t', tab + 1);
+      if (tab == std::string::npos) continue;
+      add("corpus:" + line.substr(0, tab), dir / line.substr(0, tab), line.substr(tab + 1, tab2 - tab - 1));
+    }
+  }
+  std::vector<const Case*> cases;
+  for (const auto& c : owned) cases.push_back(c.get());
+  const std::vector<json> results = RunPython(cases);
+  ASSERT_EQ(results.size(), cases.size()) << "ref.py failed";
+  const Summary s = Compare(cases, results);
+  Print("shipped rewards", s, not_compiled);
+  EXPECT_GE(s.cases, 25);
+}
+
+TEST(Differential, RandomProgramsMatchPython) {
+  if (!HavePython()) GTEST_SKIP() << "no python3 that can import numpy";
+  std::vector<std::unique_ptr<Case>> owned;
+  int not_compiled = 0;
+  for (const std::string& id : tasks::ListTaskIds()) {
+    const tasks::TaskSpec& task = testing::Task(id);
+    for (int i = 0; i < kRandomProgramsPerTask; ++i) {
+      const uint64_t seed = std::hash<std::string>{}(id) ^ (0x9e3779b97f4a7c15ull * (i + 1));
+      const std::string text = testing::RandomProgram(task, seed);
+      owned.push_back(MakeCase(fmt::format("random:{}#{}", id, i), text, task, kRandomEnvsPerCase, seed));
+      if (owned.back()->compiled->program == nullptr) {
+        ++not_compiled;
+        if (not_compiled <= kMaxReported) {
+          ADD_FAILURE() << "generated program does not compile (" << owned.back()->id << "):\n"
+                        << text << "\n" << testing::Rendered(owned.back()->compiled->front_end);
+        }
+        owned.pop_back();
+      }
+    }
+  }
+  std::vector<const Case*> cases;
+  for (const auto& c : owned) cases.push_back(c.get());
+  const std::vector<json> results = RunPython(cases);
+  ASSERT_EQ(results.size(), cases.size()) << "ref.py failed";
+  const Summary s = Compare(cases, results);
+  Print("random programs", s, not_compiled);
+  EXPECT_EQ(not_compiled, 0);
+}
+
+}  // namespace
+}  // namespace rewardc::compiler

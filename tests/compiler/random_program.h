@@ -1,0 +1,30 @@
+// Random reward programs for the differential test: typed, so every program
+// is valid by construction (a diagnostic error on one is a generator bug or a
+// compiler bug, never an expected outcome).
+//
+// Consumes: a task's observables and a seeded generator. Produces: numpy-style
+// reward source text over those observables, exercising arithmetic (including
+// ** // %), comparisons and chains, and/or/not, conditional expressions,
+// if/elif/else with assignments in the branches, early returns, unrolled
+// loops with x[i], tuple unpacking, the common numpy and Python builtins, and
+// `return total, {...}` or a bare sum of named terms.
+#pragma once
+
+#include <cstdint>
+#include <random>
+#include <string>
+
+#include "tasks/task_spec.h"
+
+namespace rewardc::compiler::testing {
+
+struct RandomProgramOptions {
+  int statements = 8;      // top-level statements before the final return
+  int max_depth = 3;       // expression nesting
+  bool allow_early_return = true;
+};
+
+// One program over task's observables; the same (task, seed) gives the same text.
+std::string RandomProgram(const tasks::TaskSpec& task, uint64_t seed, const RandomProgramOptions& options = {});
+
+}  // namespace rewardc::compiler::testing
