@@ -314,9 +314,9 @@ int main(int argc, char** argv) {
         const double train_seconds = p.elapsed_seconds - eval_seconds;
         fmt::print(
             "  step {:>9}  {:>6.1f} s  success {:>5.1f} %  crashed {:>3}  settle {:>5.2f} s  "
-            "reward {:>8.1f}\n",
+            "reward {:>8.1f}  lr {:.2e}\n",
             p.step, train_seconds, 100.0 * e.rate(), e.crashed, e.mean_settle_time,
-            p.episode_reward);
+            p.episode_reward, p.learning_rate);
         evals.push_back({{"step", p.step},
                          {"seconds", train_seconds},
                          {"success_rate", e.rate()},

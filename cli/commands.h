@@ -18,5 +18,6 @@ void AddBuiltins(CLI::App& app, Runner* run);
 void AddExplain(CLI::App& app, Runner* run);
 void AddCompile(CLI::App& app, Runner* run);  // also params and reward
 void AddEval(CLI::App& app, Runner* run);
+void AddTrain(CLI::App& app, Runner* run);
 
 }  // namespace rewardc::cli

@@ -18,6 +18,7 @@ int main(int argc, char** argv) {
   rewardc::cli::AddExplain(app, &run);
   rewardc::cli::AddCompile(app, &run);
   rewardc::cli::AddEval(app, &run);
+  rewardc::cli::AddTrain(app, &run);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

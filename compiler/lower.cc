@@ -13,6 +13,7 @@
 
 #include "compiler/builtins.h"
 #include "compiler/components.h"
+#include "runtime/scalar_ops.h"
 
 namespace rewardc::compiler {
 namespace {
@@ -479,8 +480,32 @@ class Lowerer {
 
   // numpy's summation order: sequential below 8 terms, else eight running sums
   // combined pairwise (numpy's pairwise_sum for blocks up to 128).
+  // True when v can never be -0 (a sum starting with it is never -0).
+  bool NeverNegativeZero(V v) const {
+    if (v.kind == V::kConst) return !std::signbit(v.c);
+    const Node& n = v.kind == V::kUniform ? g_.uniform[v.id] : g_.varying[v.id];
+    if (n.kind != Node::kOp) return false;
+    switch (n.code) {
+      case OpCode::kAbs: case OpCode::kSquare: case OpCode::kExp:
+      case OpCode::kLt: case OpCode::kLe: case OpCode::kGt: case OpCode::kGe: case OpCode::kEq: case OpCode::kNe:
+      case OpCode::kAnd: case OpCode::kOr: case OpCode::kXor: case OpCode::kNot: case OpCode::kTruth:
+        return true;
+      case OpCode::kMul: return n.a == n.b;  // x * x
+      default: return false;
+    }
+  }
+
+  // numpy's sums (np.sum, np.mean, np.dot through BLAS) and Python's sum()
+  // start from +0, so a sum of negative zeros is +0 where adding the terms
+  // alone gives -0 (and 1 / sum would be -inf instead of inf). One add of 0
+  // restores the sign; it is left out when the first term is never -0.
   V Sum(const std::vector<V>& xs, Span span) {
     if (xs.empty()) return Const(0);
+    const V s = SumTerms(xs, span);
+    return NeverNegativeZero(xs[0]) ? s : g_.Op(OpCode::kAdd, Const(0), s, Const(0), span);
+  }
+
+  V SumTerms(const std::vector<V>& xs, Span span) {
     if (xs.size() < 8) {
       V acc = xs[0];
       for (size_t i = 1; i < xs.size(); ++i) acc = g_.Op(OpCode::kAdd, acc, xs[i], Const(0), span);
@@ -635,6 +660,42 @@ class Lowerer {
     }
   }
 
+  // The value of a constant index or slice bound. The checker annotates an
+  // expression once, so over a loop variable its annotation holds a single
+  // iteration's value; names are read from the flow (the iteration being
+  // unrolled) instead. Literals are not lowered here: they are no parameters.
+  std::optional<double> IndexValue(const Expr& x, Flow& flow) {
+    switch (x.kind) {
+      case ExprKind::kNumber: return x.number;
+      case ExprKind::kName: {
+        const LVal v = Lookup(x.text, flow);
+        if (v.kind == LVal::kNum && v.c.size() == 1 && v.c[0].kind == V::kConst) return v.c[0].c;
+        break;
+      }
+      case ExprKind::kUnary: {
+        const std::optional<double> a = IndexValue(*x.args[0], flow);
+        if (a && x.op == Op::kNeg) return -*a;
+        if (a && x.op == Op::kPos) return a;
+        break;
+      }
+      case ExprKind::kBinary: {
+        const std::optional<double> a = IndexValue(*x.args[0], flow), b = IndexValue(*x.args[1], flow);
+        if (!a || !b) break;
+        switch (x.op) {
+          case Op::kAdd: return *a + *b;
+          case Op::kSub: return *a - *b;
+          case Op::kMul: return *a * *b;
+          case Op::kFloorDiv: return runtime::ops::FloorDiv(*a, *b);
+          case Op::kMod: return runtime::ops::Mod(*a, *b);
+          default: break;
+        }
+        break;
+      }
+      default: break;
+    }
+    return x.type.constant;
+  }
+
   LVal LowerSubscript(const Expr& e, Flow& flow) {
     const LVal base = LowerExpr(*e.args[0], flow, "constant");
     std::vector<const Expr*> idx;
@@ -645,7 +706,7 @@ class Lowerer {
     }
     const Expr& index = *idx[0];
     if (base.kind == LVal::kTuple) {
-      long k = static_cast<long>(index.type.constant.value_or(0));
+      long k = static_cast<long>(IndexValue(index, flow).value_or(0));
       if (k < 0) k += static_cast<long>(base.elems.size());
       return base.elems[k];
     }
@@ -657,7 +718,7 @@ class Lowerer {
       bool given[3] = {false, false, false};
       for (int i = 0; i < 3; ++i) {
         if (index.args[i]) {
-          b[i] = static_cast<long>(index.args[i]->type.constant.value_or(0));
+          b[i] = static_cast<long>(IndexValue(*index.args[i], flow).value_or(0));
           given[i] = true;
         }
       }
@@ -673,7 +734,7 @@ class Lowerer {
       for (long k = lo; step > 0 ? k < hi : k > hi; k += step) out.push_back(base.c[k]);
       return LVal::Vec(out);
     }
-    long k = static_cast<long>(index.type.constant.value_or(0));
+    long k = static_cast<long>(IndexValue(index, flow).value_or(0));
     if (k < 0) k += n;
     return LVal::Scalar(base.c[std::clamp(k, 0L, n - 1)]);
   }

@@ -21,6 +21,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <memory>
 #include <random>
 #include <regex>
@@ -253,15 +254,39 @@ std::string GoldenTask(const std::string& text) {
   return std::regex_search(text, m, re) ? m[1].str() : "quadcopter/hovering";
 }
 
+// Found by this test: an index over a loop variable read the checker's
+// annotation (the last iteration's value) instead of the iteration being
+// unrolled, so `x[i]` was x[2] in every iteration of `for i in range(3)`.
+TEST(Differential, LoopIndexReadsTheIteration) {
+  const tasks::TaskSpec& task = testing::Task("quadcopter/hovering");
+  Compiled c = Compile("loop.py",
+                       "def reward_function(copter_angvels):\n"
+                       "    spin = 0.0\n"
+                       "    for i in range(3):\n"
+                       "        spin += copter_angvels[i] ** 2 + copter_angvels[2 - i] * 10.0 + copter_angvels[0:i+1][i]\n"
+                       "    return spin\n",
+                       task);
+  ASSERT_NE(c.program, nullptr) << testing::Rendered(c.front_end);
+  runtime::ObsBatch obs(&c.layout, 1);
+  const std::vector<double> w = {1.0, 2.0, 3.0};
+  obs.SetEnv(*c.layout.Find("copter_angvels"), 0, w);
+  std::vector<double> total(1);
+  c.program->Evaluate(obs, total, {});
+  EXPECT_EQ(total[0], (1.0 + 4.0 + 9.0) + 60.0 + 6.0);  // 14 + 10 * 6 + (1 + 2 + 3)
+}
+
 TEST(Differential, ShippedRewardsMatchPython) {
   if (!HavePython()) GTEST_SKIP() << "no python3 that can import numpy";
   std::vector<std::unique_ptr<Case>> owned;
   int not_compiled = 0;
+  std::map<std::string, int> not_compiled_by_kind;  // manual | golden | corpus
   uint64_t seed = 1;
   auto add = [&](std::string id, const fs::path& path, const std::string& task) {
+    const std::string kind = id.substr(0, id.find(':'));
     owned.push_back(MakeCase(std::move(id), testing::ReadFile(path), testing::Task(task), kEnvsPerCase, seed++));
     if (owned.back()->compiled->program == nullptr) {
       ++not_compiled;
+      ++not_compiled_by_kind[kind];
       owned.pop_back();
     }
   };
@@ -291,6 +316,11 @@ TEST(Differential, ShippedRewardsMatchPython) {
   ASSERT_EQ(results.size(), cases.size()) << "ref.py failed";
   const Summary s = Compare(cases, results);
   Print("shipped rewards", s, not_compiled);
+  for (const auto& [kind, count] : not_compiled_by_kind) {
+    std::printf("[differential]   did not compile (errors expected): %s x%d\n", kind.c_str(), count);
+  }
+  // every manual reward compiles and is compared
+  EXPECT_EQ(not_compiled_by_kind.count("manual"), 0u);
   EXPECT_GE(s.cases, 25);
 }
 

@@ -300,6 +300,17 @@ class Generator {
   }
 
   // --- statements ---
+
+  // An update of a scalar variable: `x = x + e`, or `x = e` when plain is
+  // allowed. Never `x += e`: a variable may hold a 0-d array (np.where gives
+  // one), which numpy updates in place, changing every name bound to it; the
+  // reward language has value semantics. Augmented assignment is exercised
+  // by the loops, whose accumulators start as Python floats.
+  std::string Update(const std::string& name, const std::string& value, bool plain) {
+    static const std::vector<std::string> ops = {"+", "-", "*"};
+    if (plain && Chance(0.25)) return name + " = " + value;
+    return name + " = " + name + " " + OneOf(ops) + " " + value;
+  }
   std::string Statement(int indent) {
     const int depth = options_.max_depth;
     switch (Pick(9)) {
@@ -352,9 +363,8 @@ class Generator {
         // an if without else updating a variable defined before it
         if (scalars_.empty()) return Statement(indent);
         const std::string name = OneOf(scalars_).name;
-        static const std::vector<std::string> ops = {"+=", "-=", "*=", "="};
         std::string s = Line(indent, "if " + Bool(depth - 1) + ":");
-        s += Line(indent + 1, name + " " + OneOf(ops) + " " + Scalar(depth - 1).s);
+        s += Line(indent + 1, Update(name, Scalar(depth - 1).s, true));
         return s;
       }
       case 6: {
@@ -387,8 +397,7 @@ class Generator {
       }
       default: {
         if (scalars_.empty()) return Statement(indent);
-        static const std::vector<std::string> ops = {"+=", "-=", "*="};
-        return Line(indent, OneOf(scalars_).name + " " + OneOf(ops) + " " + Scalar(depth - 1).s);
+        return Line(indent, Update(OneOf(scalars_).name, Scalar(depth - 1).s, false));
       }
     }
   }

@@ -97,7 +97,9 @@ def run_case(case):
             return [d[c] for c in names]
         return [eval(c, globals_, local) for c in names]
 
+    # observables read without being parameters (W0103) are globals of the reward
     if torch_style:
+        namespace.update({name: torch.as_tensor(obs[name].T) for name, _ in fields if name not in namespace})
         kwargs = {p: torch.as_tensor(obs[p].T) for p in params if p in obs}
         result, local = call(fn, kwargs, bool(names))
         total, d = split(result)
@@ -107,7 +109,11 @@ def run_case(case):
             for c, v in zip(names, components_of(d, local, namespace)):
                 comps[c][:] = np.broadcast_to(np.asarray(v, dtype=np.float64), (n,))
     else:
+        free = {name for name, _ in fields if name not in namespace}
         for e in range(n):
+            for name, _ in fields:
+                if name in free:
+                    namespace[name] = obs[name][:, e].copy()
             kwargs = {p: obs[p][:, e].copy() for p in params if p in obs}
             result, local = call(fn, kwargs, bool(names))
             total, d = split(result)

@@ -1,0 +1,242 @@
+// `rewardc train --task T --reward FILE|manual`: PPO on the task's simulator
+// with the compiled reward; writes the policy, the training summary and the
+// learning curve (with periodic quick evaluations of the success rate).
+#include <unistd.h>
+
+#include <cmath>
+#include <filesystem>
+#include <iostream>
+#include <string>
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+#include "cli/commands.h"
+#include "cli/io.h"
+#include "cli/task_env.h"
+#include "compiler/lower.h"
+#include "compiler/render.h"
+#include "compiler/spec.h"
+#include "eval/evaluate.h"
+#include "rl/policy_file.h"
+#include "rl/ppo.h"
+#include "rl/rng.h"
+#include "rl/train_task.h"
+#include "tasks/task_spec.h"
+
+namespace rewardc::cli {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct TrainArgs {
+  std::string task;
+  std::string reward = "manual";
+  std::string out = "train-out";
+  int64_t steps = 0;  // 0: the task's [ppo] total_steps
+  uint64_t seed = 1;
+  int threads = 2;
+  int eval_every = 0;      // iterations between quick evaluations (0: about ten per run)
+  int eval_trials = 20;
+  std::vector<std::string> set;  // key=value overrides of [ppo]
+  bool quiet = false;
+};
+
+std::string Bar(double fraction, int width) {
+  const int full = static_cast<int>(std::clamp(fraction, 0.0, 1.0) * width);
+  return std::string(full, '#') + std::string(width - full, '.');
+}
+
+int RunTrain(const TrainArgs& a) {
+  tasks::LoadResult r = tasks::LoadTask(a.task);
+  if (!r.spec) {
+    for (const tasks::TaskError& e : r.errors) std::cerr << tasks::ToString(e) << "\n";
+    return kExitUsage;
+  }
+  const tasks::TaskSpec& task = *r.spec;
+  // the reward: a file, or the task's manual reward
+  std::string reward_path = a.reward;
+  if (a.reward == "manual") {
+    if (task.manual_reward.empty()) {
+      std::cerr << "rewardc: " << task.id << " names no manual reward\n";
+      return kExitUsage;
+    }
+    reward_path = task.manual_reward.string();
+  }
+  std::string error;
+  std::optional<std::string> text = ReadInput(reward_path, &error);
+  if (!text) {
+    std::cerr << "rewardc: " << error << "\n";
+    return kExitUsage;
+  }
+  const std::string reward_text = *text;
+  compiler::Compiled compiled = compiler::Compile(reward_path == "-" ? "<stdin>" : reward_path, reward_text, task);
+  if (!compiled.program) {
+    std::cerr << compiler::RenderText(*compiled.front_end.source, compiled.front_end.sink.diagnostics());
+    std::cerr << "rewardc: the reward does not compile; nothing was trained\n";
+    return kExitErrors;
+  }
+  // PPO settings: the task's, then the command line's
+  rl::PpoConfigResult settings = rl::ReadPpoConfig(task);
+  if (!settings.ok()) {
+    std::cerr << "rewardc: " << settings.error << "\n";
+    return kExitUsage;
+  }
+  for (const std::string& kv : a.set) {
+    const size_t eq = kv.find('=');
+    if (eq == std::string::npos) {
+      std::cerr << "rewardc: --set expects key=value, got `" << kv << "`\n";
+      return kExitUsage;
+    }
+    error = rl::SetPpoField(kv.substr(0, eq), rl::ParsePpoValueText(kv.substr(eq + 1)), &settings.settings);
+    if (!error.empty()) {
+      std::cerr << "rewardc: --set " << kv << ": " << error << "\n";
+      return kExitUsage;
+    }
+  }
+  rl::PpoConfig& config = settings.settings.config;
+  if (a.steps > 0) config.total_steps = a.steps;
+  config.num_threads = a.threads;
+  error = rl::ValidatePpoConfig(config, settings.settings.num_envs);
+  if (!error.empty()) {
+    std::cerr << "rewardc: PPO settings: " << error << "\n";
+    return kExitUsage;
+  }
+  std::unique_ptr<sim::VecEnv> env = MakeTaskEnv(task, settings.settings.num_envs, a.threads, &error);
+  if (!env) {
+    std::cerr << "rewardc: " << error << "\n";
+    return kExitUsage;
+  }
+  // quick evaluations during training, on their own env and seeds
+  const compiler::CompiledSpec spec = compiler::CompileSpec(task, env->layout());
+  if (!spec.ok()) {
+    std::cerr << spec.errors << "rewardc: the task's success spec does not compile\n";
+    return kExitUsage;
+  }
+  std::vector<eval::EvalGoal> goals;
+  for (const compiler::CompiledGoal& g : spec.goals) {
+    eval::EvalGoal goal{g.name, g.formula, {}};
+    for (const auto& s : g.signals) goal.signals.push_back(s);
+    goals.push_back(std::move(goal));
+  }
+  std::unique_ptr<sim::VecEnv> eval_env = MakeTaskEnv(task, a.eval_trials, 1, &error);
+  std::error_code ec;
+  fs::create_directories(a.out, ec);
+  if (ec) {
+    std::cerr << "rewardc: cannot create `" << a.out << "`: " << ec.message() << "\n";
+    return kExitUsage;
+  }
+
+  const int iterations = static_cast<int>(
+      std::max<int64_t>(1, config.total_steps / (static_cast<int64_t>(config.rollout_steps) * settings.settings.num_envs)));
+  const int every = a.eval_every > 0 ? a.eval_every : std::max(1, iterations / 10);
+  std::vector<std::pair<int64_t, double>> evals;  // (step, success rate)
+  const bool tty = ::isatty(STDERR_FILENO) == 1;
+  double last_print = -1;
+  auto progress = [&](const rl::TrainProgress& p) {
+    if (p.policy != nullptr && eval_env && (p.iteration % every == 0 || p.iteration == p.iterations)) {
+      eval::EvalOptions options;
+      options.task = task.id;
+      options.trials = a.eval_trials;
+      options.seed = 1'000'003;  // fixed, apart from the final evaluation's seeds
+      eval::EvalReport report;
+      const std::string err = eval::Evaluate(*eval_env, eval::PolicyFromRl(std::make_shared<rl::Policy>(*p.policy)),
+                                             goals, {}, options, &report);
+      if (err.empty()) evals.emplace_back(p.step, report.success_rate);
+    }
+    if (a.quiet) return;
+    const double frac = p.total_steps > 0 ? static_cast<double>(p.step) / p.total_steps : 0;
+    const double rate = p.elapsed_seconds > 0 ? p.step / p.elapsed_seconds : 0;
+    const double eta = rate > 0 ? (p.total_steps - p.step) / rate : 0;
+    const std::string success = evals.empty() ? "-" : fmt::format("{:.0f}%", 100 * evals.back().second);
+    const std::string line = fmt::format("[{}] {:>3.0f}% {:>9} steps {:>7.0f} steps/s  ep.reward {:>9.3f}  success {:>4}  ETA {:>4.0f} s",
+                                         Bar(frac, 24), 100 * frac, p.step, rate, p.episode_reward, success, eta);
+    if (tty) {
+      std::cerr << "\r" << line << std::flush;
+    } else if (frac - last_print >= 0.1 || p.iteration == p.iterations) {  // plain lines, every tenth
+      std::cerr << line << "\n";
+      last_print = frac;
+    }
+  };
+  rl::Rng rng(a.seed);
+  rl::TrainResult result = rl::Train(*env, *compiled.program, config, rng, progress);
+  if (tty && !a.quiet) std::cerr << "\n";
+  if (!result.ok()) {
+    std::cerr << "rewardc: training failed: " << result.error << "\n";
+    return kExitUsage;
+  }
+
+  // outputs: policy, summary (with the settings and provenance), curve with success rates
+  const std::string policy_path = (fs::path(a.out) / "policy.bin").string();
+  error = rl::SavePolicy(result.policy, policy_path);
+  if (!error.empty()) {
+    std::cerr << "rewardc: " << error << "\n";
+    return kExitUsage;
+  }
+  nlohmann::json summary = result.summary.ToJson();
+  summary["task"] = task.id;
+  summary["reward"] = reward_path;
+  summary["seed"] = a.seed;
+  nlohmann::json ppo = nlohmann::json::object();
+  for (const auto& [k, v] : rl::PpoValues(settings.settings)) {
+    std::visit([&](const auto& x) { ppo[k] = x; }, v);
+  }
+  summary["ppo"] = ppo;
+  nlohmann::json quick = nlohmann::json::array();
+  for (const auto& [step, rate] : evals) quick.push_back({{"step", step}, {"success_rate", rate}});
+  summary["quick_evaluations"] = quick;
+  if (!WriteFileAtomic((fs::path(a.out) / "summary.json").string(), summary.dump(2) + "\n", &error) ||
+      !WriteFileAtomic((fs::path(a.out) / "reward.py").string(), reward_text, &error)) {
+    std::cerr << "rewardc: " << error << "\n";
+    return kExitUsage;
+  }
+  // the curve, with the success rate of the latest quick evaluation at each row
+  std::string csv = result.curve.ToCsv();
+  std::string merged;
+  size_t pos = 0;
+  bool header = true;
+  size_t next_eval = 0;
+  double current = std::nan("");
+  while (pos < csv.size()) {
+    const size_t eol = csv.find('\n', pos);
+    std::string line = csv.substr(pos, eol - pos);
+    pos = eol == std::string::npos ? csv.size() : eol + 1;
+    if (line.empty()) continue;
+    if (header) {
+      merged += line + ",success_rate\n";
+      header = false;
+      continue;
+    }
+    const int64_t step = std::stoll(line.substr(0, line.find(',')));
+    while (next_eval < evals.size() && evals[next_eval].first <= step) current = evals[next_eval++].second;
+    merged += line + "," + (std::isnan(current) ? "" : fmt::format("{}", current)) + "\n";
+  }
+  if (!WriteFileAtomic((fs::path(a.out) / "curve.csv").string(), merged, &error)) {
+    std::cerr << "rewardc: " << error << "\n";
+    return kExitUsage;
+  }
+  std::cout << result.summary.BriefReport() << "\n";
+  std::cout << fmt::format("wrote {}/policy.bin, summary.json, curve.csv; evaluate with:\n  rewardc eval --task {} --policy {}\n",
+                           a.out, task.id, policy_path);
+  return kExitOk;
+}
+
+}  // namespace
+
+void AddTrain(CLI::App& app, Runner* run) {
+  auto a = std::make_shared<TrainArgs>();
+  CLI::App* cmd = app.add_subcommand("train", "train a PPO policy with a compiled reward");
+  cmd->add_option("--task,-t", a->task, "task id or path to a task .toml")->required();
+  cmd->add_option("--reward,-r", a->reward, "reward source file, or `manual` for the task's manual reward");
+  cmd->add_option("--out,-o", a->out, "output folder (policy.bin, summary.json, curve.csv)");
+  cmd->add_option("--steps", a->steps, "env steps to train (default: the task's [ppo] total_steps)");
+  cmd->add_option("--seed,-s", a->seed, "training seed");
+  cmd->add_option("--threads", a->threads, "threads (results do not depend on it)")->check(CLI::Range(1, 64));
+  cmd->add_option("--eval-every", a->eval_every, "iterations between quick evaluations");
+  cmd->add_option("--eval-trials", a->eval_trials, "trials per quick evaluation")->check(CLI::Range(1, 1000));
+  cmd->add_option("--set", a->set, "override a [ppo] setting, key=value (repeatable)");
+  cmd->add_flag("--quiet,-q", a->quiet, "no progress output");
+  cmd->callback([a, run] { *run = [a] { return RunTrain(*a); }; });
+}
+
+}  // namespace rewardc::cli
