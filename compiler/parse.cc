@@ -176,19 +176,6 @@ class Builder {
   Builder(const SourceFile& src, DiagnosticSink& sink) : src_(src), sink_(sink) {}
 
   ExprPtr Test(P::TestContext* ctx) { return BuildTest(ctx); }
-  // `a -> b -> c` is implies(a, implies(b, c))
-  ExprPtr Implies(P::Stl_impliesContext* ctx) {
-    ExprPtr lhs = BuildTest(ctx->test());
-    if (!ctx->ARROW() || !ctx->stl_implies()) return lhs;
-    ExprPtr call = Make(ExprKind::kCall, SpanOf(ctx));
-    ExprPtr callee = Make(ExprKind::kName, SpanOf(ctx->ARROW()));
-    callee->text = "implies";
-    call->args.push_back(std::move(callee));
-    call->args.push_back(std::move(lhs));
-    call->args.push_back(Implies(ctx->stl_implies()));
-    return call;
-  }
-
   Module BuildModule(P::File_inputContext* ctx) {
     Module module;
     if (ctx == nullptr) return module;
@@ -495,13 +482,35 @@ class Builder {
 
   ExprPtr BuildTest(P::TestContext* ctx) {
     if (auto* c = dynamic_cast<P::CondTestContext*>(ctx)) {
+      if (c->ARROW()) {
+        // `a -> b` (STL's implies): an unsupported operator in rewards, read by compiler/spec.cc
+        ExprPtr e = Make(ExprKind::kUnsupported, SpanOf(c));
+        e->text = "->";
+        auto tests = c->test();
+        const bool cond = c->IF() != nullptr;
+        ExprPtr lhs;
+        if (cond) {
+          auto exprs = c->expr();
+          if (exprs.size() != 2 || tests.size() != 2) return ErrorExpr(SpanOf(c));
+          lhs = Make(ExprKind::kIfExp, Join(SpanOf(exprs[0]), SpanOf(tests[0])));
+          lhs->args.push_back(BuildExpr(exprs[1]));
+          lhs->args.push_back(BuildExpr(exprs[0]));
+          lhs->args.push_back(BuildTest(tests[0]));
+        } else {
+          if (c->expr().empty() || tests.empty()) return ErrorExpr(SpanOf(c));
+          lhs = BuildExpr(c->expr(0));
+        }
+        e->args.push_back(std::move(lhs));
+        e->args.push_back(BuildTest(tests.back()));
+        return e;
+      }
       auto exprs = c->expr();
       if (c->IF() == nullptr) return exprs.empty() ? ErrorExpr(SpanOf(c)) : BuildExpr(exprs[0]);
       ExprPtr e = Make(ExprKind::kIfExp, SpanOf(c));
-      if (exprs.size() != 2 || c->test() == nullptr) return ErrorExpr(SpanOf(c));
-      e->args.push_back(BuildExpr(exprs[1]));  // condition
-      e->args.push_back(BuildExpr(exprs[0]));  // value when true
-      e->args.push_back(BuildTest(c->test()));  // value when false
+      if (exprs.size() != 2 || c->test().empty()) return ErrorExpr(SpanOf(c));
+      e->args.push_back(BuildExpr(exprs[1]));     // condition
+      e->args.push_back(BuildExpr(exprs[0]));     // value when true
+      e->args.push_back(BuildTest(c->test(0)));   // value when false
       return e;
     }
     if (auto* c = dynamic_cast<P::LambdaTestContext*>(ctx)) return Make(ExprKind::kLambda, SpanOf(c));
@@ -886,7 +895,7 @@ ExprPtr ParseExpression(const SourceFile& source, ExprText what, DiagnosticSink&
   } else {
     P::Stl_fileContext* tree = parser.stl_file();
     for (const LayoutIssue& issue : layout.issues()) ReportLayout(source, issue, sink);
-    if (sink.error_count() == before && tree->stl_implies()) out = builder.Implies(tree->stl_implies());
+    if (sink.error_count() == before && tree->test()) out = builder.Test(tree->test());
   }
   parser.removeErrorListeners();
   return out;

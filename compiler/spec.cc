@@ -39,6 +39,13 @@ class StlBuilder {
         return Predicates(e);
       case ExprKind::kCall:
         return Call(e);
+      case ExprKind::kUnsupported:
+        if (e.text == "->") {  // a -> b
+          const int a = Build(*e.args[0]);
+          const int b = Build(*e.args[1]);
+          return a < 0 || b < 0 ? -1 : runtime::AddImplies(&goal_->formula, a, b);
+        }
+        break;
       default:
         break;
     }
@@ -50,12 +57,6 @@ class StlBuilder {
  private:
   int Call(Expr& e) {
     const Expr& callee = *e.args[0];
-    // implies(a, b), from `a -> b`
-    if (callee.kind == ExprKind::kName && callee.text == "implies" && e.args.size() == 3) {
-      const int a = Build(*e.args[1]);
-      const int b = Build(*e.args[2]);
-      return a < 0 || b < 0 ? -1 : runtime::AddImplies(&goal_->formula, a, b);
-    }
     const bool temporal = callee.kind == ExprKind::kSubscript && callee.args[0]->kind == ExprKind::kName &&
                           (callee.args[0]->text == "always" || callee.args[0]->text == "eventually" ||
                            callee.args[0]->text == "until");

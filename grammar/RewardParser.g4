@@ -14,9 +14,8 @@ file_input : ( NEWLINE | stmt )* EOF ;
 
 // Task-file texts: an STL success formula, a metric expression (docs/task-format.md).
 // STL temporal operators are written like calls, `always[0, 7](...)`, so a
-// formula is an expression, with `->` (implies) at the lowest precedence.
-stl_file : NEWLINE* stl_implies NEWLINE* EOF ;
-stl_implies : test ( ARROW stl_implies )? ;
+// formula is an expression; `->` (implies) binds loosest of all (see `test`).
+stl_file : NEWLINE* test NEWLINE* EOF ;
 expr_file : NEWLINE* test NEWLINE* EOF ;
 
 stmt : simple_stmts | compound_stmt ;
@@ -77,7 +76,7 @@ target : NAME | LPAREN targetlist RPAREN | LBRACK targetlist RBRACK ;
 
 // conditional expressions and lambdas sit above the operator levels
 test
-  : expr ( IF expr ELSE test )?               # condTest
+  : expr ( IF expr ELSE test )? ( ARROW test )?   # condTest
   | LAMBDA parameters? COLON test             # lambdaTest
   ;
 

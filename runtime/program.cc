@@ -291,7 +291,13 @@ void Program::Evaluate(const ObsBatch& obs, std::span<double> rewards, std::span
         case OpCode::kSqrt: Unary(d, a, m, [](double x) { return std::sqrt(x); }); break;
         case OpCode::kSelect: {
           const Arg b = arg(in.b), c = arg(in.c);
-          Ternary(d, a, b, c, m, [](double x, double y, double z) { return x != 0 ? y : z; });
+          if (!a.scalar && b.scalar && c.scalar) {  // `1.0 if cond else 0.0`: a blend that vectorises
+            const double* __restrict x = a.p;
+            const double y = b.s, z = c.s;
+            for (int i = 0; i < m; ++i) d[i] = x[i] != 0 ? y : z;
+          } else {
+            Ternary(d, a, b, c, m, [](double x, double y, double z) { return x != 0 ? y : z; });
+          }
           break;
         }
         case OpCode::kClip: Ternary(d, a, arg(in.b), arg(in.c), m, Clip); break;
@@ -312,15 +318,27 @@ void Program::Evaluate(const ObsBatch& obs, std::span<double> rewards, std::span
       }
     }
     // outputs, with non-finite values counted (and replaced by 0 unless the policy fails the run)
-    auto emit = [&](const Output& out, double* dst, int64_t* count) {
+    // The copy and the count are one branch-free pass (x - x is 0 exactly
+    // when x is finite, so the loop vectorises); the replacing pass runs only
+    // for a chunk that has a non-finite value.
+    auto emit = [&](const Output& out, double* __restrict dst, int64_t* count) {
       const Arg v = arg(out.value);
-      for (int i = 0; i < m; ++i) {
-        double x = v.scalar ? v.s : v.p[i];
-        if (!std::isfinite(x)) {
-          ++*count;
-          if (policy_ == NonFinitePolicy::kReplaceWithZero) x = 0.0;
+      int64_t bad = 0;
+      if (v.scalar) {
+        std::fill(dst, dst + m, v.s);
+        bad = std::isfinite(v.s) ? 0 : m;
+      } else {
+        const double* __restrict x = v.p;
+        for (int i = 0; i < m; ++i) {
+          dst[i] = x[i];
+          bad += (x[i] - x[i] != 0.0) ? 1 : 0;
         }
-        dst[i] = x;
+      }
+      if (bad == 0) return;
+      *count += bad;
+      if (policy_ != NonFinitePolicy::kReplaceWithZero) return;
+      for (int i = 0; i < m; ++i) {
+        if (!std::isfinite(dst[i])) dst[i] = 0.0;
       }
     };
     emit(total, rewards.data() + start, &stats_.total);

@@ -138,3 +138,98 @@ TEST(Cli, FmtPrintsCanonicalSource) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(CliEval, ScriptedControllersOnHovering) {
+  const Result hover = Rewardc("eval --task quadcopter/hovering --policy scripted:hover --format json");
+  ASSERT_EQ(hover.status, 0) << hover.out;
+  const nlohmann::json h = nlohmann::json::parse(hover.out);
+  for (const char* key : {"task", "trials", "success_rate", "verdict", "goals", "metrics"}) {
+    EXPECT_TRUE(h.contains(key)) << key;
+  }
+  EXPECT_EQ(h["trials"], 100);
+  EXPECT_GE(h["success_rate"].get<double>(), 0.95);
+  EXPECT_EQ(h["verdict"], "good");
+  for (const auto& g : h["goals"]) {
+    for (const char* key : {"name", "success_rate", "robustness_mean", "robustness_min"}) EXPECT_TRUE(g.contains(key));
+  }
+  const Result zero = Rewardc("eval --task quadcopter/hovering --policy scripted:zero --format json");
+  ASSERT_EQ(zero.status, 0) << zero.out;
+  const nlohmann::json z = nlohmann::json::parse(zero.out);
+  EXPECT_EQ(z["success_rate"].get<double>(), 0.0);
+  EXPECT_EQ(z["verdict"], "bad");
+}
+
+TEST(CliEval, SameSeedSameReportWhateverTheThreads) {
+  const Result one = Rewardc("eval --task quadcopter/wind_field --policy scripted:hover --seed 7 --threads 1 --format json");
+  const Result two = Rewardc("eval --task quadcopter/wind_field --policy scripted:hover --seed 7 --threads 2 --format json");
+  ASSERT_EQ(one.status, 0) << one.out;
+  EXPECT_EQ(one.out, two.out);
+  const Result other = Rewardc("eval --task quadcopter/wind_field --policy scripted:hover --seed 8 --format json");
+  EXPECT_NE(one.out, other.out);
+}
+
+TEST(CliEval, FeedbackIsCompleteForEveryQuadcopterTask) {
+  for (const char* task : {"quadcopter/hovering", "quadcopter/wind_field", "quadcopter/velocity_tracking"}) {
+    const Result r = Rewardc(std::string("eval --task ") + task + " --policy scripted:zero --trials 20");
+    ASSERT_EQ(r.status, 0) << r.out;
+    EXPECT_EQ(r.out.rfind("Overall assessment: bad", 0), 0u) << r.out;
+    for (const char* part : {"Objective metrics", "Success rate of each goal over 20 trials", "Goal 1", "Goal 2",
+                             "robustness", "redesign the reward"}) {
+      EXPECT_NE(r.out.find(part), std::string::npos) << task << ": " << part << "\n" << r.out;
+    }
+  }
+}
+
+TEST(CliEval, BadInputs) {
+  EXPECT_EQ(Rewardc("eval --task quadcopter/hovering --policy /nonexistent/policy.bin").status, 2);
+  EXPECT_EQ(Rewardc("eval --task quadcopter/hovering --policy scripted:nope").status, 2);
+  const std::string garbage = Write("garbage.bin", "not a policy at all");
+  const Result g = Rewardc("eval --task quadcopter/hovering --policy " + garbage);
+  EXPECT_EQ(g.status, 2);
+  EXPECT_NE(g.out.find("policy"), std::string::npos) << g.out;
+  // robots without a simulator yet say so
+  const Result q = Rewardc("eval --task quadruped/running --policy scripted:zero");
+  EXPECT_EQ(q.status, 2);
+  EXPECT_NE(q.out.find("no simulator"), std::string::npos) << q.out;
+}
+
+TEST(CliCompile, DumpParamsAndReward) {
+  const std::string path = Write("clean.py", kClean);
+  const Result dump = Rewardc("compile " + path + " --task quadcopter/hovering --dump");
+  ASSERT_EQ(dump.status, 0) << dump.out;
+  EXPECT_NE(dump.out.find("sqrt"), std::string::npos) << dump.out;
+  EXPECT_NE(dump.out.find("; 4:"), std::string::npos) << dump.out;  // source positions
+  const Result params = Rewardc("params " + path + " --task quadcopter/hovering --format json");
+  ASSERT_EQ(params.status, 0);
+  EXPECT_EQ(nlohmann::json::parse(params.out)["params"].size(), 2u);  // 1.0 and 1.0
+  const std::string obs = Write("obs.json",
+                                R"([{"copter_pos":[0,0,1],"copter_rot":[1,0,0,0],"target_pos":[0,0,2],)"
+                                R"("copter_angvels":[0,0,0],"actions":[0,0,0,0],"copter_linvels":[0,0,0]}])");
+  const Result reward = Rewardc("reward " + path + " --task quadcopter/hovering --obs " + obs);
+  ASSERT_EQ(reward.status, 0) << reward.out;
+  const nlohmann::json j = nlohmann::json::parse(reward.out);
+  EXPECT_DOUBLE_EQ(j["rewards"][0].get<double>(), 0.5);  // 1 / (1 + 1)
+  EXPECT_EQ(j["non_finite"], 0);
+  const std::string bad = Write("bad_obs.json", R"([{"copter_pos":[0,0]}])");
+  EXPECT_EQ(Rewardc("reward " + path + " --task quadcopter/hovering --obs " + bad).status, 2);
+}
+
+TEST(CliTrain, TinyRunWritesItsOutputsAndEvaluates) {
+  const std::string out = ::testing::TempDir() + "/rewardc_train_test";
+  std::filesystem::remove_all(out);
+  const Result t = Rewardc("train --task quadcopter/hovering --reward manual --steps 4096 --quiet --eval-trials 4 --out " + out);
+  ASSERT_EQ(t.status, 0) << t.out;
+  for (const char* f : {"policy.bin", "summary.json", "curve.csv", "reward.py"}) {
+    EXPECT_TRUE(std::filesystem::exists(out + "/" + f)) << f;
+  }
+  const Result e = Rewardc("eval --task quadcopter/hovering --trials 5 --policy " + out + "/policy.bin");
+  ASSERT_EQ(e.status, 0) << e.out;
+  EXPECT_NE(e.out.find("Training:"), std::string::npos) << e.out;  // the summary beside the policy
+  const Result broken = Rewardc("train --task quadcopter/hovering --steps 4096 --quiet --reward " + Write("broken.py", kBroken));
+  EXPECT_EQ(broken.status, 1);
+  EXPECT_NE(broken.out.find("E0101"), std::string::npos) << broken.out;
+}
+
+}  // namespace

@@ -195,6 +195,7 @@ struct Summary {
   int values = 0;        // numbers compared
   int mismatched = 0;    // cases with at least one mismatch
   int from_dict = 0, traced = 0, torch_style = 0;
+  int untraced = 0;      // traced components not compared: a name in them is rebound
   std::map<std::string, int> skip_reasons;
 };
 
@@ -228,6 +229,10 @@ Summary Compare(const std::vector<const Case*>& cases, const std::vector<json>& 
     };
     check("total", r["totals"], c.totals.data());
     for (size_t k = 0; k < p.components.size(); ++k) {
+      if (r["components"][p.components[k].name].is_null()) {
+        ++s.untraced;
+        continue;
+      }
       check("component " + p.components[k].name, r["components"][p.components[k].name], c.components.data() + k * n);
     }
     if (!diff.empty()) {
@@ -240,8 +245,10 @@ Summary Compare(const std::vector<const Case*>& cases, const std::vector<json>& 
 
 void Print(const char* what, const Summary& s, int not_compiled) {
   std::printf("[differential] %s: %d cases compared (%d values; %d torch-style; components from dict %d, "
-              "traced %d), %d mismatched, %d skipped (python raised), %d did not compile\n",
-              what, s.cases, s.values, s.torch_style, s.from_dict, s.traced, s.mismatched, s.skipped, not_compiled);
+              "traced %d; %d traced components not comparable), %d mismatched, %d skipped (python raised), %d did not "
+              "compile\n",
+              what, s.cases, s.values, s.torch_style, s.from_dict, s.traced, s.untraced, s.mismatched, s.skipped,
+              not_compiled);
   for (const auto& [reason, count] : s.skip_reasons) std::printf("[differential]   skipped: %s x%d\n", reason.c_str(), count);
 }
 

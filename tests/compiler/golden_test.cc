@@ -23,6 +23,8 @@
 
 #include "compiler/diagnostics.h"
 #include "compiler/frontend.h"
+#include "compiler/lower.h"
+#include "compiler/spec.h"
 #include "compiler/render.h"
 #include "tasks/task_spec.h"
 
@@ -49,7 +51,8 @@ std::filesystem::path GoldenDir() {
 std::vector<std::filesystem::path> GoldenPaths() {
   std::vector<std::filesystem::path> paths;
   for (const auto& entry : std::filesystem::directory_iterator(GoldenDir())) {
-    if (entry.is_regular_file() && entry.path().extension() == ".py") paths.push_back(entry.path());
+    const auto ext = entry.path().extension();
+    if (entry.is_regular_file() && (ext == ".py" || ext == ".stl")) paths.push_back(entry.path());
   }
   std::sort(paths.begin(), paths.end());
   return paths;
@@ -107,7 +110,16 @@ class GoldenTest : public testing::TestWithParam<std::filesystem::path> {};
 
 TEST_P(GoldenTest, ProducesExactlyTheExpectedDiagnostics) {
   const GoldenFile g = ReadGolden(GetParam());
-  FrontEnd fe = RunFrontEnd(g.path.filename().string(), g.text, Task(g.task));
+  // .py files are rewards; .stl files are success formulas of a task file
+  FrontEnd fe;
+  if (g.path.extension() == ".stl") {
+    fe.source = std::make_unique<SourceFile>(g.path.filename().string(), g.text);
+    const runtime::ObsLayout layout = MakeLayout(Task(g.task));
+    CompiledGoal goal;
+    CompileStl(*fe.source, Task(g.task), layout, fe.sink, &goal);
+  } else {
+    fe = RunFrontEnd(g.path.filename().string(), g.text, Task(g.task));
+  }
   std::set<Expectation> actual;
   for (const Diagnostic& d : fe.sink.diagnostics()) {
     const LineCol at = fe.source->Position(d.span.begin);

@@ -15,8 +15,9 @@ variable or the source text of a term) is evaluated in the reward's locals as
 they are at its return.
 
 RESULTS.json: {"results": [{"id", "style", "from_dict", "error",
-"totals": [hex], "components": {name: [hex]}}]}; error is set (and the values
-absent) when Python raised.
+"totals": [hex], "components": {name: [hex] or null}}]}; error is set (and
+the values absent) when Python raised; a component is null when it cannot be
+traced (see assigned_once).
 """
 import json
 import math
@@ -77,6 +78,19 @@ def split(result):
     return result, None
 
 
+def assigned_once(source, text):
+    """True when every name in a component's text is bound at most once.
+
+    A term seen through a variable keeps the value its names had at that
+    definition; evaluating it at the return is right only when none of them
+    is rebound later, so other traced components are not compared."""
+    for name in set(re.findall(r"\b[A-Za-z_]\w*\b", text)):
+        binds = re.findall(rf"^\s*(?:for\s+)?[\w\s,]*\b{name}\b[\w\s,]*(?:=(?!=)|[-+*/]=|\s+in\b)", source, re.M)
+        if len(binds) > 1:
+            return False
+    return True
+
+
 def run_case(case):
     source = case["source"]
     n = case["n"]
@@ -126,7 +140,9 @@ def run_case(case):
         "style": "torch" if torch_style else "numpy",
         "from_dict": from_dict,
         "totals": [float(v).hex() for v in totals],
-        "components": {c: [float(v).hex() for v in comps[c]] for c in names},
+        "components": {
+            c: [float(v).hex() for v in comps[c]] if from_dict or assigned_once(source, c) else None for c in names
+        },
     }
 
 
