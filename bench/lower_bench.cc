@@ -19,8 +19,8 @@
 #include <vector>
 
 #include <fmt/format.h>
-#include <nlohmann/json.hpp>
 #include <unistd.h>
+#include <nlohmann/json.hpp>
 
 #include "bench/handwritten_rewards.h"
 #include "compiler/lower.h"
@@ -46,7 +46,9 @@ std::string Read(const fs::path& p) {
   return ss.str();
 }
 
-double NsSince(Clock::time_point t0) { return std::chrono::duration<double, std::nano>(Clock::now() - t0).count(); }
+double NsSince(Clock::time_point t0) {
+  return std::chrono::duration<double, std::nano>(Clock::now() - t0).count();
+}
 
 // Random observations: normal values, unit quaternions.
 void Fill(const rewardc::tasks::TaskSpec& task, rewardc::runtime::ObsBatch& obs, uint64_t seed) {
@@ -96,7 +98,8 @@ double TimeReward(rewardc::runtime::RewardFunction& reward, const rewardc::runti
 double MaxDifference(rewardc::runtime::RewardFunction& a, rewardc::runtime::RewardFunction& b,
                      const rewardc::runtime::ObsBatch& obs) {
   const int n = obs.size();
-  std::vector<double> ra(n), rb(n), ca(a.component_names().size() * n), cb(b.component_names().size() * n);
+  std::vector<double> ra(n), rb(n), ca(a.component_names().size() * n),
+      cb(b.component_names().size() * n);
   a.Evaluate(obs, ra, ca);
   b.Evaluate(obs, rb, cb);
   double d = 0;
@@ -112,9 +115,12 @@ int main(int argc, char** argv) {
   bool run_python = true;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
-    if (a == "--json" && i + 1 < argc) out_path = argv[++i];
-    else if (a == "--python" && i + 1 < argc) python = argv[++i];
-    else if (a == "--no-python") run_python = false;
+    if (a == "--json" && i + 1 < argc)
+      out_path = argv[++i];
+    else if (a == "--python" && i + 1 < argc)
+      python = argv[++i];
+    else if (a == "--no-python")
+      run_python = false;
     else {
       std::fprintf(stderr, "usage: lower_bench [--json PATH] [--python PYTHON3] [--no-python]\n");
       return 2;
@@ -165,15 +171,19 @@ int main(int argc, char** argv) {
       rewardc::runtime::ObsBatch obs(&compiled.layout, n);
       Fill(task, obs, 11 + n);
       const double diff = MaxDifference(*compiled.program, *handwritten, obs);
-      if (diff > 1e-9) std::fprintf(stderr, "warning: %s: compiled and hand-written differ by %g\n", id.c_str(), diff);
+      if (diff > 1e-9)
+        std::fprintf(stderr, "warning: %s: compiled and hand-written differ by %g\n", id.c_str(),
+                     diff);
       Row row{id, n, TimeReward(*compiled.program, obs), TimeReward(*handwritten, obs)};
       rows.push_back(row);
     }
     json fields = json::array();
     for (const auto& o : task.observables) {
-      fields.push_back({o.name, o.dim, o.kind == rewardc::tasks::ObsKind::kQuaternion ? "quat" : "vec"});
+      fields.push_back(
+          {o.name, o.dim, o.kind == rewardc::tasks::ObsKind::kQuaternion ? "quat" : "vec"});
     }
-    py_request["tasks"].push_back({{"id", id}, {"manual", task.manual_reward.string()}, {"fields", fields}});
+    py_request["tasks"].push_back(
+        {{"id", id}, {"manual", task.manual_reward.string()}, {"fields", fields}});
   }
 
   // the Python baselines, in one process
@@ -183,7 +193,8 @@ int main(int argc, char** argv) {
     const fs::path out = dir / fmt::format("lower_bench_{}_out.json", ::getpid());
     std::ofstream(in) << py_request.dump();
     const std::string script = std::string(REWARDC_SOURCE_DIR) + "/bench/lower_bench.py";
-    const std::string cmd = fmt::format("'{}' '{}' '{}' '{}'", python, script, in.string(), out.string());
+    const std::string cmd =
+        fmt::format("'{}' '{}' '{}' '{}'", python, script, in.string(), out.string());
     if (std::system(cmd.c_str()) == 0) {
       const json py = json::parse(Read(out));
       for (Row& r : rows) {
@@ -199,25 +210,26 @@ int main(int argc, char** argv) {
   }
 
   // the table: ns per env, and the ratios the goals are stated in
-  std::printf("%-30s %5s %10s %10s %8s %12s %10s %10s %10s\n", "task", "N", "compiled", "handwrit", "c/hw",
-              "cpython", "cpy/c", "numpy", "np/c");
+  std::printf("%-30s %5s %10s %10s %8s %12s %10s %10s %10s\n", "task", "N", "compiled", "handwrit",
+              "c/hw", "cpython", "cpy/c", "numpy", "np/c");
   json json_rows = json::array();
   for (const Row& r : rows) {
-    std::printf("%-30s %5d %10.2f %10.2f %8.2f %12.1f %10.0f %10.2f %10.2f\n", r.task.c_str(), r.n, r.compiled_ns,
-                r.handwritten_ns, r.compiled_ns / r.handwritten_ns, r.cpython_ns, r.cpython_ns / r.compiled_ns,
-                r.numpy_ns, r.numpy_ns / r.compiled_ns);
-    json_rows.push_back({{"task", r.task},
-                         {"n", r.n},
-                         {"compiled_ns_per_env", r.compiled_ns},
-                         {"handwritten_ns_per_env", r.handwritten_ns},
-                         {"cpython_ns_per_env", std::isnan(r.cpython_ns) ? json() : json(r.cpython_ns)},
-                         {"numpy_ns_per_env", std::isnan(r.numpy_ns) ? json() : json(r.numpy_ns)}});
+    std::printf("%-30s %5d %10.2f %10.2f %8.2f %12.1f %10.0f %10.2f %10.2f\n", r.task.c_str(), r.n,
+                r.compiled_ns, r.handwritten_ns, r.compiled_ns / r.handwritten_ns, r.cpython_ns,
+                r.cpython_ns / r.compiled_ns, r.numpy_ns, r.numpy_ns / r.compiled_ns);
+    json_rows.push_back(
+        {{"task", r.task},
+         {"n", r.n},
+         {"compiled_ns_per_env", r.compiled_ns},
+         {"handwritten_ns_per_env", r.handwritten_ns},
+         {"cpython_ns_per_env", std::isnan(r.cpython_ns) ? json() : json(r.cpython_ns)},
+         {"numpy_ns_per_env", std::isnan(r.numpy_ns) ? json() : json(r.numpy_ns)}});
   }
   std::printf("\n%-30s %12s %12s %8s %6s\n", "task", "compile us", "(min)", "ops", "regs");
   for (const json& c : compile_rows) {
     std::printf("%-30s %12.1f %12.1f %8d %6d\n", c["task"].get<std::string>().c_str(),
-                c["compile_us_median"].get<double>(), c["compile_us_min"].get<double>(), c["varying_ops"].get<int>(),
-                c["registers"].get<int>());
+                c["compile_us_median"].get<double>(), c["compile_us_min"].get<double>(),
+                c["varying_ops"].get<int>(), c["registers"].get<int>());
   }
   const json doc = {{"benchmark", "lower_bench"},
                     {"goals",

@@ -78,6 +78,11 @@ std::variant<LlmOptions, ChatError> ParseLlmFlags(std::span<const std::string> a
 // Does not look at the environment (the key is checked by MakeChatClient).
 std::optional<ChatError> ValidateLlmOptions(const LlmOptions& options);
 
+// The API key from the variable EffectiveKeyEnv names. "" is returned for
+// an unset or empty variable when the base URL is loopback; otherwise that
+// is a kConfig error naming the variable (never a value).
+std::variant<std::string, ChatError> ReadApiKey(const LlmOptions& options);
+
 // A request with the options' sampling settings.
 ChatRequest MakeRequest(const LlmOptions& options, std::vector<Message> messages);
 

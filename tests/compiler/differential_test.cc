@@ -84,8 +84,11 @@ void FillObs(const tasks::TaskSpec& task, runtime::ObsBatch& obs, uint64_t seed)
   std::mt19937_64 rng(seed);
   std::normal_distribution<double> normal(0.0, 1.5);
   std::uniform_real_distribution<double> unit(0.0, 1.0);
-  const std::vector<double> special = {0.0, 0.5, 1.0, -1.0, 0.8, 3.0, 0.4, 2.0, -0.0, 1e-300, 1e10, 0.03, 0.1};
-  auto pick_special = [&] { return special[static_cast<size_t>(unit(rng) * special.size()) % special.size()]; };
+  const std::vector<double> special = {0.0, 0.5,  1.0,    -1.0, 0.8,  3.0, 0.4,
+                                       2.0, -0.0, 1e-300, 1e10, 0.03, 0.1};
+  auto pick_special = [&] {
+    return special[static_cast<size_t>(unit(rng) * special.size()) % special.size()];
+  };
   const int n = obs.size();
   for (size_t f = 0; f < task.observables.size(); ++f) {
     const tasks::Observable& o = task.observables[f];
@@ -94,11 +97,21 @@ void FillObs(const tasks::TaskSpec& task, runtime::ObsBatch& obs, uint64_t seed)
       for (int k = 0; k < o.dim; ++k) {
         const double sign = unit(rng) < 0.5 ? -1.0 : 1.0;
         switch (e) {
-          case 0: v[k] = 0.0; break;
-          case 1: v[k] = -1.0 - 2.0 * unit(rng); break;
-          case 2: v[k] = sign * 1e8 * (1.0 + unit(rng)); break;
-          case 3: v[k] = sign * 1e200 * (1.0 + unit(rng)); break;
-          case 4: v[k] = sign * 1e-160 * (1.0 + unit(rng)); break;
+          case 0:
+            v[k] = 0.0;
+            break;
+          case 1:
+            v[k] = -1.0 - 2.0 * unit(rng);
+            break;
+          case 2:
+            v[k] = sign * 1e8 * (1.0 + unit(rng));
+            break;
+          case 3:
+            v[k] = sign * 1e200 * (1.0 + unit(rng));
+            break;
+          case 4:
+            v[k] = sign * 1e-160 * (1.0 + unit(rng));
+            break;
           default: {
             const double r = unit(rng);
             v[k] = r < 0.7 ? normal(rng) : r < 0.85 ? pick_special() : 20.0 * unit(rng) - 10.0;
@@ -124,8 +137,8 @@ void FillObs(const tasks::TaskSpec& task, runtime::ObsBatch& obs, uint64_t seed)
 }
 
 // Compiles `source` for task; returns null when it does not compile.
-std::unique_ptr<Case> MakeCase(std::string id, std::string source, const tasks::TaskSpec& task, int n,
-                               uint64_t seed) {
+std::unique_ptr<Case> MakeCase(std::string id, std::string source, const tasks::TaskSpec& task,
+                               int n, uint64_t seed) {
   auto c = std::make_unique<Case>();
   c->id = std::move(id);
   c->source = source;
@@ -154,7 +167,8 @@ json CaseJson(const Case& c) {
   }
   json comps = json::array();
   for (const runtime::Output& o : c.compiled->program->components) comps.push_back(o.name);
-  return {{"id", c.id}, {"source", c.source}, {"fields", fields}, {"n", n}, {"obs", obs}, {"components", comps}};
+  return {{"id", c.id}, {"source", c.source}, {"fields", fields},
+          {"n", n},     {"obs", obs},         {"components", comps}};
 }
 
 // Runs ref.py on every case; returns its results by position (empty on failure).
@@ -166,7 +180,8 @@ std::vector<json> RunPython(const std::vector<const Case*>& cases) {
   const fs::path in = dir / (stem + "_in.json"), out = dir / (stem + "_out.json");
   std::ofstream(in) << json{{"cases", cases_json}}.dump();
   const std::string script = std::string(REWARDC_SOURCE_DIR) + "/tests/compiler/pyref/ref.py";
-  const std::string command = fmt::format("'{}' '{}' '{}' '{}'", REWARDC_NUMPY_PYTHON, script, in.string(), out.string());
+  const std::string command =
+      fmt::format("'{}' '{}' '{}' '{}'", REWARDC_NUMPY_PYTHON, script, in.string(), out.string());
   const int rc = std::system(command.c_str());
   std::vector<json> results;
   if (rc == 0) {
@@ -190,12 +205,12 @@ std::string EnvText(const Case& c, int e) {
 }
 
 struct Summary {
-  int cases = 0;         // compared with Python
-  int skipped = 0;       // Python raised
-  int values = 0;        // numbers compared
-  int mismatched = 0;    // cases with at least one mismatch
+  int cases = 0;       // compared with Python
+  int skipped = 0;     // Python raised
+  int values = 0;      // numbers compared
+  int mismatched = 0;  // cases with at least one mismatch
   int from_dict = 0, traced = 0, torch_style = 0;
-  int untraced = 0;      // traced components not compared: a name in them is rebound
+  int untraced = 0;  // traced components not compared: a name in them is rebound
   std::map<std::string, int> skip_reasons;
 };
 
@@ -223,7 +238,8 @@ Summary Compare(const std::vector<const Case*>& cases, const std::vector<json>& 
         ++s.values;
         const double w = FromHex(want[e].get<std::string>());
         if (!Close(w, got[e]) && diff.size() < 4000) {
-          diff += fmt::format("{} env {}: python {:.17g}, compiled {:.17g}\n{}", what, e, w, got[e], EnvText(c, e));
+          diff += fmt::format("{} env {}: python {:.17g}, compiled {:.17g}\n{}", what, e, w, got[e],
+                              EnvText(c, e));
         }
       }
     };
@@ -233,7 +249,8 @@ Summary Compare(const std::vector<const Case*>& cases, const std::vector<json>& 
         ++s.untraced;
         continue;
       }
-      check("component " + p.components[k].name, r["components"][p.components[k].name], c.components.data() + k * n);
+      check("component " + p.components[k].name, r["components"][p.components[k].name],
+            c.components.data() + k * n);
     }
     if (!diff.empty()) {
       ++s.mismatched;
@@ -244,12 +261,15 @@ Summary Compare(const std::vector<const Case*>& cases, const std::vector<json>& 
 }
 
 void Print(const char* what, const Summary& s, int not_compiled) {
-  std::printf("[differential] %s: %d cases compared (%d values; %d torch-style; components from dict %d, "
-              "traced %d; %d traced components not comparable), %d mismatched, %d skipped (python raised), %d did not "
-              "compile\n",
-              what, s.cases, s.values, s.torch_style, s.from_dict, s.traced, s.untraced, s.mismatched, s.skipped,
-              not_compiled);
-  for (const auto& [reason, count] : s.skip_reasons) std::printf("[differential]   skipped: %s x%d\n", reason.c_str(), count);
+  std::printf(
+      "[differential] %s: %d cases compared (%d values; %d torch-style; components from dict %d, "
+      "traced %d; %d traced components not comparable), %d mismatched, %d skipped (python raised), "
+      "%d did not "
+      "compile\n",
+      what, s.cases, s.values, s.torch_style, s.from_dict, s.traced, s.untraced, s.mismatched,
+      s.skipped, not_compiled);
+  for (const auto& [reason, count] : s.skip_reasons)
+    std::printf("[differential]   skipped: %s x%d\n", reason.c_str(), count);
 }
 
 bool HavePython() { return std::string(REWARDC_NUMPY_PYTHON).size() > 0; }
@@ -270,7 +290,8 @@ TEST(Differential, LoopIndexReadsTheIteration) {
                        "def reward_function(copter_angvels):\n"
                        "    spin = 0.0\n"
                        "    for i in range(3):\n"
-                       "        spin += copter_angvels[i] ** 2 + copter_angvels[2 - i] * 10.0 + copter_angvels[0:i+1][i]\n"
+                       "        spin += copter_angvels[i] ** 2 + copter_angvels[2 - i] * 10.0 + "
+                       "copter_angvels[0:i+1][i]\n"
                        "    return spin\n",
                        task);
   ASSERT_NE(c.program, nullptr) << testing::Rendered(c.front_end);
@@ -290,7 +311,8 @@ TEST(Differential, ShippedRewardsMatchPython) {
   uint64_t seed = 1;
   auto add = [&](std::string id, const fs::path& path, const std::string& task) {
     const std::string kind = id.substr(0, id.find(':'));
-    owned.push_back(MakeCase(std::move(id), testing::ReadFile(path), testing::Task(task), kEnvsPerCase, seed++));
+    owned.push_back(MakeCase(std::move(id), testing::ReadFile(path), testing::Task(task),
+                             kEnvsPerCase, seed++));
     if (owned.back()->compiled->program == nullptr) {
       ++not_compiled;
       ++not_compiled_by_kind[kind];
@@ -298,11 +320,13 @@ TEST(Differential, ShippedRewardsMatchPython) {
     }
   };
   // the tasks' manual rewards
-  for (const std::string& id : tasks::ListTaskIds()) add("manual:" + id, testing::Task(id).manual_reward, id);
+  for (const std::string& id : tasks::ListTaskIds())
+    add("manual:" + id, testing::Task(id).manual_reward, id);
   // golden files (the ones without errors compile)
   for (const auto& entry : fs::directory_iterator(fs::path(REWARDC_SOURCE_DIR) / "tests/golden")) {
     if (entry.path().extension() != ".py") continue;
-    add("golden:" + entry.path().filename().string(), entry.path(), GoldenTask(testing::ReadFile(entry.path())));
+    add("golden:" + entry.path().filename().string(), entry.path(),
+        GoldenTask(testing::ReadFile(entry.path())));
   }
   // the paper corpus
   if (!testing::SharedDir().empty()) {
@@ -314,7 +338,8 @@ TEST(Differential, ShippedRewardsMatchPython) {
       const size_t tab = line.find('\t');
       const size_t tab2 = line.find('\t', tab + 1);
       if (tab == std::string::npos) continue;
-      add("corpus:" + line.substr(0, tab), dir / line.substr(0, tab), line.substr(tab + 1, tab2 - tab - 1));
+      add("corpus:" + line.substr(0, tab), dir / line.substr(0, tab),
+          line.substr(tab + 1, tab2 - tab - 1));
     }
   }
   std::vector<const Case*> cases;
@@ -324,7 +349,8 @@ TEST(Differential, ShippedRewardsMatchPython) {
   const Summary s = Compare(cases, results);
   Print("shipped rewards", s, not_compiled);
   for (const auto& [kind, count] : not_compiled_by_kind) {
-    std::printf("[differential]   did not compile (errors expected): %s x%d\n", kind.c_str(), count);
+    std::printf("[differential]   did not compile (errors expected): %s x%d\n", kind.c_str(),
+                count);
   }
   // every manual reward compiles and is compared
   EXPECT_EQ(not_compiled_by_kind.count("manual"), 0u);
@@ -340,12 +366,14 @@ TEST(Differential, RandomProgramsMatchPython) {
     for (int i = 0; i < kRandomProgramsPerTask; ++i) {
       const uint64_t seed = std::hash<std::string>{}(id) ^ (0x9e3779b97f4a7c15ull * (i + 1));
       const std::string text = testing::RandomProgram(task, seed);
-      owned.push_back(MakeCase(fmt::format("random:{}#{}", id, i), text, task, kRandomEnvsPerCase, seed));
+      owned.push_back(
+          MakeCase(fmt::format("random:{}#{}", id, i), text, task, kRandomEnvsPerCase, seed));
       if (owned.back()->compiled->program == nullptr) {
         ++not_compiled;
         if (not_compiled <= kMaxReported) {
           ADD_FAILURE() << "generated program does not compile (" << owned.back()->id << "):\n"
-                        << text << "\n" << testing::Rendered(owned.back()->compiled->front_end);
+                        << text << "\n"
+                        << testing::Rendered(owned.back()->compiled->front_end);
         }
         owned.pop_back();
       }

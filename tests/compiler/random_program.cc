@@ -75,10 +75,14 @@ class Generator {
   uint64_t Pick(uint64_t n) { return std::uniform_int_distribution<uint64_t>(0, n - 1)(rng_); }
   bool Chance(double p) { return std::bernoulli_distribution(p)(rng_); }
   template <class T>
-  const T& OneOf(const std::vector<T>& v) { return v[Pick(v.size())]; }
+  const T& OneOf(const std::vector<T>& v) {
+    return v[Pick(v.size())];
+  }
 
   std::string Fresh(const char* stem) { return fmt::format("{}{}", stem, counter_++); }
-  static std::string Line(int indent, const std::string& s) { return std::string(4 * indent, ' ') + s + "\n"; }
+  static std::string Line(int indent, const std::string& s) {
+    return std::string(4 * indent, ' ') + s + "\n";
+  }
 
   // `return total` or `return total, {"term0": term0, ...}`; an early return
   // uses the same keys with `value` for every component
@@ -94,8 +98,9 @@ class Generator {
 
   // --- constants ---
   std::string Constant() {
-    static const std::vector<std::string> pool = {"0.5", "2.0", "1.0", "3.0", "0.1", "1.5", "0.25", "10.0",
-                                                  "0.8", "1e-3", "4.0", "7.5", "0.01", "100.0"};
+    static const std::vector<std::string> pool = {"0.5", "2.0",  "1.0",  "3.0",  "0.1",
+                                                  "1.5", "0.25", "10.0", "0.8",  "1e-3",
+                                                  "4.0", "7.5",  "0.01", "100.0"};
     std::string c = OneOf(pool);
     return Chance(0.15) ? "(-" + c + ")" : c;
   }
@@ -105,13 +110,15 @@ class Generator {
     std::vector<int> kinds = {0, 1};
     if (!scalars_.empty()) kinds.push_back(2);
     switch (OneOf(kinds)) {
-      case 0: return {Constant(), false};
+      case 0:
+        return {Constant(), false};
       case 1: {
         const Var& v = VectorParam();
         if (v.dim == 0) return {v.name, true};
         return {fmt::format("{}[{}]", v.name, Pick(v.dim)), true};
       }
-      default: return {OneOf(scalars_).name, true};
+      default:
+        return {OneOf(scalars_).name, true};
     }
   }
 
@@ -134,7 +141,9 @@ class Generator {
   Text Scalar(int depth) {
     if (depth <= 0 || Chance(0.2)) return ScalarLeaf();
     switch (Pick(16)) {
-      case 0: case 1: case 2: {
+      case 0:
+      case 1:
+      case 2: {
         static const std::vector<std::string> ops = {"+", "-", "*", "/", "+", "*", "-"};
         auto [a, b] = Operands(depth);
         return {"(" + a.s + " " + OneOf(ops) + " " + b.s + ")", true};
@@ -159,7 +168,8 @@ class Generator {
         return {"(-" + a.s + ")", true};
       }
       case 6: {
-        static const std::vector<std::string> fns = {"np.abs", "np.exp", "np.sqrt", "np.tanh", "abs", "np.square"};
+        static const std::vector<std::string> fns = {"np.abs",  "np.exp", "np.sqrt",
+                                                     "np.tanh", "abs",    "np.square"};
         Text a = Scalar(depth - 1);
         if (!a.varying) a = VaryingLeaf();
         return {OneOf(fns) + "(" + a.s + ")", true};
@@ -168,13 +178,16 @@ class Generator {
         Text a = Scalar(depth - 1);
         if (!a.varying) a = VaryingLeaf();
         const bool wide = Chance(0.5);
-        return {"np.clip(" + a.s + ", " + (wide ? "-1.0" : "0.0") + ", " + (wide ? "2.0" : "1.0") + ")", true};
+        return {
+            "np.clip(" + a.s + ", " + (wide ? "-1.0" : "0.0") + ", " + (wide ? "2.0" : "1.0") + ")",
+            true};
       }
       case 8: {
         static const std::vector<std::string> fns = {"np.minimum", "np.maximum", "min", "max"};
         auto [a, b] = Operands(depth);
         const std::string f = OneOf(fns);
-        if (f.size() == 3 && Chance(0.3)) return {f + "(" + a.s + ", " + b.s + ", " + ScalarLeaf().s + ")", true};
+        if (f.size() == 3 && Chance(0.3))
+          return {f + "(" + a.s + ", " + b.s + ", " + ScalarLeaf().s + ")", true};
         return {f + "(" + a.s + ", " + b.s + ")", true};
       }
       case 9: {
@@ -190,15 +203,20 @@ class Generator {
         auto [a, b] = Operands(depth);
         return {"(" + a.s + (Chance(0.5) ? " and " : " or ") + b.s + ")", true};
       }
-      case 12: case 13: {
+      case 12:
+      case 13: {
         const int d = VectorDim();
         if (d == 0) return VaryingLeaf();
         const std::string v = Vector(d, depth - 1);
         switch (Pick(4)) {
-          case 0: return {"np.linalg.norm(" + v + ")", true};
-          case 1: return {"np.sum(" + v + ")", true};
-          case 2: return {"np.mean(" + v + ")", true};
-          default: return {"np.dot(" + v + ", " + Vector(d, depth - 1) + ")", true};
+          case 0:
+            return {"np.linalg.norm(" + v + ")", true};
+          case 1:
+            return {"np.sum(" + v + ")", true};
+          case 2:
+            return {"np.mean(" + v + ")", true};
+          default:
+            return {"np.dot(" + v + ", " + Vector(d, depth - 1) + ")", true};
         }
       }
       case 14: {
@@ -208,7 +226,8 @@ class Generator {
       }
       default: {
         if (VectorDim() != 3 || !HasDim(3)) return ScalarLeaf();
-        return {"np.cross(" + Vector(3, depth - 1) + ", " + Vector(3, depth - 1) + ")[" + std::to_string(Pick(3)) + "]",
+        return {"np.cross(" + Vector(3, depth - 1) + ", " + Vector(3, depth - 1) + ")[" +
+                    std::to_string(Pick(3)) + "]",
                 true};
       }
     }
@@ -222,14 +241,18 @@ class Generator {
       if (!a.varying && !b.varying) a = VaryingLeaf();
       if (Chance(0.25)) {
         // a chain: lo < x <= hi
-        return "(" + Constant() + " " + OneOf(cmps) + " " + a.s + " " + OneOf(cmps) + " " + b.s + ")";
+        return "(" + Constant() + " " + OneOf(cmps) + " " + a.s + " " + OneOf(cmps) + " " + b.s +
+               ")";
       }
       return "(" + a.s + " " + OneOf(cmps) + " " + b.s + ")";
     }
     switch (Pick(3)) {
-      case 0: return "(not " + Bool(depth - 1) + ")";
-      case 1: return "(" + Bool(depth - 1) + " and " + Bool(depth - 1) + ")";
-      default: return "(" + Bool(depth - 1) + " or " + Bool(depth - 1) + ")";
+      case 0:
+        return "(not " + Bool(depth - 1) + ")";
+      case 1:
+        return "(" + Bool(depth - 1) + " and " + Bool(depth - 1) + ")";
+      default:
+        return "(" + Bool(depth - 1) + " or " + Bool(depth - 1) + ")";
     }
   }
 
@@ -274,27 +297,32 @@ class Generator {
   std::string Vector(int d, int depth) {
     if (depth <= 0 || Chance(0.3)) return VectorLeaf(d);
     switch (Pick(7)) {
-      case 0: case 1: {
+      case 0:
+      case 1: {
         static const std::vector<std::string> ops = {"+", "-", "*", "/"};
         return "(" + Vector(d, depth - 1) + " " + OneOf(ops) + " " + Vector(d, depth - 1) + ")";
       }
       case 2: {
         static const std::vector<std::string> ops = {"+", "-", "*", "/"};
         const std::string s = Scalar(depth - 1).s, v = Vector(d, depth - 1);
-        return Chance(0.5) ? "(" + v + " " + OneOf(ops) + " " + s + ")" : "(" + s + " " + OneOf(ops) + " " + v + ")";
+        return Chance(0.5) ? "(" + v + " " + OneOf(ops) + " " + s + ")"
+                           : "(" + s + " " + OneOf(ops) + " " + v + ")";
       }
       case 3: {
         static const std::vector<std::string> fns = {"np.abs", "np.tanh", "np.square", "-"};
         return OneOf(fns) + "(" + Vector(d, depth - 1) + ")";
       }
-      case 4: return "np.clip(" + Vector(d, depth - 1) + ", -1.0, 1.0)";
+      case 4:
+        return "np.clip(" + Vector(d, depth - 1) + ", -1.0, 1.0)";
       case 5: {
         static const std::vector<std::string> fns = {"np.minimum", "np.maximum"};
         return OneOf(fns) + "(" + Vector(d, depth - 1) + ", " + Vector(d, depth - 1) + ")";
       }
       default: {
-        if (d == 3 && Chance(0.5)) return "np.cross(" + Vector(3, depth - 1) + ", " + Vector(3, depth - 1) + ")";
-        return "np.where(" + Bool(depth - 1) + ", " + Vector(d, depth - 1) + ", " + Vector(d, depth - 1) + ")";
+        if (d == 3 && Chance(0.5))
+          return "np.cross(" + Vector(3, depth - 1) + ", " + Vector(3, depth - 1) + ")";
+        return "np.where(" + Bool(depth - 1) + ", " + Vector(d, depth - 1) + ", " +
+               Vector(d, depth - 1) + ")";
       }
     }
   }
@@ -314,7 +342,8 @@ class Generator {
   std::string Statement(int indent) {
     const int depth = options_.max_depth;
     switch (Pick(9)) {
-      case 0: case 1: {
+      case 0:
+      case 1: {
         const std::string name = Fresh("s");
         const std::string line = Line(indent, name + " = " + Scalar(depth).s);
         scalars_.push_back({name, 0});
@@ -383,7 +412,8 @@ class Generator {
           s += Line(indent + 1, "if " + x + " > " + Constant() + ":");
           s += Line(indent + 2, acc + " " + OneOf(ops) + " " + x + " * " + Constant());
         } else {
-          s += Line(indent + 1, acc + " " + OneOf(ops) + " " + x + (Chance(0.5) ? " ** 2" : " * i"));
+          s +=
+              Line(indent + 1, acc + " " + OneOf(ops) + " " + x + (Chance(0.5) ? " ** 2" : " * i"));
         }
         scalars_.push_back({acc, 0});
         return s;
@@ -414,7 +444,8 @@ class Generator {
 
 }  // namespace
 
-std::string RandomProgram(const tasks::TaskSpec& task, uint64_t seed, const RandomProgramOptions& options) {
+std::string RandomProgram(const tasks::TaskSpec& task, uint64_t seed,
+                          const RandomProgramOptions& options) {
   return Generator(task, seed, options).Program();
 }
 

@@ -19,12 +19,13 @@
 namespace rewardc::compiler::testing {
 
 struct RandomProgramOptions {
-  int statements = 8;      // top-level statements before the final return
-  int max_depth = 3;       // expression nesting
+  int statements = 8;  // top-level statements before the final return
+  int max_depth = 3;   // expression nesting
   bool allow_early_return = true;
 };
 
 // One program over task's observables; the same (task, seed) gives the same text.
-std::string RandomProgram(const tasks::TaskSpec& task, uint64_t seed, const RandomProgramOptions& options = {});
+std::string RandomProgram(const tasks::TaskSpec& task, uint64_t seed,
+                          const RandomProgramOptions& options = {});
 
 }  // namespace rewardc::compiler::testing
