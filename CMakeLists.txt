@@ -55,11 +55,13 @@ pkg_check_modules(ODE REQUIRED IMPORTED_TARGET ode)
 # --- layers, lowest first (docs/ARCHITECTURE.md) ----------------------------
 add_subdirectory(runtime)
 add_subdirectory(tasks)
+add_subdirectory(llm)
 add_subdirectory(grammar)
 add_subdirectory(compiler)
 add_subdirectory(sim)
 add_subdirectory(rl)
 add_subdirectory(eval)
+add_subdirectory(design)
 add_subdirectory(cli)
 
 if(REWARDC_BUILD_TESTS)

@@ -82,8 +82,8 @@ class QuadcopterHoverReward : public ManualReward<QuadcopterHoverReward<kWind>> 
       : ManualReward<QuadcopterHoverReward<kWind>>(
             kWind ? std::vector<std::string>{"distance_reward", "height_reward", "wind_reward",
                                              "angular_penalty", "action_penalty"}
-                  : std::vector<std::string>{"distance_reward", "height_reward",
-                                             "angular_penalty", "action_penalty"}),
+                  : std::vector<std::string>{"distance_reward", "height_reward", "angular_penalty",
+                                             "action_penalty"}),
         pos_(f.Need("copter_pos", 3)),
         target_(f.Need("target_pos", 3)),
         angvel_(f.Need("copter_angvels", 3)),
@@ -95,10 +95,8 @@ class QuadcopterHoverReward : public ManualReward<QuadcopterHoverReward<kWind>> 
            double* __restrict__ components) const {
     const int n = obs.size();
     const double *px = Col(obs, pos_, 0), *py = Col(obs, pos_, 1), *pz = Col(obs, pos_, 2);
-    const double *tx = Col(obs, target_, 0), *ty = Col(obs, target_, 1),
-                 *tz = Col(obs, target_, 2);
-    const double *wx = Col(obs, angvel_, 0), *wy = Col(obs, angvel_, 1),
-                 *wz = Col(obs, angvel_, 2);
+    const double *tx = Col(obs, target_, 0), *ty = Col(obs, target_, 1), *tz = Col(obs, target_, 2);
+    const double *wx = Col(obs, angvel_, 0), *wy = Col(obs, angvel_, 1), *wz = Col(obs, angvel_, 2);
     const double *a0 = Col(obs, actions_, 0), *a1 = Col(obs, actions_, 1),
                  *a2 = Col(obs, actions_, 2), *a3 = Col(obs, actions_, 3);
     const double* vx = kWind ? Col(obs, linvel_, 0) : nullptr;
@@ -108,8 +106,8 @@ class QuadcopterHoverReward : public ManualReward<QuadcopterHoverReward<kWind>> 
       const double height_reward = (pz[e] >= 0.8 && pz[e] <= 3.0) ? 1.0 : 0.0;
       const double angular_penalty = 0.2 * (std::abs(wx[e]) + std::abs(wy[e]) + std::abs(wz[e]));
       const double action_penalty =
-          0.1 * (1.0 - (std::abs(a0[e]) + std::abs(a1[e]) + std::abs(a2[e]) + std::abs(a3[e])) /
-                           2.0);
+          0.1 *
+          (1.0 - (std::abs(a0[e]) + std::abs(a1[e]) + std::abs(a2[e]) + std::abs(a3[e])) / 2.0);
       double total = distance_reward + height_reward;
       double wind_reward = 0.0;
       if constexpr (kWind) {
@@ -157,8 +155,7 @@ class QuadcopterVelocityReward : public ManualReward<QuadcopterVelocityReward> {
     const double *tx = Col(obs, target_vel_, 0), *ty = Col(obs, target_vel_, 1),
                  *tz = Col(obs, target_vel_, 2);
     const double *vx = Col(obs, linvel_, 0), *vy = Col(obs, linvel_, 1), *vz = Col(obs, linvel_, 2);
-    const double *wx = Col(obs, angvel_, 0), *wy = Col(obs, angvel_, 1),
-                 *wz = Col(obs, angvel_, 2);
+    const double *wx = Col(obs, angvel_, 0), *wy = Col(obs, angvel_, 1), *wz = Col(obs, angvel_, 2);
     const double *a0 = Col(obs, actions_, 0), *a1 = Col(obs, actions_, 1),
                  *a2 = Col(obs, actions_, 2), *a3 = Col(obs, actions_, 3);
     for (int e = 0; e < n; ++e) {
@@ -167,8 +164,8 @@ class QuadcopterVelocityReward : public ManualReward<QuadcopterVelocityReward> {
       const double height_reward = 0.5 / (1.0 + std::abs(pz[e] - 1.0));
       const double angular_penalty = 0.1 * (std::abs(wx[e]) + std::abs(wy[e]) + std::abs(wz[e]));
       const double action_penalty =
-          0.05 * (1.0 - (std::abs(a0[e]) + std::abs(a1[e]) + std::abs(a2[e]) + std::abs(a3[e])) /
-                            2.0);
+          0.05 *
+          (1.0 - (std::abs(a0[e]) + std::abs(a1[e]) + std::abs(a2[e]) + std::abs(a3[e])) / 2.0);
       rewards[e] = velocity_reward + height_reward - angular_penalty - action_penalty;
       if constexpr (kComponents) {
         double* c = components + e;

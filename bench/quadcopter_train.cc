@@ -75,8 +75,8 @@ EvalResult Evaluate(const rewardc::rl::Policy& policy, const rewardc::tasks::Tas
                     int trials, int threads) {
   const auto start = std::chrono::steady_clock::now();
   std::vector<std::string> errors;
-  std::unique_ptr<QuadcopterEnv> env = rewardc::sim::MakeQuadcopterEnv(
-      spec, {.num_envs = trials, .num_threads = threads}, &errors);
+  std::unique_ptr<QuadcopterEnv> env =
+      rewardc::sim::MakeQuadcopterEnv(spec, {.num_envs = trials, .num_threads = threads}, &errors);
   EvalResult r;
   r.trials = trials;
   for (const rewardc::tasks::Goal& g : spec.goals) r.goal_names.push_back(g.name);
@@ -165,12 +165,13 @@ EvalResult Evaluate(const rewardc::rl::Policy& policy, const rewardc::tasks::Tas
       all &= goal[e * num_goals + k] != 0;
     }
     r.successes += all ? 1 : 0;
-    r.per_trial.push_back({{"success", all},
-                           {"settle_time", settle_time[e]},
-                           {"first_violation", first_violation[e]},
-                           {"final_error", final_error[e]},
-                           {"target_pos", {env->target_pos()[e * 3], env->target_pos()[e * 3 + 1]}},
-                           {"target_vel", {env->target_vel()[e * 3], env->target_vel()[e * 3 + 1]}}});
+    r.per_trial.push_back(
+        {{"success", all},
+         {"settle_time", settle_time[e]},
+         {"first_violation", first_violation[e]},
+         {"final_error", final_error[e]},
+         {"target_pos", {env->target_pos()[e * 3], env->target_pos()[e * 3 + 1]}},
+         {"target_vel", {env->target_vel()[e * 3], env->target_vel()[e * 3 + 1]}}});
     r.mean_final_error += final_error[e] / trials;
     if (settle_time[e] > 0.0) {
       r.mean_settle_time += settle_time[e];
@@ -305,8 +306,8 @@ int main(int argc, char** argv) {
   int64_t reached_step = -1;
   double reached_seconds = 0.0;
   nlohmann::json evals = nlohmann::json::array();
-  const rewardc::rl::TrainResult result = rewardc::rl::Train(
-      *env, *reward, config, rng, [&](const rewardc::rl::TrainProgress& p) {
+  const rewardc::rl::TrainResult result =
+      rewardc::rl::Train(*env, *reward, config, rng, [&](const rewardc::rl::TrainProgress& p) {
         if (eval_every <= 0 || p.step < next_eval) return;
         next_eval += eval_every;
         const EvalResult e = Evaluate(*p.policy, spec, trials, threads);

@@ -19,6 +19,7 @@ int main(int argc, char** argv) {
   rewardc::cli::AddCompile(app, &run);
   rewardc::cli::AddEval(app, &run);
   rewardc::cli::AddTrain(app, &run);
+  rewardc::cli::AddDesign(app, &run);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -886,7 +886,6 @@ class Lowerer {
         for (const V& v : xs) abs.push_back(g_.Op(OpCode::kAbs, v, Const(0), Const(0), sp));
         if (order == 1) return LVal::Scalar(Sum(abs, sp));
         if (std::isinf(order)) return LVal::Scalar(Fold(order > 0 ? OpCode::kMaximum : OpCode::kMinimum, abs, sp));
-        if (xs.size() == 1) return LVal::Scalar(abs[0]);
         return LVal::Scalar(g_.Op(OpCode::kSqrt, Dot(xs, xs, sp), Const(0), Const(0), sp));
       }
       case BuiltinOp::kDot: return LVal::Scalar(Dot(args[0].c, args[1].c, sp));
@@ -970,6 +969,50 @@ class Lowerer {
 
   // --- emitting the program ---
 
+  // x * y + z in one pass instead of two (when the product is used only
+  // there): one loop over the chunk less, same roundings.
+  void FuseMultiplyAdd(const std::vector<bool>& live, V total, const std::vector<std::tuple<std::string, V, bool>>& comps) {
+    std::vector<int> uses(g_.varying.size(), 0);
+    auto use = [&](const V& v) {
+      if (v.kind == V::kVarying) ++uses[v.id];
+    };
+    for (size_t i = 0; i < g_.varying.size(); ++i) {
+      if (!live[i] || g_.varying[i].kind != Node::kOp) continue;
+      use(g_.varying[i].a);
+      use(g_.varying[i].b);
+      use(g_.varying[i].c);
+    }
+    use(total);
+    for (const auto& c : comps) use(std::get<1>(c));
+    auto product = [&](const V& v) -> const Node* {
+      if (v.kind != V::kVarying || uses[v.id] != 1) return nullptr;
+      const Node& n = g_.varying[v.id];
+      return n.kind == Node::kOp && n.code == OpCode::kMul ? &n : nullptr;
+    };
+    for (size_t i = 0; i < g_.varying.size(); ++i) {
+      Node& n = g_.varying[i];
+      if (!live[i] || n.kind != Node::kOp || (n.code != OpCode::kAdd && n.code != OpCode::kSub)) continue;
+      if (const Node* p = product(n.a)) {  // x*y + c, x*y - c
+        n.code = n.code == OpCode::kAdd ? OpCode::kMulAdd : OpCode::kMulSub;
+        n.c = n.b;
+        n.b = p->b;
+        n.a = p->a;
+      } else if (const Node* q = product(n.b)) {  // c + x*y, c - x*y
+        const V c = n.a;
+        if (n.code == OpCode::kAdd) {
+          n.code = OpCode::kMulAdd;
+          n.a = q->a;
+          n.b = q->b;
+          n.c = c;
+        } else {
+          n.code = OpCode::kSubMul;
+          n.b = q->a;
+          n.c = q->b;
+        }
+      }
+    }
+  }
+
   std::unique_ptr<runtime::Program> Emit(Flow& flow) {
     auto prog = std::make_unique<runtime::Program>();
     // outputs
@@ -994,7 +1037,10 @@ class Lowerer {
     const V total_v = total.kind == LVal::kNum && !total.c.empty() ? total.c[0] : Const(std::nan(""));
 
     // reachability from the outputs
-    std::vector<bool> live_u(g_.uniform.size(), false), live_v(g_.varying.size(), false);
+    std::vector<bool> live_u, live_v;
+    auto mark_live = [&] {
+    live_u.assign(g_.uniform.size(), false);
+    live_v.assign(g_.varying.size(), false);
     std::vector<V> stack = {total_v};
     for (const auto& c : comps) stack.push_back(std::get<1>(c));
     while (!stack.empty()) {
@@ -1011,6 +1057,10 @@ class Lowerer {
         stack.push_back(n.c);
       }
     }
+    };
+    mark_live();
+    FuseMultiplyAdd(live_v, total_v, comps);
+    mark_live();
     // uniform table: parameters, then constants, then computed values
     prog->params = g_.params;
     std::vector<uint32_t> uslot(g_.uniform.size(), 0);

@@ -829,76 +829,85 @@ class Builder {
 
 }  // namespace
 
-Module Parse(const SourceFile& source, DiagnosticSink& sink) {
-  if (source.text().size() > kMaxSourceBytes) {
-    sink.Emit(Code::E0002, Span{0, 0},
-              "the input is " + std::to_string(source.text().size()) + " bytes; the limit is " +
-                  std::to_string(kMaxSourceBytes) + " bytes");
-    return Module{};
-  }
-  antlr4::ANTLRInputStream input(source.code());
-  RewardLexer lexer(&input);
-  lexer.removeErrorListeners();
-  grammar::LayoutTokenSource layout(&lexer);
-  antlr4::CommonTokenStream tokens(&layout);
-  RewardParser parser(&tokens);
-  parser.removeErrorListeners();
+namespace {
 
-  // Stage 1: fast SLL prediction, giving up at the first error.
-  parser.getInterpreter<antlr4::atn::ParserATNSimulator>()->setPredictionMode(
-      antlr4::atn::PredictionMode::SLL);
-  parser.setErrorHandler(std::make_shared<antlr4::BailErrorStrategy>());
-  P::File_inputContext* tree = nullptr;
+// The ANTLR pipeline over one source: lexer -> layout -> tokens -> parser.
+struct Pipeline {
+  explicit Pipeline(const SourceFile& source)
+      : input(source.code()), lexer(&input), layout(&lexer), tokens(&layout), parser(&tokens) {
+    lexer.removeErrorListeners();
+    parser.removeErrorListeners();
+  }
+  antlr4::ANTLRInputStream input;
+  RewardLexer lexer;
+  grammar::LayoutTokenSource layout;
+  antlr4::CommonTokenStream tokens;
+  RewardParser parser;
+};
+
+// Parses with one start rule: first fast SLL prediction that gives up at the
+// first error; only for text with errors, again with full LL, recovery and
+// messages. Layout issues are reported afterwards.
+template <class Tree>
+Tree* ParseRule(Pipeline& p, const SourceFile& source, DiagnosticSink& sink, Tree* (RewardParser::*rule)()) {
+  p.parser.getInterpreter<antlr4::atn::ParserATNSimulator>()->setPredictionMode(antlr4::atn::PredictionMode::SLL);
+  p.parser.setErrorHandler(std::make_shared<antlr4::BailErrorStrategy>());
+  Tree* tree = nullptr;
   try {
-    tree = parser.file_input();
+    tree = (p.parser.*rule)();
   } catch (const antlr4::ParseCancellationException&) {
     tree = nullptr;
   }
-  // Stage 2 (only for text with errors): full LL with recovery and messages.
   if (tree == nullptr) {
-    tokens.seek(0);
-    parser.reset();
-    parser.getInterpreter<antlr4::atn::ParserATNSimulator>()->setPredictionMode(
-        antlr4::atn::PredictionMode::LL);
-    parser.setErrorHandler(std::make_shared<antlr4::DefaultErrorStrategy>());
-    SyntaxErrorListener listener(sink, layout);
-    parser.addErrorListener(&listener);
-    tree = parser.file_input();
-    parser.removeErrorListeners();
+    p.tokens.seek(0);
+    p.parser.reset();
+    p.parser.getInterpreter<antlr4::atn::ParserATNSimulator>()->setPredictionMode(antlr4::atn::PredictionMode::LL);
+    p.parser.setErrorHandler(std::make_shared<antlr4::DefaultErrorStrategy>());
+    SyntaxErrorListener listener(sink, p.layout);
+    p.parser.addErrorListener(&listener);
+    tree = (p.parser.*rule)();
+    p.parser.removeErrorListeners();
   }
-  for (const LayoutIssue& issue : layout.issues()) ReportLayout(source, issue, sink);
+  for (const LayoutIssue& issue : p.layout.issues()) ReportLayout(source, issue, sink);
+  return tree;
+}
+
+bool TooLarge(const SourceFile& source, DiagnosticSink& sink) {
+  if (source.text().size() <= kMaxSourceBytes) return false;
+  sink.Emit(Code::E0002, Span{0, 0},
+            "the input is " + std::to_string(source.text().size()) + " bytes; the limit is " +
+                std::to_string(kMaxSourceBytes) + " bytes");
+  return true;
+}
+
+}  // namespace
+
+Module Parse(const SourceFile& source, DiagnosticSink& sink) {
+  if (TooLarge(source, sink)) return Module{};
+  Pipeline p(source);
+  P::File_inputContext* tree = ParseRule(p, source, sink, &RewardParser::file_input);
   Builder builder(source, sink);
   return builder.BuildModule(tree);
 }
 
 ExprPtr ParseExpression(const SourceFile& source, ExprText what, DiagnosticSink& sink) {
-  if (source.text().size() > kMaxSourceBytes) {
-    sink.Emit(Code::E0002, Span{0, 0}, "the text exceeds the size limit");
-    return nullptr;
-  }
-  antlr4::ANTLRInputStream input(source.code());
-  RewardLexer lexer(&input);
-  lexer.removeErrorListeners();
-  grammar::LayoutTokenSource layout(&lexer);
-  antlr4::CommonTokenStream tokens(&layout);
-  RewardParser parser(&tokens);
-  parser.removeErrorListeners();
-  SyntaxErrorListener listener(sink, layout);
-  parser.addErrorListener(&listener);
+  if (TooLarge(source, sink)) return nullptr;
+  Pipeline p(source);
   Builder builder(source, sink);
-  ExprPtr out;
   const int before = sink.error_count();
+  antlr4::ParserRuleContext* tree = nullptr;
+  P::TestContext* test = nullptr;
   if (what == ExprText::kMetric) {
-    P::Expr_fileContext* tree = parser.expr_file();
-    for (const LayoutIssue& issue : layout.issues()) ReportLayout(source, issue, sink);
-    if (sink.error_count() == before && tree->test()) out = builder.Test(tree->test());
+    P::Expr_fileContext* t = ParseRule(p, source, sink, &RewardParser::expr_file);
+    tree = t;
+    test = t ? t->test() : nullptr;
   } else {
-    P::Stl_fileContext* tree = parser.stl_file();
-    for (const LayoutIssue& issue : layout.issues()) ReportLayout(source, issue, sink);
-    if (sink.error_count() == before && tree->test()) out = builder.Test(tree->test());
+    P::Stl_fileContext* t = ParseRule(p, source, sink, &RewardParser::stl_file);
+    tree = t;
+    test = t ? t->test() : nullptr;
   }
-  parser.removeErrorListeners();
-  return out;
+  if (tree == nullptr || test == nullptr || sink.error_count() > before) return nullptr;
+  return builder.Test(test);
 }
 
 }  // namespace rewardc::compiler

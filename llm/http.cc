@@ -97,11 +97,12 @@ Attempt Classify(CURLcode code, const char* detail, const std::string& url,
   const std::string what = detail[0] != '\0' ? detail : curl_easy_strerror(code);
   switch (code) {
     case CURLE_OPERATION_TIMEDOUT:
-      return {MakeError(ChatError::Kind::kTimeout,
-                        fmt::format("request to {} timed out ({}; limits: connect {} s, total {} s)",
-                                    url, what, transport.connect_timeout_seconds,
-                                    transport.total_timeout_seconds)),
-              true};
+      return {
+          MakeError(ChatError::Kind::kTimeout,
+                    fmt::format("request to {} timed out ({}; limits: connect {} s, total {} s)",
+                                url, what, transport.connect_timeout_seconds,
+                                transport.total_timeout_seconds)),
+          true};
     case CURLE_WRITE_ERROR:
     case CURLE_FILESIZE_EXCEEDED:
       if (exchange.too_large || code == CURLE_FILESIZE_EXCEEDED) {
@@ -114,8 +115,7 @@ Attempt Classify(CURLcode code, const char* detail, const std::string& url,
       break;
     case CURLE_URL_MALFORMAT:
     case CURLE_UNSUPPORTED_PROTOCOL:
-      return {MakeError(ChatError::Kind::kConfig, fmt::format("bad URL {}: {}", url, what)),
-              false};
+      return {MakeError(ChatError::Kind::kConfig, fmt::format("bad URL {}: {}", url, what)), false};
     case CURLE_COULDNT_CONNECT:
       return {MakeError(ChatError::Kind::kNetwork,
                         fmt::format("cannot reach {}: {} (is the server running?)", url, what)),
@@ -127,8 +127,9 @@ Attempt Classify(CURLcode code, const char* detail, const std::string& url,
     case CURLE_GOT_NOTHING:
     case CURLE_PARTIAL_FILE:
     case CURLE_SSL_CONNECT_ERROR:
-      return {MakeError(ChatError::Kind::kNetwork, fmt::format("request to {} failed: {}", url, what)),
-              true};
+      return {
+          MakeError(ChatError::Kind::kNetwork, fmt::format("request to {} failed: {}", url, what)),
+          true};
     default:
       break;
   }
@@ -236,9 +237,9 @@ bool IsRetryableStatus(int status) { return status == 429 || (status >= 500 && s
 
 double BackoffSeconds(const RetryPolicy& retry, int failed_attempts, double draw) {
   const double exponent = std::max(0, failed_attempts - 1);
-  const double backoff = std::min(
-      retry.max_backoff_seconds,
-      retry.initial_backoff_seconds * std::pow(retry.backoff_multiplier, exponent));
+  const double backoff =
+      std::min(retry.max_backoff_seconds,
+               retry.initial_backoff_seconds * std::pow(retry.backoff_multiplier, exponent));
   return backoff / 2 + backoff / 2 * draw;
 }
 

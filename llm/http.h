@@ -29,8 +29,8 @@ inline constexpr int64_t kDefaultMaxResponseBytes = int64_t{8} << 20;
 
 // Time-outs and limits of one HTTP exchange.
 struct TransportOptions {
-  double connect_timeout_seconds = 10;   // TCP (and TLS) set-up
-  double total_timeout_seconds = 120;    // whole exchange, answer included
+  double connect_timeout_seconds = 10;                    // TCP (and TLS) set-up
+  double total_timeout_seconds = 120;                     // whole exchange, answer included
   int64_t max_response_bytes = kDefaultMaxResponseBytes;  // larger bodies fail
 };
 
@@ -52,14 +52,14 @@ struct HttpHeader {
 };
 
 struct HttpRequest {
-  std::string url;                   // absolute, http:// or https://
-  std::vector<HttpHeader> headers;   // sent as given (may hold secrets)
-  std::string body;                  // sent as application/json
+  std::string url;                  // absolute, http:// or https://
+  std::vector<HttpHeader> headers;  // sent as given (may hold secrets)
+  std::string body;                 // sent as application/json
 };
 
 struct HttpResponse {
   int status = 0;
-  std::vector<HttpHeader> headers;   // of the final response
+  std::vector<HttpHeader> headers;  // of the final response
   std::string body;
   // The value of the first header with this name (case-insensitive).
   std::optional<std::string> Header(std::string_view name) const;

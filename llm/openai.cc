@@ -44,7 +44,8 @@ std::string OpenAiRequestBody(std::string_view model, const ChatRequest& request
 std::variant<ChatResponse, ChatError> ParseOpenAiResponse(std::string_view body) {
   const json parsed = json::parse(body, nullptr, /*allow_exceptions=*/false);
   if (parsed.is_discarded()) {
-    return ProtocolError(fmt::format("answer is not valid JSON ({} bytes, truncated?)", body.size()));
+    return ProtocolError(
+        fmt::format("answer is not valid JSON ({} bytes, truncated?)", body.size()));
   }
   if (!parsed.is_object()) return ProtocolError("answer is not a JSON object");
   if (!parsed.contains("choices") || !parsed["choices"].is_array() || parsed["choices"].empty()) {
@@ -79,7 +80,8 @@ std::variant<std::unique_ptr<OpenAiClient>, ChatError> OpenAiClient::Create(
   if (std::optional<ChatError> error = ValidateLlmOptions(options)) return *error;
   std::variant<std::string, ChatError> api_key = ReadApiKey(options);
   if (auto* error = std::get_if<ChatError>(&api_key)) return *error;
-  return std::unique_ptr<OpenAiClient>(new OpenAiClient(options, std::get<std::string>(std::move(api_key))));
+  return std::unique_ptr<OpenAiClient>(
+      new OpenAiClient(options, std::get<std::string>(std::move(api_key))));
 }
 
 OpenAiClient::OpenAiClient(LlmOptions options, std::string api_key)

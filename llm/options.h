@@ -41,9 +41,9 @@ struct LlmOptions {
   std::string api_key_env;  // "" means the provider's default variable
 
   // Sampling settings the design loop copies into each request (MakeRequest).
-  double temperature = 0.7;      // 0 .. 2
-  int max_tokens = 2048;         // answer length limit, > 0
-  std::optional<int64_t> seed;   // sent where the provider supports it
+  double temperature = 0.7;     // 0 .. 2
+  int max_tokens = 2048;        // answer length limit, > 0
+  std::optional<int64_t> seed;  // sent where the provider supports it
 
   TransportOptions transport;  // time-outs, response size limit
   RetryPolicy retry;           // attempts, backoff, jitter seed
@@ -66,7 +66,8 @@ std::variant<LlmOptions, ChatError> ParseLlmSpec(std::string_view spec);
 //   --llm PROVIDER:MODEL       required
 //   --base-url URL             default per provider (see above)
 //   --api-key-env NAME         default OPENAI_API_KEY / ANTHROPIC_API_KEY
-//   --temperature X            --max-tokens N            --seed N
+//   --temperature X            --max-tokens N
+//   --seed N                   sent to the model; also seeds the retry jitter
 //   --llm-connect-timeout S    --llm-timeout S (total per attempt)
 //   --llm-attempts N           --llm-max-response-bytes N
 // Arguments that are not LLM flags go to `rest` when it is given, and are

@@ -74,8 +74,10 @@ Entry Scalar(Get get) {
   return entry;
 }
 
-#define REWARDC_PPO_FIELD(name, expr) \
-  {name, Scalar([](auto& s) -> auto& { return s.expr; })}
+#define REWARDC_PPO_FIELD(name, expr)                     \
+  {                                                       \
+    name, Scalar([](auto& s) -> auto& { return s.expr; }) \
+  }
 
 const std::map<std::string, Entry, std::less<>>& Entries() {
   static const auto* entries = [] {
@@ -114,29 +116,28 @@ const std::map<std::string, Entry, std::less<>>& Entries() {
         REWARDC_PPO_FIELD("tail_fraction", config.convergence.tail_fraction),
     };
     // network widths: a list of whole numbers
-    m->emplace(
-        "hidden",
-        Entry{[](std::string_view key, const tasks::Value& value,
-                 TaskPpoSettings& s) -> std::string {
-                const auto* list = std::get_if<std::vector<double>>(&value);
-                if (list == nullptr) {
-                  return fmt::format("`{}` must be a list of layer widths, not {}", key,
-                                     TypeName(value));
-                }
-                std::vector<int> widths;
-                for (double w : *list) {
-                  if (!FitsInteger<int>(w)) {
-                    return fmt::format("`{}` must list whole numbers, not {}", key, w);
-                  }
-                  widths.push_back(static_cast<int>(w));
-                }
-                s.config.network.hidden = std::move(widths);
-                return {};
-              },
-              [](const TaskPpoSettings& s) -> tasks::Value {
-                return std::vector<double>(s.config.network.hidden.begin(),
-                                           s.config.network.hidden.end());
-              }});
+    m->emplace("hidden", Entry{[](std::string_view key, const tasks::Value& value,
+                                  TaskPpoSettings& s) -> std::string {
+                                 const auto* list = std::get_if<std::vector<double>>(&value);
+                                 if (list == nullptr) {
+                                   return fmt::format("`{}` must be a list of layer widths, not {}",
+                                                      key, TypeName(value));
+                                 }
+                                 std::vector<int> widths;
+                                 for (double w : *list) {
+                                   if (!FitsInteger<int>(w)) {
+                                     return fmt::format("`{}` must list whole numbers, not {}", key,
+                                                        w);
+                                   }
+                                   widths.push_back(static_cast<int>(w));
+                                 }
+                                 s.config.network.hidden = std::move(widths);
+                                 return {};
+                               },
+                               [](const TaskPpoSettings& s) -> tasks::Value {
+                                 return std::vector<double>(s.config.network.hidden.begin(),
+                                                            s.config.network.hidden.end());
+                               }});
     // hidden activation by name
     m->emplace("activation",
                Entry{[](std::string_view key, const tasks::Value& value,

@@ -32,8 +32,7 @@ struct TaskPpoSettings {
 
 // Sets one key. Returns an error message (unknown key, wrong type, not a
 // whole number, unknown activation), empty when the value was applied.
-std::string SetPpoField(std::string_view key, const tasks::Value& value,
-                        TaskPpoSettings* settings);
+std::string SetPpoField(std::string_view key, const tasks::Value& value, TaskPpoSettings* settings);
 
 // Applies every key of values over *settings, in key order. Returns the
 // first error, empty when every key applied.

@@ -118,6 +118,9 @@ const char* OpCodeName(OpCode code) {
     case OpCode::kNot: return "not";
     case OpCode::kTruth: return "truth";
     case OpCode::kSelect: return "select";
+    case OpCode::kMulAdd: return "muladd";
+    case OpCode::kMulSub: return "mulsub";
+    case OpCode::kSubMul: return "submul";
     case OpCode::kClip: return "clip";
     case OpCode::kCopy: return "copy";
   }
@@ -125,7 +128,10 @@ const char* OpCodeName(OpCode code) {
 }
 
 int Arity(OpCode code) {
-  if (code == OpCode::kSelect || code == OpCode::kClip) return 3;
+  if (code == OpCode::kSelect || code == OpCode::kClip || code == OpCode::kMulAdd || code == OpCode::kMulSub ||
+      code == OpCode::kSubMul) {
+    return 3;
+  }
   if (code >= OpCode::kNeg && code <= OpCode::kTruth) return 1;
   if (code == OpCode::kCopy) return 1;
   return 2;
@@ -192,6 +198,9 @@ double ApplyScalar(OpCode code, double a, double b, double c) {
     case OpCode::kNot: return a == 0;
     case OpCode::kTruth: return Truth(a);
     case OpCode::kSelect: return a != 0 ? b : c;
+    case OpCode::kMulAdd: { const double p = a * b; return p + c; }
+    case OpCode::kMulSub: { const double p = a * b; return p - c; }
+    case OpCode::kSubMul: { const double p = b * c; return a - p; }
     case OpCode::kClip: return Clip(a, b, c);
     case OpCode::kCopy: return a;
   }
@@ -301,6 +310,33 @@ void Program::Evaluate(const ObsBatch& obs, std::span<double> rewards, std::span
           break;
         }
         case OpCode::kClip: Ternary(d, a, arg(in.b), arg(in.c), m, Clip); break;
+        case OpCode::kMulAdd:
+          Ternary(d, a, arg(in.b), arg(in.c), m, [](double x, double y, double z) { const double p = x * y; return p + z; });
+          break;
+        case OpCode::kMulSub:
+          Ternary(d, a, arg(in.b), arg(in.c), m, [](double x, double y, double z) { const double p = x * y; return p - z; });
+          break;
+        case OpCode::kSubMul:
+          Ternary(d, a, arg(in.b), arg(in.c), m, [](double x, double y, double z) { const double p = y * z; return x - p; });
+          break;
+        // unary functions: one loop each (no per-element dispatch)
+        case OpCode::kExp: Unary(d, a, m, [](double x) { return std::exp(x); }); break;
+        case OpCode::kLog: Unary(d, a, m, [](double x) { return std::log(x); }); break;
+        case OpCode::kTanh: Unary(d, a, m, [](double x) { return std::tanh(x); }); break;
+        case OpCode::kSin: Unary(d, a, m, [](double x) { return std::sin(x); }); break;
+        case OpCode::kCos: Unary(d, a, m, [](double x) { return std::cos(x); }); break;
+        case OpCode::kFloor: Unary(d, a, m, [](double x) { return std::floor(x); }); break;
+        case OpCode::kCeil: Unary(d, a, m, [](double x) { return std::ceil(x); }); break;
+        case OpCode::kNot: Unary(d, a, m, [](double x) { return x == 0 ? 1.0 : 0.0; }); break;
+        case OpCode::kTruth: Unary(d, a, m, [](double x) { return x != 0 ? 1.0 : 0.0; }); break;
+        case OpCode::kSign: Unary(d, a, m, Sign); break;
+        case OpCode::kRelu: Unary(d, a, m, Relu); break;
+        case OpCode::kSigmoid: Unary(d, a, m, Sigmoid); break;
+        case OpCode::kReciprocal: Unary(d, a, m, [](double x) { return 1.0 / x; }); break;
+        case OpCode::kAnd: Binary(d, a, arg(in.b), m, [](double x, double y) { return (x != 0) & (y != 0) ? 1.0 : 0.0; }); break;
+        case OpCode::kOr: Binary(d, a, arg(in.b), m, [](double x, double y) { return (x != 0) | (y != 0) ? 1.0 : 0.0; }); break;
+        case OpCode::kFloorDiv: Binary(d, a, arg(in.b), m, FloorDiv); break;
+        case OpCode::kMod: Binary(d, a, arg(in.b), m, Mod); break;
         default: {
           // everything else through the scalar definition (still one dispatch per chunk)
           const int k = Arity(in.code);

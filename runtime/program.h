@@ -38,6 +38,9 @@ enum class OpCode : uint8_t {
   kReciprocal, kDeg2Rad, kRad2Deg, kIsNan, kIsInf, kIsFinite, kNot, kTruth,
   // ternary
   kSelect,  // a != 0 ? b : c (both sides already computed; only one is kept)
+  kMulAdd,  // a * b + c   (fused passes: two roundings, exactly as the separate ops)
+  kMulSub,  // a * b - c
+  kSubMul,  // a - b * c
   kClip,    // minimum(maximum(a, b), c)
   kCopy,
 };
@@ -100,7 +103,7 @@ struct NonFiniteStats {
 class Program : public RewardFunction {
  public:
   // Chunk of envs processed per op call: small enough for the registers to stay in L1/L2.
-  static constexpr int kChunk = 256;
+  static constexpr int kChunk = 128;
 
   Program() = default;
 

@@ -1,0 +1,201 @@
+// `rewardc design --task T --llm SPEC`: the self-refinement loop. Asks the
+// model for a reward, compiles it (repairing compile errors), trains and
+// evaluates it, feeds the results back, and keeps the best reward. Every
+// step is saved in a session folder (design/session.h); `--resume DIR`
+// continues one, `--llm replay:DIR` answers from a recorded one offline.
+#include <chrono>
+#include <filesystem>
+#include <iostream>
+#include <memory>
+#include <string>
+
+#include <fmt/format.h>
+
+#include "cli/commands.h"
+#include "cli/io.h"
+#include "cli/task_env.h"
+#include "design/files.h"
+#include "design/loop.h"
+#include "design/replay.h"
+#include "design/session.h"
+#include "llm/options.h"
+#include "tasks/task_spec.h"
+
+namespace rewardc::cli {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct DesignArgs {
+  std::string task;
+  std::string llm;
+  std::string base_url;
+  std::string api_key_env;
+  std::string out = "design-out";
+  std::string resume;
+  design::DesignConfig config;
+  bool quiet = false;
+  // which options the command line set (the rest may come from a replayed session)
+  std::vector<CLI::Option*> tunables;
+};
+
+// The model client for a spec: replay:DIR, or a provider of llm/options.h.
+std::unique_ptr<llm::ChatClient> MakeClient(const design::DesignConfig& c, std::string* error) {
+  if (c.llm.rfind("replay:", 0) == 0) {
+    return design::ReplayClient::Open(c.llm.substr(7), error);
+  }
+  std::variant<llm::LlmOptions, llm::ChatError> parsed = llm::ParseLlmSpec(c.llm);
+  if (auto* e = std::get_if<llm::ChatError>(&parsed)) {
+    *error = e->message + " (use replay:DIR, openai:MODEL or anthropic:MODEL)";
+    return nullptr;
+  }
+  llm::LlmOptions options = std::get<llm::LlmOptions>(parsed);
+  options.base_url = c.llm_base_url;
+  options.api_key_env = c.llm_key_env;
+  options.temperature = c.temperature;
+  options.max_tokens = c.max_tokens;
+  std::variant<std::unique_ptr<llm::ChatClient>, llm::ChatError> made = llm::MakeChatClient(options);
+  if (auto* e = std::get_if<llm::ChatError>(&made)) {
+    *error = e->message;
+    return nullptr;
+  }
+  return std::move(std::get<std::unique_ptr<llm::ChatClient>>(made));
+}
+
+int RunDesign(DesignArgs a) {
+  design::DesignConfig config = a.config;
+  std::string dir = a.out;
+  if (!a.resume.empty()) {
+    // resuming: the session's own configuration; only the model may be changed
+    dir = a.resume;
+    const nlohmann::json j = design::ReadJson((fs::path(dir) / "session.json").string());
+    if (j.is_discarded()) {
+      std::cerr << "rewardc: `" << dir << "` holds no readable session.json; nothing to resume\n";
+      return kExitUsage;
+    }
+    const std::string error = design::FromJson(j, &config);
+    if (!error.empty()) {
+      std::cerr << "rewardc: " << dir << ": " << error << "\n";
+      return kExitUsage;
+    }
+    if (!a.llm.empty()) config.llm = a.llm;
+  } else {
+    if (a.llm.empty()) {
+      std::cerr << "rewardc: --llm is required (replay:DIR answers offline from a recorded session)\n";
+      return kExitUsage;
+    }
+    config.llm = a.llm;
+    config.llm_base_url = a.base_url;
+    config.llm_key_env = a.api_key_env;
+    config.task = a.task;
+    // a replay reproduces its recording: options not given here come from it
+    if (config.llm.rfind("replay:", 0) == 0) {
+      const nlohmann::json j = design::ReadJson((fs::path(config.llm.substr(7)) / "session.json").string());
+      design::DesignConfig recorded;
+      if (!j.is_discarded() && design::FromJson(j, &recorded).empty()) {
+        nlohmann::json mine = design::ToJson(config);
+        const nlohmann::json theirs = design::ToJson(recorded);
+        for (CLI::Option* o : a.tunables) {
+          const std::string key = o->get_lnames().empty() ? "" : o->get_lnames()[0];
+          if (o->count() == 0 && theirs.contains(key)) mine[key] = theirs[key];
+        }
+        if (a.task.empty()) mine["task"] = recorded.task;
+        design::FromJson(mine, &config);
+        config.llm = a.llm;
+      }
+    }
+    if (config.task.empty()) {
+      std::cerr << "rewardc: --task is required\n";
+      return kExitUsage;
+    }
+    if (design::FileExists((fs::path(dir) / "session.json").string())) {
+      std::cerr << "rewardc: `" << dir << "` already holds a session; continue it with --resume " << dir
+                << " or choose another --out\n";
+      return kExitUsage;
+    }
+  }
+  tasks::LoadResult r = tasks::LoadTask(config.task);
+  if (!r.spec) {
+    for (const tasks::TaskError& e : r.errors) std::cerr << tasks::ToString(e) << "\n";
+    return kExitUsage;
+  }
+  const tasks::TaskSpec& task = *r.spec;
+  std::string error;
+  std::unique_ptr<llm::ChatClient> client = MakeClient(config, &error);
+  if (!client) {
+    std::cerr << "rewardc: " << error << "\n";
+    return kExitUsage;
+  }
+  config.llm_description = client->Describe();
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec) {
+    std::cerr << "rewardc: cannot create `" << dir << "`: " << ec.message() << "\n";
+    return kExitUsage;
+  }
+  if (!a.quiet) {
+    std::cerr << fmt::format("design {} with {}: {} refinement iteration(s), {} sample(s) each, up to {} repair(s); "
+                             "candidates are trained one after another\n",
+                             task.id, config.llm_description, config.iterations, config.samples, config.repairs);
+  }
+  const auto start = std::chrono::steady_clock::now();
+  design::LogFn log;
+  if (!a.quiet) log = [](const std::string& line) { std::cerr << line << "\n"; };
+  design::DesignResult result = design::RunDesign(task, *client, config, MakeTaskEnv, dir, log);
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+
+  std::cout << result.Table();
+  if (const design::RoundRecord* best = result.best_round()) {
+    std::cout << fmt::format("\nbest reward: round {} ({}), success {:.0f}%, {}\n", best->round, best->folder,
+                             100 * best->success_rate, best->verdict);
+    std::cout << best->reward;
+  } else {
+    std::cout << "\nno reward compiled and trained\n";
+  }
+  std::cout << fmt::format("\nstopped: {}; {} model request(s) sent, {} training(s) run, {} tokens; {:.1f} s\n",
+                           result.stop_reason, result.llm_calls, result.trainings, result.tokens.total(), seconds);
+  std::cout << fmt::format("session: {}/result.json\n", dir);
+  if (!result.ok()) {
+    std::cerr << "rewardc: " << result.error << "\n";
+    std::cerr << "rewardc: the session is saved; continue it with: rewardc design --resume " << dir << "\n";
+    return kExitErrors;
+  }
+  return kExitOk;
+}
+
+}  // namespace
+
+void AddDesign(CLI::App& app, Runner* run) {
+  auto a = std::make_shared<DesignArgs>();
+  design::DesignConfig& c = a->config;
+  CLI::App* cmd = app.add_subcommand("design", "design a reward with a language model: ask, compile, train, refine");
+  cmd->add_option("--task,-t", a->task, "task id or path to a task .toml");
+  cmd->add_option("--llm", a->llm, "the model: replay:DIR (a recorded session, offline), openai:MODEL, anthropic:MODEL");
+  cmd->add_option("--base-url", a->base_url, "endpoint of an HTTP model (default: the provider's)");
+  cmd->add_option("--api-key-env", a->api_key_env, "NAME of the environment variable holding the API key");
+  cmd->add_option("--out,-o", a->out, "session folder to create");
+  cmd->add_option("--resume", a->resume, "continue the session in this folder");
+  cmd->add_flag("--quiet,-q", a->quiet, "no progress lines");
+  // options a replay may take from its recording; long names match session.json keys
+  a->tunables = {
+      cmd->add_option("--iterations", c.iterations, "refinement iterations after the initial design")
+          ->check(CLI::Range(0, 100)),
+      cmd->add_option("--samples", c.samples, "candidate rewards per iteration (trained one after another)")
+          ->check(CLI::Range(1, 16)),
+      cmd->add_option("--repairs", c.repairs, "repair requests per candidate after compile errors")
+          ->check(CLI::Range(0, 20)),
+      cmd->add_option("--history_window,--history", c.history_window, "earlier rounds shown when refining")
+          ->check(CLI::Range(1, 100)),
+      cmd->add_option("--steps", c.assess.steps, "env steps per training (default: the task's [ppo] total_steps)"),
+      cmd->add_option("--train_seed,--seed", c.assess.train_seed, "training seed (the same for every reward)"),
+      cmd->add_option("--eval_trials,--trials", c.assess.eval_trials, "evaluation trials")->check(CLI::Range(1, 10000)),
+      cmd->add_option("--eval_seed", c.assess.eval_seed, "seed of the evaluation's initial states"),
+      cmd->add_option("--llm_seed,--llm-seed", c.llm_seed, "request r is sent with seed llm_seed + r"),
+      cmd->add_option("--temperature", c.temperature, "sampling temperature")->check(CLI::Range(0.0, 2.0)),
+      cmd->add_option("--max_tokens,--max-tokens", c.max_tokens, "answer length limit")->check(CLI::Range(1, 1 << 20)),
+      cmd->add_option("--threads", c.assess.threads, "threads (results do not depend on it)")->check(CLI::Range(1, 64)),
+  };
+  cmd->callback([a, run] { *run = [a] { return RunDesign(*a); }; });
+}
+
+}  // namespace rewardc::cli

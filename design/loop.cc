@@ -1,0 +1,413 @@
+#include "design/loop.h"
+
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <limits>
+#include <sstream>
+
+#include <fmt/format.h>
+
+#include "compiler/lower.h"
+#include "compiler/render.h"
+#include "design/files.h"
+#include "design/prompt.h"
+#include "eval/report.h"
+#include "rl/policy_file.h"
+
+namespace rewardc::design {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+constexpr double kNegInf = -std::numeric_limits<double>::infinity();
+
+double SecondsSince(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+nlohmann::json NumberOrNull(double x) { return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(nullptr); }
+
+// The overall success rate and the mean goal robustness of an eval.json
+// (a robustness written as null was -infinity).
+void ScoresFromEvalJson(const nlohmann::json& j, double* success_rate, double* robustness) {
+  *success_rate = j.value("success_rate", 0.0);
+  double sum = 0.0;
+  int n = 0;
+  if (j.contains("goals") && j["goals"].is_array()) {
+    for (const nlohmann::json& g : j["goals"]) {
+      const nlohmann::json& r = g.contains("robustness_mean") ? g["robustness_mean"] : nlohmann::json(nullptr);
+      sum += r.is_number() ? r.get<double>() : kNegInf;
+      ++n;
+    }
+  }
+  *robustness = n > 0 ? sum / n : 0.0;
+}
+
+// Whether a scores better than b: success rate first, then mean robustness.
+bool Better(const RoundRecord& a, const RoundRecord& b) {
+  if (a.success_rate != b.success_rate) return a.success_rate > b.success_rate;
+  return a.robustness > b.robustness;
+}
+
+nlohmann::json ParamsJson(const runtime::Program& program) {
+  nlohmann::json list = nlohmann::json::array();
+  for (const runtime::Param& p : program.params) {
+    list.push_back({{"name", p.name}, {"role", p.role}, {"value", p.value}, {"line", p.line}, {"column", p.column}});
+  }
+  return {{"params", list}, {"components", program.component_names()}};
+}
+
+// Everything one round needs besides its request.
+struct Loop {
+  const tasks::TaskSpec& task;
+  llm::ChatClient& client;
+  const DesignConfig& config;
+  const EnvFactory& make_env;
+  std::string dir;
+  LogFn log;
+  DesignResult result;
+
+  void Log(const std::string& line) const {
+    if (log) log(line);
+  }
+
+  std::string WriteResult() { return WriteJson((fs::path(dir) / "result.json").string(), result.ToJson(task.id)); }
+
+  // Gets the answer to request: from answer.txt, or by asking the model.
+  // Returns false (with result.error set) when the model fails.
+  bool Answer(const llm::ChatRequest& request, const fs::path& folder, RoundRecord* r, std::string* answer) {
+    const std::string answer_path = (folder / "answer.txt").string();
+    if (std::optional<std::string> cached = ReadFile(answer_path)) {
+      *answer = std::move(*cached);
+      const llm::ChatResponse recorded = ResponseFromJson(ReadJson((folder / "usage.json").string()), "");
+      r->usage = recorded.usage;
+      r->llm_seconds = recorded.seconds;
+      r->reused_answer = true;
+      return true;
+    }
+    std::string error = WriteJson((folder / "prompt.json").string(), ToJson(request));
+    if (!error.empty()) {
+      result.error = error;
+      return false;
+    }
+    const auto start = std::chrono::steady_clock::now();
+    llm::ChatResult reply = client.Complete(request);
+    ++result.llm_calls;
+    if (const auto* e = std::get_if<llm::ChatError>(&reply)) {
+      result.error = "the language model did not answer round " + std::to_string(r->round) + ": " + e->message;
+      return false;
+    }
+    llm::ChatResponse response = std::get<llm::ChatResponse>(std::move(reply));
+    if (response.seconds <= 0) response.seconds = SecondsSince(start);
+    r->usage = response.usage;
+    r->llm_seconds = response.seconds;
+    // usage first: answer.txt is what marks the request as answered
+    error = WriteJson((folder / "usage.json").string(), ToJson(response));
+    if (error.empty()) error = WriteFileAtomic(answer_path, response.content);
+    if (!error.empty()) {
+      result.error = error;
+      return false;
+    }
+    *answer = std::move(response.content);
+    return true;
+  }
+
+  // Trains (or reloads) and evaluates (or reloads) a compiled reward.
+  // Returns false (with result.error set) on failures that stop the loop.
+  bool Assess(runtime::Program& program, const fs::path& folder, RoundRecord* r) {
+    const std::string policy_path = (folder / "policy.bin").string();
+    const std::string summary_path = (folder / "summary.json").string();
+    rl::Policy policy;
+    rl::TrainSummary summary;
+    bool have_training = false;
+    if (FileExists(policy_path) && FileExists(summary_path)) {
+      const nlohmann::json j = ReadJson(summary_path);
+      have_training = !j.is_discarded() && rl::TrainSummary::FromJson(j, &summary).empty() &&
+                      rl::LoadPolicy(policy_path, &policy).empty();
+      r->reused_training = have_training;
+      if (have_training) r->train_seconds = j.value("design_train_seconds", 0.0);
+    }
+    if (!have_training) {
+      Log(fmt::format("round {} ({}): training ...", r->round, r->kind));
+      const auto start = std::chrono::steady_clock::now();
+      Training t;
+      std::string error = TrainReward(task, program, config.assess, make_env, &t);
+      if (!error.empty()) {
+        result.error = "round " + std::to_string(r->round) + ": " + error;
+        return false;
+      }
+      ++result.trainings;
+      r->train_seconds = SecondsSince(start);
+      nlohmann::json j = t.summary.ToJson();
+      j["task"] = task.id;
+      j["seed"] = config.assess.train_seed;
+      j["planned_steps"] = t.planned_steps;
+      j["design_train_seconds"] = r->train_seconds;
+      const std::vector<uint8_t> bytes = rl::SerializePolicy(t.policy);
+      // summary.json last: with policy.bin it marks the training as done
+      error = WriteFileAtomic(policy_path, std::string(bytes.begin(), bytes.end()));
+      if (error.empty()) error = WriteFileAtomic((folder / "curve.csv").string(), t.curve_csv);
+      if (error.empty()) error = WriteJson(summary_path, j);
+      if (!error.empty()) {
+        result.error = error;
+        return false;
+      }
+      policy = std::move(t.policy);
+      summary = std::move(t.summary);
+    }
+    const std::string eval_path = (folder / "eval.json").string();
+    const std::string feedback_path = (folder / "feedback.txt").string();
+    nlohmann::json eval_json = ReadJson(eval_path);
+    std::optional<std::string> feedback = ReadFile(feedback_path);
+    if (eval_json.is_discarded() || !feedback) {
+      const auto start = std::chrono::steady_clock::now();
+      eval::EvalReport report;
+      std::string error = EvaluatePolicy(task, policy, config.assess, make_env, &report);
+      if (!error.empty()) {
+        result.error = "round " + std::to_string(r->round) + ": " + error;
+        return false;
+      }
+      r->eval_seconds = SecondsSince(start);
+      eval_json = eval::ToJson(report);
+      feedback = eval::RenderFeedback(report, task, &summary);
+      // feedback.txt last: with eval.json it marks the evaluation as done
+      error = WriteJson(eval_path, eval_json);
+      if (error.empty()) error = WriteFileAtomic(feedback_path, *feedback);
+      if (!error.empty()) {
+        result.error = error;
+        return false;
+      }
+    }
+    r->evaluated = true;
+    ScoresFromEvalJson(eval_json, &r->success_rate, &r->robustness);
+    r->verdict = eval_json.value("verdict", "bad");
+    return true;
+  }
+
+  // One request and everything after it. Returns false when the loop must stop.
+  // On return, *diagnostics holds the rendered compiler output (when it
+  // failed to compile) and *answer the raw answer.
+  bool Round(RoundRecord* r, const llm::ChatRequest& request, std::string* answer, std::string* diagnostics,
+             std::string* feedback) {
+    const fs::path folder = fs::path(dir) / RoundFolderName(r->round, r->kind);
+    r->folder = folder.filename().string();
+    std::error_code ec;
+    fs::create_directories(folder, ec);
+    if (ec) {
+      result.error = "cannot create `" + folder.string() + "`: " + ec.message();
+      return false;
+    }
+    if (!Answer(request, folder, r, answer)) return false;
+
+    // compile: the answer is only ever parsed and checked, never run
+    const auto compile_start = std::chrono::steady_clock::now();
+    compiler::Compiled compiled = compiler::Compile("answer", *answer, task);
+    const compiler::FrontEnd& fe = compiled.front_end;
+    r->compile_seconds = SecondsSince(compile_start);
+    r->errors = fe.sink.error_count();
+    r->warnings = fe.sink.warning_count();
+    r->reward = ExtractedCode(fe.source->code());
+    std::string error = WriteFileAtomic((folder / "reward.py").string(), r->reward);
+    if (error.empty()) {
+      error = WriteJson((folder / "diagnostics.json").string(), compiler::RenderJson(*fe.source, fe.sink.diagnostics()));
+    }
+    if (error.empty() && compiled.program) error = WriteJson((folder / "params.json").string(), ParamsJson(*compiled.program));
+    if (!error.empty()) {
+      result.error = error;
+      return false;
+    }
+    if (!compiled.program) {
+      bool no_code = false;
+      for (const compiler::Diagnostic& d : fe.sink.diagnostics()) {
+        no_code = no_code || std::string_view(compiler::Info(d.code).id) == "E0016";
+      }
+      r->message = no_code ? "the answer holds no reward code; counted as a failed attempt"
+                           : fmt::format("does not compile: {}", compiler::Summary(r->errors, r->warnings));
+      *diagnostics = compiler::RenderText(*fe.source, fe.sink.diagnostics());
+      if (r->errors == 0) *diagnostics += "error: the reward could not be compiled\n";
+      if (no_code) r->reward.clear();
+    } else {
+      r->compiled = true;
+      if (!Assess(*compiled.program, folder, r)) return false;
+      r->message = fmt::format("compiled{}; success {:.0f}% ({})",
+                               r->warnings > 0 ? " with " + compiler::Summary(0, r->warnings) : "",
+                               100 * r->success_rate, r->verdict);
+      *feedback = *ReadFile((folder / "feedback.txt").string());
+    }
+    nlohmann::json timings = {{"llm_seconds", r->llm_seconds},
+                              {"compile_seconds", r->compile_seconds},
+                              {"train_seconds", r->train_seconds},
+                              {"eval_seconds", r->eval_seconds}};
+    error = WriteJson((folder / "timings.json").string(), timings);
+    if (error.empty()) error = WriteJson((folder / "round.json").string(), r->ToJson());
+    if (!error.empty()) {
+      result.error = error;
+      return false;
+    }
+    Log(fmt::format("round {} ({}){}: {}", r->round, r->kind, r->reused_answer ? " [recorded answer]" : "", r->message));
+    return true;
+  }
+};
+
+}  // namespace
+
+std::string ExtractedCode(const std::string& code_mask) {
+  std::vector<std::string> lines;
+  std::istringstream in(code_mask);
+  for (std::string line; std::getline(in, line);) {
+    while (!line.empty() && (line.back() == ' ' || line.back() == '\t' || line.back() == '\r')) line.pop_back();
+    lines.push_back(std::move(line));
+  }
+  size_t first = 0, last = lines.size();
+  while (first < last && lines[first].empty()) ++first;
+  while (last > first && lines[last - 1].empty()) --last;
+  std::string out;
+  for (size_t i = first; i < last; ++i) out += lines[i] + "\n";
+  return out;
+}
+
+nlohmann::json RoundRecord::ToJson() const {
+  nlohmann::json j = {{"round", round},
+                      {"iteration", iteration},
+                      {"candidate", candidate},
+                      {"kind", kind},
+                      {"folder", folder},
+                      {"errors", errors},
+                      {"warnings", warnings},
+                      {"message", message},
+                      {"compiled", compiled},
+                      {"evaluated", evaluated},
+                      {"tokens", {{"prompt", usage.prompt_tokens}, {"completion", usage.completion_tokens}}}};
+  j["success_rate"] = evaluated ? nlohmann::json(success_rate) : nlohmann::json(nullptr);
+  j["robustness"] = evaluated ? NumberOrNull(robustness) : nlohmann::json(nullptr);
+  j["verdict"] = evaluated ? nlohmann::json(verdict) : nlohmann::json(nullptr);
+  return j;
+}
+
+nlohmann::json DesignResult::ToJson(const std::string& task) const {
+  nlohmann::json rounds_json = nlohmann::json::array();
+  for (const RoundRecord& r : rounds) rounds_json.push_back(r.ToJson());
+  const RoundRecord* b = best_round();
+  nlohmann::json j = {{"task", task},
+                      {"stop_reason", stop_reason},
+                      {"error", error},
+                      {"rounds", rounds_json},
+                      {"tokens",
+                       {{"prompt", tokens.prompt_tokens},
+                        {"completion", tokens.completion_tokens},
+                        {"total", tokens.total()}}},
+                      {"llm_calls_this_run", llm_calls},
+                      {"trainings_this_run", trainings}};
+  j["best_round"] = b ? nlohmann::json(b->round) : nlohmann::json(nullptr);
+  j["best_folder"] = b ? nlohmann::json(b->folder) : nlohmann::json(nullptr);
+  j["best_success_rate"] = b ? nlohmann::json(b->success_rate) : nlohmann::json(nullptr);
+  j["best_robustness"] = b ? NumberOrNull(b->robustness) : nlohmann::json(nullptr);
+  j["best_reward"] = b ? nlohmann::json(b->reward) : nlohmann::json(nullptr);
+  j["best_eval"] = best_eval;
+  return j;
+}
+
+std::string DesignResult::Table() const {
+  std::string s = fmt::format("{:>5}  {:<8} {:>4} {:>4}  {:>6}  {:>8}  {:>10}  {}\n", "round", "kind", "iter", "cand",
+                              "errors", "success", "robustness", "note");
+  for (size_t i = 0; i < rounds.size(); ++i) {
+    const RoundRecord& r = rounds[i];
+    const std::string success = r.evaluated ? fmt::format("{:.0f}%", 100 * r.success_rate) : "-";
+    const std::string robust = r.evaluated ? fmt::format("{:.3g}", r.robustness) : "-";
+    s += fmt::format("{:>5}  {:<8} {:>4} {:>4}  {:>6}  {:>8}  {:>10}  {}{}\n", r.round, r.kind, r.iteration,
+                     r.candidate, r.errors, success, robust, r.message,
+                     static_cast<int>(i) == best ? "  <- best" : "");
+  }
+  return s;
+}
+
+DesignResult RunDesign(const tasks::TaskSpec& task, llm::ChatClient& client, const DesignConfig& config,
+                       const EnvFactory& make_env, const std::string& session_dir, const LogFn& log) {
+  Loop loop{task, client, config, make_env, session_dir, log, {}};
+  DesignResult& result = loop.result;
+  // the configuration, once: a resumed session keeps the one it started with
+  const std::string session_path = (fs::path(session_dir) / "session.json").string();
+  if (!FileExists(session_path)) {
+    nlohmann::json j = ToJson(config);
+    j["task_id"] = task.id;
+    result.error = WriteJson(session_path, j);
+    if (!result.error.empty()) {
+      result.stop_reason = "error";
+      return result;
+    }
+  }
+
+  std::vector<HistoryEntry> history;  // the best evaluated candidate of each iteration
+  int round = 0;
+  result.stop_reason = "max_iterations";
+  for (int iteration = 0; iteration <= config.iterations && result.ok(); ++iteration) {
+    // the request of this iteration: zero-shot, or the feedback so far
+    const bool refine = !history.empty();
+    const std::vector<llm::Message> base =
+        refine ? RefineMessages(task, history, config.history_window) : InitialMessages(task);
+    int best_here = -1;
+    for (int candidate = 0; candidate < config.samples && result.ok(); ++candidate) {
+      std::vector<llm::Message> messages = base;
+      std::string kind = refine ? "refine" : "initial";
+      for (int attempt = 0; attempt <= config.repairs; ++attempt) {
+        RoundRecord r;
+        r.round = ++round;
+        r.iteration = iteration;
+        r.candidate = candidate;
+        r.kind = kind;
+        llm::ChatRequest request;
+        request.messages = messages;
+        request.temperature = config.temperature;
+        request.max_tokens = config.max_tokens;
+        request.seed = static_cast<int64_t>(config.llm_seed) + round;
+        std::string answer, diagnostics, feedback;
+        const bool went_on = loop.Round(&r, request, &answer, &diagnostics, &feedback);
+        if (r.folder.empty()) break;
+        if (!went_on && !r.reused_answer && answer.empty()) break;  // no answer: nothing to record
+        result.tokens.prompt_tokens += r.usage.prompt_tokens;
+        result.tokens.completion_tokens += r.usage.completion_tokens;
+        result.rounds.push_back(r);
+        const int index = static_cast<int>(result.rounds.size()) - 1;
+        if (!went_on) break;
+        if (r.compiled) {
+          if (best_here < 0 || Better(r, result.rounds[best_here])) best_here = index;
+          if (result.best < 0 || Better(r, result.rounds[result.best])) {
+            result.best = index;
+            result.best_eval = ReadJson((fs::path(session_dir) / r.folder / "eval.json").string());
+          }
+          break;
+        }
+        if (attempt == config.repairs) {
+          loop.Log(fmt::format("candidate {} of iteration {}: no compiling reward after {} repair{}", candidate,
+                               iteration, config.repairs, config.repairs == 1 ? "" : "s"));
+          break;
+        }
+        messages = RepairMessages(messages, answer, diagnostics);
+        kind = "repair";
+      }
+      const std::string error = loop.WriteResult();
+      if (!error.empty() && result.ok()) result.error = error;
+    }
+    if (!result.ok()) break;
+    if (best_here >= 0) {
+      const RoundRecord& b = result.rounds[best_here];
+      const std::optional<std::string> feedback = ReadFile((fs::path(session_dir) / b.folder / "feedback.txt").string());
+      history.push_back({iteration, b.reward, feedback.value_or("")});
+    }
+    if (result.best >= 0 && result.rounds[result.best].verdict == "good") {
+      result.stop_reason = "good";
+      break;
+    }
+  }
+  if (!result.ok()) result.stop_reason = "error";
+  const std::string error = loop.WriteResult();
+  if (!error.empty() && result.ok()) {
+    result.error = error;
+    result.stop_reason = "error";
+  }
+  return result;
+}
+
+}  // namespace rewardc::design

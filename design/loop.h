@@ -1,0 +1,100 @@
+// The self-refinement loop (Song et al. 2023, Sec. III): ask the model for a
+// reward, compile it, train and evaluate, feed the results back, repeat.
+//
+// Consumes: a task, a ChatClient, a DesignConfig, an env factory and a
+// session folder. Produces: every round's artefacts in the folder
+// (design/session.h), result.json, and a DesignResult with the best reward.
+//
+// The order of work, top to bottom:
+//   iteration 0 asks with the zero-shot prompt, iteration i >= 1 with the
+//   feedback of the rounds before it; each iteration asks `samples` times
+//   (one request each, one after another: with two cores, candidates are
+//   trained sequentially, every training using both threads)
+//   for each answer: extract and compile it (the model's text is compiled,
+//   never executed); with errors, ask for a repair, at most `repairs` times
+//   per candidate; these repair rounds do not count as iterations; an answer
+//   without code is a failed attempt like any other compile error
+//   a reward that compiles is trained with PPO (the task's [ppo] settings)
+//   and its policy evaluated over eval_trials seeded trials
+//   the best candidate of the iteration (success rate, then mean robustness)
+//   goes into the history the next request shows
+//   stop once a reward is `good` (success >= 95 %) or after `iterations`
+//   refinement iterations; the best reward over all rounds is the result.
+//
+// Resuming: the loop always starts from the beginning and takes every step
+// whose result is already on disk from there (see session.h), so a resumed
+// session repeats no answered request and no finished training. Since every
+// step is deterministic given its inputs, the rounds come out the same.
+#pragma once
+
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "design/assess.h"
+#include "design/session.h"
+#include "llm/chat.h"
+#include "tasks/task_spec.h"
+
+namespace rewardc::design {
+
+// One request to the model and what became of its answer.
+struct RoundRecord {
+  int round = 0;           // 1-based, in the order of the requests
+  int iteration = 0;       // 0 = initial design, then refinements
+  int candidate = 0;       // 0 .. samples - 1
+  std::string kind;        // "initial" | "repair" | "refine"
+  std::string folder;      // its folder in the session
+  int errors = 0;          // compiler errors (0 when it compiled)
+  int warnings = 0;
+  std::string message;     // one line: what happened ("no code block in the answer", ...)
+  bool compiled = false;
+  bool evaluated = false;
+  double success_rate = 0.0;       // when evaluated
+  double robustness = 0.0;         // MeanRobustness, when evaluated
+  std::string verdict;             // "good" | "bad" when evaluated
+  std::string reward;              // the extracted code
+  llm::Usage usage;                // tokens of this request
+  bool reused_answer = false;      // the answer came from the session folder
+  bool reused_training = false;    // the training came from the session folder
+  double llm_seconds = 0.0, compile_seconds = 0.0, train_seconds = 0.0, eval_seconds = 0.0;
+
+  nlohmann::json ToJson() const;
+};
+
+struct DesignResult {
+  std::string error;          // set when the loop could not go on (model or I/O failure)
+  std::string stop_reason;    // "good" | "max_iterations" | "error"
+  std::vector<RoundRecord> rounds;
+  int best = -1;              // index into rounds of the best evaluated reward, -1 if none
+  llm::Usage tokens;          // over every round, recorded ones included
+  int llm_calls = 0;          // requests actually sent in this run
+  int trainings = 0;          // trainings actually run in this run
+  nlohmann::json best_eval;   // eval.json of the best round (null if none)
+
+  bool ok() const { return error.empty(); }
+  const RoundRecord* best_round() const { return best >= 0 ? &rounds[best] : nullptr; }
+  // {"task", "best_round", "best_success_rate", "best_reward", "stop_reason",
+  //  "error", "rounds": [...], "tokens": {...}, ...}
+  nlohmann::json ToJson(const std::string& task) const;
+  // One line per round, for a terminal.
+  std::string Table() const;
+};
+
+// Progress lines ("round 2 (repair): compiled, training ..."); may be empty.
+using LogFn = std::function<void(const std::string& line)>;
+
+// Runs (or resumes) the loop in session_dir, which must exist. Writes
+// session.json when it is absent. The client is asked only for rounds whose
+// answer.txt is missing.
+DesignResult RunDesign(const tasks::TaskSpec& task, llm::ChatClient& client, const DesignConfig& config,
+                       const EnvFactory& make_env, const std::string& session_dir, const LogFn& log = {});
+
+// The reward code of an answer: the extracted block, blank lines trimmed;
+// the answer itself when the compiler finds no block.
+std::string ExtractedCode(const std::string& code_mask);
+
+}  // namespace rewardc::design

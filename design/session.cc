@@ -1,0 +1,140 @@
+#include "design/session.h"
+
+#include <algorithm>
+#include <charconv>
+#include <filesystem>
+
+#include <fmt/format.h>
+
+#include "design/files.h"
+
+namespace rewardc::design {
+
+namespace fs = std::filesystem;
+
+nlohmann::json ToJson(const DesignConfig& c) {
+  return {
+      {"task", c.task},
+      {"llm", c.llm},
+      {"llm_description", c.llm_description},
+      {"llm_base_url", c.llm_base_url},
+      {"llm_key_env", c.llm_key_env},
+      {"iterations", c.iterations},
+      {"samples", c.samples},
+      {"repairs", c.repairs},
+      {"history_window", c.history_window},
+      {"temperature", c.temperature},
+      {"max_tokens", c.max_tokens},
+      {"llm_seed", c.llm_seed},
+      {"steps", c.assess.steps},
+      {"train_seed", c.assess.train_seed},
+      {"threads", c.assess.threads},
+      {"eval_trials", c.assess.eval_trials},
+      {"eval_seed", c.assess.eval_seed},
+  };
+}
+
+std::string FromJson(const nlohmann::json& j, DesignConfig* out) {
+  if (!j.is_object()) return "session.json is not a JSON object";
+  try {
+    DesignConfig c;
+    c.task = j.value("task", c.task);
+    c.llm = j.value("llm", c.llm);
+    c.llm_description = j.value("llm_description", c.llm_description);
+    c.llm_base_url = j.value("llm_base_url", c.llm_base_url);
+    c.llm_key_env = j.value("llm_key_env", c.llm_key_env);
+    c.iterations = j.value("iterations", c.iterations);
+    c.samples = j.value("samples", c.samples);
+    c.repairs = j.value("repairs", c.repairs);
+    c.history_window = j.value("history_window", c.history_window);
+    c.temperature = j.value("temperature", c.temperature);
+    c.max_tokens = j.value("max_tokens", c.max_tokens);
+    c.llm_seed = j.value("llm_seed", c.llm_seed);
+    c.assess.steps = j.value("steps", c.assess.steps);
+    c.assess.train_seed = j.value("train_seed", c.assess.train_seed);
+    c.assess.threads = j.value("threads", c.assess.threads);
+    c.assess.eval_trials = j.value("eval_trials", c.assess.eval_trials);
+    c.assess.eval_seed = j.value("eval_seed", c.assess.eval_seed);
+    if (c.task.empty()) return "session.json names no task";
+    *out = std::move(c);
+  } catch (const nlohmann::json::exception& e) {
+    return std::string("session.json: ") + e.what();
+  }
+  return "";
+}
+
+std::string RoundFolderName(int round, std::string_view kind) { return fmt::format("round-{:03d}-{}", round, kind); }
+
+int RoundNumberOf(std::string_view name) {
+  constexpr std::string_view kPrefix = "round-";
+  if (name.substr(0, kPrefix.size()) != kPrefix) return -1;
+  name.remove_prefix(kPrefix.size());
+  int n = -1;
+  const auto [end, ec] = std::from_chars(name.data(), name.data() + name.size(), n);
+  if (ec != std::errc() || end == name.data() || end == name.data() + name.size() || *end != '-') return -1;
+  return n;
+}
+
+std::vector<std::string> ListRoundFolders(const std::string& session_dir) {
+  std::vector<std::pair<int, std::string>> found;
+  std::error_code ec;
+  for (const fs::directory_entry& e : fs::directory_iterator(session_dir, ec)) {
+    const std::string name = e.path().filename().string();
+    const int n = RoundNumberOf(name);
+    if (n >= 0 && e.is_directory()) found.emplace_back(n, e.path().string());
+  }
+  std::sort(found.begin(), found.end());
+  std::vector<std::string> out;
+  for (auto& [n, path] : found) out.push_back(std::move(path));
+  return out;
+}
+
+nlohmann::json ToJson(const llm::ChatRequest& request) {
+  nlohmann::json messages = nlohmann::json::array();
+  for (const llm::Message& m : request.messages) messages.push_back({{"role", m.role}, {"content", m.content}});
+  nlohmann::json j = {{"messages", messages}, {"temperature", request.temperature}, {"max_tokens", request.max_tokens}};
+  j["seed"] = request.seed ? nlohmann::json(*request.seed) : nlohmann::json(nullptr);
+  return j;
+}
+
+std::vector<llm::Message> MessagesFromJson(const nlohmann::json& j) {
+  std::vector<llm::Message> out;
+  if (!j.is_object() || !j.contains("messages") || !j["messages"].is_array()) return out;
+  for (const nlohmann::json& m : j["messages"]) {
+    if (!m.is_object()) continue;
+    out.push_back({m.value("role", ""), m.value("content", "")});
+  }
+  return out;
+}
+
+nlohmann::json ToJson(const llm::ChatResponse& r) {
+  return {{"prompt_tokens", r.usage.prompt_tokens},
+          {"completion_tokens", r.usage.completion_tokens},
+          {"model", r.model},
+          {"finish_reason", r.finish_reason},
+          {"attempts", r.attempts},
+          {"seconds", r.seconds}};
+}
+
+llm::ChatResponse ResponseFromJson(const nlohmann::json& j, std::string answer) {
+  llm::ChatResponse r;
+  r.content = std::move(answer);
+  if (!j.is_object()) return r;
+  r.usage.prompt_tokens = j.value("prompt_tokens", int64_t{0});
+  r.usage.completion_tokens = j.value("completion_tokens", int64_t{0});
+  r.model = j.value("model", "");
+  r.finish_reason = j.value("finish_reason", "");
+  r.attempts = j.value("attempts", 1);
+  r.seconds = j.value("seconds", 0.0);
+  return r;
+}
+
+std::string WriteJson(const std::string& path, const nlohmann::json& j) { return WriteFileAtomic(path, j.dump(2) + "\n"); }
+
+nlohmann::json ReadJson(const std::string& path) {
+  std::optional<std::string> text = ReadFile(path);
+  if (!text) return nlohmann::json(nlohmann::json::value_t::discarded);
+  return nlohmann::json::parse(*text, nullptr, false);
+}
+
+}  // namespace rewardc::design

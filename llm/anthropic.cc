@@ -1,0 +1,128 @@
+#include "llm/anthropic.h"
+
+#include <fmt/format.h>
+
+#include <nlohmann/json.hpp>
+#include <utility>
+
+namespace rewardc::llm {
+namespace {
+
+using nlohmann::json;
+
+ChatError ProtocolError(std::string message) {
+  ChatError error;
+  error.kind = ChatError::Kind::kProtocol;
+  error.message = std::move(message);
+  return error;
+}
+
+int64_t CountOrZero(const json& object, const char* key) {
+  if (!object.is_object() || !object.contains(key)) return 0;
+  const json& value = object[key];
+  return value.is_number() ? value.get<int64_t>() : 0;
+}
+
+}  // namespace
+
+std::string AnthropicRequestBody(std::string_view model, const ChatRequest& request) {
+  std::string system;
+  json messages = json::array();
+  for (const Message& message : request.messages) {
+    if (message.role == "system") {
+      if (!system.empty()) system += "\n\n";
+      system += message.content;
+    } else {
+      messages.push_back({{"role", message.role}, {"content", message.content}});
+    }
+  }
+  json body = {{"model", model},
+               {"messages", std::move(messages)},
+               {"temperature", request.temperature},
+               {"max_tokens", request.max_tokens}};
+  if (!system.empty()) body["system"] = system;
+  return body.dump(-1, ' ', false, json::error_handler_t::replace);
+}
+
+std::variant<ChatResponse, ChatError> ParseAnthropicResponse(std::string_view body) {
+  const json parsed = json::parse(body, nullptr, /*allow_exceptions=*/false);
+  if (parsed.is_discarded()) {
+    return ProtocolError(
+        fmt::format("answer is not valid JSON ({} bytes, truncated?)", body.size()));
+  }
+  if (!parsed.is_object()) return ProtocolError("answer is not a JSON object");
+  if (!parsed.contains("content") || !parsed["content"].is_array()) {
+    return ProtocolError("answer has no content array");
+  }
+  // content is a list of blocks; the text ones, in order, are the answer
+  // (normally there is exactly one, content[0]).
+  ChatResponse response;
+  bool any_text = false;
+  for (const json& block : parsed["content"]) {
+    if (block.is_object() && block.value("type", "") == "text" && block.contains("text") &&
+        block["text"].is_string()) {
+      response.content += block["text"].get<std::string>();
+      any_text = true;
+    }
+  }
+  if (!any_text) return ProtocolError("answer has no text content block");
+  if (parsed.contains("model") && parsed["model"].is_string()) {
+    response.model = parsed["model"].get<std::string>();
+  }
+  if (parsed.contains("stop_reason") && parsed["stop_reason"].is_string()) {
+    response.finish_reason = parsed["stop_reason"].get<std::string>();
+  }
+  if (parsed.contains("usage")) {
+    response.usage.prompt_tokens = CountOrZero(parsed["usage"], "input_tokens");
+    response.usage.completion_tokens = CountOrZero(parsed["usage"], "output_tokens");
+  }
+  return response;
+}
+
+std::variant<std::unique_ptr<AnthropicClient>, ChatError> AnthropicClient::Create(
+    const LlmOptions& options) {
+  if (std::optional<ChatError> error = ValidateLlmOptions(options)) return *error;
+  std::variant<std::string, ChatError> api_key = ReadApiKey(options);
+  if (auto* error = std::get_if<ChatError>(&api_key)) return *error;
+  return std::unique_ptr<AnthropicClient>(
+      new AnthropicClient(options, std::get<std::string>(std::move(api_key))));
+}
+
+AnthropicClient::AnthropicClient(LlmOptions options, std::string api_key)
+    : options_(std::move(options)),
+      base_url_(EffectiveBaseUrl(options_)),
+      api_key_(std::move(api_key)),
+      jitter_(options_.retry.jitter_seed) {}
+
+ChatResult AnthropicClient::Complete(const ChatRequest& request) {
+  HttpRequest http;
+  http.url = base_url_ + "/messages";
+  if (!api_key_.empty()) http.headers.push_back({"x-api-key", api_key_});
+  http.headers.push_back({"anthropic-version", std::string(kAnthropicApiVersion)});
+  http.body = AnthropicRequestBody(options_.model, request);
+
+  PostOutcome outcome = PostWithRetries(http, options_.transport, options_.retry, jitter_);
+  if (auto* error = std::get_if<ChatError>(&outcome.result)) {
+    error->message = Redact(std::move(error->message), api_key_);
+    error->attempts = outcome.attempts;
+    return *error;
+  }
+  std::variant<ChatResponse, ChatError> parsed =
+      ParseAnthropicResponse(std::get<HttpResponse>(outcome.result).body);
+  if (auto* error = std::get_if<ChatError>(&parsed)) {
+    error->message = Redact(fmt::format("{} from {}", error->message, http.url), api_key_);
+    error->attempts = outcome.attempts;
+    return *error;
+  }
+  ChatResponse response = std::get<ChatResponse>(std::move(parsed));
+  response.attempts = outcome.attempts;
+  response.seconds = outcome.seconds;
+  return response;
+}
+
+std::string AnthropicClient::Describe() const {
+  return fmt::format("anthropic:{} at {} (key from ${}{})", options_.model, base_url_,
+                     EffectiveKeyEnv(options_), api_key_.empty() ? ", unset" : "");
+}
+
+}  // namespace rewardc::llm
