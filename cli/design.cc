@@ -54,7 +54,8 @@ std::unique_ptr<llm::ChatClient> MakeClient(const design::DesignConfig& c, std::
   options.api_key_env = c.llm_key_env;
   options.temperature = c.temperature;
   options.max_tokens = c.max_tokens;
-  std::variant<std::unique_ptr<llm::ChatClient>, llm::ChatError> made = llm::MakeChatClient(options);
+  std::variant<std::unique_ptr<llm::ChatClient>, llm::ChatError> made =
+      llm::MakeChatClient(options);
   if (auto* e = std::get_if<llm::ChatError>(&made)) {
     *error = e->message;
     return nullptr;
@@ -81,7 +82,8 @@ int RunDesign(DesignArgs a) {
     if (!a.llm.empty()) config.llm = a.llm;
   } else {
     if (a.llm.empty()) {
-      std::cerr << "rewardc: --llm is required (replay:DIR answers offline from a recorded session)\n";
+      std::cerr
+          << "rewardc: --llm is required (replay:DIR answers offline from a recorded session)\n";
       return kExitUsage;
     }
     config.llm = a.llm;
@@ -90,7 +92,8 @@ int RunDesign(DesignArgs a) {
     config.task = a.task;
     // a replay reproduces its recording: options not given here come from it
     if (config.llm.rfind("replay:", 0) == 0) {
-      const nlohmann::json j = design::ReadJson((fs::path(config.llm.substr(7)) / "session.json").string());
+      const nlohmann::json j =
+          design::ReadJson((fs::path(config.llm.substr(7)) / "session.json").string());
       design::DesignConfig recorded;
       if (!j.is_discarded() && design::FromJson(j, &recorded).empty()) {
         nlohmann::json mine = design::ToJson(config);
@@ -109,8 +112,8 @@ int RunDesign(DesignArgs a) {
       return kExitUsage;
     }
     if (design::FileExists((fs::path(dir) / "session.json").string())) {
-      std::cerr << "rewardc: `" << dir << "` already holds a session; continue it with --resume " << dir
-                << " or choose another --out\n";
+      std::cerr << "rewardc: `" << dir << "` already holds a session; continue it with --resume "
+                << dir << " or choose another --out\n";
       return kExitUsage;
     }
   }
@@ -134,30 +137,34 @@ int RunDesign(DesignArgs a) {
     return kExitUsage;
   }
   if (!a.quiet) {
-    std::cerr << fmt::format("design {} with {}: {} refinement iteration(s), {} sample(s) each, up to {} repair(s); "
-                             "candidates are trained one after another\n",
-                             task.id, config.llm_description, config.iterations, config.samples, config.repairs);
+    std::cerr << fmt::format(
+        "design {} with {}: {} refinement iteration(s), {} sample(s) each, up to {} repair(s); "
+        "candidates are trained one after another\n",
+        task.id, config.llm_description, config.iterations, config.samples, config.repairs);
   }
   const auto start = std::chrono::steady_clock::now();
   design::LogFn log;
   if (!a.quiet) log = [](const std::string& line) { std::cerr << line << "\n"; };
   design::DesignResult result = design::RunDesign(task, *client, config, MakeTaskEnv, dir, log);
-  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 
   std::cout << result.Table();
   if (const design::RoundRecord* best = result.best_round()) {
-    std::cout << fmt::format("\nbest reward: round {} ({}), success {:.0f}%, {}\n", best->round, best->folder,
-                             100 * best->success_rate, best->verdict);
+    std::cout << fmt::format("\nbest reward: round {} ({}), success {:.0f}%, {}\n", best->round,
+                             best->folder, 100 * best->success_rate, best->verdict);
     std::cout << best->reward;
   } else {
     std::cout << "\nno reward compiled and trained\n";
   }
-  std::cout << fmt::format("\nstopped: {}; {} model request(s) sent, {} training(s) run, {} tokens; {:.1f} s\n",
-                           result.stop_reason, result.llm_calls, result.trainings, result.tokens.total(), seconds);
+  std::cout << fmt::format(
+      "\nstopped: {}; {} model request(s) sent, {} training(s) run, {} tokens; {:.1f} s\n",
+      result.stop_reason, result.llm_calls, result.trainings, result.tokens.total(), seconds);
   std::cout << fmt::format("session: {}/result.json\n", dir);
   if (!result.ok()) {
     std::cerr << "rewardc: " << result.error << "\n";
-    std::cerr << "rewardc: the session is saved; continue it with: rewardc design --resume " << dir << "\n";
+    std::cerr << "rewardc: the session is saved; continue it with: rewardc design --resume " << dir
+              << "\n";
     return kExitErrors;
   }
   return kExitOk;
@@ -168,32 +175,46 @@ int RunDesign(DesignArgs a) {
 void AddDesign(CLI::App& app, Runner* run) {
   auto a = std::make_shared<DesignArgs>();
   design::DesignConfig& c = a->config;
-  CLI::App* cmd = app.add_subcommand("design", "design a reward with a language model: ask, compile, train, refine");
+  CLI::App* cmd = app.add_subcommand(
+      "design", "design a reward with a language model: ask, compile, train, refine");
   cmd->add_option("--task,-t", a->task, "task id or path to a task .toml");
-  cmd->add_option("--llm", a->llm, "the model: replay:DIR (a recorded session, offline), openai:MODEL, anthropic:MODEL");
+  cmd->add_option(
+      "--llm", a->llm,
+      "the model: replay:DIR (a recorded session, offline), openai:MODEL, anthropic:MODEL");
   cmd->add_option("--base-url", a->base_url, "endpoint of an HTTP model (default: the provider's)");
-  cmd->add_option("--api-key-env", a->api_key_env, "NAME of the environment variable holding the API key");
+  cmd->add_option("--api-key-env", a->api_key_env,
+                  "NAME of the environment variable holding the API key");
   cmd->add_option("--out,-o", a->out, "session folder to create");
   cmd->add_option("--resume", a->resume, "continue the session in this folder");
   cmd->add_flag("--quiet,-q", a->quiet, "no progress lines");
   // options a replay may take from its recording; long names match session.json keys
   a->tunables = {
-      cmd->add_option("--iterations", c.iterations, "refinement iterations after the initial design")
+      cmd->add_option("--iterations", c.iterations,
+                      "refinement iterations after the initial design")
           ->check(CLI::Range(0, 100)),
-      cmd->add_option("--samples", c.samples, "candidate rewards per iteration (trained one after another)")
+      cmd->add_option("--samples", c.samples,
+                      "candidate rewards per iteration (trained one after another)")
           ->check(CLI::Range(1, 16)),
       cmd->add_option("--repairs", c.repairs, "repair requests per candidate after compile errors")
           ->check(CLI::Range(0, 20)),
-      cmd->add_option("--history_window,--history", c.history_window, "earlier rounds shown when refining")
+      cmd->add_option("--history_window,--history", c.history_window,
+                      "earlier rounds shown when refining")
           ->check(CLI::Range(1, 100)),
-      cmd->add_option("--steps", c.assess.steps, "env steps per training (default: the task's [ppo] total_steps)"),
-      cmd->add_option("--train_seed,--seed", c.assess.train_seed, "training seed (the same for every reward)"),
-      cmd->add_option("--eval_trials,--trials", c.assess.eval_trials, "evaluation trials")->check(CLI::Range(1, 10000)),
+      cmd->add_option("--steps", c.assess.steps,
+                      "env steps per training (default: the task's [ppo] total_steps)"),
+      cmd->add_option("--train_seed,--seed", c.assess.train_seed,
+                      "training seed (the same for every reward)"),
+      cmd->add_option("--eval_trials,--trials", c.assess.eval_trials, "evaluation trials")
+          ->check(CLI::Range(1, 10000)),
       cmd->add_option("--eval_seed", c.assess.eval_seed, "seed of the evaluation's initial states"),
-      cmd->add_option("--llm_seed,--llm-seed", c.llm_seed, "request r is sent with seed llm_seed + r"),
-      cmd->add_option("--temperature", c.temperature, "sampling temperature")->check(CLI::Range(0.0, 2.0)),
-      cmd->add_option("--max_tokens,--max-tokens", c.max_tokens, "answer length limit")->check(CLI::Range(1, 1 << 20)),
-      cmd->add_option("--threads", c.assess.threads, "threads (results do not depend on it)")->check(CLI::Range(1, 64)),
+      cmd->add_option("--llm_seed,--llm-seed", c.llm_seed,
+                      "request r is sent with seed llm_seed + r"),
+      cmd->add_option("--temperature", c.temperature, "sampling temperature")
+          ->check(CLI::Range(0.0, 2.0)),
+      cmd->add_option("--max_tokens,--max-tokens", c.max_tokens, "answer length limit")
+          ->check(CLI::Range(1, 1 << 20)),
+      cmd->add_option("--threads", c.assess.threads, "threads (results do not depend on it)")
+          ->check(CLI::Range(1, 64)),
   };
   cmd->callback([a, run] { *run = [a] { return RunDesign(*a); }; });
 }

@@ -11,8 +11,8 @@
 
 namespace rewardc::design {
 
-std::string TrainReward(const tasks::TaskSpec& task, runtime::RewardFunction& reward, const AssessOptions& options,
-                        const EnvFactory& make_env, Training* out) {
+std::string TrainReward(const tasks::TaskSpec& task, runtime::RewardFunction& reward,
+                        const AssessOptions& options, const EnvFactory& make_env, Training* out) {
   // PPO settings: the task's, then the step override
   rl::PpoConfigResult settings = rl::ReadPpoConfig(task);
   if (!settings.ok()) return settings.error;
@@ -21,7 +21,8 @@ std::string TrainReward(const tasks::TaskSpec& task, runtime::RewardFunction& re
   config.num_threads = options.threads;
   std::string error = rl::ValidatePpoConfig(config, settings.settings.num_envs);
   if (!error.empty()) return "PPO settings: " + error;
-  std::unique_ptr<sim::VecEnv> env = make_env(task, settings.settings.num_envs, options.threads, &error);
+  std::unique_ptr<sim::VecEnv> env =
+      make_env(task, settings.settings.num_envs, options.threads, &error);
   if (!env) return error;
   rl::Rng rng(options.train_seed);
   rl::TrainResult result = rl::Train(*env, reward, config, rng);
@@ -33,11 +34,13 @@ std::string TrainReward(const tasks::TaskSpec& task, runtime::RewardFunction& re
   return "";
 }
 
-std::string EvaluatePolicy(const tasks::TaskSpec& task, const rl::Policy& policy, const AssessOptions& options,
-                           const EnvFactory& make_env, eval::EvalReport* out) {
+std::string EvaluatePolicy(const tasks::TaskSpec& task, const rl::Policy& policy,
+                           const AssessOptions& options, const EnvFactory& make_env,
+                           eval::EvalReport* out) {
   std::string error;
   // one batch of up to 100 envs, as `rewardc eval` uses, so the numbers agree with it
-  std::unique_ptr<sim::VecEnv> env = make_env(task, std::min(options.eval_trials, 100), options.threads, &error);
+  std::unique_ptr<sim::VecEnv> env =
+      make_env(task, std::min(options.eval_trials, 100), options.threads, &error);
   if (!env) return error;
   const compiler::CompiledSpec spec = compiler::CompileSpec(task, env->layout());
   if (!spec.ok()) return "the task's success spec or metrics do not compile:\n" + spec.errors;
@@ -48,13 +51,14 @@ std::string EvaluatePolicy(const tasks::TaskSpec& task, const rl::Policy& policy
     goals.push_back(std::move(goal));
   }
   std::vector<eval::EvalMetric> metrics;
-  for (const compiler::CompiledMetric& m : spec.metrics) metrics.push_back(eval::EvalMetric{m.name, m.value, m.aggregate});
+  for (const compiler::CompiledMetric& m : spec.metrics)
+    metrics.push_back(eval::EvalMetric{m.name, m.value, m.aggregate});
   eval::EvalOptions eval_options;
   eval_options.task = task.id;
   eval_options.trials = options.eval_trials;
   eval_options.seed = options.eval_seed;
-  error = eval::Evaluate(*env, eval::PolicyFromRl(std::make_shared<rl::Policy>(policy)), goals, metrics, eval_options,
-                         out);
+  error = eval::Evaluate(*env, eval::PolicyFromRl(std::make_shared<rl::Policy>(policy)), goals,
+                         metrics, eval_options, out);
   return error.empty() ? "" : "evaluation failed: " + error;
 }
 

@@ -26,15 +26,15 @@ namespace rewardc::design {
 // Makes num_envs envs of the task's robot, stepped by `threads` threads, or
 // returns null with *error set. The CLI passes cli::MakeTaskEnv; design/ does
 // not know which robots have simulators.
-using EnvFactory =
-    std::function<std::unique_ptr<sim::VecEnv>(const tasks::TaskSpec& task, int num_envs, int threads, std::string* error)>;
+using EnvFactory = std::function<std::unique_ptr<sim::VecEnv>(
+    const tasks::TaskSpec& task, int num_envs, int threads, std::string* error)>;
 
 struct AssessOptions {
-  int64_t steps = 0;       // env steps to train (0: the task's [ppo] total_steps)
-  uint64_t train_seed = 1; // the same for every reward, so rewards are compared fairly
-  int threads = 2;         // simulation and gradient threads (results do not depend on it)
-  int eval_trials = 100;   // the paper's n_t
-  uint64_t eval_seed = 0;  // base seed of the evaluation's initial states
+  int64_t steps = 0;        // env steps to train (0: the task's [ppo] total_steps)
+  uint64_t train_seed = 1;  // the same for every reward, so rewards are compared fairly
+  int threads = 2;          // simulation and gradient threads (results do not depend on it)
+  int eval_trials = 100;    // the paper's n_t
+  uint64_t eval_seed = 0;   // base seed of the evaluation's initial states
 };
 
 struct Training {
@@ -45,12 +45,13 @@ struct Training {
 };
 
 // Trains a policy on reward. Returns an error message, empty on success.
-std::string TrainReward(const tasks::TaskSpec& task, runtime::RewardFunction& reward, const AssessOptions& options,
-                        const EnvFactory& make_env, Training* out);
+std::string TrainReward(const tasks::TaskSpec& task, runtime::RewardFunction& reward,
+                        const AssessOptions& options, const EnvFactory& make_env, Training* out);
 
 // Evaluates a trained policy. Returns an error message, empty on success.
-std::string EvaluatePolicy(const tasks::TaskSpec& task, const rl::Policy& policy, const AssessOptions& options,
-                           const EnvFactory& make_env, eval::EvalReport* out);
+std::string EvaluatePolicy(const tasks::TaskSpec& task, const rl::Policy& policy,
+                           const AssessOptions& options, const EnvFactory& make_env,
+                           eval::EvalReport* out);
 
 // The mean over goals of each goal's mean robustness: the tie-breaker between
 // rewards with the same success rate.

@@ -43,7 +43,8 @@ std::string WriteFileAtomic(const std::string& path, const std::string& data) {
     return "cannot write `" + tmp + "`: " + std::strerror(saved);
   }
   if (::rename(tmp.c_str(), path.c_str()) != 0) {
-    const std::string message = "cannot rename `" + tmp + "` to `" + path + "`: " + std::strerror(errno);
+    const std::string message =
+        "cannot rename `" + tmp + "` to `" + path + "`: " + std::strerror(errno);
     ::unlink(tmp.c_str());
     return message;
   }
@@ -76,6 +77,8 @@ bool FileExists(const std::string& path) {
   return fs::is_regular_file(path, ec);
 }
 
-bool IsTemporaryName(const std::string& file_name) { return file_name.find(".tmp.") != std::string::npos; }
+bool IsTemporaryName(const std::string& file_name) {
+  return file_name.find(".tmp.") != std::string::npos;
+}
 
 }  // namespace rewardc::design

@@ -27,7 +27,9 @@ double SecondsSince(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
 
-nlohmann::json NumberOrNull(double x) { return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(nullptr); }
+nlohmann::json NumberOrNull(double x) {
+  return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(nullptr);
+}
 
 // The overall success rate and the mean goal robustness of an eval.json
 // (a robustness written as null was -infinity).
@@ -37,7 +39,8 @@ void ScoresFromEvalJson(const nlohmann::json& j, double* success_rate, double* r
   int n = 0;
   if (j.contains("goals") && j["goals"].is_array()) {
     for (const nlohmann::json& g : j["goals"]) {
-      const nlohmann::json& r = g.contains("robustness_mean") ? g["robustness_mean"] : nlohmann::json(nullptr);
+      const nlohmann::json& r =
+          g.contains("robustness_mean") ? g["robustness_mean"] : nlohmann::json(nullptr);
       sum += r.is_number() ? r.get<double>() : kNegInf;
       ++n;
     }
@@ -54,7 +57,11 @@ bool Better(const RoundRecord& a, const RoundRecord& b) {
 nlohmann::json ParamsJson(const runtime::Program& program) {
   nlohmann::json list = nlohmann::json::array();
   for (const runtime::Param& p : program.params) {
-    list.push_back({{"name", p.name}, {"role", p.role}, {"value", p.value}, {"line", p.line}, {"column", p.column}});
+    list.push_back({{"name", p.name},
+                    {"role", p.role},
+                    {"value", p.value},
+                    {"line", p.line},
+                    {"column", p.column}});
   }
   return {{"params", list}, {"components", program.component_names()}};
 }
@@ -73,15 +80,19 @@ struct Loop {
     if (log) log(line);
   }
 
-  std::string WriteResult() { return WriteJson((fs::path(dir) / "result.json").string(), result.ToJson(task.id)); }
+  std::string WriteResult() {
+    return WriteJson((fs::path(dir) / "result.json").string(), result.ToJson(task.id));
+  }
 
   // Gets the answer to request: from answer.txt, or by asking the model.
   // Returns false (with result.error set) when the model fails.
-  bool Answer(const llm::ChatRequest& request, const fs::path& folder, RoundRecord* r, std::string* answer) {
+  bool Answer(const llm::ChatRequest& request, const fs::path& folder, RoundRecord* r,
+              std::string* answer) {
     const std::string answer_path = (folder / "answer.txt").string();
     if (std::optional<std::string> cached = ReadFile(answer_path)) {
       *answer = std::move(*cached);
-      const llm::ChatResponse recorded = ResponseFromJson(ReadJson((folder / "usage.json").string()), "");
+      const llm::ChatResponse recorded =
+          ResponseFromJson(ReadJson((folder / "usage.json").string()), "");
       r->usage = recorded.usage;
       r->llm_seconds = recorded.seconds;
       r->reused_answer = true;
@@ -96,7 +107,8 @@ struct Loop {
     llm::ChatResult reply = client.Complete(request);
     ++result.llm_calls;
     if (const auto* e = std::get_if<llm::ChatError>(&reply)) {
-      result.error = "the language model did not answer round " + std::to_string(r->round) + ": " + e->message;
+      result.error =
+          "the language model did not answer round " + std::to_string(r->round) + ": " + e->message;
       return false;
     }
     llm::ChatResponse response = std::get<llm::ChatResponse>(std::move(reply));
@@ -189,8 +201,8 @@ struct Loop {
   // One request and everything after it. Returns false when the loop must stop.
   // On return, *diagnostics holds the rendered compiler output (when it
   // failed to compile) and *answer the raw answer.
-  bool Round(RoundRecord* r, const llm::ChatRequest& request, std::string* answer, std::string* diagnostics,
-             std::string* feedback) {
+  bool Round(RoundRecord* r, const llm::ChatRequest& request, std::string* answer,
+             std::string* diagnostics, std::string* feedback) {
     const fs::path folder = fs::path(dir) / RoundFolderName(r->round, r->kind);
     r->folder = folder.filename().string();
     std::error_code ec;
@@ -211,9 +223,11 @@ struct Loop {
     r->reward = ExtractedCode(fe.source->code());
     std::string error = WriteFileAtomic((folder / "reward.py").string(), r->reward);
     if (error.empty()) {
-      error = WriteJson((folder / "diagnostics.json").string(), compiler::RenderJson(*fe.source, fe.sink.diagnostics()));
+      error = WriteJson((folder / "diagnostics.json").string(),
+                        compiler::RenderJson(*fe.source, fe.sink.diagnostics()));
     }
-    if (error.empty() && compiled.program) error = WriteJson((folder / "params.json").string(), ParamsJson(*compiled.program));
+    if (error.empty() && compiled.program)
+      error = WriteJson((folder / "params.json").string(), ParamsJson(*compiled.program));
     if (!error.empty()) {
       result.error = error;
       return false;
@@ -223,8 +237,9 @@ struct Loop {
       for (const compiler::Diagnostic& d : fe.sink.diagnostics()) {
         no_code = no_code || std::string_view(compiler::Info(d.code).id) == "E0016";
       }
-      r->message = no_code ? "the answer holds no reward code; counted as a failed attempt"
-                           : fmt::format("does not compile: {}", compiler::Summary(r->errors, r->warnings));
+      r->message =
+          no_code ? "the answer holds no reward code; counted as a failed attempt"
+                  : fmt::format("does not compile: {}", compiler::Summary(r->errors, r->warnings));
       *diagnostics = compiler::RenderText(*fe.source, fe.sink.diagnostics());
       if (r->errors == 0) *diagnostics += "error: the reward could not be compiled\n";
       if (no_code) r->reward.clear();
@@ -246,7 +261,8 @@ struct Loop {
       result.error = error;
       return false;
     }
-    Log(fmt::format("round {} ({}){}: {}", r->round, r->kind, r->reused_answer ? " [recorded answer]" : "", r->message));
+    Log(fmt::format("round {} ({}){}: {}", r->round, r->kind,
+                    r->reused_answer ? " [recorded answer]" : "", r->message));
     return true;
   }
 };
@@ -257,7 +273,8 @@ std::string ExtractedCode(const std::string& code_mask) {
   std::vector<std::string> lines;
   std::istringstream in(code_mask);
   for (std::string line; std::getline(in, line);) {
-    while (!line.empty() && (line.back() == ' ' || line.back() == '\t' || line.back() == '\r')) line.pop_back();
+    while (!line.empty() && (line.back() == ' ' || line.back() == '\t' || line.back() == '\r'))
+      line.pop_back();
     lines.push_back(std::move(line));
   }
   size_t first = 0, last = lines.size();
@@ -269,17 +286,18 @@ std::string ExtractedCode(const std::string& code_mask) {
 }
 
 nlohmann::json RoundRecord::ToJson() const {
-  nlohmann::json j = {{"round", round},
-                      {"iteration", iteration},
-                      {"candidate", candidate},
-                      {"kind", kind},
-                      {"folder", folder},
-                      {"errors", errors},
-                      {"warnings", warnings},
-                      {"message", message},
-                      {"compiled", compiled},
-                      {"evaluated", evaluated},
-                      {"tokens", {{"prompt", usage.prompt_tokens}, {"completion", usage.completion_tokens}}}};
+  nlohmann::json j = {
+      {"round", round},
+      {"iteration", iteration},
+      {"candidate", candidate},
+      {"kind", kind},
+      {"folder", folder},
+      {"errors", errors},
+      {"warnings", warnings},
+      {"message", message},
+      {"compiled", compiled},
+      {"evaluated", evaluated},
+      {"tokens", {{"prompt", usage.prompt_tokens}, {"completion", usage.completion_tokens}}}};
   j["success_rate"] = evaluated ? nlohmann::json(success_rate) : nlohmann::json(nullptr);
   j["robustness"] = evaluated ? NumberOrNull(robustness) : nlohmann::json(nullptr);
   j["verdict"] = evaluated ? nlohmann::json(verdict) : nlohmann::json(nullptr);
@@ -310,21 +328,22 @@ nlohmann::json DesignResult::ToJson(const std::string& task) const {
 }
 
 std::string DesignResult::Table() const {
-  std::string s = fmt::format("{:>5}  {:<8} {:>4} {:>4}  {:>6}  {:>8}  {:>10}  {}\n", "round", "kind", "iter", "cand",
-                              "errors", "success", "robustness", "note");
+  std::string s = fmt::format("{:>5}  {:<8} {:>4} {:>4}  {:>6}  {:>8}  {:>10}  {}\n", "round",
+                              "kind", "iter", "cand", "errors", "success", "robustness", "note");
   for (size_t i = 0; i < rounds.size(); ++i) {
     const RoundRecord& r = rounds[i];
     const std::string success = r.evaluated ? fmt::format("{:.0f}%", 100 * r.success_rate) : "-";
     const std::string robust = r.evaluated ? fmt::format("{:.3g}", r.robustness) : "-";
-    s += fmt::format("{:>5}  {:<8} {:>4} {:>4}  {:>6}  {:>8}  {:>10}  {}{}\n", r.round, r.kind, r.iteration,
-                     r.candidate, r.errors, success, robust, r.message,
+    s += fmt::format("{:>5}  {:<8} {:>4} {:>4}  {:>6}  {:>8}  {:>10}  {}{}\n", r.round, r.kind,
+                     r.iteration, r.candidate, r.errors, success, robust, r.message,
                      static_cast<int>(i) == best ? "  <- best" : "");
   }
   return s;
 }
 
-DesignResult RunDesign(const tasks::TaskSpec& task, llm::ChatClient& client, const DesignConfig& config,
-                       const EnvFactory& make_env, const std::string& session_dir, const LogFn& log) {
+DesignResult RunDesign(const tasks::TaskSpec& task, llm::ChatClient& client,
+                       const DesignConfig& config, const EnvFactory& make_env,
+                       const std::string& session_dir, const LogFn& log) {
   Loop loop{task, client, config, make_env, session_dir, log, {}};
   DesignResult& result = loop.result;
   // the configuration, once: a resumed session keeps the one it started with
@@ -380,8 +399,9 @@ DesignResult RunDesign(const tasks::TaskSpec& task, llm::ChatClient& client, con
           break;
         }
         if (attempt == config.repairs) {
-          loop.Log(fmt::format("candidate {} of iteration {}: no compiling reward after {} repair{}", candidate,
-                               iteration, config.repairs, config.repairs == 1 ? "" : "s"));
+          loop.Log(
+              fmt::format("candidate {} of iteration {}: no compiling reward after {} repair{}",
+                          candidate, iteration, config.repairs, config.repairs == 1 ? "" : "s"));
           break;
         }
         messages = RepairMessages(messages, answer, diagnostics);
@@ -393,7 +413,8 @@ DesignResult RunDesign(const tasks::TaskSpec& task, llm::ChatClient& client, con
     if (!result.ok()) break;
     if (best_here >= 0) {
       const RoundRecord& b = result.rounds[best_here];
-      const std::optional<std::string> feedback = ReadFile((fs::path(session_dir) / b.folder / "feedback.txt").string());
+      const std::optional<std::string> feedback =
+          ReadFile((fs::path(session_dir) / b.folder / "feedback.txt").string());
       history.push_back({iteration, b.reward, feedback.value_or("")});
     }
     if (result.best >= 0 && result.rounds[result.best].verdict == "good") {

@@ -43,37 +43,37 @@ namespace rewardc::design {
 
 // One request to the model and what became of its answer.
 struct RoundRecord {
-  int round = 0;           // 1-based, in the order of the requests
-  int iteration = 0;       // 0 = initial design, then refinements
-  int candidate = 0;       // 0 .. samples - 1
-  std::string kind;        // "initial" | "repair" | "refine"
-  std::string folder;      // its folder in the session
-  int errors = 0;          // compiler errors (0 when it compiled)
+  int round = 0;       // 1-based, in the order of the requests
+  int iteration = 0;   // 0 = initial design, then refinements
+  int candidate = 0;   // 0 .. samples - 1
+  std::string kind;    // "initial" | "repair" | "refine"
+  std::string folder;  // its folder in the session
+  int errors = 0;      // compiler errors (0 when it compiled)
   int warnings = 0;
-  std::string message;     // one line: what happened ("no code block in the answer", ...)
+  std::string message;  // one line: what happened ("no code block in the answer", ...)
   bool compiled = false;
   bool evaluated = false;
-  double success_rate = 0.0;       // when evaluated
-  double robustness = 0.0;         // MeanRobustness, when evaluated
-  std::string verdict;             // "good" | "bad" when evaluated
-  std::string reward;              // the extracted code
-  llm::Usage usage;                // tokens of this request
-  bool reused_answer = false;      // the answer came from the session folder
-  bool reused_training = false;    // the training came from the session folder
+  double success_rate = 0.0;     // when evaluated
+  double robustness = 0.0;       // MeanRobustness, when evaluated
+  std::string verdict;           // "good" | "bad" when evaluated
+  std::string reward;            // the extracted code
+  llm::Usage usage;              // tokens of this request
+  bool reused_answer = false;    // the answer came from the session folder
+  bool reused_training = false;  // the training came from the session folder
   double llm_seconds = 0.0, compile_seconds = 0.0, train_seconds = 0.0, eval_seconds = 0.0;
 
   nlohmann::json ToJson() const;
 };
 
 struct DesignResult {
-  std::string error;          // set when the loop could not go on (model or I/O failure)
-  std::string stop_reason;    // "good" | "max_iterations" | "error"
+  std::string error;        // set when the loop could not go on (model or I/O failure)
+  std::string stop_reason;  // "good" | "max_iterations" | "error"
   std::vector<RoundRecord> rounds;
-  int best = -1;              // index into rounds of the best evaluated reward, -1 if none
-  llm::Usage tokens;          // over every round, recorded ones included
-  int llm_calls = 0;          // requests actually sent in this run
-  int trainings = 0;          // trainings actually run in this run
-  nlohmann::json best_eval;   // eval.json of the best round (null if none)
+  int best = -1;             // index into rounds of the best evaluated reward, -1 if none
+  llm::Usage tokens;         // over every round, recorded ones included
+  int llm_calls = 0;         // requests actually sent in this run
+  int trainings = 0;         // trainings actually run in this run
+  nlohmann::json best_eval;  // eval.json of the best round (null if none)
 
   bool ok() const { return error.empty(); }
   const RoundRecord* best_round() const { return best >= 0 ? &rounds[best] : nullptr; }
@@ -90,8 +90,9 @@ using LogFn = std::function<void(const std::string& line)>;
 // Runs (or resumes) the loop in session_dir, which must exist. Writes
 // session.json when it is absent. The client is asked only for rounds whose
 // answer.txt is missing.
-DesignResult RunDesign(const tasks::TaskSpec& task, llm::ChatClient& client, const DesignConfig& config,
-                       const EnvFactory& make_env, const std::string& session_dir, const LogFn& log = {});
+DesignResult RunDesign(const tasks::TaskSpec& task, llm::ChatClient& client,
+                       const DesignConfig& config, const EnvFactory& make_env,
+                       const std::string& session_dir, const LogFn& log = {});
 
 // The reward code of an answer: the extracted block, blank lines trimmed;
 // the answer itself when the compiler finds no block.

@@ -13,9 +13,12 @@ namespace {
 // "vector of 3", "scalar", "unit quaternion (4 numbers)"
 std::string ShapeWords(const tasks::Observable& obs) {
   switch (obs.kind) {
-    case tasks::ObsKind::kScalar: return "scalar";
-    case tasks::ObsKind::kQuaternion: return "quaternion, 4 numbers";
-    case tasks::ObsKind::kVector: break;
+    case tasks::ObsKind::kScalar:
+      return "scalar";
+    case tasks::ObsKind::kQuaternion:
+      return "quaternion, 4 numbers";
+    case tasks::ObsKind::kVector:
+      break;
   }
   return fmt::format("vector of {}", obs.dim);
 }
@@ -23,22 +26,32 @@ std::string ShapeWords(const tasks::Observable& obs) {
 // How a module's functions are written in a reward.
 std::string ModulePrefix(compiler::Library library) {
   switch (library) {
-    case compiler::Library::kNumpy: return "np.";
-    case compiler::Library::kTorch: return "torch.";
-    case compiler::Library::kMath: return "math.";
-    case compiler::Library::kMethod: return "x.";
-    case compiler::Library::kBuiltins: return "";
+    case compiler::Library::kNumpy:
+      return "np.";
+    case compiler::Library::kTorch:
+      return "torch.";
+    case compiler::Library::kMath:
+      return "math.";
+    case compiler::Library::kMethod:
+      return "x.";
+    case compiler::Library::kBuiltins:
+      return "";
   }
   return "";
 }
 
 std::string ModuleLabel(compiler::Library library) {
   switch (library) {
-    case compiler::Library::kNumpy: return "numpy (as np)";
-    case compiler::Library::kTorch: return "torch";
-    case compiler::Library::kMath: return "math";
-    case compiler::Library::kMethod: return "methods on vectors";
-    case compiler::Library::kBuiltins: return "Python builtins";
+    case compiler::Library::kNumpy:
+      return "numpy (as np)";
+    case compiler::Library::kTorch:
+      return "torch";
+    case compiler::Library::kMath:
+      return "math";
+    case compiler::Library::kMethod:
+      return "methods on vectors";
+    case compiler::Library::kBuiltins:
+      return "Python builtins";
   }
   return "";
 }
@@ -46,14 +59,17 @@ std::string ModuleLabel(compiler::Library library) {
 }  // namespace
 
 std::string SystemMessage() {
-  return "You write reward functions for reinforcement learning in robotics. Answer with one Python "
-         "function in a single ```python code block. It is compiled, never executed, so it must stay "
+  return "You write reward functions for reinforcement learning in robotics. Answer with one "
+         "Python "
+         "function in a single ```python code block. It is compiled, never executed, so it must "
+         "stay "
          "within the functions listed in the request.";
 }
 
 std::string SignatureLine(const tasks::TaskSpec& task) {
   std::string params;
-  for (const tasks::Observable& o : task.observables) params += (params.empty() ? "" : ", ") + o.name;
+  for (const tasks::Observable& o : task.observables)
+    params += (params.empty() ? "" : ", ") + o.name;
   return "def reward_function(" + params + "):";
 }
 
@@ -69,7 +85,8 @@ std::string BuiltinSummary() {
     line += (line.empty() ? "" : ", ") + name + (constant ? "" : "()");
   }
   std::string out;
-  for (compiler::Library library : order) out += "- " + ModuleLabel(library) + ": " + lines[library] + "\n";
+  for (compiler::Library library : order)
+    out += "- " + ModuleLabel(library) + ": " + lines[library] + "\n";
   return out;
 }
 
@@ -88,18 +105,22 @@ std::string InitialPrompt(const tasks::TaskSpec& task) {
   }
   s += "\nRules for the reward function:\n";
   std::vector<std::string> rules = {
-      "Use only the variables listed above; nothing else about the robot or the scene is available.",
+      "Use only the variables listed above; nothing else about the robot or the scene is "
+      "available.",
       "Do not rely on quantities that are not given, such as desired joint angles or a reference "
       "trajectory.",
   };
-  if (task.rules.positive_components) rules.push_back("Every reward component must be zero or positive.");
+  if (task.rules.positive_components)
+    rules.push_back("Every reward component must be zero or positive.");
   for (const std::string& r : p.rules) rules.push_back(r);
   for (size_t i = 0; i < rules.size(); ++i) s += fmt::format("{}) {}\n", i + 1, rules[i]);
   s += "\nWrite the function with this signature (parameters you do not need may be left out):\n";
   s += "    " + SignatureLine(task) + "\n";
-  s += "It returns the total reward as a float, or a pair (total, {name: term}) that also names the "
-       "terms of the total.\n\n";
-  s += "The compiler accepts arithmetic, comparisons, if/else, `for i in range(N)` with a constant N, "
+  s +=
+      "It returns the total reward as a float, or a pair (total, {name: term}) that also names the "
+      "terms of the total.\n\n";
+  s += "The compiler accepts arithmetic, comparisons, if/else, `for i in range(N)` with a constant "
+       "N, "
        "helper functions and these functions:\n";
   s += BuiltinSummary();
   s += "\nDesign a complete reward function for this task.\n";
@@ -108,19 +129,21 @@ std::string InitialPrompt(const tasks::TaskSpec& task) {
 
 std::string RepairPrompt(const std::string& rendered_diagnostics) {
   return "Your reward function does not compile. The compiler reports:\n\n" + rendered_diagnostics +
-         "\nFix these problems and answer with the complete corrected function in one ```python block.\n";
+         "\nFix these problems and answer with the complete corrected function in one ```python "
+         "block.\n";
 }
 
 std::string FeedbackPrompt(const std::string& feedback) {
-  return "We trained a policy with your reward function and evaluated it. The results:\n\n" + feedback;
+  return "We trained a policy with your reward function and evaluated it. The results:\n\n" +
+         feedback;
 }
 
 std::vector<llm::Message> InitialMessages(const tasks::TaskSpec& task) {
   return {{"system", SystemMessage()}, {"user", InitialPrompt(task)}};
 }
 
-std::vector<llm::Message> RefineMessages(const tasks::TaskSpec& task, const std::vector<HistoryEntry>& history,
-                                         int window) {
+std::vector<llm::Message> RefineMessages(const tasks::TaskSpec& task,
+                                         const std::vector<HistoryEntry>& history, int window) {
   std::vector<llm::Message> m = InitialMessages(task);
   const size_t shown = std::min(history.size(), static_cast<size_t>(std::max(window, 1)));
   const size_t first = history.size() - shown;
@@ -128,14 +151,16 @@ std::vector<llm::Message> RefineMessages(const tasks::TaskSpec& task, const std:
     m.push_back({"assistant", "```python\n" + history[i].reward + "\n```\n"});
     std::string user;
     if (i == first && first > 0) {
-      user = fmt::format("({} earlier round{} not shown.)\n\n", first, first == 1 ? " is" : "s are");
+      user =
+          fmt::format("({} earlier round{} not shown.)\n\n", first, first == 1 ? " is" : "s are");
     }
     m.push_back({"user", user + FeedbackPrompt(history[i].feedback)});
   }
   return m;
 }
 
-std::vector<llm::Message> RepairMessages(const std::vector<llm::Message>& request, const std::string& answer,
+std::vector<llm::Message> RepairMessages(const std::vector<llm::Message>& request,
+                                         const std::string& answer,
                                          const std::string& rendered_diagnostics) {
   std::vector<llm::Message> m = request;
   m.push_back({"assistant", answer});

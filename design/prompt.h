@@ -56,12 +56,13 @@ std::vector<llm::Message> InitialMessages(const tasks::TaskSpec& task);
 // the last `window` entries of history the reward (as the assistant's turn)
 // and its feedback (as the user's turn). Older rounds are left out; a note in
 // the first shown feedback says how many. history must not be empty.
-std::vector<llm::Message> RefineMessages(const tasks::TaskSpec& task, const std::vector<HistoryEntry>& history,
-                                         int window);
+std::vector<llm::Message> RefineMessages(const tasks::TaskSpec& task,
+                                         const std::vector<HistoryEntry>& history, int window);
 
 // Messages of a repair request: the request that produced the broken answer,
 // the broken answer (assistant), and the repair prompt.
-std::vector<llm::Message> RepairMessages(const std::vector<llm::Message>& request, const std::string& answer,
+std::vector<llm::Message> RepairMessages(const std::vector<llm::Message>& request,
+                                         const std::string& answer,
                                          const std::string& rendered_diagnostics);
 
 }  // namespace rewardc::design

@@ -9,7 +9,8 @@ namespace rewardc::design {
 
 namespace fs = std::filesystem;
 
-std::unique_ptr<ReplayClient> ReplayClient::Open(const std::string& session_dir, std::string* error) {
+std::unique_ptr<ReplayClient> ReplayClient::Open(const std::string& session_dir,
+                                                 std::string* error) {
   std::error_code ec;
   if (!fs::is_directory(session_dir, ec)) {
     *error = "replay: `" + session_dir + "` is not a folder";
@@ -30,7 +31,8 @@ std::unique_ptr<ReplayClient> ReplayClient::Open(const std::string& session_dir,
         r.seed = prompt["seed"].get<int64_t>();
       }
     }
-    r.response = ResponseFromJson(ReadJson((fs::path(folder) / "usage.json").string()), std::move(*answer));
+    r.response =
+        ResponseFromJson(ReadJson((fs::path(folder) / "usage.json").string()), std::move(*answer));
     r.response.seconds = 0;  // replaying takes no time
     client->rounds_.push_back(std::move(r));
   }
@@ -68,8 +70,8 @@ llm::ChatResult ReplayClient::Complete(const llm::ChatRequest& request) {
   if (pick >= rounds_.size()) {
     llm::ChatError e;
     e.kind = llm::ChatError::Kind::kConfig;
-    e.message = "replay: the recorded session `" + dir_ + "` has no answer left (" + std::to_string(rounds_.size()) +
-                " recorded)";
+    e.message = "replay: the recorded session `" + dir_ + "` has no answer left (" +
+                std::to_string(rounds_.size()) + " recorded)";
     return e;
   }
   cursor_ = pick + 1;

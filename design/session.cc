@@ -63,7 +63,9 @@ std::string FromJson(const nlohmann::json& j, DesignConfig* out) {
   return "";
 }
 
-std::string RoundFolderName(int round, std::string_view kind) { return fmt::format("round-{:03d}-{}", round, kind); }
+std::string RoundFolderName(int round, std::string_view kind) {
+  return fmt::format("round-{:03d}-{}", round, kind);
+}
 
 int RoundNumberOf(std::string_view name) {
   constexpr std::string_view kPrefix = "round-";
@@ -71,7 +73,8 @@ int RoundNumberOf(std::string_view name) {
   name.remove_prefix(kPrefix.size());
   int n = -1;
   const auto [end, ec] = std::from_chars(name.data(), name.data() + name.size(), n);
-  if (ec != std::errc() || end == name.data() || end == name.data() + name.size() || *end != '-') return -1;
+  if (ec != std::errc() || end == name.data() || end == name.data() + name.size() || *end != '-')
+    return -1;
   return n;
 }
 
@@ -91,8 +94,11 @@ std::vector<std::string> ListRoundFolders(const std::string& session_dir) {
 
 nlohmann::json ToJson(const llm::ChatRequest& request) {
   nlohmann::json messages = nlohmann::json::array();
-  for (const llm::Message& m : request.messages) messages.push_back({{"role", m.role}, {"content", m.content}});
-  nlohmann::json j = {{"messages", messages}, {"temperature", request.temperature}, {"max_tokens", request.max_tokens}};
+  for (const llm::Message& m : request.messages)
+    messages.push_back({{"role", m.role}, {"content", m.content}});
+  nlohmann::json j = {{"messages", messages},
+                      {"temperature", request.temperature},
+                      {"max_tokens", request.max_tokens}};
   j["seed"] = request.seed ? nlohmann::json(*request.seed) : nlohmann::json(nullptr);
   return j;
 }
@@ -129,7 +135,9 @@ llm::ChatResponse ResponseFromJson(const nlohmann::json& j, std::string answer) 
   return r;
 }
 
-std::string WriteJson(const std::string& path, const nlohmann::json& j) { return WriteFileAtomic(path, j.dump(2) + "\n"); }
+std::string WriteJson(const std::string& path, const nlohmann::json& j) {
+  return WriteFileAtomic(path, j.dump(2) + "\n");
+}
 
 nlohmann::json ReadJson(const std::string& path) {
   std::optional<std::string> text = ReadFile(path);

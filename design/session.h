@@ -37,19 +37,19 @@ namespace rewardc::design {
 
 // Everything that decides what a session does; stored in session.json.
 struct DesignConfig {
-  std::string task;                // task id or path
-  std::string llm;                 // how the model was chosen: "replay:DIR", "openai:MODEL", ...
-  std::string llm_description;     // ChatClient::Describe() (no secrets)
-  std::string llm_base_url;        // endpoint for HTTP clients ("" = the provider's default)
-  std::string llm_key_env;         // the NAME of the variable holding the API key, never its value
-  int iterations = 5;              // refinement iterations after the initial design
-  int samples = 1;                 // candidate rewards per iteration (one request each)
-  int repairs = 3;                 // repair requests per candidate, counted apart from iterations
-  int history_window = 3;          // earlier rounds shown in a refinement request
-  double temperature = 0.7;        // sampling temperature of every request
-  int max_tokens = 2048;           // answer length limit of every request
-  uint64_t llm_seed = 1;           // request r is sent with seed llm_seed + r (where supported)
-  AssessOptions assess;            // training and evaluation
+  std::string task;             // task id or path
+  std::string llm;              // how the model was chosen: "replay:DIR", "openai:MODEL", ...
+  std::string llm_description;  // ChatClient::Describe() (no secrets)
+  std::string llm_base_url;     // endpoint for HTTP clients ("" = the provider's default)
+  std::string llm_key_env;      // the NAME of the variable holding the API key, never its value
+  int iterations = 5;           // refinement iterations after the initial design
+  int samples = 1;              // candidate rewards per iteration (one request each)
+  int repairs = 3;              // repair requests per candidate, counted apart from iterations
+  int history_window = 3;       // earlier rounds shown in a refinement request
+  double temperature = 0.7;     // sampling temperature of every request
+  int max_tokens = 2048;        // answer length limit of every request
+  uint64_t llm_seed = 1;        // request r is sent with seed llm_seed + r (where supported)
+  AssessOptions assess;         // training and evaluation
 };
 
 nlohmann::json ToJson(const DesignConfig& config);

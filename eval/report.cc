@@ -138,9 +138,9 @@ std::string RenderFeedback(const EvalReport& report, const tasks::TaskSpec& task
 
   // 1. the verdict
   line(fmt::format(
-      "Overall assessment: {}. The policy trained with this reward function met every goal in {} "
-      "of the trials ({} or more counts as good).",
-      report.verdict(), Percent(report.success_rate), Percent(report.good_threshold)));
+      "Overall assessment: {}. {} met every goal in {} of the trials ({} or more counts as good).",
+      report.verdict(), training ? "The policy trained with this reward function" : "The policy",
+      Percent(report.success_rate), Percent(report.good_threshold)));
   line("");
 
   // 2. the training process

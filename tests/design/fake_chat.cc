@@ -12,7 +12,8 @@ namespace rewardc::design::testing {
 
 namespace fs = std::filesystem;
 
-FakeChat::FakeChat(std::vector<std::string> answers, std::string key_env) : answers_(std::move(answers)) {
+FakeChat::FakeChat(std::vector<std::string> answers, std::string key_env)
+    : answers_(std::move(answers)) {
   if (!key_env.empty()) {
     const char* key = std::getenv(key_env.c_str());
     key_ = key != nullptr ? key : "";
@@ -62,7 +63,9 @@ std::string RefinedAnswer() {
          "    return 2.0 / (1.0 + distance) + alive\n```\n";
 }
 
-std::string NoCodeAnswer() { return "I would need more information about the robot before writing a reward.\n"; }
+std::string NoCodeAnswer() {
+  return "I would need more information about the robot before writing a reward.\n";
+}
 
 const tasks::TaskSpec& Hovering() {
   static const tasks::TaskSpec task = [] {

@@ -23,7 +23,8 @@ TEST(FilesTest, WritesAndReplacesWithoutLeftovers) {
   ASSERT_EQ(WriteFileAtomic(path, "first"), "");
   ASSERT_EQ(WriteFileAtomic(path, "second"), "");
   EXPECT_EQ(ReadFile(path).value_or(""), "second");
-  for (const auto& e : fs::directory_iterator(dir)) EXPECT_FALSE(IsTemporaryName(e.path().filename().string()));
+  for (const auto& e : fs::directory_iterator(dir))
+    EXPECT_FALSE(IsTemporaryName(e.path().filename().string()));
 }
 
 TEST(FilesTest, ReportsUnwritableFolder) {
@@ -43,7 +44,8 @@ TEST(FilesTest, KillDuringWritesLeavesNoPartialFile) {
     const pid_t child = ::fork();
     ASSERT_GE(child, 0);
     if (child == 0) {
-      for (int i = 0;; ++i) WriteFileAtomic(path, std::string(kSize, static_cast<char>('a' + i % 2)));
+      for (int i = 0;; ++i)
+        WriteFileAtomic(path, std::string(kSize, static_cast<char>('a' + i % 2)));
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(30 + 20 * round));
     ::kill(child, SIGKILL);

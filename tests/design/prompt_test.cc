@@ -16,7 +16,8 @@ TEST(PromptTest, InitialPromptHasTheFourPartsAndTheSignature) {
   EXPECT_NE(p.find("copter_linvels (vector of 3, unit m/s)"), std::string::npos);
   EXPECT_NE(p.find("copter_rot (quaternion"), std::string::npos);
   EXPECT_NE(p.find("Use only the variables listed above"), std::string::npos);
-  EXPECT_NE(p.find("def reward_function(copter_pos, copter_rot, target_pos, copter_angvels, actions, copter_linvels):"),
+  EXPECT_NE(p.find("def reward_function(copter_pos, copter_rot, target_pos, copter_angvels, "
+                   "actions, copter_linvels):"),
             std::string::npos);
   EXPECT_NE(p.find("np.linalg.norm()"), std::string::npos);
   EXPECT_NE(p.find("torch.clamp()"), std::string::npos);
@@ -37,7 +38,8 @@ TEST(PromptTest, TaskRulesAndPositiveComponentsAreListed) {
 
 TEST(PromptTest, RepairCarriesTheDiagnostics) {
   const std::vector<llm::Message> request = InitialMessages(testing::Hovering());
-  const std::vector<llm::Message> m = RepairMessages(request, "the answer", "answer:3:5: error[E0101]: unknown name `q`\n");
+  const std::vector<llm::Message> m =
+      RepairMessages(request, "the answer", "answer:3:5: error[E0101]: unknown name `q`\n");
   ASSERT_EQ(m.size(), 4u);
   EXPECT_EQ(m[2].role, "assistant");
   EXPECT_EQ(m[2].content, "the answer");
@@ -47,7 +49,9 @@ TEST(PromptTest, RepairCarriesTheDiagnostics) {
 
 TEST(PromptTest, RefinementShowsAWindowOfRounds) {
   std::vector<HistoryEntry> h;
-  for (int i = 0; i < 4; ++i) h.push_back({i, "def reward_function():  # " + std::to_string(i), "feedback " + std::to_string(i)});
+  for (int i = 0; i < 4; ++i)
+    h.push_back(
+        {i, "def reward_function():  # " + std::to_string(i), "feedback " + std::to_string(i)});
   const std::vector<llm::Message> m = RefineMessages(testing::Hovering(), h, 2);
   ASSERT_EQ(m.size(), 2u + 2 * 2);
   EXPECT_NE(m[2].content.find("# 2"), std::string::npos);
