@@ -17,7 +17,7 @@ namespace {
 namespace fs = std::filesystem;
 using testing::FakeChat;
 
-DesignResult Run(llm::ChatClient& client, const DesignConfig& config, const std::string& dir) {
+DesignResult RunOn(llm::ChatClient& client, const DesignConfig& config, const std::string& dir) {
   return RunDesign(testing::Hovering(), client, config, testing::Envs(), dir);
 }
 
@@ -26,7 +26,7 @@ nlohmann::json ResultJson(const std::string& dir) { return ReadJson(dir + "/resu
 TEST(LoopTest, RepairRoundAfterACompileError) {
   const std::string dir = testing::FreshDir("repair");
   FakeChat chat({testing::BrokenAnswer(), testing::GoodAnswer()});
-  const DesignResult r = Run(chat, testing::TinyConfig(), dir);
+  const DesignResult r = RunOn(chat, testing::TinyConfig(), dir);
   ASSERT_TRUE(r.ok()) << r.error;
   EXPECT_EQ(chat.calls(), 2);
   ASSERT_EQ(r.rounds.size(), 2u);
@@ -66,7 +66,7 @@ TEST(LoopTest, RepairRoundAfterACompileError) {
 TEST(LoopTest, AnswerWithoutCodeIsAFailedAttempt) {
   const std::string dir = testing::FreshDir("no_code");
   FakeChat chat({testing::NoCodeAnswer(), testing::GoodAnswer()});
-  const DesignResult r = Run(chat, testing::TinyConfig(), dir);
+  const DesignResult r = RunOn(chat, testing::TinyConfig(), dir);
   ASSERT_TRUE(r.ok()) << r.error;
   ASSERT_EQ(r.rounds.size(), 2u);
   EXPECT_EQ(r.rounds[0].errors, 1);
@@ -84,7 +84,7 @@ TEST(LoopTest, RepairsAreBounded) {
   c.repairs = 2;
   FakeChat chat({testing::BrokenAnswer(), testing::NoCodeAnswer(), testing::BrokenAnswer(),
                  testing::GoodAnswer()});
-  const DesignResult r = Run(chat, c, dir);
+  const DesignResult r = RunOn(chat, c, dir);
   ASSERT_TRUE(r.ok()) << r.error;
   EXPECT_EQ(chat.calls(), 3);  // the initial request and two repairs
   EXPECT_EQ(r.best, -1);
@@ -97,7 +97,7 @@ TEST(LoopTest, RefinementShowsFeedbackAndStopsAfterTheIterations) {
   DesignConfig c = testing::TinyConfig();
   c.iterations = 1;
   FakeChat chat({testing::GoodAnswer(), testing::RefinedAnswer(), testing::GoodAnswer()});
-  const DesignResult r = Run(chat, c, dir);
+  const DesignResult r = RunOn(chat, c, dir);
   ASSERT_TRUE(r.ok()) << r.error;
   EXPECT_EQ(chat.calls(), 2);
   EXPECT_EQ(r.stop_reason, r.rounds[r.best].verdict == "good" ? "good" : "max_iterations");
@@ -118,7 +118,7 @@ TEST(LoopTest, SamplesAskSeveralCandidatesAndKeepTheBest) {
   DesignConfig c = testing::TinyConfig();
   c.samples = 2;
   FakeChat chat({testing::GoodAnswer(), testing::RefinedAnswer()});
-  const DesignResult r = Run(chat, c, dir);
+  const DesignResult r = RunOn(chat, c, dir);
   ASSERT_TRUE(r.ok()) << r.error;
   ASSERT_EQ(r.rounds.size(), 2u);
   EXPECT_EQ(r.rounds[1].candidate, 1);
@@ -138,7 +138,7 @@ TEST(LoopTest, ReplayIsDeterministic) {
   DesignConfig c = testing::TinyConfig();
   c.iterations = 1;
   FakeChat chat({testing::BrokenAnswer(), testing::GoodAnswer(), testing::RefinedAnswer()});
-  const DesignResult first = Run(chat, c, original);
+  const DesignResult first = RunOn(chat, c, original);
   ASSERT_TRUE(first.ok()) << first.error;
   std::vector<std::map<std::string, std::string>> trees;
   for (const char* name : {"replay_a", "replay_b"}) {
@@ -146,7 +146,7 @@ TEST(LoopTest, ReplayIsDeterministic) {
     std::string error;
     std::unique_ptr<ReplayClient> replay = ReplayClient::Open(original, &error);
     ASSERT_TRUE(replay) << error;
-    const DesignResult again = Run(*replay, c, dir);
+    const DesignResult again = RunOn(*replay, c, dir);
     ASSERT_TRUE(again.ok()) << again.error;
     EXPECT_EQ(replay->calls(), 3);
     EXPECT_EQ(again.Table(), first.Table());
@@ -162,7 +162,6 @@ TEST(LoopTest, ReplayIsDeterministic) {
     EXPECT_EQ(trees[0].at(path), text) << path;
     EXPECT_EQ(trees[1].at(path), text) << path;
   }
-  EXPECT_EQ(ResultJson(trees.size() ? testing::FreshDir("unused") : original).is_discarded(), true);
 }
 
 // A crash after the last round's answer: resuming trains that round and
@@ -172,7 +171,7 @@ TEST(LoopTest, ResumeRepeatsNothingFinished) {
   DesignConfig c = testing::TinyConfig();
   c.iterations = 1;
   FakeChat chat({testing::BrokenAnswer(), testing::GoodAnswer(), testing::RefinedAnswer()});
-  const DesignResult full = Run(chat, c, dir);
+  const DesignResult full = RunOn(chat, c, dir);
   ASSERT_TRUE(full.ok()) << full.error;
   ASSERT_EQ(full.rounds.size(), 3u);
   const std::string last = dir + "/" + full.rounds[2].folder;
@@ -186,7 +185,7 @@ TEST(LoopTest, ResumeRepeatsNothingFinished) {
   fs::remove(dir + "/result.json");
   {
     FakeChat none({});
-    const DesignResult resumed = Run(none, c, dir);
+    const DesignResult resumed = RunOn(none, c, dir);
     ASSERT_TRUE(resumed.ok()) << resumed.error;
     EXPECT_EQ(none.calls(), 0);
     EXPECT_EQ(resumed.llm_calls, 0);
@@ -201,7 +200,7 @@ TEST(LoopTest, ResumeRepeatsNothingFinished) {
   fs::remove(last + "/usage.json");
   {
     FakeChat one({testing::RefinedAnswer()});
-    const DesignResult resumed = Run(one, c, dir);
+    const DesignResult resumed = RunOn(one, c, dir);
     ASSERT_TRUE(resumed.ok()) << resumed.error;
     EXPECT_EQ(one.calls(), 1);
     EXPECT_EQ(resumed.trainings, 0);  // its training had finished and is reused
@@ -210,7 +209,7 @@ TEST(LoopTest, ResumeRepeatsNothingFinished) {
   // nothing left to do
   {
     FakeChat none({});
-    const DesignResult resumed = Run(none, c, dir);
+    const DesignResult resumed = RunOn(none, c, dir);
     EXPECT_EQ(none.calls(), 0);
     EXPECT_EQ(resumed.trainings, 0);
   }
@@ -219,7 +218,7 @@ TEST(LoopTest, ResumeRepeatsNothingFinished) {
 TEST(LoopTest, ModelFailureStopsWithTheSessionSaved) {
   const std::string dir = testing::FreshDir("failure");
   FakeChat chat({testing::BrokenAnswer()});
-  const DesignResult r = Run(chat, testing::TinyConfig(), dir);
+  const DesignResult r = RunOn(chat, testing::TinyConfig(), dir);
   EXPECT_FALSE(r.ok());
   EXPECT_EQ(r.stop_reason, "error");
   EXPECT_NE(r.error.find("no scripted answer left"), std::string::npos);
@@ -242,7 +241,7 @@ TEST(LoopTest, ApiKeyNeverReachesTheSession) {
   DesignConfig c = testing::TinyConfig();
   c.llm_key_env = "REWARDC_DESIGN_TEST_KEY";
   FakeChat chat({testing::BrokenAnswer(), testing::GoodAnswer()}, "REWARDC_DESIGN_TEST_KEY");
-  const DesignResult r = Run(chat, c, dir);
+  const DesignResult r = RunOn(chat, c, dir);
   ASSERT_TRUE(r.ok()) << r.error;
   ExpectNoSecretOrTempFile(dir, secret);
   EXPECT_EQ(ReadJson(dir + "/session.json")["llm_key_env"], "REWARDC_DESIGN_TEST_KEY");
@@ -269,7 +268,7 @@ TEST(LoopTest, OpenAiClientThroughTheLoopbackServer) {
   c.llm = "openai:fake-model";
   c.llm_description = client.Describe();
   c.llm_key_env = options.api_key_env;
-  const DesignResult r = Run(client, c, dir);
+  const DesignResult r = RunOn(client, c, dir);
   ASSERT_TRUE(r.ok()) << r.error;
   ASSERT_EQ(server.request_count(), 2);
   EXPECT_EQ(server.requests()[0].Header("Authorization").value_or(""), "Bearer " + secret);

@@ -119,7 +119,10 @@ TEST(ShippedTasks, EveryTaskLoadsWithoutErrors) {
     EXPECT_TRUE(fs::is_regular_file(spec.manual_reward)) << spec.manual_reward;
     EXPECT_GE(spec.goals.size(), 2u);
     EXPECT_GE(spec.metrics.size(), 5u);
-    EXPECT_TRUE(spec.ppo.empty()) << "[ppo] is filled by rl/, not by the task author";
+    // [ppo] holds the tuned PPO settings where a simulator exists (rl/train_task.h checks them)
+    if (spec.robot != "quadcopter") {
+      EXPECT_TRUE(spec.ppo.empty()) << "no simulator, so no tuned settings yet";
+    }
     EXPECT_TRUE(spec.env.count("control_hz")) << "sim/ needs the control rate";
     EXPECT_TRUE(spec.env.count("episode_seconds")) << "sim/ needs the episode length";
   }
