@@ -61,6 +61,7 @@ add_subdirectory(compiler)
 add_subdirectory(sim)
 add_subdirectory(rl)
 add_subdirectory(eval)
+add_subdirectory(tuner)
 add_subdirectory(design)
 add_subdirectory(cli)
 

@@ -10,8 +10,7 @@
 #include "cli/commands.h"
 #include "cli/io.h"
 #include "cli/task_env.h"
-#include "compiler/lower.h"
-#include "compiler/spec.h"
+#include "design/assess.h"
 #include "eval/evaluate.h"
 #include "eval/report.h"
 #include "rl/train_report.h"
@@ -47,9 +46,11 @@ int RunEval(const EvalArgs& a) {
     std::cerr << "rewardc: " << error << "\n";
     return kExitUsage;
   }
-  const compiler::CompiledSpec spec = compiler::CompileSpec(task, env->layout());
-  if (!spec.ok()) {
-    std::cerr << spec.errors << "rewardc: the task's success spec or metrics do not compile\n";
+  std::vector<eval::EvalGoal> goals;
+  std::vector<eval::EvalMetric> metrics;
+  error = design::CompileEvalSpec(task, env->layout(), &goals, &metrics);
+  if (!error.empty()) {
+    std::cerr << "rewardc: " << error << "\n";
     return kExitUsage;
   }
   eval::PolicyFn policy;
@@ -81,16 +82,6 @@ int RunEval(const EvalArgs& a) {
     summary = std::move(s);
   }
 
-  std::vector<eval::EvalGoal> goals;
-  for (const compiler::CompiledGoal& g : spec.goals) {
-    eval::EvalGoal goal;
-    goal.name = g.name;
-    goal.formula = g.formula;
-    for (const auto& s : g.signals) goal.signals.push_back(s);
-    goals.push_back(std::move(goal));
-  }
-  std::vector<eval::EvalMetric> metrics;
-  for (const compiler::CompiledMetric& m : spec.metrics) metrics.push_back(eval::EvalMetric{m.name, m.value, m.aggregate});
   eval::EvalOptions options;
   options.task = task.id;
   options.trials = a.trials;

@@ -16,7 +16,7 @@
 #include "cli/task_env.h"
 #include "compiler/lower.h"
 #include "compiler/render.h"
-#include "compiler/spec.h"
+#include "design/assess.h"
 #include "eval/evaluate.h"
 #include "rl/policy_file.h"
 #include "rl/ppo.h"
@@ -108,16 +108,11 @@ int RunTrain(const TrainArgs& a) {
     return kExitUsage;
   }
   // quick evaluations during training, on their own env and seeds
-  const compiler::CompiledSpec spec = compiler::CompileSpec(task, env->layout());
-  if (!spec.ok()) {
-    std::cerr << spec.errors << "rewardc: the task's success spec does not compile\n";
-    return kExitUsage;
-  }
   std::vector<eval::EvalGoal> goals;
-  for (const compiler::CompiledGoal& g : spec.goals) {
-    eval::EvalGoal goal{g.name, g.formula, {}};
-    for (const auto& s : g.signals) goal.signals.push_back(s);
-    goals.push_back(std::move(goal));
+  error = design::CompileEvalSpec(task, env->layout(), &goals, nullptr);
+  if (!error.empty()) {
+    std::cerr << "rewardc: " << error << "\n";
+    return kExitUsage;
   }
   std::unique_ptr<sim::VecEnv> eval_env = MakeTaskEnv(task, a.eval_trials, 1, &error);
   std::error_code ec;

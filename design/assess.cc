@@ -42,17 +42,10 @@ std::string EvaluatePolicy(const tasks::TaskSpec& task, const rl::Policy& policy
   std::unique_ptr<sim::VecEnv> env =
       make_env(task, std::min(options.eval_trials, 100), options.threads, &error);
   if (!env) return error;
-  const compiler::CompiledSpec spec = compiler::CompileSpec(task, env->layout());
-  if (!spec.ok()) return "the task's success spec or metrics do not compile:\n" + spec.errors;
   std::vector<eval::EvalGoal> goals;
-  for (const compiler::CompiledGoal& g : spec.goals) {
-    eval::EvalGoal goal{g.name, g.formula, {}};
-    for (const auto& s : g.signals) goal.signals.push_back(s);
-    goals.push_back(std::move(goal));
-  }
   std::vector<eval::EvalMetric> metrics;
-  for (const compiler::CompiledMetric& m : spec.metrics)
-    metrics.push_back(eval::EvalMetric{m.name, m.value, m.aggregate});
+  error = CompileEvalSpec(task, env->layout(), &goals, &metrics);
+  if (!error.empty()) return error;
   eval::EvalOptions eval_options;
   eval_options.task = task.id;
   eval_options.trials = options.eval_trials;
@@ -60,6 +53,23 @@ std::string EvaluatePolicy(const tasks::TaskSpec& task, const rl::Policy& policy
   error = eval::Evaluate(*env, eval::PolicyFromRl(std::make_shared<rl::Policy>(policy)), goals,
                          metrics, eval_options, out);
   return error.empty() ? "" : "evaluation failed: " + error;
+}
+
+std::string CompileEvalSpec(const tasks::TaskSpec& task, const runtime::ObsLayout& layout,
+                            std::vector<eval::EvalGoal>* goals, std::vector<eval::EvalMetric>* metrics) {
+  const compiler::CompiledSpec spec = compiler::CompileSpec(task, layout);
+  if (!spec.ok()) return "the task's success spec or metrics do not compile:\n" + spec.errors;
+  goals->clear();
+  for (const compiler::CompiledGoal& g : spec.goals) {
+    eval::EvalGoal goal{g.name, g.formula, {}};
+    for (const auto& sig : g.signals) goal.signals.push_back(sig);
+    goals->push_back(std::move(goal));
+  }
+  if (metrics != nullptr) {
+    metrics->clear();
+    for (const compiler::CompiledMetric& m : spec.metrics) metrics->push_back(eval::EvalMetric{m.name, m.value, m.aggregate});
+  }
+  return "";
 }
 
 double MeanRobustness(const eval::EvalReport& report) {

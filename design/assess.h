@@ -44,6 +44,12 @@ struct Training {
   int64_t planned_steps = 0;
 };
 
+// The task's STL goals and metrics as the evaluator takes them, compiled for
+// the env's observation layout. Returns an error message (the rendered
+// diagnostics), empty on success.
+std::string CompileEvalSpec(const tasks::TaskSpec& task, const runtime::ObsLayout& layout,
+                            std::vector<eval::EvalGoal>* goals, std::vector<eval::EvalMetric>* metrics);
+
 // Trains a policy on reward. Returns an error message, empty on success.
 std::string TrainReward(const tasks::TaskSpec& task, runtime::RewardFunction& reward,
                         const AssessOptions& options, const EnvFactory& make_env, Training* out);

@@ -11,7 +11,7 @@ function(rewardc_add_test name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 endfunction()
 
-foreach(dir runtime tasks grammar compiler sim rl eval cli llm design)
+foreach(dir runtime tasks grammar compiler sim rl eval cli llm tuner design)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})
   endif()

@@ -1,0 +1,88 @@
+// Derivative-free box-constrained minimisation, behind one algorithm option.
+//
+// Consumes: a function of n variables, a start point and a box. Produces: a
+// SearchSummary with the best point seen, how many evaluations ran and why
+// the search stopped. NLopt does the work; this file's .cc is the only one
+// that includes it, and every exception NLopt can throw comes back as a
+// termination reason, never as an exception.
+//
+// Evaluations run one after another: each of ours is a PPO training that
+// already uses both cores, so a parallel batch (as CRS2 or ESCH would allow)
+// would only share the same two cores.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+namespace rewardc::tuner {
+
+enum class Algorithm {
+  kBobyqa,  // local, quadratic models in a trust region (Powell); the default
+  kSbplx,   // local, Nelder-Mead on subspaces (Rowan's Subplex)
+  kCobyla,  // local, linear models in a trust region (Powell)
+  kCrs2,    // global, controlled random search with local mutation (Kaelo and Ali)
+  kEsch,    // global, an evolutionary strategy (da Silva Santos et al.)
+};
+
+// "bobyqa" | "sbplx" | "cobyla" | "crs2" | "esch"
+std::string ToString(Algorithm a);
+// False for an unknown name.
+bool ParseAlgorithm(const std::string& name, Algorithm* out);
+
+enum class Termination {
+  kMaxEvaluations,    // the evaluation budget is spent
+  kMaxTime,           // the wall-time budget is spent
+  kStoppedByCaller,   // the function asked to stop (for example: the target was reached)
+  kConverged,         // NLopt's tolerances on x or f were met
+  kRoundoffLimited,   // NLopt: roundoff errors stopped progress (the best point is still valid)
+  kForcedStop,        // NLopt stopped for a reason of its own
+  kInvalidArgument,   // NLopt rejected the problem (bounds, dimension, algorithm)
+  kOutOfMemory,       // std::bad_alloc inside NLopt
+  kFailure,           // any other NLopt failure (std::runtime_error)
+};
+
+// "max_evaluations", "max_time", "stopped_by_caller", "converged", ...
+std::string ToString(Termination t);
+// True when the best point is a normal result (budget, convergence, a stop
+// the caller asked for, or roundoff); false for errors.
+bool IsUsable(Termination t);
+
+struct SearchOptions {
+  Algorithm algorithm = Algorithm::kBobyqa;
+  int max_evaluations = 40;         // NLopt maxeval; at least 1
+  double max_seconds = 0.0;         // NLopt maxtime; 0: no limit
+  double initial_step = 0.25;       // first step, as a fraction of each variable's range
+  double x_tolerance = 1e-3;        // absolute, in the variables' own units
+  double failure_value = 1e3;       // what a thrown or non-finite evaluation counts as
+  uint64_t seed = 1;                // NLopt's generator (CRS2, ESCH); fixed so runs repeat
+  int population = 0;               // CRS2 / ESCH population; 0: NLopt's default
+
+  // An error message for the first bad field, empty when valid.
+  std::string Validate() const;
+};
+
+// The function to minimise. Set *stop to end the search after this
+// evaluation. It may throw (std::exception); that evaluation then counts as
+// failure_value and the search goes on.
+using SearchFunction = std::function<double(const std::vector<double>& x, bool* stop)>;
+
+struct SearchSummary {
+  Termination termination = Termination::kFailure;
+  std::string message;          // one line, NLopt's words where it gave any
+  std::vector<double> best_x;   // the best point evaluated (x0 when none was)
+  double best_value = 0.0;      // f(best_x); +inf when nothing was evaluated
+  int evaluations = 0;          // calls of the function
+  int failed_evaluations = 0;   // of those, thrown or non-finite
+  double wall_seconds = 0.0;
+
+  bool ok() const { return IsUsable(termination); }
+};
+
+// Minimises f over lower <= x <= upper from x0 (clamped into the box).
+// Options are validated first (an invalid set gives kInvalidArgument).
+SearchSummary Minimize(const SearchFunction& f, const std::vector<double>& x0, const std::vector<double>& lower,
+                       const std::vector<double>& upper, const SearchOptions& options);
+
+}  // namespace rewardc::tuner
