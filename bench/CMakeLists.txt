@@ -14,7 +14,7 @@ target_link_libraries(sim_bench PRIVATE rewardc_sim fmt::fmt nlohmann_json::nloh
 # ppo_bench: PPO samples per second and where the time goes (pendulum).
 add_executable(ppo_bench ppo_bench.cc)
 rewardc_target_defaults(ppo_bench)
-target_link_libraries(ppo_bench PRIVATE rewardc_rl fmt::fmt nlohmann_json::nlohmann_json)
+target_link_libraries(ppo_bench PRIVATE rewardc_rl rewardc_compiler rewardc_sim fmt::fmt nlohmann_json::nlohmann_json)
 
 # pendulum_reproduce: the pendulum learning check run by scripts/reproduce-pendulum.
 add_executable(pendulum_reproduce pendulum_reproduce.cc)

@@ -8,12 +8,16 @@
 
 #include <cstdlib>
 #include <fstream>
+#include <iterator>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
+#include "compiler/lower.h"
 #include "rl/ppo.h"
+#include "rl/train_task.h"
 #include "sim/pendulum.h"
+#include "sim/quadcopter_env.h"
 
 namespace {
 
@@ -83,6 +87,59 @@ int main(int argc, char** argv) {
                    {"mini_batches", r.mini_batches},
                    {"hidden", {r.hidden, r.hidden}},
                    {"threads", r.threads},
+                   {"params", result.policy.model.num_params()},
+                   {"steps", s.total_steps},
+                   {"samples_per_second", s.steps_per_second},
+                   {"seconds",
+                    {{"total", total},
+                     {"env_step", t.env_step},
+                     {"reward", t.reward},
+                     {"forward", t.forward},
+                     {"update", t.update}}}});
+  }
+  // the quadcopter with its task's [ppo] settings (64-64) and the compiled manual reward
+  rewardc::tasks::LoadResult task = rewardc::tasks::LoadTask("quadcopter/hovering");
+  if (!task.spec) {
+    fmt::print(stderr, "cannot load quadcopter/hovering\n");
+    return 1;
+  }
+  const std::string manual = [&] {
+    std::ifstream in(task.spec->manual_reward);
+    return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  }();
+  for (int threads : {1, 2}) {
+    rewardc::rl::PpoConfigResult settings = rewardc::rl::ReadPpoConfig(*task.spec);
+    if (!settings.ok()) {
+      fmt::print(stderr, "{}\n", settings.error);
+      return 1;
+    }
+    rewardc::rl::PpoConfig c = settings.settings.config;
+    c.total_steps = steps;
+    c.num_threads = threads;
+    std::vector<std::string> errors;
+    auto env = rewardc::sim::MakeQuadcopterEnv(*task.spec, {settings.settings.num_envs, threads}, &errors);
+    rewardc::compiler::Compiled reward = rewardc::compiler::Compile("hovering_manual.py", manual, *task.spec);
+    if (!env || !reward.program) {
+      fmt::print(stderr, "cannot build the hovering env or reward\n");
+      return 1;
+    }
+    rewardc::rl::Rng rng(1);
+    const rewardc::rl::TrainResult result = rewardc::rl::Train(*env, *reward.program, c, rng);
+    if (!result.ok()) {
+      fmt::print(stderr, "quadcopter: {}\n", result.error);
+      return 1;
+    }
+    const rewardc::rl::TrainSummary& s = result.summary;
+    const rewardc::rl::TrainTimings& t = s.timings;
+    const double total = s.wall_time_seconds;
+    const auto pct = [&](double x) { return 100.0 * x / total; };
+    const std::string name = fmt::format("quadcopter hovering, {} thr", threads);
+    fmt::print("{:<26} {:>6} {:>4} {:>7} {:>12.0f} {:>7.1f} {:>7.1f} {:>7.1f} {:>7.1f}\n", name,
+               settings.settings.num_envs, threads, result.policy.model.num_params(), s.steps_per_second,
+               pct(t.env_step), pct(t.reward), pct(t.forward), pct(t.update));
+    out.push_back({{"config", name},
+                   {"envs", settings.settings.num_envs},
+                   {"threads", threads},
                    {"params", result.policy.model.num_params()},
                    {"steps", s.total_steps},
                    {"samples_per_second", s.steps_per_second},

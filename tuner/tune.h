@@ -8,9 +8,12 @@
 // The tuner knows nothing of training: the Objective does it (cli/tune.cc and
 // design/ build one from design/assess.h). The score the search maximises is
 //   objective = success_rate + robustness_weight * tanh(mean robustness)
-// with robustness_weight 0.01 by default: success moves in steps of 1 / n
-// trials, so the bounded robustness term only breaks ties between points
-// with the same success rate, and gives the search a slope where success is
+// with robustness_weight 0.004 by default. Success moves in steps of 1 / n
+// trials; tanh keeps the robustness term inside (-w, w), and 2 w = 0.008 is
+// less than one step for n <= 100 (the example, 0.01, is not: a
+// 0.51 with very bad robustness would lose to a 0.50 with good robustness).
+// So one more successful trial always wins, the term only orders points with
+// the same success rate, and it gives the search a slope where success is
 // flat (all 0 % or all 100 %). A failed evaluation (training error, NaN
 // rewards) scores kFailedObjective, below any real score.
 //
@@ -33,7 +36,7 @@
 
 namespace rewardc::tuner {
 
-// What a failed evaluation scores: below the worst real one (0 + 0.01 * -1).
+// What a failed evaluation scores: below the worst real one (0 - robustness_weight).
 inline constexpr double kFailedObjective = -1.0;
 
 // The seeds of one evaluation.
@@ -58,7 +61,7 @@ struct TuneOptions {
   SearchOptions search;              // algorithm and budgets (evaluations, seconds)
   Seeds search_seeds{1, 0};          // every search evaluation
   Seeds heldout_seeds{7, 500'000};   // the final comparison: other training and initial states
-  double robustness_weight = 0.01;   // see the file comment; in [0, 0.5)
+  double robustness_weight = 0.004;  // see the file comment; in [0, 0.5)
   double stop_success_rate = 1.0;    // stop the search once an evaluation reaches it (> 1: never)
   bool heldout = true;               // run the held-out comparison
 

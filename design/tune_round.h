@@ -1,0 +1,76 @@
+// Tuning a compiled reward with design/assess.h as the objective: what
+// `rewardc tune` runs, and what `rewardc design --tune` runs on each round.
+//
+// Consumes: a task, a compiled program with its source, TuneConfig, the
+// assessment settings and an env factory. Produces: a tuner::TuneSummary and,
+// in a folder, tuned.py (the source with the changed literals rewritten),
+// tune.json and history.csv; and the paragraph the model is shown about it.
+#pragma once
+
+#include <functional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "compiler/source.h"
+#include "design/assess.h"
+#include "runtime/program.h"
+#include "tasks/task_spec.h"
+#include "tuner/params.h"
+#include "tuner/tune.h"
+
+namespace rewardc::design {
+
+// How a reward is tuned; in DesignConfig as `tune` (session.json's "tune").
+struct TuneConfig {
+  bool enabled = false;              // design loop only: tune each round's reward
+  std::string algorithm = "bobyqa";  // bobyqa | sbplx | cobyla | crs2 | esch
+  int budget = 40;                   // evaluations (trainings) of the search, the untuned one included
+  double time_budget = 0.0;          // seconds for the search; 0: no limit
+  int64_t steps = 0;                 // env steps per training (0: the assessment's)
+  int trials = 0;                    // trials per evaluation (0: the assessment's eval_trials)
+  std::vector<std::string> params;   // explicit parameters (name or line:col); empty: the weights
+  std::vector<std::string> roles = {"weight"};
+
+  nlohmann::json ToJson() const;
+  // Reads what ToJson wrote (missing keys keep their defaults).
+  static TuneConfig FromJson(const nlohmann::json& j);
+};
+
+// One progress line per evaluation; may be empty.
+using TuneLogFn = std::function<void(const std::string& line)>;
+
+// The objective: set the program's parameters, train with AssessOptions
+// (steps and seeds from the call), evaluate. Non-finite rewards (counted by
+// the program under NonFinitePolicy::kFail, or by the trainer) fail the
+// evaluation. The program must outlive the objective.
+tuner::Objective MakeTuneObjective(const tasks::TaskSpec& task, runtime::Program& program,
+                                   const std::vector<tuner::TunableParam>& params,
+                                   const AssessOptions& assess, const EnvFactory& make_env,
+                                   const TuneLogFn& log = {});
+
+struct TuneRun {
+  std::string error;  // options or selection; empty when the search ran
+  std::vector<tuner::TunableParam> params;
+  tuner::TuneSummary summary;
+  std::string tuned_text;  // the source with the tuned literals
+  nlohmann::json json;     // what tune.json holds
+};
+
+// Selects the parameters, tunes them and rewrites the source. The program's
+// parameters are reset afterwards.
+TuneRun TuneProgram(const tasks::TaskSpec& task, runtime::Program& program,
+                    const compiler::SourceFile& source, const TuneConfig& config,
+                    const AssessOptions& assess, const EnvFactory& make_env,
+                    const TuneLogFn& log = {});
+
+// Writes tuned.py, tune.json and history.csv into folder (atomically).
+// Returns an error message.
+std::string WriteTuneRun(const TuneRun& run, const std::string& folder);
+
+// The paragraph for the model: which constants the tuner changed and what
+// that did on held-out seeds, from a tune.json.
+std::string TuneFeedback(const nlohmann::json& tune_json);
+
+}  // namespace rewardc::design
