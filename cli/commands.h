@@ -20,5 +20,6 @@ void AddCompile(CLI::App& app, Runner* run);  // also params and reward
 void AddEval(CLI::App& app, Runner* run);
 void AddTrain(CLI::App& app, Runner* run);
 void AddDesign(CLI::App& app, Runner* run);
+void AddTune(CLI::App& app, Runner* run);
 
 }  // namespace rewardc::cli

@@ -187,6 +187,14 @@ void AddDesign(CLI::App& app, Runner* run) {
   cmd->add_option("--out,-o", a->out, "session folder to create");
   cmd->add_option("--resume", a->resume, "continue the session in this folder");
   cmd->add_flag("--quiet,-q", a->quiet, "no progress lines");
+  // --tune: each round's reward is tuned (tuner/) before its feedback is written
+  cmd->add_flag("--tune", c.tune.enabled, "tune each round's weights before writing its feedback");
+  cmd->add_option("--tune-algorithm", c.tune.algorithm, "bobyqa | sbplx | cobyla | crs2 | esch")
+      ->check(CLI::IsMember({"bobyqa", "sbplx", "cobyla", "crs2", "esch"}));
+  cmd->add_option("--tune-budget", c.tune.budget, "trainings per tuning, the untuned one included")
+      ->check(CLI::Range(1, 10000));
+  cmd->add_option("--tune-time-budget", c.tune.time_budget, "seconds per tuning (0: no limit)");
+  cmd->add_option("--tune-steps", c.tune.steps, "env steps per tuning training (default: --steps)");
   // options a replay may take from its recording; long names match session.json keys
   a->tunables = {
       cmd->add_option("--iterations", c.iterations,

@@ -16,17 +16,6 @@
 namespace rewardc::cli {
 namespace {
 
-const char* Prefix(compiler::Library m) {
-  switch (m) {
-    case compiler::Library::kNumpy: return "np.";
-    case compiler::Library::kTorch: return "torch.";
-    case compiler::Library::kMath: return "math.";
-    case compiler::Library::kMethod: return "x.";
-    case compiler::Library::kBuiltins: return "";
-  }
-  return "";
-}
-
 int RunTasks(const std::string& id, const std::string& format) {
   std::vector<std::string> ids = id.empty() ? tasks::ListTaskIds() : std::vector<std::string>{id};
   nlohmann::json out = nlohmann::json::array();
@@ -76,7 +65,7 @@ int RunBuiltins(const std::string& module, const std::string& format) {
     const std::string m = compiler::ModuleName(b.library);
     if (!module.empty() && module != m) continue;
     groups[m].push_back(&b);
-    out.push_back({{"module", m}, {"name", std::string(Prefix(b.library)) + b.name}, {"signature", b.signature},
+    out.push_back({{"module", m}, {"name", std::string(compiler::LibraryPrefix(b.library)) + b.name}, {"signature", b.signature},
                    {"keywords", b.keywords}, {"doc", b.doc},
                    {"min_args", b.min_args}, {"max_args", b.max_args}});
   }

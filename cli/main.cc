@@ -20,6 +20,7 @@ int main(int argc, char** argv) {
   rewardc::cli::AddEval(app, &run);
   rewardc::cli::AddTrain(app, &run);
   rewardc::cli::AddDesign(app, &run);
+  rewardc::cli::AddTune(app, &run);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

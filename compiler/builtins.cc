@@ -200,11 +200,7 @@ std::vector<Builtin> MakeTable() {
   for (Builtin& b : t) {
     if (b.signature[0] != '\0') continue;
     static std::deque<std::string> storage;  // stable addresses: keeps the text alive with the table
-    std::string prefix = b.library == M::kNumpy   ? "np."
-                         : b.library == M::kTorch ? "torch."
-                         : b.library == M::kMath  ? "math."
-                         : b.library == M::kMethod ? "x."
-                                                  : "";
+    const std::string prefix = LibraryPrefix(b.library);
     std::string args;
     if (b.rule == R::kConstant) {
       storage.push_back(prefix + b.name);
@@ -259,6 +255,17 @@ const char* ModuleName(Library module) {
     case Library::kMethod: return "method";
   }
   return "?";
+}
+
+const char* LibraryPrefix(Library library) {
+  switch (library) {
+    case Library::kNumpy: return "np.";
+    case Library::kTorch: return "torch.";
+    case Library::kMath: return "math.";
+    case Library::kMethod: return "x.";
+    case Library::kBuiltins: return "";
+  }
+  return "";
 }
 
 bool IsSubmodule(Library module, std::string_view prefix) {

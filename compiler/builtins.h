@@ -81,6 +81,8 @@ std::vector<std::string> BuiltinNames(Library module);
 // "numpy" / "torch" / "math" -> Module; false for anything else.
 bool ModuleFromName(std::string_view name, Library* out);
 const char* ModuleName(Library module);  // "numpy", "torch", "math", "builtins", "method"
+// How a library's functions are written in a reward: "np.", "torch.", "math.", "x." (methods), "".
+const char* LibraryPrefix(Library library);
 // Whether `prefix` names a submodule ("linalg" in numpy).
 bool IsSubmodule(Library module, std::string_view prefix);
 

@@ -12,6 +12,7 @@
 #include "compiler/render.h"
 #include "design/files.h"
 #include "design/prompt.h"
+#include "design/tune_round.h"
 #include "eval/report.h"
 #include "rl/policy_file.h"
 
@@ -128,7 +129,8 @@ struct Loop {
 
   // Trains (or reloads) and evaluates (or reloads) a compiled reward.
   // Returns false (with result.error set) on failures that stop the loop.
-  bool Assess(runtime::Program& program, const fs::path& folder, RoundRecord* r) {
+  bool Assess(runtime::Program& program, const compiler::SourceFile& source, const fs::path& folder,
+              RoundRecord* r) {
     const std::string policy_path = (folder / "policy.bin").string();
     const std::string summary_path = (folder / "summary.json").string();
     rl::Policy policy;
@@ -184,6 +186,7 @@ struct Loop {
       r->eval_seconds = SecondsSince(start);
       eval_json = eval::ToJson(report);
       feedback = eval::RenderFeedback(report, task, &summary);
+      if (config.tune.enabled && !Tune(program, source, folder, r, &*feedback)) return false;
       // feedback.txt last: with eval.json it marks the evaluation as done
       error = WriteJson(eval_path, eval_json);
       if (error.empty()) error = WriteFileAtomic(feedback_path, *feedback);
@@ -195,6 +198,33 @@ struct Loop {
     r->evaluated = true;
     ScoresFromEvalJson(eval_json, &r->success_rate, &r->robustness);
     r->verdict = eval_json.value("verdict", "bad");
+    return true;
+  }
+
+  // `--tune`: tunes the round's reward (or reads tune.json when it is there)
+  // and adds what the tuner changed to the feedback. Returns false (with
+  // result.error set) on a failure to write; a reward the tuner cannot work
+  // on (no weights, say) only gets a note.
+  bool Tune(runtime::Program& program, const compiler::SourceFile& source, const fs::path& folder,
+            RoundRecord* r, std::string* feedback) {
+    const std::string tune_path = (folder / "tune.json").string();
+    nlohmann::json tune_json = ReadJson(tune_path);
+    if (tune_json.is_discarded()) {
+      Log(fmt::format("round {} ({}): tuning ...", r->round, r->kind));
+      const TuneRun run = TuneProgram(task, program, source, config.tune, config.assess, make_env, log);
+      if (!run.error.empty()) {
+        Log(fmt::format("round {} ({}): not tuned: {}", r->round, r->kind, run.error));
+        return true;
+      }
+      result.trainings += run.summary.evaluations() + (run.summary.incumbent > 0 ? 2 : 1);
+      const std::string error = WriteTuneRun(run, folder.string());
+      if (!error.empty()) {
+        result.error = error;
+        return false;
+      }
+      tune_json = run.json;
+    }
+    *feedback += TuneFeedback(tune_json);
     return true;
   }
 
@@ -245,7 +275,7 @@ struct Loop {
       if (no_code) r->reward.clear();
     } else {
       r->compiled = true;
-      if (!Assess(*compiled.program, folder, r)) return false;
+      if (!Assess(*compiled.program, *fe.source, folder, r)) return false;
       r->message = fmt::format("compiled{}; success {:.0f}% ({})",
                                r->warnings > 0 ? " with " + compiler::Summary(0, r->warnings) : "",
                                100 * r->success_rate, r->verdict);

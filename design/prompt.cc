@@ -23,23 +23,6 @@ std::string ShapeWords(const tasks::Observable& obs) {
   return fmt::format("vector of {}", obs.dim);
 }
 
-// How a module's functions are written in a reward.
-std::string ModulePrefix(compiler::Library library) {
-  switch (library) {
-    case compiler::Library::kNumpy:
-      return "np.";
-    case compiler::Library::kTorch:
-      return "torch.";
-    case compiler::Library::kMath:
-      return "math.";
-    case compiler::Library::kMethod:
-      return "x.";
-    case compiler::Library::kBuiltins:
-      return "";
-  }
-  return "";
-}
-
 std::string ModuleLabel(compiler::Library library) {
   switch (library) {
     case compiler::Library::kNumpy:
@@ -80,7 +63,7 @@ std::string BuiltinSummary() {
   for (const compiler::Builtin& b : compiler::AllBuiltins()) {
     if (!lines.contains(b.library)) order.push_back(b.library);
     std::string& line = lines[b.library];
-    const std::string name = ModulePrefix(b.library) + b.name;
+    const std::string name = std::string(compiler::LibraryPrefix(b.library)) + b.name;
     const bool constant = b.rule == compiler::ShapeRule::kConstant;
     line += (line.empty() ? "" : ", ") + name + (constant ? "" : "()");
   }

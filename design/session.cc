@@ -13,7 +13,7 @@ namespace rewardc::design {
 namespace fs = std::filesystem;
 
 nlohmann::json ToJson(const DesignConfig& c) {
-  return {
+  nlohmann::json j = {
       {"task", c.task},
       {"llm", c.llm},
       {"llm_description", c.llm_description},
@@ -32,6 +32,8 @@ nlohmann::json ToJson(const DesignConfig& c) {
       {"eval_trials", c.assess.eval_trials},
       {"eval_seed", c.assess.eval_seed},
   };
+  if (c.tune.enabled) j["tune"] = c.tune.ToJson();  // absent for untuned sessions, as before
+  return j;
 }
 
 std::string FromJson(const nlohmann::json& j, DesignConfig* out) {
@@ -55,6 +57,7 @@ std::string FromJson(const nlohmann::json& j, DesignConfig* out) {
     c.assess.threads = j.value("threads", c.assess.threads);
     c.assess.eval_trials = j.value("eval_trials", c.assess.eval_trials);
     c.assess.eval_seed = j.value("eval_seed", c.assess.eval_seed);
+    if (j.contains("tune")) c.tune = TuneConfig::FromJson(j["tune"]);
     if (c.task.empty()) return "session.json names no task";
     *out = std::move(c);
   } catch (const nlohmann::json::exception& e) {

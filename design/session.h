@@ -31,6 +31,7 @@
 #include <nlohmann/json.hpp>
 
 #include "design/assess.h"
+#include "design/tune_round.h"
 #include "llm/chat.h"
 
 namespace rewardc::design {
@@ -50,6 +51,7 @@ struct DesignConfig {
   int max_tokens = 2048;        // answer length limit of every request
   uint64_t llm_seed = 1;        // request r is sent with seed llm_seed + r (where supported)
   AssessOptions assess;         // training and evaluation
+  TuneConfig tune;              // `--tune`: tune each round's reward before its feedback is written
 };
 
 nlohmann::json ToJson(const DesignConfig& config);

@@ -1,5 +1,6 @@
 #include "design/tune_round.h"
 
+#include <algorithm>
 #include <filesystem>
 
 #include <fmt/format.h>
@@ -45,8 +46,10 @@ tuner::Objective MakeTuneObjective(const tasks::TaskSpec& task, runtime::Program
     options.train_seed = seeds.train_seed;
     options.eval_seed = seeds.eval_seed;
     Training training;
+    const int64_t before = program.non_finite().cumulative;  // cumulative over the program's life
     out.error = TrainReward(task, program, options, make_env, &training);
-    const int64_t nonfinite = std::max(training.summary.nonfinite_rewards, program.non_finite().cumulative);
+    const int64_t nonfinite =
+        std::max(training.summary.nonfinite_rewards, program.non_finite().cumulative - before);
     if (out.error.empty() && nonfinite > 0)
       out.error = fmt::format("{} non-finite rewards during training", nonfinite);
     eval::EvalReport report;

@@ -1,0 +1,116 @@
+// `rewardc tune --task T --reward FILE`: tunes a reward's weights (or the
+// parameters named) by training and evaluating it over and over under a
+// derivative-free search; writes tuned.py (the source with the changed
+// literals), tune.json and history.csv, and prints old -> new per parameter
+// and the held-out comparison of the untuned and tuned reward.
+#include <filesystem>
+#include <iostream>
+#include <string>
+#include <vector>
+
+#include <fmt/format.h>
+
+#include "cli/commands.h"
+#include "cli/io.h"
+#include "cli/task_env.h"
+#include "compiler/lower.h"
+#include "compiler/render.h"
+#include "design/tune_round.h"
+#include "tasks/task_spec.h"
+
+namespace rewardc::cli {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct TuneArgs {
+  std::string task;
+  std::string reward;
+  std::string out = "tune-out";
+  design::TuneConfig tune;
+  design::AssessOptions assess;
+  bool quiet = false;
+};
+
+int RunTune(TuneArgs a) {
+  tasks::LoadResult r = tasks::LoadTask(a.task);
+  if (!r.spec) {
+    for (const tasks::TaskError& e : r.errors) std::cerr << tasks::ToString(e) << "\n";
+    return kExitUsage;
+  }
+  const tasks::TaskSpec& task = *r.spec;
+  std::string error;
+  std::optional<std::string> text = ReadInput(a.reward, &error);
+  if (!text) {
+    std::cerr << "rewardc: " << error << "\n";
+    return kExitUsage;
+  }
+  compiler::Compiled compiled = compiler::Compile(a.reward == "-" ? "<stdin>" : a.reward, *text, task);
+  if (!compiled.program) {
+    std::cerr << compiler::RenderText(*compiled.front_end.source, compiled.front_end.sink.diagnostics());
+    std::cerr << "rewardc: the reward does not compile; nothing was tuned\n";
+    return kExitErrors;
+  }
+  std::error_code ec;
+  fs::create_directories(a.out, ec);
+  if (ec) {
+    std::cerr << "rewardc: cannot create `" << a.out << "`: " << ec.message() << "\n";
+    return kExitUsage;
+  }
+  design::TuneLogFn log;
+  if (!a.quiet) {
+    int n = 0;
+    log = [n](const std::string& line) mutable { std::cerr << fmt::format("eval {:>3}", ++n) << line << "\n"; };
+  }
+  const design::EnvFactory make_env = [](const tasks::TaskSpec& t, int num_envs, int threads, std::string* err) {
+    return MakeTaskEnv(t, num_envs, threads, err);
+  };
+  const design::TuneRun run =
+      design::TuneProgram(task, *compiled.program, *compiled.front_end.source, a.tune, a.assess, make_env, log);
+  if (!run.error.empty()) {
+    std::cerr << "rewardc: " << run.error << "\n";
+    return kExitUsage;
+  }
+  nlohmann::json j = run.json;
+  j["reward"] = a.reward;
+  design::TuneRun written = run;
+  written.json = j;
+  error = design::WriteTuneRun(written, a.out);
+  if (!error.empty()) {
+    std::cerr << "rewardc: " << error << "\n";
+    return kExitUsage;
+  }
+  std::cout << run.summary.BriefReport();
+  std::cout << fmt::format("wrote {}/tuned.py, tune.json, history.csv\n", a.out);
+  return run.summary.ok() ? kExitOk : kExitErrors;
+}
+
+}  // namespace
+
+void AddTune(CLI::App& app, Runner* run) {
+  auto a = std::make_shared<TuneArgs>();
+  a->assess.eval_trials = 100;
+  CLI::App* cmd = app.add_subcommand("tune", "tune a reward's weights: train, evaluate, search (NLopt)");
+  cmd->add_option("--task,-t", a->task, "task id or path to a task .toml")->required();
+  cmd->add_option("--reward,-r", a->reward, "reward source file; - for stdin")->required();
+  cmd->add_option("--params", a->tune.params,
+                  "parameters to tune, by name or line:col (default: the weights not fixed by the prompt)")
+      ->delimiter(',');
+  cmd->add_option("--roles", a->tune.roles, "roles tuned by default (weight, threshold, ...)")->delimiter(',');
+  cmd->add_option("--algorithm,-a", a->tune.algorithm, "search algorithm")
+      ->check(CLI::IsMember({"bobyqa", "sbplx", "cobyla", "crs2", "esch"}));
+  cmd->add_option("--budget,-n", a->tune.budget, "trainings of the search, the untuned one included")
+      ->check(CLI::Range(1, 10000));
+  cmd->add_option("--time-budget", a->tune.time_budget, "seconds for the search (0: no limit)")
+      ->check(CLI::Range(0.0, 1e7));
+  cmd->add_option("--steps", a->assess.steps, "env steps per training (default: the task's [ppo] total_steps)");
+  cmd->add_option("--trials", a->assess.eval_trials, "evaluation trials per training")->check(CLI::Range(1, 10000));
+  cmd->add_option("--seed,-s", a->assess.train_seed, "training seed of the search (held-out: seed + 1000)");
+  cmd->add_option("--eval-seed", a->assess.eval_seed, "seed of the search's initial states (held-out: + 500000)");
+  cmd->add_option("--threads", a->assess.threads, "threads (results do not depend on it)")->check(CLI::Range(1, 64));
+  cmd->add_option("--out,-o", a->out, "output folder (tuned.py, tune.json, history.csv)");
+  cmd->add_flag("--quiet,-q", a->quiet, "no progress lines");
+  cmd->callback([a, run] { *run = [a] { return RunTune(*a); }; });
+}
+
+}  // namespace rewardc::cli
