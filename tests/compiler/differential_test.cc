@@ -354,7 +354,8 @@ TEST(Differential, ShippedRewardsMatchPython) {
   }
   // every manual reward compiles and is compared
   EXPECT_EQ(not_compiled_by_kind.count("manual"), 0u);
-  EXPECT_GE(s.cases, 25);
+  // the 9 manual rewards and the clean golden files; with the paper corpus, 25 more
+  EXPECT_GE(s.cases, testing::SharedDir().empty() ? 20 : 45);
 }
 
 TEST(Differential, RandomProgramsMatchPython) {
