@@ -57,6 +57,31 @@ int main(int argc, char** argv) {
   fmt::print("{:<26} {:>6} {:>4} {:>7} {:>12} {:>7} {:>7} {:>7} {:>7}\n", "config", "envs", "thr",
              "params", "samples/s", "env%", "rew%", "fwd%", "upd%");
   nlohmann::json out = nlohmann::json::array();
+  // one table row and one JSON entry per configuration
+  const auto Report = [&](const std::string& name, int envs, int threads, const rewardc::rl::TrainResult& result,
+                          nlohmann::json extra) {
+    const rewardc::rl::TrainSummary& s = result.summary;
+    const rewardc::rl::TrainTimings& t = s.timings;
+    const double total = s.wall_time_seconds;
+    const auto pct = [&](double x) { return 100.0 * x / total; };
+    fmt::print("{:<26} {:>6} {:>4} {:>7} {:>12.0f} {:>7.1f} {:>7.1f} {:>7.1f} {:>7.1f}\n", name, envs, threads,
+               result.policy.model.num_params(), s.steps_per_second, pct(t.env_step), pct(t.reward),
+               pct(t.forward), pct(t.update));
+    nlohmann::json row = {{"config", name},
+                          {"envs", envs},
+                          {"threads", threads},
+                          {"params", result.policy.model.num_params()},
+                          {"steps", s.total_steps},
+                          {"samples_per_second", s.steps_per_second},
+                          {"seconds",
+                           {{"total", total},
+                            {"env_step", t.env_step},
+                            {"reward", t.reward},
+                            {"forward", t.forward},
+                            {"update", t.update}}}};
+    for (const auto& [k, v] : extra.items()) row[k] = v;
+    out.push_back(row);
+  };
   for (const Row& r : rows) {
     rewardc::sim::PendulumEnv env(rewardc::sim::PendulumOptions{.num_envs = r.envs});
     rewardc::sim::PendulumGymReward reward(env.layout());
@@ -73,29 +98,10 @@ int main(int argc, char** argv) {
       fmt::print(stderr, "{}: {}\n", r.name, result.error);
       return 1;
     }
-    const rewardc::rl::TrainSummary& s = result.summary;
-    const rewardc::rl::TrainTimings& t = s.timings;
-    const double total = s.wall_time_seconds;
-    const auto pct = [&](double x) { return 100.0 * x / total; };
-    fmt::print("{:<26} {:>6} {:>4} {:>7} {:>12.0f} {:>7.1f} {:>7.1f} {:>7.1f} {:>7.1f}\n", r.name,
-               r.envs, r.threads, result.policy.model.num_params(), s.steps_per_second,
-               pct(t.env_step), pct(t.reward), pct(t.forward), pct(t.update));
-    out.push_back({{"config", r.name},
-                   {"envs", r.envs},
-                   {"rollout_steps", r.rollout_steps},
-                   {"learning_epochs", r.epochs},
-                   {"mini_batches", r.mini_batches},
-                   {"hidden", {r.hidden, r.hidden}},
-                   {"threads", r.threads},
-                   {"params", result.policy.model.num_params()},
-                   {"steps", s.total_steps},
-                   {"samples_per_second", s.steps_per_second},
-                   {"seconds",
-                    {{"total", total},
-                     {"env_step", t.env_step},
-                     {"reward", t.reward},
-                     {"forward", t.forward},
-                     {"update", t.update}}}});
+    Report(r.name, r.envs, r.threads, result, {{"rollout_steps", r.rollout_steps},
+                                               {"learning_epochs", r.epochs},
+                                               {"mini_batches", r.mini_batches},
+                                               {"hidden", {r.hidden, r.hidden}}});
   }
   // the quadcopter with its task's [ppo] settings (64-64) and the compiled manual reward
   rewardc::tasks::LoadResult task = rewardc::tasks::LoadTask("quadcopter/hovering");
@@ -129,26 +135,7 @@ int main(int argc, char** argv) {
       fmt::print(stderr, "quadcopter: {}\n", result.error);
       return 1;
     }
-    const rewardc::rl::TrainSummary& s = result.summary;
-    const rewardc::rl::TrainTimings& t = s.timings;
-    const double total = s.wall_time_seconds;
-    const auto pct = [&](double x) { return 100.0 * x / total; };
-    const std::string name = fmt::format("quadcopter hovering, {} thr", threads);
-    fmt::print("{:<26} {:>6} {:>4} {:>7} {:>12.0f} {:>7.1f} {:>7.1f} {:>7.1f} {:>7.1f}\n", name,
-               settings.settings.num_envs, threads, result.policy.model.num_params(), s.steps_per_second,
-               pct(t.env_step), pct(t.reward), pct(t.forward), pct(t.update));
-    out.push_back({{"config", name},
-                   {"envs", settings.settings.num_envs},
-                   {"threads", threads},
-                   {"params", result.policy.model.num_params()},
-                   {"steps", s.total_steps},
-                   {"samples_per_second", s.steps_per_second},
-                   {"seconds",
-                    {{"total", total},
-                     {"env_step", t.env_step},
-                     {"reward", t.reward},
-                     {"forward", t.forward},
-                     {"update", t.update}}}});
+    Report(fmt::format("quadcopter hovering, {} thr", threads), settings.settings.num_envs, threads, result, {});
   }
   std::ofstream(json_path) << out.dump(2) << "\n";
   fmt::print("\nwrote {}\n", json_path);

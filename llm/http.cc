@@ -327,4 +327,25 @@ std::string ServerErrorText(std::string_view body) {
   return text;
 }
 
+ChatResult SendChat(const HttpRequest& http, const TransportOptions& transport, const RetryPolicy& retry,
+                    Jitter& jitter, const std::string& api_key,
+                    std::variant<ChatResponse, ChatError> (*parse)(std::string_view body)) {
+  PostOutcome outcome = PostWithRetries(http, transport, retry, jitter);
+  if (auto* error = std::get_if<ChatError>(&outcome.result)) {
+    error->message = Redact(std::move(error->message), api_key);
+    error->attempts = outcome.attempts;
+    return *error;
+  }
+  std::variant<ChatResponse, ChatError> parsed = parse(std::get<HttpResponse>(outcome.result).body);
+  if (auto* error = std::get_if<ChatError>(&parsed)) {
+    error->message = Redact(fmt::format("{} from {}", error->message, http.url), api_key);
+    error->attempts = outcome.attempts;
+    return *error;
+  }
+  ChatResponse response = std::get<ChatResponse>(std::move(parsed));
+  response.attempts = outcome.attempts;
+  response.seconds = outcome.seconds;
+  return response;
+}
+
 }  // namespace rewardc::llm

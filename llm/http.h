@@ -99,6 +99,12 @@ std::variant<HttpResponse, ChatError> PostOnce(const HttpRequest& request,
 PostOutcome PostWithRetries(const HttpRequest& request, const TransportOptions& transport,
                             const RetryPolicy& retry, Jitter& jitter);
 
+// One chat call: `http` sent with retries, the body read by `parse`. Errors
+// carry the attempt count, and neither they nor anything else carry the key.
+ChatResult SendChat(const HttpRequest& http, const TransportOptions& transport, const RetryPolicy& retry,
+                    Jitter& jitter, const std::string& api_key,
+                    std::variant<ChatResponse, ChatError> (*parse)(std::string_view body));
+
 // True for 429 and 5xx, the statuses worth another try.
 bool IsRetryableStatus(int status);
 

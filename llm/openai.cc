@@ -96,23 +96,7 @@ ChatResult OpenAiClient::Complete(const ChatRequest& request) {
   if (!api_key_.empty()) http.headers.push_back({"Authorization", "Bearer " + api_key_});
   http.body = OpenAiRequestBody(options_.model, request);
 
-  PostOutcome outcome = PostWithRetries(http, options_.transport, options_.retry, jitter_);
-  if (auto* error = std::get_if<ChatError>(&outcome.result)) {
-    error->message = Redact(std::move(error->message), api_key_);
-    error->attempts = outcome.attempts;
-    return *error;
-  }
-  std::variant<ChatResponse, ChatError> parsed =
-      ParseOpenAiResponse(std::get<HttpResponse>(outcome.result).body);
-  if (auto* error = std::get_if<ChatError>(&parsed)) {
-    error->message = Redact(fmt::format("{} from {}", error->message, http.url), api_key_);
-    error->attempts = outcome.attempts;
-    return *error;
-  }
-  ChatResponse response = std::get<ChatResponse>(std::move(parsed));
-  response.attempts = outcome.attempts;
-  response.seconds = outcome.seconds;
-  return response;
+  return SendChat(http, options_.transport, options_.retry, jitter_, api_key_, ParseOpenAiResponse);
 }
 
 std::string OpenAiClient::Describe() const {
