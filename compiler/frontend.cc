@@ -35,15 +35,19 @@ void RunWithLargeStack(const std::function<void()>& fn) {
   pthread_attr_destroy(&attr);
 }
 
-// Input over the size limit gives an empty SourceFile, a diagnostic and *too_large.
+// Input over the size limits gives an empty SourceFile, a diagnostic and
+// *too_large: the whole input is capped at kMaxInputBytes; plain source (no
+// markdown fences) at kMaxSourceBytes, the code limit, before any work.
 std::unique_ptr<SourceFile> Load(std::string name, std::string text, DiagnosticSink& sink, bool* too_large) {
-  *too_large = text.size() > kMaxSourceBytes;
+  const bool markdown = text.size() <= kMaxInputBytes && (text.find("```") != std::string::npos ||
+                                                          text.find("~~~") != std::string::npos);
+  *too_large = text.size() > kMaxInputBytes || (!markdown && CodeBytes(text) > kMaxSourceBytes);
   if (*too_large) {
     const size_t size = text.size();
     auto empty = std::make_unique<SourceFile>(std::move(name), std::string());
     sink.Emit(Code::E0002, Span{0, 0},
-              "the input is " + std::to_string(size) + " bytes; the limit is " + std::to_string(kMaxSourceBytes) +
-                  " bytes");
+              "the input is " + std::to_string(size) + " bytes; the limit is " +
+                  std::to_string(markdown ? kMaxInputBytes : kMaxSourceBytes) + " bytes");
     return empty;
   }
   const std::vector<Utf8Problem> problems = SanitizeUtf8(text);

@@ -873,14 +873,21 @@ Tree* ParseRule(Pipeline& p, const SourceFile& source, DiagnosticSink& sink, Tre
 }
 
 bool TooLarge(const SourceFile& source, DiagnosticSink& sink) {
-  if (source.text().size() <= kMaxSourceBytes) return false;
+  const size_t code = CodeBytes(source.code());
+  if (code <= kMaxSourceBytes && source.text().size() <= kMaxInputBytes) return false;
   sink.Emit(Code::E0002, Span{0, 0},
-            "the input is " + std::to_string(source.text().size()) + " bytes; the limit is " +
-                std::to_string(kMaxSourceBytes) + " bytes");
+            "the code is " + std::to_string(code) + " bytes; the limit is " + std::to_string(kMaxSourceBytes) +
+                " bytes");
   return true;
 }
 
 }  // namespace
+
+size_t CodeBytes(const std::string& code) {
+  size_t n = 0;
+  for (char c : code) n += c != ' ' && c != '\n' && c != '\r' && c != '\t';
+  return n;
+}
 
 Module Parse(const SourceFile& source, DiagnosticSink& sink) {
   if (TooLarge(source, sink)) return Module{};

@@ -11,8 +11,13 @@
 
 namespace rewardc::compiler {
 
-// Largest input accepted: a reward is a few kB; 1 MiB bounds time and memory.
+// Largest reward code accepted: a reward is a few kB; 1 MiB bounds time and memory.
+// (In an LLM answer only the code counts: the prose around it is blanked.)
 inline constexpr size_t kMaxSourceBytes = 1 << 20;
+// Largest input accepted at all, prose included: an LLM client caps answers at 8 MiB.
+inline constexpr size_t kMaxInputBytes = 16 << 20;
+// The bytes of code a source holds: what is not blank in SourceFile::code().
+size_t CodeBytes(const std::string& code);
 // Syntax errors reported per file before the rest is skipped: past a few,
 // later ones are mostly consequences of the first.
 inline constexpr int kMaxSyntaxErrors = 10;

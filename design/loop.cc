@@ -211,7 +211,8 @@ struct Loop {
     nlohmann::json tune_json = ReadJson(tune_path);
     if (tune_json.is_discarded()) {
       Log(fmt::format("round {} ({}): tuning ...", r->round, r->kind));
-      const TuneRun run = TuneProgram(task, program, source, config.tune, config.assess, make_env, log);
+      const TuneRun run =
+          TuneProgram(task, program, source, config.tune, config.assess, make_env, log);
       if (!run.error.empty()) {
         Log(fmt::format("round {} ({}): not tuned: {}", r->round, r->kind, run.error));
         return true;
@@ -376,6 +377,14 @@ DesignResult RunDesign(const tasks::TaskSpec& task, llm::ChatClient& client,
                        const std::string& session_dir, const LogFn& log) {
   Loop loop{task, client, config, make_env, session_dir, log, {}};
   DesignResult& result = loop.result;
+  // a killed run may have left temporary files of the step in flight: that
+  // step is redone, so they go
+  std::error_code ec;
+  for (const auto& entry : fs::recursive_directory_iterator(session_dir, ec)) {
+    if (entry.is_regular_file() && IsTemporaryName(entry.path().filename().string())) {
+      fs::remove(entry.path(), ec);
+    }
+  }
   // the configuration, once: a resumed session keeps the one it started with
   const std::string session_path = (fs::path(session_dir) / "session.json").string();
   if (!FileExists(session_path)) {

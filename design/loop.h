@@ -16,6 +16,10 @@
 //   without code is a failed attempt like any other compile error
 //   a reward that compiles is trained with PPO (the task's [ppo] settings)
 //   and its policy evaluated over eval_trials seeded trials
+//   with config.tune.enabled (`--tune`), the reward is then tuned (design/
+//   tune_round.h); the feedback says which constants the tuner changed and
+//   what that did on held-out seeds; the round is still scored by the model's
+//   own reward, the tuned one is recorded beside it (tuned.py, tune.json)
 //   the best candidate of the iteration (success rate, then mean robustness)
 //   goes into the history the next request shows
 //   stop once a reward is `good` (success >= 95 %) or after `iterations`

@@ -145,8 +145,18 @@ std::vector<llm::Message> RefineMessages(const tasks::TaskSpec& task,
 std::vector<llm::Message> RepairMessages(const std::vector<llm::Message>& request,
                                          const std::string& answer,
                                          const std::string& rendered_diagnostics) {
+  // The answer goes back so the model sees what it wrote; a huge one is cut
+  // (an endpoint would reject it, and the diagnostics point at what matters).
+  constexpr size_t kMaxEchoedAnswerBytes = 64 << 10;
   std::vector<llm::Message> m = request;
-  m.push_back({"assistant", answer});
+  if (answer.size() <= kMaxEchoedAnswerBytes) {
+    m.push_back({"assistant", answer});
+  } else {
+    size_t cut = kMaxEchoedAnswerBytes;
+    while (cut > 0 && (static_cast<unsigned char>(answer[cut]) & 0xC0) == 0x80) --cut;  // a whole UTF-8 character
+    m.push_back({"assistant", answer.substr(0, cut) + "\n[... " + std::to_string(answer.size() - cut) +
+                                  " more bytes of this answer omitted ...]\n"});
+  }
   m.push_back({"user", RepairPrompt(rendered_diagnostics)});
   return m;
 }

@@ -66,6 +66,17 @@ llm::ChatResult ReplayClient::Complete(const llm::ChatRequest& request) {
       break;
     }
   }
+  // no exact match (the prompt embeds feedback that may differ, e.g. after the
+  // PPO settings changed): the round recorded with the same seed, which the
+  // loop derives from the round number, so a resumed session asks for it too
+  if (pick == rounds_.size() && request.seed) {
+    for (size_t i = 0; i < rounds_.size(); ++i) {
+      if (rounds_[i].has_seed && rounds_[i].seed == *request.seed) {
+        pick = i;
+        break;
+      }
+    }
+  }
   if (pick == rounds_.size()) pick = cursor_;
   if (pick >= rounds_.size()) {
     llm::ChatError e;

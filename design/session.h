@@ -16,6 +16,8 @@
 //     params.json            the reward's tunable constants (when it compiled)
 //     summary.json, curve.csv, policy.bin   the training run
 //     eval.json, feedback.txt               the evaluation and the text the model is shown
+//     tuned.py, tune.json, history.csv      with --tune: the tuned reward, the tuning
+//                            summary and every evaluation (design/tune_round.h)
 //     timings.json           seconds per step of this round
 //     round.json             the round's outcome (written last)
 // What counts as done, for resuming: a round's answer when answer.txt exists,

@@ -14,8 +14,9 @@ namespace rewardc::design {
 namespace fs = std::filesystem;
 
 nlohmann::json TuneConfig::ToJson() const {
-  return {{"enabled", enabled}, {"algorithm", algorithm}, {"budget", budget}, {"time_budget", time_budget},
-          {"steps", steps},     {"trials", trials},       {"params", params}, {"roles", roles}};
+  return {{"enabled", enabled},         {"algorithm", algorithm}, {"budget", budget},
+          {"time_budget", time_budget}, {"steps", steps},         {"trials", trials},
+          {"params", params},           {"roles", roles}};
 }
 
 TuneConfig TuneConfig::FromJson(const nlohmann::json& j) {
@@ -37,7 +38,7 @@ tuner::Objective MakeTuneObjective(const tasks::TaskSpec& task, runtime::Program
                                    const AssessOptions& assess, const EnvFactory& make_env,
                                    const TuneLogFn& log) {
   return [&task, &program, params, assess, make_env, log](const std::vector<double>& values,
-                                                         const tuner::Seeds& seeds) {
+                                                          const tuner::Seeds& seeds) {
     tuner::Outcome out;
     program.ResetParams();
     for (size_t i = 0; i < params.size(); ++i) program.SetParam(params[i].index, values[i]);
@@ -53,7 +54,8 @@ tuner::Objective MakeTuneObjective(const tasks::TaskSpec& task, runtime::Program
     if (out.error.empty() && nonfinite > 0)
       out.error = fmt::format("{} non-finite rewards during training", nonfinite);
     eval::EvalReport report;
-    if (out.error.empty()) out.error = EvaluatePolicy(task, training.policy, options, make_env, &report);
+    if (out.error.empty())
+      out.error = EvaluatePolicy(task, training.policy, options, make_env, &report);
     if (out.error.empty()) {
       out.ok = true;
       out.success_rate = report.success_rate;
@@ -62,18 +64,21 @@ tuner::Objective MakeTuneObjective(const tasks::TaskSpec& task, runtime::Program
     if (log) {
       std::string v;
       for (size_t i = 0; i < values.size(); ++i) v += fmt::format("{}{}", i ? ", " : "", values[i]);
-      log(out.ok ? fmt::format("  [{}] seeds {}/{}: success {:.0f} %, robustness {:.3f} ({:.0f} s training)", v,
-                               seeds.train_seed, seeds.eval_seed, 100 * out.success_rate, out.robustness,
-                               training.summary.wall_time_seconds)
-                 : fmt::format("  [{}] seeds {}/{}: failed: {}", v, seeds.train_seed, seeds.eval_seed, out.error));
+      log(out.ok
+              ? fmt::format(
+                    "  [{}] seeds {}/{}: success {:.0f} %, robustness {:.3f} ({:.0f} s training)",
+                    v, seeds.train_seed, seeds.eval_seed, 100 * out.success_rate, out.robustness,
+                    training.summary.wall_time_seconds)
+              : fmt::format("  [{}] seeds {}/{}: failed: {}", v, seeds.train_seed, seeds.eval_seed,
+                            out.error));
     }
     return out;
   };
 }
 
-TuneRun TuneProgram(const tasks::TaskSpec& task, runtime::Program& program, const compiler::SourceFile& source,
-                    const TuneConfig& config, const AssessOptions& assess, const EnvFactory& make_env,
-                    const TuneLogFn& log) {
+TuneRun TuneProgram(const tasks::TaskSpec& task, runtime::Program& program,
+                    const compiler::SourceFile& source, const TuneConfig& config,
+                    const AssessOptions& assess, const EnvFactory& make_env, const TuneLogFn& log) {
   TuneRun run;
   tuner::SelectOptions select;
   select.roles = config.roles;
@@ -96,10 +101,12 @@ TuneRun TuneProgram(const tasks::TaskSpec& task, runtime::Program& program, cons
   run.error = options.Validate();
   if (!run.error.empty()) return run;
 
-  run.summary = tuner::Tune(run.params, MakeTuneObjective(task, program, run.params, a, make_env, log), options);
+  run.summary = tuner::Tune(
+      run.params, MakeTuneObjective(task, program, run.params, a, make_env, log), options);
   std::vector<runtime::Param> params = program.params;
   for (auto& p : params) p.value = p.original;
-  for (size_t i = 0; i < run.params.size(); ++i) params[run.params[i].index].value = run.summary.tuned_values[i];
+  for (size_t i = 0; i < run.params.size(); ++i)
+    params[run.params[i].index].value = run.summary.tuned_values[i];
   run.tuned_text = compiler::RewriteParams(source, params);
   program.ResetParams();
   program.set_non_finite_policy(runtime::NonFinitePolicy::kReplaceWithZero);
@@ -110,15 +117,19 @@ TuneRun TuneProgram(const tasks::TaskSpec& task, runtime::Program& program, cons
   run.json["time_budget"] = config.time_budget;
   run.json["steps_per_training"] = a.steps;
   run.json["trials"] = a.eval_trials;
-  run.json["search_seeds"] = {{"train", options.search_seeds.train_seed}, {"eval", options.search_seeds.eval_seed}};
-  run.json["heldout_seeds"] = {{"train", options.heldout_seeds.train_seed}, {"eval", options.heldout_seeds.eval_seed}};
-  run.json["objective"] = fmt::format("success_rate + {} * tanh(mean robustness)", options.robustness_weight);
+  run.json["search_seeds"] = {{"train", options.search_seeds.train_seed},
+                              {"eval", options.search_seeds.eval_seed}};
+  run.json["heldout_seeds"] = {{"train", options.heldout_seeds.train_seed},
+                               {"eval", options.heldout_seeds.eval_seed}};
+  run.json["objective"] =
+      fmt::format("success_rate + {} * tanh(mean robustness)", options.robustness_weight);
   return run;
 }
 
 std::string WriteTuneRun(const TuneRun& run, const std::string& folder) {
   std::string error = WriteFileAtomic((fs::path(folder) / "tuned.py").string(), run.tuned_text);
-  if (error.empty()) error = WriteFileAtomic((fs::path(folder) / "history.csv").string(), run.summary.HistoryCsv());
+  if (error.empty())
+    error = WriteFileAtomic((fs::path(folder) / "history.csv").string(), run.summary.HistoryCsv());
   // tune.json last: it marks the tuning as done
   if (error.empty()) error = WriteJson((fs::path(folder) / "tune.json").string(), run.json);
   return error;
@@ -130,24 +141,30 @@ std::string TuneFeedback(const nlohmann::json& j) {
   for (const nlohmann::json& p : j["parameters"]) {
     const double o = p.value("old", 0.0), n = p.value("new", 0.0);
     if (o == n) continue;
-    changed += fmt::format("- the {} `{}` at line {}, column {}: {} -> {}\n", p.value("role", std::string("constant")),
-                           p.value("name", std::string()), p.value("line", 0), p.value("column", 0), o, n);
+    changed += fmt::format("- the {} `{}` at line {}, column {}: {} -> {}\n",
+                           p.value("role", std::string("constant")), p.value("name", std::string()),
+                           p.value("line", 0), p.value("column", 0), o, n);
   }
   auto pct = [&](const char* key) {
-    return j.contains(key) && j[key].is_number() ? fmt::format("{:.0f}%", 100 * j[key].get<double>())
-                                                 : std::string("failed");
+    return j.contains(key) && j[key].is_number()
+               ? fmt::format("{:.0f}%", 100 * j[key].get<double>())
+               : std::string("failed");
   };
-  std::string out = fmt::format("\nAn automatic tuner then retrained this reward {} times with other constant values.\n",
-                                j.value("evaluations", 0));
+  std::string out = fmt::format(
+      "\nAn automatic tuner then retrained this reward {} times with other constant values.\n",
+      j.value("evaluations", 0));
   if (changed.empty()) {
     out += "It found no better values than yours; the constants stay as they are.\n";
   } else {
     out += "It changed these constants (everything else unchanged):\n" + changed;
   }
-  out += fmt::format("On unseen seeds the success rate was {} with your constants and {} with the tuned ones.\n",
-                     pct("untuned_heldout_success_rate"), pct("tuned_heldout_success_rate"));
+  out += fmt::format(
+      "On unseen seeds the success rate was {} with your constants and {} with the tuned ones.\n",
+      pct("untuned_heldout_success_rate"), pct("tuned_heldout_success_rate"));
   if (!changed.empty())
-    out += "Take this into account: the balance between the terms matters more than their exact values.\n";
+    out +=
+        "Take this into account: the balance between the terms matters more than their exact "
+        "values.\n";
   return out;
 }
 

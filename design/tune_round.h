@@ -26,11 +26,11 @@ namespace rewardc::design {
 struct TuneConfig {
   bool enabled = false;              // design loop only: tune each round's reward
   std::string algorithm = "bobyqa";  // bobyqa | sbplx | cobyla | crs2 | esch
-  int budget = 40;                   // evaluations (trainings) of the search, the untuned one included
-  double time_budget = 0.0;          // seconds for the search; 0: no limit
-  int64_t steps = 0;                 // env steps per training (0: the assessment's)
-  int trials = 0;                    // trials per evaluation (0: the assessment's eval_trials)
-  std::vector<std::string> params;   // explicit parameters (name or line:col); empty: the weights
+  int budget = 40;           // evaluations (trainings) of the search, the untuned one included
+  double time_budget = 0.0;  // seconds for the search; 0: no limit
+  int64_t steps = 0;         // env steps per training (0: the assessment's)
+  int trials = 0;            // trials per evaluation (0: the assessment's eval_trials)
+  std::vector<std::string> params;  // explicit parameters (name or line:col); empty: the weights
   std::vector<std::string> roles = {"weight"};
 
   nlohmann::json ToJson() const;
