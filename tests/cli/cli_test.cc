@@ -2,6 +2,7 @@
 // standard input.
 #include <gtest/gtest.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <cstdio>
 #include <filesystem>
@@ -17,10 +18,19 @@ struct Result {
   std::string out;
 };
 
+// A folder of this test process: ctest runs test cases as parallel processes.
+std::string ProcessDir() {
+  static const std::string dir = [] {
+    const std::string d = ::testing::TempDir() + "/rewardc_cli_" + std::to_string(::getpid());
+    std::filesystem::create_directories(d);
+    return d;
+  }();
+  return dir;
+}
+
 // Runs `rewardc ARGS` (through sh), feeding `input` on stdin.
 Result Rewardc(const std::string& args, const std::string& input = "") {
-  const std::string dir = ::testing::TempDir();
-  const std::string in_path = dir + "/rewardc_cli_stdin.txt";
+  const std::string in_path = ProcessDir() + "/stdin.txt";
   {
     std::ofstream f(in_path, std::ios::binary);
     f << input;
@@ -36,7 +46,7 @@ Result Rewardc(const std::string& args, const std::string& input = "") {
 }
 
 std::string Write(const std::string& name, const std::string& text) {
-  const std::string path = ::testing::TempDir() + "/" + name;
+  const std::string path = ProcessDir() + "/" + name;
   std::ofstream f(path, std::ios::binary);
   f << text;
   return path;
@@ -217,7 +227,7 @@ TEST(CliCompile, DumpParamsAndReward) {
 }
 
 TEST(CliTrain, TinyRunWritesItsOutputsAndEvaluates) {
-  const std::string out = ::testing::TempDir() + "/rewardc_train_test";
+  const std::string out = ProcessDir() + "/train";
   std::filesystem::remove_all(out);
   const Result t = Rewardc("train --task quadcopter/hovering --reward manual --steps 4096 --quiet --eval-trials 4 --out " + out);
   ASSERT_EQ(t.status, 0) << t.out;
