@@ -45,9 +45,11 @@ int RunTune(TuneArgs a) {
     std::cerr << "rewardc: " << error << "\n";
     return kExitUsage;
   }
-  compiler::Compiled compiled = compiler::Compile(a.reward == "-" ? "<stdin>" : a.reward, *text, task);
+  compiler::Compiled compiled =
+      compiler::Compile(a.reward == "-" ? "<stdin>" : a.reward, *text, task);
   if (!compiled.program) {
-    std::cerr << compiler::RenderText(*compiled.front_end.source, compiled.front_end.sink.diagnostics());
+    std::cerr << compiler::RenderText(*compiled.front_end.source,
+                                      compiled.front_end.sink.diagnostics());
     std::cerr << "rewardc: the reward does not compile; nothing was tuned\n";
     return kExitErrors;
   }
@@ -60,13 +62,16 @@ int RunTune(TuneArgs a) {
   design::TuneLogFn log;
   if (!a.quiet) {
     int n = 0;
-    log = [n](const std::string& line) mutable { std::cerr << fmt::format("eval {:>3}", ++n) << line << "\n"; };
+    log = [n](const std::string& line) mutable {
+      std::cerr << fmt::format("eval {:>3}", ++n) << line << "\n";
+    };
   }
-  const design::EnvFactory make_env = [](const tasks::TaskSpec& t, int num_envs, int threads, std::string* err) {
+  const design::EnvFactory make_env = [](const tasks::TaskSpec& t, int num_envs, int threads,
+                                         std::string* err) {
     return MakeTaskEnv(t, num_envs, threads, err);
   };
-  const design::TuneRun run =
-      design::TuneProgram(task, *compiled.program, *compiled.front_end.source, a.tune, a.assess, make_env, log);
+  const design::TuneRun run = design::TuneProgram(
+      task, *compiled.program, *compiled.front_end.source, a.tune, a.assess, make_env, log);
   if (!run.error.empty()) {
     std::cerr << "rewardc: " << run.error << "\n";
     return kExitUsage;
@@ -90,24 +95,33 @@ int RunTune(TuneArgs a) {
 void AddTune(CLI::App& app, Runner* run) {
   auto a = std::make_shared<TuneArgs>();
   a->assess.eval_trials = 100;
-  CLI::App* cmd = app.add_subcommand("tune", "tune a reward's weights: train, evaluate, search (NLopt)");
+  CLI::App* cmd =
+      app.add_subcommand("tune", "tune a reward's weights: train, evaluate, search (NLopt)");
   cmd->add_option("--task,-t", a->task, "task id or path to a task .toml")->required();
   cmd->add_option("--reward,-r", a->reward, "reward source file; - for stdin")->required();
-  cmd->add_option("--params", a->tune.params,
-                  "parameters to tune, by name or line:col (default: the weights not fixed by the prompt)")
+  cmd->add_option(
+         "--params", a->tune.params,
+         "parameters to tune, by name or line:col (default: the weights not fixed by the prompt)")
       ->delimiter(',');
-  cmd->add_option("--roles", a->tune.roles, "roles tuned by default (weight, threshold, ...)")->delimiter(',');
+  cmd->add_option("--roles", a->tune.roles, "roles tuned by default (weight, threshold, ...)")
+      ->delimiter(',');
   cmd->add_option("--algorithm,-a", a->tune.algorithm, "search algorithm")
       ->check(CLI::IsMember({"bobyqa", "sbplx", "cobyla", "crs2", "esch"}));
-  cmd->add_option("--budget,-n", a->tune.budget, "trainings of the search, the untuned one included")
+  cmd->add_option("--budget,-n", a->tune.budget,
+                  "trainings of the search, the untuned one included")
       ->check(CLI::Range(1, 10000));
   cmd->add_option("--time-budget", a->tune.time_budget, "seconds for the search (0: no limit)")
       ->check(CLI::Range(0.0, 1e7));
-  cmd->add_option("--steps", a->assess.steps, "env steps per training (default: the task's [ppo] total_steps)");
-  cmd->add_option("--trials", a->assess.eval_trials, "evaluation trials per training")->check(CLI::Range(1, 10000));
-  cmd->add_option("--seed,-s", a->assess.train_seed, "training seed of the search (held-out: seed + 1000)");
-  cmd->add_option("--eval-seed", a->assess.eval_seed, "seed of the search's initial states (held-out: + 500000)");
-  cmd->add_option("--threads", a->assess.threads, "threads (results do not depend on it)")->check(CLI::Range(1, 64));
+  cmd->add_option("--steps", a->assess.steps,
+                  "env steps per training (default: the task's [ppo] total_steps)");
+  cmd->add_option("--trials", a->assess.eval_trials, "evaluation trials per training")
+      ->check(CLI::Range(1, 10000));
+  cmd->add_option("--seed,-s", a->assess.train_seed,
+                  "training seed of the search (held-out: seed + 1000)");
+  cmd->add_option("--eval-seed", a->assess.eval_seed,
+                  "seed of the search's initial states (held-out: + 500000)");
+  cmd->add_option("--threads", a->assess.threads, "threads (results do not depend on it)")
+      ->check(CLI::Range(1, 64));
   cmd->add_option("--out,-o", a->out, "output folder (tuned.py, tune.json, history.csv)");
   cmd->add_flag("--quiet,-q", a->quiet, "no progress lines");
   cmd->callback([a, run] { *run = [a] { return RunTune(*a); }; });

@@ -73,11 +73,16 @@ double Callback(const std::vector<double>& x, std::vector<double>& grad, void* d
 
 nlopt::algorithm ToNlopt(Algorithm a) {
   switch (a) {
-    case Algorithm::kBobyqa: return nlopt::LN_BOBYQA;
-    case Algorithm::kSbplx: return nlopt::LN_SBPLX;
-    case Algorithm::kCobyla: return nlopt::LN_COBYLA;
-    case Algorithm::kCrs2: return nlopt::GN_CRS2_LM;
-    case Algorithm::kEsch: return nlopt::GN_ESCH;
+    case Algorithm::kBobyqa:
+      return nlopt::LN_BOBYQA;
+    case Algorithm::kSbplx:
+      return nlopt::LN_SBPLX;
+    case Algorithm::kCobyla:
+      return nlopt::LN_COBYLA;
+    case Algorithm::kCrs2:
+      return nlopt::GN_CRS2_LM;
+    case Algorithm::kEsch:
+      return nlopt::GN_ESCH;
   }
   return nlopt::LN_BOBYQA;
 }
@@ -86,29 +91,44 @@ bool IsGlobal(Algorithm a) { return a == Algorithm::kCrs2 || a == Algorithm::kEs
 
 Termination FromResult(nlopt::result r) {
   switch (r) {
-    case nlopt::MAXEVAL_REACHED: return Termination::kMaxEvaluations;
-    case nlopt::MAXTIME_REACHED: return Termination::kMaxTime;
+    case nlopt::MAXEVAL_REACHED:
+      return Termination::kMaxEvaluations;
+    case nlopt::MAXTIME_REACHED:
+      return Termination::kMaxTime;
     case nlopt::SUCCESS:
     case nlopt::STOPVAL_REACHED:
     case nlopt::FTOL_REACHED:
-    case nlopt::XTOL_REACHED: return Termination::kConverged;
-    case nlopt::ROUNDOFF_LIMITED: return Termination::kRoundoffLimited;
-    case nlopt::FORCED_STOP: return Termination::kForcedStop;
-    case nlopt::INVALID_ARGS: return Termination::kInvalidArgument;
-    case nlopt::OUT_OF_MEMORY: return Termination::kOutOfMemory;
-    default: return Termination::kFailure;
+    case nlopt::XTOL_REACHED:
+      return Termination::kConverged;
+    case nlopt::ROUNDOFF_LIMITED:
+      return Termination::kRoundoffLimited;
+    case nlopt::FORCED_STOP:
+      return Termination::kForcedStop;
+    case nlopt::INVALID_ARGS:
+      return Termination::kInvalidArgument;
+    case nlopt::OUT_OF_MEMORY:
+      return Termination::kOutOfMemory;
+    default:
+      return Termination::kFailure;
   }
 }
 
 const char* ResultText(nlopt::result r) {
   switch (r) {
-    case nlopt::MAXEVAL_REACHED: return "evaluation budget spent";
-    case nlopt::MAXTIME_REACHED: return "time budget spent";
-    case nlopt::SUCCESS: return "converged";
-    case nlopt::STOPVAL_REACHED: return "stop value reached";
-    case nlopt::FTOL_REACHED: return "converged: change in f below tolerance";
-    case nlopt::XTOL_REACHED: return "converged: step in x below tolerance";
-    default: return "stopped";
+    case nlopt::MAXEVAL_REACHED:
+      return "evaluation budget spent";
+    case nlopt::MAXTIME_REACHED:
+      return "time budget spent";
+    case nlopt::SUCCESS:
+      return "converged";
+    case nlopt::STOPVAL_REACHED:
+      return "stop value reached";
+    case nlopt::FTOL_REACHED:
+      return "converged: change in f below tolerance";
+    case nlopt::XTOL_REACHED:
+      return "converged: step in x below tolerance";
+    default:
+      return "stopped";
   }
 }
 
@@ -116,17 +136,23 @@ const char* ResultText(nlopt::result r) {
 
 std::string ToString(Algorithm a) {
   switch (a) {
-    case Algorithm::kBobyqa: return "bobyqa";
-    case Algorithm::kSbplx: return "sbplx";
-    case Algorithm::kCobyla: return "cobyla";
-    case Algorithm::kCrs2: return "crs2";
-    case Algorithm::kEsch: return "esch";
+    case Algorithm::kBobyqa:
+      return "bobyqa";
+    case Algorithm::kSbplx:
+      return "sbplx";
+    case Algorithm::kCobyla:
+      return "cobyla";
+    case Algorithm::kCrs2:
+      return "crs2";
+    case Algorithm::kEsch:
+      return "esch";
   }
   return "?";
 }
 
 bool ParseAlgorithm(const std::string& name, Algorithm* out) {
-  for (Algorithm a : {Algorithm::kBobyqa, Algorithm::kSbplx, Algorithm::kCobyla, Algorithm::kCrs2, Algorithm::kEsch}) {
+  for (Algorithm a : {Algorithm::kBobyqa, Algorithm::kSbplx, Algorithm::kCobyla, Algorithm::kCrs2,
+                      Algorithm::kEsch}) {
     if (name == ToString(a)) {
       *out = a;
       return true;
@@ -137,36 +163,49 @@ bool ParseAlgorithm(const std::string& name, Algorithm* out) {
 
 std::string ToString(Termination t) {
   switch (t) {
-    case Termination::kMaxEvaluations: return "max_evaluations";
-    case Termination::kMaxTime: return "max_time";
-    case Termination::kStoppedByCaller: return "stopped_by_caller";
-    case Termination::kConverged: return "converged";
-    case Termination::kRoundoffLimited: return "roundoff_limited";
-    case Termination::kForcedStop: return "forced_stop";
-    case Termination::kInvalidArgument: return "invalid_argument";
-    case Termination::kOutOfMemory: return "out_of_memory";
-    case Termination::kFailure: return "failure";
+    case Termination::kMaxEvaluations:
+      return "max_evaluations";
+    case Termination::kMaxTime:
+      return "max_time";
+    case Termination::kStoppedByCaller:
+      return "stopped_by_caller";
+    case Termination::kConverged:
+      return "converged";
+    case Termination::kRoundoffLimited:
+      return "roundoff_limited";
+    case Termination::kForcedStop:
+      return "forced_stop";
+    case Termination::kInvalidArgument:
+      return "invalid_argument";
+    case Termination::kOutOfMemory:
+      return "out_of_memory";
+    case Termination::kFailure:
+      return "failure";
   }
   return "?";
 }
 
 bool IsUsable(Termination t) {
-  return t == Termination::kMaxEvaluations || t == Termination::kMaxTime || t == Termination::kStoppedByCaller ||
-         t == Termination::kConverged || t == Termination::kRoundoffLimited;
+  return t == Termination::kMaxEvaluations || t == Termination::kMaxTime ||
+         t == Termination::kStoppedByCaller || t == Termination::kConverged ||
+         t == Termination::kRoundoffLimited;
 }
 
 std::string SearchOptions::Validate() const {
   if (max_evaluations < 1) return "max_evaluations must be at least 1";
-  if (!(max_seconds >= 0) || !std::isfinite(max_seconds)) return "max_seconds must be finite and >= 0 (0: no limit)";
+  if (!(max_seconds >= 0) || !std::isfinite(max_seconds))
+    return "max_seconds must be finite and >= 0 (0: no limit)";
   if (!(initial_step > 0 && initial_step <= 1)) return "initial_step must be in (0, 1]";
-  if (!(x_tolerance >= 0) || !std::isfinite(x_tolerance)) return "x_tolerance must be finite and >= 0";
+  if (!(x_tolerance >= 0) || !std::isfinite(x_tolerance))
+    return "x_tolerance must be finite and >= 0";
   if (!std::isfinite(failure_value)) return "failure_value must be finite";
   if (population < 0) return "population must be >= 0 (0: NLopt's default)";
   return "";
 }
 
-SearchSummary Minimize(const SearchFunction& f, const std::vector<double>& x0, const std::vector<double>& lower,
-                       const std::vector<double>& upper, const SearchOptions& options) {
+SearchSummary Minimize(const SearchFunction& f, const std::vector<double>& x0,
+                       const std::vector<double>& lower, const std::vector<double>& upper,
+                       const SearchOptions& options) {
   SearchSummary summary;
   summary.best_value = std::numeric_limits<double>::infinity();
   summary.best_x = x0;
@@ -175,7 +214,8 @@ SearchSummary Minimize(const SearchFunction& f, const std::vector<double>& x0, c
   // the problem, checked before NLopt sees it
   std::string error = options.Validate();
   if (error.empty() && n == 0) error = "nothing to search: no variables";
-  if (error.empty() && (lower.size() != n || upper.size() != n)) error = "bounds and start point differ in size";
+  if (error.empty() && (lower.size() != n || upper.size() != n))
+    error = "bounds and start point differ in size";
   for (size_t i = 0; error.empty() && i < n; ++i) {
     if (!std::isfinite(lower[i]) || !std::isfinite(upper[i]) || !(lower[i] < upper[i]))
       error = "variable " + std::to_string(i) + " has an empty or infinite range";
@@ -210,10 +250,11 @@ SearchSummary Minimize(const SearchFunction& f, const std::vector<double>& x0, c
     if (IsGlobal(options.algorithm)) {
       // CRS2's default population, 10 (n + 1), would spend a 40-evaluation
       // budget on random points alone; keep it to about half the budget
-      const int pop = options.population > 0
-                          ? options.population
-                          : std::max<int>(static_cast<int>(n) + 2,
-                                          std::min<int>(10 * (static_cast<int>(n) + 1), options.max_evaluations / 2));
+      const int pop =
+          options.population > 0
+              ? options.population
+              : std::max<int>(static_cast<int>(n) + 2, std::min<int>(10 * (static_cast<int>(n) + 1),
+                                                                     options.max_evaluations / 2));
       opt.set_population(static_cast<unsigned>(pop));
     } else {
       opt.set_initial_step(step);

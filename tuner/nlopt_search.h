@@ -32,15 +32,15 @@ std::string ToString(Algorithm a);
 bool ParseAlgorithm(const std::string& name, Algorithm* out);
 
 enum class Termination {
-  kMaxEvaluations,    // the evaluation budget is spent
-  kMaxTime,           // the wall-time budget is spent
-  kStoppedByCaller,   // the function asked to stop (for example: the target was reached)
-  kConverged,         // NLopt's tolerances on x or f were met
-  kRoundoffLimited,   // NLopt: roundoff errors stopped progress (the best point is still valid)
-  kForcedStop,        // NLopt stopped for a reason of its own
-  kInvalidArgument,   // NLopt rejected the problem (bounds, dimension, algorithm)
-  kOutOfMemory,       // std::bad_alloc inside NLopt
-  kFailure,           // any other NLopt failure (std::runtime_error)
+  kMaxEvaluations,   // the evaluation budget is spent
+  kMaxTime,          // the wall-time budget is spent
+  kStoppedByCaller,  // the function asked to stop (for example: the target was reached)
+  kConverged,        // NLopt's tolerances on x or f were met
+  kRoundoffLimited,  // NLopt: roundoff errors stopped progress (the best point is still valid)
+  kForcedStop,       // NLopt stopped for a reason of its own
+  kInvalidArgument,  // NLopt rejected the problem (bounds, dimension, algorithm)
+  kOutOfMemory,      // std::bad_alloc inside NLopt
+  kFailure,          // any other NLopt failure (std::runtime_error)
 };
 
 // "max_evaluations", "max_time", "stopped_by_caller", "converged", ...
@@ -51,13 +51,14 @@ bool IsUsable(Termination t);
 
 struct SearchOptions {
   Algorithm algorithm = Algorithm::kBobyqa;
-  int max_evaluations = 40;         // NLopt maxeval; at least 1
-  double max_seconds = 0.0;         // NLopt maxtime; 0: no limit
-  double initial_step = 0.25;       // first step, as a fraction of each variable's range
-  double x_tolerance = 1e-3;        // absolute, in the variables' own units
-  double failure_value = 1e3;       // what a thrown or non-finite evaluation counts as
-  uint64_t seed = 1;                // NLopt's generator (CRS2, ESCH); fixed so runs repeat
-  int population = 0;               // CRS2 / ESCH population; 0: NLopt's default
+  int max_evaluations = 40;  // NLopt maxeval; at least 1
+  double max_seconds = 0.0;  // NLopt maxtime; 0: no limit
+  double initial_step =
+      0.5;  // first step, as a fraction of each range: from a log range's centre to its bounds
+  double x_tolerance = 1e-3;   // absolute, in the variables' own units
+  double failure_value = 1e3;  // what a thrown or non-finite evaluation counts as
+  uint64_t seed = 1;           // NLopt's generator (CRS2, ESCH); fixed so runs repeat
+  int population = 0;          // CRS2 / ESCH population; 0: NLopt's default
 
   // An error message for the first bad field, empty when valid.
   std::string Validate() const;
@@ -70,11 +71,11 @@ using SearchFunction = std::function<double(const std::vector<double>& x, bool* 
 
 struct SearchSummary {
   Termination termination = Termination::kFailure;
-  std::string message;          // one line, NLopt's words where it gave any
-  std::vector<double> best_x;   // the best point evaluated (x0 when none was)
-  double best_value = 0.0;      // f(best_x); +inf when nothing was evaluated
-  int evaluations = 0;          // calls of the function
-  int failed_evaluations = 0;   // of those, thrown or non-finite
+  std::string message;         // one line, NLopt's words where it gave any
+  std::vector<double> best_x;  // the best point evaluated (x0 when none was)
+  double best_value = 0.0;     // f(best_x); +inf when nothing was evaluated
+  int evaluations = 0;         // calls of the function
+  int failed_evaluations = 0;  // of those, thrown or non-finite
   double wall_seconds = 0.0;
 
   bool ok() const { return IsUsable(termination); }
@@ -82,7 +83,8 @@ struct SearchSummary {
 
 // Minimises f over lower <= x <= upper from x0 (clamped into the box).
 // Options are validated first (an invalid set gives kInvalidArgument).
-SearchSummary Minimize(const SearchFunction& f, const std::vector<double>& x0, const std::vector<double>& lower,
-                       const std::vector<double>& upper, const SearchOptions& options);
+SearchSummary Minimize(const SearchFunction& f, const std::vector<double>& x0,
+                       const std::vector<double>& lower, const std::vector<double>& upper,
+                       const SearchOptions& options);
 
 }  // namespace rewardc::tuner

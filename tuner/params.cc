@@ -17,8 +17,10 @@ void CollectNumbers(const std::string& text, std::vector<double>* out) {
   size_t i = 0;
   while (i < text.size()) {
     const bool starts = std::isdigit(static_cast<unsigned char>(text[i])) ||
-                        (text[i] == '.' && i + 1 < text.size() && std::isdigit(static_cast<unsigned char>(text[i + 1])));
-    const bool in_word = i > 0 && (std::isalpha(static_cast<unsigned char>(text[i - 1])) || text[i - 1] == '_');
+                        (text[i] == '.' && i + 1 < text.size() &&
+                         std::isdigit(static_cast<unsigned char>(text[i + 1])));
+    const bool in_word =
+        i > 0 && (std::isalpha(static_cast<unsigned char>(text[i - 1])) || text[i - 1] == '_');
     if (!starts || in_word) {
       ++i;
       continue;
@@ -34,14 +36,17 @@ void CollectNumbers(const std::string& text, std::vector<double>* out) {
   }
 }
 
-bool SameNumber(double a, double b) { return std::fabs(a - b) <= 1e-9 * std::max(1.0, std::fabs(b)); }
+bool SameNumber(double a, double b) {
+  return std::fabs(a - b) <= 1e-9 * std::max(1.0, std::fabs(b));
+}
 
 }  // namespace
 
 std::string SelectOptions::Validate() const {
   if (!(factor > 1) || !std::isfinite(factor)) return "factor must be finite and > 1";
   if (!(zero_range > 0) || !std::isfinite(zero_range)) return "zero_range must be finite and > 0";
-  if (roles.empty() && explicit_params.empty()) return "no roles and no explicit parameters: nothing to select";
+  if (roles.empty() && explicit_params.empty())
+    return "no roles and no explicit parameters: nothing to select";
   return "";
 }
 
@@ -81,27 +86,34 @@ std::string SelectParams(const std::vector<runtime::Param>& params, const tasks:
       for (size_t i = 0; i < params.size(); ++i) {
         const runtime::Param& p = params[i];
         const std::string pos = fmt::format("{}:{}", p.line, p.column);
-        if (want == p.name || want == pos || want == p.role + "@" + pos) hits.push_back(static_cast<int>(i));
+        if (want == p.name || want == pos || want == p.role + "@" + pos)
+          hits.push_back(static_cast<int>(i));
       }
       if (hits.empty()) return fmt::format("no parameter `{}` (see `rewardc params`)", want);
       if (hits.size() > 1) {
         std::string where;
         for (int h : hits) where += fmt::format(" {}:{}", params[h].line, params[h].column);
-        return fmt::format("`{}` names {} literals; choose by line:col:{}", want, hits.size(), where);
+        return fmt::format("`{}` names {} literals; choose by line:col:{}", want, hits.size(),
+                           where);
       }
-      if (std::find(chosen.begin(), chosen.end(), hits[0]) == chosen.end()) chosen.push_back(hits[0]);
+      if (std::find(chosen.begin(), chosen.end(), hits[0]) == chosen.end())
+        chosen.push_back(hits[0]);
     }
   } else {
-    const std::vector<double> fixed = options.exclude_prompt_constants ? PromptNumbers(task.prompt) : std::vector<double>{};
+    const std::vector<double> fixed =
+        options.exclude_prompt_constants ? PromptNumbers(task.prompt) : std::vector<double>{};
     for (size_t i = 0; i < params.size(); ++i) {
       const runtime::Param& p = params[i];
-      if (std::find(options.roles.begin(), options.roles.end(), p.role) == options.roles.end()) continue;
-      const bool in_prompt =
-          std::any_of(fixed.begin(), fixed.end(), [&](double f) { return SameNumber(std::fabs(p.original), f); });
+      if (std::find(options.roles.begin(), options.roles.end(), p.role) == options.roles.end())
+        continue;
+      const bool in_prompt = std::any_of(fixed.begin(), fixed.end(), [&](double f) {
+        return SameNumber(std::fabs(p.original), f);
+      });
       if (in_prompt) continue;
       chosen.push_back(static_cast<int>(i));
     }
-    if (chosen.empty()) return "no parameter to tune: no literal has the selected roles outside the prompt's numbers";
+    if (chosen.empty())
+      return "no parameter to tune: no literal has the selected roles outside the prompt's numbers";
   }
   for (int i : chosen) {
     const runtime::Param& p = params[i];
@@ -118,7 +130,8 @@ std::string SelectParams(const std::vector<runtime::Param>& params, const tasks:
 
 double RoundSignificant(double v, int digits) {
   if (v == 0 || !std::isfinite(v)) return v;
-  const double scale = std::pow(10.0, digits - 1 - static_cast<int>(std::floor(std::log10(std::fabs(v)))));
+  const double scale =
+      std::pow(10.0, digits - 1 - static_cast<int>(std::floor(std::log10(std::fabs(v)))));
   const double r = std::round(v * scale) / scale;
   // through text, so the double is the one "0.3427" reads back as
   return std::strtod(fmt::format("{:.{}g}", r, digits).c_str(), nullptr);
@@ -130,13 +143,20 @@ double ToSearch(const TunableParam& p, double value) {
 }
 
 double ToValue(const TunableParam& p, double t) {
-  double v = p.scale == Scale::kLinear ? t : std::copysign(std::fabs(p.original) * std::pow(10.0, t), p.original);
+  double v = p.scale == Scale::kLinear
+                 ? t
+                 : std::copysign(std::fabs(p.original) * std::pow(10.0, t), p.original);
   v = std::clamp(v, p.lower, p.upper);
-  if (t == ToSearch(p, p.original)) return p.original;  // the start point is the untuned value exactly
+  if (t == ToSearch(p, p.original))
+    return p.original;  // the start point is the untuned value exactly
   return RoundSignificant(v, 4);
 }
 
-double SearchLower(const TunableParam& p) { return ToSearch(p, p.scale == Scale::kLog && p.original < 0 ? p.upper : p.lower); }
-double SearchUpper(const TunableParam& p) { return ToSearch(p, p.scale == Scale::kLog && p.original < 0 ? p.lower : p.upper); }
+double SearchLower(const TunableParam& p) {
+  return ToSearch(p, p.scale == Scale::kLog && p.original < 0 ? p.upper : p.lower);
+}
+double SearchUpper(const TunableParam& p) {
+  return ToSearch(p, p.scale == Scale::kLog && p.original < 0 ? p.lower : p.upper);
+}
 
 }  // namespace rewardc::tuner

@@ -81,15 +81,16 @@ struct TuneSummary {
   std::string message;      // one line
   std::vector<TunableParam> params;
   std::vector<Evaluation> history;
-  int incumbent = -1;                  // index into history of the best evaluation, -1 if none
-  std::vector<double> tuned_values;    // the incumbent's values (the originals when none)
+  int incumbent = -1;                      // index into history of the best evaluation, -1 if none
+  std::vector<double> tuned_values;        // the incumbent's values (the originals when none)
   Outcome untuned_heldout, tuned_heldout;  // when options.heldout
   double wall_seconds = 0.0;
 
   // A usable result: the search ended normally and evaluated something.
   bool ok() const;
   int evaluations() const { return static_cast<int>(history.size()); }
-  // evaluation, one column per parameter (by name), objective, success_rate, robustness, ok, seconds
+  // evaluation, one column per parameter (by name), objective, success_rate, robustness, ok,
+  // seconds
   std::string HistoryCsv() const;
   // {"evaluations", "untuned_heldout_success_rate", "tuned_heldout_success_rate",
   //  "parameters": [{"name", "role", "line", "column", "old", "new", "lower", "upper", "scale"}],
@@ -103,6 +104,7 @@ struct TuneSummary {
 // when the outcome failed or is not finite.
 double ObjectiveValue(const Outcome& outcome, double robustness_weight);
 
-TuneSummary Tune(const std::vector<TunableParam>& params, const Objective& objective, const TuneOptions& options);
+TuneSummary Tune(const std::vector<TunableParam>& params, const Objective& objective,
+                 const TuneOptions& options);
 
 }  // namespace rewardc::tuner

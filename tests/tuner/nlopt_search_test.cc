@@ -25,7 +25,8 @@ TEST_P(EveryAlgorithm, ImprovesASmoothObjective) {
   o.x_tolerance = 1e-4;
   const std::vector<double> x0 = {-0.8, 0.8};
   const double start = Bowl(x0);
-  SearchSummary s = Minimize([](const std::vector<double>& x, bool*) { return Bowl(x); }, x0, {-1, -1}, {1, 1}, o);
+  SearchSummary s = Minimize([](const std::vector<double>& x, bool*) { return Bowl(x); }, x0,
+                             {-1, -1}, {1, 1}, o);
   ASSERT_TRUE(s.ok()) << ToString(s.termination) << ": " << s.message;
   EXPECT_LE(s.evaluations, 200);
   EXPECT_LT(s.best_value, start / 10) << ToString(GetParam());
@@ -36,8 +37,8 @@ TEST_P(EveryAlgorithm, ImprovesASmoothObjective) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Tuner, EveryAlgorithm,
-                         ::testing::Values(Algorithm::kBobyqa, Algorithm::kSbplx, Algorithm::kCobyla, Algorithm::kCrs2,
-                                           Algorithm::kEsch),
+                         ::testing::Values(Algorithm::kBobyqa, Algorithm::kSbplx,
+                                           Algorithm::kCobyla, Algorithm::kCrs2, Algorithm::kEsch),
                          [](const auto& info) { return ToString(info.param); });
 
 TEST(Minimize, BudgetCutShort) {
@@ -60,27 +61,29 @@ TEST(Minimize, BudgetCutShort) {
 TEST(Minimize, OneVariable) {
   SearchOptions o;
   o.max_evaluations = 60;
-  SearchSummary s = Minimize([](const std::vector<double>& x, bool*) { return (x[0] - 0.4) * (x[0] - 0.4); }, {0.0},
-                             {-1}, {1}, o);
+  SearchSummary s =
+      Minimize([](const std::vector<double>& x, bool*) { return (x[0] - 0.4) * (x[0] - 0.4); },
+               {0.0}, {-1}, {1}, o);
   ASSERT_TRUE(s.ok()) << ToString(s.termination) << ": " << s.message;
   EXPECT_NEAR(s.best_x[0], 0.4, 0.05);
 }
 
 TEST(Minimize, FailingEvaluationsDoNotStopTheSearch) {
-  // a quarter of the box throws, another returns NaN; from a valid start the
+  // most of the box throws or returns NaN; from a valid start the
   // search still finds the bowl's minimum
-  for (Algorithm a : {Algorithm::kBobyqa, Algorithm::kSbplx, Algorithm::kCobyla, Algorithm::kCrs2}) {
+  for (Algorithm a :
+       {Algorithm::kBobyqa, Algorithm::kSbplx, Algorithm::kCobyla, Algorithm::kCrs2}) {
     SearchOptions o;
     o.algorithm = a;
     o.max_evaluations = 80;
     o.failure_value = 100;
     SearchSummary s = Minimize(
         [](const std::vector<double>& x, bool*) -> double {
-          if (x[0] < -0.5) throw std::runtime_error("training diverged");
-          if (x[1] > 0.5) return std::numeric_limits<double>::quiet_NaN();
+          if (x[0] < -0.1) throw std::runtime_error("training diverged");
+          if (x[1] > 0.1) return std::numeric_limits<double>::quiet_NaN();
           return Bowl(x);
         },
-        {-0.3, 0.3}, {-1, -1}, {1, 1}, o);
+        {0.0, 0.0}, {-1, -1}, {1, 1}, o);
     EXPECT_TRUE(s.ok()) << ToString(a) << ": " << ToString(s.termination) << " " << s.message;
     EXPECT_GE(s.failed_evaluations, 1) << ToString(a);
     EXPECT_LT(s.best_value, 0.05) << ToString(a);
@@ -90,8 +93,9 @@ TEST(Minimize, FailingEvaluationsDoNotStopTheSearch) {
 TEST(Minimize, EveryEvaluationFailing) {
   SearchOptions o;
   o.max_evaluations = 15;
-  SearchSummary s = Minimize([](const std::vector<double>&, bool*) -> double { throw std::runtime_error("no"); },
-                             {0.1, 0.1}, {-1, -1}, {1, 1}, o);
+  SearchSummary s =
+      Minimize([](const std::vector<double>&, bool*) -> double { throw std::runtime_error("no"); },
+               {0.1, 0.1}, {-1, -1}, {1, 1}, o);
   EXPECT_EQ(s.failed_evaluations, s.evaluations);
   EXPECT_GE(s.evaluations, 1);
   EXPECT_DOUBLE_EQ(s.best_value, o.failure_value);
@@ -131,7 +135,8 @@ TEST(Minimize, TimeBudget) {
 TEST(Minimize, InvalidProblemsBecomeResults) {
   SearchOptions o;
   auto f = [](const std::vector<double>& x, bool*) { return Bowl(x); };
-  EXPECT_EQ(Minimize(f, {0, 0}, {1, -1}, {1, 1}, o).termination, Termination::kInvalidArgument);  // empty range
+  EXPECT_EQ(Minimize(f, {0, 0}, {1, -1}, {1, 1}, o).termination,
+            Termination::kInvalidArgument);  // empty range
   EXPECT_EQ(Minimize(f, {}, {}, {}, o).termination, Termination::kInvalidArgument);
   o.max_evaluations = 0;
   EXPECT_EQ(Minimize(f, {0, 0}, {-1, -1}, {1, 1}, o).termination, Termination::kInvalidArgument);

@@ -163,7 +163,8 @@ TEST(SelectParams, RewrittenSourceChangesOnlyTheTunedLiterals) {
   std::vector<TunableParam> sel;
   ASSERT_EQ(SelectParams(c.program->params, task, SelectOptions{}, &sel), "");
   std::vector<runtime::Param> params = c.program->params;
-  for (const TunableParam& p : sel) params[p.index].value = ToValue(p, p.original == 6.0 ? -0.75 : 0.5);
+  for (const TunableParam& p : sel)
+    params[p.index].value = ToValue(p, p.original == 6.0 ? -0.75 : 0.5);
   const std::string text = compiler::RewriteParams(*c.front_end.source, params);
   // 6.0 -> 6 * 10^-0.75 = 1.067 (4 digits); 5.0 -> 5 * 10^0.5 = 15.81
   std::string expected = kReward;
@@ -174,7 +175,8 @@ TEST(SelectParams, RewrittenSourceChangesOnlyTheTunedLiterals) {
   compiler::Compiled again = compiler::Compile("tuned.py", text, task);
   ASSERT_TRUE(again.program);
   ASSERT_EQ(again.program->params.size(), c.program->params.size());
-  for (size_t i = 0; i < params.size(); ++i) EXPECT_EQ(again.program->params[i].original, params[i].value) << i;
+  for (size_t i = 0; i < params.size(); ++i)
+    EXPECT_EQ(again.program->params[i].original, params[i].value) << i;
 }
 
 }  // namespace

@@ -66,7 +66,8 @@ TEST(Tune, ImprovesAFakeObjectiveWithCommonSeeds) {
   EXPECT_GT(s.history[s.incumbent].objective, s.history.front().objective + 0.3);
   // the search used one pair of seeds; the last two calls were the held-out ones
   ASSERT_EQ(fake.calls.size(), s.history.size() + 2);
-  for (size_t i = 0; i < s.history.size(); ++i) EXPECT_EQ(fake.calls[i].train_seed, o.search_seeds.train_seed);
+  for (size_t i = 0; i < s.history.size(); ++i)
+    EXPECT_EQ(fake.calls[i].train_seed, o.search_seeds.train_seed);
   EXPECT_EQ(fake.calls.back().train_seed, o.heldout_seeds.train_seed);
   EXPECT_EQ(fake.calls.back().eval_seed, o.heldout_seeds.eval_seed);
   EXPECT_TRUE(s.tuned_heldout.ok);
@@ -87,13 +88,15 @@ TEST(Tune, ImprovesAFakeObjectiveWithCommonSeeds) {
   EXPECT_TRUE(j.contains("tuned_heldout_success_rate"));
   EXPECT_TRUE(j.contains("wall_seconds"));
   const std::string csv = s.HistoryCsv();
-  EXPECT_EQ(csv.substr(0, csv.find('\n')), "evaluation,distance,spin,objective,success_rate,robustness,ok,seconds");
+  EXPECT_EQ(csv.substr(0, csv.find('\n')),
+            "evaluation,distance,spin,objective,success_rate,robustness,ok,seconds");
   EXPECT_EQ(static_cast<int>(std::count(csv.begin(), csv.end(), '\n')), s.evaluations() + 1);
   EXPECT_NE(s.BriefReport().find("held-out"), std::string::npos);
 }
 
 TEST(Tune, EveryAlgorithmImprovesTheFakeObjective) {
-  for (Algorithm a : {Algorithm::kBobyqa, Algorithm::kSbplx, Algorithm::kCobyla, Algorithm::kCrs2, Algorithm::kEsch}) {
+  for (Algorithm a : {Algorithm::kBobyqa, Algorithm::kSbplx, Algorithm::kCobyla, Algorithm::kCrs2,
+                      Algorithm::kEsch}) {
     FakeObjective fake;
     TuneOptions o;
     o.search.algorithm = a;
@@ -157,7 +160,9 @@ TEST(Tune, FailingObjectiveDoesNotCrash) {
   EXPECT_TRUE(s.history[s.incumbent].outcome.ok);
 
   // every evaluation failing: the untuned values come back, with the reason
-  auto broken = [](const std::vector<double>&, const Seeds&) -> Outcome { throw std::runtime_error("boom"); };
+  auto broken = [](const std::vector<double>&, const Seeds&) -> Outcome {
+    throw std::runtime_error("boom");
+  };
   o.search.max_evaluations = 6;
   s = Tune(TwoWeights(), broken, o);
   EXPECT_EQ(s.tuned_values, (std::vector<double>{5.0, 6.0}));
