@@ -243,3 +243,45 @@ TEST(CliTrain, TinyRunWritesItsOutputsAndEvaluates) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(CliTune, SmallBudgetWritesTunedSourceAndReport) {
+  const std::string out = ProcessDir() + "/tune";
+  std::filesystem::remove_all(out);
+  const std::string reward = std::string(REWARDC_SOURCE_DIR) + "/examples/mis_weighted_hovering.py";
+  const Result t = Rewardc("tune --task quadcopter/hovering --reward " + reward +
+                           " --budget 3 --steps 4096 --trials 4 --threads 1 --quiet --out " + out);
+  ASSERT_EQ(t.status, 0) << t.out;
+  for (const char* f : {"tuned.py", "tune.json", "history.csv"}) EXPECT_TRUE(std::filesystem::exists(out + "/" + f)) << f;
+  std::ifstream in(out + "/tune.json");
+  const nlohmann::json j = nlohmann::json::parse(in);
+  for (const char* key : {"evaluations", "untuned_heldout_success_rate", "tuned_heldout_success_rate", "parameters"}) {
+    EXPECT_TRUE(j.contains(key)) << key;
+  }
+  EXPECT_LE(j["evaluations"].get<int>(), 3);
+  for (const auto& p : j["parameters"]) {
+    for (const char* key : {"name", "line", "column", "old", "new"}) EXPECT_TRUE(p.contains(key)) << key;
+  }
+  // the tuned reward compiles
+  EXPECT_EQ(Rewardc("check " + out + "/tuned.py --task quadcopter/hovering --no-warnings").status, 0);
+}
+
+TEST(CliDesign, ReplayWithTuningRecordsBothRewards) {
+  const std::string out = ProcessDir() + "/design_tune";
+  std::filesystem::remove_all(out);
+  const Result d = Rewardc("design --llm replay:" + std::string(REWARDC_SOURCE_DIR) +
+                           "/examples/sessions/hovering --steps 2048 --trials 4 --threads 1 --tune --tune-budget 2 --out " + out);
+  ASSERT_EQ(d.status, 0) << d.out;
+  bool tuned_round = false;
+  for (const auto& entry : std::filesystem::directory_iterator(out)) {
+    if (entry.is_directory() && std::filesystem::exists(entry.path() / "tune.json")) {
+      tuned_round = true;
+      EXPECT_TRUE(std::filesystem::exists(entry.path() / "reward.py"));
+      EXPECT_TRUE(std::filesystem::exists(entry.path() / "tuned.py"));
+    }
+  }
+  EXPECT_TRUE(tuned_round) << d.out;
+}
+
+}  // namespace
