@@ -378,6 +378,7 @@ class Checker {
       }
     }
     result_.torch_style = torch_style_;
+    if (sink_.error_count() == 0) WarnUnreadGoalObservables(fn);
     ctx_ = saved;
   }
 
@@ -486,6 +487,33 @@ class Checker {
     }
     defs_.push_back(std::move(def));
     return static_cast<int>(defs_.size()) - 1;
+  }
+
+  // The task's success formulas name the observables its goals depend on
+  // (the target, the velocity to track); a reward that never reads one of
+  // them cannot tell the policy where the goal is.
+  void WarnUnreadGoalObservables(const Function& fn) {
+    std::set<std::string> named;
+    for (const tasks::Goal& g : task_.goals) {
+      const std::string& f = g.formula;
+      for (size_t i = 0; i < f.size();) {
+        if (std::isalpha(static_cast<unsigned char>(f[i])) || f[i] == '_') {
+          size_t j = i;
+          while (j < f.size() && (std::isalnum(static_cast<unsigned char>(f[j])) || f[j] == '_')) ++j;
+          named.insert(f.substr(i, j - i));
+          i = j;
+        } else {
+          ++i;
+        }
+      }
+    }
+    for (const tasks::Observable& o : task_.observables) {
+      if (!named.count(o.name)) continue;
+      if (std::find(read_obs_.begin(), read_obs_.end(), o.name) != read_obs_.end()) continue;
+      Warn(Code::W0303, fn.name_span,
+           fmt::format("the reward never reads `{}`, which the task's success depends on", o.name))
+          .notes.push_back(fmt::format("`{}`: {}", o.name, o.meaning));
+    }
   }
 
   // After errors, parts of the function were not checked (a rejected construct,

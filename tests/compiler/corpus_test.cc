@@ -48,7 +48,7 @@ const std::map<std::string, Expectation>& Expectations() {
       {"quadruped_running_iter1", {true, {"W0101"}, {}, {"robot_rot"}}},
       {"quadruped_running_iter2", {true, {"W0101"}, {}, {"robot_rot"}}},
       {"quadruped_running_manual", {false, {"E0206"}, {"reward_function"}, {}}},
-      {"quadruped_velocity_tracking_iter0", {true, {"W0103"}, {}, {}}},
+      {"quadruped_velocity_tracking_iter0", {true, {"W0103", "W0303"}, {}, {"target_vel"}}},
       {"quadruped_velocity_tracking_iter1", {true, {"W0101"}, {}, {"actions"}}},
       {"quadruped_velocity_tracking_iter2", {true, {"W0101"}, {}, {"actions"}}},
       {"quadruped_velocity_tracking_iter3", {false, {"E0005"}, {"("}, {}, 1}},
