@@ -74,3 +74,8 @@ endif()
 if(REWARDC_BUILD_BENCH)
   add_subdirectory(bench)
 endif()
+
+option(REWARDC_FUZZ "build the libFuzzer harnesses (clang only)" OFF)
+if(REWARDC_FUZZ)
+  add_subdirectory(fuzz)
+endif()

@@ -151,9 +151,15 @@ struct LVal {
   std::vector<V> c;  // kNum: the components (1 for a scalar)
   bool vec = false;  // kNum: a vector (even of length 1)
   std::vector<LVal> elems;                         // kTuple
-  std::vector<std::pair<std::string, LVal>> dict;  // kDict
+  std::vector<std::string> keys;  // kDict: the keys, in order
+  std::vector<LVal> values;       // kDict: the value of each key
   const Expr* def = nullptr;  // the expression last assigned (components see through it)
 
+  static LVal None() {
+    LVal l;
+    l.kind = kNone;
+    return l;
+  }
   static LVal Scalar(V v) {
     LVal l;
     l.c = {v};
@@ -166,7 +172,7 @@ struct LVal {
     return l;
   }
   bool same(const LVal& o) const {
-    if (kind != o.kind || c.size() != o.c.size() || elems.size() != o.elems.size() || dict.size() != o.dict.size()) {
+    if (kind != o.kind || c.size() != o.c.size() || elems.size() != o.elems.size() || keys.size() != o.keys.size()) {
       return false;
     }
     for (size_t i = 0; i < c.size(); ++i) {
@@ -175,8 +181,8 @@ struct LVal {
     for (size_t i = 0; i < elems.size(); ++i) {
       if (!elems[i].same(o.elems[i])) return false;
     }
-    for (size_t i = 0; i < dict.size(); ++i) {
-      if (dict[i].first != o.dict[i].first || !dict[i].second.same(o.dict[i].second)) return false;
+    for (size_t i = 0; i < keys.size(); ++i) {
+      if (keys[i] != o.keys[i] || !values[i].same(o.values[i])) return false;
     }
     return true;
   }
@@ -347,7 +353,7 @@ class Lowerer {
         return;
       }
       case StmtKind::kReturn: {
-        LVal v = s.value ? LowerExpr(*s.value, flow, "constant") : LVal{LVal::kNone, {}, false, {}, {}, nullptr};
+        LVal v = s.value ? LowerExpr(*s.value, flow, "constant") : LVal::None();
         if (!flow.ret_mask) {
           flow.ret = std::move(v);
         } else {
@@ -410,18 +416,21 @@ class Lowerer {
       LVal out;
       out.kind = LVal::kDict;
       auto find = [](const LVal& d, const std::string& k) -> const LVal* {
-        for (const auto& [key, v] : d.dict) {
-          if (key == k) return &v;
+        for (size_t i = 0; i < d.keys.size(); ++i) {
+          if (d.keys[i] == k) return &d.values[i];
         }
         return nullptr;
       };
       const LVal zero = LVal::Scalar(Const(0));
-      for (const auto& [key, av] : a.dict) {
-        const LVal* bv = find(b, key);
-        out.dict.emplace_back(key, SelectL(c, av, bv ? *bv : zero, span));
+      for (size_t i = 0; i < a.keys.size(); ++i) {
+        const LVal* bv = find(b, a.keys[i]);
+        out.keys.push_back(a.keys[i]);
+        out.values.push_back(SelectL(c, a.values[i], bv ? *bv : zero, span));
       }
-      for (const auto& [key, bv] : b.dict) {
-        if (!find(a, key)) out.dict.emplace_back(key, SelectL(c, zero, bv, span));
+      for (size_t i = 0; i < b.keys.size(); ++i) {
+        if (find(a, b.keys[i])) continue;
+        out.keys.push_back(b.keys[i]);
+        out.values.push_back(SelectL(c, zero, b.values[i], span));
       }
       return out;
     }
@@ -561,9 +570,9 @@ class Lowerer {
       case ExprKind::kBool:
         return LVal::Scalar(Const(e.number));
       case ExprKind::kNone:
-        return LVal{LVal::kNone, {}, false, {}, {}, nullptr};
+        return LVal::None();
       case ExprKind::kString:
-        return LVal{LVal::kNone, {}, false, {}, {}, nullptr};
+        return LVal::None();
       case ExprKind::kName:
         return Lookup(e.text, flow);
       case ExprKind::kAttribute: {
@@ -647,7 +656,8 @@ class Lowerer {
         LVal d;
         d.kind = LVal::kDict;
         for (size_t i = 0; i + 1 < e.args.size(); i += 2) {
-          d.dict.emplace_back(e.args[i]->text, LowerExpr(*e.args[i + 1], flow, "constant"));
+          d.keys.push_back(e.args[i]->text);
+          d.values.push_back(LowerExpr(*e.args[i + 1], flow, "constant"));
         }
         return d;
       }
@@ -964,7 +974,7 @@ class Lowerer {
     last_return_ = nullptr;  // components come from the reward function only
     LowerBlock(fn.body, flow);
     last_return_ = saved;
-    return flow.ret_mask ? flow.ret : LVal{LVal::kNone, {}, false, {}, {}, nullptr};
+    return flow.ret_mask ? flow.ret : LVal::None();
   }
 
   // --- emitting the program ---
@@ -1020,7 +1030,10 @@ class Lowerer {
     std::vector<std::pair<runtime::Output, V>> outputs;
     std::vector<std::tuple<std::string, V, bool>> comps;
     if (total.kind == LVal::kTuple && total.elems.size() == 2 && total.elems[1].kind == LVal::kDict) {
-      for (const auto& [name, v] : total.elems[1].dict) comps.emplace_back(name, v.c.empty() ? Const(0) : v.c[0], false);
+      const LVal& dict = total.elems[1];
+      for (size_t i = 0; i < dict.keys.size(); ++i) {
+        comps.emplace_back(dict.keys[i], dict.values[i].c.empty() ? Const(0) : dict.values[i].c[0], false);
+      }
       total = total.elems[0];
     } else if (last_return_ != nullptr && single_return_ && last_return_->value) {
       const DefinitionOf definition = [&](const Expr& name) -> const Expr* {

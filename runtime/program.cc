@@ -333,8 +333,8 @@ void Program::Evaluate(const ObsBatch& obs, std::span<double> rewards, std::span
         case OpCode::kRelu: Unary(d, a, m, Relu); break;
         case OpCode::kSigmoid: Unary(d, a, m, Sigmoid); break;
         case OpCode::kReciprocal: Unary(d, a, m, [](double x) { return 1.0 / x; }); break;
-        case OpCode::kAnd: Binary(d, a, arg(in.b), m, [](double x, double y) { return (x != 0) & (y != 0) ? 1.0 : 0.0; }); break;
-        case OpCode::kOr: Binary(d, a, arg(in.b), m, [](double x, double y) { return (x != 0) | (y != 0) ? 1.0 : 0.0; }); break;
+        case OpCode::kAnd: Binary(d, a, arg(in.b), m, [](double x, double y) { return ((x != 0) & (y != 0)) ? 1.0 : 0.0; }); break;
+        case OpCode::kOr: Binary(d, a, arg(in.b), m, [](double x, double y) { return ((x != 0) | (y != 0)) ? 1.0 : 0.0; }); break;
         case OpCode::kFloorDiv: Binary(d, a, arg(in.b), m, FloorDiv); break;
         case OpCode::kMod: Binary(d, a, arg(in.b), m, Mod); break;
         default: {
