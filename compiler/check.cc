@@ -409,8 +409,7 @@ class Checker {
   }
 
   // A helper function called from the reward: checked at each call site with the argument types.
-  Type CallUser(const Function& fn, Expr& call, const std::vector<Type>& args, State& caller) {
-    (void)caller;
+  Type CallUser(const Function& fn, Expr& call, const std::vector<Type>& args) {
     called_.insert(&fn);
     if (std::find(call_stack_.begin(), call_stack_.end(), &fn) != call_stack_.end()) {
       Error(Code::E0108, call.span, fmt::format("recursive call to `{}`", fn.name));
@@ -1267,7 +1266,7 @@ class Checker {
     if (f.is_error()) return f;
     if (f.kind == TypeKind::kFunction) {
       if (error) return Type::Error();
-      return CallUser(*f.function, e, args, st);
+      return CallUser(*f.function, e, args);
     }
     if (f.kind != TypeKind::kBuiltin) {
       Error(Code::E0207, callee.span, fmt::format("`{}` is a {}, not a function", TextOf(callee), TypeName(f)));
@@ -1591,7 +1590,7 @@ class Checker {
   // --- builtin calls ---
 
   Type CheckBuiltin(const Builtin& b, const Type* receiver, Expr& call, std::vector<Type> args) {
-    const std::string name = BuiltinDisplayName(b, call);
+    const std::string name = CalleeText(call);
     // keywords
     std::optional<double> axis;
     bool has_axis = false;
@@ -2026,10 +2025,8 @@ class Checker {
     }
   }
 
-  std::string BuiltinDisplayName(const Builtin& b, const Expr& call) const {
-    return TextOf(*call.args[0]);
-    (void)b;
-  }
+  // a builtin as the user wrote it: `np.linalg.norm`, `x.sum`
+  std::string CalleeText(const Expr& call) const { return TextOf(*call.args[0]); }
   static const Expr* ArgExpr(const Expr& call, const Type* receiver, size_t i) {
     if (receiver) {
       if (i == 0) return call.args[0]->args[0].get();

@@ -888,9 +888,9 @@ class Lowerer {
         double order = 2;
         if (const Expr* k = kwarg("ord")) order = k->type.constant.value_or(2);
         if (const Expr* k = kwarg("p")) order = k->type.constant.value_or(2);
-        const size_t first = b.library == Library::kMethod ? 1 : 1;  // the order as second positional
-        if (args.size() > first && call.args.size() > 2 && call.args[2]->type.constant) order = *call.args[2]->type.constant;
-        if (b.library == Library::kMethod && call.args.size() > 1 && call.args[1]->type.constant) order = *call.args[1]->type.constant;
+        // the order as a positional: norm(x, ord) or x.norm(p)
+        const size_t pos = b.library == Library::kMethod ? 1 : 2;
+        if (call.args.size() > pos && call.args[pos]->type.constant) order = *call.args[pos]->type.constant;
         const std::vector<V>& xs = args[0].c;
         std::vector<V> abs;
         for (const V& v : xs) abs.push_back(g_.Op(OpCode::kAbs, v, Const(0), Const(0), sp));

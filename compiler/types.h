@@ -54,7 +54,6 @@ struct Type {
   // facts
   std::optional<double> constant;  // a scalar known at compile time
   Range range;                     // possible values
-  bool nonneg_may_be_zero = false; // a norm / abs / square: >= 0 and zero in some states
   bool from_observable = false;    // depends on at least one observable
 
   static Type Error() { return Type{}; }

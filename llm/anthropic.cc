@@ -81,7 +81,6 @@ std::variant<ChatResponse, ChatError> ParseAnthropicResponse(std::string_view bo
 
 std::variant<std::unique_ptr<AnthropicClient>, ChatError> AnthropicClient::Create(
     const LlmOptions& options) {
-  if (std::optional<ChatError> error = ValidateLlmOptions(options)) return *error;
   std::variant<std::string, ChatError> api_key = ReadApiKey(options);
   if (auto* error = std::get_if<ChatError>(&api_key)) return *error;
   return std::unique_ptr<AnthropicClient>(

@@ -77,7 +77,6 @@ std::variant<ChatResponse, ChatError> ParseOpenAiResponse(std::string_view body)
 
 std::variant<std::unique_ptr<OpenAiClient>, ChatError> OpenAiClient::Create(
     const LlmOptions& options) {
-  if (std::optional<ChatError> error = ValidateLlmOptions(options)) return *error;
   std::variant<std::string, ChatError> api_key = ReadApiKey(options);
   if (auto* error = std::get_if<ChatError>(&api_key)) return *error;
   return std::unique_ptr<OpenAiClient>(

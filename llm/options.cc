@@ -243,6 +243,7 @@ std::optional<ChatError> ValidateLlmOptions(const LlmOptions& options) {
 }
 
 std::variant<std::string, ChatError> ReadApiKey(const LlmOptions& options) {
+  if (std::optional<ChatError> error = ValidateLlmOptions(options)) return *error;
   const std::string key_env = EffectiveKeyEnv(options);
   const std::string base_url = EffectiveBaseUrl(options);
   const char* key = std::getenv(key_env.c_str());

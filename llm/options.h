@@ -79,9 +79,11 @@ std::variant<LlmOptions, ChatError> ParseLlmFlags(std::span<const std::string> a
 // Does not look at the environment (the key is checked by MakeChatClient).
 std::optional<ChatError> ValidateLlmOptions(const LlmOptions& options);
 
-// The API key from the variable EffectiveKeyEnv names. "" is returned for
-// an unset or empty variable when the base URL is loopback; otherwise that
-// is a kConfig error naming the variable (never a value).
+// The API key from the variable EffectiveKeyEnv names, after the options are
+// validated (ValidateLlmOptions errors come first). "" is returned for an
+// unset or empty variable when the base URL is loopback; otherwise that is a
+// kConfig error naming the variable (never a value). What every client's
+// Create does before constructing.
 std::variant<std::string, ChatError> ReadApiKey(const LlmOptions& options);
 
 // A request with the options' sampling settings.
