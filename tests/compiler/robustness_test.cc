@@ -214,13 +214,16 @@ TEST(Robustness, TruncatedRewards) {
   const std::string text =
       testing::ReadFile(std::string(REWARDC_SOURCE_DIR) + "/tasks/quadcopter/hovering_manual.py");
   ASSERT_FALSE(text.empty());
+  EXPECT_TRUE(CheckText(text).ok());
+  // cut before the reward's `return`, the function cannot return: always an error
+  const size_t last_return = text.rfind("return");
+  ASSERT_NE(last_return, std::string::npos);
   for (size_t cut = 0; cut < text.size(); cut += 3) {
     FrontEnd fe = CheckText(text.substr(0, cut));
-    if (cut < text.size() / 2) {
-      EXPECT_FALSE(fe.ok() && fe.check.entry && !fe.check.components.empty() && cut < 20);
+    if (cut < last_return) {
+      EXPECT_FALSE(fe.ok()) << "cut at " << cut << ":\n" << text.substr(0, cut);
     }
   }
-  SUCCEED();
 }
 
 }  // namespace
