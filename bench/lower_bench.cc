@@ -24,6 +24,7 @@
 
 #include "bench/handwritten_rewards.h"
 #include "compiler/lower.h"
+#include "runtime/native.h"
 #include "runtime/program.h"
 #include "tasks/task_spec.h"
 
@@ -130,7 +131,7 @@ int main(int argc, char** argv) {
   struct Row {
     std::string task;
     int n;
-    double compiled_ns, handwritten_ns, cpython_ns = NAN, numpy_ns = NAN;
+    double compiled_ns, handwritten_ns, native_ns = NAN, cpython_ns = NAN, numpy_ns = NAN;
   };
   std::vector<Row> rows;
   json compile_rows = json::array();
@@ -167,6 +168,14 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "%s: %s\n", id.c_str(), error.c_str());
       return 1;
     }
+    // the native tier: the same program built by the system compiler (first
+    // build time recorded; later runs find it in the cache)
+    rewardc::runtime::Program native = *compiled.program;
+    const rewardc::runtime::NativeResult built = rewardc::runtime::AttachNative(native);
+    if (!built.ok)
+      std::fprintf(stderr, "warning: %s: no native tier: %s\n", id.c_str(), built.error.c_str());
+    compile_rows.back()["native_build_ms"] = built.build_ms;
+    compile_rows.back()["native_cached"] = built.cached;
     for (int n : kBatchSizes) {
       rewardc::runtime::ObsBatch obs(&compiled.layout, n);
       Fill(task, obs, 11 + n);
@@ -175,6 +184,11 @@ int main(int argc, char** argv) {
         std::fprintf(stderr, "warning: %s: compiled and hand-written differ by %g\n", id.c_str(),
                      diff);
       Row row{id, n, TimeReward(*compiled.program, obs), TimeReward(*handwritten, obs)};
+      if (built.ok) {
+        if (MaxDifference(*compiled.program, native, obs) != 0)
+          std::fprintf(stderr, "warning: %s: native and interpreted results differ\n", id.c_str());
+        row.native_ns = TimeReward(native, obs);
+      }
       rows.push_back(row);
     }
     json fields = json::array();
@@ -210,26 +224,35 @@ int main(int argc, char** argv) {
   }
 
   // the table: ns per env, and the ratios the goals are stated in
-  std::printf("%-30s %5s %10s %10s %8s %12s %10s %10s %10s\n", "task", "N", "compiled", "handwrit",
-              "c/hw", "cpython", "cpy/c", "numpy", "np/c");
+  // "interp" is the interpreted program, "native" the same program built by
+  // the system compiler; the goals' ratios are given for the faster of the two.
+  std::printf("%-30s %5s %9s %9s %9s %7s %7s %11s %8s %9s %7s\n", "task", "N", "interp", "native",
+              "handwrit", "i/hw", "best/hw", "cpython", "cpy/best", "numpy", "np/best");
   json json_rows = json::array();
   for (const Row& r : rows) {
-    std::printf("%-30s %5d %10.2f %10.2f %8.2f %12.1f %10.0f %10.2f %10.2f\n", r.task.c_str(), r.n,
-                r.compiled_ns, r.handwritten_ns, r.compiled_ns / r.handwritten_ns, r.cpython_ns,
-                r.cpython_ns / r.compiled_ns, r.numpy_ns, r.numpy_ns / r.compiled_ns);
+    const double best =
+        std::isnan(r.native_ns) ? r.compiled_ns : std::min(r.compiled_ns, r.native_ns);
+    std::printf("%-30s %5d %9.2f %9.2f %9.2f %7.2f %7.2f %11.1f %8.0f %9.2f %7.2f\n",
+                r.task.c_str(), r.n, r.compiled_ns, r.native_ns, r.handwritten_ns,
+                r.compiled_ns / r.handwritten_ns, best / r.handwritten_ns, r.cpython_ns,
+                r.cpython_ns / best, r.numpy_ns, r.numpy_ns / best);
     json_rows.push_back(
         {{"task", r.task},
          {"n", r.n},
          {"compiled_ns_per_env", r.compiled_ns},
+         {"native_ns_per_env", std::isnan(r.native_ns) ? json() : json(r.native_ns)},
          {"handwritten_ns_per_env", r.handwritten_ns},
          {"cpython_ns_per_env", std::isnan(r.cpython_ns) ? json() : json(r.cpython_ns)},
          {"numpy_ns_per_env", std::isnan(r.numpy_ns) ? json() : json(r.numpy_ns)}});
   }
-  std::printf("\n%-30s %12s %12s %8s %6s\n", "task", "compile us", "(min)", "ops", "regs");
+  std::printf("\n%-30s %12s %12s %8s %6s %14s\n", "task", "compile us", "(min)", "ops", "regs",
+              "native ms");
   for (const json& c : compile_rows) {
-    std::printf("%-30s %12.1f %12.1f %8d %6d\n", c["task"].get<std::string>().c_str(),
+    std::printf("%-30s %12.1f %12.1f %8d %6d %9.1f %s\n", c["task"].get<std::string>().c_str(),
                 c["compile_us_median"].get<double>(), c["compile_us_min"].get<double>(),
-                c["varying_ops"].get<int>(), c["registers"].get<int>());
+                c["varying_ops"].get<int>(), c["registers"].get<int>(),
+                c["native_build_ms"].get<double>(),
+                c["native_cached"].get<bool>() ? "(cached)" : "(built)");
   }
   const json doc = {{"benchmark", "lower_bench"},
                     {"goals",

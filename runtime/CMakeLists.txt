@@ -1,5 +1,16 @@
-# runtime: observation layout, batched reward programs, STL monitors.
+# runtime: observation layout, batched reward programs (interpreted, or
+# native through the system's C++ compiler), STL monitors.
 # Depends on no other project folder.
-add_library(rewardc_runtime obs_layout.cc program.cc stl.cc)
+add_library(rewardc_runtime obs_layout.cc program.cc native.cc stl.cc)
 rewardc_target_defaults(rewardc_runtime)
-target_link_libraries(rewardc_runtime PUBLIC fmt::fmt)
+target_link_libraries(rewardc_runtime PUBLIC fmt::fmt PRIVATE ${CMAKE_DL_LIBS})
+
+# The native tier pastes scalar_ops.h into every kernel it generates: the
+# header becomes a string literal here, rewritten when the header changes.
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/scalar_ops.h)
+file(READ ${CMAKE_CURRENT_SOURCE_DIR}/scalar_ops.h scalar_ops_text)
+file(CONFIGURE OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/native_prelude.inc
+     CONTENT "R\"rewardc_prelude(@scalar_ops_text@)rewardc_prelude\"\n" @ONLY)
+target_include_directories(rewardc_runtime PRIVATE ${CMAKE_CURRENT_BINARY_DIR})
+# The compiler kernels are built with unless REWARDC_CXX says otherwise.
+target_compile_definitions(rewardc_runtime PRIVATE REWARDC_NATIVE_DEFAULT_CXX="${CMAKE_CXX_COMPILER}")

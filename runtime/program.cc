@@ -128,8 +128,8 @@ const char* OpCodeName(OpCode code) {
 }
 
 int Arity(OpCode code) {
-  if (code == OpCode::kSelect || code == OpCode::kClip || code == OpCode::kMulAdd || code == OpCode::kMulSub ||
-      code == OpCode::kSubMul) {
+  if (code == OpCode::kSelect || code == OpCode::kClip || code == OpCode::kMulAdd ||
+      code == OpCode::kMulSub || code == OpCode::kSubMul) {
     return 3;
   }
   if (code >= OpCode::kNeg && code <= OpCode::kTruth) return 1;
@@ -198,9 +198,18 @@ double ApplyScalar(OpCode code, double a, double b, double c) {
     case OpCode::kNot: return a == 0;
     case OpCode::kTruth: return Truth(a);
     case OpCode::kSelect: return a != 0 ? b : c;
-    case OpCode::kMulAdd: { const double p = a * b; return p + c; }
-    case OpCode::kMulSub: { const double p = a * b; return p - c; }
-    case OpCode::kSubMul: { const double p = b * c; return a - p; }
+    case OpCode::kMulAdd: {
+      const double p = a * b;
+      return p + c;
+    }
+    case OpCode::kMulSub: {
+      const double p = a * b;
+      return p - c;
+    }
+    case OpCode::kSubMul: {
+      const double p = b * c;
+      return a - p;
+    }
     case OpCode::kClip: return Clip(a, b, c);
     case OpCode::kCopy: return a;
   }
@@ -208,6 +217,16 @@ double ApplyScalar(OpCode code, double a, double b, double c) {
 }
 
 void Program::Finalize() {
+#ifndef NDEBUG
+  for (const Instr& in : varying_code) {
+    const int k = Arity(in.code);
+    const bool any_varying = in.a.source != Source::kUniform ||
+                             (k >= 2 && in.b.source != Source::kUniform) ||
+                             (k >= 3 && in.c.source != Source::kUniform);
+    assert(any_varying &&
+           "a varying op reads at least one varying operand (else it belongs in uniform_code)");
+  }
+#endif
   component_names_.clear();
   for (const Output& c : components) component_names_.push_back(c.name);
   uniforms_ = uniform_init;
@@ -238,30 +257,86 @@ void Program::RunUniforms() {
   uniforms_ = uniform_init;
   for (size_t i = 0; i < params.size(); ++i) uniforms_[param_uniform[i]] = params[i].value;
   auto val = [&](const Operand& o) { return uniforms_[o.index]; };
-  for (const Instr& in : uniform_code) uniforms_[in.dst] = ApplyScalar(in.code, val(in.a), val(in.b), val(in.c));
+  for (const Instr& in : uniform_code)
+    uniforms_[in.dst] = ApplyScalar(in.code, val(in.a), val(in.b), val(in.c));
   uniforms_dirty_ = false;
 }
 
+void Program::AttachNativeKernel(NativeKernel kernel, std::shared_ptr<void> keep_alive) {
+  native_kernel_ = kernel;
+  native_keep_alive_ = std::move(keep_alive);
+}
+
+void Program::DetachNative() {
+  native_kernel_ = nullptr;
+  native_keep_alive_.reset();
+}
+
 void Program::Evaluate(const ObsBatch& obs, std::span<double> rewards, std::span<double> comps) {
-  using namespace ops;
-  const int n = obs.size();
+  [[maybe_unused]] const int n = obs.size();
   assert(static_cast<int>(rewards.size()) >= n && "one reward per env");
   assert((comps.empty() || comps.size() >= components.size() * static_cast<size_t>(n)) &&
          "components: (num_components x n) or empty");
   if (uniforms_dirty_) RunUniforms();
-  if (regs_.size() < static_cast<size_t>(num_registers) * kChunk) regs_.assign(static_cast<size_t>(num_registers) * kChunk, 0.0);
-  const double* obs_data = obs.data().data();
-  double* regs = regs_.data();
   stats_.total = 0;
   std::fill(stats_.components.begin(), stats_.components.end(), 0);
   ok_ = true;
+  if (native_kernel_ != nullptr) {
+    RunNative(obs, rewards, comps);
+  } else {
+    Interpret(obs, rewards, comps);
+  }
+  stats_.cumulative += stats_.total;
+  if (stats_.total > 0 && policy_ == NonFinitePolicy::kFail) ok_ = false;
+}
+
+void Program::FinishOutput(double* dst, int m, int64_t* count) const {
+  int64_t bad = 0;
+  for (int i = 0; i < m; ++i) {
+    if (std::isfinite(dst[i])) continue;
+    ++bad;
+    if (policy_ == NonFinitePolicy::kReplaceWithZero) dst[i] = 0.0;
+  }
+  *count += bad;
+}
+
+void Program::RunNative(const ObsBatch& obs, std::span<double> rewards, std::span<double> comps) {
+  const int n = obs.size();
+  if (n == 0) return;
+  double* comp_data = comps.empty() || components.empty() ? nullptr : comps.data();
+  uint64_t marks_small[8];
+  std::vector<uint64_t> marks_large;
+  uint64_t* marks = marks_small;
+  if (components.size() + 1 > std::size(marks_small)) {
+    marks_large.assign(components.size() + 1, 0);
+    marks = marks_large.data();
+  }
+  native_kernel_(n, obs.data().data(), uniforms_.data(), rewards.data(), comp_data, marks);
+  if (MarksNonFinite(marks[0])) FinishOutput(rewards.data(), n, &stats_.total);
+  if (comp_data != nullptr) {
+    for (size_t c = 0; c < components.size(); ++c) {
+      if (MarksNonFinite(marks[c + 1])) {
+        FinishOutput(comp_data + c * static_cast<size_t>(n), n, &stats_.components[c]);
+      }
+    }
+  }
+}
+
+void Program::Interpret(const ObsBatch& obs, std::span<double> rewards, std::span<double> comps) {
+  using namespace ops;
+  const int n = obs.size();
+  if (regs_.size() < static_cast<size_t>(num_registers) * kChunk)
+    regs_.assign(static_cast<size_t>(num_registers) * kChunk, 0.0);
+  const double* obs_data = obs.data().data();
+  double* regs = regs_.data();
 
   for (int start = 0; start < n; start += kChunk) {
     const int m = std::min(kChunk, n - start);
     auto arg = [&](const Operand& o) -> Arg {
       switch (o.source) {
         case Source::kRegister: return Arg{regs + static_cast<size_t>(o.index) * kChunk, 0, false};
-        case Source::kObs: return Arg{obs_data + static_cast<size_t>(o.index) * n + start, 0, false};
+        case Source::kObs:
+          return Arg{obs_data + static_cast<size_t>(o.index) * n + start, 0, false};
         case Source::kUniform: break;
       }
       return Arg{nullptr, uniforms_[o.index], true};
@@ -271,10 +346,26 @@ void Program::Evaluate(const ObsBatch& obs, std::span<double> rewards, std::span
       const Arg a = arg(in.a);
       switch (in.code) {
         // binary arithmetic: the hot path; simple lambdas vectorise
-        case OpCode::kAdd: Binary(d, a, arg(in.b), m, [](double x, double y) { return x + y; }); break;
-        case OpCode::kSub: Binary(d, a, arg(in.b), m, [](double x, double y) { return x - y; }); break;
-        case OpCode::kMul: Binary(d, a, arg(in.b), m, [](double x, double y) { return x * y; }); break;
-        case OpCode::kDiv: Binary(d, a, arg(in.b), m, [](double x, double y) { return x / y; }); break;
+        case OpCode::kAdd:
+          Binary(d, a, arg(in.b), m, [](double x, double y) { return x + y; });
+          break;
+        case OpCode::kSub:
+          Binary(d, a, arg(in.b), m, [](double x, double y) { return x - y; });
+          break;
+        case OpCode::kMul:
+          Binary(d, a, arg(in.b), m, [](double x, double y) { return x * y; });
+          break;
+        case OpCode::kDiv: {
+          const Arg b = arg(in.b);
+          if (b.scalar &&
+              ExactReciprocal(b.s)) {  // x / 2: a multiply by 0.5, exactly the same result
+            Binary(d, a, Arg{nullptr, 1.0 / b.s, true}, m,
+                   [](double x, double y) { return x * y; });
+          } else {
+            Binary(d, a, b, m, [](double x, double y) { return x / y; });
+          }
+          break;
+        }
         case OpCode::kPow: {
           const Arg b = arg(in.b);
           if (b.scalar && b.s == 2.0) {  // x ** 2: exact, and far cheaper than pow
@@ -284,12 +375,24 @@ void Program::Evaluate(const ObsBatch& obs, std::span<double> rewards, std::span
           }
           break;
         }
-        case OpCode::kLt: Binary(d, a, arg(in.b), m, [](double x, double y) { return x < y ? 1.0 : 0.0; }); break;
-        case OpCode::kLe: Binary(d, a, arg(in.b), m, [](double x, double y) { return x <= y ? 1.0 : 0.0; }); break;
-        case OpCode::kGt: Binary(d, a, arg(in.b), m, [](double x, double y) { return x > y ? 1.0 : 0.0; }); break;
-        case OpCode::kGe: Binary(d, a, arg(in.b), m, [](double x, double y) { return x >= y ? 1.0 : 0.0; }); break;
-        case OpCode::kEq: Binary(d, a, arg(in.b), m, [](double x, double y) { return x == y ? 1.0 : 0.0; }); break;
-        case OpCode::kNe: Binary(d, a, arg(in.b), m, [](double x, double y) { return x != y ? 1.0 : 0.0; }); break;
+        case OpCode::kLt:
+          Binary(d, a, arg(in.b), m, [](double x, double y) { return x < y ? 1.0 : 0.0; });
+          break;
+        case OpCode::kLe:
+          Binary(d, a, arg(in.b), m, [](double x, double y) { return x <= y ? 1.0 : 0.0; });
+          break;
+        case OpCode::kGt:
+          Binary(d, a, arg(in.b), m, [](double x, double y) { return x > y ? 1.0 : 0.0; });
+          break;
+        case OpCode::kGe:
+          Binary(d, a, arg(in.b), m, [](double x, double y) { return x >= y ? 1.0 : 0.0; });
+          break;
+        case OpCode::kEq:
+          Binary(d, a, arg(in.b), m, [](double x, double y) { return x == y ? 1.0 : 0.0; });
+          break;
+        case OpCode::kNe:
+          Binary(d, a, arg(in.b), m, [](double x, double y) { return x != y ? 1.0 : 0.0; });
+          break;
         case OpCode::kMinimum: Binary(d, a, arg(in.b), m, Minimum); break;
         case OpCode::kMaximum: Binary(d, a, arg(in.b), m, Maximum); break;
         case OpCode::kPyMin: Binary(d, a, arg(in.b), m, PyMin); break;
@@ -300,7 +403,8 @@ void Program::Evaluate(const ObsBatch& obs, std::span<double> rewards, std::span
         case OpCode::kSqrt: Unary(d, a, m, [](double x) { return std::sqrt(x); }); break;
         case OpCode::kSelect: {
           const Arg b = arg(in.b), c = arg(in.c);
-          if (!a.scalar && b.scalar && c.scalar) {  // `1.0 if cond else 0.0`: a blend that vectorises
+          if (!a.scalar && b.scalar &&
+              c.scalar) {  // `1.0 if cond else 0.0`: a blend that vectorises
             const double* __restrict x = a.p;
             const double y = b.s, z = c.s;
             for (int i = 0; i < m; ++i) d[i] = x[i] != 0 ? y : z;
@@ -311,13 +415,22 @@ void Program::Evaluate(const ObsBatch& obs, std::span<double> rewards, std::span
         }
         case OpCode::kClip: Ternary(d, a, arg(in.b), arg(in.c), m, Clip); break;
         case OpCode::kMulAdd:
-          Ternary(d, a, arg(in.b), arg(in.c), m, [](double x, double y, double z) { const double p = x * y; return p + z; });
+          Ternary(d, a, arg(in.b), arg(in.c), m, [](double x, double y, double z) {
+            const double p = x * y;
+            return p + z;
+          });
           break;
         case OpCode::kMulSub:
-          Ternary(d, a, arg(in.b), arg(in.c), m, [](double x, double y, double z) { const double p = x * y; return p - z; });
+          Ternary(d, a, arg(in.b), arg(in.c), m, [](double x, double y, double z) {
+            const double p = x * y;
+            return p - z;
+          });
           break;
         case OpCode::kSubMul:
-          Ternary(d, a, arg(in.b), arg(in.c), m, [](double x, double y, double z) { const double p = y * z; return x - p; });
+          Ternary(d, a, arg(in.b), arg(in.c), m, [](double x, double y, double z) {
+            const double p = y * z;
+            return x - p;
+          });
           break;
         // unary functions: one loop each (no per-element dispatch)
         case OpCode::kExp: Unary(d, a, m, [](double x) { return std::exp(x); }); break;
@@ -333,8 +446,14 @@ void Program::Evaluate(const ObsBatch& obs, std::span<double> rewards, std::span
         case OpCode::kRelu: Unary(d, a, m, Relu); break;
         case OpCode::kSigmoid: Unary(d, a, m, Sigmoid); break;
         case OpCode::kReciprocal: Unary(d, a, m, [](double x) { return 1.0 / x; }); break;
-        case OpCode::kAnd: Binary(d, a, arg(in.b), m, [](double x, double y) { return ((x != 0) & (y != 0)) ? 1.0 : 0.0; }); break;
-        case OpCode::kOr: Binary(d, a, arg(in.b), m, [](double x, double y) { return ((x != 0) | (y != 0)) ? 1.0 : 0.0; }); break;
+        case OpCode::kAnd:
+          Binary(d, a, arg(in.b), m,
+                 [](double x, double y) { return ((x != 0) & (y != 0)) ? 1.0 : 0.0; });
+          break;
+        case OpCode::kOr:
+          Binary(d, a, arg(in.b), m,
+                 [](double x, double y) { return ((x != 0) | (y != 0)) ? 1.0 : 0.0; });
+          break;
         case OpCode::kFloorDiv: Binary(d, a, arg(in.b), m, FloorDiv); break;
         case OpCode::kMod: Binary(d, a, arg(in.b), m, Mod); break;
         default: {
@@ -345,54 +464,48 @@ void Program::Evaluate(const ObsBatch& obs, std::span<double> rewards, std::span
             Unary(d, a, m, [code](double x) { return ApplyScalar(code, x, 0, 0); });
           } else if (k == 2) {
             const OpCode code = in.code;
-            Binary(d, a, arg(in.b), m, [code](double x, double y) { return ApplyScalar(code, x, y, 0); });
+            Binary(d, a, arg(in.b), m,
+                   [code](double x, double y) { return ApplyScalar(code, x, y, 0); });
           } else {
             const OpCode code = in.code;
-            Ternary(d, a, arg(in.b), arg(in.c), m, [code](double x, double y, double z) { return ApplyScalar(code, x, y, z); });
+            Ternary(d, a, arg(in.b), arg(in.c), m,
+                    [code](double x, double y, double z) { return ApplyScalar(code, x, y, z); });
           }
         }
       }
     }
     // outputs, with non-finite values counted (and replaced by 0 unless the policy fails the run)
-    // The copy and the count are one branch-free pass (x - x is 0 exactly
-    // when x is finite, so the loop vectorises); the replacing pass runs only
-    // for a chunk that has a non-finite value.
     auto emit = [&](const Output& out, double* __restrict dst, int64_t* count) {
       const Arg v = arg(out.value);
-      int64_t bad = 0;
+      uint64_t mark = 0;
       if (v.scalar) {
         std::fill(dst, dst + m, v.s);
-        bad = std::isfinite(v.s) ? 0 : m;
+        mark = NonFiniteMark(v.s);
       } else {
         const double* __restrict x = v.p;
         for (int i = 0; i < m; ++i) {
           dst[i] = x[i];
-          bad += (x[i] - x[i] != 0.0) ? 1 : 0;
+          mark |= NonFiniteMark(x[i]);
         }
       }
-      if (bad == 0) return;
-      *count += bad;
-      if (policy_ != NonFinitePolicy::kReplaceWithZero) return;
-      for (int i = 0; i < m; ++i) {
-        if (!std::isfinite(dst[i])) dst[i] = 0.0;
-      }
+      if (MarksNonFinite(mark)) FinishOutput(dst, m, count);
     };
     emit(total, rewards.data() + start, &stats_.total);
     if (!comps.empty()) {
       for (size_t c = 0; c < components.size(); ++c) {
-        emit(components[c], comps.data() + c * static_cast<size_t>(n) + start, &stats_.components[c]);
+        emit(components[c], comps.data() + c * static_cast<size_t>(n) + start,
+             &stats_.components[c]);
       }
     }
   }
-  stats_.cumulative += stats_.total;
-  if (stats_.total > 0 && policy_ == NonFinitePolicy::kFail) ok_ = false;
 }
 
 std::string Program::Dump() const {
   auto name = [&](const Operand& o) -> std::string {
     switch (o.source) {
       case Source::kRegister: return fmt::format("r{}", o.index);
-      case Source::kObs: return o.index < obs_names.size() ? obs_names[o.index] : fmt::format("obs{}", o.index);
+      case Source::kObs:
+        return o.index < obs_names.size() ? obs_names[o.index] : fmt::format("obs{}", o.index);
       case Source::kUniform: break;
     }
     for (size_t i = 0; i < param_uniform.size(); ++i) {
@@ -404,8 +517,8 @@ std::string Program::Dump() const {
   out += fmt::format("; {} params, {} uniform ops, {} varying ops, {} registers\n", params.size(),
                      uniform_code.size(), varying_code.size(), num_registers);
   for (size_t i = 0; i < params.size(); ++i) {
-    out += fmt::format("param ${} = {} ({}, {}:{})\n", params[i].name, params[i].value, params[i].role,
-                       params[i].line, params[i].column);
+    out += fmt::format("param ${} = {} ({}, {}:{})\n", params[i].name, params[i].value,
+                       params[i].role, params[i].line, params[i].column);
   }
   auto line = [&](const Instr& in, char kind) {
     std::string s = fmt::format("{}{} = {}", kind, in.dst, OpCodeName(in.code));
@@ -415,10 +528,13 @@ std::string Program::Dump() const {
     if (k >= 3) s += ", " + name(in.c);
     return s;
   };
-  for (const Instr& in : uniform_code) out += fmt::format("{:<48} ; @{}..{}\n", line(in, 'u'), in.begin, in.end);
-  for (const Instr& in : varying_code) out += fmt::format("{:<48} ; @{}..{}\n", line(in, 'r'), in.begin, in.end);
+  for (const Instr& in : uniform_code)
+    out += fmt::format("{:<48} ; @{}..{}\n", line(in, 'u'), in.begin, in.end);
+  for (const Instr& in : varying_code)
+    out += fmt::format("{:<48} ; @{}..{}\n", line(in, 'r'), in.begin, in.end);
   out += fmt::format("total = {}\n", name(total.value));
-  for (const Output& c : components) out += fmt::format("component {}{} = {}\n", c.negated ? "-" : "", c.name, name(c.value));
+  for (const Output& c : components)
+    out += fmt::format("component {}{} = {}\n", c.negated ? "-" : "", c.name, name(c.value));
   return out;
 }
 

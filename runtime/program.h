@@ -14,6 +14,8 @@
 #pragma once
 
 #include <cstdint>
+#include <cstring>
+#include <memory>
 #include <span>
 #include <string>
 #include <vector>
@@ -26,16 +28,65 @@ namespace rewardc::runtime {
 // Elementwise operations (one or more scalar operands, one result).
 enum class OpCode : uint8_t {
   // binary arithmetic (numpy float64 semantics)
-  kAdd, kSub, kMul, kDiv, kFloorDiv, kMod, kPow,
-  kMinimum, kMaximum,   // numpy: NaN propagates
-  kPyMin, kPyMax,       // Python's min/max of two: the first wins ties, NaN does not propagate
-  kArctan2, kHypot, kCopysign, kFmod,
+  kAdd,
+  kSub,
+  kMul,
+  kDiv,
+  kFloorDiv,
+  kMod,
+  kPow,
+  kMinimum,
+  kMaximum,  // numpy: NaN propagates
+  kPyMin,
+  kPyMax,  // Python's min/max of two: the first wins ties, NaN does not propagate
+  kArctan2,
+  kHypot,
+  kCopysign,
+  kFmod,
   // comparisons and logic, giving 0 or 1
-  kLt, kLe, kGt, kGe, kEq, kNe, kAnd, kOr, kXor,
+  kLt,
+  kLe,
+  kGt,
+  kGe,
+  kEq,
+  kNe,
+  kAnd,
+  kOr,
+  kXor,
   // unary
-  kNeg, kAbs, kExp, kLog, kLog2, kLog10, kLog1p, kExpm1, kSqrt, kSquare, kTanh, kSinh, kCosh,
-  kSin, kCos, kTan, kArcsin, kArccos, kArctan, kSign, kFloor, kCeil, kRound, kSigmoid, kRelu,
-  kReciprocal, kDeg2Rad, kRad2Deg, kIsNan, kIsInf, kIsFinite, kNot, kTruth,
+  kNeg,
+  kAbs,
+  kExp,
+  kLog,
+  kLog2,
+  kLog10,
+  kLog1p,
+  kExpm1,
+  kSqrt,
+  kSquare,
+  kTanh,
+  kSinh,
+  kCosh,
+  kSin,
+  kCos,
+  kTan,
+  kArcsin,
+  kArccos,
+  kArctan,
+  kSign,
+  kFloor,
+  kCeil,
+  kRound,
+  kSigmoid,
+  kRelu,
+  kReciprocal,
+  kDeg2Rad,
+  kRad2Deg,
+  kIsNan,
+  kIsInf,
+  kIsFinite,
+  kNot,
+  kTruth,
   // ternary
   kSelect,  // a != 0 ? b : c (both sides already computed; only one is kept)
   kMulAdd,  // a * b + c   (fused passes: two roundings, exactly as the separate ops)
@@ -51,9 +102,9 @@ double ApplyScalar(OpCode code, double a, double b, double c);
 
 // Where an operand comes from.
 enum class Source : uint8_t {
-  kRegister,   // a varying value computed earlier in the chunk
-  kObs,        // a varying value read straight from the ObsBatch: component `index`
-  kUniform,    // a uniform value: uniforms[index]
+  kRegister,  // a varying value computed earlier in the chunk
+  kObs,       // a varying value read straight from the ObsBatch: component `index`
+  kUniform,   // a uniform value: uniforms[index]
 };
 
 struct Operand {
@@ -63,11 +114,11 @@ struct Operand {
 
 // A named tunable constant: a numeric literal of the source.
 struct Param {
-  std::string name;   // the variable it is assigned to, or "<role>@line:col"
-  std::string role;   // weight | threshold | exponent | offset | epsilon | bound | constant
+  std::string name;  // the variable it is assigned to, or "<role>@line:col"
+  std::string role;  // weight | threshold | exponent | offset | epsilon | bound | constant
   double value = 0;
   double original = 0;
-  bool is_int = false;  // written as an integer literal
+  bool is_int = false;          // written as an integer literal
   uint32_t begin = 0, end = 0;  // source span (code point offsets)
   int line = 0, column = 0;
 };
@@ -75,8 +126,8 @@ struct Param {
 // One op of the program; its result is a register (varying) or a uniform.
 struct Instr {
   OpCode code;
-  bool uniform;        // computed once per Evaluate (all operands uniform)
-  uint32_t dst;        // register or uniform index
+  bool uniform;  // computed once per Evaluate (all operands uniform)
+  uint32_t dst;  // register or uniform index
   Operand a, b, c;
   uint32_t begin = 0, end = 0;  // source span it came from
 };
@@ -94,10 +145,21 @@ enum class NonFinitePolicy {
   kFail,             // count it; Evaluate reports failure
 };
 
+// Bit 63 of the mark is set exactly when x is infinite or NaN (its exponent
+// bits are all ones, so adding one to the exponent field carries into the
+// sign bit). OR-ed over a batch it tells whether anything there is
+// non-finite: integer ops only, so the loop that computes it vectorises.
+inline uint64_t NonFiniteMark(double x) {
+  uint64_t bits;
+  std::memcpy(&bits, &x, sizeof bits);
+  return (bits & 0x7ff0000000000000ull) + (1ull << 52);
+}
+inline bool MarksNonFinite(uint64_t mark) { return (mark >> 63) != 0; }
+
 struct NonFiniteStats {
-  int64_t total = 0;                  // non-finite totals in the last Evaluate
-  std::vector<int64_t> components;    // per component
-  int64_t cumulative = 0;             // over every Evaluate since Reset
+  int64_t total = 0;                // non-finite totals in the last Evaluate
+  std::vector<int64_t> components;  // per component
+  int64_t cumulative = 0;           // over every Evaluate since Reset
 };
 
 class Program : public RewardFunction {
@@ -116,12 +178,13 @@ class Program : public RewardFunction {
   Output total;
   std::vector<Output> components;
   uint32_t num_registers = 0;
-  std::vector<std::string> obs_names;  // component index -> "copter_pos[2]" (for dumps)
+  std::vector<std::string> obs_names;        // component index -> "copter_pos[2]" (for dumps)
   std::vector<std::pair<int, int>> obs_map;  // component index -> (field, k) in the task layout
 
   // --- RewardFunction ---
   const std::vector<std::string>& component_names() const override { return component_names_; }
-  void Evaluate(const ObsBatch& obs, std::span<double> rewards, std::span<double> components) override;
+  void Evaluate(const ObsBatch& obs, std::span<double> rewards,
+                std::span<double> components) override;
 
   // Finishes construction (call after filling the fields above).
   void Finalize();
@@ -138,8 +201,28 @@ class Program : public RewardFunction {
   // One op per line with its source span, for `rewardc compile --dump`.
   std::string Dump() const;
 
+  // --- native tier (runtime/native.h) ---
+  // A compiled kernel: computes the total and (when components is not null)
+  // every component of n envs, from the obs block (component-major, n per
+  // component) and the uniform table. Non-finite values are left as they are.
+  //   rewards: (n)   components: (num_components x n) or null
+  // marks: (1 + num_components) entries, each the OR of NonFiniteMark over
+  // that output's n values (the total first).
+  using NativeKernel = void (*)(int n, const double* obs, const double* uniforms, double* rewards,
+                                double* components, uint64_t* marks);
+  // From now on Evaluate calls kernel; keep_alive owns what the kernel lives
+  // in (the loaded library) and is shared by copies of the program.
+  void AttachNativeKernel(NativeKernel kernel, std::shared_ptr<void> keep_alive);
+  void DetachNative();
+  bool native() const { return native_kernel_ != nullptr; }
+
  private:
   void RunUniforms();
+  void Interpret(const ObsBatch& obs, std::span<double> rewards, std::span<double> comps);
+  void RunNative(const ObsBatch& obs, std::span<double> rewards, std::span<double> comps);
+  // Counts the non-finite values of dst[0..m) into *count and, under
+  // kReplaceWithZero, replaces them by 0 (called only where a mark says so).
+  void FinishOutput(double* dst, int m, int64_t* count) const;
   std::vector<std::string> component_names_;
   std::vector<double> uniforms_;
   std::vector<double> regs_;  // (num_registers x kChunk)
@@ -147,6 +230,8 @@ class Program : public RewardFunction {
   NonFiniteStats stats_;
   bool ok_ = true;
   bool uniforms_dirty_ = true;
+  NativeKernel native_kernel_ = nullptr;
+  std::shared_ptr<void> native_keep_alive_;
 };
 
 }  // namespace rewardc::runtime

@@ -5,6 +5,8 @@
 #pragma once
 
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <limits>
 
 namespace rewardc::runtime::ops {
@@ -40,19 +42,36 @@ inline double FloorDiv(double a, double b) {
 }
 
 // numpy minimum / maximum: NaN propagates
-inline double Minimum(double a, double b) { return std::isnan(a) || std::isnan(b) ? kNan : (a < b ? a : b); }
-inline double Maximum(double a, double b) { return std::isnan(a) || std::isnan(b) ? kNan : (a > b ? a : b); }
+inline double Minimum(double a, double b) {
+  return std::isnan(a) || std::isnan(b) ? kNan : (a < b ? a : b);
+}
+inline double Maximum(double a, double b) {
+  return std::isnan(a) || std::isnan(b) ? kNan : (a > b ? a : b);
+}
 // Python's min(a, b) / max(a, b): the first argument wins unless the second is
 // strictly smaller / larger (so NaN in the second place is ignored)
 inline double PyMin(double a, double b) { return b < a ? b : a; }
 inline double PyMax(double a, double b) { return b > a ? b : a; }
 
-inline double Sign(double x) { return std::isnan(x) ? kNan : static_cast<double>((x > 0) - (x < 0)); }
+inline double Sign(double x) {
+  return std::isnan(x) ? kNan : static_cast<double>((x > 0) - (x < 0));
+}
 inline double Round(double x) { return std::nearbyint(x); }  // half to even, as numpy
 inline double Sigmoid(double x) { return 1.0 / (1.0 + std::exp(-x)); }
 inline double Relu(double x) { return x > 0 ? x : (std::isnan(x) ? kNan : 0.0); }
 inline double Truth(double x) { return x != 0 ? 1.0 : 0.0; }  // NaN is true, as in Python
 inline double Clip(double x, double lo, double hi) { return Minimum(Maximum(x, lo), hi); }
 inline double Pow(double a, double b) { return std::pow(a, b); }
+
+// True when x * (1 / b) equals x / b for every x: b is a power of two whose
+// reciprocal is a normal number (both sides are then the one rounding of
+// the same exact value). Batched kernels divide by such a uniform by
+// multiplying. Bits only: zero mantissa, biased exponent in [1, 2045].
+inline bool ExactReciprocal(double b) {
+  uint64_t bits;
+  std::memcpy(&bits, &b, sizeof bits);
+  const uint64_t exponent = (bits >> 52) & 0x7ff;
+  return (bits & 0x000fffffffffffffull) == 0 && exponent >= 1 && exponent <= 2045;
+}
 
 }  // namespace rewardc::runtime::ops

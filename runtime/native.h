@@ -1,0 +1,73 @@
+// The native tier of a reward program: the program's varying code written out
+// as one C++ loop over the envs, built into a shared library by the system's
+// C++ compiler, loaded with dlopen and attached to the Program, whose Evaluate
+// then calls it instead of interpreting the ops.
+//
+// Consumes: a finished runtime::Program (its varying code and outputs).
+// Produces: C++ source (NativeSource), and a Program whose Evaluate runs the
+// compiled kernel (AttachNative). Parameters stay in the uniform table that
+// Evaluate passes to the kernel, so SetParam still needs no recompile; the
+// non-finite counting and replacing stays in Program::Evaluate.
+//
+// Results are the interpreter's, bit for bit: the kernel applies the same
+// scalar operations (runtime/scalar_ops.h is pasted into the source) in the
+// same order, with floating-point contraction off. Built libraries are kept
+// in a cache directory keyed by a hash of the source, the compiler and its
+// flags, so a reward seen before loads in about a millisecond.
+#pragma once
+
+#include <filesystem>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "runtime/program.h"
+
+namespace rewardc::runtime {
+
+struct NativeOptions {
+  // The C++ compiler: empty means $REWARDC_CXX, else the compiler rewardc was built with.
+  std::string compiler;
+  // Flags before the source file; empty means kDefaultNativeFlags plus $REWARDC_NATIVE_FLAGS.
+  std::vector<std::string> flags;
+  // Where libraries are kept: empty means $REWARDC_CACHE_DIR/native, else
+  // $XDG_CACHE_HOME/rewardc/native, else ~/.cache/rewardc/native, else the temp dir.
+  std::filesystem::path cache_dir;
+  // Programs with more varying ops than this stay interpreted (compile time grows with size).
+  size_t max_ops = 20000;
+};
+
+// -O3 like the hand-written baseline; contraction off so a * b + c is never
+// fused into one rounding (the interpreter rounds twice); no errno from libm,
+// which lets sqrt inline and vectorise without changing any result.
+inline const std::vector<std::string> kDefaultNativeFlags = {
+    "-O3", "-std=c++17", "-fPIC", "-shared", "-ffp-contract=off", "-fno-math-errno", "-w"};
+
+struct NativeResult {
+  bool ok = false;
+  bool cached = false;  // the library was already built
+  std::string error;    // why the program stays interpreted (when !ok)
+  double build_ms = 0;  // generating, compiling (or finding) and loading
+  std::filesystem::path library;
+};
+
+// The C++ translation unit for programs: self-contained, one extern "C"
+// function `rewardc_kernel_<i>` per program (see Program::NativeKernel).
+std::string NativeSource(std::span<const Program* const> programs);
+std::string NativeSource(const Program& program);
+
+// Builds (or finds in the cache) the kernel and attaches it to program. On
+// failure the program is left as it was (interpreted) and error says why:
+// no compiler, a compiler error (with its first lines), a program too large,
+// an unwritable cache directory.
+NativeResult AttachNative(Program& program, const NativeOptions& options = {});
+// Several programs in one library, one compiler run (a design round's
+// samples, tests); all are attached or none.
+NativeResult AttachNative(std::span<Program* const> programs, const NativeOptions& options = {});
+
+// The options as resolved from the environment (for messages and tests).
+std::string NativeCompiler(const NativeOptions& options);
+std::vector<std::string> NativeFlags(const NativeOptions& options);
+std::filesystem::path NativeCacheDir(const NativeOptions& options);
+
+}  // namespace rewardc::runtime

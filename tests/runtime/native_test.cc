@@ -1,0 +1,318 @@
+// The native tier against the interpreter, op by op: every OpCode, with
+// varying and uniform operands, on edge values, must give the same bits
+// (NaN matching NaN); plus parameters after attaching, the non-finite
+// counts and policies, batch sizes, the cache and the failure paths.
+#include "runtime/native.h"
+
+#include <gtest/gtest.h>
+
+#include <unistd.h>
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <limits>
+#include <random>
+#include <vector>
+
+#include "runtime/program.h"
+#include "runtime/scalar_ops.h"
+
+namespace rewardc::runtime {
+namespace {
+
+namespace fs = std::filesystem;
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr double kNan = std::numeric_limits<double>::quiet_NaN();
+
+// A cache directory of this test binary's own (removed at the end).
+class NativeTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = fs::temp_directory_path() / ("rewardc-native-test-" + std::to_string(::getpid()));
+    fs::create_directories(dir_);
+  }
+  static void TearDownTestSuite() { fs::remove_all(dir_); }
+  static NativeOptions Options() {
+    NativeOptions o;
+    o.cache_dir = dir_;
+    return o;
+  }
+  static fs::path dir_;
+};
+fs::path NativeTest::dir_;
+
+bool SameValue(double a, double b) {
+  if (std::isnan(a) || std::isnan(b)) return std::isnan(a) && std::isnan(b);
+  return std::memcmp(&a, &b, sizeof a) == 0;  // -0.0 differs from 0.0
+}
+
+// Values that exercise every op's corner cases.
+const std::vector<double>& EdgeValues() {
+  static const std::vector<double> v = {0.0,   -0.0,   1.0,   -1.0,  2.0,   -2.0, 0.5,   3.0,
+                                        -3.5,  1e-300, 1e300, kInf,  -kInf, kNan, 0.1,   7.25,
+                                        -0.75, 100.0,  1e-5,  2.5,   -2.5,  0.25, 1e308, -1e308,
+                                        4.0,   9.0,    0.999, 1.001, M_PI,  -M_PI};
+  return v;
+}
+
+// A layout of three scalar observables a, b, c, and n envs holding every
+// combination (cycled) of edge values.
+struct Fixture {
+  ObsLayout layout;
+  ObsBatch obs;
+  explicit Fixture(int n) {
+    layout.Add("a", 1);
+    layout.Add("b", 1);
+    layout.Add("c", 1);
+    obs = ObsBatch(&layout, n);
+    const auto& v = EdgeValues();
+    const int k = static_cast<int>(v.size());
+    for (int e = 0; e < n; ++e) {
+      obs.Component(0, 0)[e] = v[e % k];
+      obs.Component(1, 0)[e] = v[(e / k) % k];
+      obs.Component(2, 0)[e] = v[(e / (k * k)) % k];
+    }
+  }
+};
+
+// One op over obs a, b, c, or with operand `uniform_slot` (0..2) replaced by
+// a parameter; the result is the total and a component, and its negation a second component.
+Program OneOp(OpCode code, int uniform_slot, double uniform_value) {
+  Program p;
+  p.uniform_init = {uniform_value};
+  Param param;
+  param.name = "w";
+  param.role = "weight";
+  param.value = param.original = uniform_value;
+  p.params = {param};
+  p.param_uniform = {0};
+  p.obs_names = {"a", "b", "c"};
+  p.obs_map = {{0, 0}, {1, 0}, {2, 0}};
+  Operand ops[3] = {{Source::kObs, 0}, {Source::kObs, 1}, {Source::kObs, 2}};
+  if (uniform_slot >= 0) ops[uniform_slot] = {Source::kUniform, 0};
+  p.varying_code.push_back(Instr{code, false, 0, ops[0], ops[1], ops[2]});
+  p.varying_code.push_back(Instr{OpCode::kNeg, false, 1, {Source::kRegister, 0}, {}, {}});
+  p.num_registers = 2;
+  p.total = Output{"total", {Source::kRegister, 0}};
+  p.components = {Output{"value", {Source::kRegister, 0}},
+                  Output{"negated", {Source::kRegister, 1}}};
+  p.Finalize();
+  return p;
+}
+
+void ExpectSameResults(Program& interpreted, Program& native, const ObsBatch& obs,
+                       const std::string& what) {
+  const int n = obs.size();
+  const size_t k = interpreted.components.size();
+  std::vector<double> r1(n), r2(n), c1(k * n), c2(k * n);
+  interpreted.Evaluate(obs, r1, c1);
+  native.Evaluate(obs, r2, c2);
+  int bad = 0;
+  for (int e = 0; e < n && bad < 5; ++e) {
+    if (!SameValue(r1[e], r2[e])) {
+      ADD_FAILURE() << what << ": env " << e << " total: interpreted " << r1[e] << ", native "
+                    << r2[e];
+      ++bad;
+    }
+  }
+  for (size_t i = 0; i < c1.size() && bad < 5; ++i) {
+    if (!SameValue(c1[i], c2[i])) {
+      ADD_FAILURE() << what << ": component value " << i << ": interpreted " << c1[i] << ", native "
+                    << c2[i];
+      ++bad;
+    }
+  }
+  EXPECT_EQ(interpreted.non_finite().total, native.non_finite().total) << what;
+  EXPECT_EQ(interpreted.non_finite().components, native.non_finite().components) << what;
+  EXPECT_EQ(interpreted.ok(), native.ok()) << what;
+}
+
+TEST_F(NativeTest, EveryOpGivesTheInterpretersBits) {
+  // every op, all operands varying, then each operand in turn a uniform:
+  // built into one library (one compiler run)
+  std::vector<OpCode> codes;
+  for (int c = 0; c <= static_cast<int>(OpCode::kCopy); ++c)
+    codes.push_back(static_cast<OpCode>(c));
+  const std::vector<double> uniforms = {2.0, 0.5, -3.0, 0.0, kNan};
+  std::vector<Program> interpreted, native;
+  std::vector<std::string> names;
+  for (OpCode code : codes) {
+    for (int slot = -1; slot < Arity(code); ++slot) {
+      if (slot >= 0 && Arity(code) == 1)
+        continue;  // all operands uniform: a uniform op, not a varying one
+      for (double u : slot < 0 ? std::vector<double>{1.0} : uniforms) {
+        interpreted.push_back(OneOp(code, slot, u));
+        names.push_back(std::string(OpCodeName(code)) + " uniform@" + std::to_string(slot) + "=" +
+                        std::to_string(u));
+      }
+    }
+  }
+  native = interpreted;
+  std::vector<Program*> ptrs;
+  for (Program& p : native) ptrs.push_back(&p);
+  const NativeResult r = AttachNative(ptrs, Options());
+  ASSERT_TRUE(r.ok) << r.error;
+  const auto& v = EdgeValues();
+  const int n = static_cast<int>(v.size() * v.size()) + 3;  // all (a, b) pairs; c cycles slowly
+  Fixture f(n);
+  for (size_t i = 0; i < native.size(); ++i) {
+    ASSERT_TRUE(native[i].native());
+    ExpectSameResults(interpreted[i], native[i], f.obs, names[i]);
+  }
+  // the third operand sweeps too (a second batch where c varies fastest)
+  Fixture g(static_cast<int>(v.size()) * 3);
+  for (int e = 0; e < g.obs.size(); ++e)
+    std::swap(g.obs.Component(0, 0)[e], g.obs.Component(2, 0)[e]);
+  for (size_t i = 0; i < native.size(); ++i)
+    ExpectSameResults(interpreted[i], native[i], g.obs, names[i] + " (c sweep)");
+}
+
+TEST_F(NativeTest, ParametersChangeWithoutRebuilding) {
+  // a / w: w = 2 takes the multiply-by-reciprocal path, w = 3 a real division,
+  // w = 2^-1074 (subnormal: no exact reciprocal) and 2^1023 (reciprocal subnormal) division again
+  Program interpreted = OneOp(OpCode::kDiv, 1, 2.0);
+  Program native = interpreted;
+  ASSERT_TRUE(AttachNative(native, Options()).ok);
+  Fixture f(200);
+  for (double w :
+       {2.0, 3.0, 0.125, -4.0, std::ldexp(1.0, -1074), std::ldexp(1.0, 1023), 0.0, kInf}) {
+    interpreted.SetParam(0, w);
+    native.SetParam(0, w);
+    ExpectSameResults(interpreted, native, f.obs, "a / " + std::to_string(w));
+  }
+  // a ** w: w = 2 squares, others call pow
+  Program ip = OneOp(OpCode::kPow, 1, 2.0);
+  Program np = ip;
+  ASSERT_TRUE(AttachNative(np, Options()).ok);
+  for (double w : {2.0, 0.5, 3.0, -1.0}) {
+    ip.SetParam(0, w);
+    np.SetParam(0, w);
+    ExpectSameResults(ip, np, f.obs, "a ** " + std::to_string(w));
+  }
+}
+
+TEST_F(NativeTest, ExactReciprocalIsExactlyWhenMultiplyingIsTheSame) {
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> unit(-1e6, 1e6);
+  for (int k = -1074; k <= 1023; k += 7) {
+    const double b = std::ldexp(1.0, k);
+    const bool claim = ops::ExactReciprocal(b);
+    EXPECT_EQ(claim, std::isnormal(b) && std::isnormal(1.0 / b)) << "2^" << k;
+    if (!claim) continue;
+    for (int i = 0; i < 50; ++i) {
+      const double x = unit(rng) * std::ldexp(1.0, static_cast<int>(rng() % 600) - 300);
+      EXPECT_TRUE(SameValue(x / b, x * (1.0 / b))) << x << " / 2^" << k;
+    }
+  }
+  EXPECT_FALSE(ops::ExactReciprocal(3.0));
+  EXPECT_FALSE(ops::ExactReciprocal(0.0));
+  EXPECT_FALSE(ops::ExactReciprocal(kInf));
+  EXPECT_FALSE(ops::ExactReciprocal(kNan));
+  EXPECT_TRUE(ops::ExactReciprocal(-0.5));
+}
+
+TEST_F(NativeTest, NonFiniteValuesAreCountedAndReplacedAsInterpreted) {
+  // a + b, over edge values with inf and NaN: the same counts per output and
+  // the same replaced values under both policies
+  for (NonFinitePolicy policy : {NonFinitePolicy::kReplaceWithZero, NonFinitePolicy::kFail}) {
+    Program interpreted = OneOp(OpCode::kAdd, -1, 1.0);
+    Program native = interpreted;
+    ASSERT_TRUE(AttachNative(native, Options()).ok);
+    interpreted.set_non_finite_policy(policy);
+    native.set_non_finite_policy(policy);
+    Fixture f(900);
+    ExpectSameResults(interpreted, native, f.obs, "a + b");
+    EXPECT_GT(native.non_finite().total, 0);
+    EXPECT_EQ(native.ok(), policy != NonFinitePolicy::kFail);
+  }
+}
+
+TEST_F(NativeTest, EveryBatchSizeAndNoComponents) {
+  Program interpreted = OneOp(OpCode::kMulAdd, 1, 0.5);
+  Program native = interpreted;
+  ASSERT_TRUE(AttachNative(native, Options()).ok);
+  for (int n : {0, 1, 2, 3, 127, 128, 129, 1000}) {
+    Fixture f(n);
+    ExpectSameResults(interpreted, native, f.obs, "n = " + std::to_string(n));
+    std::vector<double> r1(n), r2(n);
+    interpreted.Evaluate(f.obs, r1, {});
+    native.Evaluate(f.obs, r2, {});
+    for (int e = 0; e < n; ++e) EXPECT_TRUE(SameValue(r1[e], r2[e])) << "no components, env " << e;
+  }
+}
+
+TEST_F(NativeTest, ASecondBuildComesFromTheCache) {
+  Program p = OneOp(OpCode::kHypot, -1, 1.0);
+  const NativeResult first = AttachNative(p, Options());
+  ASSERT_TRUE(first.ok) << first.error;
+  Program q = OneOp(OpCode::kHypot, -1, 1.0);
+  const NativeResult second = AttachNative(q, Options());
+  ASSERT_TRUE(second.ok) << second.error;
+  EXPECT_TRUE(second.cached);
+  EXPECT_EQ(first.library, second.library);
+  // a different program is a different library
+  Program r = OneOp(OpCode::kArctan2, -1, 1.0);
+  const NativeResult third = AttachNative(r, Options());
+  ASSERT_TRUE(third.ok) << third.error;
+  EXPECT_NE(third.library, first.library);
+  // copies share the loaded library; detaching one leaves the other native
+  Program copy = q;
+  q.DetachNative();
+  EXPECT_FALSE(q.native());
+  EXPECT_TRUE(copy.native());
+  Fixture f(50);
+  ExpectSameResults(q, copy, f.obs, "copy after detach");
+}
+
+TEST_F(NativeTest, FailuresLeaveTheProgramInterpretedWithAReason) {
+  Fixture f(40);
+  {
+    Program p = OneOp(OpCode::kAdd, -1, 1.0);
+    NativeOptions o = Options();
+    o.compiler = "/nonexistent/c++";
+    const NativeResult r = AttachNative(p, o);
+    EXPECT_FALSE(r.ok);
+    EXPECT_NE(r.error.find("cannot run the C++ compiler"), std::string::npos) << r.error;
+    EXPECT_FALSE(p.native());
+    Program q = OneOp(OpCode::kAdd, -1, 1.0);
+    ExpectSameResults(q, p, f.obs, "after a failed build");
+  }
+  {
+    Program p = OneOp(OpCode::kAdd, -1, 1.0);
+    NativeOptions o = Options();
+    o.flags = {"-fPIC", "-shared", "-DOOPS=(", "-include", "/nonexistent/header.h"};
+    const NativeResult r = AttachNative(p, o);
+    EXPECT_FALSE(r.ok);
+    EXPECT_NE(r.error.find("failed (exit"), std::string::npos) << r.error;
+    EXPECT_FALSE(p.native());
+  }
+  {
+    Program p = OneOp(OpCode::kAdd, -1, 1.0);
+    NativeOptions o = Options();
+    o.max_ops = 1;
+    const NativeResult r = AttachNative(p, o);
+    EXPECT_FALSE(r.ok);
+    EXPECT_NE(r.error.find("limit"), std::string::npos) << r.error;
+  }
+  {
+    Program p = OneOp(OpCode::kAdd, -1, 1.0);
+    NativeOptions o = Options();
+    o.cache_dir = "/proc/rewardc-cannot-write-here";
+    const NativeResult r = AttachNative(p, o);
+    EXPECT_FALSE(r.ok);
+    EXPECT_NE(r.error.find("cache directory"), std::string::npos) << r.error;
+  }
+}
+
+TEST_F(NativeTest, TheSourceIsSelfContainedAndNamesItsOps) {
+  Program p = OneOp(OpCode::kFloorDiv, -1, 1.0);
+  const std::string src = NativeSource(p);
+  EXPECT_NE(src.find("rewardc_kernel_0"), std::string::npos);
+  EXPECT_NE(src.find("ops::FloorDiv"), std::string::npos);
+  EXPECT_NE(src.find("// floordiv"), std::string::npos);
+  EXPECT_EQ(src.find("#include \"runtime"), std::string::npos) << "must not need the source tree";
+}
+
+}  // namespace
+}  // namespace rewardc::runtime
