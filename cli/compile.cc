@@ -1,4 +1,6 @@
 // `rewardc compile FILE --task T --dump`: the lowered program.
+// `rewardc compile FILE --task T --emit-cpp | --native`: its native kernel
+// (runtime/native.h): the C++ source, or a build into the cache.
 // `rewardc reward FILE --task T --obs OBS.json`: evaluate on given observations.
 // `rewardc params FILE --task T`: the tunable constants.
 #include <cmath>
@@ -12,6 +14,7 @@
 #include "cli/io.h"
 #include "compiler/lower.h"
 #include "compiler/render.h"
+#include "runtime/native.h"
 #include "tasks/task_spec.h"
 
 namespace rewardc::cli {
@@ -23,6 +26,8 @@ struct Args {
   std::string obs;
   std::string format = "text";
   bool dump = false;
+  bool emit_cpp = false;
+  bool native = false;
 };
 
 // Loads the task and compiles the file; prints diagnostics and returns false
@@ -56,10 +61,27 @@ int RunCompile(const Args& a) {
   tasks::TaskSpec task;
   int status = kExitOk;
   if (!CompileOrReport(a, &c, &task, &status)) return status;
-  if (a.dump) std::cout << compiler::DumpProgram(*c.program, *c.front_end.source);
-  else std::cout << fmt::format("{}: {} varying ops, {} uniform ops, {} params, {} components\n", a.file,
-                                c.program->varying_code.size(), c.program->uniform_code.size(),
-                                c.program->params.size(), c.program->components.size());
+  if (a.emit_cpp) {
+    std::cout << runtime::NativeSource(*c.program);
+    return kExitOk;
+  }
+  if (a.native) {
+    const runtime::NativeResult built = runtime::AttachNative(*c.program);
+    if (!built.ok) {
+      std::cerr << "rewardc: no native kernel: " << built.error << "\n";
+      return kExitErrors;
+    }
+    std::cout << fmt::format("{}: native kernel {} in {:.0f} ms: {}\n", a.file,
+                             built.cached ? "found" : "built", built.build_ms,
+                             built.library.string());
+    return kExitOk;
+  }
+  if (a.dump)
+    std::cout << compiler::DumpProgram(*c.program, *c.front_end.source);
+  else
+    std::cout << fmt::format("{}: {} varying ops, {} uniform ops, {} params, {} components\n",
+                             a.file, c.program->varying_code.size(), c.program->uniform_code.size(),
+                             c.program->params.size(), c.program->components.size());
   return kExitOk;
 }
 
@@ -71,21 +93,28 @@ int RunParams(const Args& a) {
   if (a.format == "json") {
     nlohmann::json list = nlohmann::json::array();
     for (const runtime::Param& p : c.program->params) {
-      list.push_back({{"name", p.name}, {"role", p.role}, {"value", p.value}, {"line", p.line}, {"column", p.column},
-                      {"text", std::string(c.front_end.source->Text(compiler::Span{p.begin, p.end}))}});
+      list.push_back(
+          {{"name", p.name},
+           {"role", p.role},
+           {"value", p.value},
+           {"line", p.line},
+           {"column", p.column},
+           {"text", std::string(c.front_end.source->Text(compiler::Span{p.begin, p.end}))}});
     }
     std::cout << nlohmann::json{{"file", a.file}, {"params", list}}.dump(2) << "\n";
     return kExitOk;
   }
   std::cout << fmt::format("{:<28} {:<10} {:>12}  {}\n", "name", "role", "value", "at");
   for (const runtime::Param& p : c.program->params) {
-    std::cout << fmt::format("{:<28} {:<10} {:>12}  {}:{}\n", p.name, p.role, p.value, p.line, p.column);
+    std::cout << fmt::format("{:<28} {:<10} {:>12}  {}:{}\n", p.name, p.role, p.value, p.line,
+                             p.column);
   }
   return kExitOk;
 }
 
 // Observations: {"name": value-or-list, ...} for one env, or a list of those.
-bool ParseObs(const nlohmann::json& j, const runtime::ObsLayout& layout, runtime::ObsBatch* batch, std::string* error) {
+bool ParseObs(const nlohmann::json& j, const runtime::ObsLayout& layout, runtime::ObsBatch* batch,
+              std::string* error) {
   const nlohmann::json envs = j.is_array() ? j : nlohmann::json::array({j});
   if (envs.empty()) {
     *error = "no environments in the observations";
@@ -105,7 +134,8 @@ bool ParseObs(const nlohmann::json& j, const runtime::ObsLayout& layout, runtime
       }
       const nlohmann::json& v = envs[e][field.name];
       std::vector<double> values;
-      if (v.is_number()) values.push_back(v.get<double>());
+      if (v.is_number())
+        values.push_back(v.get<double>());
       else if (v.is_array()) {
         for (const auto& x : v) {
           if (!x.is_number()) {
@@ -116,8 +146,8 @@ bool ParseObs(const nlohmann::json& j, const runtime::ObsLayout& layout, runtime
         }
       }
       if (static_cast<int>(values.size()) != field.dim) {
-        *error = fmt::format("environment {}: `{}` needs {} value{}, got {}", e, field.name, field.dim,
-                             field.dim == 1 ? "" : "s", values.size());
+        *error = fmt::format("environment {}: `{}` needs {} value{}, got {}", e, field.name,
+                             field.dim, field.dim == 1 ? "" : "s", values.size());
         return false;
       }
       batch->SetEnv(static_cast<int>(f), static_cast<int>(e), values);
@@ -196,19 +226,33 @@ void AddCompile(CLI::App& app, Runner* run) {
   auto a = std::make_shared<Args>();
   CLI::App* cmd = app.add_subcommand("compile", "lower a reward to a batched program");
   Common(cmd, a.get());
-  cmd->add_flag("--dump", a->dump, "print the program, one op per line with its source position");
+  CLI::Option* dump = cmd->add_flag("--dump", a->dump,
+                                    "print the program, one op per line with its source position");
+  CLI::Option* emit = cmd->add_flag("--emit-cpp", a->emit_cpp,
+                                    "print the C++ source of the program's native kernel");
+  cmd->add_flag(
+         "--native", a->native,
+         "build the native kernel with the system C++ compiler (into the cache; $REWARDC_CXX, "
+         "$REWARDC_NATIVE_FLAGS, $REWARDC_CACHE_DIR) and say where it is")
+      ->excludes(dump)
+      ->excludes(emit);
+  emit->excludes(dump);
   cmd->callback([a, run] { *run = [a] { return RunCompile(*a); }; });
 
   auto p = std::make_shared<Args>();
   CLI::App* params = app.add_subcommand("params", "list a reward's tunable constants");
   Common(params, p.get());
-  params->add_option("--format,-f", p->format, "output format")->check(CLI::IsMember({"text", "json"}));
+  params->add_option("--format,-f", p->format, "output format")
+      ->check(CLI::IsMember({"text", "json"}));
   params->callback([p, run] { *run = [p] { return RunParams(*p); }; });
 
   auto r = std::make_shared<Args>();
   CLI::App* reward = app.add_subcommand("reward", "evaluate a reward on given observations (JSON)");
   Common(reward, r.get());
-  reward->add_option("--obs", r->obs, "observations: {name: value} for one env, or a list; - for stdin")->required();
+  reward
+      ->add_option("--obs", r->obs,
+                   "observations: {name: value} for one env, or a list; - for stdin")
+      ->required();
   reward->callback([r, run] { *run = [r] { return RunReward(*r); }; });
 }
 

@@ -22,6 +22,7 @@
 #include "rl/ppo.h"
 #include "rl/rng.h"
 #include "rl/train_task.h"
+#include "runtime/native.h"
 #include "tasks/task_spec.h"
 
 namespace rewardc::cli {
@@ -36,10 +37,11 @@ struct TrainArgs {
   int64_t steps = 0;  // 0: the task's [ppo] total_steps
   uint64_t seed = 1;
   int threads = 2;
-  int eval_every = 0;      // iterations between quick evaluations (0: about ten per run)
+  int eval_every = 0;  // iterations between quick evaluations (0: about ten per run)
   int eval_trials = 20;
   std::vector<std::string> set;  // key=value overrides of [ppo]
   bool quiet = false;
+  bool native = false;
 };
 
 std::string Bar(double fraction, int width) {
@@ -70,9 +72,11 @@ int RunTrain(const TrainArgs& a) {
     return kExitUsage;
   }
   const std::string reward_text = *text;
-  compiler::Compiled compiled = compiler::Compile(reward_path == "-" ? "<stdin>" : reward_path, reward_text, task);
+  compiler::Compiled compiled =
+      compiler::Compile(reward_path == "-" ? "<stdin>" : reward_path, reward_text, task);
   if (!compiled.program) {
-    std::cerr << compiler::RenderText(*compiled.front_end.source, compiled.front_end.sink.diagnostics());
+    std::cerr << compiler::RenderText(*compiled.front_end.source,
+                                      compiled.front_end.sink.diagnostics());
     std::cerr << "rewardc: the reward does not compile; nothing was trained\n";
     return kExitErrors;
   }
@@ -88,7 +92,8 @@ int RunTrain(const TrainArgs& a) {
       std::cerr << "rewardc: --set expects key=value, got `" << kv << "`\n";
       return kExitUsage;
     }
-    error = rl::SetPpoField(kv.substr(0, eq), rl::ParsePpoValueText(kv.substr(eq + 1)), &settings.settings);
+    error = rl::SetPpoField(kv.substr(0, eq), rl::ParsePpoValueText(kv.substr(eq + 1)),
+                            &settings.settings);
     if (!error.empty()) {
       std::cerr << "rewardc: --set " << kv << ": " << error << "\n";
       return kExitUsage;
@@ -102,7 +107,8 @@ int RunTrain(const TrainArgs& a) {
     std::cerr << "rewardc: PPO settings: " << error << "\n";
     return kExitUsage;
   }
-  std::unique_ptr<sim::VecEnv> env = MakeTaskEnv(task, settings.settings.num_envs, a.threads, &error);
+  std::unique_ptr<sim::VecEnv> env =
+      MakeTaskEnv(task, settings.settings.num_envs, a.threads, &error);
   if (!env) {
     std::cerr << "rewardc: " << error << "\n";
     return kExitUsage;
@@ -122,37 +128,54 @@ int RunTrain(const TrainArgs& a) {
     return kExitUsage;
   }
 
-  const int iterations = static_cast<int>(
-      std::max<int64_t>(1, config.total_steps / (static_cast<int64_t>(config.rollout_steps) * settings.settings.num_envs)));
+  const int iterations = static_cast<int>(std::max<int64_t>(
+      1, config.total_steps /
+             (static_cast<int64_t>(config.rollout_steps) * settings.settings.num_envs)));
   const int every = a.eval_every > 0 ? a.eval_every : std::max(1, iterations / 10);
   std::vector<std::pair<int64_t, double>> evals;  // (step, success rate)
   const bool tty = ::isatty(STDERR_FILENO) == 1;
   double last_print = -1;
   auto progress = [&](const rl::TrainProgress& p) {
-    if (p.policy != nullptr && eval_env && (p.iteration % every == 0 || p.iteration == p.iterations)) {
+    if (p.policy != nullptr && eval_env &&
+        (p.iteration % every == 0 || p.iteration == p.iterations)) {
       eval::EvalOptions options;
       options.task = task.id;
       options.trials = a.eval_trials;
       options.seed = 1'000'003;  // fixed, apart from the final evaluation's seeds
       eval::EvalReport report;
-      const std::string err = eval::Evaluate(*eval_env, eval::PolicyFromRl(std::make_shared<rl::Policy>(*p.policy)),
-                                             goals, {}, options, &report);
+      const std::string err =
+          eval::Evaluate(*eval_env, eval::PolicyFromRl(std::make_shared<rl::Policy>(*p.policy)),
+                         goals, {}, options, &report);
       if (err.empty()) evals.emplace_back(p.step, report.success_rate);
     }
     if (a.quiet) return;
     const double frac = p.total_steps > 0 ? static_cast<double>(p.step) / p.total_steps : 0;
     const double rate = p.elapsed_seconds > 0 ? p.step / p.elapsed_seconds : 0;
     const double eta = rate > 0 ? (p.total_steps - p.step) / rate : 0;
-    const std::string success = evals.empty() ? "-" : fmt::format("{:.0f}%", 100 * evals.back().second);
-    const std::string line = fmt::format("[{}] {:>3.0f}% {:>9} steps {:>7.0f} steps/s  ep.reward {:>9.3f}  success {:>4}  ETA {:>4.0f} s",
-                                         Bar(frac, 24), 100 * frac, p.step, rate, p.episode_reward, success, eta);
+    const std::string success =
+        evals.empty() ? "-" : fmt::format("{:.0f}%", 100 * evals.back().second);
+    const std::string line = fmt::format(
+        "[{}] {:>3.0f}% {:>9} steps {:>7.0f} steps/s  ep.reward {:>9.3f}  success {:>4}  ETA "
+        "{:>4.0f} s",
+        Bar(frac, 24), 100 * frac, p.step, rate, p.episode_reward, success, eta);
     if (tty) {
       std::cerr << "\r" << line << std::flush;
-    } else if (frac - last_print >= 0.1 || p.iteration == p.iterations) {  // plain lines, every tenth
+    } else if (frac - last_print >= 0.1 ||
+               p.iteration == p.iterations) {  // plain lines, every tenth
       std::cerr << line << "\n";
       last_print = frac;
     }
   };
+  if (a.native) {
+    const runtime::NativeResult built = runtime::AttachNative(*compiled.program);
+    if (!built.ok) {
+      std::cerr << "rewardc: warning: no native kernel, the reward stays interpreted: "
+                << built.error << "\n";
+    } else if (!a.quiet) {
+      std::cerr << fmt::format("native kernel {} in {:.0f} ms\n", built.cached ? "found" : "built",
+                               built.build_ms);
+    }
+  }
   rl::Rng rng(a.seed);
   rl::TrainResult result = rl::Train(*env, *compiled.program, config, rng, progress);
   if (tty && !a.quiet) std::cerr << "\n";
@@ -180,7 +203,8 @@ int RunTrain(const TrainArgs& a) {
   nlohmann::json quick = nlohmann::json::array();
   for (const auto& [step, rate] : evals) quick.push_back({{"step", step}, {"success_rate", rate}});
   summary["quick_evaluations"] = quick;
-  if (!WriteFileAtomic((fs::path(a.out) / "summary.json").string(), summary.dump(2) + "\n", &error) ||
+  if (!WriteFileAtomic((fs::path(a.out) / "summary.json").string(), summary.dump(2) + "\n",
+                       &error) ||
       !WriteFileAtomic((fs::path(a.out) / "reward.py").string(), reward_text, &error)) {
     std::cerr << "rewardc: " << error << "\n";
     return kExitUsage;
@@ -203,7 +227,8 @@ int RunTrain(const TrainArgs& a) {
       continue;
     }
     const int64_t step = std::stoll(line.substr(0, line.find(',')));
-    while (next_eval < evals.size() && evals[next_eval].first <= step) current = evals[next_eval++].second;
+    while (next_eval < evals.size() && evals[next_eval].first <= step)
+      current = evals[next_eval++].second;
     merged += line + "," + (std::isnan(current) ? "" : fmt::format("{}", current)) + "\n";
   }
   if (!WriteFileAtomic((fs::path(a.out) / "curve.csv").string(), merged, &error)) {
@@ -211,8 +236,10 @@ int RunTrain(const TrainArgs& a) {
     return kExitUsage;
   }
   std::cout << result.summary.BriefReport() << "\n";
-  std::cout << fmt::format("wrote {}/policy.bin, summary.json, curve.csv; evaluate with:\n  rewardc eval --task {} --policy {}\n",
-                           a.out, task.id, policy_path);
+  std::cout << fmt::format(
+      "wrote {}/policy.bin, summary.json, curve.csv; evaluate with:\n  rewardc eval --task {} "
+      "--policy {}\n",
+      a.out, task.id, policy_path);
   return kExitOk;
 }
 
@@ -222,15 +249,22 @@ void AddTrain(CLI::App& app, Runner* run) {
   auto a = std::make_shared<TrainArgs>();
   CLI::App* cmd = app.add_subcommand("train", "train a PPO policy with a compiled reward");
   cmd->add_option("--task,-t", a->task, "task id or path to a task .toml")->required();
-  cmd->add_option("--reward,-r", a->reward, "reward source file, or `manual` for the task's manual reward");
+  cmd->add_option("--reward,-r", a->reward,
+                  "reward source file, or `manual` for the task's manual reward");
   cmd->add_option("--out,-o", a->out, "output folder (policy.bin, summary.json, curve.csv)");
-  cmd->add_option("--steps", a->steps, "env steps to train (default: the task's [ppo] total_steps)");
+  cmd->add_option("--steps", a->steps,
+                  "env steps to train (default: the task's [ppo] total_steps)");
   cmd->add_option("--seed,-s", a->seed, "training seed");
-  cmd->add_option("--threads", a->threads, "threads (results do not depend on it)")->check(CLI::Range(1, 64));
+  cmd->add_option("--threads", a->threads, "threads (results do not depend on it)")
+      ->check(CLI::Range(1, 64));
   cmd->add_option("--eval-every", a->eval_every, "iterations between quick evaluations");
-  cmd->add_option("--eval-trials", a->eval_trials, "trials per quick evaluation")->check(CLI::Range(1, 1000));
+  cmd->add_option("--eval-trials", a->eval_trials, "trials per quick evaluation")
+      ->check(CLI::Range(1, 1000));
   cmd->add_option("--set", a->set, "override a [ppo] setting, key=value (repeatable)");
   cmd->add_flag("--quiet,-q", a->quiet, "no progress output");
+  cmd->add_flag("--native", a->native,
+                "evaluate the reward through a native kernel built by the system C++ compiler "
+                "(falls back to the interpreter, with a warning, when that fails)");
   cmd->callback([a, run] { *run = [a] { return RunTrain(*a); }; });
 }
 

@@ -279,7 +279,8 @@ std::string KernelSource(const Program& p, int id) {
   src += "  for (std::ptrdiff_t e = 0; e < nn; ++e) {\n";
   src += body + stores;
   if (!comp_stores.empty()) src += "    if constexpr (kComponents) {\n" + comp_stores + "    }\n";
-  src += "  }\n" + mark_store + "}\n}  // namespace kernel" + std::to_string(id) + "\n\n";
+  src += "  }\n" + mark_store + "}\n}  // namespace rewardc_native::kernel" + std::to_string(id) +
+         "\n\n";
   src += fmt::format(
       "extern \"C\" void {}{}(int n, const double* obs, const double* uniforms, double* rewards,\n",
       kSymbolPrefix, id);

@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <string>
 
 #include <nlohmann/json.hpp>
@@ -28,14 +29,17 @@ std::string ProcessDir() {
   return dir;
 }
 
-// Runs `rewardc ARGS` (through sh), feeding `input` on stdin.
-Result Rewardc(const std::string& args, const std::string& input = "") {
+// Runs `rewardc ARGS` (through sh), feeding `input` on stdin; env: VAR=value
+// assignments for rewardc's environment.
+Result Rewardc(const std::string& args, const std::string& input = "",
+               const std::string& env = "") {
   const std::string in_path = ProcessDir() + "/stdin.txt";
   {
     std::ofstream f(in_path, std::ios::binary);
     f << input;
   }
-  const std::string cmd = std::string(REWARDC_BINARY_DIR) + "/rewardc " + args + " < " + in_path + " 2>&1";
+  const std::string cmd =
+      env + " " + std::string(REWARDC_BINARY_DIR) + "/rewardc " + args + " < " + in_path + " 2>&1";
   FILE* p = popen(cmd.c_str(), "r");
   std::string out;
   char buf[4096];
@@ -72,13 +76,15 @@ TEST(Cli, ErrorsExitOneWithCompilerStyleText) {
   const std::string path = Write("broken.py", kBroken);
   const Result r = Rewardc("check " + path + " --task quadcopter/hovering --color never");
   EXPECT_EQ(r.status, 1);
-  EXPECT_NE(r.out.find(path + ":3:25: error[E0101]: unknown name `distnce`"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find(path + ":3:25: error[E0101]: unknown name `distnce`"), std::string::npos)
+      << r.out;
   EXPECT_NE(r.out.find("    ^^^^^^^"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("1 error"), std::string::npos) << r.out;
 }
 
 TEST(Cli, JsonOutput) {
-  const Result r = Rewardc("check " + Write("broken.py", kBroken) + " --task quadcopter/hovering --format json");
+  const Result r =
+      Rewardc("check " + Write("broken.py", kBroken) + " --task quadcopter/hovering --format json");
   EXPECT_EQ(r.status, 1);
   const nlohmann::json j = nlohmann::json::parse(r.out);
   EXPECT_EQ(j["errors"], 1);
@@ -104,7 +110,8 @@ TEST(Cli, StandardInput) {
 }
 
 TEST(Cli, MarkdownAnswer) {
-  const std::string answer = std::string("Here is a reward:\n\n```python\n") + kClean + "```\n\nIt rewards closeness.\n";
+  const std::string answer =
+      std::string("Here is a reward:\n\n```python\n") + kClean + "```\n\nIt rewards closeness.\n";
   const Result r = Rewardc("check - --task quadcopter/hovering", answer);
   EXPECT_EQ(r.status, 0) << r.out;
   const Result none = Rewardc("check - --task quadcopter/hovering", "I cannot help with that.\n");
@@ -126,9 +133,10 @@ TEST(Cli, ExplainTasksBuiltins) {
   EXPECT_NE(e.out.find("unknown name"), std::string::npos);
   const Result t = Rewardc("tasks");
   EXPECT_EQ(t.status, 0);
-  for (const char* id : {"quadcopter/hovering", "quadcopter/wind_field", "quadcopter/velocity_tracking",
-                         "quadruped/velocity_tracking", "quadruped/running", "quadruped/walking_to_target",
-                         "manipulator/ball_catching", "manipulator/ball_balancing", "manipulator/ball_pushing"}) {
+  for (const char* id :
+       {"quadcopter/hovering", "quadcopter/wind_field", "quadcopter/velocity_tracking",
+        "quadruped/velocity_tracking", "quadruped/running", "quadruped/walking_to_target",
+        "manipulator/ball_catching", "manipulator/ball_balancing", "manipulator/ball_pushing"}) {
     EXPECT_NE(t.out.find(id), std::string::npos) << id;
   }
   const Result one = Rewardc("tasks quadcopter/hovering --format json");
@@ -137,12 +145,14 @@ TEST(Cli, ExplainTasksBuiltins) {
   const Result b = Rewardc("builtins --format json");
   EXPECT_EQ(b.status, 0);
   bool norm = false;
-  for (const auto& entry : nlohmann::json::parse(b.out)) norm = norm || entry["name"] == "np.linalg.norm";
+  for (const auto& entry : nlohmann::json::parse(b.out))
+    norm = norm || entry["name"] == "np.linalg.norm";
   EXPECT_TRUE(norm);
 }
 
 TEST(Cli, FmtPrintsCanonicalSource) {
-  const Result r = Rewardc("fmt -", "def reward_function(copter_pos):\n  return (copter_pos[2]+1.0)*2  # c\n");
+  const Result r =
+      Rewardc("fmt -", "def reward_function(copter_pos):\n  return (copter_pos[2]+1.0)*2  # c\n");
   EXPECT_EQ(r.status, 0) << r.out;
   EXPECT_EQ(r.out, "def reward_function(copter_pos):\n    return (copter_pos[2] + 1.0) * 2\n");
 }
@@ -152,7 +162,8 @@ TEST(Cli, FmtPrintsCanonicalSource) {
 namespace {
 
 TEST(CliEval, ScriptedControllersOnHovering) {
-  const Result hover = Rewardc("eval --task quadcopter/hovering --policy scripted:hover --format json");
+  const Result hover =
+      Rewardc("eval --task quadcopter/hovering --policy scripted:hover --format json");
   ASSERT_EQ(hover.status, 0) << hover.out;
   const nlohmann::json h = nlohmann::json::parse(hover.out);
   for (const char* key : {"task", "trials", "success_rate", "verdict", "goals", "metrics"}) {
@@ -162,9 +173,11 @@ TEST(CliEval, ScriptedControllersOnHovering) {
   EXPECT_GE(h["success_rate"].get<double>(), 0.95);
   EXPECT_EQ(h["verdict"], "good");
   for (const auto& g : h["goals"]) {
-    for (const char* key : {"name", "success_rate", "robustness_mean", "robustness_min"}) EXPECT_TRUE(g.contains(key));
+    for (const char* key : {"name", "success_rate", "robustness_mean", "robustness_min"})
+      EXPECT_TRUE(g.contains(key));
   }
-  const Result zero = Rewardc("eval --task quadcopter/hovering --policy scripted:zero --format json");
+  const Result zero =
+      Rewardc("eval --task quadcopter/hovering --policy scripted:zero --format json");
   ASSERT_EQ(zero.status, 0) << zero.out;
   const nlohmann::json z = nlohmann::json::parse(zero.out);
   EXPECT_EQ(z["success_rate"].get<double>(), 0.0);
@@ -172,21 +185,28 @@ TEST(CliEval, ScriptedControllersOnHovering) {
 }
 
 TEST(CliEval, SameSeedSameReportWhateverTheThreads) {
-  const Result one = Rewardc("eval --task quadcopter/wind_field --policy scripted:hover --seed 7 --threads 1 --format json");
-  const Result two = Rewardc("eval --task quadcopter/wind_field --policy scripted:hover --seed 7 --threads 2 --format json");
+  const Result one = Rewardc(
+      "eval --task quadcopter/wind_field --policy scripted:hover --seed 7 --threads 1 --format "
+      "json");
+  const Result two = Rewardc(
+      "eval --task quadcopter/wind_field --policy scripted:hover --seed 7 --threads 2 --format "
+      "json");
   ASSERT_EQ(one.status, 0) << one.out;
   EXPECT_EQ(one.out, two.out);
-  const Result other = Rewardc("eval --task quadcopter/wind_field --policy scripted:hover --seed 8 --format json");
+  const Result other =
+      Rewardc("eval --task quadcopter/wind_field --policy scripted:hover --seed 8 --format json");
   EXPECT_NE(one.out, other.out);
 }
 
 TEST(CliEval, FeedbackIsCompleteForEveryQuadcopterTask) {
-  for (const char* task : {"quadcopter/hovering", "quadcopter/wind_field", "quadcopter/velocity_tracking"}) {
-    const Result r = Rewardc(std::string("eval --task ") + task + " --policy scripted:zero --trials 20");
+  for (const char* task :
+       {"quadcopter/hovering", "quadcopter/wind_field", "quadcopter/velocity_tracking"}) {
+    const Result r =
+        Rewardc(std::string("eval --task ") + task + " --policy scripted:zero --trials 20");
     ASSERT_EQ(r.status, 0) << r.out;
     EXPECT_EQ(r.out.rfind("Overall assessment: bad", 0), 0u) << r.out;
-    for (const char* part : {"Objective metrics", "Success rate of each goal over 20 trials", "Goal 1", "Goal 2",
-                             "robustness", "redesign the reward"}) {
+    for (const char* part : {"Objective metrics", "Success rate of each goal over 20 trials",
+                             "Goal 1", "Goal 2", "robustness", "redesign the reward"}) {
       EXPECT_NE(r.out.find(part), std::string::npos) << task << ": " << part << "\n" << r.out;
     }
   }
@@ -214,9 +234,9 @@ TEST(CliCompile, DumpParamsAndReward) {
   const Result params = Rewardc("params " + path + " --task quadcopter/hovering --format json");
   ASSERT_EQ(params.status, 0);
   EXPECT_EQ(nlohmann::json::parse(params.out)["params"].size(), 2u);  // 1.0 and 1.0
-  const std::string obs = Write("obs.json",
-                                R"([{"copter_pos":[0,0,1],"copter_rot":[1,0,0,0],"target_pos":[0,0,2],)"
-                                R"("copter_angvels":[0,0,0],"actions":[0,0,0,0],"copter_linvels":[0,0,0]}])");
+  const std::string obs = Write(
+      "obs.json", R"([{"copter_pos":[0,0,1],"copter_rot":[1,0,0,0],"target_pos":[0,0,2],)"
+                  R"("copter_angvels":[0,0,0],"actions":[0,0,0,0],"copter_linvels":[0,0,0]}])");
   const Result reward = Rewardc("reward " + path + " --task quadcopter/hovering --obs " + obs);
   ASSERT_EQ(reward.status, 0) << reward.out;
   const nlohmann::json j = nlohmann::json::parse(reward.out);
@@ -226,18 +246,65 @@ TEST(CliCompile, DumpParamsAndReward) {
   EXPECT_EQ(Rewardc("reward " + path + " --task quadcopter/hovering --obs " + bad).status, 2);
 }
 
+std::string ReadAll(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), {});
+}
+
+TEST(CliCompile, NativeKernelSourceBuildAndFailure) {
+  const std::string path = Write("native.py", kClean);
+  const Result src = Rewardc("compile " + path + " --task quadcopter/hovering --emit-cpp");
+  ASSERT_EQ(src.status, 0) << src.out;
+  EXPECT_NE(src.out.find("extern \"C\" void rewardc_kernel_0"), std::string::npos) << src.out;
+  const std::string env = "REWARDC_CACHE_DIR=" + ProcessDir() + "/native-cache";
+  const std::string cmd = "compile " + path + " --task quadcopter/hovering --native";
+  const Result first = Rewardc(cmd, "", env);
+  ASSERT_EQ(first.status, 0) << first.out;
+  EXPECT_NE(first.out.find("native kernel built"), std::string::npos) << first.out;
+  const Result second = Rewardc(cmd, "", env);
+  EXPECT_NE(second.out.find("native kernel found"), std::string::npos) << second.out;
+  const Result broken = Rewardc(cmd, "", "REWARDC_CXX=/nonexistent/c++ " + env);
+  EXPECT_EQ(broken.status, 1) << broken.out;
+  EXPECT_NE(broken.out.find("cannot run the C++ compiler"), std::string::npos) << broken.out;
+  EXPECT_EQ(Rewardc(cmd + " --dump", "", env).status, 2);
+}
+
+TEST(CliTrain, NativeKernelTrainsTheSamePolicy) {
+  // the native kernel's rewards are the interpreter's bits, so training with
+  // it gives the very same policy; a broken compiler only costs a warning
+  const std::string env = "REWARDC_CACHE_DIR=" + ProcessDir() + "/train-native-cache";
+  const std::string common =
+      "train --task quadcopter/hovering --reward manual --steps 4096 --quiet --eval-trials 2 "
+      "--out ";
+  const std::string a = ProcessDir() + "/train-interp", b = ProcessDir() + "/train-native",
+                    c = ProcessDir() + "/train-nocxx";
+  ASSERT_EQ(Rewardc(common + a).status, 0);
+  const Result nat = Rewardc(common + b + " --native", "", env);
+  ASSERT_EQ(nat.status, 0) << nat.out;
+  EXPECT_EQ(ReadAll(a + "/policy.bin"), ReadAll(b + "/policy.bin"));
+  const Result nocxx = Rewardc(common + c + " --native", "", "REWARDC_CXX=/nonexistent " + env);
+  ASSERT_EQ(nocxx.status, 0) << nocxx.out;
+  EXPECT_NE(nocxx.out.find("warning: no native kernel"), std::string::npos) << nocxx.out;
+  EXPECT_EQ(ReadAll(a + "/policy.bin"), ReadAll(c + "/policy.bin"));
+}
+
 TEST(CliTrain, TinyRunWritesItsOutputsAndEvaluates) {
   const std::string out = ProcessDir() + "/train";
   std::filesystem::remove_all(out);
-  const Result t = Rewardc("train --task quadcopter/hovering --reward manual --steps 4096 --quiet --eval-trials 4 --out " + out);
+  const Result t = Rewardc(
+      "train --task quadcopter/hovering --reward manual --steps 4096 --quiet --eval-trials 4 "
+      "--out " +
+      out);
   ASSERT_EQ(t.status, 0) << t.out;
   for (const char* f : {"policy.bin", "summary.json", "curve.csv", "reward.py"}) {
     EXPECT_TRUE(std::filesystem::exists(out + "/" + f)) << f;
   }
-  const Result e = Rewardc("eval --task quadcopter/hovering --trials 5 --policy " + out + "/policy.bin");
+  const Result e =
+      Rewardc("eval --task quadcopter/hovering --trials 5 --policy " + out + "/policy.bin");
   ASSERT_EQ(e.status, 0) << e.out;
   EXPECT_NE(e.out.find("Training:"), std::string::npos) << e.out;  // the summary beside the policy
-  const Result broken = Rewardc("train --task quadcopter/hovering --steps 4096 --quiet --reward " + Write("broken.py", kBroken));
+  const Result broken = Rewardc("train --task quadcopter/hovering --steps 4096 --quiet --reward " +
+                                Write("broken.py", kBroken));
   EXPECT_EQ(broken.status, 1);
   EXPECT_NE(broken.out.find("E0101"), std::string::npos) << broken.out;
 }
@@ -253,25 +320,31 @@ TEST(CliTune, SmallBudgetWritesTunedSourceAndReport) {
   const Result t = Rewardc("tune --task quadcopter/hovering --reward " + reward +
                            " --budget 3 --steps 4096 --trials 4 --threads 1 --quiet --out " + out);
   ASSERT_EQ(t.status, 0) << t.out;
-  for (const char* f : {"tuned.py", "tune.json", "history.csv"}) EXPECT_TRUE(std::filesystem::exists(out + "/" + f)) << f;
+  for (const char* f : {"tuned.py", "tune.json", "history.csv"})
+    EXPECT_TRUE(std::filesystem::exists(out + "/" + f)) << f;
   std::ifstream in(out + "/tune.json");
   const nlohmann::json j = nlohmann::json::parse(in);
-  for (const char* key : {"evaluations", "untuned_heldout_success_rate", "tuned_heldout_success_rate", "parameters"}) {
+  for (const char* key : {"evaluations", "untuned_heldout_success_rate",
+                          "tuned_heldout_success_rate", "parameters"}) {
     EXPECT_TRUE(j.contains(key)) << key;
   }
   EXPECT_LE(j["evaluations"].get<int>(), 3);
   for (const auto& p : j["parameters"]) {
-    for (const char* key : {"name", "line", "column", "old", "new"}) EXPECT_TRUE(p.contains(key)) << key;
+    for (const char* key : {"name", "line", "column", "old", "new"})
+      EXPECT_TRUE(p.contains(key)) << key;
   }
   // the tuned reward compiles
-  EXPECT_EQ(Rewardc("check " + out + "/tuned.py --task quadcopter/hovering --no-warnings").status, 0);
+  EXPECT_EQ(Rewardc("check " + out + "/tuned.py --task quadcopter/hovering --no-warnings").status,
+            0);
 }
 
 TEST(CliDesign, ReplayWithTuningRecordsBothRewards) {
   const std::string out = ProcessDir() + "/design_tune";
   std::filesystem::remove_all(out);
   const Result d = Rewardc("design --llm replay:" + std::string(REWARDC_SOURCE_DIR) +
-                           "/examples/sessions/hovering --steps 2048 --trials 4 --threads 1 --tune --tune-budget 2 --out " + out);
+                           "/examples/sessions/hovering --steps 2048 --trials 4 --threads 1 --tune "
+                           "--tune-budget 2 --out " +
+                           out);
   ASSERT_EQ(d.status, 0) << d.out;
   bool tuned_round = false;
   for (const auto& entry : std::filesystem::directory_iterator(out)) {
