@@ -37,6 +37,7 @@ struct DesignArgs {
   bool quiet = false;
   // which options the command line set (the rest may come from a replayed session)
   std::vector<CLI::Option*> tunables;
+  bool native = false;  // may be switched on when resuming too: it changes no result
 };
 
 // The model client for a spec: replay:DIR, or a provider of llm/options.h.
@@ -80,6 +81,7 @@ int RunDesign(DesignArgs a) {
       return kExitUsage;
     }
     if (!a.llm.empty()) config.llm = a.llm;
+    if (a.native) config.assess.native = true;
   } else {
     if (a.llm.empty()) {
       std::cerr
@@ -90,6 +92,7 @@ int RunDesign(DesignArgs a) {
     config.llm_base_url = a.base_url;
     config.llm_key_env = a.api_key_env;
     config.task = a.task;
+    config.assess.native = a.native;
     // a replay reproduces its recording: options not given here come from it
     if (config.llm.rfind("replay:", 0) == 0) {
       const nlohmann::json j =
@@ -195,6 +198,9 @@ void AddDesign(CLI::App& app, Runner* run) {
       ->check(CLI::Range(1, 10000));
   cmd->add_option("--tune-time-budget", c.tune.time_budget, "seconds per tuning (0: no limit)");
   cmd->add_option("--tune-steps", c.tune.steps, "env steps per tuning training (default: --steps)");
+  cmd->add_flag(
+      "--native", a->native,
+      "evaluate rewards through native kernels built by the system C++ compiler (same results)");
   // options a replay may take from its recording; long names match session.json keys
   a->tunables = {
       cmd->add_option("--iterations", c.iterations,

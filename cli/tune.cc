@@ -16,6 +16,7 @@
 #include "compiler/lower.h"
 #include "compiler/render.h"
 #include "design/tune_round.h"
+#include "runtime/native.h"
 #include "tasks/task_spec.h"
 
 namespace rewardc::cli {
@@ -70,6 +71,12 @@ int RunTune(TuneArgs a) {
                                          std::string* err) {
     return MakeTaskEnv(t, num_envs, threads, err);
   };
+  if (a.assess.native) {
+    const runtime::NativeResult built = runtime::AttachNative(*compiled.program);
+    if (!built.ok)
+      std::cerr << "rewardc: warning: no native kernel, the reward stays interpreted: "
+                << built.error << "\n";
+  }
   const design::TuneRun run = design::TuneProgram(
       task, *compiled.program, *compiled.front_end.source, a.tune, a.assess, make_env, log);
   if (!run.error.empty()) {
@@ -124,6 +131,9 @@ void AddTune(CLI::App& app, Runner* run) {
       ->check(CLI::Range(1, 64));
   cmd->add_option("--out,-o", a->out, "output folder (tuned.py, tune.json, history.csv)");
   cmd->add_flag("--quiet,-q", a->quiet, "no progress lines");
+  cmd->add_flag("--native", a->assess.native,
+                "evaluate the reward through a native kernel built by the system C++ compiler "
+                "(same results)");
   cmd->callback([a, run] { *run = [a] { return RunTune(*a); }; });
 }
 

@@ -35,6 +35,7 @@ struct AssessOptions {
   int threads = 2;          // simulation and gradient threads (results do not depend on it)
   int eval_trials = 100;    // the paper's n_t
   uint64_t eval_seed = 0;   // base seed of the evaluation's initial states
+  bool native = false;      // rewards through native kernels (runtime/native.h); same results
 };
 
 struct Training {
@@ -48,7 +49,8 @@ struct Training {
 // the env's observation layout. Returns an error message (the rendered
 // diagnostics), empty on success.
 std::string CompileEvalSpec(const tasks::TaskSpec& task, const runtime::ObsLayout& layout,
-                            std::vector<eval::EvalGoal>* goals, std::vector<eval::EvalMetric>* metrics);
+                            std::vector<eval::EvalGoal>* goals,
+                            std::vector<eval::EvalMetric>* metrics);
 
 // Trains a policy on reward. Returns an error message, empty on success.
 std::string TrainReward(const tasks::TaskSpec& task, runtime::RewardFunction& reward,

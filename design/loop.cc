@@ -15,6 +15,7 @@
 #include "design/tune_round.h"
 #include "eval/report.h"
 #include "rl/policy_file.h"
+#include "runtime/native.h"
 
 namespace rewardc::design {
 
@@ -276,6 +277,11 @@ struct Loop {
       if (no_code) r->reward.clear();
     } else {
       r->compiled = true;
+      if (config.assess.native) {
+        const runtime::NativeResult built = runtime::AttachNative(*compiled.program);
+        if (!built.ok)
+          Log("warning: no native kernel, the reward stays interpreted: " + built.error);
+      }
       if (!Assess(*compiled.program, *fe.source, folder, r)) return false;
       r->message = fmt::format("compiled{}; success {:.0f}% ({})",
                                r->warnings > 0 ? " with " + compiler::Summary(0, r->warnings) : "",

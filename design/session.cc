@@ -31,6 +31,7 @@ nlohmann::json ToJson(const DesignConfig& c) {
       {"threads", c.assess.threads},
       {"eval_trials", c.assess.eval_trials},
       {"eval_seed", c.assess.eval_seed},
+      {"native", c.assess.native},
   };
   if (c.tune.enabled) j["tune"] = c.tune.ToJson();  // absent for untuned sessions, as before
   return j;
@@ -57,6 +58,7 @@ std::string FromJson(const nlohmann::json& j, DesignConfig* out) {
     c.assess.threads = j.value("threads", c.assess.threads);
     c.assess.eval_trials = j.value("eval_trials", c.assess.eval_trials);
     c.assess.eval_seed = j.value("eval_seed", c.assess.eval_seed);
+    c.assess.native = j.value("native", c.assess.native);
     if (j.contains("tune")) c.tune = TuneConfig::FromJson(j["tune"]);
     if (c.task.empty()) return "session.json names no task";
     *out = std::move(c);
