@@ -5,6 +5,8 @@
 // `rewardc params FILE --task T`: the tunable constants.
 #include <cmath>
 #include <iostream>
+#include <limits>
+#include <optional>
 #include <string>
 
 #include <fmt/format.h>
@@ -112,9 +114,44 @@ int RunParams(const Args& a) {
   return kExitOk;
 }
 
+// Which fields of layout the program reads (an op's operand or an output).
+std::vector<bool> FieldsRead(const runtime::Program& program, const runtime::ObsLayout& layout) {
+  std::vector<bool> read(layout.fields().size(), false);
+  auto mark = [&](const runtime::Operand& o) {
+    if (o.source != runtime::Source::kObs) return;
+    for (size_t f = 0; f < layout.fields().size(); ++f) {
+      const runtime::ObsField& field = layout.fields()[f];
+      if (static_cast<int>(o.index) >= field.offset &&
+          static_cast<int>(o.index) < field.offset + field.dim)
+        read[f] = true;
+    }
+  };
+  for (const runtime::Instr& in : program.varying_code) {
+    mark(in.a);
+    if (runtime::Arity(in.code) >= 2) mark(in.b);
+    if (runtime::Arity(in.code) >= 3) mark(in.c);
+  }
+  mark(program.total.value);
+  for (const runtime::Output& o : program.components) mark(o.value);
+  return read;
+}
+
+// A JSON number, or "nan", "inf", "-inf" (what the output writes for them).
+std::optional<double> ObsNumber(const nlohmann::json& x) {
+  if (x.is_number()) return x.get<double>();
+  if (x.is_string()) {
+    const std::string t = x.get<std::string>();
+    if (t == "nan") return std::nan("");
+    if (t == "inf") return std::numeric_limits<double>::infinity();
+    if (t == "-inf") return -std::numeric_limits<double>::infinity();
+  }
+  return std::nullopt;
+}
+
 // Observations: {"name": value-or-list, ...} for one env, or a list of those.
-bool ParseObs(const nlohmann::json& j, const runtime::ObsLayout& layout, runtime::ObsBatch* batch,
-              std::string* error) {
+// Observables the reward does not read may be left out (they are 0).
+bool ParseObs(const nlohmann::json& j, const runtime::ObsLayout& layout,
+              const std::vector<bool>& required, runtime::ObsBatch* batch, std::string* error) {
   const nlohmann::json envs = j.is_array() ? j : nlohmann::json::array({j});
   if (envs.empty()) {
     *error = "no environments in the observations";
@@ -129,21 +166,26 @@ bool ParseObs(const nlohmann::json& j, const runtime::ObsLayout& layout, runtime
     for (size_t f = 0; f < layout.fields().size(); ++f) {
       const runtime::ObsField& field = layout.fields()[f];
       if (!envs[e].contains(field.name)) {
-        *error = fmt::format("environment {}: observable `{}` is missing", e, field.name);
+        if (!required[f]) continue;
+        *error = fmt::format("environment {}: observable `{}` is missing (the reward reads it)", e,
+                             field.name);
         return false;
       }
       const nlohmann::json& v = envs[e][field.name];
       std::vector<double> values;
-      if (v.is_number())
-        values.push_back(v.get<double>());
-      else if (v.is_array()) {
+      if (v.is_array()) {
         for (const auto& x : v) {
-          if (!x.is_number()) {
-            *error = fmt::format("environment {}: `{}` must hold numbers", e, field.name);
+          const std::optional<double> d = ObsNumber(x);
+          if (!d) {
+            *error = fmt::format(
+                "environment {}: `{}` must hold numbers (or \"nan\", \"inf\", \"-inf\")", e,
+                field.name);
             return false;
           }
-          values.push_back(x.get<double>());
+          values.push_back(*d);
         }
+      } else if (const std::optional<double> d = ObsNumber(v)) {
+        values.push_back(*d);
       }
       if (static_cast<int>(values.size()) != field.dim) {
         *error = fmt::format("environment {}: `{}` needs {} value{}, got {}", e, field.name,
@@ -192,7 +234,7 @@ int RunReward(const Args& a) {
     return kExitUsage;
   }
   runtime::ObsBatch batch;
-  if (!ParseObs(j, c.layout, &batch, &error)) {
+  if (!ParseObs(j, c.layout, FieldsRead(*c.program, c.layout), &batch, &error)) {
     std::cerr << "rewardc: " << a.obs << ": " << error << "\n";
     return kExitUsage;
   }

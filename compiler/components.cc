@@ -1,5 +1,10 @@
 #include "compiler/components.h"
 
+#include <algorithm>
+#include <map>
+
+#include <fmt/format.h>
+
 namespace rewardc::compiler {
 namespace {
 
@@ -19,22 +24,32 @@ bool NegativeScale(const Expr& e) {
   return false;
 }
 
-void Walk(const Expr& e, bool negated, const DefinitionOf& definition, const SourceFile& src, int depth,
-          std::vector<Term>& out) {
+// expanding: the variables whose definitions are being walked through (the
+// path from the return). A name met again on that path is a reassignment
+// reading the variable's earlier value (`d = -d`, `r = r + x`, a loop's
+// accumulator): the definition lookup only knows the latest one, so that
+// name is a term of its own, whose value is the one it had there.
+void Walk(const Expr& e, bool negated, const DefinitionOf& definition, const SourceFile& src,
+          int depth, std::vector<std::string>& expanding, std::vector<Term>& out) {
   if (depth > kMaxDepth) return;
   if (e.kind == ExprKind::kBinary && (e.op == Op::kAdd || e.op == Op::kSub)) {
-    Walk(*e.args[0], negated, definition, src, depth + 1, out);
-    Walk(*e.args[1], e.op == Op::kSub ? !negated : negated, definition, src, depth + 1, out);
+    Walk(*e.args[0], negated, definition, src, depth + 1, expanding, out);
+    Walk(*e.args[1], e.op == Op::kSub ? !negated : negated, definition, src, depth + 1, expanding,
+         out);
     return;
   }
   if (e.kind == ExprKind::kUnary && e.op == Op::kNeg) {
-    Walk(*e.args[0], !negated, definition, src, depth + 1, out);
+    Walk(*e.args[0], !negated, definition, src, depth + 1, expanding, out);
     return;
   }
   if (e.kind == ExprKind::kName) {
-    if (const Expr* def = definition(e)) {
+    const bool reassigned =
+        std::find(expanding.begin(), expanding.end(), e.text) != expanding.end();
+    if (const Expr* def = reassigned ? nullptr : definition(e)) {
       if (IsSum(*def)) {
-        Walk(*def, negated, definition, src, depth + 1, out);
+        expanding.push_back(e.text);
+        Walk(*def, negated, definition, src, depth + 1, expanding, out);
+        expanding.pop_back();
         return;
       }
       out.push_back({&e, e.text, negated != NegativeScale(*def)});
@@ -49,9 +64,18 @@ void Walk(const Expr& e, bool negated, const DefinitionOf& definition, const Sou
 
 }  // namespace
 
-std::vector<Term> DecomposeSum(const Expr& e, const DefinitionOf& definition, const SourceFile& src) {
+std::vector<Term> DecomposeSum(const Expr& e, const DefinitionOf& definition,
+                               const SourceFile& src) {
   std::vector<Term> out;
-  Walk(e, false, definition, src, 0, out);
+  std::vector<std::string> expanding;
+  Walk(e, false, definition, src, 0, expanding, out);
+  // Component names are keys: a name met twice (`r + r`, two equal term
+  // texts) gets its occurrence number.
+  std::map<std::string, int> seen;
+  for (Term& t : out) {
+    const int k = ++seen[t.name];
+    if (k > 1) t.name += fmt::format(" #{}", k);
+  }
   return out;
 }
 

@@ -336,7 +336,10 @@ class Lowerer {
         const Expr& iter = *s.value;
         if (iter.kind == ExprKind::kCall && iter.args[0]->kind == ExprKind::kName && iter.args[0]->text == "range") {
           std::vector<double> b;
-          for (size_t i = 1; i < iter.args.size(); ++i) b.push_back(iter.args[i]->type.constant.value_or(0));
+          // bounds over an outer loop's variable (`range(i)`) differ per iteration: see IndexValue
+          for (size_t i = 1; i < iter.args.size(); ++i) {
+            b.push_back(IndexValue(*iter.args[i], flow).value_or(iter.args[i]->type.constant.value_or(0)));
+          }
           const double start = b.size() >= 2 ? b[0] : 0, stop = b.size() >= 2 ? b[1] : b[0];
           const double step = b.size() == 3 ? b[2] : 1;
           for (double v = start; step > 0 ? v < stop : v > stop; v += step) items.push_back(LVal::Scalar(Const(v)));

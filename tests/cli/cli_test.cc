@@ -244,6 +244,20 @@ TEST(CliCompile, DumpParamsAndReward) {
   EXPECT_EQ(j["non_finite"], 0);
   const std::string bad = Write("bad_obs.json", R"([{"copter_pos":[0,0]}])");
   EXPECT_EQ(Rewardc("reward " + path + " --task quadcopter/hovering --obs " + bad).status, 2);
+  // only what the reward reads is needed; "nan" and "inf" are numbers too
+  const Result few = Rewardc(
+      "reward " + path + " --task quadcopter/hovering --obs -",
+      R"([{"copter_pos":[0,0,1],"target_pos":[0,0,2]},{"copter_pos":[0,0,"nan"],"target_pos":[0,0,2]}])");
+  ASSERT_EQ(few.status, 0) << few.out;
+  const nlohmann::json k = nlohmann::json::parse(few.out);
+  EXPECT_DOUBLE_EQ(k["rewards"][0].get<double>(), 0.5);
+  EXPECT_EQ(k["rewards"][1], "nan") << "shown as computed, and counted";
+  EXPECT_EQ(k["non_finite"], 1);
+  const Result missing = Rewardc("reward " + path + " --task quadcopter/hovering --obs -",
+                                 R"({"copter_pos":[0,0,1]})");
+  EXPECT_EQ(missing.status, 2);
+  EXPECT_NE(missing.out.find("`target_pos` is missing (the reward reads it)"), std::string::npos)
+      << missing.out;
 }
 
 std::string ReadAll(const std::string& path) {

@@ -97,21 +97,11 @@ void FillObs(const tasks::TaskSpec& task, runtime::ObsBatch& obs, uint64_t seed)
       for (int k = 0; k < o.dim; ++k) {
         const double sign = unit(rng) < 0.5 ? -1.0 : 1.0;
         switch (e) {
-          case 0:
-            v[k] = 0.0;
-            break;
-          case 1:
-            v[k] = -1.0 - 2.0 * unit(rng);
-            break;
-          case 2:
-            v[k] = sign * 1e8 * (1.0 + unit(rng));
-            break;
-          case 3:
-            v[k] = sign * 1e200 * (1.0 + unit(rng));
-            break;
-          case 4:
-            v[k] = sign * 1e-160 * (1.0 + unit(rng));
-            break;
+          case 0: v[k] = 0.0; break;
+          case 1: v[k] = -1.0 - 2.0 * unit(rng); break;
+          case 2: v[k] = sign * 1e8 * (1.0 + unit(rng)); break;
+          case 3: v[k] = sign * 1e200 * (1.0 + unit(rng)); break;
+          case 4: v[k] = sign * 1e-160 * (1.0 + unit(rng)); break;
           default: {
             const double r = unit(rng);
             v[k] = r < 0.7 ? normal(rng) : r < 0.85 ? pick_special() : 20.0 * unit(rng) - 10.0;
@@ -301,6 +291,32 @@ TEST(Differential, LoopIndexReadsTheIteration) {
   std::vector<double> total(1);
   c.program->Evaluate(obs, total, {});
   EXPECT_EQ(total[0], (1.0 + 4.0 + 9.0) + 60.0 + 6.0);  // 14 + 10 * 6 + (1 + 2 + 3)
+}
+
+// The same mistake for loop bounds: `range(i)` in a nested loop ran over the
+// last outer iteration's bound in every iteration.
+TEST(Differential, NestedLoopBoundsReadTheIteration) {
+  const tasks::TaskSpec& task = testing::Task("quadcopter/hovering");
+  Compiled c = Compile("nested.py",
+                       "def reward_function(copter_pos, target_pos):\n"
+                       "    s = 0.0\n"
+                       "    for i in range(3):\n"
+                       "        for j in range(i):\n"
+                       "            s = s + copter_pos[i] * target_pos[j]\n"
+                       "        for k in range(i, 3 - i):\n"
+                       "            s = s + 100.0 * copter_pos[k]\n"
+                       "    return s\n",
+                       task);
+  ASSERT_NE(c.program, nullptr) << testing::Rendered(c.front_end);
+  runtime::ObsBatch obs(&c.layout, 1);
+  const std::vector<double> p = {1.0, 2.0, 3.0}, t = {5.0, 7.0, 11.0};
+  obs.SetEnv(*c.layout.Find("copter_pos"), 0, p);
+  obs.SetEnv(*c.layout.Find("target_pos"), 0, t);
+  std::vector<double> total(1);
+  c.program->Evaluate(obs, total, {});
+  // i = 0: k in 0..2 -> 100 * (1 + 2 + 3); i = 1: j = 0 -> 2 * 5, k = 1 -> 100 * 2; i = 2: j = 0, 1
+  // -> 3 * 5 + 3 * 7
+  EXPECT_EQ(total[0], 600.0 + 10.0 + 200.0 + 15.0 + 21.0);
 }
 
 TEST(Differential, ShippedRewardsMatchPython) {
