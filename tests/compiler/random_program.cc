@@ -110,15 +110,13 @@ class Generator {
     std::vector<int> kinds = {0, 1};
     if (!scalars_.empty()) kinds.push_back(2);
     switch (OneOf(kinds)) {
-      case 0:
-        return {Constant(), false};
+      case 0: return {Constant(), false};
       case 1: {
         const Var& v = VectorParam();
         if (v.dim == 0) return {v.name, true};
         return {fmt::format("{}[{}]", v.name, Pick(v.dim)), true};
       }
-      default:
-        return {OneOf(scalars_).name, true};
+      default: return {OneOf(scalars_).name, true};
     }
   }
 
@@ -209,14 +207,10 @@ class Generator {
         if (d == 0) return VaryingLeaf();
         const std::string v = Vector(d, depth - 1);
         switch (Pick(4)) {
-          case 0:
-            return {"np.linalg.norm(" + v + ")", true};
-          case 1:
-            return {"np.sum(" + v + ")", true};
-          case 2:
-            return {"np.mean(" + v + ")", true};
-          default:
-            return {"np.dot(" + v + ", " + Vector(d, depth - 1) + ")", true};
+          case 0: return {"np.linalg.norm(" + v + ")", true};
+          case 1: return {"np.sum(" + v + ")", true};
+          case 2: return {"np.mean(" + v + ")", true};
+          default: return {"np.dot(" + v + ", " + Vector(d, depth - 1) + ")", true};
         }
       }
       case 14: {
@@ -247,12 +241,9 @@ class Generator {
       return "(" + a.s + " " + OneOf(cmps) + " " + b.s + ")";
     }
     switch (Pick(3)) {
-      case 0:
-        return "(not " + Bool(depth - 1) + ")";
-      case 1:
-        return "(" + Bool(depth - 1) + " and " + Bool(depth - 1) + ")";
-      default:
-        return "(" + Bool(depth - 1) + " or " + Bool(depth - 1) + ")";
+      case 0: return "(not " + Bool(depth - 1) + ")";
+      case 1: return "(" + Bool(depth - 1) + " and " + Bool(depth - 1) + ")";
+      default: return "(" + Bool(depth - 1) + " or " + Bool(depth - 1) + ")";
     }
   }
 
@@ -312,8 +303,7 @@ class Generator {
         static const std::vector<std::string> fns = {"np.abs", "np.tanh", "np.square", "-"};
         return OneOf(fns) + "(" + Vector(d, depth - 1) + ")";
       }
-      case 4:
-        return "np.clip(" + Vector(d, depth - 1) + ", -1.0, 1.0)";
+      case 4: return "np.clip(" + Vector(d, depth - 1) + ", -1.0, 1.0)";
       case 5: {
         static const std::vector<std::string> fns = {"np.minimum", "np.maximum"};
         return OneOf(fns) + "(" + Vector(d, depth - 1) + ", " + Vector(d, depth - 1) + ")";
@@ -408,7 +398,14 @@ class Generator {
         static const std::vector<std::string> ops = {"+=", "-=", "+="};
         std::string x = "(" + v + ")[i]";
         if (Chance(0.5)) x = "np.abs(" + x + ")";
-        if (Chance(0.3)) {
+        if (Chance(0.25)) {
+          // a nested loop whose bounds depend on i (every j stays below k <= d)
+          static const std::vector<std::string> bounds = {"i", "i, {}", "{} - i", "i + 1"};
+          const std::string bound = fmt::format(fmt::runtime(OneOf(bounds)), k);
+          s += Line(indent + 1, "for j in range(" + bound + "):");
+          s += Line(indent + 2,
+                    acc + " " + OneOf(ops) + " (" + v + ")[j] * " + x + " * " + Constant());
+        } else if (Chance(0.3)) {
           s += Line(indent + 1, "if " + x + " > " + Constant() + ":");
           s += Line(indent + 2, acc + " " + OneOf(ops) + " " + x + " * " + Constant());
         } else {
