@@ -84,26 +84,8 @@ Expectation Lookup(const std::string& stem) {
   return {true, {}, {}, {}};
 }
 
-struct Row {
-  std::string file;
-  std::string task;
-};
-
-std::vector<Row> Index() {
-  std::vector<Row> rows;
-  if (SharedDir().empty()) return rows;
-  std::istringstream in(testing::ReadFile(SharedDir() / "corpus/paper/INDEX.tsv"));
-  std::string line;
-  std::getline(in, line);  // header
-  while (std::getline(in, line)) {
-    std::istringstream fields(line);
-    Row r;
-    std::getline(fields, r.file, '\t');
-    std::getline(fields, r.task, '\t');
-    if (!r.file.empty()) rows.push_back(r);
-  }
-  return rows;
-}
+using Row = testing::CorpusRow;
+std::vector<Row> Index() { return testing::CorpusIndex(); }
 
 TEST(Corpus, EveryFileMeetsTheReviewersExpectations) {
   if (SharedDir().empty()) GTEST_SKIP() << "../shared/corpus is not present";

@@ -345,18 +345,8 @@ TEST(Differential, ShippedRewardsMatchPython) {
         GoldenTask(testing::ReadFile(entry.path())));
   }
   // the paper corpus
-  if (!testing::SharedDir().empty()) {
-    const fs::path dir = testing::SharedDir() / "corpus/paper";
-    std::istringstream index(testing::ReadFile(dir / "INDEX.tsv"));
-    std::string line;
-    std::getline(index, line);  // header
-    while (std::getline(index, line)) {
-      const size_t tab = line.find('\t');
-      const size_t tab2 = line.find('\t', tab + 1);
-      if (tab == std::string::npos) continue;
-      add("corpus:" + line.substr(0, tab), dir / line.substr(0, tab),
-          line.substr(tab + 1, tab2 - tab - 1));
-    }
+  for (const testing::CorpusRow& row : testing::CorpusIndex()) {
+    add("corpus:" + row.file, testing::SharedDir() / "corpus/paper" / row.file, row.task);
   }
   std::vector<const Case*> cases;
   for (const auto& c : owned) cases.push_back(c.get());

@@ -134,18 +134,9 @@ TEST(Native, ShippedRewardsMatchTheInterpreter) {
     const std::string text = testing::ReadFile(entry.path());
     add("golden:" + entry.path().filename().string(), text, GoldenTask(text));
   }
-  if (!testing::SharedDir().empty()) {
-    const fs::path dir = testing::SharedDir() / "corpus/paper";
-    std::istringstream index(testing::ReadFile(dir / "INDEX.tsv"));
-    std::string line;
-    std::getline(index, line);  // header
-    while (std::getline(index, line)) {
-      const size_t tab = line.find('\t');
-      const size_t tab2 = line.find('\t', tab + 1);
-      if (tab == std::string::npos) continue;
-      add("corpus:" + line.substr(0, tab), testing::ReadFile(dir / line.substr(0, tab)),
-          line.substr(tab + 1, tab2 - tab - 1));
-    }
+  for (const testing::CorpusRow& row : testing::CorpusIndex()) {
+    add("corpus:" + row.file, testing::ReadFile(testing::SharedDir() / "corpus/paper" / row.file),
+        row.task);
   }
   EXPECT_GT(items.size(), manual) << "some golden files compile";
   BuildAndCompare(items, "shipped rewards");

@@ -7,6 +7,7 @@
 #include <map>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include "compiler/frontend.h"
 #include "compiler/render.h"
@@ -25,8 +26,32 @@ inline std::string ReadFile(const std::filesystem::path& p) {
 // REWARDC_SHARED_DIR overrides; an empty path means it is absent.
 inline std::filesystem::path SharedDir() {
   if (const char* env = std::getenv("REWARDC_SHARED_DIR")) return env;
-  const std::filesystem::path p = std::filesystem::path(REWARDC_SOURCE_DIR).parent_path() / "shared";
+  const std::filesystem::path p =
+      std::filesystem::path(REWARDC_SOURCE_DIR).parent_path() / "shared";
   return std::filesystem::exists(p / "corpus") ? p : std::filesystem::path();
+}
+
+// One row of ../shared/corpus/paper/INDEX.tsv: a reward file and its task.
+struct CorpusRow {
+  std::string file;  // relative to corpus/paper/
+  std::string task;
+};
+
+// The corpus index; empty when ../shared is absent.
+inline std::vector<CorpusRow> CorpusIndex() {
+  std::vector<CorpusRow> rows;
+  if (SharedDir().empty()) return rows;
+  std::istringstream in(ReadFile(SharedDir() / "corpus/paper/INDEX.tsv"));
+  std::string line;
+  std::getline(in, line);  // header
+  while (std::getline(in, line)) {
+    std::istringstream fields(line);
+    CorpusRow r;
+    std::getline(fields, r.file, '\t');
+    std::getline(fields, r.task, '\t');
+    if (!r.file.empty()) rows.push_back(r);
+  }
+  return rows;
 }
 
 inline const tasks::TaskSpec& Task(const std::string& id) {
@@ -43,7 +68,9 @@ inline const tasks::TaskSpec& Task(const std::string& id) {
   return it->second;
 }
 
-inline std::string Rendered(const FrontEnd& fe) { return RenderText(*fe.source, fe.sink.diagnostics()); }
+inline std::string Rendered(const FrontEnd& fe) {
+  return RenderText(*fe.source, fe.sink.diagnostics());
+}
 
 inline bool HasCode(const FrontEnd& fe, const char* id) {
   for (const Diagnostic& d : fe.sink.diagnostics()) {
