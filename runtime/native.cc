@@ -3,6 +3,7 @@
 #include <dlfcn.h>
 #include <fcntl.h>
 #include <spawn.h>
+#include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -378,7 +379,7 @@ std::filesystem::path NativeCacheDir(const NativeOptions& options) {
   if (const char* d = env("XDG_CACHE_HOME")) return fs::path(d) / "rewardc" / "native";
   if (const char* d = env("HOME")) return fs::path(d) / ".cache" / "rewardc" / "native";
   std::error_code ec;
-  return fs::temp_directory_path(ec) / "rewardc-native";
+  return fs::temp_directory_path(ec) / fmt::format("rewardc-native-{}", ::geteuid());
 }
 
 NativeResult AttachNative(std::span<Program* const> programs, const NativeOptions& options) {
@@ -410,6 +411,16 @@ NativeResult AttachNative(std::span<Program* const> programs, const NativeOption
   if (ec) {
     result.error =
         fmt::format("cannot create the cache directory {}: {}", dir.string(), ec.message());
+    return finish();
+  }
+  // Libraries from the cache are loaded into this process: the directory
+  // must be this user's and closed to others, or anyone could plant one.
+  struct stat st {};
+  if (::stat(dir.c_str(), &st) != 0 || st.st_uid != ::geteuid() ||
+      (st.st_mode & (S_IWGRP | S_IWOTH)) != 0) {
+    result.error = fmt::format(
+        "the cache directory {} must belong to this user and be writable by no one else",
+        dir.string());
     return finish();
   }
   const std::string stem = fmt::format("{:016x}", key);

@@ -303,6 +303,19 @@ TEST_F(NativeTest, FailuresLeaveTheProgramInterpretedWithAReason) {
     EXPECT_FALSE(r.ok);
     EXPECT_NE(r.error.find("cache directory"), std::string::npos) << r.error;
   }
+  {
+    // a cache others may write to is refused: its libraries would be loaded here
+    const fs::path open_dir = dir_ / "open";
+    fs::create_directories(open_dir);
+    fs::permissions(open_dir, fs::perms::all);
+    Program p = OneOp(OpCode::kAdd, -1, 1.0);
+    NativeOptions o = Options();
+    o.cache_dir = open_dir;
+    const NativeResult r = AttachNative(p, o);
+    EXPECT_FALSE(r.ok);
+    EXPECT_NE(r.error.find("writable by no one else"), std::string::npos) << r.error;
+    EXPECT_FALSE(p.native());
+  }
 }
 
 TEST_F(NativeTest, TheSourceIsSelfContainedAndNamesItsOps) {
