@@ -350,38 +350,36 @@ class Builder {
       s->text = c->getStart() ? c->getStart()->getText() : "?";
       return s;
     }
-    if (auto* c = dynamic_cast<P::AugAssignStmtContext*>(ctx)) {
-      StmtPtr s = MakeStmt(StmtKind::kAugAssign, c);
-      auto lists = c->testlist();
-      if (lists.size() == 2) {
-        s->targets.push_back(BuildTestlist(lists[0]));
-        s->value = BuildTestlist(lists[1]);
-      } else {
-        s->kind = StmtKind::kError;
-      }
-      if (auto* a = c->augassign()) s->op = AugOp(a->getStart()->getType());
-      return s;
-    }
-    if (auto* c = dynamic_cast<P::AnnAssignStmtContext*>(ctx)) {
-      StmtPtr s = MakeStmt(StmtKind::kAnnAssign, c);
-      auto lists = c->testlist();
-      if (!lists.empty()) s->targets.push_back(BuildTestlist(lists[0]));
-      if (c->test()) s->annotation = BuildTest(c->test());
-      if (lists.size() == 2) s->value = BuildTestlist(lists[1]);
-      if (lists.empty()) s->kind = StmtKind::kError;
-      return s;
-    }
-    if (auto* c = dynamic_cast<P::AssignStmtContext*>(ctx)) {
-      StmtPtr s = MakeStmt(StmtKind::kAssign, c);
-      auto lists = c->testlist();
-      for (size_t i = 0; i + 1 < lists.size(); ++i) s->targets.push_back(BuildTestlist(lists[i]));
-      if (!lists.empty()) s->value = BuildTestlist(lists.back());
-      if (lists.size() < 2) s->kind = StmtKind::kError;
-      return s;
-    }
     if (auto* c = dynamic_cast<P::ExprStmtContext*>(ctx)) {
+      auto lists = c->testlist();
+      if (auto* a = c->augassign()) {
+        StmtPtr s = MakeStmt(StmtKind::kAugAssign, c);
+        if (lists.size() == 2) {
+          s->targets.push_back(BuildTestlist(lists[0]));
+          s->value = BuildTestlist(lists[1]);
+        } else {
+          s->kind = StmtKind::kError;
+        }
+        s->op = AugOp(a->getStart()->getType());
+        return s;
+      }
+      if (c->COLON()) {
+        StmtPtr s = MakeStmt(StmtKind::kAnnAssign, c);
+        if (!lists.empty()) s->targets.push_back(BuildTestlist(lists[0]));
+        if (c->test()) s->annotation = BuildTest(c->test());
+        if (lists.size() == 2) s->value = BuildTestlist(lists[1]);
+        if (lists.empty()) s->kind = StmtKind::kError;
+        return s;
+      }
+      if (!c->ASSIGN().empty()) {
+        StmtPtr s = MakeStmt(StmtKind::kAssign, c);
+        for (size_t i = 0; i + 1 < lists.size(); ++i) s->targets.push_back(BuildTestlist(lists[i]));
+        if (!lists.empty()) s->value = BuildTestlist(lists.back());
+        if (lists.size() < 2) s->kind = StmtKind::kError;
+        return s;
+      }
       StmtPtr s = MakeStmt(StmtKind::kExpr, c);
-      s->value = c->testlist() ? BuildTestlist(c->testlist()) : ErrorExpr(SpanOf(c));
+      s->value = !lists.empty() ? BuildTestlist(lists[0]) : ErrorExpr(SpanOf(c));
       return s;
     }
     return MakeStmt(StmtKind::kError, ctx);

@@ -30,10 +30,11 @@ simple_stmt
   | FROM dotted_name IMPORT import_targets                    # fromImportStmt
   | ( GLOBAL | NONLOCAL ) NAME ( COMMA NAME )*                # globalStmt
   | ( BREAK | CONTINUE | RAISE test? | YIELD testlist? | DEL testlist | ASSERT test ( COMMA test )? )  # unsupportedStmt
-  | testlist augassign testlist                               # augAssignStmt
-  | testlist COLON test ( ASSIGN testlist )?                  # annAssignStmt
-  | testlist ( ASSIGN testlist )+                             # assignStmt
-  | testlist                                                  # exprStmt
+  // assignments of every kind and bare expressions share one alternative, so
+  // that choosing among them takes one token after the first testlist
+  // instead of a lookahead over the whole expression (which made prediction
+  // the parser's main cost)
+  | testlist ( augassign testlist | COLON test ( ASSIGN testlist )? | ( ASSIGN testlist )+ )?  # exprStmt
   ;
 
 augassign
