@@ -1,0 +1,1288 @@
+#include "tests/compiler/reference_eval.h"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <functional>
+#include <limits>
+#include <map>
+#include <random>
+#include <set>
+#include <stdexcept>
+#include <unordered_map>
+
+#include "compiler/builtins.h"
+
+namespace rewardc::compiler::testing {
+namespace {
+
+constexpr double kNan = std::numeric_limits<double>::quiet_NaN();
+constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kE = 2.71828182845904523536;
+// Deeper expressions are left alone (the interpreter recurses per node).
+constexpr int kMaxExprDepth = 300;
+
+// A construct the evaluator does not model, or one on which Python raises.
+struct Stop {
+  RefResult::Status status;
+  std::string why;
+};
+[[noreturn]] void Unsupported(const std::string& why) { throw Stop{RefResult::kUnsupported, why}; }
+[[noreturn]] void Raises(const std::string& why) { throw Stop{RefResult::kPythonRaises, why}; }
+
+// --- values ---------------------------------------------------------------------
+
+struct Value {
+  enum Kind { kNone, kNum, kVec, kTuple, kDict, kStr } kind = kNone;
+  double num = 0;
+  std::vector<double> vec;        // kVec
+  std::vector<Value> items;       // kTuple (tuples and lists); kDict: the values
+  std::vector<std::string> keys;  // kDict
+  std::string str;                // kStr
+
+  static Value Num(double x) {
+    Value v;
+    v.kind = kNum;
+    v.num = x;
+    return v;
+  }
+  static Value Vec(std::vector<double> xs) {
+    Value v;
+    v.kind = kVec;
+    v.vec = std::move(xs);
+    return v;
+  }
+  bool numeric() const { return kind == kNum || kind == kVec; }
+  size_t width() const { return kind == kVec ? vec.size() : 1; }
+  double at(size_t i) const { return kind == kVec ? vec[i] : num; }
+};
+
+const char* KindName(Value::Kind k) {
+  switch (k) {
+    case Value::kNone: return "None";
+    case Value::kNum: return "number";
+    case Value::kVec: return "vector";
+    case Value::kTuple: return "tuple";
+    case Value::kDict: return "dict";
+    case Value::kStr: return "string";
+  }
+  return "?";
+}
+
+void RequireNumeric(const Value& v, const char* what) {
+  if (v.kind == Value::kNone) Raises(fmt::format("{}: None is not a number", what));
+  if (!v.numeric())
+    Unsupported(fmt::format("{}: a {} where a number was expected", what, KindName(v.kind)));
+}
+
+double Scalar(const Value& v, const char* what) {
+  RequireNumeric(v, what);
+  if (v.kind != Value::kNum)
+    Unsupported(fmt::format("{}: a vector where a scalar was expected", what));
+  return v.num;
+}
+
+// f elementwise over one value.
+Value Map(const Value& a, const std::function<double(double)>& f, const char* what) {
+  RequireNumeric(a, what);
+  if (a.kind == Value::kNum) return Value::Num(f(a.num));
+  std::vector<double> out(a.vec.size());
+  for (size_t i = 0; i < out.size(); ++i) out[i] = f(a.vec[i]);
+  return Value::Vec(std::move(out));
+}
+
+// f elementwise over two values, a scalar broadcast against a vector.
+Value Zip(const Value& a, const Value& b, const std::function<double(double, double)>& f,
+          const char* what) {
+  RequireNumeric(a, what);
+  RequireNumeric(b, what);
+  if (a.kind == Value::kNum && b.kind == Value::kNum) return Value::Num(f(a.num, b.num));
+  const size_t n = std::max(a.width(), b.width());
+  if ((a.kind == Value::kVec && a.width() != n) || (b.kind == Value::kVec && b.width() != n)) {
+    Unsupported(fmt::format("{}: vectors of lengths {} and {}", what, a.width(), b.width()));
+  }
+  std::vector<double> out(n);
+  for (size_t i = 0; i < n; ++i) out[i] = f(a.at(i), b.at(i));
+  return Value::Vec(std::move(out));
+}
+
+Value Zip3(const Value& a, const Value& b, const Value& c,
+           const std::function<double(double, double, double)>& f, const char* what) {
+  RequireNumeric(a, what);
+  RequireNumeric(b, what);
+  RequireNumeric(c, what);
+  if (a.kind == Value::kNum && b.kind == Value::kNum && c.kind == Value::kNum) {
+    return Value::Num(f(a.num, b.num, c.num));
+  }
+  const size_t n = std::max({a.width(), b.width(), c.width()});
+  for (const Value* v : {&a, &b, &c}) {
+    if (v->kind == Value::kVec && v->width() != n)
+      Unsupported(fmt::format("{}: vector lengths differ", what));
+  }
+  std::vector<double> out(n);
+  for (size_t i = 0; i < n; ++i) out[i] = f(a.at(i), b.at(i), c.at(i));
+  return Value::Vec(std::move(out));
+}
+
+// The numbers of a vector, a scalar, or a tuple / list of scalars.
+std::vector<double> Elements(const Value& v, const char* what) {
+  if (v.kind == Value::kNum) return {v.num};
+  if (v.kind == Value::kVec) return v.vec;
+  if (v.kind == Value::kTuple) {
+    std::vector<double> out;
+    for (const Value& x : v.items) {
+      for (double d : Elements(x, what)) out.push_back(d);
+    }
+    return out;
+  }
+  RequireNumeric(v, what);
+  return {};
+}
+
+// --- numeric rules (numpy float64, Python where the language follows Python) ---
+
+bool Truth(double x) { return x != 0; }  // NaN is true, as in Python and numpy
+
+// numpy's divmod for float64: the quotient rounded toward -inf with the
+// remainder taking the divisor's sign; a zero divisor gives a / b and NaN.
+void NumpyDivMod(double a, double b, double* quotient, double* remainder) {
+  double mod = std::fmod(a, b);
+  if (b == 0) {
+    *remainder = mod;
+    *quotient = a / b;
+    return;
+  }
+  double div = (a - mod) / b;
+  if (mod != 0) {
+    if (std::signbit(b) != std::signbit(mod) && !std::isnan(mod)) {
+      mod += b;
+      div -= 1.0;
+    }
+  } else {
+    mod = std::copysign(0.0, b);
+  }
+  double floordiv;
+  if (div != 0) {
+    floordiv = std::floor(div);
+    if (div - floordiv > 0.5) floordiv += 1.0;
+  } else {
+    floordiv = std::copysign(0.0, a / b);
+  }
+  *quotient = floordiv;
+  *remainder = mod;
+}
+double FloorDivide(double a, double b) {
+  double q, r;
+  NumpyDivMod(a, b, &q, &r);
+  return q;
+}
+double Remainder(double a, double b) {
+  double q, r;
+  NumpyDivMod(a, b, &q, &r);
+  return r;
+}
+
+// numpy's minimum / maximum propagate NaN; of two equal values (+0 and -0)
+// they give the second, as numpy 1.24 does (np.maximum(-0.0, 0.0) is 0.0,
+// np.maximum(0.0, -0.0) is -0.0; reductions fold the same way).
+double NpMinimum(double a, double b) {
+  if (std::isnan(a) || std::isnan(b)) return kNan;
+  return a < b ? a : b;
+}
+double NpMaximum(double a, double b) {
+  if (std::isnan(a) || std::isnan(b)) return kNan;
+  return a > b ? a : b;
+}
+// Python's min / max keep the running value unless the next one is strictly
+// smaller / larger.
+double PyMin(double current, double next) { return next < current ? next : current; }
+double PyMax(double current, double next) { return next > current ? next : current; }
+
+double NpSign(double x) {
+  if (std::isnan(x)) return kNan;
+  return x > 0 ? 1.0 : x < 0 ? -1.0 : 0.0;
+}
+
+// numpy's add.reduce: the identity (+0) plus the pairwise sum of the values
+// (eight running sums for blocks of 8 or more, combined as a tree).
+double PairwiseBlock(const double* x, size_t n) {
+  if (n < 8) {
+    double s = x[0];
+    for (size_t i = 1; i < n; ++i) s += x[i];
+    return s;
+  }
+  if (n <= 128) {
+    double r[8];
+    for (int k = 0; k < 8; ++k) r[k] = x[k];
+    size_t i = 8;
+    for (; i + 8 <= n; i += 8) {
+      for (int k = 0; k < 8; ++k) r[k] += x[i + k];
+    }
+    double s = ((r[0] + r[1]) + (r[2] + r[3])) + ((r[4] + r[5]) + (r[6] + r[7]));
+    for (; i < n; ++i) s += x[i];
+    return s;
+  }
+  size_t half = n / 2;
+  half -= half % 8;
+  return PairwiseBlock(x, half) + PairwiseBlock(x + half, n - half);
+}
+double NumpySum(const std::vector<double>& x) {
+  if (x.empty()) return 0.0;
+  return 0.0 + PairwiseBlock(x.data(), x.size());
+}
+double PythonSum(const std::vector<double>& x) {
+  double s = 0.0;  // Python's sum() starts from the integer 0
+  for (double v : x) s += v;
+  return s;
+}
+double Dot(const std::vector<double>& a, const std::vector<double>& b) {
+  std::vector<double> p(a.size());
+  for (size_t i = 0; i < a.size(); ++i) p[i] = a[i] * b[i];
+  return NumpySum(p);
+}
+
+// --- the interpreter -------------------------------------------------------------
+
+struct Frame {
+  std::map<std::string, Value> vars;
+};
+
+// How a block ended.
+enum class Flow { kNext, kReturn };
+
+class Interpreter {
+ public:
+  Interpreter(const FrontEnd& fe, const tasks::TaskSpec& task,
+              const std::vector<std::vector<double>>& obs)
+      : fe_(fe), task_(task), obs_(obs) {}
+
+  RefResult Run() {
+    RefResult result;
+    try {
+      const Module& module = fe_.module;
+      const Function* entry = fe_.check.entry;
+      if (entry == nullptr) Unsupported("no entry function");
+      for (const auto& fn : module.functions) functions_[fn->name] = fn.get();
+      CheckDepth(module);
+      CollectComponentTerms(*entry);
+      for (const StmtPtr& s : module.imports) Import(*s);
+      // module-level constants, in order
+      for (const StmtPtr& s : module.other) {
+        if (s->kind == StmtKind::kAssign && s->value) {
+          Frame empty;
+          const Value v = Eval(*s->value, empty);
+          for (const ExprPtr& t : s->targets) Bind(*t, v, module_constants_);
+        }
+      }
+      Frame frame;
+      for (const Param& p : entry->params) {
+        if (const tasks::Observable* o = task_.FindObservable(p.name)) {
+          frame.vars[p.name] = ObservableValue(*o);
+        } else if (p.default_value) {
+          Frame module_scope;  // Python evaluates defaults where the function is defined
+          frame.vars[p.name] = Eval(*p.default_value, module_scope);
+        } else {
+          Unsupported("parameter without a value: " + p.name);
+        }
+      }
+      Value ret;
+      if (ExecBlock(entry->body, frame, &ret) != Flow::kReturn)
+        Raises("the reward fell off its end");
+      Finish(ret, &result);
+    } catch (const Stop& stop) {
+      result = RefResult{};
+      result.status = stop.status;
+      result.error = stop.why;
+    }
+    return result;
+  }
+
+ private:
+  // --- setup ---
+
+  int Depth(const Expr* e) const {
+    if (e == nullptr) return 0;
+    int d = 0;
+    for (const ExprPtr& a : e->args) d = std::max(d, Depth(a.get()));
+    for (const ExprPtr& a : e->kwargs) d = std::max(d, Depth(a.get()));
+    return d + 1;
+  }
+  int BlockDepth(const Block& b) const {
+    int d = 0;
+    for (const StmtPtr& s : b) {
+      d = std::max({d, Depth(s->value.get()), BlockDepth(s->body), BlockDepth(s->orelse)});
+      for (const ExprPtr& t : s->targets) d = std::max(d, Depth(t.get()));
+    }
+    return d;
+  }
+  void CheckDepth(const Module& module) const {
+    int d = BlockDepth(module.other);
+    for (const auto& fn : module.functions) {
+      d = std::max(d, BlockDepth(fn->body));
+      for (const Param& p : fn->params) d = std::max(d, Depth(p.default_value.get()));
+    }
+    if (d > kMaxExprDepth) Unsupported(fmt::format("expressions nest {} deep", d));
+  }
+
+  // The checker's components are (name, span); the span finds the term's
+  // node, whose value is recorded whenever it is evaluated.
+  void CollectComponentTerms(const Function& entry) {
+    const CheckResult& check = fe_.check;
+    if (check.returns_components_dict || check.components.size() < 2) return;
+    // Lowering reads components from the entry's last top-level return when
+    // it has a single return statement (with early returns the terms' values
+    // would depend on the path taken).
+    int returns = 0;
+    std::function<void(const Block&)> count = [&](const Block& b) {
+      for (const StmtPtr& s : b) {
+        if (s->kind == StmtKind::kReturn) ++returns;
+        count(s->body);
+        count(s->orelse);
+      }
+    };
+    count(entry.body);
+    const bool top_level_return =
+        std::any_of(entry.body.begin(), entry.body.end(),
+                    [](const StmtPtr& s) { return s->kind == StmtKind::kReturn; });
+    if (returns != 1 || !top_level_return) return;
+    traced_ = true;
+    std::map<std::pair<uint32_t, uint32_t>, std::vector<size_t>> wanted;
+    for (size_t i = 0; i < check.components.size(); ++i) {
+      wanted[{check.components[i].span.begin, check.components[i].span.end}].push_back(i);
+    }
+    term_values_.assign(check.components.size(), std::nullopt);
+    std::function<void(const Expr*)> visit = [&](const Expr* e) {
+      if (e == nullptr) return;
+      auto it = wanted.find({e->span.begin, e->span.end});
+      // the outermost node with the span is the term (a parenthesised term
+      // shares its span with nothing else)
+      if (it != wanted.end() && !term_of_.count(e)) {
+        term_of_[e] = it->second;
+        wanted.erase(it);
+      }
+      for (const ExprPtr& a : e->args) visit(a.get());
+      for (const ExprPtr& a : e->kwargs) visit(a.get());
+    };
+    std::function<void(const Block&)> walk = [&](const Block& b) {
+      for (const StmtPtr& s : b) {
+        visit(s->value.get());
+        for (const ExprPtr& t : s->targets) visit(t.get());
+        walk(s->body);
+        walk(s->orelse);
+      }
+    };
+    walk(entry.body);
+  }
+
+  Value ObservableValue(const tasks::Observable& o) const {
+    for (size_t f = 0; f < task_.observables.size(); ++f) {
+      if (task_.observables[f].name != o.name) continue;
+      if (f >= obs_.size()) Unsupported("observation missing: " + o.name);
+      if (o.kind == tasks::ObsKind::kScalar) return Value::Num(obs_[f].at(0));
+      return Value::Vec(obs_[f]);
+    }
+    Unsupported("unknown observable " + o.name);
+  }
+
+  void Import(const Stmt& s) {
+    if (s.kind != StmtKind::kFromImport) return;  // module aliases: calls carry their builtin
+    const std::string root = s.text.substr(0, s.text.find('.'));
+    Library lib;
+    if (!ModuleFromName(root, &lib)) return;
+    const std::string rest =
+        s.text.size() > root.size() ? s.text.substr(root.size() + 1) + "." : "";
+    for (size_t i = 0; i < s.names.size() && i < s.aliases.size(); ++i) {
+      if (const Builtin* b = FindBuiltin(lib, rest + s.names[i])) imported_[s.aliases[i]] = b;
+    }
+  }
+
+  // --- statements ---
+
+  Flow ExecBlock(const Block& block, Frame& frame, Value* ret) {
+    for (const StmtPtr& s : block) {
+      if (Exec(*s, frame, ret) == Flow::kReturn) return Flow::kReturn;
+    }
+    return Flow::kNext;
+  }
+
+  void Bind(const Expr& target, const Value& v, std::map<std::string, Value>& vars) {
+    if (target.kind == ExprKind::kName) {
+      vars[target.text] = v;
+      return;
+    }
+    if (target.kind == ExprKind::kTuple || target.kind == ExprKind::kList) {
+      std::vector<Value> parts;
+      if (v.kind == Value::kTuple) {
+        parts = v.items;
+      } else if (v.kind == Value::kVec) {
+        for (double x : v.vec) parts.push_back(Value::Num(x));
+      } else {
+        Raises(fmt::format("cannot unpack a {}", KindName(v.kind)));
+      }
+      if (parts.size() != target.args.size()) {
+        Raises(fmt::format("unpacking {} values into {} names", parts.size(), target.args.size()));
+      }
+      for (size_t i = 0; i < parts.size(); ++i) Bind(*target.args[i], parts[i], vars);
+      return;
+    }
+    Unsupported("assignment to something other than names");
+  }
+
+  Flow Exec(const Stmt& s, Frame& frame, Value* ret) {
+    switch (s.kind) {
+      case StmtKind::kExpr:
+      case StmtKind::kPass: return Flow::kNext;  // a bare expression changes nothing
+      case StmtKind::kImport:
+      case StmtKind::kFromImport: Import(s); return Flow::kNext;
+      case StmtKind::kAssign: {
+        const Value v = Eval(*s.value, frame);
+        for (const ExprPtr& t : s.targets) Bind(*t, v, frame.vars);
+        return Flow::kNext;
+      }
+      case StmtKind::kAnnAssign:
+        if (s.value) Bind(*s.targets.at(0), Eval(*s.value, frame), frame.vars);
+        return Flow::kNext;
+      case StmtKind::kAugAssign: {
+        const Expr& target = *s.targets.at(0);
+        if (target.kind != ExprKind::kName) Unsupported("augmented assignment to a non-name");
+        const Value lhs = Eval(target, frame);
+        const Value rhs = Eval(*s.value, frame);
+        frame.vars[target.text] = Binary(s.op, lhs, rhs);
+        return Flow::kNext;
+      }
+      case StmtKind::kIf: {
+        const double c = Scalar(Eval(*s.value, frame), "if condition");
+        return ExecBlock(Truth(c) ? s.body : s.orelse, frame, ret);
+      }
+      case StmtKind::kFor: return ExecFor(s, frame, ret);
+      case StmtKind::kReturn:
+        *ret = s.value ? Eval(*s.value, frame) : Value{};
+        return Flow::kReturn;
+      default: Unsupported("statement outside the language");
+    }
+  }
+
+  Flow ExecFor(const Stmt& s, Frame& frame, Value* ret) {
+    if (!s.orelse.empty()) Unsupported("for ... else");
+    const Expr& iter = *s.value;
+    std::vector<Value> items;
+    if (iter.kind == ExprKind::kCall && iter.args[0]->kind == ExprKind::kName &&
+        iter.args[0]->text == "range" && !frame.vars.count("range")) {
+      std::vector<double> b;
+      for (size_t i = 1; i < iter.args.size(); ++i)
+        b.push_back(Scalar(Eval(*iter.args[i], frame), "range bound"));
+      if (b.empty() || b.size() > 3) Unsupported("range arity");
+      for (double x : b) {
+        if (x != std::floor(x) || std::fabs(x) > 1e6) Raises("range bound is not an integer");
+      }
+      const double start = b.size() >= 2 ? b[0] : 0, stop = b.size() >= 2 ? b[1] : b[0];
+      const double step = b.size() == 3 ? b[2] : 1;
+      if (step == 0) Raises("range step is zero");
+      for (double v = start; step > 0 ? v < stop : v > stop; v += step) {
+        items.push_back(Value::Num(v));
+        if (items.size() > 100000) Unsupported("loop too long");
+      }
+    } else {
+      const Value seq = Eval(iter, frame);
+      if (seq.kind == Value::kVec) {
+        for (double x : seq.vec) items.push_back(Value::Num(x));
+      } else if (seq.kind == Value::kTuple) {
+        items = seq.items;
+      } else {
+        Unsupported(fmt::format("loop over a {}", KindName(seq.kind)));
+      }
+    }
+    for (const Value& item : items) {
+      Bind(*s.targets.at(0), item, frame.vars);
+      if (ExecBlock(s.body, frame, ret) == Flow::kReturn) return Flow::kReturn;
+    }
+    return Flow::kNext;
+  }
+
+  // --- expressions ---
+
+  Value Eval(const Expr& e, Frame& frame) {
+    Value v = EvalInner(e, frame);
+    if (auto it = term_of_.find(&e); it != term_of_.end()) {
+      for (size_t i : it->second) {
+        if (v.kind == Value::kNum) term_values_[i] = v.num;
+      }
+    }
+    return v;
+  }
+
+  Value Lookup(const Expr& name, Frame& frame) {
+    const std::string& n = name.text;
+    if (auto it = frame.vars.find(n); it != frame.vars.end()) return it->second;
+    if (auto it = module_constants_.find(n); it != module_constants_.end()) return it->second;
+    if (auto it = imported_.find(n); it != imported_.end()) return ConstantOf(*it->second);
+    if (const tasks::Observable* o = task_.FindObservable(n)) return ObservableValue(*o);
+    Raises("unbound name " + n);
+  }
+
+  static Value ConstantOf(const Builtin& b) {
+    switch (b.op) {
+      case BuiltinOp::kPi: return Value::Num(kPi);
+      case BuiltinOp::kE: return Value::Num(kE);
+      case BuiltinOp::kInf: return Value::Num(kInf);
+      case BuiltinOp::kNan: return Value::Num(kNan);
+      default: Unsupported(fmt::format("builtin `{}` used as a value", b.name));
+    }
+  }
+
+  Value EvalInner(const Expr& e, Frame& frame) {
+    switch (e.kind) {
+      case ExprKind::kNumber:
+      case ExprKind::kBool: return Value::Num(e.number);
+      case ExprKind::kNone: return Value{};
+      case ExprKind::kString: {
+        Value v;
+        v.kind = Value::kStr;
+        v.str = e.text;
+        return v;
+      }
+      case ExprKind::kName: return Lookup(e, frame);
+      case ExprKind::kAttribute: return Attribute(e, frame);
+      case ExprKind::kUnary: {
+        const Value a = Eval(*e.args[0], frame);
+        switch (e.op) {
+          case Op::kPos:
+            return Map(
+                a, [](double x) { return x; }, "unary +");
+          case Op::kNeg:
+            return Map(
+                a, [](double x) { return -x; }, "unary -");
+          case Op::kInvert:
+            return Map(
+                a, [](double x) { return Truth(x) ? 0.0 : 1.0; }, "~");
+          default: Unsupported("unary operator");
+        }
+      }
+      case ExprKind::kBinary: return Binary(e.op, Eval(*e.args[0], frame), Eval(*e.args[1], frame));
+      case ExprKind::kCompare: {
+        std::vector<Value> vals;
+        for (const ExprPtr& a : e.args) vals.push_back(Eval(*a, frame));
+        Value acc;
+        for (size_t i = 0; i < e.ops.size(); ++i) {
+          const Op op = e.ops[i];
+          const Value pair = Zip(
+              vals[i], vals[i + 1],
+              [op](double x, double y) {
+                switch (op) {
+                  case Op::kLt: return x < y ? 1.0 : 0.0;
+                  case Op::kLe: return x <= y ? 1.0 : 0.0;
+                  case Op::kGt: return x > y ? 1.0 : 0.0;
+                  case Op::kGe: return x >= y ? 1.0 : 0.0;
+                  case Op::kEq: return x == y ? 1.0 : 0.0;
+                  case Op::kNe: return x != y ? 1.0 : 0.0;
+                  default: Unsupported("comparison operator");
+                }
+              },
+              "comparison");
+          acc = i == 0 ? pair
+                       : Zip(
+                             acc, pair,
+                             [](double x, double y) { return Truth(x) && Truth(y) ? 1.0 : 0.0; },
+                             "comparison chain");
+        }
+        return acc;
+      }
+      case ExprKind::kAnd:
+      case ExprKind::kOr: {
+        // Python: the first operand that decides, as it is
+        Value v = Eval(*e.args[0], frame);
+        for (size_t i = 1; i < e.args.size(); ++i) {
+          const bool t = Truth(Scalar(v, e.kind == ExprKind::kAnd ? "and" : "or"));
+          if (e.kind == ExprKind::kAnd ? !t : t) return v;
+          v = Eval(*e.args[i], frame);
+        }
+        Scalar(v, "and/or operand");
+        return v;
+      }
+      case ExprKind::kNot:
+        return Value::Num(Truth(Scalar(Eval(*e.args[0], frame), "not")) ? 0.0 : 1.0);
+      case ExprKind::kIfExp: {
+        const double c = Scalar(Eval(*e.args[0], frame), "conditional expression");
+        return Eval(*e.args[Truth(c) ? 1 : 2], frame);
+      }
+      case ExprKind::kTuple:
+      case ExprKind::kList: {
+        Value t;
+        t.kind = Value::kTuple;
+        for (const ExprPtr& a : e.args) t.items.push_back(Eval(*a, frame));
+        return t;
+      }
+      case ExprKind::kDict: {
+        Value d;
+        d.kind = Value::kDict;
+        for (size_t i = 0; i + 1 < e.args.size(); i += 2) {
+          const Value k = Eval(*e.args[i], frame);
+          if (k.kind != Value::kStr) Unsupported("dict key that is not a string");
+          d.keys.push_back(k.str);
+          d.items.push_back(Eval(*e.args[i + 1], frame));
+        }
+        return d;
+      }
+      case ExprKind::kSubscript: return Subscript(e, frame);
+      case ExprKind::kCall: return Call(e, frame);
+      default: Unsupported("expression outside the language");
+    }
+  }
+
+  Value Binary(Op op, const Value& a, const Value& b) {
+    switch (op) {
+      case Op::kAdd:
+        return Zip(
+            a, b, [](double x, double y) { return x + y; }, "+");
+      case Op::kSub:
+        return Zip(
+            a, b, [](double x, double y) { return x - y; }, "-");
+      case Op::kMul:
+        return Zip(
+            a, b, [](double x, double y) { return x * y; }, "*");
+      case Op::kDiv:
+        return Zip(
+            a, b, [](double x, double y) { return x / y; }, "/");
+      case Op::kFloorDiv: return Zip(a, b, FloorDivide, "//");
+      case Op::kMod: return Zip(a, b, Remainder, "%");
+      case Op::kPow:
+        return Zip(
+            a, b, [](double x, double y) { return std::pow(x, y); }, "**");
+      case Op::kBitAnd:
+        return Zip(
+            a, b, [](double x, double y) { return Truth(x) && Truth(y) ? 1.0 : 0.0; }, "&");
+      case Op::kBitOr:
+        return Zip(
+            a, b, [](double x, double y) { return Truth(x) || Truth(y) ? 1.0 : 0.0; }, "|");
+      case Op::kBitXor:
+        return Zip(
+            a, b, [](double x, double y) { return Truth(x) != Truth(y) ? 1.0 : 0.0; }, "^");
+      case Op::kMatMul: {
+        if (a.kind != Value::kVec || b.kind != Value::kVec || a.width() != b.width())
+          Unsupported("@ of non-vectors");
+        return Value::Num(Dot(a.vec, b.vec));
+      }
+      default: Unsupported(fmt::format("binary operator {}", OpText(op)));
+    }
+  }
+
+  // np.pi, math.e, x.T, x.real (methods are handled in Call).
+  Value Attribute(const Expr& e, Frame& frame) {
+    const Expr& base = *e.args[0];
+    if (base.type.kind == TypeKind::kModule) {
+      const std::string& path = base.type.name;  // "numpy", "numpy.linalg"
+      const std::string root = path.substr(0, path.find('.'));
+      Library lib;
+      if (!ModuleFromName(root, &lib)) Unsupported("attribute of module " + path);
+      const std::string prefix =
+          path.size() > root.size() ? path.substr(root.size() + 1) + "." : "";
+      const Builtin* b = FindBuiltin(lib, prefix + e.text);
+      if (b == nullptr) Unsupported("unknown attribute " + path + "." + e.text);
+      return ConstantOf(*b);
+    }
+    const Value v = Eval(base, frame);
+    if (e.text == "T" || e.text == "real") return v;
+    Unsupported("attribute ." + e.text);
+  }
+
+  // Python's slice.indices for a sequence of n.
+  static std::vector<long> SliceIndices(std::optional<long> lo, std::optional<long> hi,
+                                        std::optional<long> st, long n) {
+    const long step = st.value_or(1);
+    if (step == 0) Raises("slice step is zero");
+    const long lower = step > 0 ? 0 : -1, upper = step > 0 ? n : n - 1;
+    auto norm = [&](std::optional<long> v, long dflt) {
+      if (!v) return dflt;
+      long x = *v;
+      if (x < 0) {
+        x += n;
+        if (x < lower) x = lower;
+      } else if (x > upper) {
+        x = upper;
+      }
+      return x;
+    };
+    const long start = norm(lo, step > 0 ? lower : upper);
+    const long stop = norm(hi, step > 0 ? upper : lower);
+    std::vector<long> out;
+    for (long k = start; step > 0 ? k < stop : k > stop; k += step) out.push_back(k);
+    return out;
+  }
+
+  long IndexValue(const Expr& x, Frame& frame) {
+    const double v = Scalar(Eval(x, frame), "index");
+    if (v != std::floor(v) || std::fabs(v) > 1e9) Raises("index is not an integer");
+    return static_cast<long>(v);
+  }
+
+  Value Subscript(const Expr& e, Frame& frame) {
+    const Value base = Eval(*e.args[0], frame);
+    std::vector<const Expr*> idx;
+    for (size_t i = 1; i < e.args.size(); ++i) idx.push_back(e.args[i].get());
+    // batched (torch-style) forms: a leading `:` or `...` is the batch of envs
+    auto whole = [](const Expr* x) {
+      return x->kind == ExprKind::kEllipsis ||
+             (x->kind == ExprKind::kSlice && !x->args[0] && !x->args[1] && !x->args[2]);
+    };
+    while (idx.size() > 1 && whole(idx[0])) idx.erase(idx.begin());
+    if (idx.size() != 1) Unsupported("several indices");
+    const Expr& index = *idx[0];
+    if (base.kind == Value::kTuple) {
+      long k = IndexValue(index, frame);
+      const long n = static_cast<long>(base.items.size());
+      if (k < 0) k += n;
+      if (k < 0 || k >= n) Raises("tuple index out of range");
+      return base.items[k];
+    }
+    if (base.kind == Value::kNum) {
+      if (whole(&index) || (index.kind == ExprKind::kSlice && !index.args[0] && !index.args[1]))
+        return base;
+      Unsupported("indexing a scalar");
+    }
+    if (base.kind != Value::kVec) Unsupported(fmt::format("indexing a {}", KindName(base.kind)));
+    const long n = static_cast<long>(base.vec.size());
+    if (index.kind == ExprKind::kEllipsis) return base;
+    if (index.kind == ExprKind::kSlice) {
+      std::optional<long> b[3];
+      for (int i = 0; i < 3; ++i) {
+        if (index.args[i] && index.args[i]->kind != ExprKind::kNone)
+          b[i] = IndexValue(*index.args[i], frame);
+      }
+      std::vector<double> out;
+      for (long k : SliceIndices(b[0], b[1], b[2], n)) out.push_back(base.vec[k]);
+      if (out.empty()) Unsupported("empty slice");
+      return Value::Vec(std::move(out));
+    }
+    long k = IndexValue(index, frame);
+    if (k < 0) k += n;
+    if (k < 0 || k >= n) Raises("index out of range");
+    return Value::Num(base.vec[k]);
+  }
+
+  // --- calls ---
+
+  Value Call(const Expr& call, Frame& frame) {
+    const Expr& callee = *call.args[0];
+    if (callee.type.kind == TypeKind::kFunction) {
+      const Function* fn = callee.type.function;
+      if (fn == nullptr) Unsupported("call of an unknown function");
+      return CallUser(*fn, call, frame);
+    }
+    if (callee.type.kind != TypeKind::kBuiltin || callee.type.builtin == nullptr) {
+      Unsupported("call of something that is not a builtin");
+    }
+    const Builtin& b = *callee.type.builtin;
+    std::vector<Value> args;
+    std::vector<const Expr*> arg_exprs;
+    if (b.library == Library::kMethod) {
+      if (callee.kind != ExprKind::kAttribute) Unsupported("method without a receiver");
+      args.push_back(Eval(*callee.args[0], frame));
+      arg_exprs.push_back(callee.args[0].get());
+    }
+    for (size_t i = 1; i < call.args.size(); ++i) {
+      args.push_back(Eval(*call.args[i], frame));
+      arg_exprs.push_back(call.args[i].get());
+    }
+    std::map<std::string, Value> kw;
+    for (size_t k = 0; k < call.keywords.size() && k < call.kwargs.size(); ++k) {
+      kw[call.keywords[k]] = Eval(*call.kwargs[k], frame);
+    }
+    return CallBuiltin(b, call, args, arg_exprs, kw);
+  }
+
+  Value CallUser(const Function& fn, const Expr& call, Frame& caller) {
+    if (++call_depth_ > 64) Unsupported("calls nest too deep");
+    Frame frame;
+    std::vector<bool> have(fn.params.size(), false);
+    if (call.args.size() - 1 > fn.params.size()) Raises("too many arguments");
+    for (size_t i = 1; i < call.args.size(); ++i) {
+      frame.vars[fn.params[i - 1].name] = Eval(*call.args[i], caller);
+      have[i - 1] = true;
+    }
+    for (size_t k = 0; k < call.keywords.size(); ++k) {
+      size_t i = 0;
+      while (i < fn.params.size() && fn.params[i].name != call.keywords[k]) ++i;
+      if (i == fn.params.size() || have[i]) Raises("bad keyword argument " + call.keywords[k]);
+      frame.vars[fn.params[i].name] = Eval(*call.kwargs[k], caller);
+      have[i] = true;
+    }
+    for (size_t i = 0; i < fn.params.size(); ++i) {
+      if (have[i]) continue;
+      if (!fn.params[i].default_value) Raises("missing argument " + fn.params[i].name);
+      Frame module_scope;
+      frame.vars[fn.params[i].name] = Eval(*fn.params[i].default_value, module_scope);
+    }
+    Value ret;  // None when the helper falls off its end
+    ExecBlock(fn.body, frame, &ret);
+    --call_depth_;
+    return ret;
+  }
+
+  // The constant an argument holds (an axis, a norm order): its value.
+  static std::optional<double> ConstantArg(const Value& v) {
+    if (v.kind == Value::kNum) return v.num;
+    return std::nullopt;
+  }
+
+  Value CallBuiltin(const Builtin& b, const Expr& call, const std::vector<Value>& args,
+                    const std::vector<const Expr*>& arg_exprs,
+                    const std::map<std::string, Value>& kw) {
+    auto arg = [&](size_t i) -> const Value& {
+      if (i >= args.size()) Unsupported(fmt::format("`{}` is missing argument {}", b.name, i));
+      return args[i];
+    };
+    auto un = [&](double (*f)(double)) { return Map(arg(0), f, b.name); };
+    auto un_fn = [&](const std::function<double(double)>& f) { return Map(arg(0), f, b.name); };
+    auto bin = [&](const std::function<double(double, double)>& f) {
+      return Zip(arg(0), arg(1), f, b.name);
+    };
+    switch (b.op) {
+      case BuiltinOp::kAbs: return un([](double x) { return std::fabs(x); });
+      case BuiltinOp::kExp: return un([](double x) { return std::exp(x); });
+      case BuiltinOp::kLog: return un([](double x) { return std::log(x); });
+      case BuiltinOp::kLog2: return un([](double x) { return std::log2(x); });
+      case BuiltinOp::kLog10: return un([](double x) { return std::log10(x); });
+      case BuiltinOp::kLog1p: return un([](double x) { return std::log1p(x); });
+      case BuiltinOp::kExpm1: return un([](double x) { return std::expm1(x); });
+      case BuiltinOp::kSqrt: return un([](double x) { return std::sqrt(x); });
+      case BuiltinOp::kSquare: return un([](double x) { return x * x; });
+      case BuiltinOp::kTanh: return un([](double x) { return std::tanh(x); });
+      case BuiltinOp::kSinh: return un([](double x) { return std::sinh(x); });
+      case BuiltinOp::kCosh: return un([](double x) { return std::cosh(x); });
+      case BuiltinOp::kSin: return un([](double x) { return std::sin(x); });
+      case BuiltinOp::kCos: return un([](double x) { return std::cos(x); });
+      case BuiltinOp::kTan: return un([](double x) { return std::tan(x); });
+      case BuiltinOp::kArcsin: return un([](double x) { return std::asin(x); });
+      case BuiltinOp::kArccos: return un([](double x) { return std::acos(x); });
+      case BuiltinOp::kArctan: return un([](double x) { return std::atan(x); });
+      case BuiltinOp::kSign: return un(NpSign);
+      case BuiltinOp::kFloor: return un([](double x) { return std::floor(x); });
+      case BuiltinOp::kCeil: return un([](double x) { return std::ceil(x); });
+      case BuiltinOp::kRound: return un([](double x) { return std::rint(x); });  // half to even
+      case BuiltinOp::kSigmoid: return un([](double x) { return 1.0 / (1.0 + std::exp(-x)); });
+      case BuiltinOp::kRelu:
+        return un([](double x) { return std::isnan(x) ? x : (x > 0 ? x : 0.0); });
+      case BuiltinOp::kNegative: return un([](double x) { return -x; });
+      case BuiltinOp::kReciprocal: return un([](double x) { return 1.0 / x; });
+      case BuiltinOp::kDeg2Rad: return un_fn([](double x) { return x * (kPi / 180.0); });
+      case BuiltinOp::kRad2Deg: return un_fn([](double x) { return x * (180.0 / kPi); });
+      case BuiltinOp::kIsNan: return un([](double x) { return std::isnan(x) ? 1.0 : 0.0; });
+      case BuiltinOp::kIsInf: return un([](double x) { return std::isinf(x) ? 1.0 : 0.0; });
+      case BuiltinOp::kIsFinite: return un([](double x) { return std::isfinite(x) ? 1.0 : 0.0; });
+      case BuiltinOp::kLogicalNot: return un([](double x) { return Truth(x) ? 0.0 : 1.0; });
+      case BuiltinOp::kBool: return un([](double x) { return Truth(x) ? 1.0 : 0.0; });
+      case BuiltinOp::kFloat: {
+        const Value& x = arg(0);
+        if (x.kind == Value::kStr) {
+          std::string s = x.str;
+          std::transform(s.begin(), s.end(), s.begin(),
+                         [](unsigned char c) { return std::tolower(c); });
+          s.erase(0, s.find_first_not_of(" \t"));
+          s.erase(s.find_last_not_of(" \t") + 1);
+          if (s == "inf" || s == "+inf" || s == "infinity" || s == "+infinity")
+            return Value::Num(kInf);
+          if (s == "-inf" || s == "-infinity") return Value::Num(-kInf);
+          if (s == "nan" || s == "+nan" || s == "-nan") return Value::Num(kNan);
+          Unsupported("float() of the string " + x.str);
+        }
+        RequireNumeric(x, b.name);
+        return x;
+      }
+      case BuiltinOp::kArctan2: return bin([](double y, double x) { return std::atan2(y, x); });
+      case BuiltinOp::kMinimum: return bin(NpMinimum);
+      case BuiltinOp::kMaximum: return bin(NpMaximum);
+      case BuiltinOp::kPow: return bin([](double x, double y) { return std::pow(x, y); });
+      case BuiltinOp::kHypot: return bin([](double x, double y) { return std::hypot(x, y); });
+      case BuiltinOp::kCopysign: return bin([](double x, double y) { return std::copysign(x, y); });
+      case BuiltinOp::kFmod: return bin([](double x, double y) { return std::fmod(x, y); });
+      case BuiltinOp::kLogicalAnd:
+        return bin([](double x, double y) { return Truth(x) && Truth(y) ? 1.0 : 0.0; });
+      case BuiltinOp::kLogicalOr:
+        return bin([](double x, double y) { return Truth(x) || Truth(y) ? 1.0 : 0.0; });
+      case BuiltinOp::kLogicalXor:
+        return bin([](double x, double y) { return Truth(x) != Truth(y) ? 1.0 : 0.0; });
+      case BuiltinOp::kFullLike: {
+        const Value& shape = arg(0);
+        RequireNumeric(shape, b.name);
+        const Value& fill = arg(1);
+        if (shape.kind == Value::kNum) return Value::Num(Scalar(fill, b.name));
+        return Zip(
+            shape, fill, [](double, double v) { return v; }, b.name);
+      }
+      case BuiltinOp::kWhere:
+        return Zip3(
+            arg(0), arg(1), arg(2), [](double c, double x, double y) { return Truth(c) ? x : y; },
+            b.name);
+      case BuiltinOp::kClip: {
+        // positional bounds (None leaves a side open) or min= / max=
+        Value x = arg(0);
+        const Value* lo = args.size() > 1 ? &args[1] : nullptr;
+        const Value* hi = args.size() > 2 ? &args[2] : nullptr;
+        if (auto it = kw.find("min"); it != kw.end()) lo = &it->second;
+        if (auto it = kw.find("max"); it != kw.end()) hi = &it->second;
+        if (lo && lo->kind != Value::kNone) x = Zip(x, *lo, NpMaximum, b.name);
+        if (hi && hi->kind != Value::kNone) x = Zip(x, *hi, NpMinimum, b.name);
+        return x;
+      }
+      case BuiltinOp::kSum: return Value::Num(NumpySum(Elements(arg(0), b.name)));
+      case BuiltinOp::kPySum: return Value::Num(PythonSum(Elements(arg(0), b.name)));
+      case BuiltinOp::kMean: {
+        const std::vector<double> xs = Elements(arg(0), b.name);
+        return Value::Num(NumpySum(xs) / static_cast<double>(xs.size()));
+      }
+      case BuiltinOp::kProd: {
+        const std::vector<double> xs = Elements(arg(0), b.name);
+        double p = xs.empty() ? 1.0 : xs[0];
+        for (size_t i = 1; i < xs.size(); ++i) p *= xs[i];
+        return Value::Num(p);
+      }
+      case BuiltinOp::kMin:
+      case BuiltinOp::kMax: {
+        const bool is_min = b.op == BuiltinOp::kMin;
+        // torch.max(a, b) is elementwise; torch.max(x, dim) gives (values, indices)
+        if (b.library == Library::kTorch && args.size() == 2 && arg_exprs.size() == 2 &&
+            arg_exprs[1]->type.kind != TypeKind::kInt) {
+          return Zip(args[0], args[1], is_min ? NpMinimum : NpMaximum, b.name);
+        }
+        const std::vector<double> xs = Elements(arg(0), b.name);
+        if (xs.empty()) Raises("reduction of nothing");
+        double best = xs[0];
+        for (size_t i = 1; i < xs.size(); ++i)
+          best = is_min ? NpMinimum(best, xs[i]) : NpMaximum(best, xs[i]);
+        if (call.type.kind == TypeKind::kTuple) {
+          // torch: the index of the first extreme value; NaN counts as the extreme
+          size_t index = 0;
+          for (size_t i = 0; i < xs.size(); ++i) {
+            if (std::isnan(best) ? std::isnan(xs[i]) : xs[i] == best) {
+              index = i;
+              break;
+            }
+          }
+          Value t;
+          t.kind = Value::kTuple;
+          t.items = {Value::Num(best), Value::Num(static_cast<double>(index))};
+          return t;
+        }
+        return Value::Num(best);
+      }
+      case BuiltinOp::kAll:
+      case BuiltinOp::kAny: {
+        const std::vector<double> xs = Elements(arg(0), b.name);
+        bool r = b.op == BuiltinOp::kAll;
+        for (double x : xs) r = b.op == BuiltinOp::kAll ? (r && Truth(x)) : (r || Truth(x));
+        return Value::Num(r ? 1.0 : 0.0);
+      }
+      case BuiltinOp::kNorm: {
+        double order = 2;
+        constexpr size_t pos = 1;  // norm(x, ord) and x.norm(p): right after the vector
+        if (args.size() > pos && args[pos].kind != Value::kNone) {
+          if (auto o = ConstantArg(args[pos])) order = *o;
+        }
+        for (const char* k : {"ord", "p"}) {
+          if (auto it = kw.find(k); it != kw.end() && it->second.kind != Value::kNone) {
+            if (auto o = ConstantArg(it->second)) order = *o;
+          }
+        }
+        const std::vector<double> xs = Elements(arg(0), b.name);
+        std::vector<double> abs(xs.size());
+        for (size_t i = 0; i < xs.size(); ++i) abs[i] = std::fabs(xs[i]);
+        if (order == 1) return Value::Num(NumpySum(abs));
+        if (std::isinf(order)) {
+          double m = abs.at(0);
+          for (size_t i = 1; i < abs.size(); ++i)
+            m = order > 0 ? NpMaximum(m, abs[i]) : NpMinimum(m, abs[i]);
+          return Value::Num(m);
+        }
+        if (order != 2) Unsupported(fmt::format("norm of order {}", order));
+        return Value::Num(std::sqrt(Dot(xs, xs)));
+      }
+      case BuiltinOp::kDot: {
+        const Value& a = arg(0);
+        const Value& c = arg(1);
+        if (a.kind != Value::kVec || c.kind != Value::kVec || a.width() != c.width())
+          Unsupported("dot of non-vectors");
+        return Value::Num(Dot(a.vec, c.vec));
+      }
+      case BuiltinOp::kCross: {
+        const Value& a = arg(0);
+        const Value& c = arg(1);
+        if (a.kind != Value::kVec || c.kind != Value::kVec || a.width() != 3 || c.width() != 3) {
+          Unsupported("cross of non-3-vectors");
+        }
+        const std::vector<double>& u = a.vec;
+        const std::vector<double>& v = c.vec;
+        return Value::Vec(
+            {u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]});
+      }
+      case BuiltinOp::kArray: {
+        const Value& x = arg(0);
+        if (x.kind == Value::kNum || x.kind == Value::kVec) return x;
+        return Value::Vec(Elements(x, b.name));
+      }
+      case BuiltinOp::kZeros:
+      case BuiltinOp::kOnes: {
+        const Value& n = arg(0);
+        double len = 0;
+        if (n.kind == Value::kNum) {
+          len = n.num;
+        } else if (n.kind == Value::kTuple && n.items.size() == 1 &&
+                   n.items[0].kind == Value::kNum) {
+          len = n.items[0].num;
+        } else {
+          Unsupported("zeros/ones of a shape that is not one length");
+        }
+        if (len < 1 || len > 100000 || len != std::floor(len)) Unsupported("zeros/ones length");
+        return Value::Vec(
+            std::vector<double>(static_cast<size_t>(len), b.op == BuiltinOp::kZeros ? 0.0 : 1.0));
+      }
+      case BuiltinOp::kZerosLike:
+      case BuiltinOp::kOnesLike: {
+        const double fill = b.op == BuiltinOp::kZerosLike ? 0.0 : 1.0;
+        return Map(
+            arg(0), [fill](double) { return fill; }, b.name);
+      }
+      case BuiltinOp::kPyMin:
+      case BuiltinOp::kPyMax: {
+        const bool is_min = b.op == BuiltinOp::kPyMin;
+        std::vector<double> xs;
+        if (args.size() == 1) {
+          xs = Elements(args[0], b.name);
+        } else {
+          for (size_t i = 0; i < args.size(); ++i) xs.push_back(Scalar(args[i], b.name));
+        }
+        if (xs.empty()) Raises("min/max of nothing");
+        double r = xs[0];
+        for (size_t i = 1; i < xs.size(); ++i) r = is_min ? PyMin(r, xs[i]) : PyMax(r, xs[i]);
+        return Value::Num(r);
+      }
+      case BuiltinOp::kLen: {
+        const Value& x = arg(0);
+        if (x.kind == Value::kVec) return Value::Num(static_cast<double>(x.vec.size()));
+        if (x.kind == Value::kTuple) return Value::Num(static_cast<double>(x.items.size()));
+        Unsupported("len of a scalar");
+      }
+      case BuiltinOp::kPi:
+      case BuiltinOp::kE:
+      case BuiltinOp::kInf:
+      case BuiltinOp::kNan: Unsupported("a constant called as a function");
+    }
+    Unsupported(fmt::format("builtin `{}`", b.name));
+  }
+
+  // --- the result ---
+
+  void Finish(const Value& ret, RefResult* result) {
+    if (ret.kind == Value::kTuple && ret.items.size() == 2 && ret.items[1].kind == Value::kDict) {
+      result->total = Scalar(ret.items[0], "the returned total");
+      const Value& dict = ret.items[1];
+      result->from_dict = true;
+      for (size_t i = 0; i < dict.keys.size(); ++i) {
+        const double v = Scalar(dict.items[i], "a component");
+        // a key written twice keeps its first place and its last value, as in Python
+        auto same = std::find_if(result->components.begin(), result->components.end(),
+                                 [&](const RefComponent& c) { return c.name == dict.keys[i]; });
+        if (same != result->components.end()) {
+          same->value = v;
+        } else {
+          result->components.push_back(RefComponent{dict.keys[i], v, true});
+        }
+      }
+      return;
+    }
+    result->total = Scalar(ret, "the returned reward");
+    if (!traced_) return;
+    for (size_t i = 0; i < fe_.check.components.size(); ++i) {
+      RefComponent c;
+      c.name = fe_.check.components[i].name;
+      c.known = term_values_[i].has_value();
+      c.value = term_values_[i].value_or(0);
+      result->components.push_back(c);
+    }
+  }
+
+  const FrontEnd& fe_;
+  const tasks::TaskSpec& task_;
+  const std::vector<std::vector<double>>& obs_;
+  std::map<std::string, const Function*> functions_;
+  std::map<std::string, Value> module_constants_;
+  std::map<std::string, const Builtin*> imported_;
+  std::unordered_map<const Expr*, std::vector<size_t>> term_of_;
+  std::vector<std::optional<double>> term_values_;
+  bool traced_ = false;
+  int call_depth_ = 0;
+};
+
+std::string Num(double x) { return fmt::format("{:.17g}", x); }
+
+}  // namespace
+
+RefResult ReferenceEvaluate(const FrontEnd& fe, const tasks::TaskSpec& task,
+                            const std::vector<std::vector<double>>& obs) {
+  return Interpreter(fe, task, obs).Run();
+}
+
+bool SameValue(double want, double got, double rel_tol) {
+  if (std::isnan(want) || std::isnan(got)) return std::isnan(want) && std::isnan(got);
+  if (std::isinf(want) || std::isinf(got)) return want == got;
+  if (want == got) return true;  // also +0 == -0
+  return std::fabs(want - got) <= rel_tol * std::max(std::fabs(want), std::fabs(got));
+}
+
+std::string CompareOutputs(const RefResult& want, const ProgramOutputs& got, bool by_position) {
+  std::string out;
+  if (!SameValue(want.total, got.total)) {
+    out += fmt::format("  total: reference {}, compiled {}\n", Num(want.total), Num(got.total));
+  }
+  if (by_position) {
+    if (want.components.size() != got.component_names.size()) {
+      out += fmt::format("  {} components in the reference, {} in the program\n",
+                         want.components.size(), got.component_names.size());
+      return out;
+    }
+    for (size_t k = 0; k < want.components.size(); ++k) {
+      const RefComponent& c = want.components[k];
+      if (c.known && !SameValue(c.value, got.components[k])) {
+        out += fmt::format("  component {} (`{}` / `{}`): reference {}, compiled {}\n", k, c.name,
+                           got.component_names[k], Num(c.value), Num(got.components[k]));
+      }
+    }
+    return out;
+  }
+  // by name; a dict component the executed return lacks is 0 (another return has it)
+  std::map<std::string, const RefComponent*> by_name;
+  for (const RefComponent& c : want.components) by_name[c.name] = &c;
+  std::set<std::string> seen;
+  for (size_t k = 0; k < got.component_names.size(); ++k) {
+    const std::string& name = got.component_names[k];
+    seen.insert(name);
+    auto it = by_name.find(name);
+    if (it == by_name.end()) {
+      // a key of another return's dict: lowering gives it 0 on this path
+      if (want.from_dict) {
+        if (!SameValue(0.0, got.components[k])) {
+          out += fmt::format("  component `{}`: not returned on this path, so 0; compiled {}\n",
+                             name, Num(got.components[k]));
+        }
+        continue;
+      }
+      out += fmt::format("  component `{}`: in the program but not in the reference (value {})\n",
+                         name, Num(got.components[k]));
+      continue;
+    }
+    if (it->second->known && !SameValue(it->second->value, got.components[k])) {
+      out += fmt::format("  component `{}`: reference {}, compiled {}\n", name,
+                         Num(it->second->value), Num(got.components[k]));
+    }
+  }
+  for (const RefComponent& c : want.components) {
+    if (!seen.count(c.name)) {
+      out += fmt::format("  component `{}`: in the reference (value {}) but not in the program\n",
+                         c.name, Num(c.value));
+    }
+  }
+  return out;
+}
+
+void FillEdgeObs(const tasks::TaskSpec& task, runtime::ObsBatch& obs, uint64_t seed,
+                 bool nan_and_inf) {
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> normal(0.0, 1.5);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  std::vector<double> special = {0.0, -0.0, 1.0,   -1.0,    0.5,    -2.5, 3.0,
+                                 1e8, -1e8, 1e308, -1e-310, 1e-310, 2.0,  0.1};
+  if (nan_and_inf) {
+    special.push_back(kNan);
+    special.push_back(kInf);
+    special.push_back(-kInf);
+  }
+  const int n = obs.size();
+  std::vector<int> fixed_rows = {0, 1, 2, 3, 4};
+  if (nan_and_inf) {
+    fixed_rows.push_back(5);
+    fixed_rows.push_back(6);
+  }
+  for (size_t f = 0; f < task.observables.size(); ++f) {
+    const tasks::Observable& o = task.observables[f];
+    const auto field = obs.layout().Find(o.name);
+    if (!field) continue;
+    std::vector<double> v(o.dim);
+    for (int e = 0; e < n; ++e) {
+      const bool fixed = e < static_cast<int>(fixed_rows.size());
+      for (int k = 0; k < o.dim; ++k) {
+        const double sign = unit(rng) < 0.5 ? -1.0 : 1.0;
+        switch (fixed ? e : -1) {
+          case 0: v[k] = 0.0; break;
+          case 1: v[k] = -1.0 - 2.0 * unit(rng); break;
+          case 2: v[k] = sign * 1e200 * (1.0 + unit(rng)); break;
+          case 3: v[k] = sign * 1e-160 * (1.0 + unit(rng)); break;
+          case 4: v[k] = 1.0; break;
+          case 5: v[k] = kNan; break;
+          case 6: v[k] = sign * kInf; break;
+          default: {
+            const double r = unit(rng);
+            v[k] = r < 0.65 ? normal(rng)
+                   : r < 0.9
+                       ? special[static_cast<size_t>(unit(rng) * special.size()) % special.size()]
+                       : 20.0 * unit(rng) - 10.0;
+          }
+        }
+      }
+      // unit quaternions on most rows past the fixed ones (as simulators give them)
+      if (o.kind == tasks::ObsKind::kQuaternion && !fixed && unit(rng) < 0.8) {
+        double norm = 0;
+        for (double& x : v) {
+          x = normal(rng);
+          norm += x * x;
+        }
+        norm = std::sqrt(norm);
+        for (double& x : v) x /= norm;
+      }
+      obs.SetEnv(*field, e, v);
+    }
+  }
+}
+
+DiffSummary DiffWithReference(const FrontEnd& fe, const tasks::TaskSpec& task,
+                              runtime::Program& program, const runtime::ObsBatch& obs,
+                              bool components_by_position) {
+  DiffSummary s;
+  const int n = obs.size();
+  program.set_non_finite_policy(runtime::NonFinitePolicy::kFail);  // keep NaN and inf as they are
+  const std::vector<std::string>& names = program.component_names();
+  std::vector<double> totals(n), comps(names.size() * n);
+  program.Evaluate(obs, totals, comps);
+  for (int e = 0; e < n; ++e) {
+    std::vector<std::vector<double>> env_obs;
+    for (const tasks::Observable& o : task.observables) {
+      std::vector<double> v(o.dim, 0.0);
+      if (const auto field = obs.layout().Find(o.name)) obs.GetEnv(*field, e, v);
+      env_obs.push_back(std::move(v));
+    }
+    const RefResult want = ReferenceEvaluate(fe, task, env_obs);
+    if (!want.ok()) {
+      ++(want.status == RefResult::kPythonRaises ? s.python_raises : s.unsupported);
+      if (s.first_skip_reason.empty()) s.first_skip_reason = want.error;
+      continue;
+    }
+    ++s.envs;
+    ProgramOutputs got;
+    got.total = totals[e];
+    got.component_names = names;
+    for (size_t k = 0; k < names.size(); ++k) got.components.push_back(comps[k * n + e]);
+    s.values += 1 + static_cast<int>(names.size());
+    const std::string diff = CompareOutputs(want, got, components_by_position);
+    if (!diff.empty() && s.mismatches.size() < 8000) {
+      std::string inputs;
+      for (size_t f = 0; f < task.observables.size(); ++f) {
+        inputs +=
+            fmt::format("    {} = [{}]\n", task.observables[f].name, fmt::join(env_obs[f], ", "));
+      }
+      s.mismatches += fmt::format("env {}:\n{}  observations:\n{}", e, diff, inputs);
+    }
+  }
+  return s;
+}
+
+}  // namespace rewardc::compiler::testing

@@ -1,0 +1,375 @@
+// Differential test against the reference evaluator (reference_eval.h): every
+// reward that compiles is evaluated by the compiled program and by the AST
+// interpreter on edge-value observations (zeros, negatives, huge, tiny, NaN,
+// inf), and the totals and components must agree. Unlike differential_test.cc
+// (against CPython + numpy) it needs no python and runs on every build; the
+// fuzzers of fuzz/ run the same comparison on generated and mutated input.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <limits>
+#include <map>
+#include <string>
+#include <vector>
+
+#include <fmt/format.h>
+
+#include "compiler/lower.h"
+#include "compiler/printer.h"
+#include "runtime/program.h"
+#include "tests/compiler/random_program.h"
+#include "tests/compiler/reference_eval.h"
+#include "tests/compiler/test_util.h"
+
+namespace rewardc::compiler {
+namespace {
+
+namespace fs = std::filesystem;
+using testing::CompareOutputs;
+using testing::ProgramOutputs;
+using testing::RefResult;
+using testing::SameValue;
+
+constexpr double kNan = std::numeric_limits<double>::quiet_NaN();
+constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr int kEnvs = 16;                    // per reward: 7 fixed edge rows, 9 mixed
+constexpr int kRandomProgramsPerTask = 400;  // nine tasks
+constexpr int kMaxReported = 10;
+
+// The reference's value of a reward for one env whose observables all hold `x`.
+RefResult Reference(const std::string& text, double x,
+                    const std::string& task_id = "quadcopter/hovering") {
+  const tasks::TaskSpec& task = testing::Task(task_id);
+  const FrontEnd fe = RunFrontEnd("ref.py", text, task);
+  EXPECT_TRUE(fe.ok()) << testing::Rendered(fe);
+  std::vector<std::vector<double>> obs;
+  for (const tasks::Observable& o : task.observables) obs.emplace_back(o.dim, x);
+  return testing::ReferenceEvaluate(fe, task, obs);
+}
+double RefTotal(const std::string& body, double x) {
+  const RefResult r = Reference("def reward_function(copter_pos):\n" + body, x);
+  EXPECT_TRUE(r.ok()) << r.error;
+  return r.total;
+}
+
+// --- the comparison itself must be able to fail ---
+
+TEST(Reference, SameValueRule) {
+  EXPECT_TRUE(SameValue(1.0, 1.0 + 1e-13));
+  EXPECT_FALSE(SameValue(1.0, 1.0 + 1e-9));
+  EXPECT_TRUE(SameValue(kNan, kNan));
+  EXPECT_FALSE(SameValue(kNan, 0.0));
+  EXPECT_FALSE(SameValue(0.0, kNan));
+  EXPECT_TRUE(SameValue(kInf, kInf));
+  EXPECT_FALSE(SameValue(kInf, -kInf));
+  EXPECT_FALSE(SameValue(kInf, 1e308));
+  EXPECT_TRUE(SameValue(0.0, -0.0));
+  EXPECT_FALSE(SameValue(1e-300, 2e-300));  // no absolute floor: tiny values are compared too
+}
+
+TEST(Reference, CompareOutputsReportsEveryKindOfDisagreement) {
+  RefResult want;
+  want.total = 2.0;
+  want.components = {{"a", 1.0, true}, {"b", 1.0, true}};
+  ProgramOutputs got{2.0, {"a", "b"}, {1.0, 1.0}};
+  EXPECT_EQ(CompareOutputs(want, got), "");
+
+  ProgramOutputs wrong_total = got;
+  wrong_total.total = 2.5;
+  EXPECT_NE(CompareOutputs(want, wrong_total).find("total"), std::string::npos);
+
+  ProgramOutputs wrong_component = got;
+  wrong_component.components[1] = -1.0;
+  EXPECT_NE(CompareOutputs(want, wrong_component).find("`b`"), std::string::npos);
+
+  ProgramOutputs missing = got;
+  missing.component_names.pop_back();
+  missing.components.pop_back();
+  EXPECT_NE(CompareOutputs(want, missing).find("not in the program"), std::string::npos);
+
+  ProgramOutputs extra = got;
+  extra.component_names.push_back("c");
+  extra.components.push_back(0.0);
+  EXPECT_NE(CompareOutputs(want, extra).find("not in the reference"), std::string::npos);
+
+  ProgramOutputs nan_total = got;
+  nan_total.total = kNan;
+  EXPECT_NE(CompareOutputs(want, nan_total), "");
+}
+
+// A program changed after compiling (one literal's parameter slot) disagrees
+// with the reference, which reads the literal from the source.
+TEST(Reference, DetectsAWrongProgram) {
+  const tasks::TaskSpec& task = testing::Task("quadcopter/hovering");
+  Compiled c = Compile("wrong.py",
+                       "def reward_function(copter_pos, target_pos):\n"
+                       "    d = np.linalg.norm(copter_pos - target_pos)\n"
+                       "    near = 1.0 / (1.0 + d)\n"
+                       "    height = -0.5 * abs(copter_pos[2] - 1.0)\n"
+                       "    return near + height\n",
+                       task);
+  ASSERT_NE(c.program, nullptr) << testing::Rendered(c.front_end);
+  runtime::ObsBatch obs(&c.layout, kEnvs);
+  testing::FillEdgeObs(task, obs, 7);
+  const testing::DiffSummary same = testing::DiffWithReference(c.front_end, task, *c.program, obs);
+  EXPECT_TRUE(same.agree()) << same.mismatches;
+  EXPECT_EQ(same.envs, kEnvs);
+  EXPECT_EQ(same.values, kEnvs * 3);  // the total and two components
+  int weight = -1;                    // the literal 0.5 of line 4
+  for (size_t i = 0; i < c.program->params.size(); ++i) {
+    if (c.program->params[i].line == 4 && c.program->params[i].value == 0.5)
+      weight = static_cast<int>(i);
+  }
+  ASSERT_GE(weight, 0);
+  c.program->SetParam(weight, 0.25);
+  const testing::DiffSummary differ =
+      testing::DiffWithReference(c.front_end, task, *c.program, obs);
+  EXPECT_FALSE(differ.agree());
+  EXPECT_NE(differ.mismatches.find("component `height`"), std::string::npos) << differ.mismatches;
+}
+
+// --- the reference's own semantics, by hand ---
+
+TEST(Reference, NumpyArithmetic) {
+  EXPECT_EQ(RefTotal("    return copter_pos[0] // 2.0\n", -7.0), -4.0);
+  EXPECT_EQ(RefTotal("    return copter_pos[0] % 3.0\n", -7.0), 2.0);
+  EXPECT_EQ(RefTotal("    return copter_pos[0] % -3.0\n", 7.0), -2.0);
+  EXPECT_TRUE(std::isnan(RefTotal("    return copter_pos[0] % 0.0\n", 7.0)));
+  EXPECT_EQ(RefTotal("    return copter_pos[0] // 0.0\n", 7.0), kInf);
+  EXPECT_EQ(RefTotal("    return copter_pos[0] // np.inf\n", -1.0), -1.0);
+  EXPECT_EQ(RefTotal("    return copter_pos[0] % np.inf\n", -1.0), kInf);
+  EXPECT_EQ(RefTotal("    return copter_pos[0] / 0.0\n", -2.0), -kInf);
+  EXPECT_TRUE(std::isnan(
+      RefTotal("    return np.abs(copter_pos[0]) ** 0.5 * (copter_pos[0] ** 0.5)\n", -4.0)));
+  EXPECT_EQ(RefTotal("    return np.sum(copter_pos)\n", 1.5), 4.5);
+  EXPECT_EQ(RefTotal("    return np.mean(copter_pos) + np.prod(copter_pos)\n", 2.0), 2.0 + 8.0);
+  EXPECT_EQ(RefTotal("    return np.linalg.norm(copter_pos, ord=1)\n", -1.0), 3.0);
+  EXPECT_EQ(RefTotal("    return np.linalg.norm(copter_pos, np.inf)\n", -2.0), 2.0);
+  EXPECT_EQ(RefTotal("    return np.dot(copter_pos, copter_pos)\n", 2.0), 12.0);
+  EXPECT_EQ(RefTotal("    return np.cross(copter_pos, np.array([1.0, 0.0, 0.0]))[1]\n", 2.0), 2.0);
+  EXPECT_EQ(RefTotal("    return np.round(copter_pos[0])\n", 2.5), 2.0);
+  EXPECT_EQ(
+      RefTotal("    return np.sign(copter_pos[0]) + np.clip(copter_pos[1], 0.0, 1.0)\n", -3.0),
+      -1.0);
+}
+
+TEST(Reference, NanRulesOfMinMax) {
+  // numpy's minimum / maximum / clip / min propagate NaN; Python's min / max keep the first
+  EXPECT_TRUE(std::isnan(RefTotal("    return np.minimum(copter_pos[0], 1.0)\n", kNan)));
+  EXPECT_TRUE(std::isnan(RefTotal("    return np.maximum(1.0, copter_pos[0])\n", kNan)));
+  EXPECT_TRUE(std::isnan(RefTotal("    return np.clip(copter_pos[0], 0.0, 1.0)\n", kNan)));
+  EXPECT_TRUE(std::isnan(RefTotal("    return np.max(np.array([1.0, copter_pos[0]]))\n", kNan)));
+  EXPECT_EQ(RefTotal("    return min(1.0, copter_pos[0])\n", kNan), 1.0);
+  EXPECT_TRUE(std::isnan(RefTotal("    return min(copter_pos[0], 1.0)\n", kNan)));
+  EXPECT_EQ(RefTotal("    return max(2.0, copter_pos[0], 3.0)\n", kNan), 3.0);
+  // NaN is true
+  EXPECT_EQ(RefTotal("    return 1.0 if copter_pos[0] else 2.0\n", kNan), 1.0);
+  EXPECT_EQ(RefTotal("    return 1.0 if copter_pos[0] > 0 else 2.0\n", kNan), 2.0);
+}
+
+TEST(Reference, PythonControlFlow) {
+  const std::string body =
+      "    total = 0.0\n"
+      "    for i in range(3):\n"
+      "        if copter_pos[i] > 1.0:\n"
+      "            return -1.0\n"
+      "        total += copter_pos[i] * (i + 1)\n"
+      "    a, b, c = copter_pos\n"
+      "    both = a and b\n"
+      "    either = 0.0 or c\n"
+      "    return total + both + either\n";
+  EXPECT_EQ(RefTotal(body, 2.0), -1.0);
+  EXPECT_EQ(RefTotal(body, 0.5), 0.5 * 6 + 0.5 + 0.5);
+  EXPECT_EQ(RefTotal(body, 0.0), 0.0);
+  EXPECT_EQ(
+      RefTotal(
+          "    s = 0.0\n    for v in copter_pos[1:]:\n        s = s * 10.0 + v\n    return s\n",
+          1.0),
+      11.0);
+  EXPECT_EQ(
+      RefTotal("    t = (copter_pos[0], 2.0)\n    return t[1] + t[-2] + len(copter_pos)\n", 1.0),
+      6.0);
+}
+
+TEST(Reference, ComponentsFromDictAndTerms) {
+  RefResult r = Reference(
+      "def reward_function(copter_pos):\n"
+      "    a = copter_pos[0] * 2.0\n"
+      "    return a + 1.0, {\"a\": a, \"b\": copter_pos[1]}\n",
+      3.0);
+  ASSERT_TRUE(r.ok()) << r.error;
+  EXPECT_EQ(r.total, 7.0);
+  ASSERT_EQ(r.components.size(), 2u);
+  EXPECT_EQ(r.components[0].name, "a");
+  EXPECT_EQ(r.components[0].value, 6.0);
+  EXPECT_EQ(r.components[1].value, 3.0);
+
+  r = Reference(
+      "def reward_function(copter_pos):\n"
+      "    near = 1.0 / (1.0 + abs(copter_pos[0]))\n"
+      "    return near - 0.5 * copter_pos[1] ** 2\n",
+      1.0);
+  ASSERT_TRUE(r.ok()) << r.error;
+  ASSERT_EQ(r.components.size(), 2u);
+  EXPECT_EQ(r.components[0].name, "near");
+  EXPECT_EQ(r.components[0].value, 0.5);
+  EXPECT_EQ(r.components[1].value, 0.5);
+}
+
+TEST(Reference, HelpersDefaultsAndModuleConstants) {
+  const RefResult r = Reference(
+      "import math\nfrom math import pi\nSCALE = 2.0\n\n"
+      "def bonus(z, low=0.5, high=SCALE):\n"
+      "    if low <= z <= high:\n"
+      "        return 1.0\n"
+      "    return 0.0\n\n"
+      "def reward_function(copter_pos):\n"
+      "    return bonus(copter_pos[2]) + bonus(copter_pos[0], high=0.7) * pi + math.e * 0.0\n",
+      0.6);
+  ASSERT_TRUE(r.ok()) << r.error;
+  EXPECT_DOUBLE_EQ(r.total, 1.0 + 3.14159265358979323846);
+}
+
+// A helper that may fall off its end gives None, which Python cannot add.
+TEST(Reference, PythonWouldRaise) {
+  const RefResult r = Reference(
+      "def part(z):\n"
+      "    if z > 0:\n"
+      "        return z\n\n"
+      "def reward_function(copter_pos):\n"
+      "    return part(copter_pos[0]) + 1.0\n",
+      -1.0);
+  EXPECT_EQ(r.status, RefResult::kPythonRaises) << r.error;
+}
+
+// --- compiled programs against the reference ---
+
+struct Tally {
+  int rewards = 0, envs = 0, values = 0, skipped_envs = 0, mismatched = 0, reported = 0;
+  std::map<std::string, int> skip_reasons;
+};
+
+void DiffOne(const std::string& id, const std::string& text, const tasks::TaskSpec& task,
+             uint64_t seed, Tally& tally) {
+  Compiled c = Compile(id, text, task);
+  if (c.program == nullptr) return;
+  runtime::ObsBatch obs(&c.layout, kEnvs);
+  testing::FillEdgeObs(task, obs, seed);
+  const testing::DiffSummary s = testing::DiffWithReference(c.front_end, task, *c.program, obs);
+  ++tally.rewards;
+  tally.envs += s.envs;
+  tally.values += s.values;
+  tally.skipped_envs += s.unsupported + s.python_raises;
+  if (!s.first_skip_reason.empty()) ++tally.skip_reasons[s.first_skip_reason];
+  if (!s.agree()) {
+    ++tally.mismatched;
+    if (tally.reported++ < kMaxReported)
+      ADD_FAILURE() << id << "\n" << text << "\n" << s.mismatches;
+  }
+}
+
+void Print(const char* what, const Tally& t) {
+  std::printf(
+      "[reference] %s: %d rewards, %d envs, %d values compared, %d mismatched, %d envs skipped\n",
+      what, t.rewards, t.envs, t.values, t.mismatched, t.skipped_envs);
+  for (const auto& [why, n] : t.skip_reasons)
+    std::printf("[reference]   skipped: %s x%d\n", why.c_str(), n);
+}
+
+std::string GoldenTask(const std::string& text) {
+  const size_t at = text.find("# task: ");
+  if (at == std::string::npos) return "quadcopter/hovering";
+  const size_t end = text.find_first_of(" \n", at + 8);
+  return text.substr(at + 8, end - at - 8);
+}
+
+TEST(Reference, ShippedRewardsAgree) {
+  Tally t;
+  uint64_t seed = 1;
+  for (const std::string& id : tasks::ListTaskIds()) {
+    DiffOne("manual:" + id, testing::ReadFile(testing::Task(id).manual_reward), testing::Task(id),
+            seed++, t);
+  }
+  const int manual = t.rewards;
+  EXPECT_EQ(manual, static_cast<int>(tasks::ListTaskIds().size()));
+  for (const auto& entry : fs::directory_iterator(fs::path(REWARDC_SOURCE_DIR) / "tests/golden")) {
+    if (entry.path().extension() != ".py") continue;
+    const std::string text = testing::ReadFile(entry.path());
+    DiffOne("golden:" + entry.path().filename().string(), text, testing::Task(GoldenTask(text)),
+            seed++, t);
+  }
+  const int golden = t.rewards - manual;
+  EXPECT_GE(golden, 8);  // the clean_* and warning-only files
+  int corpus = 0;
+  for (const testing::CorpusRow& row : testing::CorpusIndex()) {
+    const int before = t.rewards;
+    DiffOne("corpus:" + row.file,
+            testing::ReadFile(testing::SharedDir() / "corpus/paper" / row.file),
+            testing::Task(row.task), seed++, t);
+    corpus += t.rewards - before;
+  }
+  if (!testing::SharedDir().empty()) {
+    EXPECT_GE(corpus, 20);
+  }
+  Print(testing::SharedDir().empty() ? "manual + golden (no ../shared)"
+                                     : "manual + golden + paper corpus",
+        t);
+  EXPECT_EQ(t.mismatched, 0);
+  // nearly every env is compared (a few rewards read NaN into a helper that Python would reject)
+  EXPECT_GE(t.envs, t.rewards * kEnvs * 9 / 10);
+}
+
+TEST(Reference, RandomProgramsAgree) {
+  Tally t;
+  int not_compiled = 0;
+  for (const std::string& id : tasks::ListTaskIds()) {
+    const tasks::TaskSpec& task = testing::Task(id);
+    for (int i = 0; i < kRandomProgramsPerTask; ++i) {
+      const uint64_t seed = std::hash<std::string>{}(id) ^ (0x2545F4914F6CDD1Dull * (i + 1));
+      testing::RandomProgramOptions options;
+      options.statements = 4 + i % 10;
+      options.max_depth = 2 + i % 3;
+      const std::string text = testing::RandomProgram(task, seed, options);
+      const int before = t.rewards;
+      DiffOne(fmt::format("random:{}#{}", id, i), text, task, seed, t);
+      if (t.rewards == before && ++not_compiled <= kMaxReported) {
+        ADD_FAILURE() << "generated program does not compile:\n" << text;
+      }
+    }
+  }
+  Print("random programs", t);
+  EXPECT_EQ(not_compiled, 0);
+  EXPECT_EQ(t.mismatched, 0);
+  EXPECT_EQ(t.rewards, kRandomProgramsPerTask * static_cast<int>(tasks::ListTaskIds().size()));
+  EXPECT_EQ(t.skipped_envs, 0);
+}
+
+// The printer keeps a program's meaning: printed and recompiled, it still
+// agrees with the reference run on the original tree.
+TEST(Reference, PrintedRandomProgramsAgree) {
+  Tally t;
+  const tasks::TaskSpec& task = testing::Task("quadcopter/hovering");
+  for (int i = 0; i < 300; ++i) {
+    const uint64_t seed = 0xC0FFEEull + 7919ull * i;
+    const std::string text = testing::RandomProgram(task, seed);
+    const FrontEnd original = RunFrontEnd("random.py", text, task);
+    ASSERT_TRUE(original.ok()) << text;
+    const std::string printed = PrintModule(original.module);
+    Compiled c = Compile("printed.py", printed, task);
+    ASSERT_NE(c.program, nullptr) << printed << "\n" << testing::Rendered(c.front_end);
+    runtime::ObsBatch obs(&c.layout, kEnvs);
+    testing::FillEdgeObs(task, obs, seed);
+    const testing::DiffSummary s = testing::DiffWithReference(original, task, *c.program, obs,
+                                                              /*components_by_position=*/true);
+    ++t.rewards;
+    t.envs += s.envs;
+    if (!s.agree() && t.reported++ < kMaxReported) {
+      ADD_FAILURE() << "original:\n" << text << "\nprinted:\n" << printed << "\n" << s.mismatches;
+    }
+  }
+  EXPECT_EQ(t.envs, 300 * kEnvs);
+}
+
+}  // namespace
+}  // namespace rewardc::compiler
