@@ -44,7 +44,10 @@ endfunction()
 
 rewardc_add_fuzzer(check_fuzzer SOURCES check_fuzzer.cc LIBS rewardc_compiler rewardc_tasks)
 rewardc_add_fuzzer(stl_fuzzer SOURCES stl_fuzzer.cc LIBS rewardc_compiler rewardc_tasks)
-rewardc_add_fuzzer(compile_fuzzer SOURCES compile_fuzzer.cc LIBS rewardc_compiler rewardc_tasks rewardc_runtime)
+# Differential: both compare compiled programs with the reference evaluator of tests/compiler.
+set(REWARDC_REFERENCE ${PROJECT_SOURCE_DIR}/tests/compiler/reference_eval.cc)
+rewardc_add_fuzzer(compile_fuzzer SOURCES compile_fuzzer.cc ${REWARDC_REFERENCE}
+                   LIBS rewardc_compiler rewardc_tasks rewardc_runtime)
 # Structure-aware: bytes -> seed of the typed random program generator.
 rewardc_add_fuzzer(random_fuzzer SOURCES random_fuzzer.cc ${PROJECT_SOURCE_DIR}/tests/compiler/random_program.cc
-                   LIBS rewardc_compiler rewardc_tasks rewardc_runtime)
+                   ${REWARDC_REFERENCE} LIBS rewardc_compiler rewardc_tasks rewardc_runtime)

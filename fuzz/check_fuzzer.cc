@@ -8,16 +8,22 @@
 #include "compiler/frontend.h"
 #include "fuzz/fuzz_util.h"
 
-extern "C" int LLVMFuzzerInitialize(int*, char***) {
-  rewardc::fuzz::Task();
-  return 0;
-}
-
-extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+int rewardc::fuzz::CheckTarget(const uint8_t* data, size_t size) {
   std::string text(reinterpret_cast<const char*>(data), size);
-  rewardc::compiler::FrontEnd fe = rewardc::compiler::RunFrontEnd("fuzz.py", std::move(text), rewardc::fuzz::Task());
+  rewardc::compiler::FrontEnd fe =
+      rewardc::compiler::RunFrontEnd("fuzz.py", std::move(text), rewardc::fuzz::Task());
   // Touch the results so nothing is optimised away.
   volatile bool ok = fe.ok();
   (void)ok;
   return 0;
 }
+
+#ifndef REWARDC_FUZZ_REPLAY
+extern "C" int LLVMFuzzerInitialize(int*, char***) {
+  rewardc::fuzz::Task();
+  return 0;
+}
+extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+  return rewardc::fuzz::CheckTarget(data, size);
+}
+#endif

@@ -3,6 +3,11 @@
 // few fixed observation batches (one env, a handful of extreme values
 // including NaN and infinities, and more envs than one chunk). Non-finite
 // results are fine; crashes, sanitizer reports, hangs and leaks are not.
+// Then the program is checked against the reference evaluator
+// (tests/compiler/reference_eval.h) on edge-value observations: a reward
+// that compiles must compute what its source says, and a disagreement aborts
+// with the text and the values. Rewards with a construct the reference does
+// not model (or on which Python itself would raise) are not compared.
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
@@ -13,6 +18,7 @@
 #include "compiler/lower.h"
 #include "fuzz/fuzz_util.h"
 #include "runtime/program.h"
+#include "tests/compiler/reference_eval.h"
 
 using namespace rewardc;
 
@@ -30,9 +36,11 @@ const Batches& FixedBatches() {
     out->all.emplace_back(layout, 1);
     // 7 envs of extreme and ordinary values.
     const double inf = std::numeric_limits<double>::infinity();
-    const double special[] = {1.0, -1.0, 0.5, 1e308, -inf, std::numeric_limits<double>::quiet_NaN(), 1e-310};
+    const double special[] = {
+        1.0, -1.0, 0.5, 1e308, -inf, std::numeric_limits<double>::quiet_NaN(), 1e-310};
     runtime::ObsBatch extreme(layout, 7);
-    for (size_t i = 0; i < extreme.data().size(); ++i) extreme.data()[i] = special[(i * 3 + i / 7) % 7];
+    for (size_t i = 0; i < extreme.data().size(); ++i)
+      extreme.data()[i] = special[(i * 3 + i / 7) % 7];
     out->all.push_back(std::move(extreme));
     // 300 envs (more than two Program::kChunk chunks) of ordinary values.
     runtime::ObsBatch many(layout, 300);
@@ -49,20 +57,15 @@ const Batches& FixedBatches() {
 
 }  // namespace
 
-extern "C" int LLVMFuzzerInitialize(int*, char***) {
-  fuzz::Layout();
-  FixedBatches();
-  return 0;
-}
-
-extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+int rewardc::fuzz::CompileTarget(const uint8_t* data, size_t size) {
   std::string text(reinterpret_cast<const char*>(data), size);
   compiler::Compiled c = compiler::Compile("fuzz.py", std::move(text), fuzz::Task());
   if (!c.program) return 0;
   runtime::Program& program = *c.program;
   const size_t num_components = program.component_names().size();
   volatile double sink = 0;
-  for (const runtime::NonFinitePolicy policy : {runtime::NonFinitePolicy::kReplaceWithZero, runtime::NonFinitePolicy::kFail}) {
+  for (const runtime::NonFinitePolicy policy :
+       {runtime::NonFinitePolicy::kReplaceWithZero, runtime::NonFinitePolicy::kFail}) {
     program.set_non_finite_policy(policy);
     for (const runtime::ObsBatch& obs : FixedBatches().all) {
       const size_t n = static_cast<size_t>(obs.size());
@@ -80,5 +83,30 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     program.ResetParams();
   }
   (void)sink;
+
+  // Differential: the reference on 12 envs of edge values (seeded by the input).
+  uint64_t seed = 1469598103934665603ull;
+  for (size_t i = 0; i < size; ++i) seed = (seed ^ data[i]) * 1099511628211ull;
+  runtime::ObsBatch obs(&fuzz::Layout(), 12);
+  compiler::testing::FillEdgeObs(fuzz::Task(), obs, seed);
+  const compiler::testing::DiffSummary diff =
+      compiler::testing::DiffWithReference(c.front_end, fuzz::Task(), program, obs);
+  if (!diff.agree()) {
+    fuzz::Finding(
+        "compile_fuzzer: the compiled program disagrees with the reference\n--- program ---\n" +
+        std::string(reinterpret_cast<const char*>(data), size) + "\n--- details ---\n" +
+        diff.mismatches);
+  }
   return 0;
 }
+
+#ifndef REWARDC_FUZZ_REPLAY
+extern "C" int LLVMFuzzerInitialize(int*, char***) {
+  rewardc::fuzz::Layout();
+  FixedBatches();
+  return 0;
+}
+extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+  return rewardc::fuzz::CompileTarget(data, size);
+}
+#endif

@@ -1,9 +1,20 @@
 // Shared pieces of the libFuzzer harnesses: the task every harness checks
-// against (loaded once per process) and its observation layout.
+// against (loaded once per process), its observation layout, how a harness
+// reports a finding that is not a crash, and the harnesses' entry points.
+//
+// Each fuzz/<name>_fuzzer.cc defines its target as a plain function (below)
+// and, unless REWARDC_FUZZ_REPLAY is defined, the libFuzzer entry points
+// that call it. The regression test of tests/fuzz compiles the same files
+// with REWARDC_FUZZ_REPLAY to run every input of tests/fuzz_regressions/
+// through the harness that found it, in the normal (gcc) test suite.
 #pragma once
 
+#include <cstddef>
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
+#include <functional>
+#include <string>
 
 #include "compiler/lower.h"
 #include "runtime/obs_layout.h"
@@ -17,7 +28,8 @@ inline const tasks::TaskSpec& Task() {
   static const tasks::TaskSpec* task = [] {
     tasks::LoadResult r = tasks::LoadTask("quadcopter/hovering");
     if (!r.spec) {
-      for (const tasks::TaskError& e : r.errors) std::fprintf(stderr, "%s\n", tasks::ToString(e).c_str());
+      for (const tasks::TaskError& e : r.errors)
+        std::fprintf(stderr, "%s\n", tasks::ToString(e).c_str());
       std::fprintf(stderr, "fuzz: cannot load quadcopter/hovering (set REWARDC_TASKS_DIR)\n");
       std::abort();
     }
@@ -30,5 +42,25 @@ inline const runtime::ObsLayout& Layout() {
   static const runtime::ObsLayout* layout = new runtime::ObsLayout(compiler::MakeLayout(Task()));
   return *layout;
 }
+
+// A finding that is not a crash: a compiled program disagreeing with the
+// reference evaluator, a generated program that does not compile. The
+// default action prints the message and aborts, so that libFuzzer keeps the
+// input as a crash artifact; the replay test records it instead (and the
+// target then returns).
+inline std::function<void(const std::string&)>& FindingAction() {
+  static std::function<void(const std::string&)> action = [](const std::string& message) {
+    std::fprintf(stderr, "%s\n", message.c_str());
+    std::abort();
+  };
+  return action;
+}
+inline void Finding(const std::string& message) { FindingAction()(message); }
+
+// The targets: bytes in, 0 out (libFuzzer's convention).
+int CheckTarget(const uint8_t* data, size_t size);    // check_fuzzer.cc
+int StlTarget(const uint8_t* data, size_t size);      // stl_fuzzer.cc
+int CompileTarget(const uint8_t* data, size_t size);  // compile_fuzzer.cc
+int RandomTarget(const uint8_t* data, size_t size);   // random_fuzzer.cc
 
 }  // namespace rewardc::fuzz

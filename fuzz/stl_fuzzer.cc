@@ -13,12 +13,7 @@
 
 using namespace rewardc;
 
-extern "C" int LLVMFuzzerInitialize(int*, char***) {
-  fuzz::Layout();
-  return 0;
-}
-
-extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+int rewardc::fuzz::StlTarget(const uint8_t* data, size_t size) {
   std::string text(reinterpret_cast<const char*>(data), size);
   // SourceFile requires valid UTF-8 (compiler/source.h): callers sanitise first.
   compiler::SanitizeUtf8(text);
@@ -35,3 +30,13 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   }
   return 0;
 }
+
+#ifndef REWARDC_FUZZ_REPLAY
+extern "C" int LLVMFuzzerInitialize(int*, char***) {
+  rewardc::fuzz::Layout();
+  return 0;
+}
+extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+  return rewardc::fuzz::StlTarget(data, size);
+}
+#endif

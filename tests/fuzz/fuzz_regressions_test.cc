@@ -1,0 +1,109 @@
+// Replays tests/fuzz_regressions/: each file is an input on which a harness
+// of fuzz/ crashed, leaked, timed out, ran out of memory or reported a
+// finding (a miscompilation), named <harness>-<kind>-<sha1> by scripts/fuzz.
+// Here it runs through the same harness code without libFuzzer and without
+// sanitizers: it must finish, quickly, and report nothing. (Memory errors
+// reproduce only under ASan: `build-fuzz/fuzz/<harness> <file>`, which
+// scripts/fuzz also does for every file before fuzzing.)
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <cstdint>
+#include <filesystem>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "fuzz/fuzz_util.h"
+#include "tests/compiler/test_util.h"
+
+namespace rewardc::fuzz {
+namespace {
+
+namespace fs = std::filesystem;
+using Target = int (*)(const uint8_t*, size_t);
+
+const std::map<std::string, Target>& Targets() {
+  static const std::map<std::string, Target> targets = {
+      {"check_fuzzer", CheckTarget},
+      {"stl_fuzzer", StlTarget},
+      {"compile_fuzzer", CompileTarget},
+      {"random_fuzzer", RandomTarget},
+  };
+  return targets;
+}
+
+// Runs one input; returns the findings the harness reported.
+std::vector<std::string> RunInput(Target target, const std::string& input, double* seconds) {
+  std::vector<std::string> findings;
+  FindingAction() = [&](const std::string& message) { findings.push_back(message); };
+  const auto start = std::chrono::steady_clock::now();
+  target(reinterpret_cast<const uint8_t*>(input.data()), input.size());
+  *seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return findings;
+}
+
+// Uninstrumented, an input runs in milliseconds; libFuzzer's limit under
+// ASan is 10 s, so 10 s here means a hang came back.
+constexpr double kMaxSeconds = 10.0;
+
+TEST(FuzzRegressions, EveryFindingStaysFixed) {
+  const fs::path dir = fs::path(REWARDC_SOURCE_DIR) / "tests/fuzz_regressions";
+  ASSERT_TRUE(fs::is_directory(dir));
+  int replayed = 0;
+  for (const auto& entry : fs::directory_iterator(dir)) {
+    const std::string name = entry.path().filename().string();
+    if (entry.path().extension() == ".md") continue;
+    const std::string harness = name.substr(0, name.find('-'));
+    auto it = Targets().find(harness);
+    if (it == Targets().end()) {
+      ADD_FAILURE() << name << ": no harness named " << harness;
+      continue;
+    }
+    SCOPED_TRACE(name);
+    double seconds = 0;
+    const std::vector<std::string> findings =
+        RunInput(it->second, compiler::testing::ReadFile(entry.path()), &seconds);
+    for (const std::string& f : findings) ADD_FAILURE() << f;
+    EXPECT_LT(seconds, kMaxSeconds);
+    ++replayed;
+  }
+  std::printf("[fuzz] %d regression inputs replayed\n", replayed);
+}
+
+// The harnesses work without libFuzzer: each runs on inputs like its seeds
+// and reports nothing.
+TEST(FuzzRegressions, HarnessesRunOnTheirSeeds) {
+  const fs::path golden = fs::path(REWARDC_SOURCE_DIR) / "tests/golden";
+  int runs = 0;
+  for (const auto& entry : fs::directory_iterator(golden)) {
+    const std::string text = compiler::testing::ReadFile(entry.path());
+    double seconds = 0;
+    const Target target = entry.path().extension() == ".stl" ? StlTarget : CompileTarget;
+    for (const std::string& f : RunInput(target, text, &seconds))
+      ADD_FAILURE() << entry.path() << "\n" << f;
+    if (target == CompileTarget) RunInput(CheckTarget, text, &seconds);
+    ++runs;
+  }
+  for (int i = 0; i < 20; ++i) {
+    // the seed layout of random_fuzzer: 8 bytes of generator seed, then options
+    std::string input = std::to_string(10000000 + i);
+    input += std::string("\x08\x03\x01", 3);
+    double seconds = 0;
+    for (const std::string& f : RunInput(RandomTarget, input, &seconds)) ADD_FAILURE() << f;
+    ++runs;
+  }
+  EXPECT_GT(runs, 50);
+}
+
+// A finding is reported through FindingAction (under libFuzzer: abort).
+TEST(FuzzRegressions, FindingsReachTheAction) {
+  std::vector<std::string> seen;
+  FindingAction() = [&](const std::string& message) { seen.push_back(message); };
+  Finding("a miscompilation");
+  ASSERT_EQ(seen.size(), 1u);
+  EXPECT_EQ(seen[0], "a miscompilation");
+}
+
+}  // namespace
+}  // namespace rewardc::fuzz
