@@ -660,24 +660,44 @@ class Builder {
     return e;
   }
 
+  // x[i], x[lo:hi:step] (indexSubscript when the slice has a lower bound)
   ExprPtr BuildSubscript(P::SubscriptContext* ctx) {
+    P::TestContext* lo = nullptr;
+    P::TestContext* hi = nullptr;
+    P::TestContext* step = nullptr;
     if (auto* s = dynamic_cast<P::IndexSubscriptContext*>(ctx)) {
-      return s->test() ? BuildTest(s->test()) : ErrorExpr(SpanOf(s));
+      if (s->COLON().empty()) return s->lo ? BuildTest(s->lo) : ErrorExpr(SpanOf(s));
+      lo = s->lo, hi = s->hi, step = s->step;
+    } else if (auto* s = dynamic_cast<P::SliceSubscriptContext*>(ctx)) {
+      hi = s->hi, step = s->step;
+    } else {
+      return ErrorExpr(SpanOf(ctx));
     }
-    auto* s = dynamic_cast<P::SliceSubscriptContext*>(ctx);
-    if (s == nullptr) return ErrorExpr(SpanOf(ctx));
-    ExprPtr e = Make(ExprKind::kSlice, SpanOf(s));
-    e->args.push_back(s->lo ? BuildTest(s->lo) : nullptr);
-    e->args.push_back(s->hi ? BuildTest(s->hi) : nullptr);
-    e->args.push_back(s->step ? BuildTest(s->step) : nullptr);
+    ExprPtr e = Make(ExprKind::kSlice, SpanOf(ctx));
+    e->args.push_back(lo ? BuildTest(lo) : nullptr);
+    e->args.push_back(hi ? BuildTest(hi) : nullptr);
+    e->args.push_back(step ? BuildTest(step) : nullptr);
     return e;
+  }
+
+  // The expressions of ( ... ) or [ ... ] that is not a comprehension: one
+  // expression, or a tuple when there is a comma (as BuildTestlist).
+  ExprPtr BuildTestlistComp(P::Testlist_compContext* ctx) {
+    if (ctx == nullptr) return ErrorExpr({});
+    auto tests = ctx->test();
+    if (tests.size() == 1 && ctx->COMMA().empty()) return BuildTest(tests[0]);
+    ExprPtr tuple = Make(ExprKind::kTuple, SpanOf(ctx));
+    for (P::TestContext* t : tests) tuple->args.push_back(BuildTest(t));
+    return tuple;
   }
 
   ExprPtr BuildAtom(P::AtomContext* ctx) {
     if (ctx == nullptr) return ErrorExpr({});
     const Span span = SpanOf(ctx);
     if (auto* c = dynamic_cast<P::ParenAtomContext*>(ctx)) {
-      ExprPtr inner = BuildTestlist(c->testlist());
+      if (c->testlist_comp() && c->testlist_comp()->comp_for())
+        return Make(ExprKind::kComprehension, span);
+      ExprPtr inner = BuildTestlistComp(c->testlist_comp());
       inner->parenthesized = true;
       if (inner->kind == ExprKind::kTuple) inner->span = span;
       return inner;
@@ -685,12 +705,11 @@ class Builder {
     if (dynamic_cast<P::EmptyTupleAtomContext*>(ctx)) return Make(ExprKind::kTuple, span);
     if (dynamic_cast<P::EmptyListAtomContext*>(ctx)) return Make(ExprKind::kList, span);
     if (dynamic_cast<P::EmptyDictAtomContext*>(ctx)) return Make(ExprKind::kDict, span);
-    if (dynamic_cast<P::GenAtomContext*>(ctx) || dynamic_cast<P::ListCompAtomContext*>(ctx)) {
-      return Make(ExprKind::kComprehension, span);
-    }
     if (auto* c = dynamic_cast<P::ListAtomContext*>(ctx)) {
+      if (c->testlist_comp() && c->testlist_comp()->comp_for())
+        return Make(ExprKind::kComprehension, span);
       ExprPtr e = Make(ExprKind::kList, span);
-      if (auto* list = c->testlist()) {
+      if (auto* list = c->testlist_comp()) {
         for (P::TestContext* t : list->test()) e->args.push_back(BuildTest(t));
       }
       return e;

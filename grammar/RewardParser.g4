@@ -78,8 +78,15 @@ target : NAME | LPAREN targetlist RPAREN | LBRACK targetlist RBRACK ;
 // conditional expressions and lambdas sit above the operator levels
 test
   : expr ( IF expr ELSE test )? ( ARROW test )?   # condTest
-  | LAMBDA parameters? COLON test             # lambdaTest
+  | LAMBDA lambda_parameters? COLON test      # lambdaTest
   ;
+
+// A lambda's parameters take no annotations (as in Python). Were they
+// `parameters`, the colon after a parameter's name could end a lambda's
+// parameters or begin an annotation, and the parser would decide by reading
+// on through the rest of the definition.
+lambda_parameters : lambda_parameter ( COMMA lambda_parameter )* COMMA? ;
+lambda_parameter : NAME ( ASSIGN test )? | ( MUL | POWER ) NAME? | DIV ;
 
 testlist : test ( COMMA test )* COMMA? ;
 
@@ -106,13 +113,14 @@ expr
 
 comp_op : LT | GT | EQ | GE | LE | NE | IN | NOT IN | IS | IS NOT ;
 
+// Inside ( ) and [ ], a comprehension and a plain list of expressions begin
+// alike; testlist_comp tells them apart at the token after the first test
+// (as Python's grammar does), not by a lookahead over the whole bracket.
 atom
   : LPAREN RPAREN                                           # emptyTupleAtom
-  | LPAREN test comp_for RPAREN                             # genAtom
-  | LPAREN testlist RPAREN                                  # parenAtom
+  | LPAREN testlist_comp RPAREN                             # parenAtom
   | LBRACK RBRACK                                           # emptyListAtom
-  | LBRACK test comp_for RBRACK                             # listCompAtom
-  | LBRACK testlist RBRACK                                  # listAtom
+  | LBRACK testlist_comp RBRACK                             # listAtom
   | LBRACE RBRACE                                           # emptyDictAtom
   | LBRACE dict_entry ( COMMA dict_entry )* COMMA? RBRACE   # dictAtom
   | LBRACE test ( comp_for | ( COMMA test )* COMMA? ) RBRACE  # setAtom
@@ -125,15 +133,18 @@ atom
   | NONE                                                    # noneAtom
   ;
 
+testlist_comp : test ( comp_for | ( COMMA test )* COMMA? ) ;
+
 dict_entry : test COLON test ( comp_for )? | POWER expr ;
 
 // comprehension clauses are parsed only to be rejected with a clear message
 comp_for : FOR targetlist IN expr ( IF expr )* comp_for? ;
 
 subscriptlist : subscript ( COMMA subscript )* COMMA? ;
+// an index, or a slice (the first colon decides, one token after the test)
 subscript
-  : test                                                    # indexSubscript
-  | lo=test? COLON hi=test? ( COLON step=test? )?           # sliceSubscript
+  : lo=test ( COLON hi=test? ( COLON step=test? )? )?       # indexSubscript
+  | COLON hi=test? ( COLON step=test? )?                    # sliceSubscript
   ;
 
 arglist : argument ( COMMA argument )* COMMA? ;
