@@ -464,6 +464,16 @@ class Checker {
     CheckBlock(fn.body, st);
     call_stack_.pop_back();
     ctx_ = saved;
+    // A helper that returns a value on some paths and falls off its end on
+    // others gives None there, which no reward can use.
+    if (!st.returned && !ctx.returns.empty()) {
+      Diagnostic& d =
+          Error(Code::E0206, call.span,
+                fmt::format("`{}` can reach its end without returning a value", fn.name));
+      d.labels.push_back({fn.name_span, "defined here"});
+      d.notes.push_back("on that path Python returns None, which is not a number");
+      return Type::Error();
+    }
     Type out = Type::Error();
     bool first = true;
     for (const Type& r : ctx.returns) {
@@ -1001,9 +1011,13 @@ class Checker {
       result_.returns_components_dict = true;
       const Expr& dict = *value->args[1];
       for (size_t i = 0; i + 1 < dict.args.size(); i += 2) {
-        if (dict.args[i]->kind == ExprKind::kString) {
+        if (dict.args[i]->kind != ExprKind::kString) continue;
+        // a key written twice is one entry (a Python dict keeps the last value)
+        const bool again =
+            std::any_of(result_.components.begin(), result_.components.end(),
+                        [&](const Component& c) { return c.name == dict.args[i]->text; });
+        if (!again)
           result_.components.push_back({dict.args[i]->text, dict.args[i + 1]->span, false});
-        }
       }
       value = value->args[0].get();
     }
@@ -1716,6 +1730,12 @@ class Checker {
         } else if (b.op == BuiltinOp::kHypot) {
           out.range = Range{0, kInf};
         } else if (b.op == BuiltinOp::kFullLike) {
+          if (args[0].kind != TypeKind::kVec && args[1].kind == TypeKind::kVec) {
+            Error(Code::E0201, call.span,
+                  fmt::format("`{}` of a scalar cannot be filled with a {}", name,
+                              TypeName(args[1])));
+            return Type::Error();
+          }
           out = args[0].kind == TypeKind::kVec ? Type::Vec(args[0].dim) : Type::Float();
           out.range = args[1].range;
         }

@@ -577,9 +577,20 @@ class Lowerer {
       case ExprKind::kString:
         return LVal::None();
       case ExprKind::kName:
+        // a builtin constant imported by name (`from math import pi`): the
+        // checker's value; every other name is a variable, constant or observable
+        if (e.type.constant && !flow.env.count(e.text) && !module_constants_.count(e.text) &&
+            task_.FindObservable(e.text) == nullptr) {
+          return LVal::Scalar(Const(*e.type.constant));
+        }
         return Lookup(e.text, flow);
       case ExprKind::kAttribute: {
-        if (e.type.constant) return LVal::Scalar(Const(*e.type.constant));
+        // np.pi, math.e: the checker's value. Only for modules: the constant
+        // facts of a value (`(x - x).T` is 0 by W0201) hold for finite inputs
+        // only, so `.T` and `.real` lower their base.
+        if (e.type.constant && e.args[0]->type.kind == TypeKind::kModule) {
+          return LVal::Scalar(Const(*e.type.constant));
+        }
         if (e.args[0]->kind == ExprKind::kName && e.args[0]->text == "self") {
           // accepted only as an observable (the checker reported it)
           if (const tasks::Observable* o = task_.FindObservable(e.text)) return ObservableValue(*o);
@@ -659,8 +670,15 @@ class Lowerer {
         LVal d;
         d.kind = LVal::kDict;
         for (size_t i = 0; i + 1 < e.args.size(); i += 2) {
+          LVal value = LowerExpr(*e.args[i + 1], flow, "constant");
+          // a key written twice keeps its first place and its last value (a Python dict)
+          auto same = std::find(d.keys.begin(), d.keys.end(), e.args[i]->text);
+          if (same != d.keys.end()) {
+            d.values[same - d.keys.begin()] = std::move(value);
+            continue;
+          }
           d.keys.push_back(e.args[i]->text);
-          d.values.push_back(LowerExpr(*e.args[i + 1], flow, "constant"));
+          d.values.push_back(std::move(value));
         }
         return d;
       }
@@ -819,9 +837,10 @@ class Lowerer {
       case BuiltinOp::kLogicalAnd: return bin(OpCode::kAnd);
       case BuiltinOp::kLogicalOr: return bin(OpCode::kOr);
       case BuiltinOp::kLogicalXor: return bin(OpCode::kXor);
-      case BuiltinOp::kFullLike: {
+      case BuiltinOp::kFullLike: {  // numpy broadcasts the fill value to x's shape
         LVal out = args[0];
-        for (V& v : out.c) v = args[1].c[0];
+        const std::vector<V>& fill = args[1].c;
+        for (size_t i = 0; i < out.c.size(); ++i) out.c[i] = fill[fill.size() == 1 ? 0 : i];
         return out;
       }
       case BuiltinOp::kWhere: {
@@ -866,7 +885,15 @@ class Lowerer {
           V index = Const(0);
           V run = xs[0];
           for (size_t i = 1; i < xs.size(); ++i) {
-            const V better = g_.Op(b.op == BuiltinOp::kMin ? OpCode::kLt : OpCode::kGt, xs[i], run, Const(0), sp);
+            // torch: the first extreme value, where NaN is the extreme (its value propagates)
+            const V strictly = g_.Op(b.op == BuiltinOp::kMin ? OpCode::kLt : OpCode::kGt, xs[i],
+                                     run, Const(0), sp);
+            const V first_nan =
+                g_.Op(OpCode::kAnd, g_.Op(OpCode::kIsNan, xs[i], Const(0), Const(0), sp),
+                      g_.Op(OpCode::kNot, g_.Op(OpCode::kIsNan, run, Const(0), Const(0), sp),
+                            Const(0), Const(0), sp),
+                      Const(0), sp);
+            const V better = g_.Op(OpCode::kOr, strictly, first_nan, Const(0), sp);
             index = g_.Op(OpCode::kSelect, better, Const(static_cast<double>(i)), index, sp);
             run = g_.Op(OpCode::kSelect, better, xs[i], run, sp);
           }

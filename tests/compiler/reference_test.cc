@@ -231,14 +231,13 @@ TEST(Reference, HelpersDefaultsAndModuleConstants) {
   EXPECT_DOUBLE_EQ(r.total, 1.0 + 3.14159265358979323846);
 }
 
-// A helper that may fall off its end gives None, which Python cannot add.
+// A default value naming another parameter: Python evaluates defaults where
+// the function is defined, so the name is unbound there (the checker lets it
+// through; the reference reports it instead of guessing).
 TEST(Reference, PythonWouldRaise) {
   const RefResult r = Reference(
-      "def part(z):\n"
-      "    if z > 0:\n"
-      "        return z\n\n"
-      "def reward_function(copter_pos):\n"
-      "    return part(copter_pos[0]) + 1.0\n",
+      "def reward_function(copter_pos, a=2.0, k=a):\n"
+      "    return copter_pos[0] * k\n",
       -1.0);
   EXPECT_EQ(r.status, RefResult::kPythonRaises) << r.error;
 }
