@@ -22,6 +22,14 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 
 std::string Quote(std::string_view s) { return fmt::format("`{}`", s); }
 
+// An integer constant as a long when it is exact in a double (|v| < 2^53);
+// nothing for larger ones, inf and NaN (which folding huge ints can give),
+// whose conversion would be undefined.
+std::optional<long> ExactLong(double v) {
+  if (!(std::fabs(v) < 9007199254740992.0)) return std::nullopt;
+  return static_cast<long>(v);
+}
+
 // Entry-point names, in order of preference.
 const char* const kEntryNames[] = {"reward_function", "compute_reward", "reward"};
 
@@ -1520,8 +1528,8 @@ class Checker {
         Error(Code::E0208, index.span, "a tuple index must be an integer constant");
         return Type::Error();
       }
-      long k = static_cast<long>(*t.constant);
       const long n = static_cast<long>(base.elems.size());
+      long k = ExactLong(*t.constant).value_or(n);  // too large: out of range
       if (k < 0) k += n;
       if (k < 0 || k >= n) {
         Error(Code::E0202, index.span, fmt::format("index {} is out of range for a tuple of {}", *t.constant, n));
@@ -1555,7 +1563,13 @@ class Checker {
           Error(Code::E0208, index.args[i]->span, "slice bounds must be integer constants");
           return Type::Error();
         }
-        bounds[i] = static_cast<long>(*t.constant);
+        // Python clamps slice bounds to the vector; so does a bound past 2^53
+        const double bound = *t.constant;
+        if (std::isnan(bound)) {
+          Error(Code::E0208, index.args[i]->span, "slice bounds must be integer constants");
+          return Type::Error();
+        }
+        bounds[i] = ExactLong(bound).value_or(bound < 0 ? -(n + 1) : n + 1);
         given[i] = true;
       }
       long step = bounds[2];
@@ -1590,11 +1604,12 @@ class Checker {
       if (t.kind == TypeKind::kFloat && t.constant) d.notes.push_back("this is a float; write an integer");
       return Type::Error();
     }
-    const long k = static_cast<long>(*t.constant);
+    const long k = ExactLong(*t.constant).value_or(n);  // too large: out of range
     if (k < -n || k >= n) {
       const std::string what = e.args[0]->kind == ExprKind::kName ? Quote(e.args[0]->text) : std::string("the vector");
-      Diagnostic& d = Error(Code::E0202, index.span,
-                            fmt::format("index {} is out of range: {} is a {}", k, what, TypeName(base)));
+      Diagnostic& d = Error(
+          Code::E0202, index.span,
+          fmt::format("index {} is out of range: {} is a {}", *t.constant, what, TypeName(base)));
       d.notes.push_back(fmt::format("valid indices are 0 to {} (or -{} to -1)", n - 1, n));
       return Type::Error();
     }
@@ -1934,7 +1949,7 @@ class Checker {
           Error(Code::E0208, ArgSpan(call, receiver, 0), fmt::format("the length for `{}` must be an integer constant", name));
           return Type::Error();
         }
-        if (n < 1 || n > kMaxVectorLength) {
+        if (!(n >= 1 && n <= kMaxVectorLength)) {  // NaN too
           Error(Code::E0207, ArgSpan(call, receiver, 0), fmt::format("the length must be 1 to {}", kMaxVectorLength));
           return Type::Error();
         }

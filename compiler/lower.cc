@@ -727,6 +727,16 @@ class Lowerer {
     return x.type.constant;
   }
 
+  // An index or slice bound as a long. Past 2^53 it is clamped there (a
+  // slice clamps it to the vector anyway; the checker rejects such indices);
+  // NaN, which no valid program has, is not converted.
+  static long ToLong(std::optional<double> v) {
+    constexpr double kBig = 9007199254740992.0;  // 2^53
+    const double x = v.value_or(0);
+    if (std::isnan(x)) return 0;
+    return static_cast<long>(std::clamp(x, -kBig, kBig));
+  }
+
   LVal LowerSubscript(const Expr& e, Flow& flow) {
     const LVal base = LowerExpr(*e.args[0], flow, "constant");
     std::vector<const Expr*> idx;
@@ -737,7 +747,7 @@ class Lowerer {
     }
     const Expr& index = *idx[0];
     if (base.kind == LVal::kTuple) {
-      long k = static_cast<long>(IndexValue(index, flow).value_or(0));
+      long k = ToLong(IndexValue(index, flow));
       if (k < 0) k += static_cast<long>(base.elems.size());
       return base.elems[k];
     }
@@ -749,7 +759,7 @@ class Lowerer {
       bool given[3] = {false, false, false};
       for (int i = 0; i < 3; ++i) {
         if (index.args[i]) {
-          b[i] = static_cast<long>(IndexValue(*index.args[i], flow).value_or(0));
+          b[i] = ToLong(IndexValue(*index.args[i], flow));
           given[i] = true;
         }
       }
@@ -765,7 +775,7 @@ class Lowerer {
       for (long k = lo; step > 0 ? k < hi : k > hi; k += step) out.push_back(base.c[k]);
       return LVal::Vec(out);
     }
-    long k = static_cast<long>(IndexValue(index, flow).value_or(0));
+    long k = ToLong(IndexValue(index, flow));
     if (k < 0) k += n;
     return LVal::Scalar(base.c[std::clamp(k, 0L, n - 1)]);
   }

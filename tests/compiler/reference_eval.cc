@@ -747,8 +747,11 @@ class Interpreter {
     if (index.kind == ExprKind::kSlice) {
       std::optional<long> b[3];
       for (int i = 0; i < 3; ++i) {
-        if (index.args[i] && index.args[i]->kind != ExprKind::kNone)
-          b[i] = IndexValue(*index.args[i], frame);
+        if (!index.args[i] || index.args[i]->kind == ExprKind::kNone) continue;
+        // Python clamps slice bounds to the sequence, however large
+        const double v = Scalar(Eval(*index.args[i], frame), "slice bound");
+        if (v != std::floor(v)) Raises("slice bound is not an integer");
+        b[i] = static_cast<long>(std::clamp(v, -1e15, 1e15));
       }
       std::vector<double> out;
       for (long k : SliceIndices(b[0], b[1], b[2], n)) out.push_back(base.vec[k]);

@@ -15,6 +15,7 @@
 
 #include <fmt/format.h>
 
+#include "compiler/builtins.h"
 #include "compiler/lower.h"
 #include "compiler/printer.h"
 #include "runtime/program.h"
@@ -342,6 +343,137 @@ TEST(Reference, RandomProgramsAgree) {
   EXPECT_EQ(t.mismatched, 0);
   EXPECT_EQ(t.rewards, kRandomProgramsPerTask * static_cast<int>(tasks::ListTaskIds().size()));
   EXPECT_EQ(t.skipped_envs, 0);
+}
+
+// Every entry of the builtin table, in every library that has it, as an
+// attribute call, a method, or a name imported with `from ... import`, on
+// scalar, vector and truth-value arguments: the compiled program agrees with
+// the reference.
+std::vector<std::string> BuiltinCalls(const Builtin& b, const std::string& f) {
+  const bool method = b.library == Library::kMethod;
+  auto call = [&](const std::string& receiver, const std::string& args) {
+    if (method) return receiver + "." + b.name + "(" + args + ")";
+    return f + "(" + receiver + (args.empty() ? "" : ", " + args) + ")";
+  };
+  switch (b.rule) {
+    case ShapeRule::kConstant: return {f + " * x"};
+    case ShapeRule::kElementwise1:
+      if (b.op == BuiltinOp::kFloat && !method)
+        return {call("x", ""), call("v", ""), f + "(\"-inf\") * x"};
+      return {call("x", ""), call("v", ""), call("(v > w)", "")};
+    case ShapeRule::kElementwise2:
+      if (method) return {call("x", "y"), call("v", "2.0"), call("v", "w")};
+      if (b.op == BuiltinOp::kFullLike) return {call("x", "y"), call("v", "y"), call("v", "w")};
+      return {call("x", "y"), call("v", "w"), call("v", "y"), call("x", "w"),
+              call("(v > w)", "(x > 0.5)")};
+    case ShapeRule::kElementwise3:
+      if (b.op == BuiltinOp::kWhere) {
+        return {call("(x > y)", "x, y"), call("(v > w)", "v, w"), call("(x > 0.0)", "v, 0.5"),
+                call("v", "w, x")};
+      }
+      if (b.keywords.empty())
+        return {call("v", "-1.0, 1.0"), call("x", "y, 2.0"), call("v", "w, 3.0")};
+      return {call("v", "min=-0.5"), call("v", "max=0.5"), call("x", "min=y, max=2.0"),
+              method ? call("v", "-1.0, 1.0") : call("v", "-1.0, w")};
+    case ShapeRule::kReduce: {
+      std::vector<std::string> out = {call("v", ""), call("q", ""), call("(v > w)", "")};
+      const std::string axis = b.library == Library::kTorch ? "dim=-1"
+                               : method                     ? "dim=-1"
+                                                            : "axis=-1";
+      if (b.library == Library::kTorch && (b.op == BuiltinOp::kMax || b.op == BuiltinOp::kMin)) {
+        out.push_back("sum(" + call("v", axis) + ")");  // (values, indices)
+        out.push_back("sum(" + call("(v > w)", axis) + ")");
+      } else if (b.op != BuiltinOp::kNorm) {
+        out.push_back(call("v", axis));
+      }
+      if (b.op == BuiltinOp::kNorm) {
+        const bool p = std::find(b.keywords.begin(), b.keywords.end(), "p") != b.keywords.end();
+        const std::string ord = p ? "p" : "ord";
+        for (const char* o : {"1", "2", "np.inf", "-np.inf"})
+          out.push_back(call("v", ord + "=" + o));
+        if (!method) out.push_back(call("v", "np.inf"));
+      }
+      if (b.library == Library::kTorch && (b.op == BuiltinOp::kMax || b.op == BuiltinOp::kMin)) {
+        out.push_back(call("v", "w"));  // elementwise
+      }
+      if (!method) out.push_back(call("x", ""));
+      return out;
+    }
+    case ShapeRule::kDot: return {call("v", "w"), call("q", "q")};
+    case ShapeRule::kCross: return {call("v", "w")};
+    case ShapeRule::kArray: return {f + "([x, y, 1.0])", f + "(v)"};
+    case ShapeRule::kFill: return {f + "(3) + v", f + "((4,)) * q"};
+    case ShapeRule::kLike: return {f + "(v) + v", f + "(x) + x"};
+    case ShapeRule::kVariadicMinMax: return {f + "(x, y)", f + "(x, y, 1.0)", f + "(v)", f + "(q)"};
+    case ShapeRule::kPySum: return {f + "(v)", f + "([x, y, 1.0])", f + "(q)"};
+    case ShapeRule::kLen: return {f + "(v) * x"};
+  }
+  return {};
+}
+
+TEST(Reference, EveryBuiltinAgrees) {
+  const tasks::TaskSpec& task = testing::Task("quadcopter/hovering");
+  Tally t;
+  int calls = 0;
+  std::vector<std::string> not_compiled;
+  for (const Builtin& b : AllBuiltins()) {
+    // the spellings: np.f / torch.f / math.f / f / x.f, and imported by name
+    std::vector<std::pair<std::string, std::string>> spellings;  // (import line, callee)
+    const std::string prefix = LibraryPrefix(b.library);
+    if (b.library == Library::kMethod) {
+      spellings.push_back({"", ""});
+    } else {
+      spellings.push_back({"", prefix + b.name});
+      if (b.library != Library::kBuiltins) {
+        const std::string name = b.name;
+        const size_t dot = name.rfind('.');
+        const std::string module = std::string(ModuleName(b.library)) +
+                                   (dot == std::string::npos ? "" : "." + name.substr(0, dot));
+        spellings.push_back(
+            {"from " + module + " import " + name.substr(dot + 1) + " as imported_f\n",
+             "imported_f"});
+      }
+    }
+    for (const auto& [import, callee] : spellings) {
+      for (const std::string& expr : BuiltinCalls(b, callee)) {
+        const std::string text =
+            "import math\nimport numpy as np\nimport torch\n" + import +
+            "\ndef reward_function(copter_pos, target_pos, actions):\n"
+            "    x = copter_pos[0]\n    y = target_pos[1]\n    v = copter_pos\n"
+            "    w = target_pos\n    q = actions\n"
+            "    r = " +
+            expr +
+            "\n"
+            "    return np.sum(r) + 0.5 * x\n";
+        ++calls;
+        Compiled c = Compile("builtin.py", text, task);
+        if (c.program == nullptr) {
+          not_compiled.push_back(expr);
+          continue;
+        }
+        // a tuple result (torch.max(x, dim)): sum its two parts instead
+        runtime::ObsBatch obs(&c.layout, kEnvs);
+        testing::FillEdgeObs(task, obs, 1000 + calls);
+        const testing::DiffSummary s =
+            testing::DiffWithReference(c.front_end, task, *c.program, obs);
+        ++t.rewards;
+        t.envs += s.envs;
+        t.values += s.values;
+        t.skipped_envs += s.unsupported + s.python_raises;
+        if (!s.first_skip_reason.empty()) ++t.skip_reasons[s.first_skip_reason];
+        if (!s.agree()) {
+          ++t.mismatched;
+          if (t.reported++ < kMaxReported) ADD_FAILURE() << text << "\n" << s.mismatches;
+        }
+      }
+    }
+  }
+  Print("builtin table", t);
+  std::printf("[reference]   %d calls, %zu rejected by the checker:", calls, not_compiled.size());
+  for (const std::string& e : not_compiled) std::printf(" %s;", e.c_str());
+  std::printf("\n");
+  EXPECT_EQ(t.mismatched, 0);
+  EXPECT_GT(t.rewards, 500);
 }
 
 // The printer keeps a program's meaning: printed and recompiled, it still
