@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cctype>
 #include <cmath>
+#include <cstdint>
 #include <functional>
 #include <limits>
 #include <map>
@@ -205,7 +206,8 @@ class Checker {
   };
 
   Diagnostic& Warn(Code code, Span span, std::string message) {
-    if (!options_.warnings || (ctx_ && ctx_->quiet) || quiet_warnings_ > 0) {
+    // (past the budget the checking stopped: what it would warn about is unknown)
+    if (!options_.warnings || (ctx_ && ctx_->quiet) || quiet_warnings_ > 0 || over_budget_) {
       scratch_ = Diagnostic{};
       return scratch_;
     }
@@ -350,7 +352,7 @@ class Checker {
       BindParam(st, p, t, observable);
     }
     CheckBlock(fn.body, st);
-    if (!st.returned) {
+    if (!st.returned && !over_budget_) {
       Diagnostic& d = Error(Code::E0206, fn.name_span,
                             fmt::format("function `{}` can reach its end without returning a reward", fn.name));
       if (ctx.returns.empty()) d.notes.push_back("it has no `return` statement");
@@ -419,6 +421,7 @@ class Checker {
   // A helper function called from the reward: checked at each call site with the argument types.
   Type CallUser(const Function& fn, Expr& call, const std::vector<Type>& args) {
     called_.insert(&fn);
+    if (OverBudget(call.span)) return Type::Error();
     if (std::find(call_stack_.begin(), call_stack_.end(), &fn) != call_stack_.end()) {
       Error(Code::E0108, call.span, fmt::format("recursive call to `{}`", fn.name));
       return Type::Error();
@@ -474,7 +477,7 @@ class Checker {
     ctx_ = saved;
     // A helper that returns a value on some paths and falls off its end on
     // others gives None there, which no reward can use.
-    if (!st.returned && !ctx.returns.empty()) {
+    if (!st.returned && !ctx.returns.empty() && !over_budget_) {
       Diagnostic& d =
           Error(Code::E0206, call.span,
                 fmt::format("`{}` can reach its end without returning a value", fn.name));
@@ -745,6 +748,7 @@ class Checker {
 
   void CheckBlock(const Block& block, State& st) {
     for (const StmtPtr& s : block) {
+      if (over_budget_) return;
       if (st.returned) {
         Warn(Code::W0302, s->span, "this code is never run: it follows a `return`");
         return;
@@ -915,11 +919,13 @@ class Checker {
     }
     // unrolled: the body is checked once per iteration (repeated diagnostics are dropped)
     State before = st;
+    unrolling_.push_back(s.keyword);
     for (const Type& item : items) {
       Assign(*s.targets[0], item, nullptr, st);
       CheckBlock(s.body, st);
-      if (st.returned) break;
+      if (st.returned || over_budget_) break;
     }
+    unrolling_.pop_back();
     if (items.empty()) st = before;
   }
 
@@ -1051,8 +1057,23 @@ class Checker {
   // --- expressions ---
 
   Type CheckExpr(Expr& e, State& st, bool as_callee = false) {
+    if (OverBudget(e.span)) return e.type = Type::Error();
     e.type = CheckExprInner(e, st, as_callee);
     return e.type;
+  }
+
+  // Counts one checked expression; past kMaxCheckedExpressions reports once
+  // (at the outermost loop being unrolled) and stops all further checking.
+  bool OverBudget(Span at) {
+    if (over_budget_) return true;
+    if (++checked_expressions_ <= kMaxCheckedExpressions) return false;
+    over_budget_ = true;
+    Diagnostic& d = Error(Code::E0306, unrolling_.empty() ? at : unrolling_.front(),
+                          fmt::format("unrolled, the reward has more than {} expressions to check",
+                                      kMaxCheckedExpressions));
+    d.notes.push_back(
+        "loops are unrolled and helpers checked once per call, so nested loops multiply");
+    return true;
   }
 
   Type CheckExprInner(Expr& e, State& st, bool as_callee) {
@@ -2097,6 +2118,9 @@ class Checker {
   std::vector<const Function*> call_stack_;
   const Expr* outer_attribute_ = nullptr;
   bool torch_style_ = false;
+  int64_t checked_expressions_ = 0;  // see OverBudget
+  bool over_budget_ = false;
+  std::vector<Span> unrolling_;  // the `for` keywords of the loops being unrolled, outermost first
 };
 
 }  // namespace

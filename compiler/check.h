@@ -21,6 +21,10 @@ inline constexpr int kMaxLoopIterations = 64;
 // Calls between the file's own functions are checked per call site; this
 // bounds the depth (recursion is an error long before).
 inline constexpr int kMaxCallDepth = 16;
+// Loops are unrolled and helpers checked once per call, so nesting
+// multiplies the work; this bounds the expressions checked in one file
+// after unrolling (nested loops of 64, 64 and 64 iterations exceed it).
+inline constexpr int kMaxCheckedExpressions = 250000;
 // Longest vector the language builds (np.zeros(n), np.array([...])).
 inline constexpr int kMaxVectorLength = 256;
 

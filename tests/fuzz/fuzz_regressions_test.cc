@@ -53,7 +53,8 @@ TEST(FuzzRegressions, EveryFindingStaysFixed) {
   int replayed = 0;
   for (const auto& entry : fs::directory_iterator(dir)) {
     const std::string name = entry.path().filename().string();
-    if (entry.path().extension() == ".md") continue;
+    // open/ holds findings still open (in code this suite does not own); README.md the list
+    if (!entry.is_regular_file() || entry.path().extension() == ".md") continue;
     const std::string harness = name.substr(0, name.find('-'));
     auto it = Targets().find(harness);
     if (it == Targets().end()) {
