@@ -17,7 +17,8 @@ double PyMod(double a, double b) {
   return m;
 }
 double PyFloorDiv(double a, double b) {
-  if (b == 0) return a == 0 || std::isnan(a) ? kNan : std::copysign(kInf, a) * std::copysign(1.0, b);
+  if (b == 0)
+    return a == 0 || std::isnan(a) ? kNan : std::copysign(kInf, a) * std::copysign(1.0, b);
   const double m = std::fmod(a, b);
   double div = (a - m) / b;
   if (m != 0 && ((b < 0) != (m < 0))) div -= 1;
@@ -35,10 +36,13 @@ double FoldBinary(Op op, double a, double b) {
     case Op::kAdd: return a + b;
     case Op::kSub: return a - b;
     case Op::kMul: return a * b;
-    case Op::kDiv: return b == 0 ? (a == 0 || std::isnan(a) ? kNan : std::copysign(kInf, a) * std::copysign(1.0, b)) : a / b;
+    case Op::kDiv:
+      return b == 0
+                 ? (a == 0 || std::isnan(a) ? kNan : std::copysign(kInf, a) * std::copysign(1.0, b))
+                 : a / b;
     case Op::kFloorDiv: return PyFloorDiv(a, b);
     case Op::kMod: return PyMod(a, b);
-    case Op::kPow: return std::pow(a, b);
+    case Op::kPow: return b == 2.0 ? a * a : std::pow(a, b);  // as runtime ops::Pow
     default: return kNan;
   }
 }
@@ -88,7 +92,7 @@ double FoldBinaryBuiltin(BuiltinOp op, double a, double b) {
     case BuiltinOp::kArctan2: return std::atan2(a, b);
     case BuiltinOp::kMinimum: return std::isnan(a) || std::isnan(b) ? kNan : std::fmin(a, b);
     case BuiltinOp::kMaximum: return std::isnan(a) || std::isnan(b) ? kNan : std::fmax(a, b);
-    case BuiltinOp::kPow: return std::pow(a, b);
+    case BuiltinOp::kPow: return b == 2.0 ? a * a : std::pow(a, b);  // as runtime ops::Pow
     case BuiltinOp::kHypot: return std::hypot(a, b);
     case BuiltinOp::kLogicalAnd: return (a != 0) && (b != 0);
     case BuiltinOp::kLogicalOr: return (a != 0) || (b != 0);

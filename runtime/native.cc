@@ -50,11 +50,11 @@ std::string Expr(const Instr& in, const std::string& a, const std::string& b,
     case OpCode::kFloorDiv: return call2("ops::FloorDiv");
     case OpCode::kMod: return call2("ops::Mod");
     case OpCode::kPow:
-      // The interpreter squares when the exponent is a uniform 2 (exact, and
-      // far cheaper than pow); a uniform is the same for the whole batch.
+      // ops::Pow squares for an exponent of 2; a uniform one is tested once per
+      // batch (the compiler hoists the test out of the loop).
       if (in.b.source == Source::kUniform)
         return fmt::format("({1} == 2.0 ? {0} * {0} : std::pow({0}, {1}))", a, b);
-      return call2("std::pow");
+      return call2("ops::Pow");
     case OpCode::kMinimum: return call2("ops::Minimum");
     case OpCode::kMaximum: return call2("ops::Maximum");
     case OpCode::kPyMin: return call2("ops::PyMin");

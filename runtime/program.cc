@@ -368,10 +368,10 @@ void Program::Interpret(const ObsBatch& obs, std::span<double> rewards, std::spa
         }
         case OpCode::kPow: {
           const Arg b = arg(in.b);
-          if (b.scalar && b.s == 2.0) {  // x ** 2: exact, and far cheaper than pow
+          if (b.scalar && b.s == 2.0) {  // x ** 2: ops::Pow squares, without a test per env
             Unary(d, a, m, [](double x) { return x * x; });
           } else {
-            Binary(d, a, b, m, [](double x, double y) { return std::pow(x, y); });
+            Binary(d, a, b, m, [](double x, double y) { return Pow(x, y); });
           }
           break;
         }

@@ -61,7 +61,10 @@ inline double Sigmoid(double x) { return 1.0 / (1.0 + std::exp(-x)); }
 inline double Relu(double x) { return x > 0 ? x : (std::isnan(x) ? kNan : 0.0); }
 inline double Truth(double x) { return x != 0 ? 1.0 : 0.0; }  // NaN is true, as in Python
 inline double Clip(double x, double lo, double hi) { return Minimum(Maximum(x, lo), hi); }
-inline double Pow(double a, double b) { return std::pow(a, b); }
+// x ** 2 is x * x, the correctly rounded square, as numpy's and torch's `**`
+// give for an exponent of 2; pow can round a tie the other way (by one ulp:
+// (-99999997.0) ** 2). Every other exponent goes to pow.
+inline double Pow(double a, double b) { return b == 2.0 ? a * a : std::pow(a, b); }
 
 // True when x * (1 / b) equals x / b for every x: b is a power of two whose
 // reciprocal is a normal number (both sides are then the one rounding of

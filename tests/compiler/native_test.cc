@@ -186,5 +186,40 @@ TEST(Native, TunedParametersReachTheKernel) {
   EXPECT_TRUE(changed) << "new parameter values change the reward";
 }
 
+TEST(Native, SquaresAreCorrectlyRoundedOnEveryPath) {
+  // (-99999997)^2 = 9999999400000009 lies halfway between two doubles: the
+  // multiply rounds to even (...08), glibc's pow gives ...10. `** 2` is the
+  // multiply everywhere: a literal (a parameter), a folded constant, an
+  // exponent read from the observations, np.power; interpreted and native.
+  const std::string id = "quadcopter/hovering";
+  const std::vector<std::string> rewards = {
+      "def reward_function(copter_pos):\n    return copter_pos[0] ** 2\n",
+      "def reward_function(copter_pos):\n    return copter_pos[0] ** copter_pos[1]\n",
+      "import numpy as np\ndef reward_function(copter_pos):\n    return np.power(copter_pos[0], "
+      "2)\n",
+      "def reward_function(copter_pos):\n    return copter_pos[0] * 0 + (-99999997.0) ** 2\n",
+  };
+  for (const std::string& text : rewards) {
+    auto c = CompileFor("square", text, id);
+    ASSERT_NE(c->program, nullptr) << text << testing::Rendered(c->front_end);
+    runtime::Program native = *c->program;
+    runtime::NativeOptions options;
+    options.cache_dir = CacheDir();
+    const runtime::NativeResult built = runtime::AttachNative(native, options);
+    std::error_code ec;
+    fs::remove_all(options.cache_dir, ec);
+    ASSERT_TRUE(built.ok) << built.error;
+    runtime::ObsBatch obs(&c->layout, 3);
+    for (int e = 0; e < 3; ++e) obs.SetEnv(0, e, std::vector<double>{-99999997.0, 2.0, 0.0});
+    std::vector<double> r1(3), r2(3);
+    c->program->Evaluate(obs, r1, {});
+    native.Evaluate(obs, r2, {});
+    for (int e = 0; e < 3; ++e) {
+      EXPECT_EQ(r1[e], 9999999400000008.0) << text;
+      EXPECT_EQ(r2[e], 9999999400000008.0) << text;
+    }
+  }
+}
+
 }  // namespace
 }  // namespace rewardc::compiler

@@ -184,6 +184,13 @@ double Remainder(double a, double b) {
   return r;
 }
 
+// `**` with the exponent 2 squares, as numpy's array power and torch.pow do
+// (a multiply, correctly rounded); pow may round a tie the other way.
+double Power(double x, double y) {
+  if (y == 2.0) return x * x;
+  return std::pow(x, y);
+}
+
 // numpy's minimum / maximum propagate NaN; of two equal values (+0 and -0)
 // they give the second, as numpy 1.24 does (np.maximum(-0.0, 0.0) is 0.0,
 // np.maximum(0.0, -0.0) is -0.0; reductions fold the same way).
@@ -647,9 +654,7 @@ class Interpreter {
             a, b, [](double x, double y) { return x / y; }, "/");
       case Op::kFloorDiv: return Zip(a, b, FloorDivide, "//");
       case Op::kMod: return Zip(a, b, Remainder, "%");
-      case Op::kPow:
-        return Zip(
-            a, b, [](double x, double y) { return std::pow(x, y); }, "**");
+      case Op::kPow: return Zip(a, b, Power, "**");
       case Op::kBitAnd:
         return Zip(
             a, b, [](double x, double y) { return Truth(x) && Truth(y) ? 1.0 : 0.0; }, "&");
@@ -896,7 +901,7 @@ class Interpreter {
       case BuiltinOp::kArctan2: return bin([](double y, double x) { return std::atan2(y, x); });
       case BuiltinOp::kMinimum: return bin(NpMinimum);
       case BuiltinOp::kMaximum: return bin(NpMaximum);
-      case BuiltinOp::kPow: return bin([](double x, double y) { return std::pow(x, y); });
+      case BuiltinOp::kPow: return bin(Power);
       case BuiltinOp::kHypot: return bin([](double x, double y) { return std::hypot(x, y); });
       case BuiltinOp::kCopysign: return bin([](double x, double y) { return std::copysign(x, y); });
       case BuiltinOp::kFmod: return bin([](double x, double y) { return std::fmod(x, y); });
