@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <condition_variable>
+#include <cstdint>
 #include <exception>
 #include <functional>
 #include <memory>
@@ -109,8 +110,29 @@ class LargeStackWorker {
 };
 thread_local bool LargeStackWorker::on_worker_ = false;
 
+// Whether the calling thread has kFrontEndStackBytes of stack left below
+// this frame, so the front end can run in place: handing a job to the worker
+// and waiting for it costs two futex wake-ups, more than the whole front end
+// on a short input. Threads made with a large stack, and a main thread whose
+// stack limit is raised before the program starts (fuzz/fuzz_util.h), qualify.
+bool CallerStackIsLarge() {
+  // The lowest address of this thread's stack (0: unknown), found once.
+  thread_local const uintptr_t low = [] {
+    uintptr_t addr = 0;
+    pthread_attr_t attr;
+    if (pthread_getattr_np(pthread_self(), &attr) != 0) return addr;
+    void* stack = nullptr;
+    size_t size = 0;
+    if (pthread_attr_getstack(&attr, &stack, &size) == 0) addr = reinterpret_cast<uintptr_t>(stack);
+    pthread_attr_destroy(&attr);
+    return addr;
+  }();
+  const uintptr_t sp = reinterpret_cast<uintptr_t>(__builtin_frame_address(0));
+  return low != 0 && sp > low && sp - low >= kFrontEndStackBytes;
+}
+
 void RunWithLargeStack(const std::function<void()>& fn) {
-  if (LargeStackWorker::OnWorker()) {
+  if (LargeStackWorker::OnWorker() || CallerStackIsLarge()) {
     fn();
     return;
   }

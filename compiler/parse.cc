@@ -4,7 +4,9 @@
 #include <functional>
 #include <set>
 #include <string>
+#include <unordered_map>
 #include <utility>
+#include <vector>
 
 #include "RewardLexer.h"
 #include "RewardParser.h"
@@ -80,8 +82,9 @@ class SyntaxErrorListener : public antlr4::BaseErrorListener {
         }
       }
     }
-    std::string msg = expected.empty() ? "unexpected " + DescribeFound(tok, vocab)
-                                       : "expected " + expected + ", found " + DescribeFound(tok, vocab);
+    std::string msg = expected.empty()
+                          ? "unexpected " + DescribeFound(tok, vocab)
+                          : "expected " + expected + ", found " + DescribeFound(tok, vocab);
     sink_.Emit(Code::E0013, span, msg);
   }
 
@@ -122,9 +125,9 @@ void ReportLayout(const SourceFile& src, const LayoutIssue& issue, DiagnosticSin
       sink.Emit(Code::E0006, span, "unmatched `" + issue.text + "`");
       return;
     case LayoutIssueKind::kMismatchedClose: {
-      Diagnostic& d = sink.Emit(Code::E0007, span,
-                                "expected `" + issue.text.substr(0, 1) + "`, found `" +
-                                    issue.text.substr(1) + "`");
+      Diagnostic& d = sink.Emit(
+          Code::E0007, span,
+          "expected `" + issue.text.substr(0, 1) + "`, found `" + issue.text.substr(1) + "`");
       const uint32_t open = src.LineStart(static_cast<int>(issue.other_line)) +
                             static_cast<uint32_t>(issue.other_column);
       d.labels.push_back(Label{Span{open, open + 1}, "the bracket opened here"});
@@ -135,7 +138,8 @@ void ReportLayout(const SourceFile& src, const LayoutIssue& issue, DiagnosticSin
       return;
     case LayoutIssueKind::kUnexpectedIndent: {
       Diagnostic& d = sink.Emit(Code::E0008, span, "unexpected indent");
-      d.notes.push_back("the line before it does not open a block with `:`; it was read at the outer level");
+      d.notes.push_back(
+          "the line before it does not open a block with `:`; it was read at the outer level");
       return;
     }
     case LayoutIssueKind::kTabsSpaces:
@@ -143,13 +147,14 @@ void ReportLayout(const SourceFile& src, const LayoutIssue& issue, DiagnosticSin
       return;
     case LayoutIssueKind::kMissingColon: {
       Span at{span.end, span.end};
-      Diagnostic& d = sink.Emit(Code::E0011, at, "expected `:` at the end of the `" + issue.text + "` line");
+      Diagnostic& d =
+          sink.Emit(Code::E0011, at, "expected `:` at the end of the `" + issue.text + "` line");
       d.helps.push_back("add `:` here; checking went on as if it were present");
       return;
     }
     case LayoutIssueKind::kMissingDef: {
-      Diagnostic& d = sink.Emit(Code::E0012, span,
-                                "this line looks like a function definition without `def`");
+      Diagnostic& d =
+          sink.Emit(Code::E0012, span, "this line looks like a function definition without `def`");
       d.notes.push_back("it is followed by an indented block, as a function body would be");
       d.helps.push_back("write `def " + issue.text + "(...):`; checking went on as if it were");
       return;
@@ -244,7 +249,8 @@ class Builder {
         if (auto* plain = dynamic_cast<P::PlainParamContext*>(p)) {
           param.name = TextOf(plain->NAME());
           param.span = SpanOf(plain->NAME());
-          if (plain->COLON() && !plain->test().empty()) param.annotation = BuildTest(plain->test(0));
+          if (plain->COLON() && !plain->test().empty())
+            param.annotation = BuildTest(plain->test(0));
           if (plain->ASSIGN() && !plain->test().empty()) {
             param.default_value = BuildTest(plain->test().back());
           }
@@ -506,12 +512,13 @@ class Builder {
       if (c->IF() == nullptr) return exprs.empty() ? ErrorExpr(SpanOf(c)) : BuildExpr(exprs[0]);
       ExprPtr e = Make(ExprKind::kIfExp, SpanOf(c));
       if (exprs.size() != 2 || c->test().empty()) return ErrorExpr(SpanOf(c));
-      e->args.push_back(BuildExpr(exprs[1]));     // condition
-      e->args.push_back(BuildExpr(exprs[0]));     // value when true
-      e->args.push_back(BuildTest(c->test(0)));   // value when false
+      e->args.push_back(BuildExpr(exprs[1]));    // condition
+      e->args.push_back(BuildExpr(exprs[0]));    // value when true
+      e->args.push_back(BuildTest(c->test(0)));  // value when false
       return e;
     }
-    if (auto* c = dynamic_cast<P::LambdaTestContext*>(ctx)) return Make(ExprKind::kLambda, SpanOf(c));
+    if (auto* c = dynamic_cast<P::LambdaTestContext*>(ctx))
+      return Make(ExprKind::kLambda, SpanOf(c));
     return ErrorExpr(SpanOf(ctx));
   }
 
@@ -567,7 +574,8 @@ class Builder {
       if (c->expr() == nullptr || c->subscriptlist() == nullptr) return ErrorExpr(span);
       ExprPtr e = Make(ExprKind::kSubscript, span);
       e->args.push_back(BuildExpr(c->expr()));
-      for (P::SubscriptContext* s : c->subscriptlist()->subscript()) e->args.push_back(BuildSubscript(s));
+      for (P::SubscriptContext* s : c->subscriptlist()->subscript())
+        e->args.push_back(BuildSubscript(s));
       return e;
     }
     if (auto* c = dynamic_cast<P::PowerExprContext*>(ctx)) {
@@ -577,7 +585,9 @@ class Builder {
       if (c->expr() == nullptr) return ErrorExpr(span);
       ExprPtr operand = BuildExpr(c->expr());
       const size_t t = c->op->getType();
-      const Op op = t == RewardLexer::SUB ? Op::kNeg : t == RewardLexer::ADD ? Op::kPos : Op::kInvert;
+      const Op op = t == RewardLexer::SUB   ? Op::kNeg
+                    : t == RewardLexer::ADD ? Op::kPos
+                                            : Op::kInvert;
       ExprPtr e = Make(ExprKind::kUnary, span);
       e->op = op;
       e->args.push_back(std::move(operand));
@@ -597,14 +607,18 @@ class Builder {
                     c->expr(1), span);
     }
     if (auto* c = dynamic_cast<P::ShiftExprContext*>(ctx)) {
-      return Binary(c->op->getType() == RewardLexer::LSHIFT ? Op::kLShift : Op::kRShift,
-                    c->expr(0), c->expr(1), span);
+      return Binary(c->op->getType() == RewardLexer::LSHIFT ? Op::kLShift : Op::kRShift, c->expr(0),
+                    c->expr(1), span);
     }
-    if (auto* c = dynamic_cast<P::BitAndExprContext*>(ctx)) return Binary(Op::kBitAnd, c->expr(0), c->expr(1), span);
-    if (auto* c = dynamic_cast<P::BitXorExprContext*>(ctx)) return Binary(Op::kBitXor, c->expr(0), c->expr(1), span);
-    if (auto* c = dynamic_cast<P::BitOrExprContext*>(ctx)) return Binary(Op::kBitOr, c->expr(0), c->expr(1), span);
+    if (auto* c = dynamic_cast<P::BitAndExprContext*>(ctx))
+      return Binary(Op::kBitAnd, c->expr(0), c->expr(1), span);
+    if (auto* c = dynamic_cast<P::BitXorExprContext*>(ctx))
+      return Binary(Op::kBitXor, c->expr(0), c->expr(1), span);
+    if (auto* c = dynamic_cast<P::BitOrExprContext*>(ctx))
+      return Binary(Op::kBitOr, c->expr(0), c->expr(1), span);
     if (auto* c = dynamic_cast<P::CompareExprContext*>(ctx)) {
-      if (c->expr(0) == nullptr || c->expr(1) == nullptr || c->comp_op() == nullptr) return ErrorExpr(span);
+      if (c->expr(0) == nullptr || c->expr(1) == nullptr || c->comp_op() == nullptr)
+        return ErrorExpr(span);
       ExprPtr left = BuildExpr(c->expr(0));
       ExprPtr e;
       if (left->kind == ExprKind::kCompare && !left->parenthesized) {
@@ -624,8 +638,10 @@ class Builder {
       e->args.push_back(BuildExpr(c->expr()));
       return e;
     }
-    if (auto* c = dynamic_cast<P::AndExprContext*>(ctx)) return Flat(ExprKind::kAnd, c->expr(0), c->expr(1), span);
-    if (auto* c = dynamic_cast<P::OrExprContext*>(ctx)) return Flat(ExprKind::kOr, c->expr(0), c->expr(1), span);
+    if (auto* c = dynamic_cast<P::AndExprContext*>(ctx))
+      return Flat(ExprKind::kAnd, c->expr(0), c->expr(1), span);
+    if (auto* c = dynamic_cast<P::OrExprContext*>(ctx))
+      return Flat(ExprKind::kOr, c->expr(0), c->expr(1), span);
     if (dynamic_cast<P::AwaitExprContext*>(ctx)) {
       ExprPtr e = Make(ExprKind::kUnsupported, span);
       e->text = "await";
@@ -740,7 +756,8 @@ class Builder {
       e->text = TextOf(c->NAME());
       return e;
     }
-    if (auto* c = dynamic_cast<P::NumberAtomContext*>(ctx)) return BuildNumber(TextOf(c->NUMBER()), span);
+    if (auto* c = dynamic_cast<P::NumberAtomContext*>(ctx))
+      return BuildNumber(TextOf(c->NUMBER()), span);
     if (auto* c = dynamic_cast<P::StringAtomContext*>(ctx)) return BuildString(c, span);
     if (dynamic_cast<P::EllipsisAtomContext*>(ctx)) return Make(ExprKind::kEllipsis, span);
     if (dynamic_cast<P::TrueAtomContext*>(ctx) || dynamic_cast<P::FalseAtomContext*>(ctx)) {
@@ -768,20 +785,24 @@ class Builder {
     if (last == 'j' || last == 'J') return bad("complex numbers are not supported");
     for (size_t i = 0; i < text.size(); ++i) {
       if (text[i] != '_') continue;
-      const bool ok = i > 0 && i + 1 < text.size() && std::isxdigit(static_cast<unsigned char>(text[i + 1])) &&
+      const bool ok = i > 0 && i + 1 < text.size() &&
+                      std::isxdigit(static_cast<unsigned char>(text[i + 1])) &&
                       (std::isxdigit(static_cast<unsigned char>(text[i - 1])) ||
                        ((text[i - 1] == 'x' || text[i - 1] == 'X' || text[i - 1] == 'o' ||
-                         text[i - 1] == 'O' || text[i - 1] == 'b' || text[i - 1] == 'B') && i == 2));
+                         text[i - 1] == 'O' || text[i - 1] == 'b' || text[i - 1] == 'B') &&
+                        i == 2));
       if (!ok) return bad("`_` may only separate digits");
     }
     std::string digits;
     for (char ch : text) {
       if (ch != '_') digits += ch;
     }
-    if (digits.size() > 1 && digits[0] == '0' && (digits[1] == 'x' || digits[1] == 'X' ||
-                                                  digits[1] == 'o' || digits[1] == 'O' ||
-                                                  digits[1] == 'b' || digits[1] == 'B')) {
-      const int base = (digits[1] == 'x' || digits[1] == 'X') ? 16 : (digits[1] == 'o' || digits[1] == 'O') ? 8 : 2;
+    if (digits.size() > 1 && digits[0] == '0' &&
+        (digits[1] == 'x' || digits[1] == 'X' || digits[1] == 'o' || digits[1] == 'O' ||
+         digits[1] == 'b' || digits[1] == 'B')) {
+      const int base = (digits[1] == 'x' || digits[1] == 'X')   ? 16
+                       : (digits[1] == 'o' || digits[1] == 'O') ? 8
+                                                                : 2;
       e->number = static_cast<double>(std::strtoull(digits.c_str() + 2, nullptr, base));
       e->is_int = true;
       return e;
@@ -833,7 +854,10 @@ class Builder {
           case '\'': e->text += '\''; break;
           case '"': e->text += '"'; break;
           case '\n': break;
-          default: e->text += '\\'; e->text += n; break;
+          default:
+            e->text += '\\';
+            e->text += n;
+            break;
         }
       }
     }
@@ -847,6 +871,60 @@ class Builder {
 }  // namespace
 
 namespace {
+
+// ANTLR's default recovery, with the same decisions made in time that does
+// not grow with the nesting depth at every error. The default computes two
+// sets from the whole stack of rule invocations (about 15 frames per
+// bracket level): the resynchronisation set, at every recovery, and the
+// tokens that may follow a missing one (single-token insertion), through a
+// full LL(1) lookahead that first copies the stack. On text with errors in
+// deep brackets that was most of the front end's time. Here the first is
+// memoised per invocation (a frame's set is its caller's plus the tokens
+// that follow the frame), and the second is the parser's expected tokens
+// there: the same LL(1) set, found by walking up only while the end of a
+// rule is reachable. One strategy serves one parse.
+class RecoveryStrategy : public antlr4::DefaultErrorStrategy {
+ protected:
+  antlr4::misc::IntervalSet getErrorRecoverySet(antlr4::Parser* recognizer) override {
+    const antlr4::atn::ATN& atn = recognizer->getATN();
+    // the frames up to the outermost one, or one whose set is known
+    std::vector<antlr4::RuleContext*> frames;
+    antlr4::RuleContext* ctx = recognizer->getContext();
+    while (ctx != nullptr && ctx->invokingState != antlr4::atn::ATNState::INVALID_STATE_NUMBER &&
+           recovery_sets_.find(ctx) == recovery_sets_.end()) {
+      frames.push_back(ctx);
+      ctx = dynamic_cast<antlr4::RuleContext*>(ctx->parent);
+    }
+    antlr4::misc::IntervalSet set;
+    if (ctx != nullptr) {
+      auto known = recovery_sets_.find(ctx);
+      if (known != recovery_sets_.end()) set = known->second;
+    }
+    for (auto frame = frames.rbegin(); frame != frames.rend(); ++frame) {
+      const antlr4::atn::ATNState* invoking = atn.states[(*frame)->invokingState];
+      const auto* call = static_cast<const antlr4::atn::RuleTransition*>(invoking->transitions[0]);
+      set.addAll(atn.nextTokens(call->followState));
+      recovery_sets_.emplace(*frame, set);
+    }
+    set.remove(antlr4::Token::EPSILON);
+    return set;
+  }
+
+  bool singleTokenInsertion(antlr4::Parser* recognizer) override {
+    const size_t current = recognizer->getInputStream()->LA(1);
+    const antlr4::atn::ATN& atn = recognizer->getATN();
+    const antlr4::atn::ATNState* state = atn.states[recognizer->getState()];
+    const antlr4::atn::ATNState* next = state->transitions[0]->target;
+    if (!atn.getExpectedTokens(next->stateNumber, recognizer->getContext()).contains(current)) {
+      return false;
+    }
+    reportMissingToken(recognizer);
+    return true;
+  }
+
+ private:
+  std::unordered_map<const antlr4::RuleContext*, antlr4::misc::IntervalSet> recovery_sets_;
+};
 
 // The ANTLR pipeline over one source: lexer -> layout -> tokens -> parser.
 struct Pipeline {
@@ -866,8 +944,10 @@ struct Pipeline {
 // first error; only for text with errors, again with full LL, recovery and
 // messages. Layout issues are reported afterwards.
 template <class Tree>
-Tree* ParseRule(Pipeline& p, const SourceFile& source, DiagnosticSink& sink, Tree* (RewardParser::*rule)()) {
-  p.parser.getInterpreter<antlr4::atn::ParserATNSimulator>()->setPredictionMode(antlr4::atn::PredictionMode::SLL);
+Tree* ParseRule(Pipeline& p, const SourceFile& source, DiagnosticSink& sink,
+                Tree* (RewardParser::*rule)()) {
+  p.parser.getInterpreter<antlr4::atn::ParserATNSimulator>()->setPredictionMode(
+      antlr4::atn::PredictionMode::SLL);
   p.parser.setErrorHandler(std::make_shared<antlr4::BailErrorStrategy>());
   Tree* tree = nullptr;
   try {
@@ -878,8 +958,9 @@ Tree* ParseRule(Pipeline& p, const SourceFile& source, DiagnosticSink& sink, Tre
   if (tree == nullptr) {
     p.tokens.seek(0);
     p.parser.reset();
-    p.parser.getInterpreter<antlr4::atn::ParserATNSimulator>()->setPredictionMode(antlr4::atn::PredictionMode::LL);
-    p.parser.setErrorHandler(std::make_shared<antlr4::DefaultErrorStrategy>());
+    p.parser.getInterpreter<antlr4::atn::ParserATNSimulator>()->setPredictionMode(
+        antlr4::atn::PredictionMode::LL);
+    p.parser.setErrorHandler(std::make_shared<RecoveryStrategy>());
     SyntaxErrorListener listener(sink, p.layout);
     p.parser.addErrorListener(&listener);
     tree = (p.parser.*rule)();
@@ -893,8 +974,8 @@ bool TooLarge(const SourceFile& source, DiagnosticSink& sink) {
   const size_t code = CodeBytes(source.code());
   if (code <= kMaxSourceBytes && source.text().size() <= kMaxInputBytes) return false;
   sink.Emit(Code::E0002, Span{0, 0},
-            "the code is " + std::to_string(code) + " bytes; the limit is " + std::to_string(kMaxSourceBytes) +
-                " bytes");
+            "the code is " + std::to_string(code) + " bytes; the limit is " +
+                std::to_string(kMaxSourceBytes) + " bytes");
   return true;
 }
 

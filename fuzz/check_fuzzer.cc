@@ -19,7 +19,8 @@ int rewardc::fuzz::CheckTarget(const uint8_t* data, size_t size) {
 }
 
 #ifndef REWARDC_FUZZ_REPLAY
-extern "C" int LLVMFuzzerInitialize(int*, char***) {
+extern "C" int LLVMFuzzerInitialize(int*, char*** argv) {
+  rewardc::fuzz::EnsureLargeMainStack(*argv);
   rewardc::fuzz::Task();
   return 0;
 }

@@ -9,18 +9,45 @@
 // through the harness that found it, in the normal (gcc) test suite.
 #pragma once
 
+#include <cerrno>
 #include <cstddef>
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <functional>
 #include <string>
+
+#include <sys/resource.h>
+#include <unistd.h>
 
 #include "compiler/lower.h"
 #include "runtime/obs_layout.h"
 #include "tasks/task_spec.h"
 
 namespace rewardc::fuzz {
+
+// Called first in every harness's LLVMFuzzerInitialize: restarts the process
+// once with a 1 GiB stack limit for its main thread, the thread libFuzzer
+// runs inputs on. The front end then runs in place instead of on its
+// large-stack worker thread (compiler/frontend.cc), which would cost two
+// thread wake-ups per input, more than the front end on short inputs. The
+// limit must be set before exec: the kernel places other mappings below the
+// stack by the limit in force when the program starts. Nothing changes when
+// the limit is already large or cannot be raised, or after the restart.
+inline void EnsureLargeMainStack(char** argv) {
+  constexpr rlim_t kStack = rlim_t{1} << 30;
+  rlimit limit{};
+  if (getrlimit(RLIMIT_STACK, &limit) != 0) return;
+  if (limit.rlim_cur == RLIM_INFINITY || limit.rlim_cur >= kStack) return;
+  if (limit.rlim_max != RLIM_INFINITY && limit.rlim_max < kStack) return;
+  if (std::getenv("REWARDC_FUZZ_RESTARTED") != nullptr) return;
+  limit.rlim_cur = kStack;
+  if (setrlimit(RLIMIT_STACK, &limit) != 0) return;
+  setenv("REWARDC_FUZZ_RESTARTED", "1", 1);
+  execv("/proc/self/exe", argv);
+  std::fprintf(stderr, "fuzz: restarting with a larger stack failed: %s\n", std::strerror(errno));
+}
 
 // quadcopter/hovering, loaded on first use; aborts (outside the fuzzed code)
 // when the task files cannot be found, so a broken setup is not a "finding".

@@ -108,7 +108,8 @@ int rewardc::fuzz::RandomTarget(const uint8_t* data, size_t size) {
 }
 
 #ifndef REWARDC_FUZZ_REPLAY
-extern "C" int LLVMFuzzerInitialize(int*, char***) {
+extern "C" int LLVMFuzzerInitialize(int*, char*** argv) {
+  rewardc::fuzz::EnsureLargeMainStack(*argv);
   rewardc::fuzz::Layout();
   return 0;
 }
