@@ -11,9 +11,13 @@
 #include <cstdint>
 #include <filesystem>
 #include <map>
+#include <regex>
+#include <set>
+#include <sstream>
 #include <string>
 #include <vector>
 
+#include "compiler/builtins.h"
 #include "fuzz/fuzz_util.h"
 #include "tests/compiler/test_util.h"
 
@@ -104,6 +108,49 @@ TEST(FuzzRegressions, FindingsReachTheAction) {
   Finding("a miscompilation");
   ASSERT_EQ(seen.size(), 1u);
   EXPECT_EQ(seen[0], "a miscompilation");
+}
+
+// The dictionary scripts/fuzz hands libFuzzer holds every fixed token of the
+// lexer grammar and every part of every builtin's name ("linalg", "norm"), so
+// a token added to the grammar or a builtin added to the table without its
+// dictionary entry fails here.
+TEST(FuzzDictionary, HasEveryTokenAndBuiltinName) {
+  const std::string dict =
+      compiler::testing::ReadFile(fs::path(REWARDC_SOURCE_DIR) / "fuzz/dict/reward.dict");
+  std::set<std::string> entries;
+  std::istringstream lines(dict);
+  for (std::string line; std::getline(lines, line);) {
+    if (line.size() < 2 || line.front() != '"' || line.back() != '"') continue;
+    std::string entry;  // libFuzzer's escapes: \\ and \"
+    for (size_t i = 1; i + 1 < line.size(); ++i) {
+      if (line[i] == '\\' && i + 2 < line.size()) ++i;
+      entry += line[i];
+    }
+    entries.insert(entry);
+  }
+  ASSERT_GT(entries.size(), 100u);
+
+  // TOKEN : 'literal' ;  (several may share a line)
+  const std::string grammar =
+      compiler::testing::ReadFile(fs::path(REWARDC_SOURCE_DIR) / "grammar/RewardLexer.g4");
+  const std::regex rule(R"(([A-Z_]+)\s*:\s*'((?:[^'\\]|\\.)+)'\s*;)");
+  int tokens = 0;
+  for (auto it = std::sregex_iterator(grammar.begin(), grammar.end(), rule);
+       it != std::sregex_iterator(); ++it) {
+    ++tokens;
+    const std::string literal = (*it)[2];
+    EXPECT_TRUE(entries.count(literal))
+        << "no dictionary entry for " << (*it)[1] << " '" << literal << "'";
+  }
+  EXPECT_GT(tokens, 40) << "the token rules of RewardLexer.g4 were not found";
+
+  for (const compiler::Builtin& b : compiler::AllBuiltins()) {
+    std::istringstream parts(b.name);
+    for (std::string part; std::getline(parts, part, '.');) {
+      EXPECT_TRUE(entries.count(part))
+          << "no dictionary entry for " << part << " (of builtin " << b.name << ")";
+    }
+  }
 }
 
 }  // namespace
