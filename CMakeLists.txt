@@ -30,8 +30,16 @@ endif()
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
   list(APPEND REWARDC_WARNINGS -Wno-restrict)
 endif()
+# With -fsanitize=address, GCC 12 to 14 warn that std::regex's std::function
+# members may be used uninitialized, inside libstdc++ (GCC bug 105616): the
+# warning stays on in the normal build.
+if(REWARDC_SANITIZE AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  list(APPEND REWARDC_WARNINGS -Wno-maybe-uninitialized)
+endif()
+# UBSan's checks do not recover: the first report ends the process, so it
+# fails a test whatever UBSAN_OPTIONS says (scripts/sanitize-tests).
 if(REWARDC_SANITIZE)
-  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
