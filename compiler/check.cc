@@ -8,6 +8,8 @@
 #include <limits>
 #include <map>
 #include <set>
+#include <string>
+#include <tuple>
 #include <utility>
 
 #include <fmt/format.h>
@@ -36,10 +38,11 @@ const char* const kEntryNames[] = {"reward_function", "compute_reward", "reward"
 
 // Python names that exist but are outside the language (I/O, reflection).
 const std::set<std::string> kForbiddenBuiltins = {
-    "print", "open", "input", "eval", "exec", "compile", "__import__", "getattr", "setattr",
-    "globals", "locals", "vars", "exit", "quit", "breakpoint", "help", "dir", "id", "type",
-    "isinstance", "range", "list", "dict", "tuple", "set", "map", "filter", "zip", "enumerate",
-    "sorted", "reversed", "int", "str", "hasattr", "delattr", "object", "super", "iter", "next"};
+    "print",   "open",    "input",   "eval",       "exec",      "compile", "__import__", "getattr",
+    "setattr", "globals", "locals",  "vars",       "exit",      "quit",    "breakpoint", "help",
+    "dir",     "id",      "type",    "isinstance", "range",     "list",    "dict",       "tuple",
+    "set",     "map",     "filter",  "zip",        "enumerate", "sorted",  "reversed",   "int",
+    "str",     "hasattr", "delattr", "object",     "super",     "iter",    "next"};
 
 // A place where a variable receives a value.
 struct Def {
@@ -65,11 +68,11 @@ struct State {
 // Per function being checked.
 struct FnContext {
   const Function* fn = nullptr;
-  std::set<std::string> assigned;   // every name assigned anywhere in the body
+  std::set<std::string> assigned;  // every name assigned anywhere in the body
   std::vector<Type> returns;
   const Stmt* last_return = nullptr;
   std::map<std::string, std::vector<int>> defs_at_last_return;
-  bool quiet = false;               // helpers checked without call-site types
+  bool quiet = false;  // helpers checked without call-site types
 };
 
 // --- ranges (interval arithmetic, for warnings) -----------------------------
@@ -144,8 +147,8 @@ void CollectAssigned(const Block& block, std::set<std::string>& out) {
 
 class Checker {
  public:
-  Checker(Module& module, const SourceFile& src, const tasks::TaskSpec& task,
-          DiagnosticSink& sink, const CheckOptions& options)
+  Checker(Module& module, const SourceFile& src, const tasks::TaskSpec& task, DiagnosticSink& sink,
+          const CheckOptions& options)
       : module_(module), src_(src), task_(task), sink_(sink), options_(options) {}
 
   // the conventional aliases work without an import, as in the paper's prompts
@@ -211,8 +214,34 @@ class Checker {
       scratch_ = Diagnostic{};
       return scratch_;
     }
+    if (!unrolled_warnings_.empty() && DependsOnValues(code)) {
+      const WarningKey key{code, span.begin, span.end, message};
+      for (UnrolledWarnings& loop : unrolled_warnings_) loop.this_iteration.insert(key);
+    }
     return sink_.Emit(code, span, std::move(message));
   }
+
+  // Warnings about what a value is (zero, constant, always true, code after
+  // a return that a condition makes certain). In a loop being unrolled, the
+  // loop variable is a different constant in each iteration, so such a
+  // warning holds for the loop only when every iteration raises it: `x * j`
+  // is not "multiplied by zero" because j is 0 in the first iteration.
+  static bool DependsOnValues(Code code) {
+    switch (code) {
+      case Code::W0201:
+      case Code::W0202:
+      case Code::W0203:
+      case Code::W0204:
+      case Code::W0205:
+      case Code::W0302: return true;
+      default: return false;
+    }
+  }
+  using WarningKey = std::tuple<Code, uint32_t, uint32_t, std::string>;
+  struct UnrolledWarnings {
+    std::map<WarningKey, int> iterations;  // how many iterations raised each
+    std::set<WarningKey> this_iteration;
+  };
   Diagnostic& Error(Code code, Span span, std::string message) {
     return sink_.Emit(code, span, std::move(message));
   }
@@ -252,14 +281,16 @@ class Checker {
   void Import(const Stmt& s) {
     for (size_t i = 0; i < s.names.size(); ++i) {
       std::string path = s.kind == StmtKind::kImport ? s.names[i] : s.text + "." + s.names[i];
-      const std::string root = s.kind == StmtKind::kImport ? s.names[i].substr(0, s.names[i].find('.'))
-                                                           : s.text.substr(0, s.text.find('.'));
+      const std::string root = s.kind == StmtKind::kImport
+                                   ? s.names[i].substr(0, s.names[i].find('.'))
+                                   : s.text.substr(0, s.text.find('.'));
       if (root == "typing" || root == "__future__") continue;  // annotations only
       Library m;
       if (!ModuleFromName(root, &m)) {
         const Span where = s.kind == StmtKind::kFromImport ? s.module_span : s.name_spans[i];
         if (s.kind == StmtKind::kFromImport && i > 0) continue;  // one report per `from` line
-        Diagnostic& d = Error(Code::E0105, where, fmt::format("`{}` cannot be imported in a reward", root));
+        Diagnostic& d =
+            Error(Code::E0105, where, fmt::format("`{}` cannot be imported in a reward", root));
         d.notes.push_back("only `numpy`, `torch` and `math` are available");
         continue;
       }
@@ -288,7 +319,8 @@ class Checker {
 
   void ModuleStatement(Stmt& s) {
     // module-level constants: NAME = <constant expression>
-    if (s.kind == StmtKind::kAssign && s.targets.size() == 1 && s.targets[0]->kind == ExprKind::kName) {
+    if (s.kind == StmtKind::kAssign && s.targets.size() == 1 &&
+        s.targets[0]->kind == ExprKind::kName) {
       State empty;
       const Type t = CheckExpr(*s.value, empty);
       if (t.is_error()) return;
@@ -300,8 +332,10 @@ class Checker {
       return;
     }
     if (s.kind == StmtKind::kPass || s.kind == StmtKind::kError) return;
-    if (s.kind == StmtKind::kExpr && s.value && s.value->kind == ExprKind::kString) return;  // docstring
-    Diagnostic& d = Error(Code::E0301, s.span, "statements at the top level of the file are not part of the language");
+    if (s.kind == StmtKind::kExpr && s.value && s.value->kind == ExprKind::kString)
+      return;  // docstring
+    Diagnostic& d = Error(Code::E0301, s.span,
+                          "statements at the top level of the file are not part of the language");
     d.notes.push_back("the file holds imports, constants and `def` functions only");
   }
 
@@ -341,8 +375,9 @@ class Checker {
       } else if (p.default_value) {
         t = CheckExpr(*p.default_value, st);
       } else {
-        Diagnostic& d = Error(Code::E0104, p.span,
-                              fmt::format("parameter `{}` is not an observable of {}", p.name, task_.id));
+        Diagnostic& d =
+            Error(Code::E0104, p.span,
+                  fmt::format("parameter `{}` is not an observable of {}", p.name, task_.id));
         std::vector<std::string> names;
         for (const auto& o : task_.observables) names.push_back(o.name);
         AddSuggestions(d, p.name, names, "");
@@ -353,14 +388,17 @@ class Checker {
     }
     CheckBlock(fn.body, st);
     if (!st.returned && !over_budget_) {
-      Diagnostic& d = Error(Code::E0206, fn.name_span,
-                            fmt::format("function `{}` can reach its end without returning a reward", fn.name));
+      Diagnostic& d =
+          Error(Code::E0206, fn.name_span,
+                fmt::format("function `{}` can reach its end without returning a reward", fn.name));
       if (ctx.returns.empty()) d.notes.push_back("it has no `return` statement");
       // `final_reward = ...` as the last statement: the value computed and dropped
       if (!fn.body.empty() && fn.body.back()->kind == StmtKind::kAssign &&
-          fn.body.back()->targets.size() == 1 && fn.body.back()->targets[0]->kind == ExprKind::kName) {
+          fn.body.back()->targets.size() == 1 &&
+          fn.body.back()->targets[0]->kind == ExprKind::kName) {
         const std::string& last = fn.body.back()->targets[0]->text;
-        d.helps.push_back(fmt::format("the last statement computes `{}`: add `return {}`", last, last));
+        d.helps.push_back(
+            fmt::format("the last statement computes `{}`: add `return {}`", last, last));
         d.labels.push_back({fn.body.back()->targets[0]->span, "computed here, then dropped"});
       }
       for (const StmtPtr& s : fn.body) {
@@ -375,8 +413,9 @@ class Checker {
     for (const StmtPtr& s : fn.body) nested = nested || s->kind == StmtKind::kFunctionDef;
     bool errors_inside = sink_.error_count() > errors_before;
     for (const Diagnostic& d : sink_.diagnostics()) {
-      errors_inside = errors_inside || (d.severity == Severity::kError && d.span.begin >= fn.span.begin &&
-                                        d.span.begin < fn.span.end);
+      errors_inside =
+          errors_inside || (d.severity == Severity::kError && d.span.begin >= fn.span.begin &&
+                            d.span.begin < fn.span.end);
     }
     if (errors_inside) MarkTextualUses(fn);
     ReportUnused(/*params=*/!nested);  // a pasted-twice header: its parameters are not the point
@@ -433,8 +472,9 @@ class Checker {
     std::vector<Type> bound(fn.params.size());
     std::vector<bool> have(fn.params.size(), false);
     if (args.size() > fn.params.size()) {
-      Error(Code::E0203, call.span, fmt::format("`{}` takes {} arguments but {} were given", fn.name,
-                                                fn.params.size(), args.size()));
+      Error(Code::E0203, call.span,
+            fmt::format("`{}` takes {} arguments but {} were given", fn.name, fn.params.size(),
+                        args.size()));
       return Type::Error();
     }
     for (size_t i = 0; i < args.size(); ++i) {
@@ -519,7 +559,8 @@ class Checker {
       for (size_t i = 0; i < f.size();) {
         if (std::isalpha(static_cast<unsigned char>(f[i])) || f[i] == '_') {
           size_t j = i;
-          while (j < f.size() && (std::isalnum(static_cast<unsigned char>(f[j])) || f[j] == '_')) ++j;
+          while (j < f.size() && (std::isalnum(static_cast<unsigned char>(f[j])) || f[j] == '_'))
+            ++j;
           named.insert(f.substr(i, j - i));
           i = j;
         } else {
@@ -555,7 +596,9 @@ class Checker {
       }
       if (std::isalpha(static_cast<unsigned char>(c)) || c == '_') {
         size_t j = i;
-        while (j < text.size() && (std::isalnum(static_cast<unsigned char>(text[j])) || text[j] == '_')) ++j;
+        while (j < text.size() &&
+               (std::isalnum(static_cast<unsigned char>(text[j])) || text[j] == '_'))
+          ++j;
         ++count[std::string(text.substr(i, j - i))];
         i = j;
       } else {
@@ -607,7 +650,8 @@ class Checker {
         if (t.kind == TypeKind::kTuple) {
           parts = t.elems;
           if (value && (value->kind == ExprKind::kTuple || value->kind == ExprKind::kList)) {
-            for (size_t i = 0; i < n && i < value->args.size(); ++i) values[i] = value->args[i].get();
+            for (size_t i = 0; i < n && i < value->args.size(); ++i)
+              values[i] = value->args[i].get();
           }
         } else if (t.kind == TypeKind::kVec) {
           Type c = Type::Float();
@@ -633,7 +677,8 @@ class Checker {
                           target.args[0]->text == "self";
         Diagnostic& d = Error(Code::E0109, target.span,
                               fmt::format("cannot assign to the attribute `{}`", TextOf(target)));
-        if (self) d.notes.push_back("a reward function keeps no state between calls: there is no `self`");
+        if (self)
+          d.notes.push_back("a reward function keeps no state between calls: there is no `self`");
         d.helps.push_back(fmt::format("use a local variable, e.g. `{} = ...`", target.text));
         return;
       }
@@ -643,8 +688,7 @@ class Checker {
         d.helps.push_back("build a new vector instead, e.g. with `np.array([...])`");
         return;
       }
-      case ExprKind::kError:
-        return;
+      case ExprKind::kError: return;
       default:
         Error(Code::E0109, target.span, fmt::format("cannot assign to `{}`", TextOf(target)));
     }
@@ -659,7 +703,8 @@ class Checker {
         if (defs_[id].observable_param) NoteObservableRead(name);
       }
       if (!it->second.definitely) {
-        Diagnostic& d = Error(Code::E0106, e.span, fmt::format("`{}` may be used before it is assigned", name));
+        Diagnostic& d =
+            Error(Code::E0106, e.span, fmt::format("`{}` may be used before it is assigned", name));
         d.notes.push_back("it is assigned on some paths to this point but not on all");
       }
       return it->second.type;
@@ -671,7 +716,8 @@ class Checker {
     if (auto it = module_constants_.find(name); it != module_constants_.end()) return it->second;
     if (auto it = aliases_.find(name); it != aliases_.end()) {
       Type t = Type::Make(TypeKind::kModule, 0);
-      t.name = std::string(ModuleName(it->second.module)) + (it->second.prefix.empty() ? "" : "." + it->second.prefix);
+      t.name = std::string(ModuleName(it->second.module)) +
+               (it->second.prefix.empty() ? "" : "." + it->second.prefix);
       if (it->second.module == Library::kTorch) torch_style_ = true;
       return t;
     }
@@ -694,7 +740,8 @@ class Checker {
     if (const tasks::Observable* o = task_.FindObservable(name)) {
       if (!free_observables_.count(name) && !free_names_are_observables_) {
         free_observables_.insert(name);
-        Warn(Code::W0103, e.span, fmt::format("observable `{}` is used but is not a parameter", name))
+        Warn(Code::W0103, e.span,
+             fmt::format("observable `{}` is used but is not a parameter", name))
             .helps.push_back(fmt::format("add `{}` to the function's parameters", name));
       }
       NoteObservableRead(name);
@@ -726,8 +773,9 @@ class Checker {
     return Type::Error();
   }
 
-  void AddSuggestions(Diagnostic& d, std::string_view name, const std::vector<std::string>& candidates,
-                      const std::string& prefix) {
+  void AddSuggestions(Diagnostic& d, std::string_view name,
+                      const std::vector<std::string>& candidates, const std::string& prefix) {
+    if (sink_.Dropped(d)) return;  // a repeat: its first report has the suggestions
     std::vector<std::string> close = Suggest(name, candidates);
     if (close.empty()) return;
     std::string s;
@@ -795,12 +843,11 @@ class Checker {
         st = Merge(then_state, else_state, s.keyword);
         return;
       }
-      case StmtKind::kFor:
-        CheckFor(s, st);
-        return;
+      case StmtKind::kFor: CheckFor(s, st); return;
       case StmtKind::kWhile: {
         Diagnostic& d = Error(Code::E0301, s.keyword, "`while` loops are not part of the language");
-        d.notes.push_back("a reward must always terminate; loop with `for i in range(N)` and a constant N");
+        d.notes.push_back(
+            "a reward must always terminate; loop with `for i in range(N)` and a constant N");
         // its parts still read names (no cascade of "unused" warnings)
         ++quiet_warnings_;
         State inside = st;
@@ -832,17 +879,16 @@ class Checker {
         return;
       }
       case StmtKind::kPass:
-      case StmtKind::kError:
-        return;
+      case StmtKind::kError: return;
       case StmtKind::kImport:
-      case StmtKind::kFromImport:
-        Import(s);
-        return;
+      case StmtKind::kFromImport: Import(s); return;
       case StmtKind::kFunctionDef: {
         Diagnostic& d = Error(Code::E0304, s.function->header,
                               fmt::format("nested definition of `{}`", s.function->name));
         if (ctx_ && ctx_->fn && ctx_->fn->name == s.function->name) {
-          d.notes.push_back("it repeats the enclosing function's `def` line: the header was probably pasted twice");
+          d.notes.push_back(
+              "it repeats the enclosing function's `def` line: the header was probably pasted "
+              "twice");
         }
         d.notes.push_back("functions can only be defined at the top level of the file");
         // the name is bound here, as in Python: later calls refer to it, silently
@@ -864,8 +910,8 @@ class Checker {
     std::vector<Type> items;
     Expr& iter = *s.value;
     bool ok = false;
-    if (iter.kind == ExprKind::kCall && iter.args[0]->kind == ExprKind::kName && iter.args[0]->text == "range" &&
-        !st.vars.count("range")) {
+    if (iter.kind == ExprKind::kCall && iter.args[0]->kind == ExprKind::kName &&
+        iter.args[0]->text == "range" && !st.vars.count("range")) {
       std::vector<double> bounds;
       bool constant = true;
       for (size_t i = 1; i < iter.args.size(); ++i) {
@@ -893,7 +939,8 @@ class Checker {
       for (double v = start; step > 0 ? v < stop : v > stop; v += step) {
         if (static_cast<int>(items.size()) >= kMaxLoopIterations) {
           Error(Code::E0306, iter.span,
-                fmt::format("the loop runs more than {} times; loops are unrolled", kMaxLoopIterations));
+                fmt::format("the loop runs more than {} times; loops are unrolled",
+                            kMaxLoopIterations));
           return;
         }
         items.push_back(Type::Int(v));
@@ -914,17 +961,30 @@ class Checker {
       }
     }
     if (!ok) {
-      Error(Code::E0306, iter.span, "a loop must run over `range(...)` with constant bounds, or over a vector");
+      Error(Code::E0306, iter.span,
+            "a loop must run over `range(...)` with constant bounds, or over a vector");
       return;
     }
-    // unrolled: the body is checked once per iteration (repeated diagnostics are dropped)
+    // unrolled: the body is checked once per iteration (repeated diagnostics
+    // are dropped; warnings about values only if every iteration raised them)
     State before = st;
     unrolling_.push_back(s.keyword);
+    unrolled_warnings_.emplace_back();
+    int iterations = 0;
     for (const Type& item : items) {
       Assign(*s.targets[0], item, nullptr, st);
       CheckBlock(s.body, st);
+      ++iterations;
+      UnrolledWarnings& loop = unrolled_warnings_.back();
+      for (const WarningKey& key : loop.this_iteration) ++loop.iterations[key];
+      loop.this_iteration.clear();
       if (st.returned || over_budget_) break;
     }
+    for (const auto& [key, n] : unrolled_warnings_.back().iterations) {
+      if (n < iterations)
+        sink_.Remove(std::get<0>(key), Span{std::get<1>(key), std::get<2>(key)}, std::get<3>(key));
+    }
+    unrolled_warnings_.pop_back();
     unrolling_.pop_back();
     if (items.empty()) st = before;
   }
@@ -970,18 +1030,21 @@ class Checker {
       out.elem_bool = a.elem_bool && b.elem_bool;
     } else if (a.kind == b.kind && a.kind != TypeKind::kVec && a.kind != TypeKind::kTuple) {
       return a;
-    } else if (a.kind == TypeKind::kTuple && b.kind == TypeKind::kTuple && a.elems.size() == b.elems.size()) {
+    } else if (a.kind == TypeKind::kTuple && b.kind == TypeKind::kTuple &&
+               a.elems.size() == b.elems.size()) {
       out = a;
-      for (size_t i = 0; i < a.elems.size(); ++i) out.elems[i] = JoinTypes(a.elems[i], b.elems[i], at, name);
+      for (size_t i = 0; i < a.elems.size(); ++i)
+        out.elems[i] = JoinTypes(a.elems[i], b.elems[i], at, name);
       return out;
     } else {
       Error(Code::E0201, at,
             name.empty() ? fmt::format("the branches give a {} and a {}", TypeName(a), TypeName(b))
-                         : fmt::format("`{}` is a {} on one path and a {} on another", name, TypeName(a),
-                                       TypeName(b)));
+                         : fmt::format("`{}` is a {} on one path and a {} on another", name,
+                                       TypeName(a), TypeName(b)));
       return Type::Error();
     }
-    out.constant = (a.constant && b.constant && *a.constant == *b.constant) ? a.constant : std::nullopt;
+    out.constant =
+        (a.constant && b.constant && *a.constant == *b.constant) ? a.constant : std::nullopt;
     out.range = Union(a.range, b.range);
     out.from_observable = a.from_observable || b.from_observable;
     return out;
@@ -989,8 +1052,10 @@ class Checker {
 
   void RequireScalarCondition(const Type& t, const Expr& e, const char* what) {
     if (t.is_error() || t.is_scalar()) return;
-    Diagnostic& d = Error(Code::E0209, e.span, fmt::format("{} must be one truth value, not a {}", what, TypeName(t)));
-    if (t.kind == TypeKind::kVec) d.helps.push_back("reduce it first, e.g. `np.all(...)` or `np.any(...)`");
+    Diagnostic& d = Error(Code::E0209, e.span,
+                          fmt::format("{} must be one truth value, not a {}", what, TypeName(t)));
+    if (t.kind == TypeKind::kVec)
+      d.helps.push_back("reduce it first, e.g. `np.all(...)` or `np.any(...)`");
   }
 
   void ValidateReturn(const Type& t, const Stmt& s) {
@@ -1010,9 +1075,13 @@ class Checker {
       Error(Code::E0205, span, "`return` without a value: the reward must be a number");
       return;
     }
-    Diagnostic& d = Error(Code::E0205, span, fmt::format("the reward must be a scalar, but this is a {}", TypeName(t)));
-    if (t.kind == TypeKind::kVec) d.helps.push_back("reduce it, e.g. with `np.sum(...)` or `np.linalg.norm(...)`");
-    if (t.kind == TypeKind::kTuple) d.notes.push_back("a pair must be `total, {\"name\": term, ...}`");
+    Diagnostic& d =
+        Error(Code::E0205, span,
+              fmt::format("the reward must be a scalar, but this is a {}", TypeName(t)));
+    if (t.kind == TypeKind::kVec)
+      d.helps.push_back("reduce it, e.g. with `np.sum(...)` or `np.linalg.norm(...)`");
+    if (t.kind == TypeKind::kTuple)
+      d.notes.push_back("a pair must be `total, {\"name\": term, ...}`");
   }
 
   // --- components ---
@@ -1021,7 +1090,8 @@ class Checker {
     const Stmt* ret = ctx.last_return;
     if (ret == nullptr || !ret->value) return;
     const Expr* value = ret->value.get();
-    if (value->kind == ExprKind::kTuple && value->args.size() == 2 && value->args[1]->kind == ExprKind::kDict) {
+    if (value->kind == ExprKind::kTuple && value->args.size() == 2 &&
+        value->args[1]->kind == ExprKind::kDict) {
       result_.returns_components_dict = true;
       const Expr& dict = *value->args[1];
       for (size_t i = 0; i + 1 < dict.args.size(); i += 2) {
@@ -1041,15 +1111,18 @@ class Checker {
       if (it == ctx.defs_at_last_return.end() || it->second.size() != 1) return nullptr;
       return defs_[it->second[0]].value;
     };
-    for (const Term& t : DecomposeSum(*value, definition, src_)) terms.push_back({t.name, t.expr->span, t.negated});
+    for (const Term& t : DecomposeSum(*value, definition, src_))
+      terms.push_back({t.name, t.expr->span, t.negated});
     if (!result_.returns_components_dict) result_.components = terms;
     if (task_.rules.positive_components) {
       for (const Component& c : terms) {
         if (!c.negated) continue;
         Warn(Code::W0301, c.span,
-             fmt::format("`{}` is subtracted from the reward, but {} allows only positive components", c.name,
-                         task_.id))
-            .helps.push_back("turn the penalty into a bonus, e.g. `w / (1 + x)` instead of `- w * x`");
+             fmt::format(
+                 "`{}` is subtracted from the reward, but {} allows only positive components",
+                 c.name, task_.id))
+            .helps.push_back(
+                "turn the penalty into a bonus, e.g. `w / (1 + x)` instead of `- w * x`");
       }
     }
   }
@@ -1078,41 +1151,33 @@ class Checker {
 
   Type CheckExprInner(Expr& e, State& st, bool as_callee) {
     switch (e.kind) {
-      case ExprKind::kNumber:
-        return e.is_int ? Type::Int(e.number) : Type::Constant(e.number);
+      case ExprKind::kNumber: return e.is_int ? Type::Int(e.number) : Type::Constant(e.number);
       case ExprKind::kBool: {
         Type t = Type::Bool();
         t.constant = e.number;
         t.range = Range{e.number, e.number};
         return t;
       }
-      case ExprKind::kNone:
-        return Type::Make(TypeKind::kNone, 0);
-      case ExprKind::kString:
-        return Type::Make(TypeKind::kString, 0);
-      case ExprKind::kEllipsis:
-        return Type::Make(TypeKind::kEllipsis, 0);
-      case ExprKind::kName:
-        return ReadName(e, st, as_callee);
-      case ExprKind::kAttribute:
-        return CheckAttribute(e, st);
-      case ExprKind::kCall:
-        return CheckCall(e, st);
-      case ExprKind::kSubscript:
-        return CheckSubscript(e, st);
+      case ExprKind::kNone: return Type::Make(TypeKind::kNone, 0);
+      case ExprKind::kString: return Type::Make(TypeKind::kString, 0);
+      case ExprKind::kEllipsis: return Type::Make(TypeKind::kEllipsis, 0);
+      case ExprKind::kName: return ReadName(e, st, as_callee);
+      case ExprKind::kAttribute: return CheckAttribute(e, st);
+      case ExprKind::kCall: return CheckCall(e, st);
+      case ExprKind::kSubscript: return CheckSubscript(e, st);
       case ExprKind::kSlice:
         Error(Code::E0207, e.span, "a slice can only appear inside `[...]`");
         return Type::Error();
-      case ExprKind::kUnary:
-        return CheckUnary(e, st);
+      case ExprKind::kUnary: return CheckUnary(e, st);
       case ExprKind::kBinary: {
         const Type a = CheckExpr(*e.args[0], st);
         const Type b = CheckExpr(*e.args[1], st);
         if (e.op == Op::kMul && (a.is_error() || b.is_error())) {
           // `0.0 * term` is worth a word even when `term` itself is in error
-          const Expr* zero = e.args[0]->kind == ExprKind::kNumber && e.args[0]->number == 0 ? e.args[0].get()
-                             : e.args[1]->kind == ExprKind::kNumber && e.args[1]->number == 0 ? e.args[1].get()
-                                                                                              : nullptr;
+          const Expr* zero =
+              e.args[0]->kind == ExprKind::kNumber && e.args[0]->number == 0   ? e.args[0].get()
+              : e.args[1]->kind == ExprKind::kNumber && e.args[1]->number == 0 ? e.args[1].get()
+                                                                               : nullptr;
           if (zero != nullptr) {
             const Expr& other = zero == e.args[0].get() ? *e.args[1] : *e.args[0];
             Warn(Code::W0203, e.span, fmt::format("`{}` is multiplied by zero", TextOf(other)))
@@ -1121,8 +1186,7 @@ class Checker {
         }
         return BinaryType(e.op, a, b, *e.args[0], *e.args[1], e.span, &e);
       }
-      case ExprKind::kCompare:
-        return CheckCompare(e, st);
+      case ExprKind::kCompare: return CheckCompare(e, st);
       case ExprKind::kAnd:
       case ExprKind::kOr: {
         Type out;
@@ -1134,7 +1198,8 @@ class Checker {
             error = true;
             continue;
           }
-          RequireScalarCondition(t, *a, e.kind == ExprKind::kAnd ? "an operand of `and`" : "an operand of `or`");
+          RequireScalarCondition(
+              t, *a, e.kind == ExprKind::kAnd ? "an operand of `and`" : "an operand of `or`");
           if (!t.is_scalar()) error = true;
           all_bool = all_bool && t.kind == TypeKind::kBool;
         }
@@ -1160,11 +1225,15 @@ class Checker {
         const Type b = CheckExpr(*e.args[2], st);
         if (c.is_error() || a.is_error() || b.is_error()) return Type::Error();
         if (!a.is_numeric() || !b.is_numeric()) {
-          return a.kind == b.kind ? a : (Error(Code::E0207, e.span, "the two branches have different kinds"), Type::Error());
+          return a.kind == b.kind
+                     ? a
+                     : (Error(Code::E0207, e.span, "the two branches have different kinds"),
+                        Type::Error());
         }
         Type out = Broadcast(a, b, e.span, "the branches of `... if ... else ...`");
         if (out.is_error()) return out;
-        out.kind = (a.kind == TypeKind::kBool && b.kind == TypeKind::kBool) ? TypeKind::kBool : out.kind;
+        out.kind =
+            (a.kind == TypeKind::kBool && b.kind == TypeKind::kBool) ? TypeKind::kBool : out.kind;
         if (out.kind == TypeKind::kInt) out.kind = TypeKind::kFloat;
         out.range = Union(a.range, b.range);
         out.constant = std::nullopt;
@@ -1187,7 +1256,8 @@ class Checker {
           }
           if (!v.is_error() && !v.is_scalar()) {
             Error(Code::E0205, e.args[i + 1]->span,
-                  fmt::format("component `{}` must be a scalar, but it is a {}", e.args[i]->text, TypeName(v)));
+                  fmt::format("component `{}` must be a scalar, but it is a {}", e.args[i]->text,
+                              TypeName(v)));
           }
         }
         return Type::Make(TypeKind::kDict, 0);
@@ -1197,14 +1267,14 @@ class Checker {
         return Type::Error();
       case ExprKind::kComprehension: {
         Diagnostic& d = Error(Code::E0303, e.span, "comprehensions are not part of the language");
-        d.helps.push_back("use vector operations such as `np.sum(np.abs(x))`, or a `for i in range(N)` loop");
+        d.helps.push_back(
+            "use vector operations such as `np.sum(np.abs(x))`, or a `for i in range(N)` loop");
         return Type::Error();
       }
       case ExprKind::kUnsupported:
         Error(Code::E0305, e.span, fmt::format("{} is not part of the language", Quote(e.text)));
         return Type::Error();
-      case ExprKind::kError:
-        return Type::Error();
+      case ExprKind::kError: return Type::Error();
     }
     return Type::Error();
   }
@@ -1213,9 +1283,11 @@ class Checker {
   Type CheckAttribute(Expr& e, State& st) {
     Expr& base = *e.args[0];
     if (base.kind == ExprKind::kName && base.text == "self" && !st.vars.count("self")) {
-      Diagnostic& d = Error(Code::E0103, e.span, fmt::format("`self.{}` is not available in a reward function", e.text));
+      Diagnostic& d = Error(Code::E0103, e.span,
+                            fmt::format("`self.{}` is not available in a reward function", e.text));
       if (const tasks::Observable* o = task_.FindObservable(e.text)) {
-        d.helps.push_back(fmt::format("`{}` is an observable: add it to the parameters and write `{}`", o->name, o->name));
+        d.helps.push_back(fmt::format(
+            "`{}` is an observable: add it to the parameters and write `{}`", o->name, o->name));
         NoteObservableRead(o->name);
         return ObservableType(*o);  // go on with the observable's type: one mistake, one message
       }
@@ -1229,7 +1301,8 @@ class Checker {
       Library m;
       const std::string root = b.name.substr(0, b.name.find('.'));
       ModuleFromName(root, &m);
-      const std::string prefix = b.name.size() > root.size() ? b.name.substr(root.size() + 1) + "." : "";
+      const std::string prefix =
+          b.name.size() > root.size() ? b.name.substr(root.size() + 1) + "." : "";
       const std::string full = prefix + e.text;
       if (IsSubmodule(m, full)) {
         Type t = Type::Make(TypeKind::kModule, 0);
@@ -1248,6 +1321,7 @@ class Checker {
       }
       Diagnostic& d = Error(Code::E0102, outer->span,
                             fmt::format("`{}` is not a function of `{}`", TextOf(*outer), root));
+      if (sink_.Dropped(d)) return Type::Error();  // reported before (an unrolled loop's body)
       std::vector<std::string> names;
       for (const std::string& n : BuiltinNames(m)) {
         if (prefix.empty() || n.rfind(prefix, 0) == 0) names.push_back(n);
@@ -1264,7 +1338,9 @@ class Checker {
       if (!close.empty()) {
         std::string s;
         for (size_t i = 0; i < close.size() && i < 3; ++i) {
-          s += (i == 0 ? "" : i + 1 == std::min<size_t>(close.size(), 3) ? " or " : ", ") +
+          s += (i == 0                                       ? ""
+                : i + 1 == std::min<size_t>(close.size(), 3) ? " or "
+                                                             : ", ") +
                Quote(alias + "." + close[i]);
         }
         d.helps.push_back("did you mean " + s + "?");
@@ -1280,8 +1356,9 @@ class Checker {
         return t;
       }
       if (e.text == "T" || e.text == "real") return b;
-      Diagnostic& d = Error(Code::E0102, e.span,
-                            fmt::format("a {} has no method or attribute `{}`", TypeName(b), e.text));
+      Diagnostic& d =
+          Error(Code::E0102, e.span,
+                fmt::format("a {} has no method or attribute `{}`", TypeName(b), e.text));
       AddSuggestions(d, e.text, BuiltinNames(Library::kMethod), "");
       return Type::Error();
     }
@@ -1312,7 +1389,8 @@ class Checker {
       return CallUser(*f.function, e, args);
     }
     if (f.kind != TypeKind::kBuiltin) {
-      Error(Code::E0207, callee.span, fmt::format("`{}` is a {}, not a function", TextOf(callee), TypeName(f)));
+      Error(Code::E0207, callee.span,
+            fmt::format("`{}` is a {}, not a function", TextOf(callee), TypeName(f)));
       return Type::Error();
     }
     if (error) return Type::Error();
@@ -1326,7 +1404,8 @@ class Checker {
     if (t.is_error()) return t;
     if (e.op == Op::kInvert) {
       if (t.kind == TypeKind::kBool || (t.kind == TypeKind::kVec && t.elem_bool)) return t;
-      Error(Code::E0207, e.span, fmt::format("`~` applies to truth values, not to a {}", TypeName(t)));
+      Error(Code::E0207, e.span,
+            fmt::format("`~` applies to truth values, not to a {}", TypeName(t)));
       return Type::Error();
     }
     if (!t.is_numeric()) {
@@ -1350,10 +1429,14 @@ class Checker {
   // Broadcast shape of two numeric operands; reports vecN vs vecM.
   Type Broadcast(const Type& a, const Type& b, Span span, const std::string& what) {
     if (a.kind == TypeKind::kVec && b.kind == TypeKind::kVec && a.dim != b.dim) {
-      Error(Code::E0201, span, fmt::format("{}: a {} and a {} have different lengths", what, TypeName(a), TypeName(b)));
+      Error(
+          Code::E0201, span,
+          fmt::format("{}: a {} and a {} have different lengths", what, TypeName(a), TypeName(b)));
       return Type::Error();
     }
-    Type out = a.kind == TypeKind::kVec ? Type::Vec(a.dim) : b.kind == TypeKind::kVec ? Type::Vec(b.dim) : Type::Float();
+    Type out = a.kind == TypeKind::kVec   ? Type::Vec(a.dim)
+               : b.kind == TypeKind::kVec ? Type::Vec(b.dim)
+                                          : Type::Float();
     if (a.kind == TypeKind::kInt && b.kind == TypeKind::kInt) out = Type::Make(TypeKind::kInt, 0);
     out.from_observable = a.from_observable || b.from_observable;
     return out;
@@ -1368,8 +1451,9 @@ class Checker {
       return Type::Error();
     }
     if (!a.is_numeric() || !b.is_numeric()) {
-      Diagnostic& d = Error(Code::E0207, span,
-                            fmt::format("`{}` cannot combine a {} and a {}", sym, TypeName(a), TypeName(b)));
+      Diagnostic& d =
+          Error(Code::E0207, span,
+                fmt::format("`{}` cannot combine a {} and a {}", sym, TypeName(a), TypeName(b)));
       if (a.kind == TypeKind::kTuple || b.kind == TypeKind::kTuple) {
         d.helps.push_back("write a vector as `np.array([...])`");
       }
@@ -1379,14 +1463,17 @@ class Checker {
       const bool abool = a.kind == TypeKind::kBool || (a.kind == TypeKind::kVec && a.elem_bool);
       const bool bbool = b.kind == TypeKind::kBool || (b.kind == TypeKind::kVec && b.elem_bool);
       if (!abool || !bbool) {
-        Error(Code::E0207, span, fmt::format("`{}` applies to truth values (comparisons), not to a {} and a {}", sym,
-                                             TypeName(a), TypeName(b)));
+        Error(Code::E0207, span,
+              fmt::format("`{}` applies to truth values (comparisons), not to a {} and a {}", sym,
+                          TypeName(a), TypeName(b)));
         return Type::Error();
       }
       Type out = Broadcast(a, b, span, fmt::format("`{}`", sym));
       if (out.is_error()) return out;
-      if (out.kind == TypeKind::kVec) out.elem_bool = true;
-      else out.kind = TypeKind::kBool;
+      if (out.kind == TypeKind::kVec)
+        out.elem_bool = true;
+      else
+        out.kind = TypeKind::kBool;
       out.range = Range{0, 1};
       return out;
     }
@@ -1396,8 +1483,9 @@ class Checker {
         out.from_observable = a.from_observable || b.from_observable;
         return out;
       }
-      Error(Code::E0201, span, fmt::format("`@` needs two vectors of equal length, not a {} and a {}", TypeName(a),
-                                           TypeName(b)));
+      Error(Code::E0201, span,
+            fmt::format("`@` needs two vectors of equal length, not a {} and a {}", TypeName(a),
+                        TypeName(b)));
       return Type::Error();
     }
     Type out = Broadcast(a, b, span, fmt::format("`{}`", sym));
@@ -1405,11 +1493,12 @@ class Checker {
     // constant folding and value ranges
     if (a.constant && b.constant && a.is_scalar() && b.is_scalar()) {
       const double v = FoldBinary(op, *a.constant, *b.constant);
-      const bool int_result = a.kind != TypeKind::kFloat && b.kind != TypeKind::kFloat && op != Op::kDiv &&
-                              !(op == Op::kPow && *b.constant < 0) && a.kind == TypeKind::kInt && b.kind == TypeKind::kInt;
+      const bool int_result = a.kind != TypeKind::kFloat && b.kind != TypeKind::kFloat &&
+                              op != Op::kDiv && !(op == Op::kPow && *b.constant < 0) &&
+                              a.kind == TypeKind::kInt && b.kind == TypeKind::kInt;
       out = int_result ? Type::Int(v) : Type::Constant(v);
-      if (!std::isfinite(v) && op != Op::kPow && (op == Op::kDiv || op == Op::kFloorDiv || op == Op::kMod) &&
-          *b.constant == 0) {
+      if (!std::isfinite(v) && op != Op::kPow &&
+          (op == Op::kDiv || op == Op::kFloorDiv || op == Op::kMod) && *b.constant == 0) {
         Warn(Code::W0205, rhs.span, "division by zero");
       }
       return out;
@@ -1421,7 +1510,8 @@ class Checker {
       case Op::kMul: out.range = MulR(a.range, b.range); break;
       case Op::kDiv: out.range = DivR(a.range, b.range); break;
       case Op::kPow:
-        if (b.constant && std::floor(*b.constant) == *b.constant && std::fmod(*b.constant, 2) == 0 && *b.constant > 0) {
+        if (b.constant && std::floor(*b.constant) == *b.constant &&
+            std::fmod(*b.constant, 2) == 0 && *b.constant > 0) {
           out.range = Range{0, kInf};
           if (a.range.lo > 0 || a.range.hi < 0) out.range.lo = 0;  // still >= 0
         } else if (a.range.lo >= 0) {
@@ -1431,9 +1521,12 @@ class Checker {
       default: break;
     }
     // lint
-    if (whole != nullptr && (op == Op::kSub || op == Op::kDiv) && SameExpr(&lhs, &rhs) && a.from_observable) {
-      Warn(Code::W0201, span, fmt::format("`{}` is always {}", TextOf(*whole), op == Op::kSub ? "zero" : "one"))
-          .notes.push_back("both operands are the same expression; one of them is probably the wrong variable");
+    if (whole != nullptr && (op == Op::kSub || op == Op::kDiv) && SameExpr(&lhs, &rhs) &&
+        a.from_observable) {
+      Warn(Code::W0201, span,
+           fmt::format("`{}` is always {}", TextOf(*whole), op == Op::kSub ? "zero" : "one"))
+          .notes.push_back(
+              "both operands are the same expression; one of them is probably the wrong variable");
       out.constant = op == Op::kSub ? 0 : 1;
       out.range = Range{*out.constant, *out.constant};
     }
@@ -1441,14 +1534,16 @@ class Checker {
       const bool zero_a = a.constant && *a.constant == 0 && b.from_observable;
       const bool zero_b = b.constant && *b.constant == 0 && a.from_observable;
       if (zero_a || zero_b) {
-        Warn(Code::W0203, span, fmt::format("`{}` is multiplied by zero", TextOf(zero_a ? rhs : lhs)))
+        Warn(Code::W0203, span,
+             fmt::format("`{}` is multiplied by zero", TextOf(zero_a ? rhs : lhs)))
             .notes.push_back("the term contributes nothing to the reward");
         out.constant = 0;
         out.range = Range{0, 0};
       }
     }
     if ((op == Op::kDiv || op == Op::kFloorDiv || op == Op::kMod) && MayBeZeroNonneg(b)) {
-      Warn(Code::W0205, rhs.span, fmt::format("`{}` can be zero, and the division then gives inf or NaN", TextOf(rhs)))
+      Warn(Code::W0205, rhs.span,
+           fmt::format("`{}` can be zero, and the division then gives inf or NaN", TextOf(rhs)))
           .helps.push_back(fmt::format("add a small epsilon: `({} + 1e-6)`", TextOf(rhs)));
     }
     return out;
@@ -1482,7 +1577,8 @@ class Checker {
       if (pair.is_error()) return pair;
       if (pair.kind == TypeKind::kVec) {
         if (e.ops.size() > 1) {
-          Error(Code::E0209, e.span, "a chained comparison needs scalars; compare vectors one pair at a time");
+          Error(Code::E0209, e.span,
+                "a chained comparison needs scalars; compare vectors one pair at a time");
           return Type::Error();
         }
         out = Type::Vec(pair.dim);
@@ -1493,20 +1589,53 @@ class Checker {
       const Range ra = a.range;
       const Range rb = b.range;
       switch (op) {
-        case Op::kLt: if (ra.hi < rb.lo) known = true; else if (ra.lo >= rb.hi) known = false; break;
-        case Op::kLe: if (ra.hi <= rb.lo) known = true; else if (ra.lo > rb.hi) known = false; break;
-        case Op::kGt: if (ra.lo > rb.hi) known = true; else if (ra.hi <= rb.lo) known = false; break;
-        case Op::kGe: if (ra.lo >= rb.hi) known = true; else if (ra.hi < rb.lo) known = false; break;
-        case Op::kEq: if (ra.IsPoint() && rb.IsPoint()) known = ra.lo == rb.lo; else if (ra.hi < rb.lo || rb.hi < ra.lo) known = false; break;
-        case Op::kNe: if (ra.IsPoint() && rb.IsPoint()) known = ra.lo != rb.lo; else if (ra.hi < rb.lo || rb.hi < ra.lo) known = true; break;
+        case Op::kLt:
+          if (ra.hi < rb.lo)
+            known = true;
+          else if (ra.lo >= rb.hi)
+            known = false;
+          break;
+        case Op::kLe:
+          if (ra.hi <= rb.lo)
+            known = true;
+          else if (ra.lo > rb.hi)
+            known = false;
+          break;
+        case Op::kGt:
+          if (ra.lo > rb.hi)
+            known = true;
+          else if (ra.hi <= rb.lo)
+            known = false;
+          break;
+        case Op::kGe:
+          if (ra.lo >= rb.hi)
+            known = true;
+          else if (ra.hi < rb.lo)
+            known = false;
+          break;
+        case Op::kEq:
+          if (ra.IsPoint() && rb.IsPoint())
+            known = ra.lo == rb.lo;
+          else if (ra.hi < rb.lo || rb.hi < ra.lo)
+            known = false;
+          break;
+        case Op::kNe:
+          if (ra.IsPoint() && rb.IsPoint())
+            known = ra.lo != rb.lo;
+          else if (ra.hi < rb.lo || rb.hi < ra.lo)
+            known = true;
+          break;
         default: break;
       }
       if (known && (a.from_observable || b.from_observable || (a.constant && b.constant))) {
         const Span s = Join(e.args[i]->span, e.args[i + 1]->span);
-        Warn(Code::W0204, s, fmt::format("`{}` is always {}", src_.Text(s), *known ? "true" : "false"));
+        Warn(Code::W0204, s,
+             fmt::format("`{}` is always {}", src_.Text(s), *known ? "true" : "false"));
       }
-      if (!known) all_known = std::nullopt;
-      else if (all_known && !*known) all_known = false;
+      if (!known)
+        all_known = std::nullopt;
+      else if (all_known && !*known)
+        all_known = false;
     }
     out.range = Range{0, 1};
     if (all_known && out.kind == TypeKind::kBool) {
@@ -1525,8 +1654,8 @@ class Checker {
     // the batched forms: a leading `:` or `...` selects every env
     bool batched = false;
     while (idx.size() > 1 && (idx[0]->kind == ExprKind::kEllipsis ||
-                              (idx[0]->kind == ExprKind::kSlice && !idx[0]->args[0] && !idx[0]->args[1] &&
-                               !idx[0]->args[2]))) {
+                              (idx[0]->kind == ExprKind::kSlice && !idx[0]->args[0] &&
+                               !idx[0]->args[1] && !idx[0]->args[2]))) {
       idx.erase(idx.begin());
       batched = true;
     }
@@ -1553,17 +1682,20 @@ class Checker {
       long k = ExactLong(*t.constant).value_or(n);  // too large: out of range
       if (k < 0) k += n;
       if (k < 0 || k >= n) {
-        Error(Code::E0202, index.span, fmt::format("index {} is out of range for a tuple of {}", *t.constant, n));
+        Error(Code::E0202, index.span,
+              fmt::format("index {} is out of range for a tuple of {}", *t.constant, n));
         return Type::Error();
       }
       return base.elems[k];
     }
     if (base.kind != TypeKind::kVec) {
-      if (base.is_scalar() && (index.kind == ExprKind::kEllipsis ||
-                               (index.kind == ExprKind::kSlice && !index.args[0] && !index.args[1]))) {
+      if (base.is_scalar() &&
+          (index.kind == ExprKind::kEllipsis ||
+           (index.kind == ExprKind::kSlice && !index.args[0] && !index.args[1]))) {
         return base;  // x[:] / x[...] of a per-env scalar is the scalar
       }
-      Diagnostic& d = Error(Code::E0207, e.span, fmt::format("a {} cannot be indexed", TypeName(base)));
+      Diagnostic& d =
+          Error(Code::E0207, e.span, fmt::format("a {} cannot be indexed", TypeName(base)));
       if (base.is_scalar() && e.args[0]->kind == ExprKind::kName) {
         d.notes.push_back(fmt::format("`{}` is one number per environment", e.args[0]->text));
       }
@@ -1609,7 +1741,8 @@ class Checker {
       long count = 0;
       for (long k = lo; step > 0 ? k < hi : k > hi; k += step) ++count;
       if (count == 0) {
-        Error(Code::E0202, index.span, fmt::format("the slice selects no component of a {}", TypeName(base)));
+        Error(Code::E0202, index.span,
+              fmt::format("the slice selects no component of a {}", TypeName(base)));
         return Type::Error();
       }
       Type out = Type::Vec(static_cast<int>(count));
@@ -1622,12 +1755,14 @@ class Checker {
     if (t.is_error()) return t;
     if (t.kind != TypeKind::kInt || !t.constant) {
       Diagnostic& d = Error(Code::E0208, index.span, "an index must be an integer constant");
-      if (t.kind == TypeKind::kFloat && t.constant) d.notes.push_back("this is a float; write an integer");
+      if (t.kind == TypeKind::kFloat && t.constant)
+        d.notes.push_back("this is a float; write an integer");
       return Type::Error();
     }
     const long k = ExactLong(*t.constant).value_or(n);  // too large: out of range
     if (k < -n || k >= n) {
-      const std::string what = e.args[0]->kind == ExprKind::kName ? Quote(e.args[0]->text) : std::string("the vector");
+      const std::string what =
+          e.args[0]->kind == ExprKind::kName ? Quote(e.args[0]->text) : std::string("the vector");
       Diagnostic& d = Error(
           Code::E0202, index.span,
           fmt::format("index {} is out of range: {} is a {}", *t.constant, what, TypeName(base)));
@@ -1652,7 +1787,8 @@ class Checker {
       const std::string& kw = call.keywords[k];
       const Type& kt = call.kwargs[k]->type;
       if (std::find(b.keywords.begin(), b.keywords.end(), kw) == b.keywords.end()) {
-        Diagnostic& d = Error(Code::E0204, call.keyword_spans[k], fmt::format("`{}` has no keyword `{}`", name, kw));
+        Diagnostic& d = Error(Code::E0204, call.keyword_spans[k],
+                              fmt::format("`{}` has no keyword `{}`", name, kw));
         if (!b.keywords.empty()) {
           std::string list;
           for (const std::string& a : b.keywords) list += (list.empty() ? "" : ", ") + Quote(a);
@@ -1667,13 +1803,15 @@ class Checker {
         axis_span = Join(call.keyword_spans[k], call.kwargs[k]->span);
         if (kt.kind == TypeKind::kNone) continue;
         if (kt.kind != TypeKind::kInt || !kt.constant) {
-          Error(Code::E0208, call.kwargs[k]->span, fmt::format("`{}` must be an integer constant", kw));
+          Error(Code::E0208, call.kwargs[k]->span,
+                fmt::format("`{}` must be an integer constant", kw));
           return Type::Error();
         }
         axis = *kt.constant;
       } else if (kw == "ord" || kw == "p") {
         if (!kt.constant) {
-          Error(Code::E0204, call.kwargs[k]->span, fmt::format("`{}` must be a constant (1, 2 or inf)", kw));
+          Error(Code::E0204, call.kwargs[k]->span,
+                fmt::format("`{}` must be a constant (1, 2 or inf)", kw));
           return Type::Error();
         }
         order = *kt.constant;
@@ -1693,25 +1831,29 @@ class Checker {
     // positional arity (methods: the receiver comes first)
     const int given = static_cast<int>(args.size());
     if (given < b.min_args || given > b.max_args) {
-      const std::string want = b.min_args == b.max_args ? std::to_string(b.min_args)
-                                                        : fmt::format("{} to {}", b.min_args, b.max_args);
-      Diagnostic& d = Error(Code::E0203, call.span, fmt::format("`{}` takes {} positional argument{} but {} {} given",
-                                                                 name, want, b.max_args == 1 ? "" : "s", given,
-                                                                 given == 1 ? "was" : "were"));
+      const std::string want = b.min_args == b.max_args
+                                   ? std::to_string(b.min_args)
+                                   : fmt::format("{} to {}", b.min_args, b.max_args);
+      Diagnostic& d =
+          Error(Code::E0203, call.span,
+                fmt::format("`{}` takes {} positional argument{} but {} {} given", name, want,
+                            b.max_args == 1 ? "" : "s", given, given == 1 ? "was" : "were"));
       d.notes.push_back(fmt::format("signature: {}", b.signature));
       return Type::Error();
     }
     if (receiver) args.insert(args.begin(), *receiver);
     for (size_t i = 0; i < args.size(); ++i) {
-      const bool numeric_ok = args[i].is_numeric() ||
-                              (b.rule == ShapeRule::kArray && args[i].kind == TypeKind::kTuple) ||
-                              (b.rule == ShapeRule::kFill && args[i].kind == TypeKind::kTuple) ||
-                              (b.rule == ShapeRule::kPySum && args[i].kind == TypeKind::kTuple) ||
-                              (b.rule == ShapeRule::kLen && args[i].kind == TypeKind::kTuple) ||
-                              (b.op == BuiltinOp::kFloat && args[i].kind == TypeKind::kString) ||
-                              (b.rule == ShapeRule::kReduce && i == 1 && args[i].kind == TypeKind::kNone);
+      const bool numeric_ok =
+          args[i].is_numeric() ||
+          (b.rule == ShapeRule::kArray && args[i].kind == TypeKind::kTuple) ||
+          (b.rule == ShapeRule::kFill && args[i].kind == TypeKind::kTuple) ||
+          (b.rule == ShapeRule::kPySum && args[i].kind == TypeKind::kTuple) ||
+          (b.rule == ShapeRule::kLen && args[i].kind == TypeKind::kTuple) ||
+          (b.op == BuiltinOp::kFloat && args[i].kind == TypeKind::kString) ||
+          (b.rule == ShapeRule::kReduce && i == 1 && args[i].kind == TypeKind::kNone);
       if (!numeric_ok) {
-        Error(Code::E0207, ArgSpan(call, receiver, i), fmt::format("`{}` cannot take a {}", name, TypeName(args[i])));
+        Error(Code::E0207, ArgSpan(call, receiver, i),
+              fmt::format("`{}` cannot take a {}", name, TypeName(args[i])));
         return Type::Error();
       }
     }
@@ -1728,15 +1870,19 @@ class Checker {
           if (s == "inf" || s == "+inf" || s == "infinity") return Type::Constant(kInf);
           if (s == "-inf" || s == "-infinity") return Type::Constant(-kInf);
           if (s == "nan") return Type::Constant(std::nan(""));
-          Error(Code::E0207, call.span, "`float` of a string is only supported for \"inf\" and \"nan\"");
+          Error(Code::E0207, call.span,
+                "`float` of a string is only supported for \"inf\" and \"nan\"");
           return Type::Error();
         }
         Type out = x.kind == TypeKind::kVec ? Type::Vec(x.dim) : Type::Float();
-        const bool to_bool = b.op == BuiltinOp::kIsNan || b.op == BuiltinOp::kIsInf || b.op == BuiltinOp::kIsFinite ||
-                             b.op == BuiltinOp::kLogicalNot || b.op == BuiltinOp::kBool;
+        const bool to_bool = b.op == BuiltinOp::kIsNan || b.op == BuiltinOp::kIsInf ||
+                             b.op == BuiltinOp::kIsFinite || b.op == BuiltinOp::kLogicalNot ||
+                             b.op == BuiltinOp::kBool;
         if (to_bool) {
-          if (out.kind == TypeKind::kVec) out.elem_bool = true;
-          else out.kind = TypeKind::kBool;
+          if (out.kind == TypeKind::kVec)
+            out.elem_bool = true;
+          else
+            out.kind = TypeKind::kBool;
           out.range = Range{0, 1};
         }
         out.from_observable = x.from_observable;
@@ -1756,13 +1902,17 @@ class Checker {
         const bool logical = b.op == BuiltinOp::kLogicalAnd || b.op == BuiltinOp::kLogicalOr ||
                              b.op == BuiltinOp::kLogicalXor;
         if (logical) {
-          if (out.kind == TypeKind::kVec) out.elem_bool = true;
-          else out.kind = TypeKind::kBool;
+          if (out.kind == TypeKind::kVec)
+            out.elem_bool = true;
+          else
+            out.kind = TypeKind::kBool;
           out.range = Range{0, 1};
         } else if (b.op == BuiltinOp::kMinimum) {
-          out.range = Range{std::min(args[0].range.lo, args[1].range.lo), std::min(args[0].range.hi, args[1].range.hi)};
+          out.range = Range{std::min(args[0].range.lo, args[1].range.lo),
+                            std::min(args[0].range.hi, args[1].range.hi)};
         } else if (b.op == BuiltinOp::kMaximum) {
-          out.range = Range{std::max(args[0].range.lo, args[1].range.lo), std::max(args[0].range.hi, args[1].range.hi)};
+          out.range = Range{std::max(args[0].range.lo, args[1].range.lo),
+                            std::max(args[0].range.hi, args[1].range.hi)};
         } else if (b.op == BuiltinOp::kHypot) {
           out.range = Range{0, kInf};
         } else if (b.op == BuiltinOp::kFullLike) {
@@ -1796,8 +1946,9 @@ class Checker {
           out.range = Union(args[1].range, args[2].range);
           out.from_observable = from_obs();
           if (c.constant) {
-            Warn(Code::W0204, call.args[1]->span, fmt::format("the condition of `{}` is always {}", name,
-                                                             *c.constant != 0 ? "true" : "false"));
+            Warn(Code::W0204, call.args[1]->span,
+                 fmt::format("the condition of `{}` is always {}", name,
+                             *c.constant != 0 ? "true" : "false"));
           }
           return out;
         }
@@ -1827,7 +1978,8 @@ class Checker {
         out.range = Sanitize(out.range);
         out.from_observable = args[0].from_observable;
         if (have_lo && have_hi && lo.constant && hi.constant && *lo.constant > *hi.constant) {
-          Warn(Code::W0201, call.span, fmt::format("`{}` has its lower bound above its upper bound", name));
+          Warn(Code::W0201, call.span,
+               fmt::format("`{}` has its lower bound above its upper bound", name));
         }
         return out;
       }
@@ -1839,12 +1991,14 @@ class Checker {
           if (b.op == BuiltinOp::kNorm) {
             if (second.kind != TypeKind::kNone) {
               if (!second.constant) {
-                Error(Code::E0204, ArgSpan(call, receiver, 1), "the norm order must be a constant (1, 2 or inf)");
+                Error(Code::E0204, ArgSpan(call, receiver, 1),
+                      "the norm order must be a constant (1, 2 or inf)");
                 return Type::Error();
               }
               order = *second.constant;
             }
-          } else if (b.library == Library::kTorch && (b.op == BuiltinOp::kMax || b.op == BuiltinOp::kMin) &&
+          } else if (b.library == Library::kTorch &&
+                     (b.op == BuiltinOp::kMax || b.op == BuiltinOp::kMin) &&
                      !(second.kind == TypeKind::kInt && second.constant)) {
             // torch.max(a, b): elementwise
             Type out = Broadcast(x, second, call.span, Quote(name));
@@ -1852,7 +2006,8 @@ class Checker {
             return out;
           } else if (second.kind != TypeKind::kNone) {
             if (second.kind != TypeKind::kInt || !second.constant) {
-              Error(Code::E0208, ArgSpan(call, receiver, 1), "the axis must be an integer constant");
+              Error(Code::E0208, ArgSpan(call, receiver, 1),
+                    "the axis must be an integer constant");
               return Type::Error();
             }
             axis = *second.constant;
@@ -1861,7 +2016,8 @@ class Checker {
           }
         }
         if (order && !(*order == 1 || *order == 2 || std::isinf(*order))) {
-          Error(Code::E0204, call.span, fmt::format("norm order {} is not supported; use 1, 2 or inf", *order));
+          Error(Code::E0204, call.span,
+                fmt::format("norm order {} is not supported; use 1, 2 or inf", *order));
           return Type::Error();
         }
         if (has_axis && axis) {
@@ -1873,15 +2029,18 @@ class Checker {
             Diagnostic& d = Error(Code::E0204, axis_span,
                                   fmt::format("`{}` over axis {} is not supported", name, a));
             if (a == 0 && batched_lib) {
-              d.notes.push_back("in batched (torch-style) code, axis 0 is the batch of environments");
+              d.notes.push_back(
+                  "in batched (torch-style) code, axis 0 is the batch of environments");
             }
             d.helps.push_back("reduce over the vector's components with `dim=-1` (`axis=-1`)");
             return Type::Error();
           }
         }
-        Type out = (b.op == BuiltinOp::kAll || b.op == BuiltinOp::kAny) ? Type::Bool() : Type::Float();
+        Type out =
+            (b.op == BuiltinOp::kAll || b.op == BuiltinOp::kAny) ? Type::Bool() : Type::Float();
         out.from_observable = x.from_observable;
-        if (b.library == Library::kTorch && (b.op == BuiltinOp::kMax || b.op == BuiltinOp::kMin) && has_axis) {
+        if (b.library == Library::kTorch && (b.op == BuiltinOp::kMax || b.op == BuiltinOp::kMin) &&
+            has_axis) {
           // torch.max(x, dim=...) gives (values, indices)
           Type pair = Type::Make(TypeKind::kTuple, 0);
           pair.elems = {out, Type::Float()};
@@ -1889,10 +2048,12 @@ class Checker {
         }
         if (b.op == BuiltinOp::kNorm) {
           if (x.unit_norm && !order.has_value()) {
-            Warn(Code::W0202, call.span, fmt::format("`{}` is always 1: {} is a unit quaternion", TextOf(call),
-                                                     call.args.size() > 1 ? TextOf(*ArgExpr(call, receiver, 0))
-                                                                          : std::string("its argument")))
-                .helps.push_back("compare it with a reference orientation instead, e.g. `1 - abs(q[0])`");
+            Warn(Code::W0202, call.span,
+                 fmt::format("`{}` is always 1: {} is a unit quaternion", TextOf(call),
+                             call.args.size() > 1 ? TextOf(*ArgExpr(call, receiver, 0))
+                                                  : std::string("its argument")))
+                .helps.push_back(
+                    "compare it with a reference orientation instead, e.g. `1 - abs(q[0])`");
             return Type::Constant(1);
           }
           out.range = Range{0, kInf};
@@ -1906,9 +2067,14 @@ class Checker {
         }
         const int n = x.dim;
         switch (b.op) {
-          case BuiltinOp::kSum: out.range = MulR(x.range, Range{static_cast<double>(n), static_cast<double>(n)}); break;
-          case BuiltinOp::kMean: case BuiltinOp::kMin: case BuiltinOp::kMax: out.range = x.range; break;
-          case BuiltinOp::kAll: case BuiltinOp::kAny: out.range = Range{0, 1}; break;
+          case BuiltinOp::kSum:
+            out.range = MulR(x.range, Range{static_cast<double>(n), static_cast<double>(n)});
+            break;
+          case BuiltinOp::kMean:
+          case BuiltinOp::kMin:
+          case BuiltinOp::kMax: out.range = x.range; break;
+          case BuiltinOp::kAll:
+          case BuiltinOp::kAny: out.range = Range{0, 1}; break;
           default: break;
         }
         out.range = Sanitize(out.range);
@@ -1922,8 +2088,8 @@ class Checker {
             (b.rule == ShapeRule::kCross && x.dim != 3)) {
           Error(Code::E0201, call.span,
                 fmt::format("`{}` needs two {}, not a {} and a {}", name,
-                            b.rule == ShapeRule::kCross ? "3-vectors" : "vectors of equal length", TypeName(x),
-                            TypeName(y)));
+                            b.rule == ShapeRule::kCross ? "3-vectors" : "vectors of equal length",
+                            TypeName(x), TypeName(y)));
           return Type::Error();
         }
         Type out = b.rule == ShapeRule::kDot ? Type::Float() : Type::Vec(3);
@@ -1941,7 +2107,8 @@ class Checker {
           return out;
         }
         if (x.elems.empty() || static_cast<int>(x.elems.size()) > kMaxVectorLength) {
-          Error(Code::E0207, call.span, fmt::format("`{}` needs 1 to {} numbers", name, kMaxVectorLength));
+          Error(Code::E0207, call.span,
+                fmt::format("`{}` needs 1 to {} numbers", name, kMaxVectorLength));
           return Type::Error();
         }
         Type out = Type::Vec(static_cast<int>(x.elems.size()));
@@ -1949,7 +2116,8 @@ class Checker {
         for (const Type& el : x.elems) {
           if (el.is_error()) return el;
           if (!el.is_scalar()) {
-            Error(Code::E0207, call.span, fmt::format("`{}` takes a flat list of numbers, not a {}", name, TypeName(el)));
+            Error(Code::E0207, call.span,
+                  fmt::format("`{}` takes a flat list of numbers, not a {}", name, TypeName(el)));
             return Type::Error();
           }
           out.range = first ? el.range : Union(out.range, el.range);
@@ -1963,15 +2131,17 @@ class Checker {
         double n = 0;
         if (x.kind == TypeKind::kInt && x.constant) {
           n = *x.constant;
-        } else if (x.kind == TypeKind::kTuple && x.elems.size() == 1 && x.elems[0].kind == TypeKind::kInt &&
-                   x.elems[0].constant) {
+        } else if (x.kind == TypeKind::kTuple && x.elems.size() == 1 &&
+                   x.elems[0].kind == TypeKind::kInt && x.elems[0].constant) {
           n = *x.elems[0].constant;
         } else {
-          Error(Code::E0208, ArgSpan(call, receiver, 0), fmt::format("the length for `{}` must be an integer constant", name));
+          Error(Code::E0208, ArgSpan(call, receiver, 0),
+                fmt::format("the length for `{}` must be an integer constant", name));
           return Type::Error();
         }
         if (!(n >= 1 && n <= kMaxVectorLength)) {  // NaN too
-          Error(Code::E0207, ArgSpan(call, receiver, 0), fmt::format("the length must be 1 to {}", kMaxVectorLength));
+          Error(Code::E0207, ArgSpan(call, receiver, 0),
+                fmt::format("the length must be 1 to {}", kMaxVectorLength));
           return Type::Error();
         }
         Type out = Type::Vec(static_cast<int>(n));
@@ -1989,7 +2159,8 @@ class Checker {
       case ShapeRule::kVariadicMinMax: {
         if (args.size() == 1) {
           if (args[0].kind != TypeKind::kVec) {
-            Error(Code::E0207, call.span, fmt::format("`{}` of a single {} needs a vector", name, TypeName(args[0])));
+            Error(Code::E0207, call.span,
+                  fmt::format("`{}` of a single {} needs a vector", name, TypeName(args[0])));
             return Type::Error();
           }
           Type out = Type::Float();
@@ -2003,10 +2174,12 @@ class Checker {
         bool all_const = true;
         for (size_t i = 0; i < args.size(); ++i) {
           if (args[i].kind == TypeKind::kVec) {
-            Diagnostic& d = Error(Code::E0207, ArgSpan(call, receiver, i),
-                                  fmt::format("Python's `{}` of several values needs scalars, not a {}", name,
-                                              TypeName(args[i])));
-            d.helps.push_back(fmt::format("use `np.{}imum(...)` for an elementwise result", name == "min" ? "min" : "max"));
+            Diagnostic& d =
+                Error(Code::E0207, ArgSpan(call, receiver, i),
+                      fmt::format("Python's `{}` of several values needs scalars, not a {}", name,
+                                  TypeName(args[i])));
+            d.helps.push_back(fmt::format("use `np.{}imum(...)` for an elementwise result",
+                                          name == "min" ? "min" : "max"));
             return Type::Error();
           }
           const Range r = args[i].range;
@@ -2045,7 +2218,8 @@ class Checker {
         }
         Type out = Type::Float();
         out.from_observable = x.from_observable;
-        if (x.kind == TypeKind::kVec) out.range = Sanitize(MulR(x.range, Range{1.0 * x.dim, 1.0 * x.dim}));
+        if (x.kind == TypeKind::kVec)
+          out.range = Sanitize(MulR(x.range, Range{1.0 * x.dim, 1.0 * x.dim}));
         return out;
       }
       case ShapeRule::kLen: {
@@ -2066,12 +2240,14 @@ class Checker {
     switch (op) {
       case BuiltinOp::kAbs: return AbsR(r);
       case BuiltinOp::kSquare: return MulR(AbsR(r), AbsR(r));
-      case BuiltinOp::kSqrt: return r.lo >= 0 ? Monotone(r, [](double x) { return std::sqrt(x); }) : Range{0, kInf};
+      case BuiltinOp::kSqrt:
+        return r.lo >= 0 ? Monotone(r, [](double x) { return std::sqrt(x); }) : Range{0, kInf};
       case BuiltinOp::kExp: return Monotone(r, [](double x) { return std::exp(x); });
       case BuiltinOp::kTanh: return Monotone(r, [](double x) { return std::tanh(x); });
       case BuiltinOp::kSigmoid: return Monotone(r, [](double x) { return 1 / (1 + std::exp(-x)); });
       case BuiltinOp::kArctan: return Monotone(r, [](double x) { return std::atan(x); });
-      case BuiltinOp::kSin: case BuiltinOp::kCos: return Range{-1, 1};
+      case BuiltinOp::kSin:
+      case BuiltinOp::kCos: return Range{-1, 1};
       case BuiltinOp::kSign: return Range{-1, 1};
       case BuiltinOp::kRelu: return Range{std::max(0.0, r.lo), std::max(0.0, r.hi)};
       case BuiltinOp::kNegative: return NegR(r);
@@ -2111,7 +2287,7 @@ class Checker {
   std::set<std::string> free_observables_;
   std::set<std::string> unknown_names_;
   bool listed_observables_ = false;
-  int quiet_warnings_ = 0;  // > 0 inside constructs already rejected
+  int quiet_warnings_ = 0;                   // > 0 inside constructs already rejected
   bool free_names_are_observables_ = false;  // task-file expressions
   std::vector<std::string> read_obs_;
   std::set<const Function*> called_;
@@ -2121,11 +2297,13 @@ class Checker {
   int64_t checked_expressions_ = 0;  // see OverBudget
   bool over_budget_ = false;
   std::vector<Span> unrolling_;  // the `for` keywords of the loops being unrolled, outermost first
+  std::vector<UnrolledWarnings> unrolled_warnings_;  // the same loops' value warnings
 };
 
 }  // namespace
 
-Type CheckExpression(Expr& expr, const SourceFile& source, const tasks::TaskSpec& task, DiagnosticSink& sink) {
+Type CheckExpression(Expr& expr, const SourceFile& source, const tasks::TaskSpec& task,
+                     DiagnosticSink& sink) {
   static Module empty;
   static const CheckOptions options;
   Checker checker(empty, source, task, sink, options);

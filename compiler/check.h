@@ -23,24 +23,26 @@ inline constexpr int kMaxLoopIterations = 64;
 inline constexpr int kMaxCallDepth = 16;
 // Loops are unrolled and helpers checked once per call, so nesting
 // multiplies the work; this bounds the expressions checked in one file
-// after unrolling (nested loops of 64, 64 and 64 iterations exceed it).
-inline constexpr int kMaxCheckedExpressions = 250000;
+// after unrolling. The largest reward of the paper's corpus and of the
+// golden files checks under 200; two nested loops of 64 with a short body
+// (about 25,000) fit, three do not. Checking takes about 1 us an expression.
+inline constexpr int kMaxCheckedExpressions = 50000;
 // Longest vector the language builds (np.zeros(n), np.array([...])).
 inline constexpr int kMaxVectorLength = 256;
 
 // One additive term of the reward, as found in the returned expression.
 struct Component {
-  std::string name;     // the variable name, the dict key, or the term's text
-  Span span;            // where the term is
-  bool negated = false; // subtracted from the total (or scaled by a negative constant)
+  std::string name;      // the variable name, the dict key, or the term's text
+  Span span;             // where the term is
+  bool negated = false;  // subtracted from the total (or scaled by a negative constant)
 };
 
 struct CheckResult {
-  const Function* entry = nullptr;        // the reward function
-  std::vector<std::string> observables;   // observables it reads, in task order
-  std::vector<Component> components;      // named dict entries, or the terms of the sum
-  bool returns_components_dict = false;   // `return total, {...}`
-  bool torch_style = false;               // uses torch calls or batched `x[:, k]` subscripts
+  const Function* entry = nullptr;       // the reward function
+  std::vector<std::string> observables;  // observables it reads, in task order
+  std::vector<Component> components;     // named dict entries, or the terms of the sum
+  bool returns_components_dict = false;  // `return total, {...}`
+  bool torch_style = false;              // uses torch calls or batched `x[:, k]` subscripts
 };
 
 struct CheckOptions {
@@ -52,6 +54,7 @@ CheckResult Check(Module& module, const SourceFile& source, const tasks::TaskSpe
 
 // Checks one expression of a task file (a metric, an STL predicate's side):
 // observables are free names there, the builtins are those of rewards.
-Type CheckExpression(Expr& expr, const SourceFile& source, const tasks::TaskSpec& task, DiagnosticSink& sink);
+Type CheckExpression(Expr& expr, const SourceFile& source, const tasks::TaskSpec& task,
+                     DiagnosticSink& sink);
 
 }  // namespace rewardc::compiler

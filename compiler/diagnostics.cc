@@ -38,6 +38,15 @@ Diagnostic& DiagnosticSink::Emit(Code code, Span span, std::string message) {
   return diags_.back();
 }
 
+void DiagnosticSink::Remove(Code code, Span span, const std::string& message) {
+  diags_.erase(std::remove_if(diags_.begin(), diags_.end(),
+                              [&](const Diagnostic& d) {
+                                return d.code == code && d.span.begin == span.begin &&
+                                       d.span.end == span.end && d.message == message;
+                              }),
+               diags_.end());
+}
+
 int DiagnosticSink::error_count() const {
   return static_cast<int>(std::count_if(diags_.begin(), diags_.end(), [](const Diagnostic& d) {
     return d.severity == Severity::kError;
@@ -75,7 +84,8 @@ int EditDistance(std::string_view a, std::string_view b) {
   return prev[b.size()];
 }
 
-std::vector<std::string> Suggest(std::string_view name, const std::vector<std::string>& candidates) {
+std::vector<std::string> Suggest(std::string_view name,
+                                 const std::vector<std::string>& candidates) {
   // accept distance up to a third of the longer name (at least 1, at most 4)
   std::vector<std::pair<int, std::string>> scored;
   for (const std::string& c : candidates) {

@@ -24,7 +24,7 @@ enum class Code {
 
 struct CodeInfo {
   Code code;
-  const char* id;       // "E0101"
+  const char* id;  // "E0101"
   Severity severity;
   const char* summary;  // one line
   const char* explanation;
@@ -43,9 +43,9 @@ struct Label {
 
 struct Diagnostic {
   Code code;
-  Severity severity;       // from the registry, unless a pass lowers it
-  std::string message;     // lowercase, no trailing period, code in backticks
-  Span span;               // the primary location
+  Severity severity;    // from the registry, unless a pass lowers it
+  std::string message;  // lowercase, no trailing period, code in backticks
+  Span span;            // the primary location
   std::vector<Label> labels;
   std::vector<std::string> notes;  // "note: ..." lines
   std::vector<std::string> helps;  // "help: ..." lines
@@ -56,6 +56,11 @@ struct Diagnostic {
 class DiagnosticSink {
  public:
   Diagnostic& Emit(Code code, Span span, std::string message);
+  // Whether `d`, returned by Emit, is a repeat that was dropped: callers can
+  // skip working out its notes.
+  bool Dropped(const Diagnostic& d) const { return &d == &scratch_; }
+  // Removes the diagnostic with this code, span and message, if there is one.
+  void Remove(Code code, Span span, const std::string& message);
   const std::vector<Diagnostic>& diagnostics() const { return diags_; }
   std::vector<Diagnostic>& diagnostics() { return diags_; }
   int error_count() const;

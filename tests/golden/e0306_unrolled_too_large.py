@@ -3,7 +3,7 @@ import numpy as np
 
 def reward_function(copter_pos):
     total = 0.0
-    # three nested loops of 64: 262,144 copies of the body
+    # three nested loops of 64: 262,144 copies of the body, over the budget of 50,000 expressions
     # expect: error E0306 8:5
     for i in range(64):
         for j in range(64):
