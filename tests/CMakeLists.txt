@@ -1,4 +1,11 @@
 # One test binary per source folder; tests/<folder>/ mirrors <folder>/.
+# A test fails after 300 s; under the sanitizers (scripts/sanitize-tests),
+# where the slowest take 5-20x as long, after 900 s.
+if(REWARDC_SANITIZE)
+  set(REWARDC_TEST_TIMEOUT 900)
+else()
+  set(REWARDC_TEST_TIMEOUT 300)
+endif()
 # rewardc_add_test(NAME SOURCES ... LIBS ...)
 function(rewardc_add_test name)
   cmake_parse_arguments(T "" "" "SOURCES;LIBS" ${ARGN})
@@ -8,7 +15,7 @@ function(rewardc_add_test name)
   target_compile_definitions(${name} PRIVATE
     REWARDC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     REWARDC_BINARY_DIR="${PROJECT_BINARY_DIR}")
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT ${REWARDC_TEST_TIMEOUT})
 endfunction()
 
 foreach(dir runtime tasks grammar compiler sim rl eval cli llm tuner design fuzz)
