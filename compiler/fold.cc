@@ -3,6 +3,8 @@
 #include <cmath>
 #include <limits>
 
+#include "runtime/scalar_ops.h"
+
 namespace rewardc::compiler {
 namespace {
 
@@ -42,7 +44,7 @@ double FoldBinary(Op op, double a, double b) {
                  : a / b;
     case Op::kFloorDiv: return PyFloorDiv(a, b);
     case Op::kMod: return PyMod(a, b);
-    case Op::kPow: return b == 2.0 ? a * a : std::pow(a, b);  // as runtime ops::Pow
+    case Op::kPow: return runtime::ops::Pow(a, b);
     default: return kNan;
   }
 }
@@ -92,7 +94,7 @@ double FoldBinaryBuiltin(BuiltinOp op, double a, double b) {
     case BuiltinOp::kArctan2: return std::atan2(a, b);
     case BuiltinOp::kMinimum: return std::isnan(a) || std::isnan(b) ? kNan : std::fmin(a, b);
     case BuiltinOp::kMaximum: return std::isnan(a) || std::isnan(b) ? kNan : std::fmax(a, b);
-    case BuiltinOp::kPow: return b == 2.0 ? a * a : std::pow(a, b);  // as runtime ops::Pow
+    case BuiltinOp::kPow: return runtime::ops::Pow(a, b);
     case BuiltinOp::kHypot: return std::hypot(a, b);
     case BuiltinOp::kLogicalAnd: return (a != 0) && (b != 0);
     case BuiltinOp::kLogicalOr: return (a != 0) || (b != 0);

@@ -67,6 +67,16 @@ fs::path CacheDir() {
   return fs::temp_directory_path() / fmt::format("rewardc-native-ctest-{}", ::getpid());
 }
 
+// Builds one program's kernel in a cache directory removed right after.
+runtime::NativeResult AttachInFreshCache(runtime::Program& program) {
+  runtime::NativeOptions options;
+  options.cache_dir = CacheDir();
+  const runtime::NativeResult built = runtime::AttachNative(program, options);
+  std::error_code ec;
+  fs::remove_all(options.cache_dir, ec);
+  return built;
+}
+
 // Builds the group natively and compares each item on kEnvs envs.
 void BuildAndCompare(std::vector<Item>& items, const std::string& group) {
   ASSERT_FALSE(items.empty());
@@ -162,11 +172,7 @@ TEST(Native, TunedParametersReachTheKernel) {
   auto c = CompileFor(id, testing::ReadFile(testing::Task(id).manual_reward), id);
   ASSERT_NE(c->program, nullptr);
   runtime::Program native = *c->program;
-  runtime::NativeOptions options;
-  options.cache_dir = CacheDir();
-  const runtime::NativeResult built = runtime::AttachNative(native, options);
-  std::error_code ec;
-  fs::remove_all(options.cache_dir, ec);
+  const runtime::NativeResult built = AttachInFreshCache(native);
   ASSERT_TRUE(built.ok) << built.error;
   runtime::ObsBatch obs(&c->layout, 64);
   Fill(testing::Task(id), obs, 3);
@@ -203,11 +209,7 @@ TEST(Native, SquaresAreCorrectlyRoundedOnEveryPath) {
     auto c = CompileFor("square", text, id);
     ASSERT_NE(c->program, nullptr) << text << testing::Rendered(c->front_end);
     runtime::Program native = *c->program;
-    runtime::NativeOptions options;
-    options.cache_dir = CacheDir();
-    const runtime::NativeResult built = runtime::AttachNative(native, options);
-    std::error_code ec;
-    fs::remove_all(options.cache_dir, ec);
+    const runtime::NativeResult built = AttachInFreshCache(native);
     ASSERT_TRUE(built.ok) << built.error;
     runtime::ObsBatch obs(&c->layout, 3);
     for (int e = 0; e < 3; ++e) obs.SetEnv(0, e, std::vector<double>{-99999997.0, 2.0, 0.0});
