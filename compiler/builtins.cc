@@ -1,7 +1,10 @@
 #include "compiler/builtins.h"
 
+#include <array>
 #include <deque>
 #include <string>
+#include <string_view>
+#include <unordered_map>
 
 namespace rewardc::compiler {
 namespace {
@@ -224,10 +227,19 @@ const std::vector<Builtin>& AllBuiltins() {
 }
 
 const Builtin* FindBuiltin(Library module, std::string_view name) {
-  for (const Builtin& b : AllBuiltins()) {
-    if (b.library == module && name == b.name) return &b;
-  }
-  return nullptr;
+  // The checker looks up every name it reads: an index instead of a scan of
+  // the table. The first entry of a (module, name) pair wins, as in a scan.
+  using Index = std::unordered_map<std::string_view, const Builtin*>;
+  constexpr size_t kModules = static_cast<size_t>(Library::kMethod) + 1;
+  static const std::array<Index, kModules> index = [] {
+    std::array<Index, kModules> by_module;
+    for (const Builtin& b : AllBuiltins())
+      by_module[static_cast<size_t>(b.library)].emplace(b.name, &b);
+    return by_module;
+  }();
+  const Index& names = index[static_cast<size_t>(module)];
+  const auto it = names.find(name);
+  return it == names.end() ? nullptr : it->second;
 }
 
 std::vector<std::string> BuiltinNames(Library module) {

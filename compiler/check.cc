@@ -840,7 +840,7 @@ class Checker {
         CheckBlock(s.body, then_state);
         State else_state = st;
         CheckBlock(s.orelse, else_state);
-        st = Merge(then_state, else_state, s.keyword);
+        st = Merge(std::move(then_state), std::move(else_state), s.keyword);
         return;
       }
       case StmtKind::kFor: CheckFor(s, st); return;
@@ -853,7 +853,7 @@ class Checker {
         State inside = st;
         if (s.value) CheckExpr(*s.value, inside);
         CheckBlock(s.body, inside);
-        st = Merge(st, inside, s.keyword);
+        st = Merge(std::move(st), std::move(inside), s.keyword);
         --quiet_warnings_;
         return;
       }
@@ -998,22 +998,22 @@ class Checker {
       auto it = b.vars.find(name);
       if (it == b.vars.end()) {
         va.definitely = false;
-        out.vars[name] = va;
+        out.vars.emplace(name, std::move(va));
         continue;
       }
       Var v;
       v.type = JoinTypes(va.type, it->second.type, at, name);
       v.definitely = va.definitely && it->second.definitely;
-      v.defs = va.defs;
+      v.defs = std::move(va.defs);
       for (int d : it->second.defs) {
         if (std::find(v.defs.begin(), v.defs.end(), d) == v.defs.end()) v.defs.push_back(d);
       }
-      out.vars[name] = v;
+      out.vars.emplace(name, std::move(v));
     }
     for (auto& [name, vb] : b.vars) {
       if (!a.vars.count(name)) {
         vb.definitely = false;
-        out.vars[name] = vb;
+        out.vars.emplace(name, std::move(vb));
       }
     }
     return out;
