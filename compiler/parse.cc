@@ -1,8 +1,12 @@
 #include "compiler/parse.h"
 
+#include <atomic>
+#include <cstdint>
 #include <cstdlib>
 #include <functional>
+#include <mutex>
 #include <set>
+#include <shared_mutex>
 #include <string>
 #include <unordered_map>
 #include <utility>
@@ -970,6 +974,56 @@ Tree* ParseRule(Pipeline& p, const SourceFile& source, DiagnosticSink& sink,
   return tree;
 }
 
+// --- ANTLR's prediction caches (see kMaxPredictionStates) ------------------
+
+// Every parse holds it shared; emptying the tables holds it alone.
+std::shared_mutex& CacheLock() {
+  static std::shared_mutex lock;
+  return lock;
+}
+std::atomic<size_t> g_state_limit{kMaxPredictionStates};
+std::atomic<uint64_t> g_check_every{kPredictionCheckInterval};
+std::atomic<uint64_t> g_parses{0};
+std::atomic<int> g_cache_resets{0};
+
+size_t CountStates(const std::vector<antlr4::dfa::DFA>& dfas) {
+  size_t n = 0;
+  for (const antlr4::dfa::DFA& dfa : dfas) n += dfa.states.size();
+  return n;
+}
+
+// The tables are static members of the generated classes, shared by every
+// instance: a throwaway pipeline reaches them.
+struct CacheAccess {
+  CacheAccess() : input(""), lexer(&input), tokens(&lexer), parser(&tokens) {}
+  antlr4::atn::ParserATNSimulator* Parser() {
+    return parser.getInterpreter<antlr4::atn::ParserATNSimulator>();
+  }
+  antlr4::atn::LexerATNSimulator* Lexer() {
+    return lexer.getInterpreter<antlr4::atn::LexerATNSimulator>();
+  }
+  antlr4::ANTLRInputStream input;
+  RewardLexer lexer;
+  antlr4::CommonTokenStream tokens;
+  RewardParser parser;
+};
+
+// After a parse, its pipeline gone and its shared hold released. Every
+// kPredictionCheckInterval parses, alone (a parse on another thread may be
+// adding states), counts the parser's states and empties the tables when
+// they passed the bound.
+void BoundPredictionCaches() {
+  if (++g_parses % g_check_every.load() != 0) return;
+  std::unique_lock<std::shared_mutex> alone(CacheLock());
+  CacheAccess access;
+  if (CountStates(access.Parser()->decisionToDFA) <= g_state_limit.load()) return;
+  access.Parser()->clearDFA();
+  access.Parser()->getSharedContextCache().clear();
+  access.Lexer()->clearDFA();
+  access.Lexer()->getSharedContextCache().clear();
+  ++g_cache_resets;
+}
+
 bool TooLarge(const SourceFile& source, DiagnosticSink& sink) {
   const size_t code = CodeBytes(source.code());
   if (code <= kMaxSourceBytes && source.text().size() <= kMaxInputBytes) return false;
@@ -989,30 +1043,55 @@ size_t CodeBytes(const std::string& code) {
 
 Module Parse(const SourceFile& source, DiagnosticSink& sink) {
   if (TooLarge(source, sink)) return Module{};
-  Pipeline p(source);
-  P::File_inputContext* tree = ParseRule(p, source, sink, &RewardParser::file_input);
-  Builder builder(source, sink);
-  return builder.BuildModule(tree);
+  Module module;
+  {
+    std::shared_lock<std::shared_mutex> shared(CacheLock());
+    Pipeline p(source);
+    P::File_inputContext* tree = ParseRule(p, source, sink, &RewardParser::file_input);
+    Builder builder(source, sink);
+    module = builder.BuildModule(tree);
+  }
+  BoundPredictionCaches();
+  return module;
 }
 
 ExprPtr ParseExpression(const SourceFile& source, ExprText what, DiagnosticSink& sink) {
   if (TooLarge(source, sink)) return nullptr;
-  Pipeline p(source);
-  Builder builder(source, sink);
-  const int before = sink.error_count();
-  antlr4::ParserRuleContext* tree = nullptr;
-  P::TestContext* test = nullptr;
-  if (what == ExprText::kMetric) {
-    P::Expr_fileContext* t = ParseRule(p, source, sink, &RewardParser::expr_file);
-    tree = t;
-    test = t ? t->test() : nullptr;
-  } else {
-    P::Stl_fileContext* t = ParseRule(p, source, sink, &RewardParser::stl_file);
-    tree = t;
-    test = t ? t->test() : nullptr;
+  ExprPtr expr;
+  {
+    std::shared_lock<std::shared_mutex> shared(CacheLock());
+    Pipeline p(source);
+    Builder builder(source, sink);
+    const int before = sink.error_count();
+    antlr4::ParserRuleContext* tree = nullptr;
+    P::TestContext* test = nullptr;
+    if (what == ExprText::kMetric) {
+      P::Expr_fileContext* t = ParseRule(p, source, sink, &RewardParser::expr_file);
+      tree = t;
+      test = t ? t->test() : nullptr;
+    } else {
+      P::Stl_fileContext* t = ParseRule(p, source, sink, &RewardParser::stl_file);
+      tree = t;
+      test = t ? t->test() : nullptr;
+    }
+    if (tree != nullptr && test != nullptr && sink.error_count() == before)
+      expr = builder.Test(test);
   }
-  if (tree == nullptr || test == nullptr || sink.error_count() > before) return nullptr;
-  return builder.Test(test);
+  BoundPredictionCaches();
+  return expr;
+}
+
+size_t PredictionStates() {
+  std::unique_lock<std::shared_mutex> alone(CacheLock());
+  CacheAccess access;
+  return CountStates(access.Parser()->decisionToDFA);
+}
+
+int PredictionCacheResets() { return g_cache_resets.load(); }
+
+void SetPredictionStateLimitForTesting(size_t limit) {
+  g_state_limit = limit == 0 ? kMaxPredictionStates : limit;
+  g_check_every = limit == 0 ? kPredictionCheckInterval : 1;
 }
 
 }  // namespace rewardc::compiler

@@ -5,6 +5,9 @@
 // text it cannot read becomes kError nodes, already diagnosed.
 #pragma once
 
+#include <cstddef>
+#include <cstdint>
+
 #include "compiler/ast.h"
 #include "compiler/diagnostics.h"
 #include "compiler/source.h"
@@ -31,5 +34,22 @@ enum class ExprText {
 };
 // Parses one expression (null, with diagnostics, when it cannot be read).
 ExprPtr ParseExpression(const SourceFile& source, ExprText what, DiagnosticSink& sink);
+
+// ANTLR keeps what its prediction learns (DFA states and the contexts they
+// share) in tables that live as long as the process and grow with each new
+// kind of text: a few hundred states for every reward and formula of the
+// tests and the paper, but without bound, about 6 KB a state, in a process
+// that reads arbitrary text (a fuzzer, a long-lived service). Every
+// kPredictionCheckInterval parses the parser's states are counted, and past
+// kMaxPredictionStates the tables are emptied, to be relearned. Parses may
+// run on several threads: counting and emptying wait for the running ones.
+inline constexpr size_t kMaxPredictionStates = 10000;
+inline constexpr uint64_t kPredictionCheckInterval = 64;
+// The parser's DFA states now (all decisions), and how often the tables
+// were emptied.
+size_t PredictionStates();
+int PredictionCacheResets();
+// For tests: another bound, checked after every parse (0 restores both).
+void SetPredictionStateLimitForTesting(size_t limit);
 
 }  // namespace rewardc::compiler
