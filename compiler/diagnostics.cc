@@ -91,6 +91,9 @@ std::vector<std::string> Suggest(std::string_view name,
   for (const std::string& c : candidates) {
     if (c == name) continue;
     const int limit = std::clamp(static_cast<int>(std::max(name.size(), c.size())) / 3, 1, 4);
+    // the distance is at least the difference in length: skip what cannot pass
+    const size_t gap = name.size() > c.size() ? name.size() - c.size() : c.size() - name.size();
+    if (gap > static_cast<size_t>(limit + 4)) continue;
     const int d = EditDistance(name, c);
     // a shared prefix or suffix of 4+ characters also counts as close
     bool related = false;

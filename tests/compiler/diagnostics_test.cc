@@ -86,6 +86,17 @@ TEST(SuggestTest, SuggestsCloseNames) {
   EXPECT_EQ(s.front(), "norm");
 }
 
+// A name that shares a prefix is close up to 4 edits past the limit (4 for
+// long names): 8 extra characters still suggest it, 9 do not.
+TEST(SuggestTest, RelatedNamesUpToTheirLimitWhateverTheirLength) {
+  EXPECT_EQ(Suggest("copter_pos12345678", {"copter_pos"}), std::vector<std::string>{"copter_pos"});
+  EXPECT_TRUE(Suggest("copter_pos123456789", {"copter_pos"}).empty());
+  EXPECT_EQ(Suggest("copter_pos", {"copter_pos12345678"}),
+            std::vector<std::string>{"copter_pos12345678"});
+  EXPECT_TRUE(Suggest(std::string(500, 'a'), {"actions", std::string(499, 'a')}) ==
+              std::vector<std::string>{std::string(499, 'a')});
+}
+
 TEST(SuggestTest, AtMostThreeAndNothingFarAway) {
   const std::vector<std::string> s = Suggest("abcd", {"abce", "abcf", "abcg", "abch", "abci"});
   EXPECT_LE(s.size(), 3u);
