@@ -126,6 +126,13 @@ int RunDesign(DesignArgs a) {
     return kExitUsage;
   }
   const tasks::TaskSpec& task = *r.spec;
+  // before any request: a broken success formula would otherwise show only
+  // when the first candidate's training is done
+  const std::string spec_errors = TaskSpecErrors(task);
+  if (!spec_errors.empty()) {
+    std::cerr << "rewardc: the task's success spec or metrics do not compile:\n" << spec_errors;
+    return kExitUsage;
+  }
   std::string error;
   std::unique_ptr<llm::ChatClient> client = MakeClient(config, &error);
   if (!client) {

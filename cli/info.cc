@@ -9,6 +9,7 @@
 
 #include "cli/commands.h"
 #include "cli/io.h"
+#include "cli/task_env.h"
 #include "compiler/builtins.h"
 #include "compiler/diagnostics.h"
 #include "tasks/task_spec.h"
@@ -28,14 +29,27 @@ int RunTasks(const std::string& id, const std::string& format) {
       continue;
     }
     const tasks::TaskSpec& spec = *r.spec;
+    const std::string spec_errors = TaskSpecErrors(spec);
+    if (!spec_errors.empty()) {
+      std::cerr << spec_errors;
+      status = kExitUsage;
+    }
     if (format == "json") {
       nlohmann::json obs = nlohmann::json::array();
       for (const tasks::Observable& o : spec.observables) {
-        obs.push_back({{"name", o.name}, {"type", tasks::ObsTypeName(o)}, {"dim", o.dim}, {"unit", o.unit},
-                       {"meaning", o.meaning}, {"invariant", o.invariant}});
+        obs.push_back({{"name", o.name},
+                       {"type", tasks::ObsTypeName(o)},
+                       {"dim", o.dim},
+                       {"unit", o.unit},
+                       {"meaning", o.meaning},
+                       {"invariant", o.invariant}});
       }
-      out.push_back({{"id", spec.id}, {"title", spec.title}, {"robot", spec.robot}, {"observables", obs},
-                     {"goals", spec.prompt.goals}, {"path", spec.path.string()}});
+      out.push_back({{"id", spec.id},
+                     {"title", spec.title},
+                     {"robot", spec.robot},
+                     {"observables", obs},
+                     {"goals", spec.prompt.goals},
+                     {"path", spec.path.string()}});
       continue;
     }
     if (id.empty()) {
@@ -44,14 +58,16 @@ int RunTasks(const std::string& id, const std::string& format) {
     }
     std::cout << spec.id << ": " << spec.title << "\n\nobservables:\n";
     for (const tasks::Observable& o : spec.observables) {
-      std::cout << fmt::format("  {:<16} {:<6} {:<7} {}{}\n", o.name, tasks::ObsTypeName(o), o.unit, o.meaning,
-                               o.invariant.empty() ? "" : " (" + o.invariant + ")");
+      std::cout << fmt::format("  {:<16} {:<6} {:<7} {}{}\n", o.name, tasks::ObsTypeName(o), o.unit,
+                               o.meaning, o.invariant.empty() ? "" : " (" + o.invariant + ")");
     }
     std::cout << "\ngoals:\n";
-    for (size_t i = 0; i < spec.prompt.goals.size(); ++i) std::cout << "  " << i + 1 << ". " << spec.prompt.goals[i] << "\n";
+    for (size_t i = 0; i < spec.prompt.goals.size(); ++i)
+      std::cout << "  " << i + 1 << ". " << spec.prompt.goals[i] << "\n";
     if (!spec.goals.empty()) {
       std::cout << "\nsuccess (STL):\n";
-      for (const tasks::Goal& g : spec.goals) std::cout << "  " << g.name << ": " << g.formula << "\n";
+      for (const tasks::Goal& g : spec.goals)
+        std::cout << "  " << g.name << ": " << g.formula << "\n";
     }
   }
   if (format == "json") std::cout << (id.empty() ? out : out[0]).dump(2) << "\n";
@@ -65,9 +81,13 @@ int RunBuiltins(const std::string& module, const std::string& format) {
     const std::string m = compiler::ModuleName(b.library);
     if (!module.empty() && module != m) continue;
     groups[m].push_back(&b);
-    out.push_back({{"module", m}, {"name", std::string(compiler::LibraryPrefix(b.library)) + b.name}, {"signature", b.signature},
-                   {"keywords", b.keywords}, {"doc", b.doc},
-                   {"min_args", b.min_args}, {"max_args", b.max_args}});
+    out.push_back({{"module", m},
+                   {"name", std::string(compiler::LibraryPrefix(b.library)) + b.name},
+                   {"signature", b.signature},
+                   {"keywords", b.keywords},
+                   {"doc", b.doc},
+                   {"min_args", b.min_args},
+                   {"max_args", b.max_args}});
   }
   if (format == "json") {
     std::cout << out.dump(2) << "\n";
@@ -75,7 +95,8 @@ int RunBuiltins(const std::string& module, const std::string& format) {
   }
   for (const auto& [m, list] : groups) {
     std::cout << m << ":\n";
-    for (const compiler::Builtin* b : list) std::cout << fmt::format("  {:<40} {}\n", b->signature, b->doc);
+    for (const compiler::Builtin* b : list)
+      std::cout << fmt::format("  {:<40} {}\n", b->signature, b->doc);
     std::cout << "\n";
   }
   return kExitOk;
@@ -90,12 +111,15 @@ int RunExplain(const std::string& code) {
   }
   std::optional<compiler::Code> c = compiler::CodeFromId(code);
   if (!c) {
-    std::cerr << "rewardc: unknown diagnostic code `" << code << "` (run `rewardc explain` for the list)\n";
+    std::cerr << "rewardc: unknown diagnostic code `" << code
+              << "` (run `rewardc explain` for the list)\n";
     return kExitUsage;
   }
   const compiler::CodeInfo& info = compiler::Info(*c);
-  std::cout << info.id << " (" << (info.severity == compiler::Severity::kError ? "error" : "warning")
-            << "): " << info.summary << "\n\n" << info.explanation << "\n";
+  std::cout << info.id << " ("
+            << (info.severity == compiler::Severity::kError ? "error" : "warning")
+            << "): " << info.summary << "\n\n"
+            << info.explanation << "\n";
   return kExitOk;
 }
 
@@ -104,7 +128,8 @@ int RunExplain(const std::string& code) {
 void AddTasks(CLI::App& app, Runner* run) {
   auto id = std::make_shared<std::string>();
   auto format = std::make_shared<std::string>("text");
-  CLI::App* cmd = app.add_subcommand("tasks", "list the tasks, or show one task's observables and goals");
+  CLI::App* cmd =
+      app.add_subcommand("tasks", "list the tasks, or show one task's observables and goals");
   cmd->add_option("task", *id, "a task id or path (omit to list all)");
   cmd->add_option("--format,-f", *format, "output format")->check(CLI::IsMember({"text", "json"}));
   cmd->callback([=] { *run = [=] { return RunTasks(*id, *format); }; });
@@ -113,7 +138,8 @@ void AddTasks(CLI::App& app, Runner* run) {
 void AddBuiltins(CLI::App& app, Runner* run) {
   auto module = std::make_shared<std::string>();
   auto format = std::make_shared<std::string>("text");
-  CLI::App* cmd = app.add_subcommand("builtins", "list every function and constant a reward may use");
+  CLI::App* cmd =
+      app.add_subcommand("builtins", "list every function and constant a reward may use");
   cmd->add_option("--module,-m", *module, "only this module")
       ->check(CLI::IsMember({"numpy", "torch", "math", "builtins", "method"}));
   cmd->add_option("--format,-f", *format, "output format")->check(CLI::IsMember({"text", "json"}));
@@ -122,7 +148,8 @@ void AddBuiltins(CLI::App& app, Runner* run) {
 
 void AddExplain(CLI::App& app, Runner* run) {
   auto code = std::make_shared<std::string>();
-  CLI::App* cmd = app.add_subcommand("explain", "explain a diagnostic code (omit the code to list all)");
+  CLI::App* cmd =
+      app.add_subcommand("explain", "explain a diagnostic code (omit the code to list all)");
   cmd->add_option("code", *code, "a code such as E0101");
   cmd->callback([=] { *run = [=] { return RunExplain(*code); }; });
 }

@@ -371,4 +371,38 @@ TEST(CliDesign, ReplayWithTuningRecordsBothRewards) {
   EXPECT_TRUE(tuned_round) << d.out;
 }
 
+// A task file whose success formula names an unknown observable: `design`
+// stops before its first request (nothing is written), `tasks` reports it.
+TEST(CliDesign, BrokenSuccessFormulaStopsBeforeAnyRequest) {
+  const std::string tasks_dir = ProcessDir() + "/broken_tasks";
+  std::filesystem::create_directories(tasks_dir + "/quadcopter");
+  const std::string shipped = std::string(REWARDC_SOURCE_DIR) + "/tasks/quadcopter/";
+  std::filesystem::copy_file(shipped + "hovering_manual.py",
+                             tasks_dir + "/quadcopter/hovering_manual.py",
+                             std::filesystem::copy_options::overwrite_existing);
+  std::ifstream in(shipped + "hovering.toml");
+  std::string toml((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const size_t at = toml.find("norm(copter_pos - target_pos)");
+  ASSERT_NE(at, std::string::npos);
+  toml.replace(at, 29, "norm(copter_pos - target_posn)");
+  std::ofstream(tasks_dir + "/quadcopter/hovering.toml") << toml;
+  const std::string env = "REWARDC_TASKS_DIR=" + tasks_dir;
+
+  const std::string out = ProcessDir() + "/design_broken_task";
+  std::filesystem::remove_all(out);
+  const Result d =
+      Rewardc("design --llm replay:" + std::string(REWARDC_SOURCE_DIR) +
+                  "/examples/sessions/hovering --task quadcopter/hovering --out " + out,
+              "", env);
+  EXPECT_EQ(d.status, 2) << d.out;
+  EXPECT_NE(d.out.find("success spec"), std::string::npos) << d.out;
+  EXPECT_NE(d.out.find("target_posn"), std::string::npos) << d.out;
+  EXPECT_FALSE(std::filesystem::exists(out + "/session.json")) << d.out;
+
+  const Result t = Rewardc("tasks quadcopter/hovering", "", env);
+  EXPECT_EQ(t.status, 2) << t.out;
+  EXPECT_NE(t.out.find("target_posn"), std::string::npos) << t.out;
+  EXPECT_EQ(Rewardc("tasks quadcopter/hovering").status, 0);
+}
+
 }  // namespace
