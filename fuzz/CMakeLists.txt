@@ -51,3 +51,5 @@ rewardc_add_fuzzer(compile_fuzzer SOURCES compile_fuzzer.cc ${REWARDC_REFERENCE}
 # Structure-aware: bytes -> seed of the typed random program generator.
 rewardc_add_fuzzer(random_fuzzer SOURCES random_fuzzer.cc ${PROJECT_SOURCE_DIR}/tests/compiler/random_program.cc
                    ${REWARDC_REFERENCE} LIBS rewardc_compiler rewardc_tasks rewardc_runtime)
+# Task files: bytes -> LoadTaskFromString -> CompileSpec -> the quadcopter simulator.
+rewardc_add_fuzzer(task_fuzzer SOURCES task_fuzzer.cc LIBS rewardc_compiler rewardc_tasks rewardc_runtime rewardc_sim)

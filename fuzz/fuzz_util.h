@@ -89,5 +89,6 @@ int CheckTarget(const uint8_t* data, size_t size);    // check_fuzzer.cc
 int StlTarget(const uint8_t* data, size_t size);      // stl_fuzzer.cc
 int CompileTarget(const uint8_t* data, size_t size);  // compile_fuzzer.cc
 int RandomTarget(const uint8_t* data, size_t size);   // random_fuzzer.cc
+int TaskTarget(const uint8_t* data, size_t size);     // task_fuzzer.cc
 
 }  // namespace rewardc::fuzz

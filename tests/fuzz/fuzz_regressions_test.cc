@@ -29,10 +29,9 @@ using Target = int (*)(const uint8_t*, size_t);
 
 const std::map<std::string, Target>& Targets() {
   static const std::map<std::string, Target> targets = {
-      {"check_fuzzer", CheckTarget},
-      {"stl_fuzzer", StlTarget},
-      {"compile_fuzzer", CompileTarget},
-      {"random_fuzzer", RandomTarget},
+      {"check_fuzzer", CheckTarget},     {"stl_fuzzer", StlTarget},
+      {"compile_fuzzer", CompileTarget}, {"random_fuzzer", RandomTarget},
+      {"task_fuzzer", TaskTarget},
   };
   return targets;
 }
@@ -90,6 +89,18 @@ TEST(FuzzRegressions, HarnessesRunOnTheirSeeds) {
     if (target == CompileTarget) RunInput(CheckTarget, text, &seconds);
     ++runs;
   }
+  // task_fuzzer's seeds: the shipped task files
+  for (const auto& robot : fs::directory_iterator(fs::path(REWARDC_SOURCE_DIR) / "tasks")) {
+    if (!robot.is_directory()) continue;
+    for (const auto& entry : fs::directory_iterator(robot.path())) {
+      if (entry.path().extension() != ".toml") continue;
+      double seconds = 0;
+      for (const std::string& f :
+           RunInput(TaskTarget, compiler::testing::ReadFile(entry.path()), &seconds))
+        ADD_FAILURE() << entry.path() << "\n" << f;
+      ++runs;
+    }
+  }
   for (int i = 0; i < 20; ++i) {
     // the seed layout of random_fuzzer: 8 bytes of generator seed, then options
     std::string input = std::to_string(10000000 + i);
@@ -114,20 +125,47 @@ TEST(FuzzRegressions, FindingsReachTheAction) {
 // lexer grammar and every part of every builtin's name ("linalg", "norm"), so
 // a token added to the grammar or a builtin added to the table without its
 // dictionary entry fails here.
-TEST(FuzzDictionary, HasEveryTokenAndBuiltinName) {
+// The entries of a dictionary of fuzz/dict/, unescaped (\\ and \" only).
+std::set<std::string> DictEntries(const std::string& name) {
   const std::string dict =
-      compiler::testing::ReadFile(fs::path(REWARDC_SOURCE_DIR) / "fuzz/dict/reward.dict");
+      compiler::testing::ReadFile(fs::path(REWARDC_SOURCE_DIR) / "fuzz/dict" / name);
   std::set<std::string> entries;
   std::istringstream lines(dict);
   for (std::string line; std::getline(lines, line);) {
     if (line.size() < 2 || line.front() != '"' || line.back() != '"') continue;
-    std::string entry;  // libFuzzer's escapes: \\ and \"
+    std::string entry;
     for (size_t i = 1; i + 1 < line.size(); ++i) {
       if (line[i] == '\\' && i + 2 < line.size()) ++i;
       entry += line[i];
     }
     entries.insert(entry);
   }
+  return entries;
+}
+
+TEST(FuzzDictionary, TaskDictionaryHasEveryKeyOfTheShippedTasks) {
+  const std::set<std::string> entries = DictEntries("task.dict");
+  const std::regex key(R"(^\s*(\[\[?[a-z_.]+\]\]?|[a-z_]+)\s*(=|$))");
+  int keys = 0;
+  for (const auto& robot : fs::directory_iterator(fs::path(REWARDC_SOURCE_DIR) / "tasks")) {
+    if (!robot.is_directory()) continue;
+    for (const auto& entry : fs::directory_iterator(robot.path())) {
+      if (entry.path().extension() != ".toml") continue;
+      std::istringstream lines(compiler::testing::ReadFile(entry.path()));
+      for (std::string line; std::getline(lines, line);) {
+        std::smatch m;
+        if (!std::regex_search(line, m, key)) continue;
+        ++keys;
+        EXPECT_TRUE(entries.count(m[1]))
+            << "no dictionary entry for " << m[1] << " (" << entry.path() << ")";
+      }
+    }
+  }
+  EXPECT_GT(keys, 100);
+}
+
+TEST(FuzzDictionary, HasEveryTokenAndBuiltinName) {
+  const std::set<std::string> entries = DictEntries("reward.dict");
   ASSERT_GT(entries.size(), 100u);
 
   // TOKEN : 'literal' ;  (several may share a line)
