@@ -14,6 +14,8 @@
 #include "cli/commands.h"
 #include "cli/io.h"
 #include "cli/task_env.h"
+#include "compiler/lower.h"
+#include "design/assess.h"
 #include "design/files.h"
 #include "design/loop.h"
 #include "design/replay.h"
@@ -128,9 +130,11 @@ int RunDesign(DesignArgs a) {
   const tasks::TaskSpec& task = *r.spec;
   // before any request: a broken success formula would otherwise show only
   // when the first candidate's training is done
-  const std::string spec_errors = TaskSpecErrors(task);
-  if (!spec_errors.empty()) {
-    std::cerr << "rewardc: the task's success spec or metrics do not compile:\n" << spec_errors;
+  std::vector<eval::EvalGoal> goals;
+  const std::string spec_error =
+      design::CompileEvalSpec(task, compiler::MakeLayout(task), &goals, nullptr);
+  if (!spec_error.empty()) {
+    std::cerr << "rewardc: " << spec_error;
     return kExitUsage;
   }
   std::string error;

@@ -9,9 +9,10 @@
 
 #include "cli/commands.h"
 #include "cli/io.h"
-#include "cli/task_env.h"
 #include "compiler/builtins.h"
 #include "compiler/diagnostics.h"
+#include "compiler/lower.h"
+#include "design/assess.h"
 #include "tasks/task_spec.h"
 
 namespace rewardc::cli {
@@ -29,9 +30,11 @@ int RunTasks(const std::string& id, const std::string& format) {
       continue;
     }
     const tasks::TaskSpec& spec = *r.spec;
-    const std::string spec_errors = TaskSpecErrors(spec);
-    if (!spec_errors.empty()) {
-      std::cerr << spec_errors;
+    std::vector<eval::EvalGoal> goals;
+    const std::string spec_error =
+        design::CompileEvalSpec(spec, compiler::MakeLayout(spec), &goals, nullptr);
+    if (!spec_error.empty()) {
+      std::cerr << spec_error;
       status = kExitUsage;
     }
     if (format == "json") {

@@ -1,16 +1,12 @@
 #include "cli/task_env.h"
 
-#include "compiler/lower.h"
-#include "compiler/spec.h"
 #include "sim/quadcopter_env.h"
 
 namespace rewardc::cli {
 
-std::unique_ptr<sim::VecEnv> MakeTaskEnv(const tasks::TaskSpec& task, int num_envs, int threads,
-                                         std::string* error) {
+std::unique_ptr<sim::VecEnv> MakeTaskEnv(const tasks::TaskSpec& task, int num_envs, int threads, std::string* error) {
   if (task.robot != "quadcopter") {
-    *error =
-        "no simulator for the " + task.robot + " robot yet (the quadcopter tasks are simulated)";
+    *error = "no simulator for the " + task.robot + " robot yet (the quadcopter tasks are simulated)";
     return nullptr;
   }
   sim::QuadcopterEnvOptions options;
@@ -23,10 +19,6 @@ std::unique_ptr<sim::VecEnv> MakeTaskEnv(const tasks::TaskSpec& task, int num_en
     for (const std::string& e : errors) *error += "\n  " + e;
   }
   return env;
-}
-
-std::string TaskSpecErrors(const tasks::TaskSpec& task) {
-  return compiler::CompileSpec(task, compiler::MakeLayout(task)).errors;
 }
 
 }  // namespace rewardc::cli

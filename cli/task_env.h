@@ -11,12 +11,6 @@ namespace rewardc::cli {
 
 // A batch of num_envs envs for the task, or null with *error set (for example
 // when the task's robot has no simulator yet).
-std::unique_ptr<sim::VecEnv> MakeTaskEnv(const tasks::TaskSpec& task, int num_envs, int threads,
-                                         std::string* error);
-
-// The diagnostics of the task's success formulas and metrics, rendered
-// (empty when they all compile). Commands that would train first check this,
-// so that a mistake in a task file shows before any work is spent.
-std::string TaskSpecErrors(const tasks::TaskSpec& task);
+std::unique_ptr<sim::VecEnv> MakeTaskEnv(const tasks::TaskSpec& task, int num_envs, int threads, std::string* error);
 
 }  // namespace rewardc::cli

@@ -36,6 +36,18 @@ const std::map<std::string, Target>& Targets() {
   return targets;
 }
 
+// tasks/<robot>/<name>.toml, every shipped task file.
+std::vector<fs::path> ShippedTaskFiles() {
+  std::vector<fs::path> files;
+  for (const auto& robot : fs::directory_iterator(fs::path(REWARDC_SOURCE_DIR) / "tasks")) {
+    if (!robot.is_directory()) continue;
+    for (const auto& entry : fs::directory_iterator(robot.path())) {
+      if (entry.path().extension() == ".toml") files.push_back(entry.path());
+    }
+  }
+  return files;
+}
+
 // Runs one input; returns the findings the harness reported.
 std::vector<std::string> RunInput(Target target, const std::string& input, double* seconds) {
   std::vector<std::string> findings;
@@ -90,16 +102,11 @@ TEST(FuzzRegressions, HarnessesRunOnTheirSeeds) {
     ++runs;
   }
   // task_fuzzer's seeds: the shipped task files
-  for (const auto& robot : fs::directory_iterator(fs::path(REWARDC_SOURCE_DIR) / "tasks")) {
-    if (!robot.is_directory()) continue;
-    for (const auto& entry : fs::directory_iterator(robot.path())) {
-      if (entry.path().extension() != ".toml") continue;
-      double seconds = 0;
-      for (const std::string& f :
-           RunInput(TaskTarget, compiler::testing::ReadFile(entry.path()), &seconds))
-        ADD_FAILURE() << entry.path() << "\n" << f;
-      ++runs;
-    }
+  for (const fs::path& task : ShippedTaskFiles()) {
+    double seconds = 0;
+    for (const std::string& f : RunInput(TaskTarget, compiler::testing::ReadFile(task), &seconds))
+      ADD_FAILURE() << task << "\n" << f;
+    ++runs;
   }
   for (int i = 0; i < 20; ++i) {
     // the seed layout of random_fuzzer: 8 bytes of generator seed, then options
@@ -147,18 +154,13 @@ TEST(FuzzDictionary, TaskDictionaryHasEveryKeyOfTheShippedTasks) {
   const std::set<std::string> entries = DictEntries("task.dict");
   const std::regex key(R"(^\s*(\[\[?[a-z_.]+\]\]?|[a-z_]+)\s*(=|$))");
   int keys = 0;
-  for (const auto& robot : fs::directory_iterator(fs::path(REWARDC_SOURCE_DIR) / "tasks")) {
-    if (!robot.is_directory()) continue;
-    for (const auto& entry : fs::directory_iterator(robot.path())) {
-      if (entry.path().extension() != ".toml") continue;
-      std::istringstream lines(compiler::testing::ReadFile(entry.path()));
-      for (std::string line; std::getline(lines, line);) {
-        std::smatch m;
-        if (!std::regex_search(line, m, key)) continue;
-        ++keys;
-        EXPECT_TRUE(entries.count(m[1]))
-            << "no dictionary entry for " << m[1] << " (" << entry.path() << ")";
-      }
+  for (const fs::path& task : ShippedTaskFiles()) {
+    std::istringstream lines(compiler::testing::ReadFile(task));
+    for (std::string line; std::getline(lines, line);) {
+      std::smatch m;
+      if (!std::regex_search(line, m, key)) continue;
+      ++keys;
+      EXPECT_TRUE(entries.count(m[1])) << "no dictionary entry for " << m[1] << " (" << task << ")";
     }
   }
   EXPECT_GT(keys, 100);
