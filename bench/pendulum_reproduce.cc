@@ -22,7 +22,7 @@
 
 #include "rl/policy.h"
 #include "rl/ppo.h"
-#include "sim/pendulum.h"
+#include "sim/pendulum/pendulum.h"
 
 namespace {
 

@@ -16,8 +16,8 @@
 #include "compiler/lower.h"
 #include "rl/ppo.h"
 #include "rl/train_task.h"
-#include "sim/pendulum.h"
-#include "sim/quadcopter_env.h"
+#include "sim/pendulum/pendulum.h"
+#include "sim/quadcopter/quadcopter_env.h"
 
 namespace {
 

@@ -35,7 +35,7 @@
 #include "rl/policy_file.h"
 #include "rl/ppo.h"
 #include "rl/train_task.h"
-#include "sim/quadcopter_env.h"
+#include "sim/quadcopter/quadcopter_env.h"
 #include "tasks/task_spec.h"
 
 namespace {

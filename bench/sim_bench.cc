@@ -15,9 +15,9 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
-#include "sim/quadcopter.h"
-#include "sim/quadcopter_controllers.h"
-#include "sim/quadcopter_env.h"
+#include "sim/quadcopter/quadcopter.h"
+#include "sim/quadcopter/quadcopter_controllers.h"
+#include "sim/quadcopter/quadcopter_env.h"
 
 namespace {
 

@@ -13,7 +13,7 @@
 
 #include "cli/commands.h"
 #include "cli/io.h"
-#include "cli/task_env.h"
+#include "sim/task_env.h"
 #include "compiler/lower.h"
 #include "design/assess.h"
 #include "design/files.h"
@@ -159,7 +159,7 @@ int RunDesign(DesignArgs a) {
   const auto start = std::chrono::steady_clock::now();
   design::LogFn log;
   if (!a.quiet) log = [](const std::string& line) { std::cerr << line << "\n"; };
-  design::DesignResult result = design::RunDesign(task, *client, config, MakeTaskEnv, dir, log);
+  design::DesignResult result = design::RunDesign(task, *client, config, sim::MakeTaskEnv, dir, log);
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 

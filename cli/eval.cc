@@ -9,7 +9,7 @@
 
 #include "cli/commands.h"
 #include "cli/io.h"
-#include "cli/task_env.h"
+#include "sim/task_env.h"
 #include "design/assess.h"
 #include "eval/evaluate.h"
 #include "eval/report.h"
@@ -41,7 +41,7 @@ int RunEval(const EvalArgs& a) {
     return kExitUsage;
   }
   std::string error;
-  std::unique_ptr<sim::VecEnv> env = MakeTaskEnv(task, std::min(a.trials, 100), a.threads, &error);
+  std::unique_ptr<sim::VecEnv> env = sim::MakeTaskEnv(task, std::min(a.trials, 100), a.threads, &error);
   if (!env) {
     std::cerr << "rewardc: " << error << "\n";
     return kExitUsage;
@@ -54,7 +54,7 @@ int RunEval(const EvalArgs& a) {
     return kExitUsage;
   }
   eval::PolicyFn policy;
-  error = eval::ResolvePolicy(a.policy, &policy);
+  error = eval::ResolvePolicy(a.policy, *env, &policy);
   if (!error.empty()) {
     std::cerr << "rewardc: " << error << "\n";
     return kExitUsage;

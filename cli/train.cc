@@ -13,7 +13,7 @@
 
 #include "cli/commands.h"
 #include "cli/io.h"
-#include "cli/task_env.h"
+#include "sim/task_env.h"
 #include "compiler/lower.h"
 #include "compiler/render.h"
 #include "design/assess.h"
@@ -108,7 +108,7 @@ int RunTrain(const TrainArgs& a) {
     return kExitUsage;
   }
   std::unique_ptr<sim::VecEnv> env =
-      MakeTaskEnv(task, settings.settings.num_envs, a.threads, &error);
+      sim::MakeTaskEnv(task, settings.settings.num_envs, a.threads, &error);
   if (!env) {
     std::cerr << "rewardc: " << error << "\n";
     return kExitUsage;
@@ -120,7 +120,7 @@ int RunTrain(const TrainArgs& a) {
     std::cerr << "rewardc: " << error << "\n";
     return kExitUsage;
   }
-  std::unique_ptr<sim::VecEnv> eval_env = MakeTaskEnv(task, a.eval_trials, 1, &error);
+  std::unique_ptr<sim::VecEnv> eval_env = sim::MakeTaskEnv(task, a.eval_trials, 1, &error);
   std::error_code ec;
   fs::create_directories(a.out, ec);
   if (ec) {

@@ -12,7 +12,7 @@
 
 #include "cli/commands.h"
 #include "cli/io.h"
-#include "cli/task_env.h"
+#include "sim/task_env.h"
 #include "compiler/lower.h"
 #include "compiler/render.h"
 #include "design/tune_round.h"
@@ -69,7 +69,7 @@ int RunTune(TuneArgs a) {
   }
   const design::EnvFactory make_env = [](const tasks::TaskSpec& t, int num_envs, int threads,
                                          std::string* err) {
-    return MakeTaskEnv(t, num_envs, threads, err);
+    return sim::MakeTaskEnv(t, num_envs, threads, err);
   };
   if (a.assess.native) {
     const runtime::NativeResult built = runtime::AttachNative(*compiled.program);

@@ -24,7 +24,7 @@
 namespace rewardc::design {
 
 // Makes num_envs envs of the task's robot, stepped by `threads` threads, or
-// returns null with *error set. The CLI passes cli::MakeTaskEnv; design/ does
+// returns null with *error set. The CLI passes sim::MakeTaskEnv; design/ does
 // not know which robots have simulators.
 using EnvFactory = std::function<std::unique_ptr<sim::VecEnv>(
     const tasks::TaskSpec& task, int num_envs, int threads, std::string* error)>;

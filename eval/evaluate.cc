@@ -9,7 +9,6 @@
 #include <fmt/format.h>
 
 #include "rl/policy_file.h"
-#include "sim/quadcopter_env.h"
 
 namespace rewardc::eval {
 namespace {
@@ -70,30 +69,34 @@ PolicyFn PolicyFromRl(std::shared_ptr<const rl::Policy> policy) {
   };
 }
 
-PolicyFn PolicyFromScripted(sim::ScriptedPolicy policy) {
-  return [policy](const sim::VecEnv& env, std::span<float> actions) {
-    const auto* copter = dynamic_cast<const sim::QuadcopterEnv*>(&env);
-    assert(copter != nullptr && "scripted controllers drive a QuadcopterEnv");
-    policy(*copter, actions);
+PolicyFn PolicyFromScripted(std::string name) {
+  return [name = std::move(name)](const sim::VecEnv& env, std::span<float> actions) {
+    [[maybe_unused]] const bool known = env.ScriptedActions(name, actions);
+    assert(known && "the scripted controller is one of the env's (ResolvePolicy checks)");
   };
 }
 
-std::string ResolvePolicy(std::string_view spec, PolicyFn* out) {
+std::string ResolvePolicy(std::string_view spec, const sim::VecEnv& env, PolicyFn* out) {
   if (spec.starts_with(kScriptedPrefix)) {
-    const sim::ScriptedPolicy policy = sim::FindScriptedPolicy(spec);
-    if (policy == nullptr) {
+    const std::vector<std::string> names = env.ScriptedPolicyNames();
+    if (std::find(names.begin(), names.end(), spec) == names.end()) {
       std::string known;
-      for (const std::string& name : sim::ScriptedPolicyNames()) {
-        known += (known.empty() ? "" : ", ") + name;
-      }
-      return fmt::format("unknown scripted policy `{}` (known: {})", spec, known);
+      for (const std::string& name : names) known += (known.empty() ? "" : ", ") + name;
+      return fmt::format("unknown scripted policy `{}` (this robot has: {})", spec,
+                         known.empty() ? "none" : known);
     }
-    *out = PolicyFromScripted(policy);
+    *out = PolicyFromScripted(std::string(spec));
     return "";
   }
   auto policy = std::make_shared<rl::Policy>();
   if (std::string error = rl::LoadPolicy(std::string(spec), policy.get()); !error.empty()) {
     return error;
+  }
+  if (policy->model.obs_dim() != env.obs_dim() || policy->model.act_dim() != env.act_dim()) {
+    return fmt::format(
+        "{}: the policy takes {} observations and gives {} actions, but this task's env has {} "
+        "and {} (was it trained on another task?)",
+        spec, policy->model.obs_dim(), policy->model.act_dim(), env.obs_dim(), env.act_dim());
   }
   *out = PolicyFromRl(std::move(policy));
   return "";

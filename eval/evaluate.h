@@ -45,7 +45,6 @@
 #include "runtime/obs_layout.h"
 #include "runtime/reward.h"
 #include "runtime/stl.h"
-#include "sim/quadcopter_controllers.h"
 #include "sim/vec_env.h"
 #include "tasks/task_spec.h"
 
@@ -58,11 +57,12 @@ using PolicyFn = std::function<void(const sim::VecEnv& env, std::span<float> act
 
 // A trained policy's deterministic (mean) action.
 PolicyFn PolicyFromRl(std::shared_ptr<const rl::Policy> policy);
-// A scripted quadcopter controller; the env must be a sim::QuadcopterEnv.
-PolicyFn PolicyFromScripted(sim::ScriptedPolicy policy);
-// "scripted:<name>" (sim/quadcopter_controllers.h) or the path of a policy
-// file (rl/policy_file.h). Returns an error message, empty on success.
-std::string ResolvePolicy(std::string_view spec, PolicyFn* out);
+// One of the env's scripted controllers (sim::VecEnv::ScriptedPolicyNames).
+PolicyFn PolicyFromScripted(std::string name);
+// "scripted:<name>", one of env's scripted controllers, or the path of a
+// policy file (rl/policy_file.h) whose shapes fit env. Returns an error
+// message, empty on success.
+std::string ResolvePolicy(std::string_view spec, const sim::VecEnv& env, PolicyFn* out);
 
 // A signal function: one real value per env from the observables. Any
 // runtime::RewardFunction serves, its total (the `rewards` output) being the

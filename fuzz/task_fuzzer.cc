@@ -18,7 +18,7 @@
 #include "compiler/spec.h"
 #include "fuzz/fuzz_util.h"
 #include "runtime/program.h"
-#include "sim/quadcopter_env.h"
+#include "sim/quadcopter/quadcopter_env.h"
 #include "tasks/task_spec.h"
 
 using namespace rewardc;

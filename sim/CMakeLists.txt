@@ -1,8 +1,8 @@
-# sim: batched environments (ODE robots, small classic-control envs).
-# May include runtime/ and tasks/. Every .cc in this folder is part of the library.
-file(GLOB REWARDC_SIM_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
-if(REWARDC_SIM_SOURCES)
-  add_library(rewardc_sim ${REWARDC_SIM_SOURCES})
-  rewardc_target_defaults(rewardc_sim)
-  target_link_libraries(rewardc_sim PUBLIC rewardc_runtime rewardc_tasks PkgConfig::ODE Threads::Threads fmt::fmt)
-endif()
+# sim: batched environments. What the robots share (the VecEnv interface, the
+# random generator, the thread pool, ODE set-up, [env] reading, the task-env
+# factory) sits here; each robot lives in a folder of its own.
+# May include runtime/ and tasks/. Every .cc below this folder is part of the library.
+file(GLOB_RECURSE REWARDC_SIM_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
+add_library(rewardc_sim ${REWARDC_SIM_SOURCES})
+rewardc_target_defaults(rewardc_sim)
+target_link_libraries(rewardc_sim PUBLIC rewardc_runtime rewardc_tasks PkgConfig::ODE Threads::Threads fmt::fmt)

@@ -19,6 +19,8 @@
 #include <cstdint>
 #include <span>
 #include <string>
+#include <string_view>
+#include <vector>
 
 #include "runtime/obs_layout.h"
 
@@ -53,6 +55,17 @@ class VecEnv {
   virtual std::span<const uint8_t> truncated() const = 0;
   // (num_envs): control steps taken in the current episode.
   virtual std::span<const int> episode_step() const = 0;
+
+  // The robot's scripted controllers, for tests, baselines and `rewardc eval
+  // --policy scripted:NAME`: their names with the prefix ("scripted:hover"),
+  // sorted. They read the true state, not the policy observation.
+  virtual std::vector<std::string> ScriptedPolicyNames() const { return {}; }
+  // Fills actions (num_envs x act_dim) with the named controller's actions for
+  // the current state. Returns false, leaving actions alone, for a name that
+  // is not one of ScriptedPolicyNames().
+  virtual bool ScriptedActions(std::string_view /*name*/, std::span<float> /*actions*/) const {
+    return false;
+  }
 };
 
 }  // namespace rewardc::sim

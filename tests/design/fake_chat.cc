@@ -5,7 +5,7 @@
 
 #include <gtest/gtest.h>
 
-#include "cli/task_env.h"
+#include "sim/task_env.h"
 #include "design/files.h"
 
 namespace rewardc::design::testing {
@@ -88,7 +88,7 @@ DesignConfig TinyConfig() {
   return c;
 }
 
-EnvFactory Envs() { return cli::MakeTaskEnv; }
+EnvFactory Envs() { return sim::MakeTaskEnv; }
 
 std::string FreshDir(const std::string& name) {
   const fs::path dir = fs::path(::testing::TempDir()) / "design_tests" / name;

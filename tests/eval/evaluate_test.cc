@@ -13,7 +13,7 @@
 #include "rl/policy_file.h"
 #include "rl/rng.h"
 #include "runtime/stl.h"
-#include "sim/quadcopter_env.h"
+#include "sim/quadcopter/quadcopter_env.h"
 #include "tasks/task_spec.h"
 #include "tests/eval/hovering_goals.h"
 
@@ -30,7 +30,7 @@ EvalReport RunHovering(std::string_view policy_name, int num_envs, int num_threa
   const tasks::TaskSpec spec = LoadHovering();
   auto env = MakeHoveringEnv(spec, num_envs, num_threads);
   PolicyFn policy;
-  EXPECT_EQ(ResolvePolicy(policy_name, &policy), "");
+  EXPECT_EQ(ResolvePolicy(policy_name, *env, &policy), "");
   EvalReport report;
   const std::string error = Evaluate(*env, policy, HoveringGoals(*env), HoveringMetrics(*env),
                                      {.task = spec.id, .trials = trials, .seed = seed}, &report);
@@ -142,7 +142,7 @@ TEST(EvaluateTest, RunsATrainedPolicyFromItsFile) {
       (std::filesystem::temp_directory_path() / "rewardc_eval_test_policy.bin").string();
   ASSERT_EQ(rl::SavePolicy(policy, path), "");
   PolicyFn fn;
-  ASSERT_EQ(ResolvePolicy(path, &fn), "");
+  ASSERT_EQ(ResolvePolicy(path, *env, &fn), "");
   EvalReport from_file, direct;
   ASSERT_EQ(
       Evaluate(*env, fn, HoveringGoals(*env), HoveringMetrics(*env), {.trials = 8}, &from_file),
@@ -162,7 +162,7 @@ TEST(EvaluateTest, RejectsBadInputs) {
   const tasks::TaskSpec spec = LoadHovering();
   auto env = MakeHoveringEnv(spec, 4, 1);
   PolicyFn policy;
-  ASSERT_EQ(ResolvePolicy("scripted:hover", &policy), "");
+  ASSERT_EQ(ResolvePolicy("scripted:hover", *env, &policy), "");
   EvalReport report;
   EXPECT_NE(Evaluate(*env, policy, {}, {}, {.trials = 0}, &report), "");
   std::vector<EvalGoal> goals = HoveringGoals(*env);
@@ -171,15 +171,15 @@ TEST(EvaluateTest, RejectsBadInputs) {
   std::vector<EvalMetric> metrics = HoveringMetrics(*env);
   metrics[0].value = nullptr;
   EXPECT_NE(Evaluate(*env, policy, HoveringGoals(*env), metrics, {}, &report), "");
-  EXPECT_NE(ResolvePolicy("scripted:nope", &policy), "");
-  EXPECT_NE(ResolvePolicy("/no/such/policy.bin", &policy), "");
+  EXPECT_NE(ResolvePolicy("scripted:nope", *env, &policy), "");
+  EXPECT_NE(ResolvePolicy("/no/such/policy.bin", *env, &policy), "");
 }
 
 TEST(EvaluateTest, NonFiniteValuesAreCountedNotFatal) {
   const tasks::TaskSpec spec = LoadHovering();
   auto env = MakeHoveringEnv(spec, 5, 1);
   PolicyFn policy;
-  ASSERT_EQ(ResolvePolicy("scripted:hover", &policy), "");
+  ASSERT_EQ(ResolvePolicy("scripted:hover", *env, &policy), "");
   EvalGoal goal{.name = "Goal 1"};
   runtime::AddAlways(&goal.formula, 0, 7, runtime::AddPredicate(&goal.formula, 0));
   goal.signals.push_back(MakeSignal([](const runtime::ObsBatch&, std::span<double> out) {

@@ -17,7 +17,7 @@
 #include "eval/evaluate.h"
 #include "runtime/obs_layout.h"
 #include "runtime/stl.h"
-#include "sim/quadcopter_env.h"
+#include "sim/quadcopter/quadcopter_env.h"
 #include "tasks/task_spec.h"
 
 namespace rewardc::eval::testing_support {

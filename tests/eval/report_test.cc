@@ -20,7 +20,7 @@ using testing_support::MakeHoveringEnv;
 EvalReport ZeroPolicyReport(const tasks::TaskSpec& spec) {
   auto env = MakeHoveringEnv(spec, 20, 1);
   PolicyFn policy;
-  EXPECT_EQ(ResolvePolicy("scripted:zero", &policy), "");
+  EXPECT_EQ(ResolvePolicy("scripted:zero", *env, &policy), "");
   EvalReport report;
   EXPECT_EQ(Evaluate(*env, policy, HoveringGoals(*env), HoveringMetrics(*env),
                      {.task = spec.id, .trials = 20, .seed = 1}, &report),

@@ -7,7 +7,7 @@
 #include <vector>
 
 #include "rl/policy_file.h"
-#include "sim/pendulum.h"
+#include "sim/pendulum/pendulum.h"
 
 namespace rewardc::rl {
 namespace {

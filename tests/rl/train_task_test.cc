@@ -9,7 +9,7 @@
 
 #include "bench/handwritten_rewards.h"
 #include "rl/policy.h"
-#include "sim/quadcopter_env.h"
+#include "sim/quadcopter/quadcopter_env.h"
 
 namespace rewardc::rl {
 namespace {

@@ -1,13 +1,8 @@
-#include "sim/quadcopter.h"
-
-#include <ode/ode.h>
+#include "sim/quadcopter/quadcopter.h"
 
 #include <algorithm>
-#include <iterator>
-#include <mutex>
 #include <string_view>
 #include <utility>
-#include <variant>
 
 #include <fmt/format.h>
 
@@ -16,47 +11,6 @@ namespace {
 
 const std::vector<std::string> kPositionTaskObservables = {
     "copter_pos", "copter_rot", "target_pos", "copter_angvels", "actions", "copter_linvels"};
-
-// Appends a message when errors is set.
-void Report(std::vector<std::string>* errors, std::string message) {
-  if (errors != nullptr) errors->push_back(std::move(message));
-}
-
-// Reads a number; keeps *out when the key is absent or of another type.
-void ReadNumber(const tasks::ValueMap& env, const std::string& key, double* out,
-                std::vector<std::string>* errors) {
-  auto it = env.find(key);
-  if (it == env.end()) return;
-  if (const double* d = std::get_if<double>(&it->second)) {
-    *out = *d;
-  } else {
-    Report(errors, fmt::format("env key `{}` must be a number", key));
-  }
-}
-
-// Reads a list of exactly n numbers into out[0..n).
-void ReadList(const tasks::ValueMap& env, const std::string& key, int n, double* out,
-              std::vector<std::string>* errors) {
-  auto it = env.find(key);
-  if (it == env.end()) return;
-  const auto* list = std::get_if<std::vector<double>>(&it->second);
-  if (list == nullptr || static_cast<int>(list->size()) != n) {
-    Report(errors, fmt::format("env key `{}` must be a list of {} numbers", key, n));
-    return;
-  }
-  for (int k = 0; k < n; ++k) out[k] = (*list)[k];
-}
-
-void ReadInterval(const tasks::ValueMap& env, const std::string& key, Interval* out,
-                  std::vector<std::string>* errors) {
-  double v[2] = {out->lo, out->hi};
-  ReadList(env, key, 2, v, errors);
-  if (v[0] > v[1]) {
-    Report(errors, fmt::format("env key `{}` must be [lo, hi] with lo <= hi", key));
-    return;
-  }
-  *out = Interval{v[0], v[1]};
-}
 
 }  // namespace
 
@@ -113,29 +67,17 @@ QuadcopterTaskConfig ConfigFromSpec(const tasks::TaskSpec& spec, std::vector<std
   QuadcopterTaskConfig config = track_velocity ? VelocityTrackingConfig() : HoveringConfig();
   config.observables.clear();
 
-  // a key nothing reads is most likely a misspelling: say so
-  static const char* const kKnownKeys[] = {
-      "control_hz", "episode_seconds", "start_pos",     "target_x",      "target_y",
-      "target_z",   "hover_height",    "target_vel_x",  "target_vel_y",  "target_vel_z",
-      "target_vx",  "target_vy",       "target_vz",     "safe_box_min",  "safe_box_max",
-      "wind_force", "wind_region_x",   "wind_region_y", "wind_region_z", "wind_x_min",
-      "wind_x_max"};
-  for (const auto& [key, value] : env) {
-    if (std::find(std::begin(kKnownKeys), std::end(kKnownKeys), key) == std::end(kKnownKeys)) {
-      Report(errors, fmt::format("the quadcopter env has no setting `{}`", key));
-    }
-  }
+  CheckKnownEnvKeys(
+      env, "quadcopter",
+      {"control_hz", "episode_seconds", "start_pos",     "target_x",      "target_y",
+       "target_z",   "hover_height",    "target_vel_x",  "target_vel_y",  "target_vel_z",
+       "target_vx",  "target_vy",       "target_vz",     "safe_box_min",  "safe_box_max",
+       "wind_force", "wind_region_x",   "wind_region_y", "wind_region_z", "wind_x_min",
+       "wind_x_max"},
+      errors);
 
-  ReadNumber(env, "control_hz", &config.control_hz, errors);
-  if (!(config.control_hz > 0.0)) {
-    Report(errors, "env key `control_hz` must be positive");
-    config.control_hz = 100.0;
-  }
-  ReadNumber(env, "episode_seconds", &config.episode_seconds, errors);
-  if (!(config.episode_seconds > 0.0)) {
-    Report(errors, "env key `episode_seconds` must be positive");
-    config.episode_seconds = 7.0;
-  }
+  ReadPositive(env, "control_hz", &config.control_hz, errors);
+  ReadPositive(env, "episode_seconds", &config.episode_seconds, errors);
   ReadList(env, "start_pos", 3, config.start_pos.data(), errors);
   ReadInterval(env, "target_x", &config.target_x, errors);
   ReadInterval(env, "target_y", &config.target_y, errors);
@@ -160,22 +102,12 @@ QuadcopterTaskConfig ConfigFromSpec(const tasks::TaskSpec& spec, std::vector<std
   ReadNumber(env, "wind_x_min", &config.wind_region_x.lo, errors);
   ReadNumber(env, "wind_x_max", &config.wind_region_x.hi, errors);
   if (config.wind_region_x.lo > config.wind_region_x.hi) {
-    Report(errors, "env keys `wind_x_min` and `wind_x_max` must satisfy min <= max");
+    ReportEnvError(errors, "env keys `wind_x_min` and `wind_x_max` must satisfy min <= max");
   }
   ReadInterval(env, "wind_region_y", &config.wind_region_y, errors);
   ReadInterval(env, "wind_region_z", &config.wind_region_z, errors);
 
-  for (const tasks::Observable& obs : spec.observables) {
-    const int dim = QuadcopterObservableDim(obs.name);
-    if (dim == 0) {
-      Report(errors, fmt::format("the quadcopter env has no observable `{}`", obs.name));
-    } else if (dim != obs.dim) {
-      Report(errors, fmt::format("observable `{}` has {} components, the task declares {}",
-                                 obs.name, dim, obs.dim));
-    } else {
-      config.observables.push_back(obs.name);
-    }
-  }
+  config.observables = MatchObservables(spec, "quadcopter", &QuadcopterObservableDim, errors);
   return config;
 }
 
@@ -213,18 +145,6 @@ void MixInverse(const QuadcopterModel& model, double total_thrust, const double 
   for (int i = 0; i < 4; ++i) {
     thrust[i] =
         0.25 * (total_thrust + kRotorDirY[i] * ux - kRotorDirX[i] * uy + kRotorSpin[i] * uz);
-  }
-}
-
-void EnsureOdeThreadData() {
-  // dInitODE2 may be called only once until dCloseODE; ODE stays open for the
-  // life of the process.
-  static std::once_flag init_once;
-  std::call_once(init_once, [] { dInitODE2(0); });
-  thread_local bool allocated = false;
-  if (!allocated) {
-    dAllocateODEDataForThread(dAllocateMaskAll);
-    allocated = true;
   }
 }
 

@@ -1,4 +1,4 @@
-#include "sim/quadcopter_controllers.h"
+#include "sim/quadcopter/quadcopter_controllers.h"
 
 #include <algorithm>
 #include <cassert>

@@ -1,4 +1,6 @@
-#include "sim/quadcopter_env.h"
+#include "sim/quadcopter/quadcopter_env.h"
+
+#include "sim/quadcopter/quadcopter_controllers.h"
 
 #include <algorithm>
 #include <cassert>
@@ -53,23 +55,16 @@ QuadcopterEnv::QuadcopterEnv(const QuadcopterModel& model, const QuadcopterTaskC
   const double h = config_.control_dt() / model_.substeps;
   motor_gain_ = 1.0 - std::exp(-h / model_.motor_time_constant);
 
-  // one world with one body per env: envs never interact. ODE's default
-  // threading object is shared by all worlds and breaks when two of them
-  // step at once, so each world gets its own self-threaded one.
-  EnsureOdeThreadData();
+  // one world with one body per env: envs never interact
   worlds_.resize(n_);
-  threading_.resize(n_);
   bodies_.resize(n_);
   dMass mass;
   dMassSetParameters(&mass, model_.mass, 0, 0, 0, model_.inertia_xx, model_.inertia_yy,
                      model_.inertia_zz, 0, 0, 0);
   for (int i = 0; i < n_; ++i) {
-    worlds_[i] = dWorldCreate();
-    threading_[i] = dThreadingAllocateSelfThreadedImplementation();
-    dWorldSetStepThreadingImplementation(
-        worlds_[i], dThreadingImplementationGetFunctions(threading_[i]), threading_[i]);
-    dWorldSetGravity(worlds_[i], 0, 0, -model_.gravity);
-    bodies_[i] = dBodyCreate(worlds_[i]);
+    worlds_[i] = std::make_unique<OdeWorld>();
+    dWorldSetGravity(worlds_[i]->id(), 0, 0, -model_.gravity);
+    bodies_[i] = dBodyCreate(worlds_[i]->id());
     dBodySetMass(bodies_[i], &mass);
   }
   pool_ = std::make_unique<ThreadPool>(options.num_threads, [] { EnsureOdeThreadData(); });
@@ -93,11 +88,18 @@ QuadcopterEnv::QuadcopterEnv(const QuadcopterModel& model, const QuadcopterTaskC
 
 QuadcopterEnv::~QuadcopterEnv() {
   pool_.reset();  // no worker touches a world past this point
-  for (int i = 0; i < n_; ++i) {
-    dWorldSetStepThreadingImplementation(worlds_[i], nullptr, nullptr);
-    dWorldDestroy(worlds_[i]);  // also destroys the body
-    dThreadingFreeImplementation(threading_[i]);
-  }
+  worlds_.clear();
+}
+
+std::vector<std::string> QuadcopterEnv::ScriptedPolicyNames() const {
+  return sim::ScriptedPolicyNames();
+}
+
+bool QuadcopterEnv::ScriptedActions(std::string_view name, std::span<float> actions) const {
+  const ScriptedPolicy policy = FindScriptedPolicy(name);
+  if (policy == nullptr) return false;
+  policy(*this, actions);
+  return true;
 }
 
 void QuadcopterEnv::Reset(uint64_t seed) {
@@ -158,7 +160,7 @@ void QuadcopterEnv::ResetEnv(int i) {
 }
 
 void QuadcopterEnv::StepEnv(int i, const float* action) {
-  dWorldID world = worlds_[i];
+  dWorldID world = worlds_[i]->id();
   dBodyID body = bodies_[i];
   double* speed = &rotor_speed_[i * 4];
   double* act = &last_action_[i * 4];

@@ -1,4 +1,4 @@
-#include "sim/pendulum.h"
+#include "sim/pendulum/pendulum.h"
 
 #include <gtest/gtest.h>
 

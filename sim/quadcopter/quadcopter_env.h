@@ -30,7 +30,8 @@
 #include <vector>
 
 #include "runtime/obs_layout.h"
-#include "sim/quadcopter.h"
+#include "sim/ode.h"
+#include "sim/quadcopter/quadcopter.h"
 #include "sim/rng.h"
 #include "sim/thread_pool.h"
 #include "sim/vec_env.h"
@@ -73,6 +74,9 @@ class QuadcopterEnv : public VecEnv {
   std::span<const uint8_t> terminated() const override { return terminated_; }
   std::span<const uint8_t> truncated() const override { return truncated_; }
   std::span<const int> episode_step() const override { return episode_step_; }
+  // scripted:hover, scripted:zero (sim/quadcopter/quadcopter_controllers.h)
+  std::vector<std::string> ScriptedPolicyNames() const override;
+  bool ScriptedActions(std::string_view name, std::span<float> actions) const override;
 
   const QuadcopterModel& model() const { return model_; }
   const QuadcopterTaskConfig& config() const { return config_; }
@@ -107,8 +111,7 @@ class QuadcopterEnv : public VecEnv {
   // Per-substep gain of the motor lag: 1 - exp(-h / motor_time_constant).
   double motor_gain_ = 0.0;
 
-  std::vector<dWorldID> worlds_;                       // (n) one world per env
-  std::vector<dThreadingImplementationID> threading_;  // (n) one per world
+  std::vector<std::unique_ptr<OdeWorld>> worlds_;      // (n) one world per env
   std::vector<dBodyID> bodies_;                        // (n) the copter of each world
   std::vector<Rng> rngs_;                              // (n) per-env randomness
   std::unique_ptr<ThreadPool> pool_;

@@ -1,8 +1,8 @@
 // The quadcopter: constant model data, task settings, and rotor mixing.
 //
 // Consumes: a task spec's [env] section (ConfigFromSpec). Produces: the
-// constants the batched env (sim/quadcopter_env.h) and the scripted
-// controllers (sim/quadcopter_controllers.h) share. Nothing here changes
+// constants the batched env (sim/quadcopter/quadcopter_env.h) and the scripted
+// controllers (sim/quadcopter/quadcopter_controllers.h) share. Nothing here changes
 // while an env runs; the mutable state lives in QuadcopterEnv.
 //
 // Frames. World: z up, gravity along -z. Body: x forward, y left, z up
@@ -21,6 +21,7 @@
 #include <string_view>
 #include <vector>
 
+#include "sim/env_config.h"
 #include "tasks/task_spec.h"
 
 namespace rewardc::sim {
@@ -84,16 +85,6 @@ enum class QuadcopterGoal {
   kReachTarget,    // fly to target_pos and hover there (hovering, wind field)
   kTrackVelocity,  // fly at target_vel while holding the height target_pos.z
 };
-
-// A range to draw from, [lo, hi] (lo == hi: a fixed value), or a region
-// bound; Contains tests the open interval (lo, hi).
-struct Interval {
-  double lo = 0.0;
-  double hi = 0.0;
-  bool Contains(double x) const { return x > lo && x < hi; }
-};
-
-inline constexpr double kUnbounded = std::numeric_limits<double>::infinity();
 
 // Settings of one quadcopter task, from the task file's [env] section.
 struct QuadcopterTaskConfig {
@@ -164,9 +155,5 @@ void MixForward(const QuadcopterModel& model, const double thrust[4], double* to
                 double torque[3]);
 void MixInverse(const QuadcopterModel& model, double total_thrust, const double torque[3],
                 double thrust[4]);
-
-// Initialises ODE once per process and allocates its data for the calling
-// thread (idempotent per thread). Every thread that steps ODE calls it.
-void EnsureOdeThreadData();
 
 }  // namespace rewardc::sim

@@ -11,7 +11,7 @@
 #include <string_view>
 #include <vector>
 
-#include "sim/quadcopter_env.h"
+#include "sim/quadcopter/quadcopter_env.h"
 
 namespace rewardc::sim {
 

@@ -5,9 +5,9 @@
 #include <cstring>
 #include <vector>
 
-#include "sim/quadcopter.h"
-#include "sim/quadcopter_controllers.h"
-#include "sim/quadcopter_env.h"
+#include "sim/quadcopter/quadcopter.h"
+#include "sim/quadcopter/quadcopter_controllers.h"
+#include "sim/quadcopter/quadcopter_env.h"
 #include "tasks/task_spec.h"
 
 namespace rewardc::sim {

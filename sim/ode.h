@@ -1,0 +1,34 @@
+// What every ODE robot of sim/ shares: the process-wide initialisation of ODE
+// and its per-thread data.
+//
+// Each robot env keeps one ODE world per env (envs never interact) and steps
+// its worlds from a ThreadPool; every thread that touches ODE calls
+// EnsureOdeThreadData first.
+#pragma once
+
+#include <ode/ode.h>
+
+namespace rewardc::sim {
+
+// Initialises ODE once per process and allocates its data for the calling
+// thread (idempotent per thread). Every thread that steps ODE calls it.
+void EnsureOdeThreadData();
+
+// One ODE world with its own self-threaded threading object. ODE's default
+// threading object is shared by all worlds and breaks when two of them step
+// at once, so a batch stepped from several threads gives each world its own.
+class OdeWorld {
+ public:
+  OdeWorld();
+  ~OdeWorld();
+  OdeWorld(const OdeWorld&) = delete;
+  OdeWorld& operator=(const OdeWorld&) = delete;
+
+  dWorldID id() const { return world_; }
+
+ private:
+  dWorldID world_ = nullptr;
+  dThreadingImplementationID threading_ = nullptr;
+};
+
+}  // namespace rewardc::sim

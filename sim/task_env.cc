@@ -1,0 +1,34 @@
+#include "sim/task_env.h"
+
+#include <vector>
+
+#include "sim/quadcopter/quadcopter_env.h"
+
+namespace rewardc::sim {
+namespace {
+
+// "the task's [env] section does not fit the <robot>:" and one line per problem.
+std::string FitError(const std::string& robot, const std::vector<std::string>& errors) {
+  std::string text = "the task's [env] section does not fit the " + robot + ":";
+  for (const std::string& e : errors) text += "\n  " + e;
+  return text;
+}
+
+}  // namespace
+
+std::unique_ptr<VecEnv> MakeTaskEnv(const tasks::TaskSpec& task, int num_envs, int threads,
+                                    std::string* error) {
+  std::vector<std::string> errors;
+  std::unique_ptr<VecEnv> env;
+  if (task.robot == "quadcopter") {
+    env = MakeQuadcopterEnv(task, {.num_envs = num_envs, .num_threads = threads}, &errors);
+  } else {
+    *error =
+        "no simulator for the " + task.robot + " robot yet (the quadcopter tasks are simulated)";
+    return nullptr;
+  }
+  if (!env) *error = FitError(task.robot, errors);
+  return env;
+}
+
+}  // namespace rewardc::sim
