@@ -61,6 +61,7 @@ find_package(Eigen3 REQUIRED NO_MODULE)
 pkg_check_modules(ODE REQUIRED IMPORTED_TARGET ode)
 
 # --- layers, lowest first (docs/ARCHITECTURE.md) ----------------------------
+add_subdirectory(base)
 add_subdirectory(runtime)
 add_subdirectory(tasks)
 add_subdirectory(llm)

@@ -152,7 +152,7 @@ int main(int argc, char** argv) {
   for (int seed = 0; seed < seeds; ++seed) {
     rewardc::sim::PendulumEnv env(rewardc::sim::PendulumOptions{.num_envs = envs});
     rewardc::sim::PendulumGymReward reward(env.layout());
-    rewardc::rl::Rng rng(1000 + seed);
+    rewardc::base::Rng rng(1000 + seed);
     bool reached = false;
     int64_t reached_step = 0;
     double reached_time = 0.0;

@@ -92,7 +92,7 @@ int main(int argc, char** argv) {
     c.mini_batches = r.mini_batches;
     c.network.hidden = {r.hidden, r.hidden};
     c.num_threads = r.threads;
-    rewardc::rl::Rng rng(1);
+    rewardc::base::Rng rng(1);
     const rewardc::rl::TrainResult result = rewardc::rl::Train(env, reward, c, rng);
     if (!result.ok()) {
       fmt::print(stderr, "{}: {}\n", r.name, result.error);
@@ -129,7 +129,7 @@ int main(int argc, char** argv) {
       fmt::print(stderr, "cannot build the hovering env or reward\n");
       return 1;
     }
-    rewardc::rl::Rng rng(1);
+    rewardc::base::Rng rng(1);
     const rewardc::rl::TrainResult result = rewardc::rl::Train(*env, *reward.program, c, rng);
     if (!result.ok()) {
       fmt::print(stderr, "quadcopter: {}\n", result.error);

@@ -300,7 +300,7 @@ int main(int argc, char** argv) {
   for (const rewardc::tasks::Goal& g : spec.goals) fmt::print("  {}: {}\n", g.name, g.formula);
 
   // train, evaluating on the way if asked
-  rewardc::rl::Rng rng(seed);
+  rewardc::base::Rng rng(seed);
   double eval_seconds = 0.0;  // spent in evaluations during training
   int64_t next_eval = eval_every;
   int64_t reached_step = -1;

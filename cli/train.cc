@@ -20,7 +20,7 @@
 #include "eval/evaluate.h"
 #include "rl/policy_file.h"
 #include "rl/ppo.h"
-#include "rl/rng.h"
+#include "base/rng.h"
 #include "rl/train_task.h"
 #include "runtime/native.h"
 #include "tasks/task_spec.h"
@@ -176,7 +176,7 @@ int RunTrain(const TrainArgs& a) {
                                built.build_ms);
     }
   }
-  rl::Rng rng(a.seed);
+  base::Rng rng(a.seed);
   rl::TrainResult result = rl::Train(*env, *compiled.program, config, rng, progress);
   if (tty && !a.quiet) std::cerr << "\n";
   if (!result.ok()) {

@@ -6,7 +6,7 @@
 #include "compiler/lower.h"
 #include "compiler/spec.h"
 #include "rl/ppo.h"
-#include "rl/rng.h"
+#include "base/rng.h"
 #include "rl/train_task.h"
 
 namespace rewardc::design {
@@ -24,7 +24,7 @@ std::string TrainReward(const tasks::TaskSpec& task, runtime::RewardFunction& re
   std::unique_ptr<sim::VecEnv> env =
       make_env(task, settings.settings.num_envs, options.threads, &error);
   if (!env) return error;
-  rl::Rng rng(options.train_seed);
+  base::Rng rng(options.train_seed);
   rl::TrainResult result = rl::Train(*env, reward, config, rng);
   if (!result.ok()) return "training failed: " + result.error;
   out->policy = std::move(result.policy);

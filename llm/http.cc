@@ -225,7 +225,7 @@ std::optional<std::string> HttpResponse::Header(std::string_view name) const {
 
 double Jitter::Next() {
   std::lock_guard<std::mutex> lock(mutex_);
-  return std::uniform_real_distribution<double>(0.0, 1.0)(engine_);
+  return rng_.Uniform();
 }
 
 std::variant<HttpResponse, ChatError> PostOnce(const HttpRequest& request,

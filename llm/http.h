@@ -11,12 +11,12 @@
 #include <cstdint>
 #include <mutex>
 #include <optional>
-#include <random>
 #include <string>
 #include <string_view>
 #include <variant>
 #include <vector>
 
+#include "base/rng.h"
 #include "llm/chat.h"
 
 namespace rewardc::llm {
@@ -77,13 +77,13 @@ struct PostOutcome {
 // A seeded source of jitter, safe to share between threads.
 class Jitter {
  public:
-  explicit Jitter(uint64_t seed) : engine_(seed) {}
+  explicit Jitter(uint64_t seed) : rng_(seed) {}
   // A uniform draw in [0, 1).
   double Next();
 
  private:
   std::mutex mutex_;
-  std::mt19937_64 engine_;
+  base::Rng rng_;
 };
 
 // Sends one POST. A non-2xx status is a response, not an error; errors are
@@ -101,8 +101,8 @@ PostOutcome PostWithRetries(const HttpRequest& request, const TransportOptions& 
 
 // One chat call: `http` sent with retries, the body read by `parse`. Errors
 // carry the attempt count, and neither they nor anything else carry the key.
-ChatResult SendChat(const HttpRequest& http, const TransportOptions& transport, const RetryPolicy& retry,
-                    Jitter& jitter, const std::string& api_key,
+ChatResult SendChat(const HttpRequest& http, const TransportOptions& transport,
+                    const RetryPolicy& retry, Jitter& jitter, const std::string& api_key,
                     std::variant<ChatResponse, ChatError> (*parse)(std::string_view body));
 
 // True for 429 and 5xx, the statuses worth another try.

@@ -10,7 +10,7 @@ namespace {
 
 // Fills W (rows x cols) with a random orthogonal matrix times gain: the Q of
 // a Gaussian matrix, with the signs fixed by R's diagonal so Q is uniform.
-void OrthogonalInit(Rng& rng, float gain, int rows, int cols, float* out) {
+void OrthogonalInit(base::Rng& rng, float gain, int rows, int cols, float* out) {
   const bool tall = rows >= cols;
   const int m = tall ? rows : cols;
   const int n = tall ? cols : rows;
@@ -32,7 +32,7 @@ void OrthogonalInit(Rng& rng, float gain, int rows, int cols, float* out) {
   }
 }
 
-void InitMlp(const Mlp& mlp, Rng& rng, float last_gain, float* params) {
+void InitMlp(const Mlp& mlp, base::Rng& rng, float last_gain, float* params) {
   const auto& layers = mlp.layers();
   for (size_t i = 0; i < layers.size(); ++i) {
     const DenseLayer& l = layers[i];
@@ -66,7 +66,7 @@ ActorCritic::ActorCritic(int obs_dim, int act_dim, const NetworkConfig& config)
   std::fill(params_.begin() + log_std_offset_, params_.end(), config.initial_log_std);
 }
 
-void ActorCritic::Initialize(Rng& rng) {
+void ActorCritic::Initialize(base::Rng& rng) {
   InitMlp(trunk_, rng, std::sqrt(2.0f), params_.data());
   InitMlp(policy_, rng, 0.01f, params_.data());
   InitMlp(value_, rng, 1.0f, params_.data());

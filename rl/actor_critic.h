@@ -14,7 +14,7 @@
 #include <vector>
 
 #include "rl/mlp.h"
-#include "rl/rng.h"
+#include "base/rng.h"
 
 namespace rewardc::rl {
 
@@ -36,7 +36,7 @@ class ActorCritic {
 
   // Orthogonal weights (gain √2 for hidden layers, 0.01 for the action mean,
   // 1 for the value), zero biases, log σ = initial_log_std.
-  void Initialize(Rng& rng);
+  void Initialize(base::Rng& rng);
 
   int obs_dim() const { return obs_dim_; }
   int act_dim() const { return act_dim_; }

@@ -9,10 +9,10 @@
 #include <numeric>
 #include <vector>
 
+#include "base/thread_pool.h"
 #include "rl/adam.h"
 #include "rl/gae.h"
 #include "rl/ppo_loss.h"
-#include "rl/thread_pool.h"
 
 namespace rewardc::rl {
 namespace {
@@ -94,7 +94,7 @@ std::string ValidatePpoConfig(const PpoConfig& c, int num_envs) {
 }
 
 TrainResult Train(sim::VecEnv& env, runtime::RewardFunction& reward, const PpoConfig& config,
-                  Rng& rng, const ProgressCallback& progress) {
+                  base::Rng& rng, const ProgressCallback& progress) {
   TrainResult result;
   result.error = ValidatePpoConfig(config, env.num_envs());
   if (result.error.empty() && env.act_dim() > kMaxLossActDim) {
@@ -183,7 +183,7 @@ TrainResult Train(sim::VecEnv& env, runtime::RewardFunction& reward, const PpoCo
     c.grads.assign(num_params, 0.0f);
   }
   std::vector<float> grads(num_params);  // summed minibatch gradient
-  ThreadPool pool(std::min(config.num_threads, num_chunks));
+  base::ThreadPool pool(std::min(config.num_threads, num_chunks));
   const LossSettings loss_settings{
       .ratio_clip = static_cast<float>(config.ratio_clip),
       .clip_values = config.clip_values,
@@ -208,7 +208,7 @@ TrainResult Train(sim::VecEnv& env, runtime::RewardFunction& reward, const PpoCo
   TrainSummary& summary = result.summary;
   TrainTimings& timings = summary.timings;
 
-  env.Reset(rng.Next());
+  env.Reset(rng.NextU64());
   int64_t step_count = 0;
   for (int iteration = 0; iteration < iterations; ++iteration) {
     EpisodeTally tally;
@@ -379,19 +379,21 @@ TrainResult Train(sim::VecEnv& env, runtime::RewardFunction& reward, const PpoCo
           mb_return[i] = return_target[s];
         }
         // per-chunk gradients, in parallel; each chunk writes only its own slot
-        pool.ParallelFor(num_chunks, [&](int k) {
-          Chunk& c = chunks[k];
-          std::fill(c.grads.begin(), c.grads.end(), 0.0f);
-          const LossChunk chunk{
-              .obs = mb_obs.middleCols(c.begin, c.size),
-              .actions = mb_act.middleCols(c.begin, c.size),
-              .old_log_prob = std::span<const float>(mb_log_prob).subspan(c.begin, c.size),
-              .advantages = std::span<const float>(mb_advantage).subspan(c.begin, c.size),
-              .old_values = std::span<const float>(mb_old_value).subspan(c.begin, c.size),
-              .returns = std::span<const float>(mb_return).subspan(c.begin, c.size),
-          };
-          c.stats = AddLossGradient(model, chunk, loss_settings, c.ws, c.d_mean, c.d_value,
-                                    c.grads.data());
+        pool.ParallelFor(num_chunks, [&](int first, int last) {
+          for (int k = first; k < last; ++k) {
+            Chunk& c = chunks[k];
+            std::fill(c.grads.begin(), c.grads.end(), 0.0f);
+            const LossChunk chunk{
+                .obs = mb_obs.middleCols(c.begin, c.size),
+                .actions = mb_act.middleCols(c.begin, c.size),
+                .old_log_prob = std::span<const float>(mb_log_prob).subspan(c.begin, c.size),
+                .advantages = std::span<const float>(mb_advantage).subspan(c.begin, c.size),
+                .old_values = std::span<const float>(mb_old_value).subspan(c.begin, c.size),
+                .returns = std::span<const float>(mb_return).subspan(c.begin, c.size),
+            };
+            c.stats = AddLossGradient(model, chunk, loss_settings, c.ws, c.d_mean, c.d_value,
+                                      c.grads.data());
+          }
         });
         // sum in chunk order, so the result does not depend on the threads
         LossStats stats;

@@ -32,7 +32,7 @@
 
 #include "rl/actor_critic.h"
 #include "rl/policy.h"
-#include "rl/rng.h"
+#include "base/rng.h"
 #include "rl/train_report.h"
 #include "runtime/reward.h"
 #include "sim/vec_env.h"
@@ -109,7 +109,7 @@ struct TrainResult {
 };
 
 TrainResult Train(sim::VecEnv& env, runtime::RewardFunction& reward, const PpoConfig& config,
-                  Rng& rng, const ProgressCallback& progress = {});
+                  base::Rng& rng, const ProgressCallback& progress = {});
 
 // The sum of log N(a; mean, exp(log_std)) over action dims (skrl's "sum").
 float GaussianLogProb(std::span<const float> action, std::span<const float> mean,

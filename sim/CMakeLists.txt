@@ -5,4 +5,4 @@
 file(GLOB_RECURSE REWARDC_SIM_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
 add_library(rewardc_sim ${REWARDC_SIM_SOURCES})
 rewardc_target_defaults(rewardc_sim)
-target_link_libraries(rewardc_sim PUBLIC rewardc_runtime rewardc_tasks PkgConfig::ODE Threads::Threads fmt::fmt)
+target_link_libraries(rewardc_sim PUBLIC rewardc_base rewardc_runtime rewardc_tasks PkgConfig::ODE Threads::Threads fmt::fmt)

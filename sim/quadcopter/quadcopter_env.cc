@@ -67,7 +67,7 @@ QuadcopterEnv::QuadcopterEnv(const QuadcopterModel& model, const QuadcopterTaskC
     bodies_[i] = dBodyCreate(worlds_[i]->id());
     dBodySetMass(bodies_[i], &mass);
   }
-  pool_ = std::make_unique<ThreadPool>(options.num_threads, [] { EnsureOdeThreadData(); });
+  pool_ = std::make_unique<base::ThreadPool>(options.num_threads, [] { EnsureOdeThreadData(); });
 
   rngs_.resize(n_);
   pos_.assign(n_ * 3, 0.0);
@@ -104,7 +104,7 @@ bool QuadcopterEnv::ScriptedActions(std::string_view name, std::span<float> acti
 
 void QuadcopterEnv::Reset(uint64_t seed) {
   EnsureOdeThreadData();
-  for (int i = 0; i < n_; ++i) rngs_[i] = Rng::ForStream(seed, static_cast<uint64_t>(i));
+  for (int i = 0; i < n_; ++i) rngs_[i] = base::Rng::ForStream(seed, static_cast<uint64_t>(i));
   pool_->ParallelFor(n_, [this](int begin, int end) {
     for (int i = begin; i < end; ++i) ResetEnv(i);
   });
@@ -129,7 +129,7 @@ void QuadcopterEnv::Step(std::span<const float> actions) {
 }
 
 void QuadcopterEnv::ResetEnv(int i) {
-  Rng& rng = rngs_[i];
+  base::Rng& rng = rngs_[i];
   // the six draws happen in every task, so streams line up across tasks
   double* tp = &target_pos_[i * 3];
   double* tv = &target_vel_[i * 3];
@@ -175,7 +175,7 @@ void QuadcopterEnv::StepEnv(int i, const float* action) {
     speed_target[k] = std::sqrt(command[k]);
   }
   if (model_.thrust_noise > 0.0) {
-    Rng& rng = rngs_[i];
+    base::Rng& rng = rngs_[i];
     for (int k = 0; k < 4; ++k) noise[k] = model_.thrust_noise * command[k] * rng.Normal();
   }
 

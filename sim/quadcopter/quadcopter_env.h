@@ -32,8 +32,8 @@
 #include "runtime/obs_layout.h"
 #include "sim/ode.h"
 #include "sim/quadcopter/quadcopter.h"
-#include "sim/rng.h"
-#include "sim/thread_pool.h"
+#include "base/rng.h"
+#include "base/thread_pool.h"
 #include "sim/vec_env.h"
 
 namespace rewardc::sim {
@@ -113,8 +113,8 @@ class QuadcopterEnv : public VecEnv {
 
   std::vector<std::unique_ptr<OdeWorld>> worlds_;      // (n) one world per env
   std::vector<dBodyID> bodies_;                        // (n) the copter of each world
-  std::vector<Rng> rngs_;                              // (n) per-env randomness
-  std::unique_ptr<ThreadPool> pool_;
+  std::vector<base::Rng> rngs_;                              // (n) per-env randomness
+  std::unique_ptr<base::ThreadPool> pool_;
 
   std::vector<double> pos_;          // (n x 3)
   std::vector<double> quat_;         // (n x 4)

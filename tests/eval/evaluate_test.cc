@@ -11,7 +11,7 @@
 #include <vector>
 
 #include "rl/policy_file.h"
-#include "rl/rng.h"
+#include "base/rng.h"
 #include "runtime/stl.h"
 #include "sim/quadcopter/quadcopter_env.h"
 #include "tasks/task_spec.h"
@@ -132,7 +132,7 @@ TEST(EvaluateTest, RunsATrainedPolicyFromItsFile) {
   // an untrained network: it should run and be judged, whatever it does
   const tasks::TaskSpec spec = LoadHovering();
   auto env = MakeHoveringEnv(spec, 8, 1);
-  rl::Rng rng(3);
+  base::Rng rng(3);
   rl::Policy policy;
   policy.model = rl::ActorCritic(env->obs_dim(), env->act_dim(), rl::NetworkConfig{.hidden = {16}});
   policy.model.Initialize(rng);

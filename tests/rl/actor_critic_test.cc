@@ -18,7 +18,7 @@ double Loss(const ActorCritic& model, const Matrix& obs, const Matrix& wm, const
 
 // Fraction of parameters whose analytic and central-difference gradients agree.
 double AgreeingFraction(Activation activation, bool shared, uint64_t seed, float h = 1e-2f) {
-  Rng rng(seed);
+  base::Rng rng(seed);
   NetworkConfig net{.hidden = {7, 5}, .activation = activation, .shared = shared};
   ActorCritic model(4, 3, net);
   model.Initialize(rng);
@@ -83,7 +83,7 @@ TEST(ActorCriticTest, ParameterCountAndLayout) {
 }
 
 TEST(ActorCriticTest, InitialisationIsOrthogonalAndSeeded) {
-  Rng a(7), b(7);
+  base::Rng a(7), b(7);
   ActorCritic m1(5, 2, NetworkConfig{.hidden = {16}});
   ActorCritic m2(5, 2, NetworkConfig{.hidden = {16}});
   m1.Initialize(a);

@@ -5,7 +5,7 @@
 #include <cmath>
 #include <vector>
 
-#include "rl/rng.h"
+#include "base/rng.h"
 
 namespace rewardc::rl {
 namespace {
@@ -23,7 +23,7 @@ TEST(NormalizerTest, FirstBatchMergesWithTheUnitPrior) {
 }
 
 TEST(NormalizerTest, ConvergesToTheDataStatisticsPerComponent) {
-  Rng rng(3);
+  base::Rng rng(3);
   RunningNormalizer norm(2);
   std::vector<float> batch(2 * 100);
   for (int b = 0; b < 200; ++b) {

@@ -12,7 +12,7 @@ namespace rewardc::rl {
 namespace {
 
 Policy MakePolicy(bool shared) {
-  Rng rng(11);
+  base::Rng rng(11);
   Policy p;
   p.model = ActorCritic(3, 2,
                         NetworkConfig{.hidden = {8, 4},

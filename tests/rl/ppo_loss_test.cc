@@ -19,7 +19,7 @@ struct Fixture {
   LossSettings settings;
 
   explicit Fixture(bool shared) {
-    Rng rng(21);
+    base::Rng rng(21);
     const int n = 24;
     model = ActorCritic(
         3, 2, NetworkConfig{.hidden = {6, 5}, .shared = shared, .initial_log_std = -0.3f});

@@ -72,7 +72,7 @@ TEST(PpoTest, TrainReturnsTheValidationError) {
   sim::PendulumGymReward reward(env.layout());
   PpoConfig c = PendulumConfig(1000);
   c.mini_batches = 5;  // 64 * 3 = 192 is not a multiple of 5
-  Rng rng(1);
+  base::Rng rng(1);
   const TrainResult result = Train(env, reward, c, rng);
   EXPECT_FALSE(result.ok());
   EXPECT_NE(result.error.find("`mini_batches`"), std::string::npos);
@@ -86,7 +86,7 @@ TrainResult ShortRun(int threads, bool shared) {
   c.grad_chunk_size = 16;  // 64-sample minibatches in 4 chunks
   c.network.shared = shared;
   c.entropy_loss_scale = 0.001;
-  Rng rng(99);
+  base::Rng rng(99);
   return Train(env, reward, c, rng);
 }
 
@@ -103,7 +103,7 @@ TEST(PpoTest, BitIdenticalAcrossThreadCounts) {
       EXPECT_EQ(one.curve.rows[i].components, two.curve.rows[i].components);
     }
     // and training changed the parameters at all
-    Rng rng(99);
+    base::Rng rng(99);
     ActorCritic fresh(3, 1, one.policy.model.config());
     fresh.Initialize(rng);
     EXPECT_NE(fresh.params(), one.policy.model.params());
@@ -116,7 +116,7 @@ TEST(PpoTest, SummaryAndCurveDescribeTheRun) {
   PpoConfig c = PendulumConfig(2 * 64 * 10);  // 10 iterations, 1280 steps
   int calls = 0;
   int64_t last_step = 0;
-  Rng rng(5);
+  base::Rng rng(5);
   const TrainResult result = Train(env, reward, c, rng, [&](const TrainProgress& p) {
     ++calls;
     EXPECT_GT(p.step, last_step);
@@ -159,7 +159,7 @@ class NanReward final : public runtime::RewardFunction {
 TEST(PpoTest, NonFiniteRewardsAreCounted) {
   sim::PendulumEnv env(sim::PendulumOptions{.num_envs = 2});
   NanReward reward;
-  Rng rng(5);
+  base::Rng rng(5);
   const TrainResult result = Train(env, reward, PendulumConfig(256), rng);
   ASSERT_TRUE(result.ok()) << result.error;
   EXPECT_EQ(result.summary.nonfinite_rewards, 128);  // env 0 on each of 2 x 64 steps
@@ -177,10 +177,10 @@ TEST(PpoTest, PendulumLearnsInAShortRun) {
   c.kl_adaptive_lr = false;
   c.grad_chunk_size = 128;
   c.network.hidden = {64, 64};
-  Rng rng(2024);
+  base::Rng rng(2024);
   const TrainResult trained = Train(env, reward, c, rng);
   ASSERT_TRUE(trained.ok()) << trained.error;
-  Rng fresh_rng(2024);
+  base::Rng fresh_rng(2024);
   Policy untrained;
   untrained.model = ActorCritic(3, 1, c.network);
   untrained.model.Initialize(fresh_rng);

@@ -228,7 +228,7 @@ TEST(TrainTask, HoveringPolicyBeatsTheZeroPolicy) {
   ASSERT_NE(env, nullptr);
   auto reward = bench::MakeHandwrittenReward(spec.id, env->layout());
   ASSERT_NE(reward, nullptr);
-  Rng rng(7);
+  base::Rng rng(7);
   const TrainResult result = Train(*env, *reward, config, rng);
   ASSERT_TRUE(result.ok()) << result.error;
   EXPECT_EQ(result.summary.nonfinite_rewards, 0);

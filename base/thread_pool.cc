@@ -1,9 +1,9 @@
-#include "sim/thread_pool.h"
+#include "base/thread_pool.h"
 
 #include <algorithm>
 #include <utility>
 
-namespace rewardc::sim {
+namespace rewardc::base {
 
 ThreadPool::ThreadPool(int num_threads, std::function<void()> thread_init)
     : num_threads_(std::max(1, num_threads)) {
@@ -83,4 +83,4 @@ void ThreadPool::WorkerLoop(int worker) {
   }
 }
 
-}  // namespace rewardc::sim
+}  // namespace rewardc::base

@@ -13,7 +13,7 @@
 #include <thread>
 #include <vector>
 
-namespace rewardc::sim {
+namespace rewardc::base {
 
 class ThreadPool {
  public:
@@ -50,4 +50,4 @@ class ThreadPool {
   bool stopping_ = false;
 };
 
-}  // namespace rewardc::sim
+}  // namespace rewardc::base

@@ -1,8 +1,11 @@
-// A small, explicit random generator for the simulators.
+// The one random generator of rewardc: small and explicit, passed by
+// reference wherever randomness is needed, so a run is a pure function of its
+// seeds (never a global).
 //
-// Consumes: a 64-bit seed (and a stream index). Produces: uniform and normal
-// variates. Every env owns one Rng seeded from (seed, env index), so the
-// numbers an env sees never depend on how the batch is split over threads.
+// Consumes: a 64-bit seed (and a stream index). Produces: 64-bit words,
+// uniform, integer and normal variates. Every simulated env owns one Rng
+// seeded from (seed, env index), so the numbers an env sees never depend on
+// how the batch is split over threads; training owns one seeded from its seed.
 // The algorithms are written out here (xoshiro256** with splitmix64 seeding,
 // Box-Muller normals) rather than taken from <random>, whose distributions
 // may differ between standard libraries.
@@ -11,7 +14,7 @@
 #include <cmath>
 #include <cstdint>
 
-namespace rewardc::sim {
+namespace rewardc::base {
 
 class Rng {
  public:
@@ -49,6 +52,9 @@ class Rng {
   double Uniform() { return static_cast<double>(NextU64() >> 11) * 0x1.0p-53; }
   // Uniform in [lo, hi); returns lo when the interval is empty.
   double Uniform(double lo, double hi) { return lo + (hi - lo) * Uniform(); }
+  // Uniform integer in [0, n) (n > 0); the modulo bias (below 2^-40 for the
+  // sizes used here) does not matter.
+  uint64_t Below(uint64_t n) { return NextU64() % n; }
 
   // Standard normal (Box-Muller; the second value of each pair is kept).
   double Normal() {
@@ -78,4 +84,4 @@ class Rng {
   bool has_spare_ = false;
 };
 
-}  // namespace rewardc::sim
+}  // namespace rewardc::base

@@ -1,0 +1,2 @@
+file(GLOB BASE_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cc)
+rewardc_add_test(base_tests SOURCES ${BASE_TEST_SOURCES} LIBS rewardc_base)
