@@ -13,7 +13,6 @@
 
 #include "cli/commands.h"
 #include "cli/io.h"
-#include "sim/task_env.h"
 #include "compiler/lower.h"
 #include "design/assess.h"
 #include "design/files.h"
@@ -21,6 +20,7 @@
 #include "design/replay.h"
 #include "design/session.h"
 #include "llm/options.h"
+#include "sim/task_env.h"
 #include "tasks/task_spec.h"
 
 namespace rewardc::cli {
@@ -159,7 +159,8 @@ int RunDesign(DesignArgs a) {
   const auto start = std::chrono::steady_clock::now();
   design::LogFn log;
   if (!a.quiet) log = [](const std::string& line) { std::cerr << line << "\n"; };
-  design::DesignResult result = design::RunDesign(task, *client, config, sim::MakeTaskEnv, dir, log);
+  design::DesignResult result =
+      design::RunDesign(task, *client, config, sim::MakeTaskEnv, dir, log);
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 
@@ -174,11 +175,22 @@ int RunDesign(DesignArgs a) {
   std::cout << fmt::format(
       "\nstopped: {}; {} model request(s) sent, {} training(s) run, {} tokens; {:.1f} s\n",
       result.stop_reason, result.llm_calls, result.trainings, result.tokens.total(), seconds);
-  std::cout << fmt::format("session: {}/result.json\n", dir);
+  // where to look next
+  const std::string folder = ShellQuote(dir);
+  std::cout << fmt::format("\nsession folder: {} (result.json holds the table above)\n", folder);
+  if (const design::RoundRecord* best = result.best_round()) {
+    const std::string round_dir = ShellQuote((fs::path(dir) / best->folder).string());
+    std::cout << fmt::format(
+        "  the best round's reward and the feedback it got: {}/reward.py, {}/feedback.txt\n",
+        round_dir, round_dir);
+    std::cout << fmt::format(
+        "  evaluate its policy again: {} eval --task {} --policy {}/policy.bin\n",
+        ShellQuote(ProgramName()), ShellQuote(task.id), round_dir);
+  }
   if (!result.ok()) {
     std::cerr << "rewardc: " << result.error << "\n";
-    std::cerr << "rewardc: the session is saved; continue it with: rewardc design --resume " << dir
-              << "\n";
+    std::cerr << "rewardc: the session is saved; continue it with: " << ShellQuote(ProgramName())
+              << " design --resume " << folder << "\n";
     return kExitErrors;
   }
   return kExitOk;

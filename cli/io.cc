@@ -2,6 +2,8 @@
 
 #include <unistd.h>
 
+#include <algorithm>
+#include <cctype>
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
@@ -52,5 +54,28 @@ bool WriteFileAtomic(const std::string& path, const std::string& data, std::stri
 }
 
 bool StdoutIsTerminal() { return ::isatty(STDOUT_FILENO) == 1; }
+
+namespace {
+std::string& ProgramNameStorage() {
+  static std::string name = "rewardc";
+  return name;
+}
+}  // namespace
+
+void SetProgramName(std::string name) {
+  if (!name.empty()) ProgramNameStorage() = std::move(name);
+}
+
+const std::string& ProgramName() { return ProgramNameStorage(); }
+
+std::string ShellQuote(const std::string& text) {
+  const bool plain = !text.empty() && std::all_of(text.begin(), text.end(), [](char c) {
+    return std::isalnum(static_cast<unsigned char>(c)) || std::strchr("_./:=+-", c) != nullptr;
+  });
+  if (plain) return text;
+  std::string quoted = "'";
+  for (char c : text) quoted += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return quoted + "'";
+}
 
 }  // namespace rewardc::cli

@@ -14,9 +14,16 @@ bool WriteFileAtomic(const std::string& path, const std::string& data, std::stri
 // Whether standard output is a terminal (for colours and progress bars).
 bool StdoutIsTerminal();
 
+// The executable as the user invoked it (argv[0], "rewardc" until set), for
+// the commands rewardc suggests to run next.
+void SetProgramName(std::string name);
+const std::string& ProgramName();
+// text quoted for a POSIX shell when it holds anything but [A-Za-z0-9_./:=+-].
+std::string ShellQuote(const std::string& text);
+
 // Exit statuses of every command.
-inline constexpr int kExitOk = 0;        // success, no errors in the input
-inline constexpr int kExitErrors = 1;    // the input has errors (diagnostics printed)
-inline constexpr int kExitUsage = 2;     // bad options, unreadable files, I/O failures
+inline constexpr int kExitOk = 0;      // success, no errors in the input
+inline constexpr int kExitErrors = 1;  // the input has errors (diagnostics printed)
+inline constexpr int kExitUsage = 2;   // bad options, unreadable files, I/O failures
 
 }  // namespace rewardc::cli

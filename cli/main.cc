@@ -5,11 +5,14 @@
 
 #include "cli/commands.h"
 #include "cli/io.h"
+#include "cli/version.h"
 
 int main(int argc, char** argv) {
   CLI::App app{"rewardc: compile, check and optimise reward functions for robot RL"};
   app.require_subcommand(1);
-  app.set_version_flag("--version", "rewardc 0.1.0");
+  app.set_version_flag("--version", rewardc::cli::VersionText,
+                       "the version, the build's options and the libraries");
+  if (argc > 0) rewardc::cli::SetProgramName(argv[0]);
   rewardc::cli::Runner run;
   rewardc::cli::AddCheck(app, &run);
   rewardc::cli::AddFmt(app, &run);

@@ -1094,4 +1094,6 @@ void SetPredictionStateLimitForTesting(size_t limit) {
   g_check_every = limit == 0 ? kPredictionCheckInterval : 1;
 }
 
+std::string AntlrRuntimeVersion() { return "ANTLR runtime " + antlr4::RuntimeMetaData::VERSION; }
+
 }  // namespace rewardc::compiler

@@ -7,6 +7,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <string>
 
 #include "compiler/ast.h"
 #include "compiler/diagnostics.h"
@@ -51,5 +52,8 @@ size_t PredictionStates();
 int PredictionCacheResets();
 // For tests: another bound, checked after every parse (0 restores both).
 void SetPredictionStateLimitForTesting(size_t limit);
+
+// The version of the ANTLR C++ runtime the parser runs on, e.g. "ANTLR runtime 4.9".
+std::string AntlrRuntimeVersion();
 
 }  // namespace rewardc::compiler

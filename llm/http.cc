@@ -348,4 +348,11 @@ ChatResult SendChat(const HttpRequest& http, const TransportOptions& transport, 
   return response;
 }
 
+std::string CurlVersion() {
+  const curl_version_info_data* info = curl_version_info(CURLVERSION_NOW);
+  std::string text = std::string("libcurl ") + info->version;
+  if (info->ssl_version != nullptr) text += std::string(" (") + info->ssl_version + ")";
+  return text;
+}
+
 }  // namespace rewardc::llm

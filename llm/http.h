@@ -124,4 +124,7 @@ std::string Redact(std::string text, std::string_view secret);
 // body itself; flattened to one line and shortened for an error message.
 std::string ServerErrorText(std::string_view body);
 
+// The version of the libcurl this process runs with, e.g. "libcurl 7.88.1 (OpenSSL/3.0.15)".
+std::string CurlVersion();
+
 }  // namespace rewardc::llm

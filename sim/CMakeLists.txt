@@ -6,3 +6,5 @@ file(GLOB_RECURSE REWARDC_SIM_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_D
 add_library(rewardc_sim ${REWARDC_SIM_SOURCES})
 rewardc_target_defaults(rewardc_sim)
 target_link_libraries(rewardc_sim PUBLIC rewardc_base rewardc_runtime rewardc_tasks PkgConfig::ODE Threads::Threads fmt::fmt)
+# `rewardc --version` names the ODE it was built against.
+set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/ode.cc PROPERTIES COMPILE_DEFINITIONS REWARDC_ODE_VERSION="${ODE_VERSION}")

@@ -30,4 +30,10 @@ OdeWorld::~OdeWorld() {
   dThreadingFreeImplementation(threading_);
 }
 
+std::string OdeVersion() {
+  std::string text = std::string("ODE ") + REWARDC_ODE_VERSION;
+  text += dCheckConfiguration("ODE_double_precision") ? " (double precision)" : " (single precision)";
+  return text;
+}
+
 }  // namespace rewardc::sim

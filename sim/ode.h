@@ -8,6 +8,8 @@
 
 #include <ode/ode.h>
 
+#include <string>
+
 namespace rewardc::sim {
 
 // Initialises ODE once per process and allocates its data for the calling
@@ -30,5 +32,8 @@ class OdeWorld {
   dWorldID world_ = nullptr;
   dThreadingImplementationID threading_ = nullptr;
 };
+
+// The ODE version rewardc was built against (from pkg-config) and its precision.
+std::string OdeVersion();
 
 }  // namespace rewardc::sim

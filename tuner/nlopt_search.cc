@@ -10,6 +10,7 @@
 #include <new>
 #include <stdexcept>
 
+#include <fmt/format.h>
 #include <nlopt.hpp>
 
 namespace rewardc::tuner {
@@ -289,6 +290,12 @@ SearchSummary Minimize(const SearchFunction& f, const std::vector<double>& x0,
   }
   summary.wall_seconds = Seconds(start);
   return summary;
+}
+
+std::string NloptVersion() {
+  int major = 0, minor = 0, bugfix = 0;
+  nlopt::version(major, minor, bugfix);
+  return fmt::format("NLopt {}.{}.{}", major, minor, bugfix);
 }
 
 }  // namespace rewardc::tuner

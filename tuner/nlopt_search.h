@@ -87,4 +87,7 @@ SearchSummary Minimize(const SearchFunction& f, const std::vector<double>& x0,
                        const std::vector<double>& lower, const std::vector<double>& upper,
                        const SearchOptions& options);
 
+// The version of the NLopt library this process runs with, e.g. "NLopt 2.7.1".
+std::string NloptVersion();
+
 }  // namespace rewardc::tuner

@@ -150,6 +150,21 @@ TEST(Cli, ExplainTasksBuiltins) {
   EXPECT_TRUE(norm);
 }
 
+TEST(Cli, VersionNamesTheBuildAndItsLibraries) {
+  const Result r = Rewardc("--version");
+  EXPECT_EQ(r.status, 0) << r.out;
+  EXPECT_EQ(r.out.rfind("rewardc 0.", 0), 0u) << r.out;
+  for (const char* part : {"\nbuild: ", "\nnative tier: ", "\nMPI: ", "\nPython module: ",
+                           "ANTLR runtime 4.", "ODE 0.", "NLopt 2.", "libcurl ", "Eigen 3."}) {
+    EXPECT_NE(r.out.find(part), std::string::npos) << part << " in\n" << r.out;
+  }
+  // a compiler that cannot be found turns the native tier off, and says so
+  const Result off = Rewardc("--version", "", "REWARDC_CXX=/no/such/c++");
+  EXPECT_NE(off.out.find("native tier: off, no compiler found (compiler /no/such/c++"),
+            std::string::npos)
+      << off.out;
+}
+
 TEST(Cli, FmtPrintsCanonicalSource) {
   const Result r =
       Rewardc("fmt -", "def reward_function(copter_pos):\n  return (copter_pos[2]+1.0)*2  # c\n");

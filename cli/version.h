@@ -1,0 +1,12 @@
+// `rewardc --version`: the version, the build's options and the versions of
+// the libraries this binary was built with or runs on.
+#pragma once
+
+#include <string>
+
+namespace rewardc::cli {
+
+// Several lines; the first is "rewardc X.Y.Z".
+std::string VersionText();
+
+}  // namespace rewardc::cli
