@@ -15,22 +15,28 @@ endif()
 # defaulted default constructor, which misc/InterpreterDataReader.h calls (gcc
 # accepts it). For this build only, a copy of the runtime headers whose
 # Vocabulary.h gives those members `{}` initialisers goes ahead of
-# /usr/include/antlr4-runtime. Same layout and ABI as the prebuilt (gcc) library.
-set(REWARDC_ANTLR_SYSTEM_HEADERS /usr/include/antlr4-runtime)
+# the runtime's own. Same layout and ABI as the prebuilt (gcc) library.
+# The patch must find the exact text it replaces: with another runtime version
+# (or a Debian fix) configuring stops and says so, instead of building against
+# headers nobody checked.
+set(REWARDC_ANTLR_SYSTEM_HEADERS ${ANTLR4_INCLUDE_DIR})
 set(REWARDC_ANTLR_CLANG_HEADERS ${CMAKE_CURRENT_BINARY_DIR}/antlr4-runtime-clang)
 file(READ ${REWARDC_ANTLR_SYSTEM_HEADERS}/Vocabulary.h vocabulary_h)
-string(FIND "${vocabulary_h}" "std::vector<std::string> const _literalNames;" needs_patch)
-if(needs_patch GREATER -1)
-  file(COPY ${REWARDC_ANTLR_SYSTEM_HEADERS}/ DESTINATION ${REWARDC_ANTLR_CLANG_HEADERS} PATTERN Vocabulary.h EXCLUDE)
-  foreach(member _literalNames _symbolicNames _displayNames)
-    string(REPLACE "std::vector<std::string> const ${member};" "std::vector<std::string> const ${member}{};"
-           vocabulary_h "${vocabulary_h}")
-  endforeach()
-  # Rewritten only when it changes, so reconfiguring does not rebuild the parser.
-  file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/Vocabulary.h.new "${vocabulary_h}")
-  file(COPY_FILE ${CMAKE_CURRENT_BINARY_DIR}/Vocabulary.h.new ${REWARDC_ANTLR_CLANG_HEADERS}/Vocabulary.h ONLY_IF_DIFFERENT)
-  target_include_directories(rewardc_grammar_gen SYSTEM BEFORE PUBLIC ${REWARDC_ANTLR_CLANG_HEADERS})
-endif()
+foreach(member _literalNames _symbolicNames _displayNames)
+  string(FIND "${vocabulary_h}" "std::vector<std::string> const ${member};" found)
+  if(found EQUAL -1)
+    message(FATAL_ERROR "fuzz: ${REWARDC_ANTLR_SYSTEM_HEADERS}/Vocabulary.h (ANTLR runtime ${ANTLR_VERSION}) "
+                        "has no line `std::vector<std::string> const ${member};`, which the clang patch "
+                        "in fuzz/CMakeLists.txt replaces; check whether clang still needs the patch and update it")
+  endif()
+  string(REPLACE "std::vector<std::string> const ${member};" "std::vector<std::string> const ${member}{};"
+         vocabulary_h "${vocabulary_h}")
+endforeach()
+file(COPY ${REWARDC_ANTLR_SYSTEM_HEADERS}/ DESTINATION ${REWARDC_ANTLR_CLANG_HEADERS} PATTERN Vocabulary.h EXCLUDE)
+# Rewritten only when it changes, so reconfiguring does not rebuild the parser.
+file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/Vocabulary.h.new "${vocabulary_h}")
+file(COPY_FILE ${CMAKE_CURRENT_BINARY_DIR}/Vocabulary.h.new ${REWARDC_ANTLR_CLANG_HEADERS}/Vocabulary.h ONLY_IF_DIFFERENT)
+target_include_directories(rewardc_grammar_gen SYSTEM BEFORE PUBLIC ${REWARDC_ANTLR_CLANG_HEADERS})
 
 # rewardc_add_fuzzer(name SOURCES ... LIBS ...)
 function(rewardc_add_fuzzer name)

@@ -26,7 +26,8 @@ add_library(rewardc_grammar_gen STATIC ${GEN_SOURCES})
 target_compile_options(rewardc_grammar_gen PRIVATE -w -fno-char8_t)
 target_include_directories(rewardc_grammar_gen SYSTEM PUBLIC ${GEN_DIR})
 target_link_libraries(rewardc_grammar_gen PUBLIC antlr4_shared)
-target_include_directories(rewardc_grammar_gen SYSTEM PUBLIC /usr/include/antlr4-runtime)
+# ANTLR4_INCLUDE_DIR comes from the runtime's CMake package (find_package(antlr4-runtime)).
+target_include_directories(rewardc_grammar_gen SYSTEM PUBLIC ${ANTLR4_INCLUDE_DIR})
 set_target_properties(rewardc_grammar_gen PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 add_library(rewardc_grammar token_source.cc)

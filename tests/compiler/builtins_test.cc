@@ -30,7 +30,47 @@ TEST(BuiltinsTest, EveryEntryIsDocumented) {
     EXPECT_FALSE(std::string(b.signature).empty()) << name;
     EXPECT_FALSE(std::string(b.doc).empty()) << name;
     EXPECT_LE(b.min_args, b.max_args) << name;
-    EXPECT_GE(b.min_args, 0) << name;
+    // The signature agrees with the table: it shows at least the required
+    // positional arguments and no more than are accepted ("..." marks a
+    // variadic tail), and each `name=` it shows is an accepted keyword.
+    // Constants (np.pi) have no parameter list.
+    const std::string sig = b.signature;
+    const size_t open = sig.find('(');
+    if (open == std::string::npos) {
+      EXPECT_EQ(b.max_args, 0) << sig;
+      continue;
+    }
+    ASSERT_EQ(sig.back(), ')') << sig;
+    std::vector<std::string> params(1);
+    int depth = 0;
+    for (size_t i = open + 1; i + 1 < sig.size(); ++i) {
+      const char c = sig[i];
+      depth += (c == '[' || c == '(') - (c == ']' || c == ')');
+      if (c == ',' && depth == 0) {
+        params.emplace_back();
+      } else if (c != ' ' || !params.back().empty()) {
+        params.back() += c;
+      }
+    }
+    if (params.size() == 1 && params[0].empty()) params.clear();
+    int bare = 0;
+    bool variadic = false;
+    for (const std::string& p : params) {
+      if (p == "...") {
+        variadic = true;
+      } else if (const size_t eq = p.find('='); eq != std::string::npos && p[0] != '[') {
+        const std::string kw = p.substr(0, eq);
+        EXPECT_NE(std::find(b.keywords.begin(), b.keywords.end(), kw), b.keywords.end())
+            << sig << ": `" << kw << "` is not an accepted keyword";
+      } else {
+        ++bare;
+      }
+    }
+    EXPECT_GE(bare, b.min_args) << sig;
+    EXPECT_LE(bare, b.max_args) << sig;
+    if (variadic) {
+      EXPECT_GT(b.max_args, bare) << sig;
+    }
   }
 }
 

@@ -204,9 +204,17 @@ TEST(Robustness, RandomTokenSoup) {
     const int n = 1 + static_cast<int>(rng() % 60);
     for (int k = 0; k < n; ++k) text += pieces[rng() % (sizeof(pieces) / sizeof(pieces[0]))];
     FrontEnd fe = CheckText(text);
-    (void)fe;
+    // every diagnostic points into the text and says something
+    for (const Diagnostic& d : fe.sink.diagnostics()) {
+      EXPECT_LE(d.span.begin, d.span.end) << text;
+      EXPECT_LE(d.span.end, fe.source->size()) << text;
+      EXPECT_FALSE(d.message.empty()) << text;
+    }
+    if (fe.ok()) {
+      // clean soup is rare; it must then have found the entry function
+      EXPECT_NE(fe.check.entry, nullptr) << text;
+    }
   }
-  SUCCEED();
 }
 
 // Every prefix of a real reward (as an LLM answer cut off mid-stream) checks.
