@@ -1,5 +1,5 @@
 // Proximal policy optimisation on a VecEnv with a RewardFunction, after
-// skrl's PPO (docs: upstream-implementations.md §5).
+// skrl's PPO (docs/upstream.md §5).
 //
 // Consumes: a VecEnv, the reward to train on, a PpoConfig and a random
 // generator. Produces: a Policy, a TrainSummary and a LearningCurve.

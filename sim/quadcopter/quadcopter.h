@@ -37,7 +37,7 @@ inline constexpr std::array<double, 4> kRotorSpin = {-1.0, 1.0, -1.0, 1.0};
 
 // Physical constants of a Crazyflie-2-class quadcopter. Sources in brackets:
 //   [OIGE]  OmniIsaacGymEnvs crazyflie.py, the paper's upstream task
-//           (docs/upstream-implementations.md section 4.2)
+//           (docs/upstream.md §4.2)
 //   [OD]    OmniDrones crazyflie.yaml, quoted in the same section
 //   [GPD]   gym-pybullet-drones cf2x.urdf (utiasDSL), whose coefficients come
 //           from the published Crazyflie 2.0 system identification
