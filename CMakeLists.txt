@@ -43,6 +43,19 @@ if(REWARDC_SANITIZE)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
+# Position-independent code everywhere: the Python module (python/) links
+# the project's static libraries into a shared object. Executables were
+# position-independent already (Debian's gcc builds PIE by default);
+# -fno-semantic-interposition keeps calls inside a library as direct (and
+# inlinable) as they are in PIE code, since nothing interposes our symbols.
+# -DCMAKE_POSITION_INDEPENDENT_CODE=OFF turns both off (and skips the module).
+if(NOT DEFINED CMAKE_POSITION_INDEPENDENT_CODE)
+  set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+endif()
+if(CMAKE_POSITION_INDEPENDENT_CODE AND CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+  add_compile_options(-fno-semantic-interposition)
+endif()
+
 # rewardc_target_defaults(target): warnings and the repo-root include path.
 function(rewardc_target_defaults target)
   target_compile_options(${target} PRIVATE ${REWARDC_WARNINGS})
@@ -72,6 +85,7 @@ add_subdirectory(rl)
 add_subdirectory(eval)
 add_subdirectory(tuner)
 add_subdirectory(design)
+add_subdirectory(python)  # before cli/: `rewardc --version` says whether it was built
 add_subdirectory(cli)
 
 if(REWARDC_BUILD_TESTS)

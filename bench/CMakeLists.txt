@@ -42,3 +42,9 @@ add_executable(lower_bench lower_bench.cc)
 rewardc_target_defaults(lower_bench)
 target_compile_definitions(lower_bench PRIVATE REWARDC_SOURCE_DIR="${PROJECT_SOURCE_DIR}" REWARDC_NUMPY_PYTHON="${REWARDC_NUMPY_PYTHON}")
 target_link_libraries(lower_bench PRIVATE rewardc_handwritten_rewards rewardc_compiler rewardc_tasks fmt::fmt nlohmann_json::nlohmann_json)
+
+# module_bench_ref: the C++ side of module_bench.py (the Python module's
+# overhead over the same calls made from C++).
+add_executable(module_bench_ref module_bench_ref.cc)
+rewardc_target_defaults(module_bench_ref)
+target_link_libraries(module_bench_ref PRIVATE rewardc_compiler rewardc_sim rewardc_tasks nlohmann_json::nlohmann_json)

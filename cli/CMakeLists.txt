@@ -5,7 +5,7 @@ target_link_libraries(rewardc_cli_lib PUBLIC rewardc_design rewardc_tuner reward
 
 # what `rewardc --version` says of this build
 set_source_files_properties(version.cc PROPERTIES COMPILE_DEFINITIONS
-  "REWARDC_VERSION=\"${PROJECT_VERSION}\";REWARDC_BUILD_TYPE=\"${CMAKE_BUILD_TYPE}\";REWARDC_COMPILER=\"${CMAKE_CXX_COMPILER_ID} ${CMAKE_CXX_COMPILER_VERSION}\";REWARDC_SANITIZED=$<BOOL:${REWARDC_SANITIZE}>")
+  "REWARDC_VERSION=\"${PROJECT_VERSION}\";REWARDC_BUILD_TYPE=\"${CMAKE_BUILD_TYPE}\";REWARDC_COMPILER=\"${CMAKE_CXX_COMPILER_ID} ${CMAKE_CXX_COMPILER_VERSION}\";REWARDC_SANITIZED=$<BOOL:${REWARDC_SANITIZE}>;REWARDC_PYTHON_MODULE_STATUS=\"${REWARDC_PYTHON_MODULE_STATUS}\"")
 target_link_libraries(rewardc_cli_lib PRIVATE Eigen3::Eigen tomlplusplus::tomlplusplus)
 
 add_executable(rewardc main.cc)

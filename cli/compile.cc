@@ -114,28 +114,6 @@ int RunParams(const Args& a) {
   return kExitOk;
 }
 
-// Which fields of layout the program reads (an op's operand or an output).
-std::vector<bool> FieldsRead(const runtime::Program& program, const runtime::ObsLayout& layout) {
-  std::vector<bool> read(layout.fields().size(), false);
-  auto mark = [&](const runtime::Operand& o) {
-    if (o.source != runtime::Source::kObs) return;
-    for (size_t f = 0; f < layout.fields().size(); ++f) {
-      const runtime::ObsField& field = layout.fields()[f];
-      if (static_cast<int>(o.index) >= field.offset &&
-          static_cast<int>(o.index) < field.offset + field.dim)
-        read[f] = true;
-    }
-  };
-  for (const runtime::Instr& in : program.varying_code) {
-    mark(in.a);
-    if (runtime::Arity(in.code) >= 2) mark(in.b);
-    if (runtime::Arity(in.code) >= 3) mark(in.c);
-  }
-  mark(program.total.value);
-  for (const runtime::Output& o : program.components) mark(o.value);
-  return read;
-}
-
 // A JSON number, or "nan", "inf", "-inf" (what the output writes for them).
 std::optional<double> ObsNumber(const nlohmann::json& x) {
   if (x.is_number()) return x.get<double>();
@@ -234,7 +212,7 @@ int RunReward(const Args& a) {
     return kExitUsage;
   }
   runtime::ObsBatch batch;
-  if (!ParseObs(j, c.layout, FieldsRead(*c.program, c.layout), &batch, &error)) {
+  if (!ParseObs(j, c.layout, compiler::FieldsRead(*c.program, c.layout), &batch, &error)) {
     std::cerr << "rewardc: " << a.obs << ": " << error << "\n";
     return kExitUsage;
   }

@@ -53,7 +53,7 @@ std::string VersionText() {
                       std::getenv("REWARDC_CXX") != nullptr ? ", from $REWARDC_CXX" : "",
                       runtime::NativeCacheDir({}).string());
   text += "MPI: not built (runs on one machine)\n";
-  text += "Python module: not built\n";
+  text += fmt::format("Python module: {}\n", REWARDC_PYTHON_MODULE_STATUS);
   text += "libraries: " + compiler::AntlrRuntimeVersion() + ", " + sim::OdeVersion() + ", " +
           tuner::NloptVersion() + ", " + llm::CurlVersion() + "\n";
   text += fmt::format(

@@ -1310,4 +1310,25 @@ std::string DumpProgram(const runtime::Program& program, const SourceFile& sourc
   return result;
 }
 
+std::vector<bool> FieldsRead(const runtime::Program& program, const runtime::ObsLayout& layout) {
+  std::vector<bool> read(layout.fields().size(), false);
+  auto mark = [&](const runtime::Operand& o) {
+    if (o.source != runtime::Source::kObs) return;
+    for (size_t f = 0; f < layout.fields().size(); ++f) {
+      const runtime::ObsField& field = layout.fields()[f];
+      if (static_cast<int>(o.index) >= field.offset &&
+          static_cast<int>(o.index) < field.offset + field.dim)
+        read[f] = true;
+    }
+  };
+  for (const runtime::Instr& in : program.varying_code) {
+    mark(in.a);
+    if (runtime::Arity(in.code) >= 2) mark(in.b);
+    if (runtime::Arity(in.code) >= 3) mark(in.c);
+  }
+  mark(program.total.value);
+  for (const runtime::Output& o : program.components) mark(o.value);
+  return read;
+}
+
 }  // namespace rewardc::compiler

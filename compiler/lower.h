@@ -15,6 +15,7 @@
 
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "compiler/ast.h"
 #include "compiler/check.h"
@@ -51,5 +52,9 @@ Compiled Compile(std::string name, std::string text, const tasks::TaskSpec& task
 
 // The program listing with source positions (`rewardc compile --dump`).
 std::string DumpProgram(const runtime::Program& program, const SourceFile& source);
+
+// Which fields of layout the program reads (an op's operand or an output):
+// the observables a caller must supply (the others may be left at 0).
+std::vector<bool> FieldsRead(const runtime::Program& program, const runtime::ObsLayout& layout);
 
 }  // namespace rewardc::compiler

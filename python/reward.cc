@@ -1,0 +1,406 @@
+// rewardc.compile(), rewardc.Reward and rewardc.Param.
+#include "python/reward.h"
+
+#include <pybind11/stl.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <optional>
+
+#include <fmt/format.h>
+
+#include "compiler/diagnostics.h"
+#include "compiler/render.h"
+#include "compiler/rewrite.h"
+#include "python/bindings.h"
+#include "runtime/native.h"
+#include "tuner/params.h"
+
+namespace rewardc::python {
+namespace {
+
+// One array of the obs mapping, checked, with the field it fills.
+struct Input {
+  int field = 0;
+  py::array array;  // keeps the data alive while the GIL is released
+  ArrayView view;
+};
+
+std::string KeyName(py::handle key) {
+  if (!py::isinstance<py::str>(key)) {
+    throw py::type_error(
+        fmt::format("obs keys must be observable names (str), not {}",
+                    py::str(py::type::handle_of(key).attr("__name__")).cast<std::string>()));
+  }
+  return key.cast<std::string>();
+}
+
+std::string ObservableList(const runtime::ObsLayout& layout) {
+  std::string names;
+  for (const runtime::ObsField& f : layout.fields()) {
+    names += (names.empty() ? "`" : ", `") + f.name + "`";
+  }
+  return names;
+}
+
+// Why `name` is not an observable, with the closest names.
+std::string UnknownName(const std::string& name, const tasks::TaskSpec& task,
+                        const runtime::ObsLayout& layout) {
+  std::vector<std::string> names;
+  for (const runtime::ObsField& f : layout.fields()) names.push_back(f.name);
+  const std::vector<std::string> close = compiler::Suggest(name, names);
+  std::string text = fmt::format("`{}` is not an observable of task {}", name, task.id);
+  if (!close.empty()) text += fmt::format(" (did you mean `{}`?)", close[0]);
+  return text + "; its observables are " + ObservableList(layout);
+}
+
+// Checks one value of the mapping against its field and adds it to inputs.
+void AddInput(const std::string& name, py::handle value, int field, const runtime::ObsField& f,
+              ptrdiff_t* n, std::string* n_from, std::vector<Input>* inputs) {
+  const std::string what = fmt::format("observable `{}`", name);
+  Input in;
+  in.field = field;
+  in.array = AsArray(value, what);
+  RequireFloat(in.array, what);
+  const bool shape_ok =
+      f.dim == 1 ? (in.array.ndim() == 1 || (in.array.ndim() == 2 && in.array.shape(1) == 1))
+                 : (in.array.ndim() == 2 && in.array.shape(1) == f.dim);
+  if (!shape_ok) {
+    throw py::value_error(fmt::format("{} must have shape {}{}, got {}", what, BatchedShape(f.dim),
+                                      f.dim == 1 ? " or (N, 1)" : "", ShapeText(in.array)));
+  }
+  const ptrdiff_t rows = in.array.shape(0);
+  if (*n < 0) {
+    *n = rows;
+    *n_from = name;
+  } else if (rows != *n) {
+    throw py::value_error(
+        fmt::format("{} has {} rows but `{}` has {}: every array needs one row per env", what, rows,
+                    *n_from, *n));
+  }
+  in.view = ViewOf(&in.array);
+  inputs->push_back(std::move(in));
+}
+
+// The parameter a key of set_params names, by tuner/params.h's rules (a
+// name, "line:col" or "role@line:col"), or a ValueError saying why not.
+int ParamIndex(const runtime::Program& program, const tasks::TaskSpec& task,
+               const std::string& key) {
+  tuner::SelectOptions options;
+  options.explicit_params = {key};
+  std::vector<tuner::TunableParam> chosen;
+  const std::string error = tuner::SelectParams(program.params, task, options, &chosen);
+  if (!error.empty()) throw py::value_error(error);
+  return chosen[0].index;
+}
+
+std::string CompileErrorText(const compiler::FrontEnd& fe) {
+  const std::string summary = compiler::Summary(fe.sink.error_count(), fe.sink.warning_count());
+  return fmt::format("the reward does not compile ({} in {}):\n{}", summary, fe.source->name(),
+                     compiler::RenderText(*fe.source, fe.sink.diagnostics()));
+}
+
+// compile(): the program, or CompileError.
+std::unique_ptr<PyReward> CompileReward(py::handle source, py::handle task, bool native,
+                                        std::optional<std::string> filename) {
+  const TaskPtr spec = TaskArg(task);
+  std::string name = filename.value_or("");
+  std::string text = SourceArg(source, &name);
+  if (name.empty()) name = "<string>";
+  auto compiled = std::make_unique<compiler::Compiled>();
+  runtime::NativeResult built;
+  {
+    py::gil_scoped_release release;
+    *compiled = compiler::Compile(std::move(name), std::move(text), *spec);
+    if (compiled->program && native) built = runtime::AttachNative(*compiled->program);
+  }
+  if (!compiled->program) {
+    const compiler::FrontEnd& fe = compiled->front_end;
+    RaiseWith(ModuleExceptions().compile_error, CompileErrorText(fe), "diagnostics",
+              py::cast(ToPyDiagnostics(*fe.source, fe.sink.diagnostics())));
+  }
+  auto reward = std::make_unique<PyReward>(spec, std::move(compiled));
+  reward->native_requested = native;
+  if (native && !built.ok) {
+    reward->native_error = built.error;
+    PyErr_WarnEx(
+        PyExc_RuntimeWarning,
+        fmt::format("rewardc: no native kernel, the reward stays interpreted: {}", built.error)
+            .c_str(),
+        1);
+  }
+  return reward;
+}
+
+}  // namespace
+
+PyReward::PyReward(TaskPtr task, std::unique_ptr<compiler::Compiled> compiled)
+    : task_(std::move(task)), compiled_(std::move(compiled)) {
+  reads_ = compiler::FieldsRead(*compiled_->program, compiled_->layout);
+}
+
+py::tuple PyReward::Call(py::handle obs) {
+  const runtime::ObsLayout& lay = layout();
+  if (!py::hasattr(obs, "keys") || !py::hasattr(obs, "__getitem__")) {
+    throw py::type_error(
+        fmt::format("obs must be a mapping from observable name to array (a dict), not {}",
+                    py::str(py::type::handle_of(obs).attr("__name__")).cast<std::string>()));
+  }
+  std::vector<Input> inputs;
+  std::vector<bool> given(lay.fields().size(), false);
+  ptrdiff_t n = -1;
+  std::string n_from;
+  auto take = [&](py::handle key, py::handle value) {
+    const std::string name = KeyName(key);
+    const std::optional<int> field = lay.Find(name);
+    if (!field) throw py::value_error(UnknownName(name, *task_, lay));
+    given[*field] = true;
+    AddInput(name, value, *field, lay.fields()[*field], &n, &n_from, &inputs);
+  };
+  if (py::isinstance<py::dict>(obs)) {
+    for (const auto& [key, value] : py::reinterpret_borrow<py::dict>(obs)) take(key, value);
+  } else {
+    for (py::handle key : obs.attr("keys")()) take(key, obs[key]);
+  }
+  std::string missing;
+  for (size_t f = 0; f < lay.fields().size(); ++f) {
+    if (reads_[f] && !given[f]) {
+      const runtime::ObsField& field = lay.fields()[f];
+      missing += fmt::format("{}`{}` {}", missing.empty() ? "" : ", ", field.name,
+                             BatchedShape(field.dim));
+    }
+  }
+  if (!missing.empty()) {
+    throw py::value_error(fmt::format("obs is missing observables the reward reads: {}", missing));
+  }
+  if (n < 0) {
+    throw py::value_error(
+        "obs holds no array, so the number of envs is unknown (the reward reads no observable: "
+        "pass any one of the task's)");
+  }
+  // the batch indexes its (total_dim x N) doubles with int
+  const ptrdiff_t max_n = std::numeric_limits<int>::max() / std::max(1, lay.total_dim());
+  if (n > max_n) {
+    throw py::value_error(
+        fmt::format("too many envs for one call: {} (at most {} for this task)", n, max_n));
+  }
+  const runtime::Program& prog = program();
+  const ptrdiff_t num_components = static_cast<ptrdiff_t>(prog.components.size());
+  py::array_t<double> rewards = NewArray<double>({n});
+  py::array_t<double> components = NewArray<double>({num_components, n});
+  double* rewards_data = rewards.mutable_data();
+  double* components_data = components.mutable_data();
+  {
+    py::gil_scoped_release release;
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (batch_.size() != n || batch_.data().empty()) {
+      batch_ = runtime::ObsBatch(&lay, static_cast<int>(n));
+    }
+    for (const Input& in : inputs) {
+      if (reads_[in.field]) CopyComponentMajor(in.view, batch_.Field(in.field).data());
+    }
+    runtime::Program& p = program();
+    // the program's own numbers: non-finite values are kept (and counted)
+    p.set_non_finite_policy(runtime::NonFinitePolicy::kFail);
+    p.Evaluate(batch_, {rewards_data, static_cast<size_t>(n)},
+               {components_data, static_cast<size_t>(num_components * n)});
+    last_non_finite_ = p.non_finite().total;
+  }
+  py::dict parts;
+  for (ptrdiff_t c = 0; c < num_components; ++c) {
+    // row c of the (components x N) block, a view that keeps the block alive
+    parts[py::str(prog.components[c].name)] = py::array_t<double>(
+        {n}, {static_cast<py::ssize_t>(sizeof(double))}, components_data + c * n, components);
+  }
+  return py::make_tuple(std::move(rewards), std::move(parts));
+}
+
+void PyReward::SetParams(py::handle values) {
+  if (!py::isinstance<py::dict>(values) && !py::hasattr(values, "items")) {
+    throw py::type_error("set_params takes a mapping {name: value}");
+  }
+  std::vector<std::pair<int, double>> changes;
+  for (py::handle item : values.attr("items")()) {
+    const py::tuple kv = py::reinterpret_borrow<py::tuple>(item);
+    if (!py::isinstance<py::str>(kv[0])) throw py::type_error("parameter names must be str");
+    const std::string key = kv[0].cast<std::string>();
+    double value = 0;
+    try {
+      value = py::float_(kv[1]).cast<double>();
+    } catch (py::error_already_set&) {
+      throw py::type_error(
+          fmt::format("the value for `{}` must be a number, not {}", key,
+                      py::str(py::type::handle_of(kv[1]).attr("__name__")).cast<std::string>()));
+    }
+    if (!std::isfinite(value)) {
+      throw py::value_error(fmt::format("the value for `{}` must be finite, got {}", key, value));
+    }
+    changes.emplace_back(ParamIndex(program(), *task_, key), value);
+  }
+  py::gil_scoped_release release;
+  std::lock_guard<std::mutex> lock(mutex_);
+  for (const auto& [index, value] : changes) program().SetParam(index, value);
+}
+
+void PyReward::ResetParams() {
+  py::gil_scoped_release release;
+  std::lock_guard<std::mutex> lock(mutex_);
+  program().ResetParams();
+}
+
+std::string PyReward::SourceWithParams() {
+  py::gil_scoped_release release;
+  std::lock_guard<std::mutex> lock(mutex_);
+  return compiler::RewriteParams(*compiled_->front_end.source, program().params);
+}
+
+void RegisterReward(py::module_& m) {
+  py::class_<runtime::Param>(m, "Param", R"doc(A tunable constant of a reward: one numeric literal.
+
+name is the variable the literal is assigned to, or '<role>@line:col'; role
+is what the literal does (weight, threshold, exponent, offset, epsilon,
+bound, constant); value the current value, original the one in the text.)doc")
+      .def_readonly("name", &runtime::Param::name)
+      .def_readonly("role", &runtime::Param::role)
+      .def_readonly("value", &runtime::Param::value)
+      .def_readonly("original", &runtime::Param::original)
+      .def_readonly("line", &runtime::Param::line)
+      .def_readonly("column", &runtime::Param::column)
+      .def_readonly("is_int", &runtime::Param::is_int, "written as an integer literal")
+      .def_property_readonly(
+          "at", [](const runtime::Param& p) { return fmt::format("{}:{}", p.line, p.column); },
+          "'line:col', another way to name it in set_params")
+      .def("__repr__", [](const runtime::Param& p) {
+        return fmt::format("<Param {} ({}) = {} at {}:{}>", p.name, p.role, p.value, p.line,
+                           p.column);
+      });
+
+  py::class_<PyReward>(m, "Reward", R"doc(A compiled reward (rewardc.compile makes one).
+
+reward(obs) evaluates it on a batch of N envs: obs maps each observable the
+reward reads to an array of shape (N, dim), or (N,) for a scalar, float64
+or float32, of any strides (anything numpy.asarray converts, a CPU torch
+tensor included). Returns (rewards, components): an (N,) float64 array of
+totals and a dict of (N,) arrays, one per component. Values are the
+program's own: NaN and inf are kept (reward.non_finite counts them), as
+`rewardc reward` reports them. Wrong names, shapes or dtypes raise
+ValueError. Calls release the GIL; one reward serves one call at a time.)doc")
+      .def("__call__", &PyReward::Call, py::arg("obs"))
+      .def_property_readonly(
+          "task", [](const PyReward& r) { return PyTask{r.task()}; },
+          "the task it was compiled for")
+      .def_property_readonly(
+          "source", [](const PyReward& r) { return r.compiled().front_end.source->text(); },
+          "the text it was compiled from")
+      .def_property_readonly(
+          "filename", [](const PyReward& r) { return r.compiled().front_end.source->name(); })
+      .def_property_readonly(
+          "components", [](const PyReward& r) { return r.program().component_names(); },
+          "the component names, in the order of the returned dict")
+      .def_property_readonly(
+          "component_signs",
+          [](const PyReward& r) {
+            py::dict signs;
+            for (const runtime::Output& o : r.program().components)
+              signs[py::str(o.name)] = o.negated ? -1 : 1;
+            return signs;
+          },
+          "{component: +1 or -1}: -1 where the component's value is subtracted from the total "
+          "(a term written `- penalty`); a dict of components returns its values as they are, "
+          "all +1")
+      .def_property_readonly(
+          "observables",
+          [](const PyReward& r) {
+            std::vector<std::string> names;
+            for (size_t f = 0; f < r.layout().fields().size(); ++f) {
+              if (r.reads(static_cast<int>(f))) names.push_back(r.layout().fields()[f].name);
+            }
+            return names;
+          },
+          "the observables the reward reads (every call needs them), in task order")
+      .def_property_readonly(
+          "params",
+          [](PyReward& r) {
+            py::gil_scoped_release release;
+            std::lock_guard<std::mutex> lock(r.mutex());
+            return r.program().params;
+          },
+          "the tunable constants (rewardc.Param), in source order")
+      .def("set_params", &PyReward::SetParams, py::arg("values"),
+           R"doc(Changes constants without recompiling: {key: value}, where a key is a
+parameter's name, 'line:col' or 'role@line:col' (as `rewardc tune --params`
+takes them). Values must be finite numbers. All are applied or, when one key
+is unknown or ambiguous (ValueError), none.)doc")
+      .def("reset_params", &PyReward::ResetParams, "Back to the values written in the source.")
+      .def("source_with_params", &PyReward::SourceWithParams,
+           "The source with the changed literals rewritten (everything else byte for byte), as "
+           "`rewardc tune` writes tuned.py.")
+      .def_property_readonly(
+          "native", [](const PyReward& r) { return r.program().native(); },
+          "whether calls run the native kernel (compile(..., native=True))")
+      .def_property_readonly(
+          "native_error", [](const PyReward& r) { return r.native_error; },
+          "why the native kernel was not built, when it was asked for")
+      .def_property_readonly("non_finite", &PyReward::last_non_finite,
+                             "how many totals of the last call were NaN or infinite")
+      .def_property_readonly(
+          "warnings",
+          [](const PyReward& r) {
+            const compiler::FrontEnd& fe = r.compiled().front_end;
+            std::vector<PyDiagnostic> all = ToPyDiagnostics(*fe.source, fe.sink.diagnostics());
+            std::vector<PyDiagnostic> out;
+            for (PyDiagnostic& d : all)
+              if (d.severity != "error") out.push_back(std::move(d));
+            return out;
+          },
+          "the compiler's warnings about it (rewardc.Diagnostic)")
+      .def(
+          "dump",
+          [](const PyReward& r) {
+            return compiler::DumpProgram(r.program(), *r.compiled().front_end.source);
+          },
+          "The batched program, one op per line with its source position (`rewardc compile "
+          "--dump`).")
+      .def("__repr__",
+           [](const PyReward& r) {
+             return fmt::format("<Reward {} for {}: {} components, {} params, {}>",
+                                r.compiled().front_end.source->name(), r.task()->id,
+                                r.program().components.size(), r.program().params.size(),
+                                r.program().native() ? "native" : "interpreted");
+           })
+      .def(py::pickle(
+          [](PyReward& r) {
+            std::vector<double> values;
+            {
+              py::gil_scoped_release release;
+              std::lock_guard<std::mutex> lock(r.mutex());
+              for (const runtime::Param& p : r.program().params) values.push_back(p.value);
+            }
+            return py::make_tuple(py::bytes(r.compiled().front_end.source->text()),
+                                  r.compiled().front_end.source->name(), PyTask{r.task()},
+                                  r.native_requested, values);
+          },
+          [](const py::tuple& state) {
+            const py::object task = state[2];
+            std::unique_ptr<PyReward> r =
+                CompileReward(state[0], task, state[3].cast<bool>(), state[1].cast<std::string>());
+            const auto values = state[4].cast<std::vector<double>>();
+            for (size_t i = 0; i < values.size() && i < r->program().params.size(); ++i)
+              r->program().SetParam(static_cast<int>(i), values[i]);
+            return r;
+          }));
+
+  m.def("compile", &CompileReward, py::arg("source"), py::arg("task"), py::kw_only(),
+        py::arg("native") = false, py::arg("filename") = py::none(),
+        R"doc(Compiles a reward for a task into a rewardc.Reward.
+
+source and task as for rewardc.check. native=True also builds the native
+kernel (the system C++ compiler, about 0.3 s the first time, cached after;
+the same results bit for bit); when it cannot be built, a RuntimeWarning
+says why and the reward stays interpreted. A reward with errors raises
+rewardc.CompileError, whose .diagnostics lists them (and the warnings).
+The GIL is released while compiling.)doc");
+}
+
+}  // namespace rewardc::python
