@@ -48,6 +48,8 @@ endif()
 # position-independent already (Debian's gcc builds PIE by default);
 # -fno-semantic-interposition keeps calls inside a library as direct (and
 # inlinable) as they are in PIE code, since nothing interposes our symbols.
+# Measured: no difference in reward evaluation or simulation CPU time
+# (README, "The Python module's cost").
 # -DCMAKE_POSITION_INDEPENDENT_CODE=OFF turns both off (and skips the module).
 if(NOT DEFINED CMAKE_POSITION_INDEPENDENT_CODE)
   set(CMAKE_POSITION_INDEPENDENT_CODE ON)

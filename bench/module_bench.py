@@ -1,8 +1,8 @@
 """The Python module's overhead: each manual reward on N envs through
 rewardc.Reward against the same Evaluate call in C++ (goal <= 1.2x, the
 array hand-over included) and against the same reward in numpy on the same
-arrays (goal: the module >= 3x faster); VecEnv.step against the same
-control step in C++ (goal <= 1.3x).
+arrays (goal: the module >= 3x faster), interpreted and with the native
+kernel; VecEnv.step against the same control step in C++ (goal <= 1.3x).
 
 Usage (from the repository root, after building):
   PYTHONPATH=build/python /usr/bin/python3 bench/module_bench.py [--n 4096]
@@ -93,7 +93,9 @@ def main():
     rng = np.random.default_rng(7)
     rows = []
     print(f"N = {n}; CPU time per call of the calling thread, best of {REPEATS} runs (us)\n")
-    print(f"{'reward':<30} {'C++':>8} {'module':>8} {'mod/C++':>8} {'f32':>8} {'numpy':>8} {'np/mod':>8}")
+    print(f"{'':<30} {'interpreted':>26}  {'':>8} {'native kernel':>26}  {'':>8}")
+    print(f"{'reward':<30} {'C++':>8} {'module':>8} {'mod/C++':>8}  {'f32':>8} {'C++':>8} {'module':>8} "
+          f"{'mod/C++':>8}  {'numpy':>8} {'np/int':>7} {'np/nat':>7}")
     for task_id in rewardc.tasks():
         task = rewardc.Task(task_id)
         reward = rewardc.compile(pathlib.Path(task.manual_reward), task)
@@ -108,6 +110,9 @@ def main():
         f32_cpu, _ = timed(lambda: reward(obs32))
         numpy_cpu, numpy_wall = timed(lambda: batched(**kwargs))
         cpp = ref["rewards"][task_id]
+        native = rewardc.compile(pathlib.Path(task.manual_reward), task, native=True)
+        native_cpu = timed(lambda: native(obs))[0] if native.native else float("nan")
+        cpp_native = cpp.get("native_cpu_us", float("nan"))
         row = {
             "task": task_id,
             "cpp_cpu_us": cpp["cpu_us"],
@@ -115,14 +120,19 @@ def main():
             "module_cpu_us": module_cpu,
             "module_wall_us": module_wall,
             "module_float32_cpu_us": f32_cpu,
+            "cpp_native_cpu_us": cpp_native,
+            "module_native_cpu_us": native_cpu,
             "numpy_cpu_us": numpy_cpu,
             "numpy_wall_us": numpy_wall,
             "module_over_cpp": module_cpu / cpp["cpu_us"],
+            "module_native_over_cpp_native": native_cpu / cpp_native,
             "numpy_over_module": numpy_cpu / module_cpu,
+            "numpy_over_module_native": numpy_cpu / native_cpu,
         }
         rows.append(row)
-        print(f"{task_id:<30} {cpp['cpu_us']:8.1f} {module_cpu:8.1f} {row['module_over_cpp']:8.2f} "
-              f"{f32_cpu:8.1f} {numpy_cpu:8.1f} {row['numpy_over_module']:8.2f}")
+        print(f"{task_id:<30} {cpp['cpu_us']:8.1f} {module_cpu:8.1f} {row['module_over_cpp']:8.2f}  {f32_cpu:8.1f} "
+              f"{cpp_native:8.1f} {native_cpu:8.1f} {row['module_native_over_cpp_native']:8.2f}  "
+              f"{numpy_cpu:8.1f} {row['numpy_over_module']:7.2f} {row['numpy_over_module_native']:7.2f}")
 
     steps = []
     print(f"\n{'quadcopter/hovering step':<30} {'C++':>8} {'VecEnv':>8} {'Py/C++':>8}")

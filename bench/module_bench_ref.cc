@@ -3,7 +3,8 @@
 //
 // Consumes: N (envs) and an output path. Produces: JSON with, per task's
 // manual reward, the CPU time of one runtime::Program::Evaluate on an
-// ObsBatch of N random envs (interpreted), and, for the quadcopter hovering
+// ObsBatch of N random envs, interpreted and with the native kernel (when
+// the system compiler can build it), and, for the quadcopter hovering
 // task, the CPU time of one control step of N envs (Step + ResetDone, as
 // bench/sim_bench steps, with zero actions) without and with that reward.
 // Times are the calling thread's CPU time per call, the best of 7 runs of
@@ -25,6 +26,7 @@
 
 #include "base/rng.h"
 #include "compiler/lower.h"
+#include "runtime/native.h"
 #include "sim/task_env.h"
 #include "tasks/task_spec.h"
 
@@ -95,6 +97,12 @@ int main(int argc, char** argv) {
     std::vector<double> out(n), comps(c.program->components.size() * n);
     const Timing t = Time([&] { c.program->Evaluate(batch, out, comps); });
     rewards[id] = {{"cpu_us", t.cpu_us}, {"wall_us", t.wall_us}};
+    const runtime::NativeResult built = runtime::AttachNative(*c.program);
+    if (built.ok) {
+      const Timing nt = Time([&] { c.program->Evaluate(batch, out, comps); });
+      rewards[id]["native_cpu_us"] = nt.cpu_us;
+      rewards[id]["native_wall_us"] = nt.wall_us;
+    }
   }
 
   tasks::LoadResult hovering = tasks::LoadTask("quadcopter/hovering");

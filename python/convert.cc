@@ -2,6 +2,7 @@
 
 #include <pybind11/stl.h>
 
+#include <algorithm>
 #include <bit>
 
 #include <fmt/format.h>
@@ -33,6 +34,23 @@ void CopyRows(const T* data, ptrdiff_t rows, ptrdiff_t stride0, double* block) {
   }
 }
 
+// Longer rows, in tiles of 32 rows: a column of a tile is written as one
+// run, and the tile stays in L1 while its columns are read. (Writing every
+// column's stream row by row is 3x slower at N = 4096: 12 streams 32 KiB
+// apart compete for the same L1 sets.)
+template <typename T>
+void CopyTiles(const T* data, ptrdiff_t rows, ptrdiff_t cols, ptrdiff_t stride0, double* block) {
+  constexpr ptrdiff_t kTile = 32;
+  for (ptrdiff_t i0 = 0; i0 < rows; i0 += kTile) {
+    const ptrdiff_t m = std::min(kTile, rows - i0);
+    for (ptrdiff_t j = 0; j < cols; ++j) {
+      double* out = block + j * rows + i0;
+      const T* in = data + i0 * stride0 + j;
+      for (ptrdiff_t b = 0; b < m; ++b) out[b] = static_cast<double>(in[b * stride0]);
+    }
+  }
+}
+
 template <typename T>
 void Copy(const T* data, const ArrayView& v, double* block) {
   if (v.cols == 1 || v.stride1 == 1) {
@@ -41,7 +59,7 @@ void Copy(const T* data, const ArrayView& v, double* block) {
       case 2: return CopyRows<2>(data, v.rows, v.stride0, block);
       case 3: return CopyRows<3>(data, v.rows, v.stride0, block);
       case 4: return CopyRows<4>(data, v.rows, v.stride0, block);
-      default: break;
+      default: return CopyTiles(data, v.rows, v.cols, v.stride0, block);
     }
   }
   CopyGeneral(data, v, block);

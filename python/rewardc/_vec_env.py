@@ -1,5 +1,5 @@
-"""rewardc.VecEnv: rewardc's batched simulators with gymnasium's vector-env
-conventions (a gymnasium.vector.VectorEnv when gymnasium imports)."""
+"""rewardc.VecEnv: rewardc's batched simulators with gymnasium's (1.x)
+vector-env conventions (a gymnasium.vector.VectorEnv when gymnasium imports)."""
 
 import numpy as np
 
@@ -10,6 +10,8 @@ GYMNASIUM = gymnasium is not None
 """Whether gymnasium was found: VecEnv is then a gymnasium.vector.VectorEnv."""
 
 if GYMNASIUM:
+    from gymnasium.utils import seeding
+
     _Base = gymnasium.vector.VectorEnv
     _mode = getattr(gymnasium.vector, "AutoresetMode", None)
     _SAME_STEP = _mode.SAME_STEP if _mode is not None else "SameStep"
@@ -123,7 +125,8 @@ class VecEnv(_Base):
             raise ValueError(f"seed must be in [0, 2**64), got {seed}")
         self._next_seed = (seed + 1) % 2**64
         if GYMNASIUM:
-            super().reset(seed=seed)
+            # what gymnasium's own reset(seed=...) does: np_random follows the seed
+            self._np_random, self._np_random_seed = seeding.np_random(seed)
         obs, observables = self._sim.reset(seed)
         self._started = True
         return obs, {"observables": observables, "_observables": self._all()}

@@ -230,8 +230,6 @@ STAND_IN = """
         DISABLED = "Disabled"
     class VectorEnv:
         closed = False
-        def reset(self, *, seed=None, options=None):
-            self.reset_seed = seed
 """
 
 
@@ -239,7 +237,11 @@ def test_gymnasium_vector_env_when_gymnasium_imports(tmp_path):
     pkg = tmp_path / "gymnasium"
     (pkg / "vector").mkdir(parents=True)
     (pkg / "spaces").mkdir()
-    (pkg / "__init__.py").write_text("from . import spaces, vector\n")
+    (pkg / "utils").mkdir()
+    (pkg / "__init__.py").write_text("from . import spaces, utils, vector\n")
+    (pkg / "utils" / "__init__.py").write_text("")
+    (pkg / "utils" / "seeding.py").write_text(
+        "import numpy as np\ndef np_random(seed=None):\n    return np.random.default_rng(seed), seed\n")
     (pkg / "vector" / "__init__.py").write_text(textwrap.dedent(STAND_IN))
     (pkg / "spaces" / "__init__.py").write_text("class Box:\n    def __init__(self, low, high, shape, dtype):\n        self.shape = shape\n")
     script = textwrap.dedent("""
@@ -249,7 +251,7 @@ def test_gymnasium_vector_env_when_gymnasium_imports(tmp_path):
         assert isinstance(env.action_space, gymnasium.spaces.Box) and env.action_space.shape == (3, 4)
         assert env.metadata["autoreset_mode"] is gymnasium.vector.AutoresetMode.SAME_STEP
         obs, info = env.reset()
-        assert env.reset_seed == 7 and obs.shape == (3, env.obs_dim)
+        assert env._np_random_seed == 7 and obs.shape == (3, env.obs_dim)
         env.step(np.zeros((3, 4)))
         print("ok")
     """)

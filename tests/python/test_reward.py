@@ -63,10 +63,13 @@ def test_evaluation_equals_the_cli(path, task, tmp_path):
     assert reward.non_finite == want_bad
 
 
-def test_layouts_give_the_same_values(hovering):
-    reward = rewardc.compile(pathlib.Path(hovering.manual_reward), hovering)
+# vec3, vec4 and (walking_to_target's actions) vec12 fields: every copy path
+@pytest.mark.parametrize("task_id", ["quadcopter/hovering", "quadruped/walking_to_target"])
+def test_layouts_give_the_same_values(task_id):
+    task = rewardc.Task(task_id)
+    reward = rewardc.compile(pathlib.Path(task.manual_reward), task)
     rng = np.random.default_rng(3)
-    obs = random_obs(hovering, 200, rng, special=0.01)
+    obs = random_obs(task, 200, rng, special=0.01)
     want, want_parts = reward(obs)
 
     def same(o):
@@ -96,18 +99,22 @@ def test_layouts_give_the_same_values(hovering):
     same({k: obs[k] for k in reward.observables})
 
 
-def test_float32_is_read_as_its_float64_values(hovering):
-    reward = rewardc.compile(pathlib.Path(hovering.manual_reward), hovering)
-    obs = random_obs(hovering, 150, np.random.default_rng(4))
+@pytest.mark.parametrize("task_id", ["quadcopter/hovering", "quadruped/walking_to_target"])
+def test_float32_is_read_as_its_float64_values(task_id):
+    task = rewardc.Task(task_id)
+    reward = rewardc.compile(pathlib.Path(task.manual_reward), task)
+    obs = random_obs(task, 150, np.random.default_rng(4))
     obs32 = {k: v.astype(np.float32) for k, v in obs.items()}
     got, _ = reward(obs32)
     want, _ = reward({k: v.astype(np.float64) for k, v in obs32.items()})
     assert same_values(got, want)
-    # mixed dtypes and non-contiguous float32
-    mixed = dict(obs32)
-    mixed["copter_pos"] = np.asfortranarray(obs32["copter_pos"])
-    mixed["target_pos"] = obs32["target_pos"].astype(np.float64)
+    # mixed dtypes, column-major and row-strided float32
+    mixed = {k: np.asfortranarray(v) for k, v in obs32.items()}
+    first = reward.observables[0]
+    mixed[first] = obs32[first].astype(np.float64)
     assert same_values(reward(mixed)[0], want)
+    strided = {k: np.repeat(v, 3, axis=0)[::3] for k, v in obs32.items()}
+    assert same_values(reward(strided)[0], want)
 
 
 def scalar_task(tmp_path):
