@@ -217,21 +217,28 @@ py::tuple PyReward::Call(py::handle obs) {
 }
 
 void PyReward::SetParams(py::handle values) {
-  if (!py::isinstance<py::dict>(values) && !py::hasattr(values, "items")) {
+  if (!py::hasattr(values, "keys") || !py::hasattr(values, "__getitem__")) {
     throw py::type_error("set_params takes a mapping {name: value}");
   }
   std::vector<std::pair<int, double>> changes;
-  for (py::handle item : values.attr("items")()) {
-    const py::tuple kv = py::reinterpret_borrow<py::tuple>(item);
-    if (!py::isinstance<py::str>(kv[0])) throw py::type_error("parameter names must be str");
-    const std::string key = kv[0].cast<std::string>();
+  for (py::handle name : values.attr("keys")()) {
+    if (!py::isinstance<py::str>(name)) throw py::type_error("parameter names must be str");
+    const std::string key = name.cast<std::string>();
+    const py::object given = values[name];
     double value = 0;
-    try {
-      value = py::float_(kv[1]).cast<double>();
-    } catch (py::error_already_set&) {
+    // float() would also read a number written as text: that is not a number here
+    bool number = !py::isinstance<py::str>(given) && !py::isinstance<py::bytes>(given);
+    if (number) {
+      try {
+        value = py::float_(given).cast<double>();
+      } catch (py::error_already_set&) {
+        number = false;
+      }
+    }
+    if (!number) {
       throw py::type_error(
           fmt::format("the value for `{}` must be a number, not {}", key,
-                      py::str(py::type::handle_of(kv[1]).attr("__name__")).cast<std::string>()));
+                      py::str(py::type::handle_of(given).attr("__name__")).cast<std::string>()));
     }
     if (!std::isfinite(value)) {
       throw py::value_error(fmt::format("the value for `{}` must be finite, got {}", key, value));

@@ -152,6 +152,13 @@ class VecEnv(_Base):
     def close(self, **kwargs):
         self.closed = True
 
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+        return False
+
     def render(self):
         raise NotImplementedError("rewardc.VecEnv does not render")
 

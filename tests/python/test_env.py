@@ -219,6 +219,9 @@ def test_bad_arguments(hovering):
     env.close()
     with pytest.raises(RuntimeError, match="closed"):
         env.step(np.zeros((4, 4)))
+    with rewardc.VecEnv(hovering, 2) as scoped:
+        scoped.reset()
+    assert scoped.closed
 
 
 STAND_IN = """

@@ -6,6 +6,7 @@ see them."""
 import json
 import pathlib
 import pickle
+import types
 import warnings
 
 import numpy as np
@@ -252,7 +253,7 @@ def test_set_params_by_name():
     src = "def reward_function(copter_pos, target_pos):\n    w_dist = 2.0\n    return -w_dist * np.linalg.norm(copter_pos - target_pos)\n"
     reward = rewardc.compile(src, "quadcopter/hovering")
     assert [p.name for p in reward.params] == ["w_dist"]
-    reward.set_params({"w_dist": 3})
+    reward.set_params(types.MappingProxyType({"w_dist": np.float32(3)}))  # any mapping, any number
     assert "w_dist = 3.0" in reward.source_with_params()
     obs = {"copter_pos": np.array([[1.0, 0, 0]]), "target_pos": np.zeros((1, 3))}
     assert reward(obs)[0][0] == -3.0
@@ -268,6 +269,8 @@ def test_set_params_errors_change_nothing(hovering):
         reward.set_params({first.at: float("nan")})
     with pytest.raises(TypeError, match="must be a number"):
         reward.set_params({first.at: "a lot"})
+    with pytest.raises(TypeError, match="must be a number"):
+        reward.set_params({first.at: "3"})
     with pytest.raises(TypeError):
         reward.set_params([1, 2])
     assert [p.value for p in reward.params] == values
