@@ -69,6 +69,7 @@ int RunCompile(const Args& a) {
   }
   if (a.native) {
     const runtime::NativeResult built = runtime::AttachNative(*c.program);
+    if (!built.warning.empty()) std::cerr << "rewardc: warning: " << built.warning << "\n";
     if (!built.ok) {
       std::cerr << "rewardc: no native kernel: " << built.error << "\n";
       return kExitErrors;

@@ -73,6 +73,7 @@ int RunTune(TuneArgs a) {
   };
   if (a.assess.native) {
     const runtime::NativeResult built = runtime::AttachNative(*compiled.program);
+    if (!built.warning.empty()) std::cerr << "rewardc: warning: " << built.warning << "\n";
     if (!built.ok)
       std::cerr << "rewardc: warning: no native kernel, the reward stays interpreted: "
                 << built.error << "\n";

@@ -279,6 +279,7 @@ struct Loop {
       r->compiled = true;
       if (config.assess.native) {
         const runtime::NativeResult built = runtime::AttachNative(*compiled.program);
+        if (!built.warning.empty()) Log("warning: " + built.warning);
         if (!built.ok)
           Log("warning: no native kernel, the reward stays interpreted: " + built.error);
       }

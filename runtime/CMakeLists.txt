@@ -3,7 +3,9 @@
 # Depends on no other project folder.
 add_library(rewardc_runtime obs_layout.cc program.cc native.cc stl.cc)
 rewardc_target_defaults(rewardc_runtime)
-target_link_libraries(rewardc_runtime PUBLIC fmt::fmt PRIVATE ${CMAKE_DL_LIBS})
+# OpenSSL: SHA-256 of the native tier's cache keys and cached libraries.
+find_package(OpenSSL REQUIRED)
+target_link_libraries(rewardc_runtime PUBLIC fmt::fmt PRIVATE ${CMAKE_DL_LIBS} OpenSSL::Crypto)
 
 # The native tier pastes scalar_ops.h into every kernel it generates: the
 # header becomes a string literal here, rewritten when the header changes.

@@ -3,6 +3,7 @@
 #include <dlfcn.h>
 #include <fcntl.h>
 #include <spawn.h>
+#include <sys/mman.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -13,16 +14,21 @@
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
-#include <fstream>
 #include <map>
+#include <memory>
+#include <optional>
 #include <sstream>
+#include <system_error>
 
 #include <fmt/format.h>
+#include <openssl/evp.h>
 
 extern char** environ;
 
 namespace rewardc::runtime {
 namespace {
+
+namespace fs = std::filesystem;
 
 // runtime/scalar_ops.h, pasted into every generated source (native_prelude.inc
 // is written by runtime/CMakeLists.txt from that header).
@@ -115,38 +121,227 @@ std::string Expr(const Instr& in, const std::string& a, const std::string& b,
   return "ops::kNan";
 }
 
-// FNV-1a, 64 bits: the cache key of a source + compiler + flags.
-uint64_t Hash(std::string_view s, uint64_t h = 1469598103934665603ull) {
-  for (const unsigned char ch : s) {
-    h ^= ch;
-    h *= 1099511628211ull;
+// SHA-256 in hex (OpenSSL): the cache key, and the checksum a cached
+// library is verified against before it is loaded.
+std::string Sha256Hex(std::string_view data) {
+  unsigned char md[EVP_MAX_MD_SIZE];
+  unsigned int len = 0;
+  if (EVP_Digest(data.data(), data.size(), md, &len, EVP_sha256(), nullptr) != 1) return "";
+  std::string hex;
+  for (unsigned int i = 0; i < len; ++i) hex += fmt::format("{:02x}", md[i]);
+  return hex;
+}
+
+// The line of a <key>.sha256 file, as sha256sum writes it: the library's
+// hash and its file name, which holds the key. So the checksum vouches for
+// these bytes as the build of this key, not just as some valid library (a
+// checksum copied from another entry names another file).
+std::string Checksum(std::string_view library, const std::string& file_name) {
+  return Sha256Hex(library) + "  " + file_name + "\n";
+}
+
+std::string ErrnoText(int e) { return std::error_code(e, std::generic_category()).message(); }
+
+// A file descriptor, closed when it goes.
+class Fd {
+ public:
+  explicit Fd(int fd = -1) : fd_(fd) {}
+  Fd(const Fd&) = delete;
+  Fd& operator=(const Fd&) = delete;
+  ~Fd() {
+    if (fd_ >= 0) ::close(fd_);
   }
-  return h;
+  int get() const { return fd_; }
+  bool ok() const { return fd_ >= 0; }
+
+ private:
+  int fd_;
+};
+
+// Why st does not describe something only this user can change, or "".
+std::string NotPrivate(const struct stat& st, const std::string& what) {
+  if (st.st_uid != ::geteuid())
+    return fmt::format("{} belongs to another user (uid {})", what, st.st_uid);
+  if ((st.st_mode & (S_IWGRP | S_IWOTH)) != 0)
+    return fmt::format("{} is writable by others (mode {:o})", what, st.st_mode & 07777);
+  return "";
 }
 
-std::string ReadFile(const std::filesystem::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
+// Opens the cache folder, creating it (mode 0700) when it is missing, and
+// checks that no other user can change what it holds: each folder on the
+// way from / belongs to this user or to root and is writable by nobody else
+// unless it is sticky (as /tmp is: others may add entries there, but not
+// rename or remove ours), and the folder itself belongs to this user and is
+// writable by nobody else. Afterwards the folder is used through the
+// descriptor only (openat, renameat), so renaming a path later changes
+// nothing. An invalid descriptor when the folder cannot be used (*error says why).
+int OpenCacheDir(const fs::path& dir, std::string* error) {
+  std::error_code ec;
+  if (dir.has_parent_path()) fs::create_directories(dir.parent_path(), ec);
+  if (::mkdir(dir.c_str(), 0700) != 0 && errno != EEXIST) {
+    *error =
+        fmt::format("cannot create the cache directory {}: {}", dir.string(), ErrnoText(errno));
+    return -1;
+  }
+  const fs::path real = fs::canonical(dir, ec);
+  if (ec) {
+    *error = fmt::format("cannot resolve the cache directory {}: {}", dir.string(), ec.message());
+    return -1;
+  }
+  const std::string fix =
+      "; a library planted there would run in this process, so the cache directory must belong "
+      "to this user and be writable by no one else, and each folder above it must be this "
+      "user's or root's and not writable by others unless sticky, as /tmp (chmod go-w, or set "
+      "REWARDC_CACHE_DIR to a folder of your own)";
+  fs::path at = real.root_path();
+  std::vector<fs::path> chain = {at};
+  for (const fs::path& part : real.relative_path()) chain.push_back(at /= part);
+  for (size_t i = 0; i + 1 < chain.size(); ++i) {
+    struct stat st {};
+    if (::lstat(chain[i].c_str(), &st) != 0 || !S_ISDIR(st.st_mode)) {
+      *error =
+          fmt::format("cannot check {} (on the way to the cache directory)", chain[i].string());
+      return -1;
+    }
+    const bool owner_ok = st.st_uid == ::geteuid() || st.st_uid == 0;
+    const bool mode_ok = (st.st_mode & (S_IWGRP | S_IWOTH)) == 0 || (st.st_mode & S_ISVTX) != 0;
+    if (!owner_ok || !mode_ok) {
+      *error = fmt::format(
+          "{}, on the way to the cache directory {}, {}{}", chain[i].string(), real.string(),
+          owner_ok ? fmt::format("is writable by others (mode {:o})", st.st_mode & 07777)
+                   : fmt::format("belongs to another user (uid {})", st.st_uid),
+          fix);
+      return -1;
+    }
+  }
+  const int fd = ::open(real.c_str(), O_RDONLY | O_DIRECTORY | O_NOFOLLOW | O_CLOEXEC);
+  if (fd < 0) {
+    *error = fmt::format("cannot open the cache directory {}: {}", real.string(), ErrnoText(errno));
+    return -1;
+  }
+  struct stat st {};
+  std::string why = ::fstat(fd, &st) != 0 ? "cannot be checked"
+                                          : NotPrivate(st, "the cache directory " + real.string());
+  if (!why.empty()) {
+    ::close(fd);
+    *error = why + fix;
+    return -1;
+  }
+  return fd;
 }
 
-bool WriteFile(const std::filesystem::path& p, const std::string& text) {
-  std::ofstream out(p, std::ios::binary | std::ios::trunc);
-  out << text;
-  out.close();
-  return static_cast<bool>(out);
+constexpr size_t kMaxFileBytes = size_t{256} << 20;  // a kernel library is tens of KB
+
+// The whole of the regular file dirfd/name, when it belongs to this user
+// and nobody else can write it. nullopt when it is missing (*why stays
+// empty) or unfit (*why says why).
+std::optional<std::string> ReadPrivateFile(int dirfd, const std::string& name, std::string* why) {
+  Fd fd(::openat(dirfd, name.c_str(), O_RDONLY | O_NOFOLLOW | O_NONBLOCK | O_CLOEXEC));
+  if (!fd.ok()) {
+    if (errno != ENOENT) *why = fmt::format("cannot open {}: {}", name, ErrnoText(errno));
+    return std::nullopt;
+  }
+  struct stat st {};
+  if (::fstat(fd.get(), &st) != 0 || !S_ISREG(st.st_mode)) {
+    *why = name + " is not a regular file";
+    return std::nullopt;
+  }
+  if (std::string w = NotPrivate(st, name); !w.empty()) {
+    *why = std::move(w);
+    return std::nullopt;
+  }
+  if (static_cast<size_t>(st.st_size) > kMaxFileBytes) {
+    *why = name + " is too large";
+    return std::nullopt;
+  }
+  std::string data;
+  char buffer[1 << 16];
+  for (;;) {
+    const ssize_t n = ::read(fd.get(), buffer, sizeof buffer);
+    if (n < 0 && errno == EINTR) continue;
+    if (n < 0) {
+      *why = fmt::format("cannot read {}: {}", name, ErrnoText(errno));
+      return std::nullopt;
+    }
+    if (n == 0) break;
+    data.append(buffer, static_cast<size_t>(n));
+    if (data.size() > kMaxFileBytes) {
+      *why = name + " is too large";
+      return std::nullopt;
+    }
+  }
+  return data;
 }
 
-// Runs argv with stdout and stderr to log; the exit status, or -1 when it could not start.
-int Run(const std::vector<std::string>& argv, const std::filesystem::path& log) {
+bool WriteAll(int fd, std::string_view data) {
+  while (!data.empty()) {
+    const ssize_t n = ::write(fd, data.data(), data.size());
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) return false;
+    data.remove_prefix(static_cast<size_t>(n));
+  }
+  return true;
+}
+
+// Writes dirfd/name (mode 0600) through a new temporary file renamed into
+// place, so a reader finds the old file, the new one or none. "" or why not.
+std::string WritePrivateFile(int dirfd, const std::string& name, std::string_view data) {
+  static std::atomic<int> counter{0};
+  const std::string tmp = fmt::format("{}.tmp.{}.{}", name, ::getpid(), counter.fetch_add(1));
+  const int fd =
+      ::openat(dirfd, tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0600);
+  if (fd < 0) return fmt::format("cannot create {}: {}", tmp, ErrnoText(errno));
+  const bool written = WriteAll(fd, data);
+  const bool closed = ::close(fd) == 0;
+  if (!written || !closed || ::renameat(dirfd, tmp.c_str(), dirfd, name.c_str()) != 0) {
+    const int e = errno;
+    ::unlinkat(dirfd, tmp.c_str(), 0);
+    return fmt::format("cannot write {}: {}", name, ErrnoText(e));
+  }
+  return "";
+}
+
+// A fresh folder of this process's own in the temp dir (mkdtemp: mode 0700,
+// an unguessable name), where the compiler reads the source and writes the
+// library: no other user can put anything in its way. Removed at the end
+// unless kept (for a bug report).
+struct BuildDir {
+  fs::path path;
+  bool keep = false;
+  BuildDir() {
+    std::error_code ec;
+    std::string pattern = (fs::temp_directory_path(ec) / "rewardc-build-XXXXXX").string();
+    if (!ec && ::mkdtemp(pattern.data()) != nullptr) path = pattern;
+  }
+  BuildDir(const BuildDir&) = delete;
+  BuildDir& operator=(const BuildDir&) = delete;
+  ~BuildDir() {
+    std::error_code ec;
+    if (!path.empty() && !keep) fs::remove_all(path, ec);
+  }
+};
+
+// Writes folder/name, a new file (mode 0600) in a folder of this process's own.
+std::string WriteFileIn(const fs::path& folder, const std::string& name, std::string_view data) {
+  const fs::path path = folder / name;
+  const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0600);
+  if (fd < 0) return fmt::format("cannot create {}: {}", path.string(), ErrnoText(errno));
+  const bool written = WriteAll(fd, data);
+  if (::close(fd) != 0 || !written) return fmt::format("cannot write {}", path.string());
+  return "";
+}
+
+// Runs argv in folder cwd with stdout and stderr to log; the exit status, or
+// -1 when it could not start.
+int Run(const std::vector<std::string>& argv, const fs::path& cwd, const fs::path& log) {
   std::vector<char*> args;
   for (const std::string& a : argv) args.push_back(const_cast<char*>(a.c_str()));
   args.push_back(nullptr);
   posix_spawn_file_actions_t actions;
   posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_addchdir_np(&actions, cwd.c_str());
   posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, log.c_str(),
-                                   O_WRONLY | O_CREAT | O_TRUNC, 0644);
+                                   O_WRONLY | O_CREAT | O_TRUNC, 0600);
   posix_spawn_file_actions_adddup2(&actions, STDOUT_FILENO, STDERR_FILENO);
   posix_spawn_file_actions_addopen(&actions, STDIN_FILENO, "/dev/null", O_RDONLY, 0);
   pid_t pid = 0;
@@ -161,6 +356,58 @@ int Run(const std::vector<std::string>& argv, const std::filesystem::path& log) 
   return 128 + (WIFSIGNALED(status) ? WTERMSIG(status) : 0);
 }
 
+// A kernel library loaded from bytes in memory: they are copied into a
+// sealed memfd (no more writes, no resizing) and dlopen maps that through
+// /proc/self/fd/N, so what runs is exactly the bytes that were verified,
+// whatever happens to the cache's files meanwhile.
+struct LoadedLibrary {
+  void* handle = nullptr;
+  int fd = -1;
+  std::string path;  // /proc/self/fd/N
+  LoadedLibrary() = default;
+  LoadedLibrary(const LoadedLibrary&) = delete;
+  LoadedLibrary& operator=(const LoadedLibrary&) = delete;
+  ~LoadedLibrary() {
+    if (handle != nullptr) ::dlclose(handle);
+    // dlopen finds a library loaded already by its path: while one is
+    // loaded from /proc/self/fd/N, N must not name another kernel's memfd.
+    // Closed only when the library is really gone (a library marked
+    // NODELETE stays after dlclose; its descriptor then stays open too).
+    if (fd < 0) return;
+    if (handle != nullptr) {
+      if (void* still = ::dlopen(path.c_str(), RTLD_NOW | RTLD_NOLOAD)) {
+        ::dlclose(still);
+        return;
+      }
+    }
+    ::close(fd);
+  }
+};
+
+std::shared_ptr<LoadedLibrary> LoadLibrary(std::string_view bytes, std::string* error) {
+  auto lib = std::make_shared<LoadedLibrary>();
+  lib->fd = ::memfd_create("rewardc-kernel", MFD_CLOEXEC | MFD_ALLOW_SEALING);
+  if (lib->fd < 0) {
+    *error = "cannot create a memory file for the kernel: " + ErrnoText(errno);
+    return nullptr;
+  }
+  if (!WriteAll(lib->fd, bytes) ||
+      ::fcntl(lib->fd, F_ADD_SEALS, F_SEAL_SHRINK | F_SEAL_GROW | F_SEAL_WRITE | F_SEAL_SEAL) !=
+          0) {
+    *error = "cannot fill and seal the kernel's memory file: " + ErrnoText(errno);
+    return nullptr;
+  }
+  lib->path = fmt::format("/proc/self/fd/{}", lib->fd);
+  lib->handle = ::dlopen(lib->path.c_str(), RTLD_NOW | RTLD_LOCAL);
+  if (lib->handle == nullptr) {
+    const char* why = ::dlerror();
+    *error = fmt::format("cannot load the kernel through {}: {}", lib->path,
+                         why != nullptr ? why : "unknown error");
+    return nullptr;
+  }
+  return lib;
+}
+
 std::string FirstLines(const std::string& text, int lines) {
   size_t pos = 0;
   for (int i = 0; i < lines && pos != std::string::npos; ++i) {
@@ -173,6 +420,14 @@ constexpr const char* kSymbolPrefix = "rewardc_kernel_";
 
 // One program's kernel: namespace rewardc_native::kernel<id> and the
 // extern "C" function rewardc_kernel_<id>.
+//
+// What may go into the source: the fixed text below, OpCodeName's fixed
+// names, and integers formatted here (op positions, register, column,
+// uniform and component indices, counts). Nothing else of the Program is
+// read: not its component, parameter or observable names (text of the
+// reward, kept by the host in Program), not its source spans, not even its
+// constants (they live in the uniform table). So the source is a function
+// of the program's structure alone, whatever the reward's text says.
 std::string KernelSource(const Program& p, int id) {
   std::string body;     // the loop body
   std::string columns;  // obs column pointers
@@ -209,8 +464,9 @@ std::string KernelSource(const Program& p, int id) {
     const std::string name = fmt::format("v{}", i);
     if (in.code == OpCode::kDiv && in.b.source == Source::kUniform)
       reciprocal_used[in.b.index] = true;
-    body += fmt::format("    const double {} = {};  // {} @{}..{}\n", name, Expr(in, a, b, c),
-                        OpCodeName(in.code), in.begin, in.end);
+    // the comment: the op's position and its name from OpCodeName's fixed table
+    body += fmt::format("    const double {} = {};  // {} (op {})\n", name, Expr(in, a, b, c),
+                        OpCodeName(in.code), i);
     reg_name[in.dst] = name;
   }
   const std::string total = operand(p.total.value);
@@ -243,8 +499,7 @@ std::string KernelSource(const Program& p, int id) {
   std::string comp_stores, mark_init = "  uint64_t m0 = 0;\n", mark_store = "  marks[0] = m0;\n";
   for (size_t c = 0; c < p.components.size(); ++c) {
     const std::string v = operand(p.components[c].value);
-    comp_stores +=
-        fmt::format("      components[{} * nn + e] = {};  // {}\n", c, v, p.components[c].name);
+    comp_stores += fmt::format("      components[{} * nn + e] = {};\n", c, v);
     if (covered(v)) {
       mark_store +=
           fmt::format("  if (kComponents) marks[{}] = m0;  // a term of the total\n", c + 1);
@@ -383,7 +638,6 @@ std::filesystem::path NativeCacheDir(const NativeOptions& options) {
 }
 
 NativeResult AttachNative(std::span<Program* const> programs, const NativeOptions& options) {
-  namespace fs = std::filesystem;
   const auto t0 = std::chrono::steady_clock::now();
   NativeResult result;
   auto finish = [&]() {
@@ -402,92 +656,108 @@ NativeResult AttachNative(std::span<Program* const> programs, const NativeOption
   const std::string source = NativeSource(views);
   const std::string compiler = NativeCompiler(options);
   const std::vector<std::string> flags = NativeFlags(options);
-  uint64_t key = Hash(source);
-  key = Hash(compiler, key);
-  for (const std::string& f : flags) key = Hash(f + '\0', key);
+  // the key: the layout of the cache's files, the compiler, its flags, the source
+  std::string keyed = fmt::format("rewardc native cache 2\n{}\n", compiler);
+  for (const std::string& f : flags) keyed += f + '\0';
+  const std::string key = Sha256Hex(keyed + "\n" + source);
+  if (key.empty()) {
+    result.error = "cannot compute SHA-256 (OpenSSL)";
+    return finish();
+  }
   const fs::path dir = NativeCacheDir(options);
-  std::error_code ec;
-  fs::create_directories(dir, ec);
-  if (ec) {
-    result.error =
-        fmt::format("cannot create the cache directory {}: {}", dir.string(), ec.message());
-    return finish();
+  const Fd cache(OpenCacheDir(dir, &result.error));
+  if (!cache.ok()) return finish();
+  // <key>.so, its checksum <key>.sha256, and <key>.cc, the source it was built from
+  const std::string so = key + ".so", sum = key + ".sha256", cc = key + ".cc";
+  result.library = dir / so;
+
+  // A cached library counts only when its checksum and its source match
+  // (what is wrong with one is said, and it is built again).
+  std::string library;
+  std::string why;
+  std::optional<std::string> bytes = ReadPrivateFile(cache.get(), so, &why);
+  if (bytes) {
+    const std::optional<std::string> stored = ReadPrivateFile(cache.get(), sum, &why);
+    const std::optional<std::string> built_from = ReadPrivateFile(cache.get(), cc, &why);
+    if (!stored || !built_from) {
+      if (why.empty()) why = "its checksum or source is missing";
+    } else if (*stored != Checksum(*bytes, so)) {
+      why = "it does not match its checksum";
+    } else if (*built_from != source) {
+      why = "its source differs";
+    } else {
+      library = std::move(*bytes);
+      result.cached = true;
+    }
   }
-  // Libraries from the cache are loaded into this process: the directory
-  // must be this user's and closed to others, or anyone could plant one.
-  struct stat st {};
-  if (::stat(dir.c_str(), &st) != 0 || st.st_uid != ::geteuid() ||
-      (st.st_mode & (S_IWGRP | S_IWOTH)) != 0) {
-    result.error = fmt::format(
-        "the cache directory {} must belong to this user and be writable by no one else",
-        dir.string());
-    return finish();
+  if (!result.cached && !why.empty()) {
+    result.warning = fmt::format("the cached kernel {} was not used ({}); built again",
+                                 result.library.string(), why);
   }
-  const std::string stem = fmt::format("{:016x}", key);
-  const fs::path cc = dir / (stem + ".cc");
-  const fs::path so = dir / (stem + ".so");
-  result.library = so;
-  // A library is reused only beside the very source it was built from.
-  result.cached = fs::exists(so, ec) && ReadFile(cc) == source;
   if (!result.cached) {
-    // Built under temporary names, renamed into place: processes sharing the
-    // cache never load a half-written library.
-    static std::atomic<int> builds{0};
-    const std::string tag = fmt::format("{}.{}", ::getpid(), builds.fetch_add(1));
-    const fs::path tmp_cc = dir / (stem + "." + tag + ".cc");
-    const fs::path tmp_so = dir / (stem + "." + tag + ".so");
-    const fs::path log = dir / (stem + "." + tag + ".log");
-    if (!WriteFile(tmp_cc, source)) {
-      result.error = fmt::format("cannot write {}", tmp_cc.string());
+    BuildDir build;
+    if (build.path.empty()) {
+      result.error = "cannot create a private build folder in the temp dir: " + ErrnoText(errno);
+      return finish();
+    }
+    std::string error = WriteFileIn(build.path, "kernel.cc", source);
+    if (!error.empty()) {
+      result.error = error;
       return finish();
     }
     std::vector<std::string> argv = {compiler};
     argv.insert(argv.end(), flags.begin(), flags.end());
-    argv.insert(argv.end(), {tmp_cc.string(), "-o", tmp_so.string()});
-    const int rc = Run(argv, log);
+    argv.insert(argv.end(), {"kernel.cc", "-o", "kernel.so"});
+    const fs::path log = build.path / "compile.log";
+    const int rc = Run(argv, build.path, log);
     if (rc != 0) {
-      const std::string output = ReadFile(log);
+      std::string output;
+      {
+        const Fd build_fd(::open(build.path.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC));
+        std::string ignored;
+        output = ReadPrivateFile(build_fd.get(), "compile.log", &ignored).value_or("");
+      }
+      build.keep = rc > 0;
       result.error =
           rc < 0 ? fmt::format("cannot run the C++ compiler `{}` (set REWARDC_CXX)", compiler)
                  : fmt::format("`{}` failed (exit {}) on {} (kept for a bug report):\n{}", compiler,
-                               rc, tmp_cc.string(), FirstLines(output, 12));
-      fs::remove(tmp_so, ec);
-      fs::remove(log, ec);
-      if (rc < 0) fs::remove(tmp_cc, ec);
+                               rc, (build.path / "kernel.cc").string(), FirstLines(output, 12));
       return finish();
     }
-    fs::remove(log, ec);
-    fs::rename(tmp_so, so, ec);
-    if (!ec) fs::rename(tmp_cc, cc, ec);
-    if (ec) {
-      result.error =
-          fmt::format("cannot move the built library into {}: {}", dir.string(), ec.message());
-      fs::remove(tmp_so, ec);
-      fs::remove(tmp_cc, ec);
+    {
+      const Fd build_fd(::open(build.path.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC));
+      std::string read_error;
+      std::optional<std::string> built = ReadPrivateFile(build_fd.get(), "kernel.so", &read_error);
+      if (!built) {
+        result.error = fmt::format("the compiler left no usable library: {}",
+                                   read_error.empty() ? "kernel.so is missing" : read_error);
+        return finish();
+      }
+      library = std::move(*built);
+    }
+    // into the cache: the checksum last, so an entry is whole once it has one
+    error = WritePrivateFile(cache.get(), so, library);
+    if (error.empty()) error = WritePrivateFile(cache.get(), cc, source);
+    if (error.empty()) error = WritePrivateFile(cache.get(), sum, Checksum(library, so));
+    if (!error.empty()) {
+      result.error = fmt::format("cannot store the built library in {}: {}", dir.string(), error);
       return finish();
     }
   }
-  void* handle = ::dlopen(so.c_str(), RTLD_NOW | RTLD_LOCAL);
-  if (handle == nullptr) {
-    const char* why = ::dlerror();
-    result.error =
-        fmt::format("cannot load {}: {}", so.string(), why != nullptr ? why : "unknown error");
-    return finish();
-  }
-  std::shared_ptr<void> keep_alive(handle, [](void* h) { ::dlclose(h); });
+  std::shared_ptr<LoadedLibrary> loaded = LoadLibrary(library, &result.error);
+  if (!loaded) return finish();
   std::vector<Program::NativeKernel> kernels;
   for (size_t i = 0; i < programs.size(); ++i) {
     const std::string name = fmt::format("{}{}", kSymbolPrefix, i);
-    void* symbol = ::dlsym(handle, name.c_str());
+    void* symbol = ::dlsym(loaded->handle, name.c_str());
     if (symbol == nullptr) {
-      result.error = fmt::format("{} has no {}", so.string(), name);
+      result.error = fmt::format("{} has no {}", result.library.string(), name);
       return finish();
     }
     kernels.push_back(reinterpret_cast<Program::NativeKernel>(symbol));
   }
   // all or nothing: attached only once every kernel was found
-  for (size_t i = 0; i < programs.size(); ++i)
-    programs[i]->AttachNativeKernel(kernels[i], keep_alive);
+  for (size_t i = 0; i < programs.size(); ++i) programs[i]->AttachNativeKernel(kernels[i], loaded);
   result.ok = true;
   return finish();
 }

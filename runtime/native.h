@@ -14,6 +14,25 @@
 // same order, with floating-point contraction off. Built libraries are kept
 // in a cache directory keyed by a hash of the source, the compiler and its
 // flags, so a reward seen before loads in about a millisecond.
+//
+// Reward text is untrusted, and this is where it would otherwise become
+// code: so the source holds nothing of it. It is written from the program's
+// structure only (ops, operand indices, counts, all formatted here); names,
+// spans and constants stay in the Program the host holds, and comments name
+// ops by position. The C++ source is therefore the same for any two rewards
+// that differ only in names or constants.
+//
+// What the native tier trusts: the compiler (NativeCompiler: $REWARDC_CXX
+// or the one rewardc was built with, found through $PATH when it is a bare
+// name) and its flags, the temp dir where it builds (in a fresh folder of
+// mode 0700), and the cache folder, which must belong to this user and be
+// writable by no one else, with every folder above it this user's or
+// root's and not writable by others (unless sticky, as /tmp). A library is
+// taken from the cache only when it is this user's, not writable by others,
+// and matches the SHA-256 stored beside it, as its source matches the
+// program's; the verified bytes are then loaded from a sealed memory file,
+// never from the cache's path, so nothing can swap the file between the
+// check and dlopen.
 #pragma once
 
 #include <filesystem>
@@ -47,6 +66,7 @@ struct NativeResult {
   bool ok = false;
   bool cached = false;  // the library was already built
   std::string error;    // why the program stays interpreted (when !ok)
+  std::string warning;  // a cached library that was not used, and why (it was built again)
   double build_ms = 0;  // generating, compiling (or finding) and loading
   std::filesystem::path library;
 };
@@ -59,7 +79,7 @@ std::string NativeSource(const Program& program);
 // Builds (or finds in the cache) the kernel and attaches it to program. On
 // failure the program is left as it was (interpreted) and error says why:
 // no compiler, a compiler error (with its first lines), a program too large,
-// an unwritable cache directory.
+// a cache directory that cannot be written or that others could write to.
 NativeResult AttachNative(Program& program, const NativeOptions& options = {});
 // Several programs in one library, one compiler run (a design round's
 // samples, tests); all are attached or none.

@@ -10,8 +10,11 @@
 #include <cmath>
 #include <cstring>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <limits>
 #include <random>
+#include <string>
 #include <vector>
 
 #include "runtime/program.h"
@@ -286,6 +289,14 @@ TEST_F(NativeTest, FailuresLeaveTheProgramInterpretedWithAReason) {
     EXPECT_FALSE(r.ok);
     EXPECT_NE(r.error.find("failed (exit"), std::string::npos) << r.error;
     EXPECT_FALSE(p.native());
+    // the source is kept for a bug report, in a private build folder of its own
+    const size_t on = r.error.find(" on "), kept = r.error.find(" (kept");
+    ASSERT_NE(kept, std::string::npos) << r.error;
+    const fs::path source = r.error.substr(on + 4, kept - on - 4);
+    EXPECT_TRUE(fs::exists(source)) << source;
+    EXPECT_EQ(fs::status(source.parent_path()).permissions() & fs::perms::all,
+              fs::perms::owner_all);
+    fs::remove_all(source.parent_path());
   }
   {
     Program p = OneOp(OpCode::kAdd, -1, 1.0);
@@ -316,6 +327,146 @@ TEST_F(NativeTest, FailuresLeaveTheProgramInterpretedWithAReason) {
     EXPECT_NE(r.error.find("writable by no one else"), std::string::npos) << r.error;
     EXPECT_FALSE(p.native());
   }
+}
+
+// The files of one cache entry: <key>.so, <key>.sha256, <key>.cc.
+struct Entry {
+  fs::path so, sum, cc;
+};
+Entry EntryOf(const NativeResult& r) {
+  const fs::path so = r.library;
+  fs::path base = so;
+  base.replace_extension();
+  return {so, fs::path(base.string() + ".sha256"), fs::path(base.string() + ".cc")};
+}
+
+std::string ReadBytes(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), {});
+}
+
+void WriteBytes(const fs::path& p, const std::string& bytes) {
+  std::ofstream out(p, std::ios::binary | std::ios::trunc);
+  out << bytes;
+}
+
+// A kernel is taken from the cache only when its files are this user's,
+// closed to others, and agree with each other: anything else is said and
+// the kernel built again (and the program gets the right results).
+TEST_F(NativeTest, ACachedKernelIsVerifiedBeforeItIsLoaded) {
+  Fixture f(64);
+  Program reference = OneOp(OpCode::kHypot, -1, 1.0);
+  Program p = OneOp(OpCode::kHypot, -1, 1.0);
+  const NativeResult first = AttachNative(p, Options());
+  ASSERT_TRUE(first.ok) << first.error;
+  const Entry e = EntryOf(first);
+  for (const fs::path& file : {e.so, e.sum, e.cc}) {
+    ASSERT_TRUE(fs::exists(file)) << file;
+    EXPECT_EQ(fs::status(file).permissions() & fs::perms::all,
+              fs::perms::owner_read | fs::perms::owner_write)
+        << file;
+  }
+  // another program's library, for swapping in
+  Program other = OneOp(OpCode::kArctan2, -1, 1.0);
+  const NativeResult other_built = AttachNative(other, Options());
+  ASSERT_TRUE(other_built.ok) << other_built.error;
+  const Entry o = EntryOf(other_built);
+
+  const auto expect_rebuilt = [&](const std::string& why, const std::string& what) {
+    Program q = OneOp(OpCode::kHypot, -1, 1.0);
+    const NativeResult r = AttachNative(q, Options());
+    ASSERT_TRUE(r.ok) << what << ": " << r.error;
+    EXPECT_FALSE(r.cached) << what;
+    EXPECT_NE(r.warning.find(why), std::string::npos) << what << ": " << r.warning;
+    ExpectSameResults(reference, q, f.obs, what);
+    // rebuilt: the next attach finds a good entry again
+    Program again = OneOp(OpCode::kHypot, -1, 1.0);
+    const NativeResult next = AttachNative(again, Options());
+    EXPECT_TRUE(next.cached) << what << ": " << next.warning;
+    EXPECT_EQ(next.warning, "") << what;
+  };
+  std::string bytes = ReadBytes(e.so);
+  bytes[bytes.size() / 2] ^= 0x5a;
+  WriteBytes(e.so, bytes);
+  expect_rebuilt("does not match its checksum", "a changed byte");
+  fs::copy_file(o.so, e.so, fs::copy_options::overwrite_existing);
+  expect_rebuilt("does not match its checksum", "another kernel's library");
+  fs::copy_file(o.so, e.so, fs::copy_options::overwrite_existing);
+  fs::copy_file(o.sum, e.sum, fs::copy_options::overwrite_existing);
+  expect_rebuilt("does not match its checksum", "another kernel's library and checksum");
+  WriteBytes(e.cc, ReadBytes(e.cc) + "// edited\n");
+  expect_rebuilt("its source differs", "an edited source");
+  fs::permissions(e.so, fs::perms::others_write, fs::perm_options::add);
+  expect_rebuilt("writable by others", "a library others may write");
+  fs::remove(e.so);
+  fs::create_symlink(o.so, e.so);
+  expect_rebuilt("cannot open", "a symbolic link");
+  fs::remove(e.sum);
+  expect_rebuilt("missing", "no checksum");
+  if (::geteuid() == 0) {  // root can give a file away: a file of another user is not taken
+    ASSERT_EQ(::chown(e.so.c_str(), 65534, 65534), 0);
+    expect_rebuilt("belongs to another user", "another user's library");
+  }
+}
+
+// The cache folder, and every folder above it, must be closed to others
+// (a sticky folder such as /tmp is fine above it).
+TEST_F(NativeTest, ACacheOthersCouldChangeIsRefused) {
+  const fs::path open_parent = dir_ / "open-parent";
+  fs::create_directories(open_parent);
+  fs::permissions(open_parent, fs::perms::all);
+  Program p = OneOp(OpCode::kAdd, -1, 1.0);
+  NativeOptions o = Options();
+  o.cache_dir = open_parent / "cache";
+  NativeResult r = AttachNative(p, o);
+  EXPECT_FALSE(r.ok);
+  EXPECT_NE(r.error.find("on the way to the cache directory"), std::string::npos) << r.error;
+  EXPECT_FALSE(p.native());
+  // sticky, as /tmp: others may add entries but not replace ours
+  fs::permissions(open_parent, fs::perms::all | fs::perms::sticky_bit);
+  r = AttachNative(p, o);
+  EXPECT_TRUE(r.ok) << r.error;
+  // a new cache folder is created closed (0700)
+  EXPECT_EQ(fs::status(o.cache_dir).permissions() & fs::perms::all, fs::perms::owner_all);
+}
+
+// What runs is the bytes that were verified, loaded from memory: the cache's
+// file can change afterwards. Kernels loaded and unloaded in turn never get
+// each other's code (a loaded library is found again by its path, so the
+// memfd's path must not be reused while one is loaded).
+TEST_F(NativeTest, LoadedKernelsAreTheVerifiedBytes) {
+  Fixture f(64);
+  Program reference_add = OneOp(OpCode::kAdd, -1, 1.0);
+  Program reference_mul = OneOp(OpCode::kMul, -1, 1.0);
+  Program p = OneOp(OpCode::kAdd, -1, 1.0);
+  const NativeResult r = AttachNative(p, Options());
+  ASSERT_TRUE(r.ok) << r.error;
+  WriteBytes(r.library, "not a library");
+  ExpectSameResults(reference_add, p, f.obs, "after the cache's file changed");
+  p.DetachNative();
+  for (int i = 0; i < 20; ++i) {
+    Program add = OneOp(OpCode::kAdd, -1, 1.0);
+    Program mul = OneOp(OpCode::kMul, -1, 1.0);
+    ASSERT_TRUE(AttachNative(i % 2 == 0 ? add : mul, Options()).ok);
+    ASSERT_TRUE(AttachNative(i % 2 == 0 ? mul : add, Options()).ok);
+    ExpectSameResults(reference_add, add, f.obs, "add, round " + std::to_string(i));
+    ExpectSameResults(reference_mul, mul, f.obs, "mul, round " + std::to_string(i));
+  }
+}
+
+// Names are the host's: the same program under other names, or carrying
+// C++ in its names, has the same source, and none of the names is in it.
+TEST_F(NativeTest, TheSourceHoldsNoNames) {
+  Program p = OneOp(OpCode::kMul, 1, 2.0);
+  Program q = p;
+  const std::string code = "x\n static int pwn = ::system(\"touch /tmp/pwned\"); (void)pwn;\n";
+  q.total.name = code;
+  for (Output& c : q.components) c.name = code;
+  for (Param& param : q.params) param.name = param.role = code;
+  for (std::string& n : q.obs_names) n = code;
+  for (Instr& in : q.varying_code) in.begin = 17, in.end = 99;
+  EXPECT_EQ(NativeSource(p), NativeSource(q));
+  EXPECT_EQ(NativeSource(q).find("system"), std::string::npos);
 }
 
 TEST_F(NativeTest, TheSourceIsSelfContainedAndNamesItsOps) {
