@@ -174,6 +174,12 @@ class Checker {
 
     std::map<std::string, const Function*> seen;
     for (const auto& fn : module_.functions) {
+      // a parameter named twice is a SyntaxError in Python, in helpers too
+      std::set<std::string> params;
+      for (const Param& p : fn->params) {
+        if (!params.insert(p.name).second)
+          Error(Code::E0110, p.span, fmt::format("parameter `{}` is declared twice", p.name));
+      }
       if (!seen.emplace(fn->name, fn.get()).second) {
         Diagnostic& d = sink_.Emit(Code::E0110, fn->name_span,
                                    fmt::format("function `{}` is defined twice", fn->name));
@@ -714,6 +720,14 @@ class Checker {
       return Type::Error();
     }
     if (auto it = module_constants_.find(name); it != module_constants_.end()) return it->second;
+    // a function of the file hides a module, an imported name or a builtin of
+    // the same name, as in Python (`def abs(x): ...` is what `abs(x)` calls)
+    if (auto it = functions_.find(name); it != functions_.end()) {
+      Type t = Type::Make(TypeKind::kFunction, 0);
+      t.name = name;
+      t.function = it->second;
+      return t;
+    }
     if (auto it = aliases_.find(name); it != aliases_.end()) {
       Type t = Type::Make(TypeKind::kModule, 0);
       t.name = std::string(ModuleName(it->second.module)) +
@@ -730,12 +744,6 @@ class Checker {
       if (const Builtin* b = FindBuiltin(Library::kNumpy, name == "norm" ? "linalg.norm" : name)) {
         return BuiltinType(b);
       }
-    }
-    if (auto it = functions_.find(name); it != functions_.end()) {
-      Type t = Type::Make(TypeKind::kFunction, 0);
-      t.name = name;
-      t.function = it->second;
-      return t;
     }
     if (const tasks::Observable* o = task_.FindObservable(name)) {
       if (!free_observables_.count(name) && !free_names_are_observables_) {
@@ -1127,6 +1135,19 @@ class Checker {
     }
   }
 
+  // A dict key is a component name: it must follow the rule of
+  // compiler/components.h (one line of visible text, at most 64 characters).
+  void CheckComponentName(const Expr& key) {
+    const std::string problem = ComponentNameProblem(key.text);
+    if (problem.empty()) return;
+    Diagnostic& d = Error(Code::E0111, key.span,
+                          fmt::format("the component name {} {}", QuotedName(key.text), problem));
+    d.helps.push_back(
+        fmt::format("name components with one line of visible text, at most {} characters, e.g. "
+                    "\"distance\" or \"upright bonus\"",
+                    kMaxComponentNameLength));
+  }
+
   // --- expressions ---
 
   Type CheckExpr(Expr& e, State& st, bool as_callee = false) {
@@ -1254,9 +1275,12 @@ class Checker {
           if (!k.is_error() && k.kind != TypeKind::kString) {
             Error(Code::E0207, e.args[i]->span, "component names must be strings");
           }
+          if (e.args[i]->kind == ExprKind::kString) CheckComponentName(*e.args[i]);
           if (!v.is_error() && !v.is_scalar()) {
             Error(Code::E0205, e.args[i + 1]->span,
-                  fmt::format("component `{}` must be a scalar, but it is a {}", e.args[i]->text,
+                  fmt::format("component {} must be a scalar, but it is a {}",
+                              e.args[i]->kind == ExprKind::kString ? QuotedName(e.args[i]->text)
+                                                                   : Quote(TextOf(*e.args[i])),
                               TypeName(v)));
           }
         }

@@ -821,6 +821,64 @@ class Builder {
     return e;
   }
 
+  // Python's escapes of a (non-raw) string literal's body, decoded into out
+  // as UTF-8: what the string's value is, for component names above all
+  // (compiler/components.h checks that value). `\N{...}`, escapes Python
+  // rejects (`\x` without two hex digits, past U+10FFFF) and surrogates
+  // (which UTF-8 cannot hold) stay as written, backslash included.
+  static void AppendUnescaped(const std::string& body, std::string* out) {
+    const auto hex = [&](size_t from, size_t digits) -> int32_t {
+      if (from + digits > body.size()) return -1;
+      int32_t v = 0;
+      for (size_t k = from; k < from + digits; ++k) {
+        const char c = body[k];
+        if (!std::isxdigit(static_cast<unsigned char>(c))) return -1;
+        v = v * 16 +
+            (std::isdigit(static_cast<unsigned char>(c)) ? c - '0' : (std::tolower(c) - 'a' + 10));
+        if (v > 0x10FFFF) return -1;
+      }
+      return v;
+    };
+    for (size_t k = 0; k < body.size(); ++k) {
+      if (body[k] != '\\' || k + 1 == body.size()) {
+        *out += body[k];
+        continue;
+      }
+      const char n = body[++k];
+      switch (n) {
+        case 'n': *out += '\n'; continue;
+        case 't': *out += '\t'; continue;
+        case 'r': *out += '\r'; continue;
+        case 'a': *out += '\a'; continue;
+        case 'b': *out += '\b'; continue;
+        case 'f': *out += '\f'; continue;
+        case 'v': *out += '\v'; continue;
+        case '\\': *out += '\\'; continue;
+        case '\'': *out += '\''; continue;
+        case '"': *out += '"'; continue;
+        case '\n': continue;  // a line continuation
+        default: break;
+      }
+      if (n >= '0' && n <= '7') {  // up to three octal digits
+        int32_t v = n - '0';
+        for (int d = 0; d < 2 && k + 1 < body.size() && body[k + 1] >= '0' && body[k + 1] <= '7';
+             ++d)
+          v = v * 8 + (body[++k] - '0');
+        AppendUtf8(*out, v);
+        continue;
+      }
+      const size_t digits = n == 'x' ? 2 : n == 'u' ? 4 : n == 'U' ? 8 : 0;
+      const int32_t v = digits > 0 ? hex(k + 1, digits) : -1;
+      if (v >= 0 && !(v >= 0xD800 && v <= 0xDFFF)) {
+        AppendUtf8(*out, v);
+        k += digits;
+        continue;
+      }
+      *out += '\\';
+      *out += n;
+    }
+  }
+
   ExprPtr BuildString(P::StringAtomContext* c, Span span) {
     ExprPtr e = Make(ExprKind::kString, span);
     for (antlr4::tree::TerminalNode* node : c->STRING()) {
@@ -845,25 +903,7 @@ class Builder {
         e->text += body;
         continue;
       }
-      for (size_t k = 0; k < body.size(); ++k) {
-        if (body[k] != '\\' || k + 1 == body.size()) {
-          e->text += body[k];
-          continue;
-        }
-        const char n = body[++k];
-        switch (n) {
-          case 'n': e->text += '\n'; break;
-          case 't': e->text += '\t'; break;
-          case '\\': e->text += '\\'; break;
-          case '\'': e->text += '\''; break;
-          case '"': e->text += '"'; break;
-          case '\n': break;
-          default:
-            e->text += '\\';
-            e->text += n;
-            break;
-        }
-      }
+      AppendUnescaped(body, &e->text);
     }
     return e;
   }

@@ -2,6 +2,8 @@
 
 #include <string>
 
+#include <fmt/format.h>
+
 namespace rewardc::compiler {
 namespace {
 
@@ -50,13 +52,21 @@ std::string Print(const Expr& e) {
     case ExprKind::kNone: return "None";
     case ExprKind::kString: {
       std::string s = "\"";
+      // escapes for what a short string cannot hold as it is, so the
+      // printed literal reads back as the same value
       for (char c : e.text) {
         if (c == '"' || c == '\\') s += '\\';
         if (c == '\n') {
           s += "\\n";
-          continue;
+        } else if (c == '\t') {
+          s += "\\t";
+        } else if (c == '\r') {
+          s += "\\r";
+        } else if ((c >= 0 && c < 0x20) || c == 0x7F) {
+          s += fmt::format("\\x{:02x}", static_cast<int>(c));
+        } else {
+          s += c;
         }
-        s += c;
       }
       return s + "\"";
     }

@@ -73,4 +73,11 @@ struct Utf8Problem {
 // (keeping byte offsets), and every NUL by 0x1A too; returns the first problem.
 std::vector<Utf8Problem> SanitizeUtf8(std::string& text);
 
+// The code point of the UTF-8 sequence at s[*i], moving *i past it; or -1
+// when no valid sequence starts there (overlong forms and surrogates are
+// invalid), moving *i past that one byte.
+int32_t NextCodePoint(std::string_view s, size_t* i);
+// Appends the UTF-8 encoding of cp (at most U+10FFFF, not a surrogate).
+void AppendUtf8(std::string& out, int32_t cp);
+
 }  // namespace rewardc::compiler

@@ -2,7 +2,7 @@
 # the diagnostic registry and the builtin table. Every *_test.cc in this
 # folder belongs to the binary, so new test files need no edit here.
 file(GLOB COMPILER_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cc)
-rewardc_add_test(compiler_tests SOURCES ${COMPILER_TEST_SOURCES} random_program.cc reference_eval.cc
+rewardc_add_test(compiler_tests SOURCES ${COMPILER_TEST_SOURCES} random_program.cc reference_eval.cc name_safety.cc
                  LIBS rewardc_compiler rewardc_tasks rewardc_runtime)
 
 # The differential test needs a python3 that can import numpy (Debian's
