@@ -168,6 +168,7 @@ int RunTrain(const TrainArgs& a) {
   };
   if (a.native) {
     const runtime::NativeResult built = runtime::AttachNative(*compiled.program);
+    if (!built.warning.empty()) std::cerr << "rewardc: warning: " << built.warning << "\n";
     if (!built.ok) {
       std::cerr << "rewardc: warning: no native kernel, the reward stays interpreted: "
                 << built.error << "\n";
@@ -184,13 +185,31 @@ int RunTrain(const TrainArgs& a) {
     return kExitUsage;
   }
 
-  // outputs: policy, summary (with the settings and provenance), curve with success rates
+  // Outputs: the policy first (what the run cost), then the curve and the
+  // summary. Each is written whole or not at all (atomically), and each is
+  // tried whatever happened to the ones before, so no failure after
+  // training loses more than the file that failed. Nothing here parses text
+  // rewardc wrote: the success rates join the curve as a column of values.
+  int failures = 0;
+  const auto write = [&](const std::string& file, const std::string& data) {
+    std::string write_error;
+    if (WriteFileAtomic((fs::path(a.out) / file).string(), data, &write_error)) return;
+    std::cerr << "rewardc: " << write_error << "\n";
+    ++failures;
+  };
   const std::string policy_path = (fs::path(a.out) / "policy.bin").string();
-  error = rl::SavePolicy(result.policy, policy_path);
-  if (!error.empty()) {
-    std::cerr << "rewardc: " << error << "\n";
-    return kExitUsage;
+  const std::vector<uint8_t> policy_bytes = rl::SerializePolicy(result.policy);
+  write("policy.bin", std::string(policy_bytes.begin(), policy_bytes.end()));
+  // the curve, with the success rate of the latest quick evaluation at each row
+  rl::CurveColumn success{"success_rate", {}};
+  size_t next_eval = 0;
+  double current = std::nan("");
+  for (const rl::CurveRow& row : result.curve.rows) {
+    while (next_eval < evals.size() && evals[next_eval].first <= row.step)
+      current = evals[next_eval++].second;
+    success.values.push_back(current);
   }
+  write("curve.csv", result.curve.ToCsv({success}));
   nlohmann::json summary = result.summary.ToJson();
   summary["task"] = task.id;
   summary["reward"] = reward_path;
@@ -203,36 +222,13 @@ int RunTrain(const TrainArgs& a) {
   nlohmann::json quick = nlohmann::json::array();
   for (const auto& [step, rate] : evals) quick.push_back({{"step", step}, {"success_rate", rate}});
   summary["quick_evaluations"] = quick;
-  if (!WriteFileAtomic((fs::path(a.out) / "summary.json").string(), summary.dump(2) + "\n",
-                       &error) ||
-      !WriteFileAtomic((fs::path(a.out) / "reward.py").string(), reward_text, &error)) {
-    std::cerr << "rewardc: " << error << "\n";
-    return kExitUsage;
-  }
-  // the curve, with the success rate of the latest quick evaluation at each row
-  std::string csv = result.curve.ToCsv();
-  std::string merged;
-  size_t pos = 0;
-  bool header = true;
-  size_t next_eval = 0;
-  double current = std::nan("");
-  while (pos < csv.size()) {
-    const size_t eol = csv.find('\n', pos);
-    std::string line = csv.substr(pos, eol - pos);
-    pos = eol == std::string::npos ? csv.size() : eol + 1;
-    if (line.empty()) continue;
-    if (header) {
-      merged += line + ",success_rate\n";
-      header = false;
-      continue;
-    }
-    const int64_t step = std::stoll(line.substr(0, line.find(',')));
-    while (next_eval < evals.size() && evals[next_eval].first <= step)
-      current = evals[next_eval++].second;
-    merged += line + "," + (std::isnan(current) ? "" : fmt::format("{}", current)) + "\n";
-  }
-  if (!WriteFileAtomic((fs::path(a.out) / "curve.csv").string(), merged, &error)) {
-    std::cerr << "rewardc: " << error << "\n";
+  // (a path given on the command line need not be UTF-8: replaced, never thrown on)
+  write("summary.json",
+        summary.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n");
+  write("reward.py", reward_text);
+  if (failures > 0) {
+    std::cerr << fmt::format("rewardc: {} of the run's files could not be written to {}\n",
+                             failures, a.out);
     return kExitUsage;
   }
   std::cout << result.summary.BriefReport() << "\n";

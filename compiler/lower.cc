@@ -1283,31 +1283,12 @@ Compiled Compile(std::string name, std::string text, const tasks::TaskSpec& task
 }
 
 std::string DumpProgram(const runtime::Program& program, const SourceFile& source) {
-  std::string out = program.Dump();
-  // replace "@begin..end" offsets by line:col
-  std::string result;
-  size_t i = 0;
-  while (i < out.size()) {
-    const size_t at = out.find(" ; @", i);
-    if (at == std::string::npos) {
-      result += out.substr(i);
-      break;
-    }
-    result += out.substr(i, at - i);
-    const size_t dots = out.find("..", at);
-    const size_t eol = out.find('\n', at);
-    const uint32_t b = static_cast<uint32_t>(std::stoul(out.substr(at + 4, dots - at - 4)));
-    const uint32_t e = static_cast<uint32_t>(std::stoul(out.substr(dots + 2, eol - dots - 2)));
-    const LineCol pos = source.Position(b);
-    std::string text(source.Text(Span{b, e}));
-    for (char& ch : text) {
-      if (ch == '\n' || ch == '\t') ch = ' ';
-    }
-    if (text.size() > 40) text = text.substr(0, 37) + "...";
-    result += fmt::format(" ; {}:{} {}", pos.line, pos.column, text);
-    i = eol;
-  }
-  return result;
+  // each op's span as line:col and its text (one line, at most 40 characters)
+  return program.Dump([&](uint32_t b, uint32_t e) {
+    const LineCol pos = source.Position(std::min(b, source.size()));
+    std::string text = TermName(source.Text(Span{std::min(b, e), std::min(e, source.size())}));
+    return fmt::format("{}:{} {}", pos.line, pos.column, text);
+  });
 }
 
 std::vector<bool> FieldsRead(const runtime::Program& program, const runtime::ObsLayout& layout) {

@@ -141,7 +141,10 @@ llm::ChatResponse ResponseFromJson(const nlohmann::json& j, std::string answer) 
 }
 
 std::string WriteJson(const std::string& path, const nlohmann::json& j) {
-  return WriteFileAtomic(path, j.dump(2) + "\n");
+  // Invalid UTF-8 (a path from the command line, say) is replaced, never
+  // thrown on: a session file must not fail to be written over one byte.
+  return WriteFileAtomic(path,
+                         j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n");
 }
 
 nlohmann::json ReadJson(const std::string& path) {

@@ -6,6 +6,8 @@
 #include <cmath>
 #include <fstream>
 
+#include "base/csv.h"
+
 namespace rewardc::rl {
 namespace {
 
@@ -18,11 +20,13 @@ nlohmann::json Number(double v) { return std::isfinite(v) ? nlohmann::json(v) : 
 
 }  // namespace
 
-std::string LearningCurve::ToCsv() const {
+std::string LearningCurve::ToCsv(const std::vector<CurveColumn>& extra) const {
   std::string out = "step,episodes,episode_reward,episode_length";
-  for (const std::string& name : component_names) out += "," + name;
+  for (const std::string& name : component_names) out += "," + base::CsvField(name);
+  for (const CurveColumn& column : extra) out += "," + base::CsvField(column.name);
   out += "\n";
-  for (const CurveRow& row : rows) {
+  for (size_t r = 0; r < rows.size(); ++r) {
+    const CurveRow& row = rows[r];
     out += fmt::format("{},{},", row.step, row.episodes);
     AppendNumber(out, row.episode_reward);
     out += ",";
@@ -30,6 +34,10 @@ std::string LearningCurve::ToCsv() const {
     for (double c : row.components) {
       out += ",";
       AppendNumber(out, c);
+    }
+    for (const CurveColumn& column : extra) {
+      out += ",";
+      AppendNumber(out, r < column.values.size() ? column.values[r] : std::nan(""));
     }
     out += "\n";
   }

@@ -31,13 +31,21 @@ struct CurveRow {
   std::vector<double> components;  // per-step mean of each reward component over the iteration
 };
 
+// A column a writer of the curve adds after the components: its name and
+// one value per row (NaN: an empty cell).
+struct CurveColumn {
+  std::string name;
+  std::vector<double> values;
+};
+
 struct LearningCurve {
   std::vector<std::string> component_names;  // column names of CurveRow::components
   std::vector<CurveRow> rows;
 
-  // Header `step,episodes,episode_reward,episode_length,<components...>`,
-  // one line per row; NaN is written as an empty cell.
-  std::string ToCsv() const;
+  // Header `step,episodes,episode_reward,episode_length,<components...>,<extra...>`,
+  // one line per row; NaN is written as an empty cell. Names are quoted as
+  // CSV wants (base/csv.h): a component name may hold commas and quotes.
+  std::string ToCsv(const std::vector<CurveColumn>& extra = {}) const;
   // Writes ToCsv() to path; returns an error message, empty on success.
   std::string WriteCsv(const std::string& path) const;
 };

@@ -500,7 +500,11 @@ void Program::Interpret(const ObsBatch& obs, std::span<double> rewards, std::spa
   }
 }
 
-std::string Program::Dump() const {
+std::string Program::Dump(
+    const std::function<std::string(uint32_t begin, uint32_t end)>& span_text) const {
+  const auto where = [&](const Instr& in) {
+    return span_text ? span_text(in.begin, in.end) : fmt::format("@{}..{}", in.begin, in.end);
+  };
   auto name = [&](const Operand& o) -> std::string {
     switch (o.source) {
       case Source::kRegister: return fmt::format("r{}", o.index);
@@ -529,9 +533,9 @@ std::string Program::Dump() const {
     return s;
   };
   for (const Instr& in : uniform_code)
-    out += fmt::format("{:<48} ; @{}..{}\n", line(in, 'u'), in.begin, in.end);
+    out += fmt::format("{:<48} ; {}\n", line(in, 'u'), where(in));
   for (const Instr& in : varying_code)
-    out += fmt::format("{:<48} ; @{}..{}\n", line(in, 'r'), in.begin, in.end);
+    out += fmt::format("{:<48} ; {}\n", line(in, 'r'), where(in));
   out += fmt::format("total = {}\n", name(total.value));
   for (const Output& c : components)
     out += fmt::format("component {}{} = {}\n", c.negated ? "-" : "", c.name, name(c.value));

@@ -15,6 +15,7 @@
 
 #include <cstdint>
 #include <cstring>
+#include <functional>
 #include <memory>
 #include <span>
 #include <string>
@@ -198,8 +199,10 @@ class Program : public RewardFunction {
   // False after an Evaluate that met a non-finite value under kFail.
   bool ok() const { return ok_; }
 
-  // One op per line with its source span, for `rewardc compile --dump`.
-  std::string Dump() const;
+  // One op per line with its source span, for `rewardc compile --dump`:
+  // " ; @begin..end", or what span_text makes of the span.
+  std::string Dump(
+      const std::function<std::string(uint32_t begin, uint32_t end)>& span_text = {}) const;
 
   // --- native tier (runtime/native.h) ---
   // A compiled kernel: computes the total and (when components is not null)

@@ -7,6 +7,8 @@
 
 #include <fmt/format.h>
 
+#include "base/csv.h"
+
 namespace rewardc::tuner {
 namespace {
 
@@ -176,7 +178,7 @@ bool TuneSummary::ok() const {
 
 std::string TuneSummary::HistoryCsv() const {
   std::string csv = "evaluation";
-  for (const TunableParam& p : params) csv += "," + p.name;
+  for (const TunableParam& p : params) csv += "," + base::CsvField(p.name);
   csv += ",objective,success_rate,robustness,ok,seconds\n";
   for (const Evaluation& e : history) {
     csv += std::to_string(e.number);

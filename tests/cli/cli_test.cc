@@ -9,6 +9,7 @@
 #include <fstream>
 #include <iterator>
 #include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -418,6 +419,155 @@ TEST(CliDesign, BrokenSuccessFormulaStopsBeforeAnyRequest) {
   EXPECT_EQ(t.status, 2) << t.out;
   EXPECT_NE(t.out.find("target_posn"), std::string::npos) << t.out;
   EXPECT_EQ(Rewardc("tasks quadcopter/hovering").status, 0);
+}
+
+}  // namespace
+
+// Issue 14: a component name is reward text, and reward text never becomes
+// code; names that pass the checker's rule reach every output intact.
+namespace {
+
+// The issue's reward: its component name, copied into a `//` comment of the
+// native kernel, would have ended the comment and run `touch marker`.
+std::string PayloadReward(const std::string& marker) {
+  return "def reward_function(copter_pos):\n"
+         "    d = copter_pos[2] * 2.0\n"
+         "    return d, {\"x\\n static int pwn = ::system(\\\"touch " +
+         marker + "\\\"); (void)pwn;\\n\": d}\n";
+}
+
+// Names with commas, quotes and letters of other scripts: valid.
+const char* kOddNames =
+    "import numpy as np\n\n"
+    "def reward_function(copter_pos, target_pos):\n"
+    "    d = np.linalg.norm(copter_pos - target_pos)\n"
+    "    h = copter_pos[2]\n"
+    "    return -d + 0.1 * h, {\"dist, \\\"to\\\" target\": -d, \"Höhe über Grund, 高さ\": 0.1 * "
+    "h}\n";
+
+const std::vector<std::string> kOddNameValues = {"dist, \"to\" target", "Höhe über Grund, 高さ"};
+
+// The rows of a CSV text, as RFC 4180 reads them (quoted fields, "" in quotes).
+std::vector<std::vector<std::string>> ParseCsv(const std::string& text) {
+  std::vector<std::vector<std::string>> rows(1, std::vector<std::string>(1));
+  bool quoted = false;
+  for (size_t i = 0; i < text.size(); ++i) {
+    const char c = text[i];
+    if (quoted) {
+      if (c == '"' && i + 1 < text.size() && text[i + 1] == '"') {
+        rows.back().back() += '"';
+        ++i;
+      } else if (c == '"') {
+        quoted = false;
+      } else {
+        rows.back().back() += c;
+      }
+    } else if (c == '"') {
+      quoted = true;
+    } else if (c == ',') {
+      rows.back().emplace_back();
+    } else if (c == '\n') {
+      rows.emplace_back(1);
+    } else {
+      rows.back().back() += c;
+    }
+  }
+  if (rows.back().size() == 1 && rows.back()[0].empty()) rows.pop_back();
+  return rows;
+}
+
+TEST(CliSecurity, TheIssuesPayloadRunsNothingWithOrWithoutNative) {
+  const std::string marker = ProcessDir() + "/pwned-cli";
+  std::filesystem::remove(marker);
+  const std::string reward = Write("payload.py", PayloadReward(marker));
+  const std::string env = "REWARDC_CACHE_DIR=" + ProcessDir() + "/payload-cache";
+  const std::string task = " --task quadcopter/hovering ";
+  const Result check = Rewardc("check " + reward + task);
+  EXPECT_EQ(check.status, 1) << check.out;
+  EXPECT_NE(check.out.find("error[E0111]: the component name \"x\\n static int pwn"),
+            std::string::npos)
+      << check.out;
+  // never compiled, so never built, loaded or trained with; and no abort (status 134)
+  for (const std::string& command :
+       {"compile " + reward + task + "--emit-cpp", "compile " + reward + task + "--native",
+        "train" + task + "--reward " + reward + " --native --steps 2048 --quiet --out " +
+            ProcessDir() + "/payload-train-native",
+        "train" + task + "--reward " + reward + " --steps 2048 --quiet --out " + ProcessDir() +
+            "/payload-train",
+        "tune" + task + "--reward " + reward +
+            " --native --budget 2 --steps 2048 --trials 2 --quiet --out " + ProcessDir() +
+            "/payload-tune"}) {
+    const Result r = Rewardc(command, "", env);
+    EXPECT_EQ(r.status, 1) << command << "\n" << r.out;
+    EXPECT_NE(r.out.find("E0111"), std::string::npos) << command << "\n" << r.out;
+    EXPECT_FALSE(std::filesystem::exists(marker)) << command << " ran the payload";
+  }
+  EXPECT_FALSE(std::filesystem::exists(ProcessDir() + "/payload-train/policy.bin"));
+}
+
+TEST(CliSecurity, OddComponentNamesReachEveryOutputIntact) {
+  const std::string reward = Write("odd_names.py", kOddNames);
+  const std::string env = "REWARDC_CACHE_DIR=" + ProcessDir() + "/odd-cache";
+  const std::string out = ProcessDir() + "/odd-train";
+  std::filesystem::remove_all(out);
+  const Result t = Rewardc("train --task quadcopter/hovering --reward " + reward +
+                               " --native --steps 4096 --eval-trials 2 --quiet --out " + out,
+                           "", env);
+  ASSERT_EQ(t.status, 0) << t.out;
+  EXPECT_EQ(t.out.find("warning"), std::string::npos) << "built natively: " << t.out;
+  for (const std::string& name : kOddNameValues)
+    EXPECT_NE(t.out.find(name), std::string::npos) << name << " in the report:\n" << t.out;
+  // curve.csv: one header cell per name, as written; every row as wide as the header
+  const auto rows = ParseCsv(ReadAll(out + "/curve.csv"));
+  ASSERT_GE(rows.size(), 2u);
+  EXPECT_EQ(rows[0],
+            (std::vector<std::string>{"step", "episodes", "episode_reward", "episode_length",
+                                      kOddNameValues[0], kOddNameValues[1], "success_rate"}));
+  for (const auto& row : rows) EXPECT_EQ(row.size(), rows[0].size());
+  // summary.json: the names as keys
+  std::ifstream summary(out + "/summary.json");
+  const nlohmann::json s = nlohmann::json::parse(summary);
+  for (const std::string& name : kOddNameValues)
+    EXPECT_TRUE(s["component_means"].contains(name)) << name << "\n" << s.dump(2);
+  // the program dump and the components of `reward` (JSON)
+  const Result dump = Rewardc("compile " + reward + " --task quadcopter/hovering --dump");
+  ASSERT_EQ(dump.status, 0) << dump.out;
+  for (const std::string& name : kOddNameValues)
+    EXPECT_NE(dump.out.find("component " + name), std::string::npos) << dump.out;
+  const Result values = Rewardc("reward " + reward + " --task quadcopter/hovering --obs -",
+                                R"([{"copter_pos":[0,0,1],"target_pos":[0,0,2]}])");
+  ASSERT_EQ(values.status, 0) << values.out;
+  const nlohmann::json v = nlohmann::json::parse(values.out);
+  for (const std::string& name : kOddNameValues)
+    EXPECT_TRUE(v["components"].contains(name)) << values.out;
+  // tuning: its history and summary
+  const std::string tuned = ProcessDir() + "/odd-tune";
+  std::filesystem::remove_all(tuned);
+  const Result tune = Rewardc("tune --task quadcopter/hovering --reward " + reward +
+                                  " --native --budget 2 --steps 2048 --trials 2 --threads 1 "
+                                  "--quiet --out " +
+                                  tuned,
+                              "", env);
+  ASSERT_EQ(tune.status, 0) << tune.out;
+  const auto history = ParseCsv(ReadAll(tuned + "/history.csv"));
+  ASSERT_GE(history.size(), 2u);
+  for (const auto& row : history) EXPECT_EQ(row.size(), history[0].size());
+}
+
+TEST(CliSecurity, NamesTheRuleRejectsAreReportedNotTrained) {
+  for (const std::string& key :
+       {std::string("a\\tb"), std::string("bidi \\u202e"), std::string("esc \\x1b[31m"),
+        std::string(""), std::string(70, 'n'), std::string("two\\rlines")}) {
+    const std::string reward = Write("bad_name.py",
+                                     "def reward_function(copter_pos, target_pos):\n"
+                                     "    d = copter_pos[2] - target_pos[2]\n"
+                                     "    return d, {\"" +
+                                         key + "\": d}\n");
+    const Result t = Rewardc("train --task quadcopter/hovering --steps 2048 --quiet --reward " +
+                             reward + " --out " + ProcessDir() + "/bad-name");
+    EXPECT_EQ(t.status, 1) << key << "\n" << t.out;
+    EXPECT_NE(t.out.find("E0111"), std::string::npos) << key << "\n" << t.out;
+  }
 }
 
 }  // namespace

@@ -55,6 +55,21 @@ TEST(TrainReportTest, CsvHasHeaderAndEmptyCellsForNan) {
             "200,1,-1.5,200,0.5\n");
 }
 
+// Component names come from reward text: commas, quotes and letters of any
+// script are names too, and a column added by the writer follows them.
+TEST(TrainReportTest, CsvQuotesNamesAndAddsColumns) {
+  LearningCurve curve = Curve({-1.0, -2.0});
+  curve.component_names = {"dist, \"to\" target"};
+  const std::string csv = curve.ToCsv({CurveColumn{"success_rate", {NAN, 0.25}}});
+  EXPECT_EQ(csv,
+            "step,episodes,episode_reward,episode_length,\"dist, \"\"to\"\" target\",success_rate\n"
+            "100,1,-1,200,0.5,\n"
+            "200,1,-2,200,0.5,0.25\n");
+  curve.component_names = {"Höhe über Grund"};
+  EXPECT_EQ(curve.ToCsv().substr(0, curve.ToCsv().find('\n')),
+            "step,episodes,episode_reward,episode_length,Höhe über Grund");
+}
+
 TEST(TrainReportTest, SummaryJsonHasTheReportedFields) {
   TrainSummary s;
   s.converged = true;
