@@ -52,10 +52,13 @@ rewardc_add_fuzzer(check_fuzzer SOURCES check_fuzzer.cc LIBS rewardc_compiler re
 rewardc_add_fuzzer(stl_fuzzer SOURCES stl_fuzzer.cc LIBS rewardc_compiler rewardc_tasks)
 # Differential: both compare compiled programs with the reference evaluator of tests/compiler.
 set(REWARDC_REFERENCE ${PROJECT_SOURCE_DIR}/tests/compiler/reference_eval.cc)
-rewardc_add_fuzzer(compile_fuzzer SOURCES compile_fuzzer.cc ${REWARDC_REFERENCE}
+rewardc_add_fuzzer(compile_fuzzer SOURCES compile_fuzzer.cc ${REWARDC_REFERENCE} ${PROJECT_SOURCE_DIR}/tests/compiler/name_safety.cc
                    LIBS rewardc_compiler rewardc_tasks rewardc_runtime)
 # Structure-aware: bytes -> seed of the typed random program generator.
 rewardc_add_fuzzer(random_fuzzer SOURCES random_fuzzer.cc ${PROJECT_SOURCE_DIR}/tests/compiler/random_program.cc
                    ${REWARDC_REFERENCE} LIBS rewardc_compiler rewardc_tasks rewardc_runtime)
+# Names: fuzzed strings in every name of a reward -> the native source and its build (issue 14).
+rewardc_add_fuzzer(names_fuzzer SOURCES names_fuzzer.cc ${PROJECT_SOURCE_DIR}/tests/compiler/name_safety.cc
+                   LIBS rewardc_compiler rewardc_tasks rewardc_runtime)
 # Task files: bytes -> LoadTaskFromString -> CompileSpec -> the quadcopter simulator.
 rewardc_add_fuzzer(task_fuzzer SOURCES task_fuzzer.cc LIBS rewardc_compiler rewardc_tasks rewardc_runtime rewardc_sim)

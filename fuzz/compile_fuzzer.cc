@@ -7,7 +7,9 @@
 // (tests/compiler/reference_eval.h) on edge-value observations: a reward
 // that compiles must compute what its source says, and a disagreement aborts
 // with the text and the values. Rewards with a construct the reference does
-// not model (or on which Python itself would raise) are not compared.
+// not model (or on which Python itself would raise) are not compared. And
+// the program's native C++ source must not depend on any text the program
+// carries (names, spans): reward text never becomes code.
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
@@ -18,6 +20,7 @@
 #include "compiler/lower.h"
 #include "fuzz/fuzz_util.h"
 #include "runtime/program.h"
+#include "tests/compiler/name_safety.h"
 #include "tests/compiler/reference_eval.h"
 
 using namespace rewardc;
@@ -83,6 +86,12 @@ int rewardc::fuzz::CompileTarget(const uint8_t* data, size_t size) {
     program.ResetParams();
   }
   (void)sink;
+
+  // No text of the reward reaches the native tier's C++ (issue 14): the
+  // source must not change when the program's names and spans are cleared.
+  if (const std::string f = compiler::testing::CheckSourceIgnoresText(program); !f.empty())
+    fuzz::Finding("compile_fuzzer: " + f + "\n--- program ---\n" +
+                  std::string(reinterpret_cast<const char*>(data), size));
 
   // Differential: the reference on 12 envs of edge values (seeded by the input).
   uint64_t seed = 1469598103934665603ull;

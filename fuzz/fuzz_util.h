@@ -90,5 +90,6 @@ int StlTarget(const uint8_t* data, size_t size);      // stl_fuzzer.cc
 int CompileTarget(const uint8_t* data, size_t size);  // compile_fuzzer.cc
 int RandomTarget(const uint8_t* data, size_t size);   // random_fuzzer.cc
 int TaskTarget(const uint8_t* data, size_t size);     // task_fuzzer.cc
+int NamesTarget(const uint8_t* data, size_t size);    // names_fuzzer.cc
 
 }  // namespace rewardc::fuzz

@@ -464,6 +464,63 @@ TEST_F(E2eLoopTest, ShellCommandsInTheAnswerAreNeverExecuted) {
   ExpectNoSecretOrTempFile(dir);
 }
 
+// Issue 14 with native kernels: the model puts C++ into a component name (a
+// newline would have ended the kernel's `//` comment). The name is reported
+// (E0111) and repaired, never built or run. The repair's names hold commas,
+// quotes and other scripts: it trains natively, and its names reach the
+// session's files as written.
+TEST_F(E2eLoopTest, NativeRoundsRunNothingFromComponentNames) {
+  const std::string dir = FreshDir("e2e_names");
+  const std::string marker = (Folders::Root() / "e2e_names_MARKER_if_executed").string();
+  fs::remove(marker);
+  const std::string cache = (Folders::Root() / "e2e_names_cache").string();
+  ::setenv("REWARDC_CACHE_DIR", cache.c_str(), 1);
+  const std::string evil =
+      "Here is the reward.\n\n```python\ndef reward_function(copter_pos, target_pos):\n"
+      "    d = -abs(copter_pos[2] - target_pos[2])\n"
+      "    return d, {\"x\\n static int pwn = ::system(\\\"touch " +
+      marker + "\\\"); (void)pwn;\\n\": d}\n```\n";
+  const std::string odd =
+      "Renamed.\n\n```python\ndef reward_function(copter_pos, target_pos):\n"
+      "    d = -abs(copter_pos[2] - target_pos[2])\n"
+      "    h = 0.1 * copter_pos[2]\n"
+      "    return d + h, {\"height, \\\"error\\\"\": d, \"Höhe über Grund\": h}\n```\n";
+  FakeServer server({Answer(evil), Answer(odd)});
+  ASSERT_TRUE(server.ok()) << server.error();
+  DesignConfig config = Config();
+  config.assess.native = true;
+  const DesignResult r = Run(server, dir, nullptr, &config);
+  ::unsetenv("REWARDC_CACHE_DIR");
+  ASSERT_TRUE(r.ok()) << r.error;
+  EXPECT_FALSE(fs::exists(marker)) << "the component name's C++ ran";
+  ASSERT_EQ(r.rounds.size(), 2u);
+  EXPECT_FALSE(r.rounds[0].compiled);
+  EXPECT_NE(ReadFile(dir + "/round-001-initial/diagnostics.json").value_or("").find("E0111"),
+            std::string::npos);
+  const std::string repair = Content(Messages(server.requests()[1]), 3);
+  EXPECT_NE(repair.find("error[E0111]: the component name \"x\\n static int pwn"),
+            std::string::npos)
+      << repair;
+  EXPECT_EQ(repair.find("\n static int pwn"), std::string::npos)
+      << "the name's line break reached the prompt as a line break";
+  ASSERT_TRUE(r.rounds[1].evaluated) << r.rounds[1].message;
+  // a native kernel was built (the cache holds it) and the names are intact
+  EXPECT_TRUE(fs::exists(cache + "/native"));
+  const std::string round = dir + "/round-002-repair/";
+  const nlohmann::json summary = ReadJson(round + "summary.json");
+  EXPECT_TRUE(summary["component_means"].contains("height, \"error\"")) << summary.dump(2);
+  EXPECT_TRUE(summary["component_means"].contains("Höhe über Grund")) << summary.dump(2);
+  const std::string curve = ReadFile(round + "curve.csv").value_or("");
+  EXPECT_EQ(
+      curve.substr(0, curve.find('\n')),
+      "step,episodes,episode_reward,episode_length,\"height, \"\"error\"\"\",Höhe über Grund");
+  const nlohmann::json params = ReadJson(round + "params.json");
+  EXPECT_EQ(params["components"], nlohmann::json::array({"height, \"error\"", "Höhe über Grund"}));
+  EXPECT_FALSE(fs::exists(marker));
+  ExpectNoSecretOrTempFile(dir);
+  fs::remove_all(cache);
+}
+
 // ---------------------------------------------------------------------------
 // SIGKILL and --resume through the built executable.
 

@@ -31,7 +31,7 @@ const std::map<std::string, Target>& Targets() {
   static const std::map<std::string, Target> targets = {
       {"check_fuzzer", CheckTarget},     {"stl_fuzzer", StlTarget},
       {"compile_fuzzer", CompileTarget}, {"random_fuzzer", RandomTarget},
-      {"task_fuzzer", TaskTarget},
+      {"task_fuzzer", TaskTarget},       {"names_fuzzer", NamesTarget},
   };
   return targets;
 }
