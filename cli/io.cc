@@ -13,6 +13,8 @@
 #include <iterator>
 #include <sstream>
 
+#include "design/files.h"
+
 namespace rewardc::cli {
 
 std::optional<std::string> ReadInput(const std::string& path, std::string* error) {
@@ -35,22 +37,9 @@ std::optional<std::string> ReadInput(const std::string& path, std::string* error
 }
 
 bool WriteFileAtomic(const std::string& path, const std::string& data, std::string* error) {
-  const std::string tmp = path + ".tmp." + std::to_string(::getpid());
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out || !(out << data) || !out.flush()) {
-      *error = "cannot write `" + tmp + "`: " + std::strerror(errno);
-      return false;
-    }
-  }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) {
-    *error = "cannot rename `" + tmp + "` to `" + path + "`: " + ec.message();
-    std::filesystem::remove(tmp, ec);
-    return false;
-  }
-  return true;
+  // the design loop's writer: flushed to disk and renamed, the folder synced
+  *error = design::WriteFileAtomic(path, data);
+  return error->empty();
 }
 
 bool StdoutIsTerminal() { return ::isatty(STDOUT_FILENO) == 1; }

@@ -554,6 +554,26 @@ TEST(CliSecurity, OddComponentNamesReachEveryOutputIntact) {
   for (const auto& row : history) EXPECT_EQ(row.size(), history[0].size());
 }
 
+// A file that cannot be written after training costs that file only: the
+// policy, the summary and the reward are written all the same.
+TEST(CliTrain, AFailedWriteAfterTrainingLosesOnlyThatFile) {
+  const std::string out = ProcessDir() + "/train-blocked";
+  std::filesystem::remove_all(out);
+  std::filesystem::create_directories(out + "/curve.csv");  // a folder where the file goes
+  const Result t = Rewardc(
+      "train --task quadcopter/hovering --reward manual --steps 2048 --quiet --eval-trials 2 "
+      "--out " +
+      out);
+  EXPECT_EQ(t.status, 2) << t.out;
+  EXPECT_NE(t.out.find("curve.csv"), std::string::npos) << t.out;
+  EXPECT_NE(t.out.find("1 of the run's files could not be written"), std::string::npos) << t.out;
+  for (const char* f : {"policy.bin", "summary.json", "reward.py"})
+    EXPECT_TRUE(std::filesystem::is_regular_file(out + "/" + f)) << f << "\n" << t.out;
+  EXPECT_EQ(
+      Rewardc("eval --task quadcopter/hovering --trials 2 --policy " + out + "/policy.bin").status,
+      0);
+}
+
 TEST(CliSecurity, NamesTheRuleRejectsAreReportedNotTrained) {
   for (const std::string& key :
        {std::string("a\\tb"), std::string("bidi \\u202e"), std::string("esc \\x1b[31m"),
