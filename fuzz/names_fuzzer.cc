@@ -20,14 +20,21 @@ using namespace rewardc;
 
 namespace {
 
-// Builds go to a cache folder of this process, removed when it exits.
+// Builds go to a cache folder of this process, removed when it exits: in
+// the temp dir when replayed by the test suite; in the working folder under
+// libFuzzer, which ends without running destructors (scripts/fuzz runs each
+// harness in its output folder and empties that before the next run).
 struct Setup {
   compiler::testing::NameSafetyOptions options;
   Setup() {
     options.build = true;
     std::error_code ec;
-    options.native.cache_dir = std::filesystem::temp_directory_path(ec) /
-                               ("rewardc-names-fuzzer-" + std::to_string(::getpid()));
+#ifdef REWARDC_FUZZ_REPLAY
+    const std::filesystem::path base = std::filesystem::temp_directory_path(ec);
+#else
+    const std::filesystem::path base = std::filesystem::current_path(ec);
+#endif
+    options.native.cache_dir = base / ("rewardc-names-fuzzer-" + std::to_string(::getpid()));
   }
   ~Setup() {
     std::error_code ec;
