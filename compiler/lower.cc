@@ -13,6 +13,7 @@
 
 #include "compiler/builtins.h"
 #include "compiler/components.h"
+#include "compiler/slice.h"
 #include "runtime/scalar_ops.h"
 
 namespace rewardc::compiler {
@@ -764,15 +765,11 @@ class Lowerer {
         }
       }
       const long step = b[2];
-      auto clamp = [&](long v, bool g, long dflt) {
-        if (!g) return dflt;
-        if (v < 0) v += n;
-        return std::clamp(v, step > 0 ? 0L : -1L, step > 0 ? n : n - 1);
-      };
-      const long lo = clamp(b[0], given[0], step > 0 ? 0 : n - 1);
-      const long hi = clamp(b[1], given[1], step > 0 ? n : -1);
       std::vector<V> out;
-      for (long k = lo; step > 0 ? k < hi : k > hi; k += step) out.push_back(base.c[k]);
+      for (long k : SliceIndices(n, given[0] ? std::optional<long>(b[0]) : std::nullopt,
+                                 given[1] ? std::optional<long>(b[1]) : std::nullopt, step)) {
+        out.push_back(base.c[k]);
+      }
       return LVal::Vec(out);
     }
     long k = ToLong(IndexValue(index, flow));

@@ -1,0 +1,647 @@
+// Checking expressions: names and literals, attributes, calls, unary and
+// binary operators with numpy's broadcasting, comparisons and subscripts.
+#include "compiler/check_internal.h"
+
+#include "compiler/components.h"
+#include "compiler/slice.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "compiler/fold.h"
+
+namespace rewardc::compiler::check_internal {
+
+Type Checker::CheckExpr(Expr& e, State& st, bool as_callee) {
+  if (OverBudget(e.span)) return e.type = Type::Error();
+  e.type = CheckExprInner(e, st, as_callee);
+  return e.type;
+}
+
+bool Checker::OverBudget(Span at) {
+  if (over_budget_) return true;
+  if (++checked_expressions_ <= kMaxCheckedExpressions) return false;
+  over_budget_ = true;
+  Diagnostic& d = Error(Code::E0306, unrolling_.empty() ? at : unrolling_.front(),
+                        fmt::format("unrolled, the reward has more than {} expressions to check",
+                                    kMaxCheckedExpressions));
+  d.notes.push_back(
+      "loops are unrolled and helpers checked once per call, so nested loops multiply");
+  return true;
+}
+
+Type Checker::CheckExprInner(Expr& e, State& st, bool as_callee) {
+  switch (e.kind) {
+    case ExprKind::kNumber: return e.is_int ? Type::Int(e.number) : Type::Constant(e.number);
+    case ExprKind::kBool: {
+      Type t = Type::Bool();
+      t.constant = e.number;
+      t.range = Range{e.number, e.number};
+      return t;
+    }
+    case ExprKind::kNone: return Type::Make(TypeKind::kNone, 0);
+    case ExprKind::kString: return Type::Make(TypeKind::kString, 0);
+    case ExprKind::kEllipsis: return Type::Make(TypeKind::kEllipsis, 0);
+    case ExprKind::kName: return ReadName(e, st, as_callee);
+    case ExprKind::kAttribute: return CheckAttribute(e, st);
+    case ExprKind::kCall: return CheckCall(e, st);
+    case ExprKind::kSubscript: return CheckSubscript(e, st);
+    case ExprKind::kSlice:
+      Error(Code::E0207, e.span, "a slice can only appear inside `[...]`");
+      return Type::Error();
+    case ExprKind::kUnary: return CheckUnary(e, st);
+    case ExprKind::kBinary: {
+      const Type a = CheckExpr(*e.args[0], st);
+      const Type b = CheckExpr(*e.args[1], st);
+      if (e.op == Op::kMul && (a.is_error() || b.is_error())) {
+        // `0.0 * term` is worth a word even when `term` itself is in error
+        const Expr* zero =
+            e.args[0]->kind == ExprKind::kNumber && e.args[0]->number == 0   ? e.args[0].get()
+            : e.args[1]->kind == ExprKind::kNumber && e.args[1]->number == 0 ? e.args[1].get()
+                                                                             : nullptr;
+        if (zero != nullptr) {
+          const Expr& other = zero == e.args[0].get() ? *e.args[1] : *e.args[0];
+          Warn(Code::W0203, e.span, fmt::format("`{}` is multiplied by zero", TextOf(other)))
+              .notes.push_back("the term contributes nothing to the reward");
+        }
+      }
+      return BinaryType(e.op, a, b, *e.args[0], *e.args[1], e.span, &e);
+    }
+    case ExprKind::kCompare: return CheckCompare(e, st);
+    case ExprKind::kAnd:
+    case ExprKind::kOr: {
+      Type out;
+      bool all_bool = true;
+      bool error = false;
+      for (ExprPtr& a : e.args) {
+        const Type t = CheckExpr(*a, st);
+        if (t.is_error()) {
+          error = true;
+          continue;
+        }
+        RequireScalarCondition(
+            t, *a, e.kind == ExprKind::kAnd ? "an operand of `and`" : "an operand of `or`");
+        if (!t.is_scalar()) error = true;
+        all_bool = all_bool && t.kind == TypeKind::kBool;
+      }
+      if (error) return Type::Error();
+      out = all_bool ? Type::Bool() : Type::Float();
+      out.from_observable = true;
+      return out;
+    }
+    case ExprKind::kNot: {
+      const Type t = CheckExpr(*e.args[0], st);
+      if (t.is_error()) return t;
+      RequireScalarCondition(t, *e.args[0], "the operand of `not`");
+      if (!t.is_scalar()) return Type::Error();
+      Type out = Type::Bool();
+      if (t.constant) out.constant = *t.constant == 0 ? 1 : 0;
+      out.from_observable = t.from_observable;
+      return out;
+    }
+    case ExprKind::kIfExp: {
+      const Type c = CheckExpr(*e.args[0], st);
+      RequireScalarCondition(c, *e.args[0], "the condition of `... if ... else ...`");
+      const Type a = CheckExpr(*e.args[1], st);
+      const Type b = CheckExpr(*e.args[2], st);
+      if (c.is_error() || a.is_error() || b.is_error()) return Type::Error();
+      if (!a.is_numeric() || !b.is_numeric()) {
+        return a.kind == b.kind
+                   ? a
+                   : (Error(Code::E0207, e.span, "the two branches have different kinds"),
+                      Type::Error());
+      }
+      Type out = Broadcast(a, b, e.span, "the branches of `... if ... else ...`");
+      if (out.is_error()) return out;
+      out.kind =
+          (a.kind == TypeKind::kBool && b.kind == TypeKind::kBool) ? TypeKind::kBool : out.kind;
+      if (out.kind == TypeKind::kInt) out.kind = TypeKind::kFloat;
+      out.range = interval::Union(a.range, b.range);
+      out.constant = std::nullopt;
+      if (c.constant) out = *c.constant != 0 ? a : b;
+      out.from_observable = a.from_observable || b.from_observable || c.from_observable;
+      return out;
+    }
+    case ExprKind::kTuple:
+    case ExprKind::kList: {
+      Type t = Type::Make(TypeKind::kTuple, 0);
+      for (ExprPtr& a : e.args) t.elems.push_back(CheckExpr(*a, st));
+      return t;
+    }
+    case ExprKind::kDict: {
+      for (size_t i = 0; i + 1 < e.args.size(); i += 2) {
+        const Type k = CheckExpr(*e.args[i], st);
+        const Type v = CheckExpr(*e.args[i + 1], st);
+        if (!k.is_error() && k.kind != TypeKind::kString) {
+          Error(Code::E0207, e.args[i]->span, "component names must be strings");
+        }
+        if (e.args[i]->kind == ExprKind::kString) CheckComponentName(*e.args[i]);
+        if (!v.is_error() && !v.is_scalar()) {
+          Error(Code::E0205, e.args[i + 1]->span,
+                fmt::format("component {} must be a scalar, but it is a {}",
+                            e.args[i]->kind == ExprKind::kString ? QuotedName(e.args[i]->text)
+                                                                 : Quote(TextOf(*e.args[i])),
+                            TypeName(v)));
+        }
+      }
+      return Type::Make(TypeKind::kDict, 0);
+    }
+    case ExprKind::kLambda:
+      Error(Code::E0302, e.span, "`lambda` is not part of the language");
+      return Type::Error();
+    case ExprKind::kComprehension: {
+      Diagnostic& d = Error(Code::E0303, e.span, "comprehensions are not part of the language");
+      d.helps.push_back(
+          "use vector operations such as `np.sum(np.abs(x))`, or a `for i in range(N)` loop");
+      return Type::Error();
+    }
+    case ExprKind::kUnsupported:
+      Error(Code::E0305, e.span, fmt::format("{} is not part of the language", Quote(e.text)));
+      return Type::Error();
+    case ExprKind::kError: return Type::Error();
+  }
+  return Type::Error();
+}
+
+Type Checker::CheckAttribute(Expr& e, State& st) {
+  Expr& base = *e.args[0];
+  if (base.kind == ExprKind::kName && base.text == "self" && !st.vars.count("self")) {
+    Diagnostic& d = Error(Code::E0103, e.span,
+                          fmt::format("`self.{}` is not available in a reward function", e.text));
+    if (const tasks::Observable* o = task_.FindObservable(e.text)) {
+      d.helps.push_back(fmt::format(
+          "`{}` is an observable: add it to the parameters and write `{}`", o->name, o->name));
+      NoteObservableRead(o->name);
+      return ObservableType(*o);  // go on with the observable's type: one mistake, one message
+    }
+    d.notes.push_back("a reward is a plain function of the task's observables");
+    NoteObservables(d);
+    return Type::Error();
+  }
+  const Type b = CheckExpr(base, st);
+  if (b.is_error()) return b;
+  if (b.kind == TypeKind::kModule) {
+    Library m;
+    const std::string root = b.name.substr(0, b.name.find('.'));
+    ModuleFromName(root, &m);
+    const std::string prefix =
+        b.name.size() > root.size() ? b.name.substr(root.size() + 1) + "." : "";
+    const std::string full = prefix + e.text;
+    if (IsSubmodule(m, full)) {
+      Type t = Type::Make(TypeKind::kModule, 0);
+      t.name = root + "." + full;
+      return t;
+    }
+    if (const Builtin* f = FindBuiltin(m, full)) return BuiltinType(f);
+    // the whole dotted chain, as written, names the mistake best
+    const Expr* outer = &e;
+    for (const Expr* link = outer_attribute_; link && link->kind == ExprKind::kAttribute;
+         link = link->args[0].get()) {
+      if (link == &e) {
+        outer = outer_attribute_;
+        break;
+      }
+    }
+    Diagnostic& d = Error(Code::E0102, outer->span,
+                          fmt::format("`{}` is not a function of `{}`", TextOf(*outer), root));
+    if (sink_.Dropped(d)) return Type::Error();  // reported before (an unrolled loop's body)
+    std::vector<std::string> names;
+    for (const std::string& n : BuiltinNames(m)) {
+      if (prefix.empty() || n.rfind(prefix, 0) == 0) names.push_back(n);
+    }
+    // `torch.normtorch.norm`: the last name alone is often the intended function
+    std::vector<std::string> close;
+    if (outer != &e && outer->kind == ExprKind::kAttribute && FindBuiltin(m, outer->text)) {
+      close.push_back(outer->text);
+    }
+    for (const std::string& c : Suggest(full, names)) {
+      if (std::find(close.begin(), close.end(), c) == close.end()) close.push_back(c);
+    }
+    const std::string alias = TextOf(base).substr(0, TextOf(base).find('.'));
+    if (!close.empty()) {
+      std::string s;
+      for (size_t i = 0; i < close.size() && i < 3; ++i) {
+        s += (i == 0                                       ? ""
+              : i + 1 == std::min<size_t>(close.size(), 3) ? " or "
+                                                           : ", ") +
+             Quote(alias + "." + close[i]);
+      }
+      d.helps.push_back("did you mean " + s + "?");
+    }
+    d.notes.push_back("`rewardc builtins` lists every function a reward can call");
+    return Type::Error();
+  }
+  if (b.is_numeric()) {
+    if (const Builtin* f = FindBuiltin(Library::kMethod, e.text)) {
+      Type t = Type::Make(TypeKind::kBuiltin, 0);
+      t.builtin = f;
+      t.elems.push_back(b);  // the receiver
+      return t;
+    }
+    if (e.text == "T" || e.text == "real") return b;
+    Diagnostic& d = Error(Code::E0102, e.span,
+                          fmt::format("a {} has no method or attribute `{}`", TypeName(b), e.text));
+    AddSuggestions(d, e.text, BuiltinNames(Library::kMethod), "");
+    return Type::Error();
+  }
+  Error(Code::E0207, e.span, fmt::format("a {} has no attribute `{}`", TypeName(b), e.text));
+  return Type::Error();
+}
+
+Type Checker::CheckCall(Expr& e, State& st) {
+  Expr& callee = *e.args[0];
+  // an attribute chain: remember the outermost link for messages about the chain
+  const Expr* saved = outer_attribute_;
+  outer_attribute_ = callee.kind == ExprKind::kAttribute ? &callee : nullptr;
+  const Type f = CheckExpr(callee, st, /*as_callee=*/true);
+  outer_attribute_ = saved;
+  std::vector<Type> args;
+  bool error = f.is_error();
+  for (size_t i = 1; i < e.args.size(); ++i) {
+    args.push_back(CheckExpr(*e.args[i], st));
+    error = error || args.back().is_error();
+  }
+  for (ExprPtr& k : e.kwargs) {
+    const Type t = CheckExpr(*k, st);
+    error = error || t.is_error();
+  }
+  if (f.is_error()) return f;
+  if (f.kind == TypeKind::kFunction) {
+    if (error) return Type::Error();
+    return CallUser(*f.function, e, args);
+  }
+  if (f.kind != TypeKind::kBuiltin) {
+    Error(Code::E0207, callee.span,
+          fmt::format("`{}` is a {}, not a function", TextOf(callee), TypeName(f)));
+    return Type::Error();
+  }
+  if (error) return Type::Error();
+  const Type* receiver = f.elems.empty() ? nullptr : &f.elems[0];
+  if (f.builtin->library == Library::kTorch) torch_style_ = true;
+  return CheckBuiltin(*f.builtin, receiver, e, args);
+}
+
+Type Checker::CheckUnary(Expr& e, State& st) {
+  const Type t = CheckExpr(*e.args[0], st);
+  if (t.is_error()) return t;
+  if (e.op == Op::kInvert) {
+    if (t.kind == TypeKind::kBool || (t.kind == TypeKind::kVec && t.elem_bool)) return t;
+    Error(Code::E0207, e.span,
+          fmt::format("`~` applies to truth values, not to a {}", TypeName(t)));
+    return Type::Error();
+  }
+  if (!t.is_numeric()) {
+    Error(Code::E0207, e.span, fmt::format("cannot negate a {}", TypeName(t)));
+    return Type::Error();
+  }
+  Type out = t;
+  if (out.kind == TypeKind::kBool) out = Type::Float(), out.from_observable = t.from_observable;
+  out.elem_bool = false;
+  out.unit_norm = false;
+  if (e.op == Op::kNeg) {
+    out.range = interval::Neg(t.range);
+    if (t.constant) out.constant = -*t.constant;
+  } else {
+    out.range = t.range;
+    out.constant = t.constant;
+  }
+  return out;
+}
+
+Type Checker::Broadcast(const Type& a, const Type& b, Span span, const std::string& what) {
+  if (a.kind == TypeKind::kVec && b.kind == TypeKind::kVec && a.dim != b.dim) {
+    Error(Code::E0201, span,
+          fmt::format("{}: a {} and a {} have different lengths", what, TypeName(a), TypeName(b)));
+    return Type::Error();
+  }
+  Type out = a.kind == TypeKind::kVec   ? Type::Vec(a.dim)
+             : b.kind == TypeKind::kVec ? Type::Vec(b.dim)
+                                        : Type::Float();
+  if (a.kind == TypeKind::kInt && b.kind == TypeKind::kInt) out = Type::Make(TypeKind::kInt, 0);
+  out.from_observable = a.from_observable || b.from_observable;
+  return out;
+}
+
+Type Checker::BinaryType(Op op, const Type& a, const Type& b, const Expr& lhs, const Expr& rhs,
+                         Span span, const Expr* whole) {
+  if (a.is_error() || b.is_error()) return Type::Error();
+  const char* sym = OpText(op);
+  if (op == Op::kLShift || op == Op::kRShift) {
+    Error(Code::E0305, span, fmt::format("`{}` is not part of the language", sym));
+    return Type::Error();
+  }
+  if (!a.is_numeric() || !b.is_numeric()) {
+    Diagnostic& d =
+        Error(Code::E0207, span,
+              fmt::format("`{}` cannot combine a {} and a {}", sym, TypeName(a), TypeName(b)));
+    if (a.kind == TypeKind::kTuple || b.kind == TypeKind::kTuple) {
+      d.helps.push_back("write a vector as `np.array([...])`");
+    }
+    return Type::Error();
+  }
+  if (op == Op::kBitAnd || op == Op::kBitOr || op == Op::kBitXor) {
+    const bool abool = a.kind == TypeKind::kBool || (a.kind == TypeKind::kVec && a.elem_bool);
+    const bool bbool = b.kind == TypeKind::kBool || (b.kind == TypeKind::kVec && b.elem_bool);
+    if (!abool || !bbool) {
+      Error(Code::E0207, span,
+            fmt::format("`{}` applies to truth values (comparisons), not to a {} and a {}", sym,
+                        TypeName(a), TypeName(b)));
+      return Type::Error();
+    }
+    Type out = Broadcast(a, b, span, fmt::format("`{}`", sym));
+    if (out.is_error()) return out;
+    if (out.kind == TypeKind::kVec)
+      out.elem_bool = true;
+    else
+      out.kind = TypeKind::kBool;
+    out.range = Range{0, 1};
+    return out;
+  }
+  if (op == Op::kMatMul) {
+    if (a.kind == TypeKind::kVec && b.kind == TypeKind::kVec && a.dim == b.dim) {
+      Type out = Type::Float();
+      out.from_observable = a.from_observable || b.from_observable;
+      return out;
+    }
+    Error(Code::E0201, span,
+          fmt::format("`@` needs two vectors of equal length, not a {} and a {}", TypeName(a),
+                      TypeName(b)));
+    return Type::Error();
+  }
+  Type out = Broadcast(a, b, span, fmt::format("`{}`", sym));
+  if (out.is_error()) return out;
+  // constant folding and value ranges
+  if (a.constant && b.constant && a.is_scalar() && b.is_scalar()) {
+    const double v = FoldBinary(op, *a.constant, *b.constant);
+    const bool int_result = a.kind != TypeKind::kFloat && b.kind != TypeKind::kFloat &&
+                            op != Op::kDiv && !(op == Op::kPow && *b.constant < 0) &&
+                            a.kind == TypeKind::kInt && b.kind == TypeKind::kInt;
+    out = int_result ? Type::Int(v) : Type::Constant(v);
+    if (!std::isfinite(v) && op != Op::kPow &&
+        (op == Op::kDiv || op == Op::kFloorDiv || op == Op::kMod) && *b.constant == 0) {
+      Warn(Code::W0205, rhs.span, "division by zero");
+    }
+    return out;
+  }
+  if (out.kind == TypeKind::kInt) out.kind = TypeKind::kFloat;
+  switch (op) {
+    case Op::kAdd: out.range = interval::Add(a.range, b.range); break;
+    case Op::kSub: out.range = interval::Add(a.range, interval::Neg(b.range)); break;
+    case Op::kMul: out.range = interval::Mul(a.range, b.range); break;
+    case Op::kDiv: out.range = interval::Div(a.range, b.range); break;
+    case Op::kPow:
+      if (b.constant && std::floor(*b.constant) == *b.constant && std::fmod(*b.constant, 2) == 0 &&
+          *b.constant > 0) {
+        out.range = Range{0, kInf};
+        if (a.range.lo > 0 || a.range.hi < 0) out.range.lo = 0;  // still >= 0
+      } else if (a.range.lo >= 0) {
+        out.range = Range{0, kInf};
+      }
+      break;
+    default: break;
+  }
+  // lint
+  if (whole != nullptr && (op == Op::kSub || op == Op::kDiv) && SameExpr(&lhs, &rhs) &&
+      a.from_observable) {
+    Warn(Code::W0201, span,
+         fmt::format("`{}` is always {}", TextOf(*whole), op == Op::kSub ? "zero" : "one"))
+        .notes.push_back(
+            "both operands are the same expression; one of them is probably the wrong variable");
+    out.constant = op == Op::kSub ? 0 : 1;
+    out.range = Range{*out.constant, *out.constant};
+  }
+  if (op == Op::kMul && whole != nullptr) {
+    const bool zero_a = a.constant && *a.constant == 0 && b.from_observable;
+    const bool zero_b = b.constant && *b.constant == 0 && a.from_observable;
+    if (zero_a || zero_b) {
+      Warn(Code::W0203, span, fmt::format("`{}` is multiplied by zero", TextOf(zero_a ? rhs : lhs)))
+          .notes.push_back("the term contributes nothing to the reward");
+      out.constant = 0;
+      out.range = Range{0, 0};
+    }
+  }
+  if ((op == Op::kDiv || op == Op::kFloorDiv || op == Op::kMod) && MayBeZeroNonneg(b)) {
+    Warn(Code::W0205, rhs.span,
+         fmt::format("`{}` can be zero, and the division then gives inf or NaN", TextOf(rhs)))
+        .helps.push_back(fmt::format("add a small epsilon: `({} + 1e-6)`", TextOf(rhs)));
+  }
+  return out;
+}
+
+Type Checker::CheckCompare(Expr& e, State& st) {
+  std::vector<Type> ts;
+  bool error = false;
+  for (ExprPtr& a : e.args) {
+    ts.push_back(CheckExpr(*a, st));
+    error = error || ts.back().is_error();
+  }
+  if (error) return Type::Error();
+  Type out = Type::Bool();
+  std::optional<bool> all_known = true;
+  for (size_t i = 0; i < e.ops.size(); ++i) {
+    const Op op = e.ops[i];
+    const Type& a = ts[i];
+    const Type& b = ts[i + 1];
+    if (op == Op::kIn || op == Op::kNotIn || op == Op::kIs || op == Op::kIsNot) {
+      Error(Code::E0305, Join(e.args[i]->span, e.args[i + 1]->span),
+            fmt::format("`{}` is not part of the language", OpText(op)));
+      return Type::Error();
+    }
+    if (!a.is_numeric() || !b.is_numeric()) {
+      Error(Code::E0207, Join(e.args[i]->span, e.args[i + 1]->span),
+            fmt::format("cannot compare a {} and a {}", TypeName(a), TypeName(b)));
+      return Type::Error();
+    }
+    Type pair = Broadcast(a, b, e.span, fmt::format("`{}`", OpText(op)));
+    if (pair.is_error()) return pair;
+    if (pair.kind == TypeKind::kVec) {
+      if (e.ops.size() > 1) {
+        Error(Code::E0209, e.span,
+              "a chained comparison needs scalars; compare vectors one pair at a time");
+        return Type::Error();
+      }
+      out = Type::Vec(pair.dim);
+      out.elem_bool = true;
+    }
+    // decided at compile time?
+    std::optional<bool> known;
+    const Range ra = a.range;
+    const Range rb = b.range;
+    switch (op) {
+      case Op::kLt:
+        if (ra.hi < rb.lo)
+          known = true;
+        else if (ra.lo >= rb.hi)
+          known = false;
+        break;
+      case Op::kLe:
+        if (ra.hi <= rb.lo)
+          known = true;
+        else if (ra.lo > rb.hi)
+          known = false;
+        break;
+      case Op::kGt:
+        if (ra.lo > rb.hi)
+          known = true;
+        else if (ra.hi <= rb.lo)
+          known = false;
+        break;
+      case Op::kGe:
+        if (ra.lo >= rb.hi)
+          known = true;
+        else if (ra.hi < rb.lo)
+          known = false;
+        break;
+      case Op::kEq:
+        if (ra.IsPoint() && rb.IsPoint())
+          known = ra.lo == rb.lo;
+        else if (ra.hi < rb.lo || rb.hi < ra.lo)
+          known = false;
+        break;
+      case Op::kNe:
+        if (ra.IsPoint() && rb.IsPoint())
+          known = ra.lo != rb.lo;
+        else if (ra.hi < rb.lo || rb.hi < ra.lo)
+          known = true;
+        break;
+      default: break;
+    }
+    if (known && (a.from_observable || b.from_observable || (a.constant && b.constant))) {
+      const Span s = Join(e.args[i]->span, e.args[i + 1]->span);
+      Warn(Code::W0204, s,
+           fmt::format("`{}` is always {}", src_.Text(s), *known ? "true" : "false"));
+    }
+    if (!known)
+      all_known = std::nullopt;
+    else if (all_known && !*known)
+      all_known = false;
+  }
+  out.range = Range{0, 1};
+  if (all_known && out.kind == TypeKind::kBool) {
+    out.constant = *all_known ? 1 : 0;
+    out.range = Range{*out.constant, *out.constant};
+  }
+  for (const Type& t : ts) out.from_observable = out.from_observable || t.from_observable;
+  return out;
+}
+
+Type Checker::CheckSubscript(Expr& e, State& st) {
+  const Type base = CheckExpr(*e.args[0], st);
+  std::vector<Expr*> idx;
+  for (size_t i = 1; i < e.args.size(); ++i) idx.push_back(e.args[i].get());
+  // the batched forms: a leading `:` or `...` selects every env
+  bool batched = false;
+  while (idx.size() > 1 && (idx[0]->kind == ExprKind::kEllipsis ||
+                            (idx[0]->kind == ExprKind::kSlice && !idx[0]->args[0] &&
+                             !idx[0]->args[1] && !idx[0]->args[2]))) {
+    idx.erase(idx.begin());
+    batched = true;
+  }
+  if (batched) torch_style_ = true;
+  if (base.is_error()) {
+    for (Expr* x : idx) {
+      if (x->kind != ExprKind::kSlice) CheckExpr(*x, st);
+    }
+    return base;
+  }
+  if (idx.size() != 1) {
+    Error(Code::E0207, e.span, fmt::format("a {} takes one index", TypeName(base)));
+    return Type::Error();
+  }
+  Expr& index = *idx[0];
+  if (base.kind == TypeKind::kTuple) {
+    const Type t = CheckExpr(index, st);
+    if (t.is_error()) return t;
+    if (t.kind != TypeKind::kInt || !t.constant) {
+      Error(Code::E0208, index.span, "a tuple index must be an integer constant");
+      return Type::Error();
+    }
+    const long n = static_cast<long>(base.elems.size());
+    long k = ExactLong(*t.constant).value_or(n);  // too large: out of range
+    if (k < 0) k += n;
+    if (k < 0 || k >= n) {
+      Error(Code::E0202, index.span,
+            fmt::format("index {} is out of range for a tuple of {}", *t.constant, n));
+      return Type::Error();
+    }
+    return base.elems[k];
+  }
+  if (base.kind != TypeKind::kVec) {
+    if (base.is_scalar() &&
+        (index.kind == ExprKind::kEllipsis ||
+         (index.kind == ExprKind::kSlice && !index.args[0] && !index.args[1]))) {
+      return base;  // x[:] / x[...] of a per-env scalar is the scalar
+    }
+    Diagnostic& d =
+        Error(Code::E0207, e.span, fmt::format("a {} cannot be indexed", TypeName(base)));
+    if (base.is_scalar() && e.args[0]->kind == ExprKind::kName) {
+      d.notes.push_back(fmt::format("`{}` is one number per environment", e.args[0]->text));
+    }
+    return Type::Error();
+  }
+  const long n = base.dim;
+  Type comp = base.elem_bool ? Type::Bool() : Type::Float();
+  comp.from_observable = base.from_observable;
+  comp.range = base.range;
+  if (index.kind == ExprKind::kSlice) {
+    long bounds[3] = {0, n, 1};
+    bool given[3] = {false, false, false};
+    for (int i = 0; i < 3; ++i) {
+      if (!index.args[i]) continue;
+      const Type t = CheckExpr(*index.args[i], st);
+      if (t.is_error()) return t;
+      if (t.kind != TypeKind::kInt || !t.constant) {
+        Error(Code::E0208, index.args[i]->span, "slice bounds must be integer constants");
+        return Type::Error();
+      }
+      // Python clamps slice bounds to the vector; so does a bound past 2^53
+      const double bound = *t.constant;
+      if (std::isnan(bound)) {
+        Error(Code::E0208, index.args[i]->span, "slice bounds must be integer constants");
+        return Type::Error();
+      }
+      bounds[i] = ExactLong(bound).value_or(bound < 0 ? -(n + 1) : n + 1);
+      given[i] = true;
+    }
+    long step = bounds[2];
+    if (step == 0) {
+      Error(Code::E0208, index.span, "slice step cannot be zero");
+      return Type::Error();
+    }
+    const long count = static_cast<long>(
+        SliceIndices(n, given[0] ? std::optional<long>(bounds[0]) : std::nullopt,
+                     given[1] ? std::optional<long>(bounds[1]) : std::nullopt, step)
+            .size());
+    if (count == 0) {
+      Error(Code::E0202, index.span,
+            fmt::format("the slice selects no component of a {}", TypeName(base)));
+      return Type::Error();
+    }
+    Type out = Type::Vec(static_cast<int>(count));
+    out.elem_bool = base.elem_bool;
+    out.from_observable = base.from_observable;
+    out.range = base.range;
+    return out;
+  }
+  const Type t = CheckExpr(index, st);
+  if (t.is_error()) return t;
+  if (t.kind != TypeKind::kInt || !t.constant) {
+    Diagnostic& d = Error(Code::E0208, index.span, "an index must be an integer constant");
+    if (t.kind == TypeKind::kFloat && t.constant)
+      d.notes.push_back("this is a float; write an integer");
+    return Type::Error();
+  }
+  const long k = ExactLong(*t.constant).value_or(n);  // too large: out of range
+  if (k < -n || k >= n) {
+    const std::string what =
+        e.args[0]->kind == ExprKind::kName ? Quote(e.args[0]->text) : std::string("the vector");
+    Diagnostic& d = Error(
+        Code::E0202, index.span,
+        fmt::format("index {} is out of range: {} is a {}", *t.constant, what, TypeName(base)));
+    d.notes.push_back(fmt::format("valid indices are 0 to {} (or -{} to -1)", n - 1, n));
+    return Type::Error();
+  }
+  return comp;
+}
+
+}  // namespace rewardc::compiler::check_internal
