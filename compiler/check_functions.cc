@@ -50,6 +50,12 @@ void Checker::CheckEntry(const Function& fn) {
       std::vector<std::string> names;
       for (const auto& o : task_.observables) names.push_back(o.name);
       AddSuggestions(d, p.name, names, "");
+      if (task_.FindEvalSignal(p.name) != nullptr) {
+        d.notes.push_back(
+            fmt::format("`{}` is recorded for the task's success goals and metrics only; a "
+                        "reward cannot read it",
+                        p.name));
+      }
       NoteObservables(d);
       t = Type::Error();
     }

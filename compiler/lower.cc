@@ -1250,6 +1250,8 @@ class Lowerer {
 runtime::ObsLayout MakeLayout(const tasks::TaskSpec& task) {
   runtime::ObsLayout layout;
   for (const tasks::Observable& o : task.observables) layout.Add(o.name, o.dim);
+  // after the observables, so a reward's offsets do not depend on them
+  for (const tasks::Observable& o : task.eval_signals) layout.Add(o.name, o.dim);
   return layout;
 }
 

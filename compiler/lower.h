@@ -27,7 +27,8 @@
 
 namespace rewardc::compiler {
 
-// The observation layout of a task: its observables in declaration order.
+// The observation layout of a task: its observables in declaration order,
+// then its evaluation-only signals (which only goals and metrics read).
 runtime::ObsLayout MakeLayout(const tasks::TaskSpec& task);
 
 // Lowers a checked module. The layout must be MakeLayout(task) (or one with

@@ -157,7 +157,9 @@ bool CompileStl(const SourceFile& source, const tasks::TaskSpec& task, const run
   return true;
 }
 
-CompiledSpec CompileSpec(const tasks::TaskSpec& task, const runtime::ObsLayout& layout) {
+CompiledSpec CompileSpec(const tasks::TaskSpec& spec, const runtime::ObsLayout& layout) {
+  // goals and metrics may read the evaluation-only signals as well
+  const tasks::TaskSpec task = tasks::EvalView(spec);
   CompiledSpec out;
   for (const tasks::Goal& g : task.goals) {
     SourceFile src(fmt::format("{} (line {}, {})", task.path.string(), g.line, g.name), g.formula);

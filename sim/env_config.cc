@@ -70,8 +70,14 @@ void ReadInterval(const tasks::ValueMap& env, const std::string& key, Interval* 
 std::vector<std::string> MatchObservables(const tasks::TaskSpec& spec, std::string_view robot,
                                           int (*dim)(std::string_view name),
                                           std::vector<std::string>* errors) {
+  return MatchObservables(spec.observables, robot, dim, errors);
+}
+
+std::vector<std::string> MatchObservables(const std::vector<tasks::Observable>& declared,
+                                          std::string_view robot, int (*dim)(std::string_view name),
+                                          std::vector<std::string>* errors) {
   std::vector<std::string> names;
-  for (const tasks::Observable& obs : spec.observables) {
+  for (const tasks::Observable& obs : declared) {
     const int d = dim(obs.name);
     if (d == 0) {
       ReportEnvError(errors, fmt::format("the {} env has no observable `{}`", robot, obs.name));

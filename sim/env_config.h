@@ -56,5 +56,9 @@ void ReadInterval(const tasks::ValueMap& env, const std::string& key, Interval* 
 std::vector<std::string> MatchObservables(const tasks::TaskSpec& spec, std::string_view robot,
                                           int (*dim)(std::string_view name),
                                           std::vector<std::string>* errors);
+// The same for any list of declarations (e.g. a task's evaluation-only signals).
+std::vector<std::string> MatchObservables(const std::vector<tasks::Observable>& declared,
+                                          std::string_view robot, int (*dim)(std::string_view name),
+                                          std::vector<std::string>* errors);
 
 }  // namespace rewardc::sim

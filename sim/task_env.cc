@@ -2,6 +2,7 @@
 
 #include <vector>
 
+#include "sim/arm/arm_env.h"
 #include "sim/quadcopter/quadcopter_env.h"
 
 namespace rewardc::sim {
@@ -22,9 +23,11 @@ std::unique_ptr<VecEnv> MakeTaskEnv(const tasks::TaskSpec& task, int num_envs, i
   std::unique_ptr<VecEnv> env;
   if (task.robot == "quadcopter") {
     env = MakeQuadcopterEnv(task, {.num_envs = num_envs, .num_threads = threads}, &errors);
+  } else if (task.robot == "manipulator") {
+    env = arm::MakeArmEnv(task, {.num_envs = num_envs, .num_threads = threads}, &errors);
   } else {
-    *error =
-        "no simulator for the " + task.robot + " robot yet (the quadcopter tasks are simulated)";
+    *error = "no simulator for the " + task.robot +
+             " robot yet (the quadcopter and manipulator tasks are simulated)";
     return nullptr;
   }
   if (!env) *error = FitError(task.robot, errors);

@@ -32,9 +32,9 @@ namespace fs = std::filesystem;
 constexpr int kMaxObservableDim = 64;
 
 // Keys each table may hold; anything else is reported as a typo.
-constexpr std::array<std::string_view, 11> kTopLevelKeys = {
+constexpr std::array<std::string_view, 12> kTopLevelKeys = {
     "id",    "robot", "title",   "manual_reward", "prompt", "observables",
-    "rules", "env",   "success", "metrics",       "ppo"};
+    "rules", "env",   "success", "metrics",       "ppo",    "eval_signals"};
 constexpr std::array<std::string_view, 3> kPromptKeys = {"environment", "goals", "rules"};
 constexpr std::array<std::string_view, 5> kObservableKeys = {"name", "type", "unit", "meaning",
                                                              "invariant"};
@@ -320,17 +320,23 @@ void ReadPrompt(Reader& r, const toml::table& root, PromptParts& prompt) {
   }
 }
 
-void ReadObservables(Reader& r, const toml::table& root, std::vector<Observable>& out) {
+// [[observables]] (section "observables", required) or [[eval_signals]];
+// first_line collects every name declared so far, so that an eval signal
+// cannot repeat an observable's name.
+void ReadObservables(Reader& r, const toml::table& root, const char* section,
+                     std::vector<Observable>& out,
+                     std::map<std::string, int, std::less<>>& first_line) {
+  const bool observables = std::string_view(section) == "observables";
   const std::vector<const toml::table*> tables =
-      GetTableArray(r, root, "observables", "", /*required=*/true);
-  if (const toml::node* node = root.get("observables");
-      node != nullptr && node->is_array() && node->as_array()->empty()) {
+      GetTableArray(r, root, section, "", /*required=*/observables);
+  if (const toml::node* node = root.get(section);
+      observables && node != nullptr && node->is_array() && node->as_array()->empty()) {
     r.Error(node->source(), "the task declares no observables");
   }
-  std::map<std::string, int, std::less<>> first_line;  // name -> line of its declaration
   for (size_t i = 0; i < tables.size(); ++i) {
     const toml::table& t = *tables[i];
-    const std::string where = fmt::format("observable {}", i + 1);
+    const std::string where =
+        fmt::format("{} {}", observables ? "observable" : "eval signal", i + 1);
     CheckKeys(r, t, kObservableKeys, where);
     Observable obs;
     bool ok = true;
@@ -572,7 +578,9 @@ LoadResult Load(std::string_view text, std::string file) {
 
   // Sections, each read by a different stage.
   ReadPrompt(r, root, spec.prompt);
-  ReadObservables(r, root, spec.observables);
+  std::map<std::string, int, std::less<>> declared;  // name -> line of its declaration
+  ReadObservables(r, root, "observables", spec.observables, declared);
+  ReadObservables(r, root, "eval_signals", spec.eval_signals, declared);
   ReadRules(r, root, spec.rules);
   ReadValueMap(r, root, "env", spec.env);
   ReadGoals(r, root, spec.goals);
@@ -601,6 +609,21 @@ const Observable* TaskSpec::FindObservable(std::string_view name) const {
     if (obs.name == name) return &obs;
   }
   return nullptr;
+}
+
+const Observable* TaskSpec::FindEvalSignal(std::string_view name) const {
+  for (const Observable& obs : eval_signals) {
+    if (obs.name == name) return &obs;
+  }
+  return nullptr;
+}
+
+TaskSpec EvalView(const TaskSpec& task) {
+  TaskSpec view = task;
+  view.observables.insert(view.observables.end(), task.eval_signals.begin(),
+                          task.eval_signals.end());
+  view.eval_signals.clear();
+  return view;
 }
 
 std::filesystem::path TasksDir() {

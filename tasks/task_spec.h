@@ -82,6 +82,10 @@ struct TaskSpec {
   std::filesystem::path manual_reward;  // absolute path of the manual reward, if any
   PromptParts prompt;
   std::vector<Observable> observables;
+  // [[eval_signals]]: quantities the simulator records for the success goals
+  // and metrics only (e.g. the arm's actions). Declared like observables, but
+  // not shown in the prompt and not readable by a reward.
+  std::vector<Observable> eval_signals;
   TaskRules rules;
   ValueMap env;                 // [env]: simulation settings, read by sim/
   std::vector<Goal> goals;      // [[success.goals]]
@@ -89,7 +93,13 @@ struct TaskSpec {
   ValueMap ppo;                 // [ppo]: training hyperparameters, read by rl/
 
   const Observable* FindObservable(std::string_view name) const;
+  const Observable* FindEvalSignal(std::string_view name) const;
 };
+
+// The task as its success goals and metrics see it: the observables followed
+// by the evaluation-only signals, as one list of observables. Rewards are
+// checked against the task itself, formulas and metrics against this view.
+TaskSpec EvalView(const TaskSpec& task);
 
 // A problem found while reading a task file.
 struct TaskError {

@@ -1,0 +1,162 @@
+// A batch of independent arm-and-ball envs, one ODE world per env.
+//
+// Consumes: an ArmModel (constants), an ArmTaskConfig (the task) and per
+// step the actions (num_envs x 7) in [-1, 1]. Produces: the VecEnv outputs
+// (policy observation, named observables and evaluation-only signals,
+// termination flags).
+//
+// Per control step and env: each joint's drive target moves by
+// action_scale * dt * a (clamped to the joint limits), as upstream. Then, per
+// physics substep, every joint follows its target through its drive
+// (StepJointDrive: stiff PD within the torque and speed limits), the tool is
+// moved along the new forward kinematics as a kinematic body (pose at the
+// start of the substep, velocity carrying it to the end), the ball's contacts
+// with the tool, the table and the ground are found, and the world steps.
+// The episode terminates when the ball's centre drops below
+// terminate_ball_z_below or leaves the tool by more than
+// terminate_ball_tool_distance_above, and is truncated at max_episode_steps.
+//
+// Policy observation (float), clipped to [-5, 5] as upstream:
+//   basket, plate (23):  joint positions scaled to [-1, 1] by their limits (7),
+//                        joint velocities * 0.1 (7), ball position (3),
+//                        tool - ball (3), ball velocity (3)
+//   table (29):          scaled joint positions (7), joint velocities * 0.01 (7),
+//                        ball velocity (3), ball angular velocity (3),
+//                        hole - ball (3), ball position (3), gripper - ball (3)
+// The upstream pushing observation has no gripper - ball vector (the policy
+// must infer the gripper from the joints); it is added here because the
+// training budget is minutes, not hours (docs/fidelity-arm.md).
+#pragma once
+
+#include <ode/ode.h>
+
+#include <cstdint>
+#include <memory>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "base/rng.h"
+#include "base/thread_pool.h"
+#include "runtime/obs_layout.h"
+#include "sim/arm/arm.h"
+#include "sim/arm/arm_scenes.h"
+#include "sim/ode.h"
+#include "sim/vec_env.h"
+
+namespace rewardc::sim::arm {
+
+inline constexpr double kObsClip = 5.0;  // upstream clipObservations
+
+// Contact between the ball and everything it touches [EST]: soft enough to
+// stay stable for a 1 g ball, stiff enough that a resting ball sinks less
+// than 0.1 mm (checked by the tests).
+inline constexpr double kContactErp = 0.5;
+inline constexpr double kContactCfm = 1e-5;
+inline constexpr double kBounceThreshold = 0.2;  // m/s, below it no bounce (upstream PhysX)
+// ODE's penetration recovery: at most this speed (a ball resting in the
+// basket sinks by at most the surface layer) [EST].
+inline constexpr double kMaxCorrectingVel = 0.1;  // m/s
+inline constexpr double kSurfaceLayer = 0.0005;   // m
+
+struct ArmEnvOptions {
+  int num_envs = 1;     // batch size
+  int num_threads = 1;  // threads stepping the batch (the caller counts as one)
+};
+
+class ArmEnv : public VecEnv {
+ public:
+  // The config's observables must all be known (see ArmObservableDim);
+  // ConfigFromSpec drops unknown ones and reports them.
+  ArmEnv(const ArmModel& model, const ArmTaskConfig& config, const ArmEnvOptions& options);
+  ~ArmEnv() override;
+
+  ArmEnv(const ArmEnv&) = delete;
+  ArmEnv& operator=(const ArmEnv&) = delete;
+
+  // VecEnv
+  int num_envs() const override { return n_; }
+  int obs_dim() const override { return obs_dim_; }
+  int act_dim() const override { return kArmActDim; }
+  double control_dt() const override { return config_.control_dt(); }
+  int max_episode_steps() const override { return config_.max_episode_steps(); }
+  const runtime::ObsLayout& layout() const override { return layout_; }
+  void Reset(uint64_t seed) override;
+  void Step(std::span<const float> actions) override;
+  void ResetDone() override;
+  std::span<const float> policy_obs() const override { return policy_obs_; }
+  const runtime::ObsBatch& observables() const override { return obs_; }
+  std::span<const uint8_t> terminated() const override { return terminated_; }
+  std::span<const uint8_t> truncated() const override { return truncated_; }
+  std::span<const int> episode_step() const override { return episode_step_; }
+  // scripted:hold, scripted:zero, and for the table scene scripted:push
+  // (sim/arm/arm_controllers.h)
+  std::vector<std::string> ScriptedPolicyNames() const override;
+  bool ScriptedActions(std::string_view name, std::span<float> actions) const override;
+
+  // Puts env i's ball at pos (3, m) with velocity vel (3, m/s), not
+  // spinning, and refreshes its outputs: for tests and demonstrations.
+  void SetBallState(int i, const double pos[3], const double vel[3]);
+
+  const ArmModel& model() const { return model_; }
+  const ArmTaskConfig& config() const { return config_; }
+  const Frame& tool_mount() const { return mount_; }
+
+  // State after the last Step / reset, row-major per env, world frame.
+  std::span<const double> q() const { return q_; }              // (n x 7) rad
+  std::span<const double> qd() const { return qd_; }            // (n x 7) rad/s
+  std::span<const double> target() const { return target_; }    // (n x 7) rad, drive targets
+  std::span<const double> start_q() const { return start_q_; }  // (n x 7) rad, this episode's start
+  std::span<const double> last_action() const { return last_action_; }  // (n x 7) in [-1, 1]
+  std::span<const double> ball_pos() const { return ball_pos_; }        // (n x 3) m
+  std::span<const double> ball_vel() const { return ball_vel_; }        // (n x 3) m/s
+  std::span<const double> ball_angvel() const { return ball_angvel_; }  // (n x 3) rad/s
+  // The arm's frames of env i (joints and TCP), and the tool's frame.
+  const ArmPose& pose(int i) const { return poses_[i]; }
+  const Frame& tool_frame(int i) const { return tool_frames_[i]; }
+
+ private:
+  struct World;  // one env's ODE objects
+
+  void ResetEnv(int i);
+  void StepEnv(int i, const float* action);
+  void PlaceTool(int i, const Frame& from, const Frame& to, double h);
+  void AddContacts(int i);
+  void ReadBallState(int i);
+  void CheckDone(int i);
+  void WriteOutputs(int i);
+
+  const ArmModel model_;
+  const ArmTaskConfig config_;
+  const int n_;
+  const int obs_dim_;
+  const Frame mount_;  // the tool's frame in the TCP frame
+  runtime::ObsLayout layout_;
+
+  // Component offset in layout_ of each known observable, -1 when not declared.
+  int off_ball_pos_ = -1, off_ball_vel_ = -1, off_ball_angvel_ = -1, off_tool_pos_ = -1;
+  int off_tool_rot_ = -1, off_gripper_pos_ = -1, off_hole_pos_ = -1, off_joint_pos_ = -1;
+  int off_joint_vel_ = -1, off_actions_ = -1;
+
+  std::vector<std::unique_ptr<World>> worlds_;  // (n)
+  std::vector<base::Rng> rngs_;                 // (n) per-env randomness
+  std::unique_ptr<base::ThreadPool> pool_;
+
+  std::vector<double> q_, qd_, target_, start_q_, last_action_;  // (n x 7) each
+  std::vector<double> ball_pos_, ball_vel_, ball_angvel_;        // (n x 3) each
+  std::vector<ArmPose> poses_;                                   // (n)
+  std::vector<Frame> tool_frames_;                               // (n)
+
+  std::vector<float> policy_obs_;    // (n x obs_dim)
+  runtime::ObsBatch obs_;            // (layout total_dim x n), component-major
+  std::vector<uint8_t> terminated_;  // (n)
+  std::vector<uint8_t> truncated_;   // (n)
+  std::vector<int> episode_step_;    // (n)
+};
+
+// Builds an env for a loaded task spec. Returns nullptr and fills *errors if
+// the spec's [env] section or observables do not fit the manipulator.
+std::unique_ptr<ArmEnv> MakeArmEnv(const tasks::TaskSpec& spec, const ArmEnvOptions& options,
+                                   std::vector<std::string>* errors, const ArmModel& model = {});
+
+}  // namespace rewardc::sim::arm

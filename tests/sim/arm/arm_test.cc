@@ -1,0 +1,424 @@
+// Behaviour of the arm model, its scenes, the batched env and the scripted
+// controllers.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <ctime>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "base/rng.h"
+#include "sim/arm/arm.h"
+#include "sim/arm/arm_controllers.h"
+#include "sim/arm/arm_env.h"
+#include "sim/task_env.h"
+#include "tasks/task_spec.h"
+
+namespace rewardc::sim::arm {
+namespace {
+
+tasks::TaskSpec LoadOrDie(const std::string& id) {
+  tasks::LoadResult loaded = tasks::LoadTask(id);
+  if (!loaded.spec) {
+    ADD_FAILURE() << id << ": " << (loaded.errors.empty() ? "" : loaded.errors[0].message);
+    return {};
+  }
+  return *loaded.spec;
+}
+
+ArmTaskConfig ShippedConfig(const std::string& id) {
+  std::vector<std::string> errors;
+  ArmTaskConfig config = ConfigFromSpec(LoadOrDie(id), &errors);
+  EXPECT_TRUE(errors.empty()) << id << ": " << (errors.empty() ? "" : errors[0]);
+  return config;
+}
+
+double Distance(const double* a, const double* b) {
+  return std::sqrt((a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]) +
+                   (a[2] - b[2]) * (a[2] - b[2]));
+}
+
+// Runs a scripted policy for the whole episode; returns the steps taken.
+[[maybe_unused]] int RunScripted(ArmEnv& env, const std::string& name, int env_index,
+                                 const std::function<void(int step)>& each_step = {}) {
+  std::vector<float> actions(env.num_envs() * kArmActDim, 0.0f);
+  int steps = 0;
+  while (true) {
+    EXPECT_TRUE(env.ScriptedActions(name, actions));
+    env.Step(actions);
+    ++steps;
+    if (each_step) each_step(steps);
+    if (env.terminated()[env_index] || env.truncated()[env_index]) return steps;
+  }
+}
+
+// A batch of the shipped task's env.
+std::unique_ptr<ArmEnv> ShippedEnv(const std::string& id, int n, int threads = 1,
+                                   ArmTaskConfig* out_config = nullptr) {
+  ArmTaskConfig config = ShippedConfig(id);
+  if (out_config != nullptr) *out_config = config;
+  return std::make_unique<ArmEnv>(ArmModel{}, config, ArmEnvOptions{n, threads});
+}
+
+// --- model -----------------------------------------------------------------
+
+TEST(ArmModelTest, StartPoseHoldsTheToolInFrontOfTheBase) {
+  // TCP of the upstream catching / balancing pose, from an independent
+  // evaluation of the Panda's modified-DH chain: the hand points forward
+  // (+x), fingers opening along y.
+  ArmModel model;
+  ArmPose pose;
+  ForwardKinematics(model, {0, 0, 0}, {0.0, -0.872, 0.0, -2.0, 0.0, 2.618, 0.785}, &pose);
+  EXPECT_NEAR(pose.tcp.p[0], 0.3396, 1e-3);
+  EXPECT_NEAR(pose.tcp.p[1], 0.0, 1e-3);
+  EXPECT_NEAR(pose.tcp.p[2], 0.9093, 1e-3);
+  EXPECT_NEAR(pose.tcp.Axis(2)[0], 0.997, 1e-3);  // TCP z along +x
+  EXPECT_NEAR(std::abs(pose.tcp.Axis(1)[1]), 1.0, 1e-3);
+  // the zero pose stands straight up: flange at 0.333 + 0.316 + 0.384 - 0.107 below...
+  ForwardKinematics(model, {0, 0, 0}, {0, 0, 0, 0, 0, 0, 0}, &pose);
+  EXPECT_NEAR(pose.tcp.p[0], 0.088, 1e-9);
+  EXPECT_NEAR(pose.tcp.p[2], 0.333 + 0.316 + 0.384 - 0.107 - 0.1034, 1e-9);
+}
+
+TEST(ArmModelTest, JacobianMatchesFiniteDifferences) {
+  ArmModel model;
+  const JointVector q = {0.3, -0.5, 0.2, -1.8, 0.4, 1.9, -0.3};
+  ArmPose pose;
+  ForwardKinematics(model, {0, 0, 0}, q, &pose);
+  std::array<double, 6 * kArmJoints> jac;
+  TcpJacobian(pose, &jac);
+  const double eps = 1e-6;
+  for (int j = 0; j < kArmJoints; ++j) {
+    JointVector qp = q;
+    qp[j] += eps;
+    ArmPose moved;
+    ForwardKinematics(model, {0, 0, 0}, qp, &moved);
+    for (int k = 0; k < 3; ++k) {
+      EXPECT_NEAR((moved.tcp.p[k] - pose.tcp.p[k]) / eps, jac[k * kArmJoints + j], 1e-5);
+    }
+  }
+}
+
+TEST(ArmModelTest, DriveFollowsAStepWithTheStiffDrivesTimeConstant) {
+  // kp = 400, kd = 80: an overdamped drive whose slow pole is near kp / kd
+  // = 5 / s, so a small step is 63 % done after about 0.2 s.
+  ArmModel model;
+  double q = 0.0, qd = 0.0;
+  const double h = 1.0 / 240.0;
+  int steps = 0;
+  while (q < 0.632 * 0.1 && steps < 1000) {
+    StepJointDrive(model, 0, 0.1, h, &q, &qd);
+    ++steps;
+  }
+  EXPECT_NEAR(steps * h, 0.2, 0.03);
+}
+
+// --- limits ------------------------------------------------------------------
+
+TEST(ArmEnvTest, JointPositionAndSpeedLimitsHoldUnderRandomFullActions) {
+  for (const char* id : {"manipulator/ball_catching", "manipulator/ball_pushing"}) {
+    auto env = ShippedEnv(id, 8);
+    env->Reset(5);
+    const ArmModel& m = env->model();
+    base::Rng rng(11);
+    std::vector<float> actions(8 * kArmActDim);
+    double max_speed_ratio = 0.0;
+    for (int s = 0; s < 400; ++s) {
+      // bang-bang actions held for 30 steps drive every joint into its stops
+      if (s % 30 == 0) {
+        for (float& a : actions) a = rng.Uniform() < 0.5 ? -1.0f : 1.0f;
+      }
+      env->Step(actions);
+      for (int i = 0; i < 8; ++i) {
+        for (int j = 0; j < kArmJoints; ++j) {
+          const double q = env->q()[i * kArmJoints + j];
+          const double qd = env->qd()[i * kArmJoints + j];
+          const double t = env->target()[i * kArmJoints + j];
+          ASSERT_GE(q, m.q_min[j]) << id << " joint " << j;
+          ASSERT_LE(q, m.q_max[j]) << id << " joint " << j;
+          ASSERT_GE(t, m.q_min[j]);
+          ASSERT_LE(t, m.q_max[j]);
+          ASSERT_LE(std::abs(qd), m.qd_max[j] + 1e-12) << id << " joint " << j;
+          max_speed_ratio = std::max(max_speed_ratio, std::abs(qd) / m.qd_max[j]);
+        }
+      }
+      env->ResetDone();
+    }
+    EXPECT_GT(max_speed_ratio, 0.999) << "the speed limit is reached, not merely respected";
+  }
+}
+
+TEST(ArmEnvTest, ATargetStepMovesTheJointNoFasterThanItsTorqueLimitAllows) {
+  // a wrist joint (12 N m over 0.05 kg m^2: 240 rad/s^2) from rest
+  ArmModel model;
+  double q = 0.0, qd = 0.0;
+  const double h = 1.0 / 240.0;
+  StepJointDrive(model, 4, 1.0, h, &q, &qd);
+  EXPECT_NEAR(qd, h * model.tau_max[4] / model.drive_inertia[4], 1e-12);
+}
+
+// --- scenes and scripted policies ---------------------------------------------
+
+TEST(ArmEnvTest, HoldKeepsABallDroppedOnTheTrayCentreOnTheTray) {
+  ArmTaskConfig config = ShippedConfig("manipulator/ball_balancing");
+  config.ball_start_x = {0.35, 0.35};  // the tray's centre
+  config.ball_start_y = {0.0, 0.0};
+  ArmEnv env(ArmModel{}, config, {.num_envs = 2});
+  env.Reset(3);
+  const double start[3] = {env.tool_frame(0).p[0], env.tool_frame(0).p[1], env.tool_frame(0).p[2]};
+  double worst = 0.0;
+  const int steps = RunScripted(env, "scripted:hold", 0, [&](int step) {
+    if (step > 60)
+      worst = std::max(worst, Distance(&env.ball_pos()[0], env.tool_frame(0).p.data()));
+  });
+  EXPECT_EQ(steps, env.max_episode_steps());
+  EXPECT_TRUE(env.truncated()[0]) << "the episode ran to its time-out";
+  // resting on the top surface: the ball's centre one radius above the tray centre
+  EXPECT_NEAR(worst, config.ball_radius, 2e-3);
+  EXPECT_LT(Distance(env.tool_frame(0).p.data(), start), 1e-9) << "the tray did not move";
+}
+
+TEST(ArmEnvTest, ZeroAndHoldKeepTheStartPose) {
+  auto env = ShippedEnv("manipulator/ball_pushing", 4);
+  env->Reset(9);
+  std::vector<double> start(env->q().begin(), env->q().end());
+  for (const char* name : {"scripted:zero", "scripted:hold"}) {
+    std::vector<float> actions(4 * kArmActDim);
+    for (int s = 0; s < 50; ++s) {
+      ASSERT_TRUE(env->ScriptedActions(name, actions));
+      env->Step(actions);
+    }
+    for (size_t k = 0; k < start.size(); ++k) EXPECT_NEAR(env->q()[k], start[k], 1e-9) << name;
+  }
+}
+
+TEST(ArmEnvTest, TheBasketHoldsABallDroppedIntoIt) {
+  ArmTaskConfig config;
+  auto env = ShippedEnv("manipulator/ball_catching", 1, 1, &config);
+  env->Reset(1);
+  const std::array<double, 3> c = env->tool_frame(0).p;
+  const double pos[3] = {c[0] + 0.01, c[1] - 0.01, c[2] + 0.3};
+  const double vel[3] = {0.0, 0.0, 0.0};
+  env->SetBallState(0, pos, vel);
+  const int steps = RunScripted(*env, "scripted:hold", 0);
+  EXPECT_EQ(steps, env->max_episode_steps());
+  const double* b = &env->ball_pos()[0];
+  EXPECT_NEAR(b[2], c[2] + config.ball_radius, 1e-3) << "resting on the floor";
+  EXPECT_LT(std::hypot(b[0] - c[0], b[1] - c[1]), config.container_inner_half_width);
+}
+
+TEST(ArmEnvTest, ScriptedPushPutsTheBallInTheHoleInMostTrials) {
+  ArmTaskConfig config;
+  const int n = 20;
+  auto env = ShippedEnv("manipulator/ball_pushing", n, 1, &config);
+  env->Reset(21);
+  std::vector<float> actions(n * kArmActDim);
+  std::vector<int> reached(n, 0), fell(n, 0), ended(n, 0);
+  for (int s = 0; s < env->max_episode_steps(); ++s) {
+    ASSERT_TRUE(env->ScriptedActions("scripted:push", actions));
+    env->Step(actions);
+    for (int i = 0; i < n; ++i) {
+      if (ended[i]) continue;
+      const double* b = &env->ball_pos()[i * 3];
+      if (Distance(b, config.hole_pos.data()) <= 0.12) reached[i] = 1;  // the task's Goal 1
+      if (b[2] < 0.2) fell[i] = 1;                                      // Goal 2 violated
+      if (env->terminated()[i] || env->truncated()[i]) ended[i] = 1;
+    }
+  }
+  int success = 0;
+  for (int i = 0; i < n; ++i) success += reached[i] && !fell[i];
+  EXPECT_GE(success, 16) << "of " << n;
+}
+
+TEST(ArmEnvTest, ScriptedPushExistsOnlyOnTheTable) {
+  auto table = ShippedEnv("manipulator/ball_pushing", 1);
+  auto tray = ShippedEnv("manipulator/ball_balancing", 1);
+  EXPECT_EQ(table->ScriptedPolicyNames(),
+            (std::vector<std::string>{"scripted:hold", "scripted:push", "scripted:zero"}));
+  EXPECT_EQ(tray->ScriptedPolicyNames(),
+            (std::vector<std::string>{"scripted:hold", "scripted:zero"}));
+  std::vector<float> actions(kArmActDim);
+  EXPECT_FALSE(tray->ScriptedActions("scripted:push", actions));
+}
+
+// --- tunnelling -----------------------------------------------------------------
+
+// The fastest the ball can meet a surface: free fall from the 1.5 m spawn
+// height to the ground (5.4 m/s) plus the tool rushing up towards it (the
+// TCP's top speed with every joint at its limit is about 2.5 m/s): 8 m/s.
+constexpr double kWorstClosingSpeed = 8.0;
+
+// Shoots the ball at `speed` along dir from `from`, with the arm held still;
+// returns the ball's position after 0.5 s.
+std::array<double, 3> Shoot(ArmEnv& env, const std::array<double, 3>& from,
+                            const std::array<double, 3>& dir, double speed) {
+  env.Reset(2);
+  const double vel[3] = {dir[0] * speed, dir[1] * speed, dir[2] * speed};
+  env.SetBallState(0, from.data(), vel);
+  std::vector<float> actions(kArmActDim, 0.0f);
+  for (int s = 0; s < 30 && !env.terminated()[0]; ++s) env.Step(actions);
+  return {env.ball_pos()[0], env.ball_pos()[1], env.ball_pos()[2]};
+}
+
+TEST(ArmTunnellingTest, TheBallCannotPassThroughTheBasketAtItsWorstSpeed) {
+  ArmTaskConfig config;
+  auto env = ShippedEnv("manipulator/ball_catching", 1, 1, &config);
+  const std::array<double, 3> c = env->tool_frame(0).p;
+  // down onto the floor, from just above the rim
+  for (double dx : {0.0, 0.02, -0.03}) {
+    const auto end = Shoot(*env, {c[0] + dx, c[1], c[2] + 0.09}, {0, 0, -1}, kWorstClosingSpeed);
+    EXPECT_GT(end[2], c[2]) << "through the floor at dx " << dx;
+  }
+  // sideways into each wall from the centre
+  for (int axis : {0, 1}) {
+    for (double sign : {-1.0, 1.0}) {
+      std::array<double, 3> dir = {0, 0, 0};
+      dir[axis] = sign;
+      const auto end = Shoot(*env, {c[0], c[1], c[2] + 0.02}, dir, 4.0);
+      EXPECT_LT(std::abs(end[axis] - c[axis]), config.container_inner_half_width)
+          << "through a wall, axis " << axis << " sign " << sign;
+    }
+  }
+}
+
+TEST(ArmTunnellingTest, TheBallCannotPassThroughTheTrayAtItsWorstSpeed) {
+  ArmTaskConfig config;
+  auto env = ShippedEnv("manipulator/ball_balancing", 1, 1, &config);
+  const std::array<double, 3> c = env->tool_frame(0).p;
+  for (double dx : {0.0, 0.1, -0.2}) {
+    const auto end = Shoot(*env, {c[0] + dx, c[1], c[2] + 0.05}, {0, 0, -1}, kWorstClosingSpeed);
+    EXPECT_GT(end[2], c[2]) << "through the tray at dx " << dx;
+  }
+}
+
+TEST(ArmTunnellingTest, TheBallCannotPassThroughTheTableOrTheGripper) {
+  ArmTaskConfig config;
+  auto env = ShippedEnv("manipulator/ball_pushing", 1, 1, &config);
+  const auto end = Shoot(*env, {0.5, 0.0, 0.5}, {0, 0, -1}, kWorstClosingSpeed);
+  EXPECT_GT(end[2], config.table_top_z) << "through the table top";
+  // into the hole's floor
+  const auto in_hole = Shoot(*env, {1.0, 0.0, 0.38}, {0, 0, -1}, kWorstClosingSpeed);
+  EXPECT_GT(in_hole[2], config.hole_floor_z) << "through the hole's floor";
+  // against the gripper's fingers, across their 2 cm thickness
+  env->Reset(2);
+  const Frame tcp = env->pose(0).tcp;
+  const std::array<double, 3> finger = tcp.Apply({0.0, 0.025, -0.02});
+  const std::array<double, 3> across = tcp.Axis(0);
+  std::array<double, 3> from;
+  for (int k = 0; k < 3; ++k) from[k] = finger[k] - across[k] * 0.08;
+  const auto hit = Shoot(*env, from, across, 4.0);
+  double past = 0.0;  // how far beyond the finger's plane the ball went along `across`
+  for (int k = 0; k < 3; ++k) past += (hit[k] - finger[k]) * across[k];
+  EXPECT_LT(past, 0.0) << "through a finger";
+}
+
+// --- determinism -----------------------------------------------------------------
+
+TEST(ArmEnvTest, SameSeedGivesTheSameTraceOnOneAndTwoThreads) {
+  for (const char* id : {"manipulator/ball_catching", "manipulator/ball_pushing"}) {
+    std::vector<std::vector<double>> traces;
+    for (int threads : {1, 2}) {
+      auto env = ShippedEnv(id, 6, threads);
+      env->Reset(77);
+      base::Rng rng(4);
+      std::vector<double> trace;
+      std::vector<float> actions(6 * kArmActDim);
+      for (int s = 0; s < 200; ++s) {
+        for (float& a : actions) a = static_cast<float>(rng.Uniform(-1.0, 1.0));
+        env->Step(actions);
+        trace.insert(trace.end(), env->observables().data().begin(),
+                     env->observables().data().end());
+        trace.insert(trace.end(), env->policy_obs().begin(), env->policy_obs().end());
+        for (uint8_t t : env->terminated()) trace.push_back(t);
+        env->ResetDone();
+      }
+      traces.push_back(std::move(trace));
+    }
+    EXPECT_EQ(traces[0], traces[1]) << id;
+  }
+}
+
+// --- task files ----------------------------------------------------------------
+
+TEST(ArmTaskTest, ShippedTasksBuildThroughMakeTaskEnv) {
+  for (const char* id :
+       {"manipulator/ball_catching", "manipulator/ball_balancing", "manipulator/ball_pushing"}) {
+    std::string error;
+    auto env = MakeTaskEnv(LoadOrDie(id), 3, 1, &error);
+    ASSERT_NE(env, nullptr) << id << ": " << error;
+    EXPECT_EQ(env->act_dim(), 7);
+    EXPECT_EQ(env->max_episode_steps(), 300);
+    EXPECT_NEAR(env->control_dt(), 1.0 / 60.0, 1e-12);
+    // the evaluation-only `actions` follows the task's observables
+    const auto& fields = env->layout().fields();
+    ASSERT_FALSE(fields.empty());
+    EXPECT_EQ(fields.back().name, "actions");
+    EXPECT_EQ(fields.back().dim, 7);
+  }
+}
+
+TEST(ArmTaskTest, ActionsAreRecordedAsAnEvaluationOnlySignal) {
+  auto env = ShippedEnv("manipulator/ball_balancing", 2);
+  std::vector<float> actions = {0.5f, -2.0f, 0, 0, 0, 0, 0.25f, 0, 0, 0, 0, 0, 0, 0};
+  env->Step(actions);
+  const int field = *env->layout().Find("actions");
+  EXPECT_EQ(env->observables().Component(field, 0)[0], 0.5);
+  EXPECT_EQ(env->observables().Component(field, 1)[0], -1.0) << "clamped";
+  EXPECT_EQ(env->observables().Component(field, 6)[0], 0.25);
+}
+
+std::string MisfitError(const std::string& env_toml_lines) {
+  tasks::TaskSpec spec = LoadOrDie("manipulator/ball_catching");
+  tasks::LoadResult patch = tasks::LoadTaskFromString(
+      "id = \"manipulator/x\"\nrobot = \"manipulator\"\ntitle = \"x\"\n[prompt]\n"
+      "environment = \"e\"\ngoals = [\"g\"]\n[[observables]]\nname = \"ball_pos\"\n"
+      "type = \"vec3\"\nmeaning = \"m\"\n[env]\n" +
+          env_toml_lines,
+      "patch.toml");
+  if (!patch.spec) return "task did not load: " + patch.errors[0].message;
+  std::string error;
+  auto env = MakeTaskEnv(*patch.spec, 1, 1, &error);
+  return env ? "" : error;
+}
+
+TEST(ArmTaskTest, MisfittingEnvSettingsGetClearErrors) {
+  EXPECT_EQ(MisfitError("container_nominal_pos = [0.35, 0.0, 0.88]\n"), "");
+  EXPECT_NE(MisfitError("").find("needs a scene"), std::string::npos);
+  EXPECT_NE(MisfitError("container_nominal_pos = [0.35, 0, 0.88]\ntray_radius = 0.2\n")
+                .find("more than one scene"),
+            std::string::npos);
+  EXPECT_NE(MisfitError("tray_nominal_pos = [0.35, 0, 1]\nball_radus = 0.02\n")
+                .find("no setting `ball_radus`"),
+            std::string::npos);
+  EXPECT_NE(MisfitError("tray_nominal_pos = [0.35, 0, 1]\narm_start_q = [0, 0, 0, 0, 0, 0, 0]\n")
+                .find("joint 4 at 0 rad is outside its limits"),
+            std::string::npos);
+  EXPECT_NE(MisfitError("tray_nominal_pos = [0.35, 0, 1]\narm_start_q = [0, 0, 0]\n")
+                .find("`arm_start_q` must be a list of 7 numbers"),
+            std::string::npos);
+  EXPECT_NE(MisfitError("table_top_z = 0.4\nhole_floor_z = 0.5\n").find("0 < floor < top"),
+            std::string::npos);
+  EXPECT_NE(
+      MisfitError("tray_nominal_pos = [0.35, 0, 1]\nphysics_substeps = 2.5\n").find("whole number"),
+      std::string::npos);
+}
+
+TEST(ArmTaskTest, ObservablesOfAnotherSceneAreRefused) {
+  tasks::LoadResult loaded = tasks::LoadTaskFromString(
+      "id = \"manipulator/x\"\nrobot = \"manipulator\"\ntitle = \"x\"\n[prompt]\n"
+      "environment = \"e\"\ngoals = [\"g\"]\n[[observables]]\nname = \"tray_pos\"\n"
+      "type = \"vec3\"\nmeaning = \"m\"\n[[observables]]\nname = \"ball_spin\"\n"
+      "type = \"vec3\"\nmeaning = \"m\"\n[env]\ncontainer_nominal_pos = [0.35, 0, 0.88]\n",
+      "x.toml");
+  ASSERT_TRUE(loaded.spec);
+  std::string error;
+  EXPECT_EQ(MakeTaskEnv(*loaded.spec, 1, 1, &error), nullptr);
+  EXPECT_NE(error.find("`tray_pos` does not exist in the basket"), std::string::npos) << error;
+  EXPECT_NE(error.find("no observable `ball_spin`"), std::string::npos) << error;
+}
+
+}  // namespace
+}  // namespace rewardc::sim::arm
