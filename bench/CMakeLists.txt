@@ -6,7 +6,7 @@ rewardc_target_defaults(check_bench)
 target_compile_definitions(check_bench PRIVATE REWARDC_SOURCE_DIR="${PROJECT_SOURCE_DIR}" REWARDC_BINARY_DIR="${PROJECT_BINARY_DIR}")
 target_link_libraries(check_bench PRIVATE rewardc_compiler rewardc_tasks fmt::fmt nlohmann_json::nlohmann_json)
 
-# sim_bench: quadcopter env steps per second per core.
+# sim_bench: quadcopter and manipulator env steps per second per core.
 add_executable(sim_bench sim_bench.cc)
 rewardc_target_defaults(sim_bench)
 target_link_libraries(sim_bench PRIVATE rewardc_sim fmt::fmt nlohmann_json::nlohmann_json)

@@ -1,11 +1,18 @@
-// Steps per second of the quadcopter env on one core.
+// Steps per second of the simulated envs (quadcopter, manipulator) on one core.
 //
-// Consumes: an optional output path (default sim_bench.json). Produces: a
+// Consumes: an optional output path (default sim_bench.json) and an optional
+// task prefix that keeps only the matching rows (e.g. "arm/"). Produces: a
 // table on stdout and the same numbers as JSON. Each case steps a batch of
 // N envs (on one thread unless the row says otherwise) with a fixed policy
 // for a fixed number of control steps, resetting finished envs as training
 // would. "steps" counts env steps (one control step of one env); the
-// "hover" rows include the scripted policy's own cost.
+// "hover" rows include the scripted policy's own cost; the manipulator rows
+// ("arm/<task>") step random actions, redrawn every 30 steps so that the arm
+// keeps moving and the ball meets the tool. steps/s/core divides by wall time
+// times threads; steps/cpu-s by the process's CPU time, which a machine
+// shared with other work does not inflate.
+#include <time.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -15,6 +22,9 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include "base/rng.h"
+#include "sim/arm/arm.h"
+#include "sim/arm/arm_env.h"
 #include "sim/quadcopter/quadcopter.h"
 #include "sim/quadcopter/quadcopter_controllers.h"
 #include "sim/quadcopter/quadcopter_env.h"
@@ -22,8 +32,8 @@
 namespace {
 
 struct Case {
-  std::string task;    // "hovering" | "wind_field" | "velocity_tracking"
-  std::string policy;  // "zero" | "hover" (the hover policy's own cost included)
+  std::string task;    // "hovering" | "wind_field" | "velocity_tracking" | "arm/<task>"
+  std::string policy;  // "zero" | "hover" (the hover policy's own cost included) | "random"
   int num_envs = 1;
   int num_threads = 1;
 };
@@ -32,9 +42,51 @@ struct Result {
   Case c;
   long steps = 0;
   double seconds = 0.0;
+  double cpu_seconds = 0.0;  // the process's CPU time over the same span
   // env steps per second of one core's time
   double steps_per_second() const { return steps / (seconds * c.num_threads); }
 };
+
+double CpuSeconds() {
+  timespec t{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+}
+
+rewardc::sim::arm::ArmTaskConfig ArmConfigFor(const std::string& task) {
+  if (task == "arm/ball_balancing") return rewardc::sim::arm::BalancingConfig();
+  if (task == "arm/ball_pushing") return rewardc::sim::arm::PushingConfig();
+  return rewardc::sim::arm::CatchingConfig();
+}
+
+Result RunArm(const Case& c) {
+  using rewardc::sim::arm::kArmActDim;
+  rewardc::sim::arm::ArmEnv env(rewardc::sim::arm::ArmModel{}, ArmConfigFor(c.task),
+                                {.num_envs = c.num_envs, .num_threads = c.num_threads});
+  env.Reset(1);
+  std::vector<float> actions(static_cast<size_t>(c.num_envs) * kArmActDim, 0.0f);
+  rewardc::base::Rng rng(7);
+  const int control_steps = std::max(300, 600'000 / c.num_envs);
+  auto run = [&](int steps) {
+    for (int s = 0; s < steps; ++s) {
+      if (s % 30 == 0) {
+        for (float& a : actions) a = static_cast<float>(rng.Uniform(-1.0, 1.0));
+      }
+      env.Step(actions);
+      env.ResetDone();
+    }
+  };
+  run(std::max(1, control_steps / 20));  // warm-up
+  const auto start = std::chrono::steady_clock::now();
+  const double cpu_start = CpuSeconds();
+  run(control_steps);
+  Result r;
+  r.cpu_seconds = CpuSeconds() - cpu_start;
+  r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  r.c = c;
+  r.steps = static_cast<long>(control_steps) * c.num_envs;
+  return r;
+}
 
 rewardc::sim::QuadcopterTaskConfig ConfigFor(const std::string& task) {
   if (task == "wind_field") return rewardc::sim::WindFieldConfig();
@@ -43,6 +95,7 @@ rewardc::sim::QuadcopterTaskConfig ConfigFor(const std::string& task) {
 }
 
 Result Run(const Case& c) {
+  if (c.task.starts_with("arm/")) return RunArm(c);
   using rewardc::sim::kQuadcopterActDim;
   rewardc::sim::QuadcopterEnv env(rewardc::sim::QuadcopterModel{}, ConfigFor(c.task),
                                   {.num_envs = c.num_envs, .num_threads = c.num_threads});
@@ -60,9 +113,11 @@ Result Run(const Case& c) {
   };
   run(std::max(1, control_steps / 20));  // warm-up
   const auto start = std::chrono::steady_clock::now();
+  const double cpu_start = CpuSeconds();
   run(control_steps);
   const auto stop = std::chrono::steady_clock::now();
   Result r;
+  r.cpu_seconds = CpuSeconds() - cpu_start;
   r.c = c;
   r.steps = static_cast<long>(control_steps) * c.num_envs;
   // per core: wall time times the threads that stepped
@@ -74,6 +129,7 @@ Result Run(const Case& c) {
 
 int main(int argc, char** argv) {
   const std::string out_path = argc > 1 ? argv[1] : "sim_bench.json";
+  const std::string only = argc > 2 ? argv[2] : "";
   std::vector<Case> cases;
   for (int n : {1, 64, 1024}) {
     cases.push_back({"hovering", "zero", n});
@@ -84,21 +140,30 @@ int main(int argc, char** argv) {
   // the same batch split over two threads (per-core figure, so ideal scaling
   // keeps it equal to the one-thread row)
   cases.push_back({"hovering", "zero", 1024, 2});
+  // the manipulator (goal: 50,000 steps/s/core for catching and balancing)
+  for (const char* task : {"arm/ball_catching", "arm/ball_balancing", "arm/ball_pushing"}) {
+    cases.push_back({task, "random", 128});
+  }
+  cases.push_back({"arm/ball_catching", "random", 128, 2});
 
-  fmt::print("{:<18} {:<7} {:>6} {:>8} {:>12} {:>14} {:>10}\n", "task", "policy", "envs", "threads",
-             "env steps", "steps/s/core", "ns/step");
+  fmt::print("{:<20} {:<7} {:>6} {:>8} {:>12} {:>14} {:>10} {:>12}\n", "task", "policy", "envs",
+             "threads", "env steps", "steps/s/core", "ns/step", "steps/cpu-s");
   nlohmann::json rows = nlohmann::json::array();
   for (const Case& c : cases) {
+    if (!c.task.starts_with(only)) continue;
     const Result r = Run(c);
     const double sps = r.steps_per_second();
-    fmt::print("{:<18} {:<7} {:>6} {:>8} {:>12} {:>14.0f} {:>10.1f}\n", c.task, c.policy,
-               c.num_envs, c.num_threads, r.steps, sps, 1e9 / sps);
+    const double cpu_sps = r.steps / r.cpu_seconds;
+    fmt::print("{:<20} {:<7} {:>6} {:>8} {:>12} {:>14.0f} {:>10.1f} {:>12.0f}\n", c.task, c.policy,
+               c.num_envs, c.num_threads, r.steps, sps, 1e9 / sps, cpu_sps);
     rows.push_back({{"task", c.task},
                     {"policy", c.policy},
                     {"num_envs", c.num_envs},
                     {"threads", c.num_threads},
                     {"env_steps", r.steps},
                     {"seconds", r.seconds},
+                    {"cpu_seconds", r.cpu_seconds},
+                    {"steps_per_cpu_second", cpu_sps},
                     {"steps_per_second_per_core", sps}});
   }
   const rewardc::sim::QuadcopterModel model;
@@ -107,6 +172,12 @@ int main(int argc, char** argv) {
                         {"physics_substeps", model.substeps},
                         {"control_hz", 100.0},
                         {"goal_steps_per_second_per_core", 500000},
+                        {"arm_physics_substeps",
+                         {{"ball_catching", rewardc::sim::arm::CatchingConfig().substeps},
+                          {"ball_balancing", rewardc::sim::arm::BalancingConfig().substeps},
+                          {"ball_pushing", rewardc::sim::arm::PushingConfig().substeps}}},
+                        {"arm_control_hz", 60.0},
+                        {"arm_goal_steps_per_second_per_core", 50000},
                         {"results", rows}};
   std::FILE* f = std::fopen(out_path.c_str(), "w");
   if (f == nullptr) {

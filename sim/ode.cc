@@ -1,14 +1,38 @@
 #include "sim/ode.h"
 
+#include <atomic>
+#include <cstdarg>
+#include <cstdio>
 #include <mutex>
 
 namespace rewardc::sim {
+namespace {
+
+std::atomic<long> g_ode_messages{0};
+
+// ODE reports solver trouble it recovers from (e.g. the exact solver's "LCP
+// internal error" when contacts over-constrain a body) with dMessage, which
+// by default prints a line per event: the first is printed, the rest counted.
+void CountOdeMessage(int num, const char* msg, va_list ap) {
+  if (g_ode_messages.fetch_add(1) == 0) {
+    std::fprintf(stderr, "ODE message %d: ", num);
+    std::vfprintf(stderr, msg, ap);
+    std::fprintf(stderr, " (ODE recovered; further messages are not printed)\n");
+  }
+}
+
+}  // namespace
+
+long OdeMessageCount() { return g_ode_messages.load(); }
 
 void EnsureOdeThreadData() {
   // dInitODE2 may be called only once until dCloseODE; ODE stays open for the
   // life of the process.
   static std::once_flag init_once;
-  std::call_once(init_once, [] { dInitODE2(0); });
+  std::call_once(init_once, [] {
+    dInitODE2(0);
+    dSetMessageHandler(&CountOdeMessage);
+  });
   thread_local bool allocated = false;
   if (!allocated) {
     dAllocateODEDataForThread(dAllocateMaskAll);

@@ -16,6 +16,10 @@ namespace rewardc::sim {
 // thread (idempotent per thread). Every thread that steps ODE calls it.
 void EnsureOdeThreadData();
 
+// Warnings ODE raised so far in this process (solver trouble it recovered
+// from); the first is printed to stderr, the others only counted.
+long OdeMessageCount();
+
 // One ODE world with its own self-threaded threading object. ODE's default
 // threading object is shared by all worlds and breaks when two of them step
 // at once, so a batch stepped from several threads gives each world its own.

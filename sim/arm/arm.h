@@ -77,12 +77,13 @@ struct ArmModel {
   double action_scale = 7.5;  // rad/s per unit action
 
   // Inertia each drive moves, about its own axis, in the upstream start
-  // poses [EST]: the links' masses [FE: 0.63, 4.97, 0.65, 3.23, 3.59, 1.23,
-  // 1.67, hand 0.73 kg] at their distances from each axis. With kd = 80 every
-  // joint is overdamped (damping ratio 1.8 at joint 1, far more at the
-  // wrist), so the response is set by kp / kd (5 / s) and barely by these:
-  // docs/fidelity-arm.md measures a factor 4 either way.
-  JointVector drive_inertia = {0.6, 1.0, 0.3, 0.4, 0.05, 0.05, 0.01};  // kg m^2
+  // pose [EST]: the outboard links' masses [FE: 0.63, 4.97, 0.65, 3.23, 3.59,
+  // 1.23, 1.67, hand 0.73 kg] at their centres' distances from the axis
+  // (e.g. joint 2: about 12 kg at 0.3 to 0.7 m). With kd = 80 the drives are
+  // overdamped or, at joint 2, near critical (damping ratio 1.2), so their
+  // motion is set mostly by kp / kd = 5 / s; docs/fidelity-arm.md measures
+  // how much these estimates matter.
+  JointVector drive_inertia = {0.6, 2.8, 0.3, 1.4, 0.08, 0.05, 0.01};  // kg m^2
 
   double gravity = 9.81;  // m/s^2 [UP]
 };
@@ -166,15 +167,16 @@ struct ArmTaskConfig {
   std::array<double, 3> hole_pos = {1.025, 0.0, 0.3};  // m, the hole_pos observable
 
   // The ball.
-  double ball_radius = 0.01;              // m
-  double ball_mass = 0.001;               // kg
-  double ball_friction = 1.0;             // Coulomb coefficient against tool, table, ground
-  double ball_restitution = 0.0;          // bounce; 0 as upstream's default material
-  Interval ball_start_x = {-0.05, 0.05};  // m
+  double ball_radius = 0.01;      // m
+  double ball_mass = 0.001;       // kg
+  double ball_friction = 1.0;     // Coulomb coefficient against tool, table, ground
+  double ball_restitution = 0.0;  // bounce; 0 as upstream's default material
+  // catching: thrown at the arm at 1 m/s from 1.1 m in front of it, 1.5 m up [UP]
+  Interval ball_start_x = {1.05, 1.15};   // m
   Interval ball_start_y = {-0.05, 0.05};  // m
   Interval ball_start_z = {1.5, 1.5};     // m
-  Interval ball_start_vx = {0.5, 1.0};    // m/s
-  Interval ball_start_vy = {0.0, 0.2};    // m/s
+  Interval ball_start_vx = {-1.0, -1.0};  // m/s
+  Interval ball_start_vy = {0.0, 0.0};    // m/s
   Interval ball_start_vz = {0.0, 0.0};    // m/s
 
   // Termination: the ball's centre below this height, or farther than this

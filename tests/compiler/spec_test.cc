@@ -2,6 +2,7 @@
 // metrics compile, and compiled signals give the margins the docs promise.
 #include <gtest/gtest.h>
 
+#include "compiler/frontend.h"
 #include "compiler/lower.h"
 #include "compiler/spec.h"
 #include "tests/compiler/test_util.h"
@@ -42,6 +43,37 @@ TEST(Spec, PredicateSignalsAreMargins) {
   EXPECT_DOUBLE_EQ(v[0], 4.0);  // 5 - z
   goal.signals[2]->Evaluate(obs, v, {});
   EXPECT_NEAR(v[0], 0.2 - 0.5, 1e-15);  // 0.2 - |(0.3, 0.4, 0)|
+}
+
+TEST(Spec, MetricsReadEvalSignalsThatRewardsCannot) {
+  const tasks::TaskSpec& task = testing::Task("manipulator/ball_balancing");
+  ASSERT_NE(task.FindEvalSignal("actions"), nullptr);
+  const runtime::ObsLayout layout = MakeLayout(task);
+  // the eval signal comes after every observable
+  ASSERT_EQ(layout.fields().back().name, "actions");
+  const CompiledSpec spec = CompileSpec(task, layout);
+  ASSERT_TRUE(spec.ok()) << spec.errors;
+  const CompiledMetric* action_norm = nullptr;
+  for (const CompiledMetric& m : spec.metrics) {
+    if (m.name == "action_norm") action_norm = &m;
+  }
+  ASSERT_NE(action_norm, nullptr);
+  runtime::ObsBatch obs(&layout, 1);
+  const double a[7] = {0.3, 0.4, 0, 0, 0, 0, 0};
+  obs.SetEnv(*layout.Find("actions"), 0, a);
+  std::vector<double> v(1);
+  action_norm->value->Evaluate(obs, v, {});
+  EXPECT_NEAR(v[0], 0.5, 1e-15);
+
+  // a reward that asks for the actions is refused, saying why
+  const FrontEnd fe = RunFrontEnd("r.py",
+                                  "def reward_function(ball_pos, actions):\n"
+                                  "    return -sum(actions * actions), {}\n",
+                                  task);
+  EXPECT_FALSE(fe.ok());
+  EXPECT_NE(testing::Rendered(fe).find("recorded for the task's success goals and metrics only"),
+            std::string::npos)
+      << testing::Rendered(fe);
 }
 
 }  // namespace

@@ -120,7 +120,7 @@ TEST(ShippedTasks, EveryTaskLoadsWithoutErrors) {
     EXPECT_GE(spec.goals.size(), 2u);
     EXPECT_GE(spec.metrics.size(), 5u);
     // [ppo] holds the tuned PPO settings where a simulator exists (rl/train_task.h checks them)
-    if (spec.robot != "quadcopter") {
+    if (spec.robot != "quadcopter" && spec.robot != "manipulator") {
       EXPECT_TRUE(spec.ppo.empty()) << "no simulator, so no tuned settings yet";
     }
     EXPECT_TRUE(spec.env.count("control_hz")) << "sim/ needs the control rate";
@@ -437,6 +437,28 @@ TEST(LoadTaskFromString, GoalsAndMetrics) {
   EXPECT_EQ(max.spec->metrics[0].aggregate, MetricAggregate::kMax);
   ExpectOneError(WithLine(28, "formula = \"f\"\nformla = \"g\""), 29,
                  "unknown key `formla` in success goal 1; did you mean `formula`?");
+}
+
+TEST(LoadTaskFromString, EvalSignalsAreDeclaredApartFromTheObservables) {
+  const std::string text = std::string(kMinimal) +
+                           "\n[[eval_signals]]\nname = \"actions\"\ntype = \"vec7\"\n"
+                           "meaning = \"the last actions\"\n";
+  const LoadResult loaded = LoadTaskFromString(text, "memory.toml");
+  ASSERT_TRUE(loaded.spec.has_value()) << Render(loaded);
+  EXPECT_EQ(loaded.spec->FindObservable("actions"), nullptr) << "not an observable";
+  ASSERT_NE(loaded.spec->FindEvalSignal("actions"), nullptr);
+  EXPECT_EQ(loaded.spec->FindEvalSignal("actions")->dim, 7);
+  const TaskSpec view = EvalView(*loaded.spec);
+  ASSERT_EQ(view.observables.size(), loaded.spec->observables.size() + 1);
+  EXPECT_EQ(view.observables.back().name, "actions");
+  // an eval signal may not reuse an observable's name
+  const LoadResult clash = LoadTaskFromString(
+      std::string(kMinimal) +
+          "\n[[eval_signals]]\nname = \"pos\"\ntype = \"vec2\"\nmeaning = \"m\"\n",
+      "memory.toml");
+  ASSERT_FALSE(clash.spec.has_value());
+  EXPECT_NE(Render(clash).find("duplicate observable name `pos`"), std::string::npos)
+      << Render(clash);
 }
 
 TEST(LoadTaskFromString, NeverThrowsOnOddInput) {

@@ -116,6 +116,55 @@ TEST(ArmModelTest, DriveFollowsAStepWithTheStiffDrivesTimeConstant) {
   EXPECT_NEAR(steps * h, 0.2, 0.03);
 }
 
+// TCP positions (n x 3 per step) over 2 s of random full actions, with every
+// drive inertia scaled, and the torque limits lifted or not.
+std::vector<double> RandomTcpTrace(double inertia_scale, bool torque_limits) {
+  ArmModel model;
+  for (double& i : model.drive_inertia) i *= inertia_scale;
+  if (!torque_limits) model.tau_max.fill(1e9);
+  ArmEnv env(model, CatchingConfig(), {.num_envs = 4});
+  env.Reset(8);
+  base::Rng rng(5);
+  std::vector<float> actions(4 * kArmActDim);
+  std::vector<double> tcp;
+  for (int s = 0; s < 120; ++s) {
+    if (s % 10 == 0) {
+      for (float& a : actions) a = static_cast<float>(rng.Uniform(-1.0, 1.0));
+    }
+    env.Step(actions);
+    for (int i = 0; i < 4; ++i) {
+      tcp.insert(tcp.end(), env.pose(i).tcp.p.begin(), env.pose(i).tcp.p.end());
+    }
+  }
+  return tcp;
+}
+
+double WorstDistance(const std::vector<double>& a, const std::vector<double>& b) {
+  double worst = 0.0;
+  for (size_t k = 0; k < a.size(); k += 3) worst = std::max(worst, Distance(&a[k], &b[k]));
+  return worst;
+}
+
+TEST(ArmModelTest, TheDriveLawBarelyDependsOnTheEstimatedInertias) {
+  // The drive inertias are estimates. With kd = 80 the drives are
+  // overdamped (near critical at joint 2), so without torque limits their
+  // motion is set mostly by kp / kd: halving or doubling every inertia moves
+  // the TCP by centimetres (3 and 6 measured), not decimetres, over 2 s of
+  // random full actions. With the limits, heavier links saturate the torque
+  // sooner and lag more (18 cm for double inertias); these figures are
+  // recorded as test properties and discussed in docs/fidelity-arm.md.
+  const std::vector<double> nominal = RandomTcpTrace(1.0, false);
+  const std::vector<double> nominal_limited = RandomTcpTrace(1.0, true);
+  for (double scale : {0.5, 2.0}) {
+    const double free = WorstDistance(nominal, RandomTcpTrace(scale, false));
+    const double limited = WorstDistance(nominal_limited, RandomTcpTrace(scale, true));
+    const std::string tag = scale < 1.0 ? "x0.5" : "x2";
+    RecordProperty("tcp_deviation_no_torque_limit_" + tag + "_m", std::to_string(free));
+    RecordProperty("tcp_deviation_torque_limited_" + tag + "_m", std::to_string(limited));
+    EXPECT_LT(free, 0.1) << "inertias x" << scale;
+  }
+}
+
 // --- limits ------------------------------------------------------------------
 
 TEST(ArmEnvTest, JointPositionAndSpeedLimitsHoldUnderRandomFullActions) {
