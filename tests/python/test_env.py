@@ -63,9 +63,13 @@ def component_major(env, observables):
 
 @pytest.mark.parametrize("task", SIMULATED)
 def test_rollout_matches_the_cli_simulator(task, tmp_path):
-    n, seed, steps = 16, 11, 120
+    # random actions end most episodes early; where they cannot (a ball on a
+    # table), the rollout runs past the time limit so that truncation resets too
+    n, seed = 16, 11
+    probe = rewardc.VecEnv(task, n)
+    steps = 120 if probe.max_episode_steps > 400 else probe.max_episode_steps + 2
     rng = np.random.default_rng(0)
-    actions = rng.uniform(-1.0, 1.0, size=(steps, n, rewardc.VecEnv(task, n).act_dim)).astype(np.float32)
+    actions = rng.uniform(-1.0, 1.0, size=(steps, n, probe.act_dim)).astype(np.float32)
     reset_obs, ref = helper_rollout(task, n, seed, actions, 1, tmp_path)
     env = rewardc.VecEnv(task, n, seed=seed, reward="manual", threads=2)
     obs, info = env.reset()
