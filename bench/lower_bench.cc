@@ -23,7 +23,7 @@
 #include <nlohmann/json.hpp>
 
 #include "bench/handwritten_rewards.h"
-#include "compiler/lower.h"
+#include "compiler/compile.h"
 #include "runtime/native.h"
 #include "runtime/program.h"
 #include "tasks/task_spec.h"

@@ -25,7 +25,7 @@
 #include <nlohmann/json.hpp>
 
 #include "base/rng.h"
-#include "compiler/lower.h"
+#include "compiler/compile.h"
 #include "runtime/native.h"
 #include "sim/task_env.h"
 #include "tasks/task_spec.h"

@@ -13,7 +13,7 @@
 #include <string>
 #include <vector>
 
-#include "compiler/lower.h"
+#include "compiler/compile.h"
 #include "rl/ppo.h"
 #include "rl/train_task.h"
 #include "sim/pendulum/pendulum.h"

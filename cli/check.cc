@@ -33,10 +33,9 @@ std::optional<tasks::TaskSpec> LoadTaskOrReport(const std::string& id) {
 int RunCheck(const CheckArgs& a) {
   std::optional<tasks::TaskSpec> task = LoadTaskOrReport(a.task);
   if (!task) return kExitUsage;
-  std::string error;
-  std::optional<std::string> text = ReadInput(a.file, &error);
+  base::Expected<std::string> text = ReadInput(a.file);
   if (!text) {
-    std::cerr << "rewardc: " << error << "\n";
+    std::cerr << "rewardc: " << text.error() << "\n";
     return kExitUsage;
   }
   compiler::CheckOptions options;
@@ -75,10 +74,9 @@ void AddFmt(CLI::App& app, Runner* run) {
   cmd->add_option("file", *file, "reward source; - for stdin")->required();
   cmd->callback([file, run] {
     *run = [file] {
-      std::string error;
-      std::optional<std::string> text = ReadInput(*file, &error);
+      base::Expected<std::string> text = ReadInput(*file);
       if (!text) {
-        std::cerr << "rewardc: " << error << "\n";
+        std::cerr << "rewardc: " << text.error() << "\n";
         return kExitUsage;
       }
       compiler::FrontEnd fe = compiler::ParseOnly(*file == "-" ? "<stdin>" : *file, std::move(*text));

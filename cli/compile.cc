@@ -14,7 +14,7 @@
 
 #include "cli/commands.h"
 #include "cli/io.h"
-#include "compiler/lower.h"
+#include "compiler/compile.h"
 #include "compiler/render.h"
 #include "runtime/native.h"
 #include "tasks/task_spec.h"
@@ -42,10 +42,9 @@ bool CompileOrReport(const Args& a, compiler::Compiled* out, tasks::TaskSpec* ta
     return false;
   }
   *task = std::move(*r.spec);
-  std::string error;
-  std::optional<std::string> text = ReadInput(a.file, &error);
+  base::Expected<std::string> text = ReadInput(a.file);
   if (!text) {
-    std::cerr << "rewardc: " << error << "\n";
+    std::cerr << "rewardc: " << text.error() << "\n";
     *status = kExitUsage;
     return false;
   }
@@ -202,9 +201,9 @@ int RunReward(const Args& a) {
   }
   if (!CompileOrReport(a, &c, &task, &status)) return status;
   std::string error;
-  std::optional<std::string> text = ReadInput(a.obs, &error);
+  base::Expected<std::string> text = ReadInput(a.obs);
   if (!text) {
-    std::cerr << "rewardc: " << error << "\n";
+    std::cerr << "rewardc: " << text.error() << "\n";
     return kExitUsage;
   }
   nlohmann::json j = nlohmann::json::parse(*text, nullptr, /*allow_exceptions=*/false);

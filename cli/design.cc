@@ -13,9 +13,9 @@
 
 #include "cli/commands.h"
 #include "cli/io.h"
-#include "compiler/lower.h"
+#include "compiler/compile.h"
 #include "design/assess.h"
-#include "design/files.h"
+#include "base/files.h"
 #include "design/loop.h"
 #include "design/replay.h"
 #include "design/session.h"
@@ -116,7 +116,7 @@ int RunDesign(DesignArgs a) {
       std::cerr << "rewardc: --task is required\n";
       return kExitUsage;
     }
-    if (design::FileExists((fs::path(dir) / "session.json").string())) {
+    if (base::FileExists((fs::path(dir) / "session.json").string())) {
       std::cerr << "rewardc: `" << dir << "` already holds a session; continue it with --resume "
                 << dir << " or choose another --out\n";
       return kExitUsage;

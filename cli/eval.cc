@@ -67,9 +67,9 @@ int RunEval(const EvalArgs& a) {
     if (std::filesystem::exists(beside)) summary_path = beside.string();
   }
   if (!summary_path.empty()) {
-    std::optional<std::string> text = ReadInput(summary_path, &error);
+    base::Expected<std::string> text = ReadInput(summary_path);
     if (!text) {
-      std::cerr << "rewardc: " << error << "\n";
+      std::cerr << "rewardc: " << text.error() << "\n";
       return kExitUsage;
     }
     nlohmann::json j = nlohmann::json::parse(*text, nullptr, false);

@@ -11,7 +11,7 @@
 #include "cli/io.h"
 #include "compiler/builtins.h"
 #include "compiler/diagnostics.h"
-#include "compiler/lower.h"
+#include "compiler/compile.h"
 #include "design/assess.h"
 #include "tasks/task_spec.h"
 

@@ -13,33 +13,17 @@
 #include <iterator>
 #include <sstream>
 
-#include "design/files.h"
+#include "base/files.h"
 
 namespace rewardc::cli {
 
-std::optional<std::string> ReadInput(const std::string& path, std::string* error) {
+base::Expected<std::string> ReadInput(const std::string& path) {
   if (path == "-") {
     std::ostringstream ss;
     ss << std::cin.rdbuf();
     return ss.str();
   }
-  std::error_code ec;
-  if (std::filesystem::is_directory(path, ec)) {
-    *error = "cannot read `" + path + "`: it is a directory";
-    return std::nullopt;
-  }
-  std::ifstream in(path, std::ios::binary);
-  if (!in) {
-    *error = "cannot read `" + path + "`: " + std::strerror(errno);
-    return std::nullopt;
-  }
-  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
-}
-
-bool WriteFileAtomic(const std::string& path, const std::string& data, std::string* error) {
-  // the design loop's writer: flushed to disk and renamed, the folder synced
-  *error = design::WriteFileAtomic(path, data);
-  return error->empty();
+  return base::ReadFile(path);
 }
 
 bool StdoutIsTerminal() { return ::isatty(STDOUT_FILENO) == 1; }

@@ -1,17 +1,15 @@
 // File and terminal helpers shared by the commands.
 #pragma once
 
-#include <optional>
 #include <string>
+
+#include "base/status.h"
 
 namespace rewardc::cli {
 
-// Reads a file, or standard input for "-". On failure returns nullopt and
-// sets *error to a message naming the file and the reason.
-std::optional<std::string> ReadInput(const std::string& path, std::string* error);
-// Writes a file atomically (design::WriteFileAtomic: a temporary file on
-// disk, renamed; after a crash the old file, the new one or none).
-bool WriteFileAtomic(const std::string& path, const std::string& data, std::string* error);
+// Reads a file (base::ReadFile), or standard input for "-". Files are
+// written with base::WriteFileAtomic.
+base::Expected<std::string> ReadInput(const std::string& path);
 // Whether standard output is a terminal (for colours and progress bars).
 bool StdoutIsTerminal();
 

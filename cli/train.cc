@@ -11,18 +11,19 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include "base/files.h"
+#include "base/rng.h"
 #include "cli/commands.h"
 #include "cli/io.h"
-#include "sim/task_env.h"
-#include "compiler/lower.h"
+#include "compiler/compile.h"
 #include "compiler/render.h"
 #include "design/assess.h"
 #include "eval/evaluate.h"
 #include "rl/policy_file.h"
 #include "rl/ppo.h"
-#include "base/rng.h"
 #include "rl/train_task.h"
 #include "runtime/native.h"
+#include "sim/task_env.h"
 #include "tasks/task_spec.h"
 
 namespace rewardc::cli {
@@ -66,9 +67,9 @@ int RunTrain(const TrainArgs& a) {
     reward_path = task.manual_reward.string();
   }
   std::string error;
-  std::optional<std::string> text = ReadInput(reward_path, &error);
+  base::Expected<std::string> text = ReadInput(reward_path);
   if (!text) {
-    std::cerr << "rewardc: " << error << "\n";
+    std::cerr << "rewardc: " << text.error() << "\n";
     return kExitUsage;
   }
   const std::string reward_text = *text;
@@ -192,9 +193,9 @@ int RunTrain(const TrainArgs& a) {
   // rewardc wrote: the success rates join the curve as a column of values.
   int failures = 0;
   const auto write = [&](const std::string& file, const std::string& data) {
-    std::string write_error;
-    if (WriteFileAtomic((fs::path(a.out) / file).string(), data, &write_error)) return;
-    std::cerr << "rewardc: " << write_error << "\n";
+    const base::Status written = base::WriteFileAtomic((fs::path(a.out) / file).string(), data);
+    if (written.ok()) return;
+    std::cerr << "rewardc: " << written.message() << "\n";
     ++failures;
   };
   const std::string policy_path = (fs::path(a.out) / "policy.bin").string();

@@ -13,7 +13,7 @@
 #include "cli/commands.h"
 #include "cli/io.h"
 #include "sim/task_env.h"
-#include "compiler/lower.h"
+#include "compiler/compile.h"
 #include "compiler/render.h"
 #include "design/tune_round.h"
 #include "runtime/native.h"
@@ -41,9 +41,9 @@ int RunTune(TuneArgs a) {
   }
   const tasks::TaskSpec& task = *r.spec;
   std::string error;
-  std::optional<std::string> text = ReadInput(a.reward, &error);
+  base::Expected<std::string> text = ReadInput(a.reward);
   if (!text) {
-    std::cerr << "rewardc: " << error << "\n";
+    std::cerr << "rewardc: " << text.error() << "\n";
     return kExitUsage;
   }
   compiler::Compiled compiled =

@@ -19,7 +19,6 @@
 
 #include "compiler/ast.h"
 #include "compiler/check.h"
-#include "compiler/frontend.h"
 #include "compiler/source.h"
 #include "runtime/obs_layout.h"
 #include "runtime/program.h"
@@ -27,35 +26,18 @@
 
 namespace rewardc::compiler {
 
-// The observation layout of a task: its observables in declaration order,
-// then its evaluation-only signals (which only goals and metrics read).
-runtime::ObsLayout MakeLayout(const tasks::TaskSpec& task);
-
-// Lowers a checked module. The layout must be MakeLayout(task) (or one with
-// the same fields in the same order).
-std::unique_ptr<runtime::Program> Lower(const Module& module, const CheckResult& check, const SourceFile& source,
-                                        const tasks::TaskSpec& task, const runtime::ObsLayout& layout);
+// Lowers a checked module. The layout must be MakeLayout(task)
+// (compiler/compile.h), or one with the same fields in the same order.
+std::unique_ptr<runtime::Program> Lower(const Module& module, const CheckResult& check,
+                                        const SourceFile& source, const tasks::TaskSpec& task,
+                                        const runtime::ObsLayout& layout);
 
 // A program computing `plus - minus` (or `plus` when minus is null) for each
 // env, from checked task-file expressions over the observables. STL
 // predicates become signals this way: `d <= 0.2` is the signal `0.2 - d`.
-std::unique_ptr<runtime::Program> LowerDifference(const Expr& plus, const Expr* minus, const SourceFile& source,
-                                                  const tasks::TaskSpec& task, const runtime::ObsLayout& layout);
-
-// Front end + lowering in one call. program is null when there are errors
-// (then front_end.sink holds them).
-struct Compiled {
-  FrontEnd front_end;
-  runtime::ObsLayout layout;
-  std::unique_ptr<runtime::Program> program;
-};
-Compiled Compile(std::string name, std::string text, const tasks::TaskSpec& task);
-
-// The program listing with source positions (`rewardc compile --dump`).
-std::string DumpProgram(const runtime::Program& program, const SourceFile& source);
-
-// Which fields of layout the program reads (an op's operand or an output):
-// the observables a caller must supply (the others may be left at 0).
-std::vector<bool> FieldsRead(const runtime::Program& program, const runtime::ObsLayout& layout);
+std::unique_ptr<runtime::Program> LowerDifference(const Expr& plus, const Expr* minus,
+                                                  const SourceFile& source,
+                                                  const tasks::TaskSpec& task,
+                                                  const runtime::ObsLayout& layout);
 
 }  // namespace rewardc::compiler

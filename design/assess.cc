@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "compiler/lower.h"
+#include "compiler/compile.h"
 #include "compiler/spec.h"
 #include "rl/ppo.h"
 #include "base/rng.h"

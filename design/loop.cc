@@ -8,9 +8,9 @@
 
 #include <fmt/format.h>
 
-#include "compiler/lower.h"
+#include "base/files.h"
+#include "compiler/compile.h"
 #include "compiler/render.h"
-#include "design/files.h"
 #include "design/prompt.h"
 #include "design/tune_round.h"
 #include "eval/report.h"
@@ -91,7 +91,7 @@ struct Loop {
   bool Answer(const llm::ChatRequest& request, const fs::path& folder, RoundRecord* r,
               std::string* answer) {
     const std::string answer_path = (folder / "answer.txt").string();
-    if (std::optional<std::string> cached = ReadFile(answer_path)) {
+    if (base::Expected<std::string> cached = base::ReadFile(answer_path)) {
       *answer = std::move(*cached);
       const llm::ChatResponse recorded =
           ResponseFromJson(ReadJson((folder / "usage.json").string()), "");
@@ -119,7 +119,7 @@ struct Loop {
     r->llm_seconds = response.seconds;
     // usage first: answer.txt is what marks the request as answered
     error = WriteJson((folder / "usage.json").string(), ToJson(response));
-    if (error.empty()) error = WriteFileAtomic(answer_path, response.content);
+    if (error.empty()) error = base::WriteFileAtomic(answer_path, response.content).message();
     if (!error.empty()) {
       result.error = error;
       return false;
@@ -137,7 +137,7 @@ struct Loop {
     rl::Policy policy;
     rl::TrainSummary summary;
     bool have_training = false;
-    if (FileExists(policy_path) && FileExists(summary_path)) {
+    if (base::FileExists(policy_path) && base::FileExists(summary_path)) {
       const nlohmann::json j = ReadJson(summary_path);
       have_training = !j.is_discarded() && rl::TrainSummary::FromJson(j, &summary).empty() &&
                       rl::LoadPolicy(policy_path, &policy).empty();
@@ -162,8 +162,9 @@ struct Loop {
       j["design_train_seconds"] = r->train_seconds;
       const std::vector<uint8_t> bytes = rl::SerializePolicy(t.policy);
       // summary.json last: with policy.bin it marks the training as done
-      error = WriteFileAtomic(policy_path, std::string(bytes.begin(), bytes.end()));
-      if (error.empty()) error = WriteFileAtomic((folder / "curve.csv").string(), t.curve_csv);
+      error = base::WriteFileAtomic(policy_path, std::string(bytes.begin(), bytes.end())).message();
+      if (error.empty())
+        error = base::WriteFileAtomic((folder / "curve.csv").string(), t.curve_csv).message();
       if (error.empty()) error = WriteJson(summary_path, j);
       if (!error.empty()) {
         result.error = error;
@@ -175,7 +176,7 @@ struct Loop {
     const std::string eval_path = (folder / "eval.json").string();
     const std::string feedback_path = (folder / "feedback.txt").string();
     nlohmann::json eval_json = ReadJson(eval_path);
-    std::optional<std::string> feedback = ReadFile(feedback_path);
+    base::Expected<std::string> feedback = base::ReadFile(feedback_path);
     if (eval_json.is_discarded() || !feedback) {
       const auto start = std::chrono::steady_clock::now();
       eval::EvalReport report;
@@ -190,7 +191,7 @@ struct Loop {
       if (config.tune.enabled && !Tune(program, source, folder, r, &*feedback)) return false;
       // feedback.txt last: with eval.json it marks the evaluation as done
       error = WriteJson(eval_path, eval_json);
-      if (error.empty()) error = WriteFileAtomic(feedback_path, *feedback);
+      if (error.empty()) error = base::WriteFileAtomic(feedback_path, *feedback).message();
       if (!error.empty()) {
         result.error = error;
         return false;
@@ -253,7 +254,7 @@ struct Loop {
     r->errors = fe.sink.error_count();
     r->warnings = fe.sink.warning_count();
     r->reward = ExtractedCode(fe.source->code());
-    std::string error = WriteFileAtomic((folder / "reward.py").string(), r->reward);
+    std::string error = base::WriteFileAtomic((folder / "reward.py").string(), r->reward).message();
     if (error.empty()) {
       error = WriteJson((folder / "diagnostics.json").string(),
                         compiler::RenderJson(*fe.source, fe.sink.diagnostics()));
@@ -287,7 +288,7 @@ struct Loop {
       r->message = fmt::format("compiled{}; success {:.0f}% ({})",
                                r->warnings > 0 ? " with " + compiler::Summary(0, r->warnings) : "",
                                100 * r->success_rate, r->verdict);
-      *feedback = *ReadFile((folder / "feedback.txt").string());
+      *feedback = *base::ReadFile((folder / "feedback.txt").string());
     }
     nlohmann::json timings = {{"llm_seconds", r->llm_seconds},
                               {"compile_seconds", r->compile_seconds},
@@ -388,13 +389,13 @@ DesignResult RunDesign(const tasks::TaskSpec& task, llm::ChatClient& client,
   // step is redone, so they go
   std::error_code ec;
   for (const auto& entry : fs::recursive_directory_iterator(session_dir, ec)) {
-    if (entry.is_regular_file() && IsTemporaryName(entry.path().filename().string())) {
+    if (entry.is_regular_file() && base::IsTemporaryName(entry.path().filename().string())) {
       fs::remove(entry.path(), ec);
     }
   }
   // the configuration, once: a resumed session keeps the one it started with
   const std::string session_path = (fs::path(session_dir) / "session.json").string();
-  if (!FileExists(session_path)) {
+  if (!base::FileExists(session_path)) {
     nlohmann::json j = ToJson(config);
     j["task_id"] = task.id;
     result.error = WriteJson(session_path, j);
@@ -459,9 +460,9 @@ DesignResult RunDesign(const tasks::TaskSpec& task, llm::ChatClient& client,
     if (!result.ok()) break;
     if (best_here >= 0) {
       const RoundRecord& b = result.rounds[best_here];
-      const std::optional<std::string> feedback =
-          ReadFile((fs::path(session_dir) / b.folder / "feedback.txt").string());
-      history.push_back({iteration, b.reward, feedback.value_or("")});
+      const base::Expected<std::string> feedback =
+          base::ReadFile((fs::path(session_dir) / b.folder / "feedback.txt").string());
+      history.push_back({iteration, b.reward, feedback.ok() ? *feedback : std::string()});
     }
     if (result.best >= 0 && result.rounds[result.best].verdict == "good") {
       result.stop_reason = "good";

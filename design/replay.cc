@@ -2,7 +2,7 @@
 
 #include <filesystem>
 
-#include "design/files.h"
+#include "base/files.h"
 #include "design/session.h"
 
 namespace rewardc::design {
@@ -19,7 +19,7 @@ std::unique_ptr<ReplayClient> ReplayClient::Open(const std::string& session_dir,
   auto client = std::unique_ptr<ReplayClient>(new ReplayClient());
   client->dir_ = session_dir;
   for (const std::string& folder : ListRoundFolders(session_dir)) {
-    std::optional<std::string> answer = ReadFile((fs::path(folder) / "answer.txt").string());
+    base::Expected<std::string> answer = base::ReadFile((fs::path(folder) / "answer.txt").string());
     if (!answer) continue;  // a round whose request was never answered
     Recorded r;
     r.folder = folder;

@@ -6,7 +6,7 @@
 
 #include <fmt/format.h>
 
-#include "design/files.h"
+#include "base/files.h"
 
 namespace rewardc::design {
 
@@ -143,12 +143,13 @@ llm::ChatResponse ResponseFromJson(const nlohmann::json& j, std::string answer) 
 std::string WriteJson(const std::string& path, const nlohmann::json& j) {
   // Invalid UTF-8 (a path from the command line, say) is replaced, never
   // thrown on: a session file must not fail to be written over one byte.
-  return WriteFileAtomic(path,
-                         j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n");
+  return base::WriteFileAtomic(
+             path, j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n")
+      .message();
 }
 
 nlohmann::json ReadJson(const std::string& path) {
-  std::optional<std::string> text = ReadFile(path);
+  base::Expected<std::string> text = base::ReadFile(path);
   if (!text) return nlohmann::json(nlohmann::json::value_t::discarded);
   return nlohmann::json::parse(*text, nullptr, false);
 }

@@ -1,7 +1,7 @@
 // A design session on disk: its configuration, and one folder per round.
 //
 // Consumes: the loop's settings and each round's artefacts. Produces: files,
-// every one written atomically (design/files.h), so a crash loses at most
+// every one written atomically (base/files.h), so a crash loses at most
 // the step in flight and `--resume` can continue from what is there.
 //
 // Layout of a session folder DIR:

@@ -5,8 +5,8 @@
 
 #include <fmt/format.h>
 
+#include "base/files.h"
 #include "compiler/rewrite.h"
-#include "design/files.h"
 #include "design/session.h"
 
 namespace rewardc::design {
@@ -127,9 +127,12 @@ TuneRun TuneProgram(const tasks::TaskSpec& task, runtime::Program& program,
 }
 
 std::string WriteTuneRun(const TuneRun& run, const std::string& folder) {
-  std::string error = WriteFileAtomic((fs::path(folder) / "tuned.py").string(), run.tuned_text);
+  std::string error =
+      base::WriteFileAtomic((fs::path(folder) / "tuned.py").string(), run.tuned_text).message();
   if (error.empty())
-    error = WriteFileAtomic((fs::path(folder) / "history.csv").string(), run.summary.HistoryCsv());
+    error =
+        base::WriteFileAtomic((fs::path(folder) / "history.csv").string(), run.summary.HistoryCsv())
+            .message();
   // tune.json last: it marks the tuning as done
   if (error.empty()) error = WriteJson((fs::path(folder) / "tune.json").string(), run.json);
   return error;

@@ -17,7 +17,7 @@
 #include <string>
 #include <vector>
 
-#include "compiler/lower.h"
+#include "compiler/compile.h"
 #include "fuzz/fuzz_util.h"
 #include "runtime/program.h"
 #include "tests/compiler/name_safety.h"

@@ -21,7 +21,7 @@
 #include <sys/resource.h>
 #include <unistd.h>
 
-#include "compiler/lower.h"
+#include "compiler/compile.h"
 #include "runtime/obs_layout.h"
 #include "tasks/task_spec.h"
 

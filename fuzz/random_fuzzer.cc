@@ -28,7 +28,7 @@
 
 #include <fmt/format.h>
 
-#include "compiler/lower.h"
+#include "compiler/compile.h"
 #include "compiler/printer.h"
 #include "compiler/render.h"
 #include "fuzz/fuzz_util.h"

@@ -14,7 +14,7 @@
 #include <string>
 #include <vector>
 
-#include "compiler/lower.h"
+#include "compiler/compile.h"
 #include "compiler/spec.h"
 #include "fuzz/fuzz_util.h"
 #include "runtime/program.h"

@@ -22,7 +22,7 @@
 #include <string>
 #include <vector>
 
-#include "compiler/lower.h"
+#include "compiler/compile.h"
 #include "python/check.h"
 #include "python/convert.h"
 #include "runtime/obs_layout.h"

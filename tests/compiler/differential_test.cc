@@ -31,7 +31,7 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
-#include "compiler/lower.h"
+#include "compiler/compile.h"
 #include "runtime/program.h"
 #include "tests/compiler/random_program.h"
 #include "tests/compiler/test_util.h"

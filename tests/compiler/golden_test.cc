@@ -23,7 +23,7 @@
 
 #include "compiler/diagnostics.h"
 #include "compiler/frontend.h"
-#include "compiler/lower.h"
+#include "compiler/compile.h"
 #include "compiler/spec.h"
 #include "compiler/render.h"
 #include "tasks/task_spec.h"

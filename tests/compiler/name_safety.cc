@@ -12,7 +12,7 @@
 #include <fmt/format.h>
 
 #include "compiler/components.h"
-#include "compiler/lower.h"
+#include "compiler/compile.h"
 #include "compiler/render.h"
 #include "compiler/source.h"
 #include "tasks/task_spec.h"

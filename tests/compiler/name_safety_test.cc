@@ -13,7 +13,7 @@
 
 #include "base/rng.h"
 #include "compiler/components.h"
-#include "compiler/lower.h"
+#include "compiler/compile.h"
 #include "runtime/native.h"
 #include "tests/compiler/name_safety.h"
 #include "tests/compiler/test_util.h"

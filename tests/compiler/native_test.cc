@@ -18,7 +18,7 @@
 
 #include <fmt/format.h>
 
-#include "compiler/lower.h"
+#include "compiler/compile.h"
 #include "runtime/native.h"
 #include "runtime/program.h"
 #include "tests/compiler/random_program.h"

@@ -16,7 +16,7 @@
 #include <fmt/format.h>
 
 #include "compiler/builtins.h"
-#include "compiler/lower.h"
+#include "compiler/compile.h"
 #include "compiler/printer.h"
 #include "runtime/program.h"
 #include "tests/compiler/random_program.h"

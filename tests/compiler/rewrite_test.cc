@@ -5,7 +5,7 @@
 
 #include <random>
 
-#include "compiler/lower.h"
+#include "compiler/compile.h"
 #include "compiler/rewrite.h"
 #include "tests/compiler/test_util.h"
 

@@ -3,7 +3,7 @@
 #include <gtest/gtest.h>
 
 #include "compiler/frontend.h"
-#include "compiler/lower.h"
+#include "compiler/compile.h"
 #include "compiler/spec.h"
 #include "tests/compiler/test_util.h"
 

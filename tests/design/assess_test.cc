@@ -7,7 +7,7 @@
 #include <memory>
 #include <string>
 
-#include "compiler/lower.h"
+#include "compiler/compile.h"
 #include "fake_chat.h"
 #include "sim/task_env.h"
 #include "tasks/task_spec.h"

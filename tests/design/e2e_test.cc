@@ -29,7 +29,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
-#include "design/files.h"
+#include "base/files.h"
 #include "design/loop.h"
 #include "design/session.h"
 #include "llm/options.h"
@@ -55,7 +55,7 @@ void ExpectNoSecretOrTempFile(const std::string& dir) {
   for (const auto& [path, text] : testing::ReadTree(dir)) {
     ++files;
     EXPECT_EQ(text.find(kSecret), std::string::npos) << path << " contains the API key";
-    EXPECT_FALSE(IsTemporaryName(path)) << path << " is a leftover temporary file";
+    EXPECT_FALSE(base::IsTemporaryName(path)) << path << " is a leftover temporary file";
   }
   EXPECT_GT(files, 0) << dir << " is empty";
 }
@@ -233,13 +233,14 @@ TEST_F(E2eLoopTest, GoodFirstAnswer) {
   EXPECT_EQ(body["messages"][0]["role"], "system");
   EXPECT_EQ(body["messages"][1]["role"], "user");
   // the session
-  EXPECT_EQ(ReadFile(dir + "/round-001-initial/answer.txt").value_or(""), testing::GoodAnswer());
+  EXPECT_EQ(base::ReadFile(dir + "/round-001-initial/answer.txt").value_or(""),
+            testing::GoodAnswer());
   EXPECT_EQ(Usage(dir, "round-001-initial")["attempts"], 1);
   EXPECT_EQ(Usage(dir, "round-001-initial")["prompt_tokens"], 50);
   const nlohmann::json result = ReadJson(dir + "/result.json");
   EXPECT_EQ(result["best_round"], 1);
   EXPECT_EQ(result["error"], "");
-  EXPECT_TRUE(FileExists(dir + "/round-001-initial/policy.bin"));
+  EXPECT_TRUE(base::FileExists(dir + "/round-001-initial/policy.bin"));
   EXPECT_EQ(ReadJson(dir + "/session.json")["llm_key_env"], kKeyEnv);
   ExpectNoSecretOrTempFile(dir);
 }
@@ -272,8 +273,8 @@ TEST_F(E2eLoopTest, CompileErrorsThenAFix) {
   EXPECT_NE(repair.find("error[E0101]: unknown name `copter_linvel`"), std::string::npos) << repair;
   EXPECT_NE(repair.find("copter_linvels"), std::string::npos) << repair;  // the rendered source
   EXPECT_EQ(nlohmann::json::parse(server.requests()[1].body)["seed"], 3);
-  EXPECT_TRUE(FileExists(dir + "/round-001-initial/diagnostics.json"));
-  EXPECT_FALSE(FileExists(dir + "/round-001-initial/policy.bin"));
+  EXPECT_TRUE(base::FileExists(dir + "/round-001-initial/diagnostics.json"));
+  EXPECT_FALSE(base::FileExists(dir + "/round-001-initial/policy.bin"));
   ExpectNoSecretOrTempFile(dir);
 }
 
@@ -293,7 +294,8 @@ TEST_F(E2eLoopTest, AnswerWithNoCode) {
   ASSERT_EQ(server.request_count(), 2);
   EXPECT_NE(Content(Messages(server.requests()[1]), 3).find("E0016"), std::string::npos);
   // reward.py holds the answer itself when there is no block (ExtractedCode)
-  EXPECT_EQ(ReadFile(dir + "/round-001-initial/reward.py").value_or(""), testing::NoCodeAnswer());
+  EXPECT_EQ(base::ReadFile(dir + "/round-001-initial/reward.py").value_or(""),
+            testing::NoCodeAnswer());
   EXPECT_EQ(ReadJson(dir + "/round-001-initial/round.json")["compiled"], false);
   ExpectNoSecretOrTempFile(dir);
 }
@@ -313,7 +315,7 @@ TEST_F(E2eLoopTest, SeveralCodeBlocksAskForARepair) {
   const std::string repair = Content(Messages(server.requests()[1]), 3);
   EXPECT_NE(repair.find("error[E0017]"), std::string::npos) << repair;
   EXPECT_NE(repair.find("2 code blocks"), std::string::npos) << repair;
-  EXPECT_NE(ReadFile(dir + "/round-001-initial/diagnostics.json").value_or("").find("E0017"),
+  EXPECT_NE(base::ReadFile(dir + "/round-001-initial/diagnostics.json").value_or("").find("E0017"),
             std::string::npos);
   ExpectNoSecretOrTempFile(dir);
 }
@@ -376,9 +378,9 @@ TEST_F(E2eLoopTest, HangPastTheTimeoutOnEveryAttemptStopsWithTheSessionKept) {
     EXPECT_EQ(server.request_count(), 2);
     EXPECT_LT(seconds, 5.0);  // the time-out, not the server's delay
     // the session is kept: configuration, the unanswered prompt, the error
-    EXPECT_TRUE(FileExists(dir + "/session.json"));
-    EXPECT_TRUE(FileExists(dir + "/round-001-initial/prompt.json"));
-    EXPECT_FALSE(FileExists(dir + "/round-001-initial/answer.txt"));
+    EXPECT_TRUE(base::FileExists(dir + "/session.json"));
+    EXPECT_TRUE(base::FileExists(dir + "/round-001-initial/prompt.json"));
+    EXPECT_FALSE(base::FileExists(dir + "/round-001-initial/answer.txt"));
     const nlohmann::json result = ReadJson(dir + "/result.json");
     EXPECT_EQ(result["stop_reason"], "error");
     EXPECT_NE(result["error"].get<std::string>().find("timed out"), std::string::npos);
@@ -406,8 +408,8 @@ TEST_F(E2eLoopTest, TruncatedJsonIsAProtocolErrorThatStopsCleanly) {
   EXPECT_NE(r.error.find("not valid JSON"), std::string::npos) << r.error;
   EXPECT_TRUE(r.rounds.empty());
   EXPECT_EQ(server.request_count(), 1);  // protocol errors are not retried
-  EXPECT_FALSE(FileExists(dir + "/round-001-initial/answer.txt"));
-  EXPECT_FALSE(FileExists(dir + "/round-001-initial/usage.json"));
+  EXPECT_FALSE(base::FileExists(dir + "/round-001-initial/answer.txt"));
+  EXPECT_FALSE(base::FileExists(dir + "/round-001-initial/usage.json"));
   EXPECT_EQ(ReadJson(dir + "/result.json")["stop_reason"], "error");
   ExpectNoSecretOrTempFile(dir);
 }
@@ -426,7 +428,7 @@ TEST_F(E2eLoopTest, FiveMegabyteAnswerWithAValidBlockCompiles) {
   EXPECT_TRUE(r.rounds[0].compiled);
   EXPECT_TRUE(r.rounds[0].evaluated);
   EXPECT_EQ(server.request_count(), 1);
-  EXPECT_EQ(ReadFile(dir + "/round-001-initial/answer.txt").value_or(""), huge);
+  EXPECT_EQ(base::ReadFile(dir + "/round-001-initial/answer.txt").value_or(""), huge);
   ExpectNoSecretOrTempFile(dir);
 }
 
@@ -447,12 +449,12 @@ TEST_F(E2eLoopTest, ShellCommandsInTheAnswerAreNeverExecuted) {
   EXPECT_FALSE(r.rounds[0].compiled);
   EXPECT_FALSE(r.rounds[0].evaluated);
   EXPECT_GT(r.rounds[0].errors, 0);
-  EXPECT_FALSE(FileExists(dir + "/round-001-initial/policy.bin"));
+  EXPECT_FALSE(base::FileExists(dir + "/round-001-initial/policy.bin"));
   // the code is stored as text, as the model wrote it
-  EXPECT_NE(ReadFile(dir + "/round-001-initial/reward.py").value_or("").find("os.system("),
+  EXPECT_NE(base::ReadFile(dir + "/round-001-initial/reward.py").value_or("").find("os.system("),
             std::string::npos);
   const std::string diagnostics =
-      ReadFile(dir + "/round-001-initial/diagnostics.json").value_or("");
+      base::ReadFile(dir + "/round-001-initial/diagnostics.json").value_or("");
   EXPECT_NE(diagnostics.find("E0105"), std::string::npos) << diagnostics;
   ASSERT_EQ(server.request_count(), 2);
   const std::string repair = Content(Messages(server.requests()[1]), 3);
@@ -495,7 +497,7 @@ TEST_F(E2eLoopTest, NativeRoundsRunNothingFromComponentNames) {
   EXPECT_FALSE(fs::exists(marker)) << "the component name's C++ ran";
   ASSERT_EQ(r.rounds.size(), 2u);
   EXPECT_FALSE(r.rounds[0].compiled);
-  EXPECT_NE(ReadFile(dir + "/round-001-initial/diagnostics.json").value_or("").find("E0111"),
+  EXPECT_NE(base::ReadFile(dir + "/round-001-initial/diagnostics.json").value_or("").find("E0111"),
             std::string::npos);
   const std::string repair = Content(Messages(server.requests()[1]), 3);
   EXPECT_NE(repair.find("error[E0111]: the component name \"x\\n static int pwn"),
@@ -510,7 +512,7 @@ TEST_F(E2eLoopTest, NativeRoundsRunNothingFromComponentNames) {
   const nlohmann::json summary = ReadJson(round + "summary.json");
   EXPECT_TRUE(summary["component_means"].contains("height, \"error\"")) << summary.dump(2);
   EXPECT_TRUE(summary["component_means"].contains("Höhe über Grund")) << summary.dump(2);
-  const std::string curve = ReadFile(round + "curve.csv").value_or("");
+  const std::string curve = base::ReadFile(round + "curve.csv").value_or("");
   EXPECT_EQ(
       curve.substr(0, curve.find('\n')),
       "step,episodes,episode_reward,episode_length,\"height, \"\"error\"\"\",Höhe über Grund");
@@ -579,7 +581,7 @@ std::vector<std::string> ResumeArgs(const std::string& dir, const std::string& s
 int CountAnswers(const std::string& dir) {
   int n = 0;
   for (const std::string& folder : ListRoundFolders(dir)) {
-    n += FileExists((fs::path(folder) / "answer.txt").string()) ? 1 : 0;
+    n += base::FileExists((fs::path(folder) / "answer.txt").string()) ? 1 : 0;
   }
   return n;
 }
@@ -600,7 +602,7 @@ std::map<std::string, long> TemporaryFiles(const std::string& dir) {
 // Every file a killed run left is whole: each JSON file parses.
 void ExpectWholeFiles(const std::string& dir) {
   for (const auto& [path, text] : testing::ReadTree(dir)) {
-    if (IsTemporaryName(path) || fs::path(path).extension() != ".json") continue;
+    if (base::IsTemporaryName(path) || fs::path(path).extension() != ".json") continue;
     EXPECT_FALSE(nlohmann::json::parse(text, nullptr, false).is_discarded())
         << path << " is not whole after SIGKILL";
   }
@@ -653,7 +655,7 @@ class E2eKillTest : public ::testing::Test {
     const auto start = std::chrono::steady_clock::now();
     const pid_t pid = Spawn(FirstRunArgs(*dir, source), log);
     if (pid <= 0 || Wait(pid) != 0) {
-      ADD_FAILURE() << "rewardc design failed:\n" << ReadFile(log).value_or("");
+      ADD_FAILURE() << "rewardc design failed:\n" << base::ReadFile(log).value_or("");
       return -1;
     }
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -689,7 +691,7 @@ class E2eKillTest : public ::testing::Test {
       std::set<long> killed;
       for (size_t k = 0; k <= s.kills.size(); ++k) {
         // a run killed before it wrote session.json is started afresh
-        const bool has_session = FileExists(dir + "/session.json");
+        const bool has_session = base::FileExists(dir + "/session.json");
         const int answers_before = CountAnswers(dir);
         const pid_t child =
             Spawn(has_session ? ResumeArgs(dir, source) : FirstRunArgs(dir, source), log);
@@ -703,7 +705,7 @@ class E2eKillTest : public ::testing::Test {
           continue;
         }
         // the final run, uninterrupted
-        ASSERT_EQ(Wait(child), 0) << ReadFile(log).value_or("");
+        ASSERT_EQ(Wait(child), 0) << base::ReadFile(log).value_or("");
         // the replay was asked once per answer still missing, no more
         const nlohmann::json result = ReadJson(dir + "/result.json");
         EXPECT_EQ(result["llm_calls_this_run"], CountAnswers(dir) - answers_before);
@@ -721,7 +723,7 @@ class E2eKillTest : public ::testing::Test {
         EXPECT_EQ(got.files.at(f), expected.files.at(f)) << f;
       }
       for (const auto& [path, text] : expected.files) {
-        if (IsTemporaryName(path)) continue;
+        if (base::IsTemporaryName(path)) continue;
         ASSERT_TRUE(got.files.count(path)) << path << " is missing";
         EXPECT_EQ(got.files.at(path), text) << path;
       }
@@ -776,30 +778,31 @@ TEST_F(E2eKillTest, ResumeAfterTheRepairGetsTheRecordedRefineAnswer) {
   const std::string log = dir + ".log";
   const pid_t child = Spawn(ResumeArgs(dir, kRecording), log);
   ASSERT_GT(child, 0);
-  ASSERT_EQ(Wait(child), 0) << ReadFile(log).value_or("");
+  ASSERT_EQ(Wait(child), 0) << base::ReadFile(log).value_or("");
   EXPECT_EQ(ListRoundFolders(dir).size(), 3u);
-  EXPECT_EQ(ReadFile(dir + "/round-003-refine/answer.txt"),
-            ReadFile(kRecording + "/round-003-refine/answer.txt"));
+  EXPECT_EQ(base::ReadFile(dir + "/round-003-refine/answer.txt").value_or("(none)"),
+            base::ReadFile(kRecording + "/round-003-refine/answer.txt").value_or("(none either)"));
   EXPECT_EQ(ReadJson(dir + "/result.json")["rounds"], ReadJson(ref + "/result.json")["rounds"]);
   EXPECT_EQ(ReadJson(dir + "/result.json")["llm_calls_this_run"], 1);
 }
 
-// A SIGKILL during a write leaves `<file>.tmp.<pid>` (design/files.h); a
+// A SIGKILL during a write leaves `<file>.tmp.<pid>` (base/files.h); a
 // resumed session removes such litter before it goes on.
 TEST_F(E2eKillTest, ResumeRemovesStaleTemporaryFiles) {
   const std::string dir = FreshDir("kill_stale_tmp");
   const std::string log = dir + ".log";
   pid_t child = Spawn(FirstRunArgs(dir, kRecording), log);
   ASSERT_GT(child, 0);
-  ASSERT_EQ(Wait(child), 0) << ReadFile(log).value_or("");
+  ASSERT_EQ(Wait(child), 0) << base::ReadFile(log).value_or("");
   // what a kill in the middle of WriteFileAtomic leaves behind
   fs::remove(dir + "/round-003-refine/eval.json");
   fs::remove(dir + "/round-003-refine/feedback.txt");
-  ASSERT_TRUE(WriteFileAtomic(dir + "/round-003-refine/eval.json.tmp.999999", "{\"succ").empty());
+  ASSERT_TRUE(
+      base::WriteFileAtomic(dir + "/round-003-refine/eval.json.tmp.999999", "{\"succ").ok());
   child = Spawn(ResumeArgs(dir, kRecording), log);
   ASSERT_GT(child, 0);
-  ASSERT_EQ(Wait(child), 0) << ReadFile(log).value_or("");
-  EXPECT_TRUE(FileExists(dir + "/round-003-refine/eval.json"));
+  ASSERT_EQ(Wait(child), 0) << base::ReadFile(log).value_or("");
+  EXPECT_TRUE(base::FileExists(dir + "/round-003-refine/eval.json"));
   EXPECT_TRUE(TemporaryFiles(dir).empty());
 }
 

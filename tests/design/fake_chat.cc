@@ -5,8 +5,8 @@
 
 #include <gtest/gtest.h>
 
+#include "base/files.h"
 #include "sim/task_env.h"
-#include "design/files.h"
 
 namespace rewardc::design::testing {
 
@@ -101,7 +101,7 @@ std::map<std::string, std::string> ReadTree(const std::string& dir) {
   std::map<std::string, std::string> out;
   for (const fs::directory_entry& e : fs::recursive_directory_iterator(dir)) {
     if (!e.is_regular_file()) continue;
-    out[fs::relative(e.path(), dir).string()] = ReadFile(e.path().string()).value_or("");
+    out[fs::relative(e.path(), dir).string()] = base::ReadFile(e.path().string()).value_or("");
   }
   return out;
 }

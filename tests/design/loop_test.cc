@@ -5,7 +5,7 @@
 
 #include <gtest/gtest.h>
 
-#include "design/files.h"
+#include "base/files.h"
 #include "design/replay.h"
 #include "llm/options.h"
 #include "tests/design/fake_chat.h"
@@ -56,11 +56,12 @@ TEST(LoopTest, RepairRoundAfterACompileError) {
   for (const char* f : {"prompt.json", "answer.txt", "usage.json", "reward.py", "diagnostics.json",
                         "params.json", "summary.json", "curve.csv", "policy.bin", "eval.json",
                         "feedback.txt", "timings.json", "round.json"}) {
-    EXPECT_TRUE(FileExists(dir + "/round-002-repair/" + f)) << f;
+    EXPECT_TRUE(base::FileExists(dir + "/round-002-repair/" + f)) << f;
   }
-  EXPECT_EQ(
-      ReadFile(dir + "/round-002-repair/reward.py").value_or("").rfind("import numpy as np\n", 0),
-      0u);
+  EXPECT_EQ(base::ReadFile(dir + "/round-002-repair/reward.py")
+                .value_or("")
+                .rfind("import numpy as np\n", 0),
+            0u);
 }
 
 TEST(LoopTest, AnswerWithoutCodeIsAFailedAttempt) {
@@ -108,7 +109,7 @@ TEST(LoopTest, RefinementShowsFeedbackAndStopsAfterTheIterations) {
   EXPECT_EQ(m[2].role, "assistant");
   EXPECT_NE(m[2].content.find("closeness = 1.0 / (1.0 + distance)"), std::string::npos);
   EXPECT_NE(m[3].content.find("Overall assessment"), std::string::npos);
-  EXPECT_EQ(m[3].content.find(ReadFile(dir + "/round-001-initial/feedback.txt").value()) ==
+  EXPECT_EQ(m[3].content.find(base::ReadFile(dir + "/round-001-initial/feedback.txt").value()) ==
                 std::string::npos,
             false);
 }
@@ -175,7 +176,7 @@ TEST(LoopTest, ResumeRepeatsNothingFinished) {
   ASSERT_TRUE(full.ok()) << full.error;
   ASSERT_EQ(full.rounds.size(), 3u);
   const std::string last = dir + "/" + full.rounds[2].folder;
-  const std::string eval_before = ReadFile(last + "/eval.json").value();
+  const std::string eval_before = base::ReadFile(last + "/eval.json").value();
 
   // the crash came during the last training
   for (const char* f : {"summary.json", "curve.csv", "policy.bin", "eval.json", "feedback.txt",
@@ -191,7 +192,7 @@ TEST(LoopTest, ResumeRepeatsNothingFinished) {
     EXPECT_EQ(resumed.llm_calls, 0);
     EXPECT_EQ(resumed.trainings, 1);
     EXPECT_EQ(resumed.Table(), full.Table());
-    EXPECT_EQ(ReadFile(last + "/eval.json").value(), eval_before);
+    EXPECT_EQ(base::ReadFile(last + "/eval.json").value(), eval_before);
     EXPECT_EQ(ResultJson(dir)["tokens"],
               nlohmann::json::parse(R"({"prompt": 303, "completion": 30, "total": 333})"));
   }
@@ -223,14 +224,14 @@ TEST(LoopTest, ModelFailureStopsWithTheSessionSaved) {
   EXPECT_EQ(r.stop_reason, "error");
   EXPECT_NE(r.error.find("no scripted answer left"), std::string::npos);
   EXPECT_EQ(ResultJson(dir)["stop_reason"], "error");
-  EXPECT_TRUE(FileExists(dir + "/round-002-repair/prompt.json"));
-  EXPECT_FALSE(FileExists(dir + "/round-002-repair/answer.txt"));
+  EXPECT_TRUE(base::FileExists(dir + "/round-002-repair/prompt.json"));
+  EXPECT_FALSE(base::FileExists(dir + "/round-002-repair/answer.txt"));
 }
 
 void ExpectNoSecretOrTempFile(const std::string& dir, const std::string& secret) {
   for (const auto& [path, text] : testing::ReadTree(dir)) {
     EXPECT_EQ(text.find(secret), std::string::npos) << path << " contains the API key";
-    EXPECT_FALSE(IsTemporaryName(path)) << path;
+    EXPECT_FALSE(base::IsTemporaryName(path)) << path;
   }
 }
 

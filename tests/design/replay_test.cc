@@ -4,7 +4,7 @@
 
 #include <gtest/gtest.h>
 
-#include "design/files.h"
+#include "base/files.h"
 #include "design/session.h"
 #include "tests/design/fake_chat.h"
 
@@ -17,7 +17,7 @@ void Record(const std::string& dir, int round, const std::string& kind, const st
             const std::vector<llm::Message>& messages = {}) {
   const fs::path folder = fs::path(dir) / RoundFolderName(round, kind);
   fs::create_directories(folder);
-  ASSERT_EQ(WriteFileAtomic((folder / "answer.txt").string(), answer), "");
+  ASSERT_TRUE(base::WriteFileAtomic((folder / "answer.txt").string(), answer).ok());
   if (!messages.empty()) {
     llm::ChatRequest r;
     r.messages = messages;

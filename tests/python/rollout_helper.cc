@@ -20,7 +20,7 @@
 #include <string>
 #include <vector>
 
-#include "compiler/lower.h"
+#include "compiler/compile.h"
 #include "sim/task_env.h"
 #include "tasks/task_spec.h"
 

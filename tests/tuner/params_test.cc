@@ -5,7 +5,7 @@
 
 #include <gtest/gtest.h>
 
-#include "compiler/lower.h"
+#include "compiler/compile.h"
 #include "compiler/rewrite.h"
 #include "tasks/task_spec.h"
 

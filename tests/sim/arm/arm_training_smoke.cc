@@ -10,7 +10,7 @@
 #include <vector>
 
 #include "base/rng.h"
-#include "compiler/lower.h"
+#include "compiler/compile.h"
 #include "rl/policy.h"
 #include "rl/ppo.h"
 #include "rl/train_task.h"

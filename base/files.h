@@ -1,23 +1,25 @@
-// Files of a design session: atomic writes and whole-file reads.
+// Files: atomic writes and whole-file reads.
 //
 // Consumes: paths and bytes. Produces: files that are either absent or
 // complete. A write goes to a temporary file in the same folder, is flushed
 // to disk (fsync), and is renamed over the target; the folder is synced too,
 // so after a crash (even kill -9 or a power cut) a reader finds the old file,
-// the new one, or none, never a partial one. Errors are returned as messages.
+// the new one, or none, never a partial one. Every command and the design
+// loop write their files this way.
 #pragma once
 
-#include <optional>
 #include <string>
 
-namespace rewardc::design {
+#include "base/status.h"
 
-// Writes data to path atomically. Returns an error message, empty on success.
-std::string WriteFileAtomic(const std::string& path, const std::string& data);
+namespace rewardc::base {
 
-// The whole file, or nullopt when it cannot be read (then *error says why,
-// when error is not null).
-std::optional<std::string> ReadFile(const std::string& path, std::string* error = nullptr);
+// Writes data to path atomically.
+Status WriteFileAtomic(const std::string& path, const std::string& data);
+
+// The whole file; an error names the file and the reason (no such file, a
+// folder, no permission).
+Expected<std::string> ReadFile(const std::string& path);
 
 // Whether path names a regular file.
 bool FileExists(const std::string& path);
@@ -26,4 +28,4 @@ bool FileExists(const std::string& path);
 // clean-up and tests): "<name>.tmp.<pid>".
 bool IsTemporaryName(const std::string& file_name);
 
-}  // namespace rewardc::design
+}  // namespace rewardc::base

@@ -1,4 +1,4 @@
-#include "design/files.h"
+#include "base/files.h"
 
 #include <fcntl.h>
 #include <unistd.h>
@@ -9,7 +9,7 @@
 #include <fstream>
 #include <iterator>
 
-namespace rewardc::design {
+namespace rewardc::base {
 
 namespace fs = std::filesystem;
 
@@ -29,24 +29,24 @@ bool WriteAll(int fd, const std::string& data) {
 
 }  // namespace
 
-std::string WriteFileAtomic(const std::string& path, const std::string& data) {
+Status WriteFileAtomic(const std::string& path, const std::string& data) {
   const fs::path target(path);
   const std::string tmp = path + ".tmp." + std::to_string(::getpid());
   // the temporary file: written in full and on disk before it gets the name
   const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-  if (fd < 0) return "cannot write `" + tmp + "`: " + std::strerror(errno);
+  if (fd < 0) return Status::Error("cannot write `" + tmp + "`: " + std::strerror(errno));
   const bool written = WriteAll(fd, data) && ::fsync(fd) == 0;
   const int saved = errno;
   ::close(fd);
   if (!written) {
     ::unlink(tmp.c_str());
-    return "cannot write `" + tmp + "`: " + std::strerror(saved);
+    return Status::Error("cannot write `" + tmp + "`: " + std::strerror(saved));
   }
   if (::rename(tmp.c_str(), path.c_str()) != 0) {
     const std::string message =
         "cannot rename `" + tmp + "` to `" + path + "`: " + std::strerror(errno);
     ::unlink(tmp.c_str());
-    return message;
+    return Status::Error(message);
   }
   // the rename itself: sync the folder so the new name survives a crash
   const std::string folder = target.has_parent_path() ? target.parent_path().string() : ".";
@@ -55,21 +55,18 @@ std::string WriteFileAtomic(const std::string& path, const std::string& data) {
     ::fsync(dir);
     ::close(dir);
   }
-  return "";
+  return Status::Ok();
 }
 
-std::optional<std::string> ReadFile(const std::string& path, std::string* error) {
+Expected<std::string> ReadFile(const std::string& path) {
   std::error_code ec;
-  if (!fs::is_regular_file(path, ec)) {
-    if (error != nullptr) *error = "cannot read `" + path + "`: no such file";
-    return std::nullopt;
-  }
+  if (fs::is_directory(path, ec)) return Unexpected("cannot read `" + path + "`: it is a folder");
+  if (!fs::exists(path, ec)) return Unexpected("cannot read `" + path + "`: no such file");
   std::ifstream in(path, std::ios::binary);
-  if (!in) {
-    if (error != nullptr) *error = "cannot read `" + path + "`: " + std::strerror(errno);
-    return std::nullopt;
-  }
-  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  if (!in) return Unexpected("cannot read `" + path + "`: " + std::strerror(errno));
+  std::string data(std::istreambuf_iterator<char>(in), (std::istreambuf_iterator<char>()));
+  if (in.bad()) return Unexpected("cannot read `" + path + "`: " + std::strerror(errno));
+  return data;
 }
 
 bool FileExists(const std::string& path) {
@@ -81,4 +78,4 @@ bool IsTemporaryName(const std::string& file_name) {
   return file_name.find(".tmp.") != std::string::npos;
 }
 
-}  // namespace rewardc::design
+}  // namespace rewardc::base
