@@ -29,6 +29,7 @@ struct EpisodeTally {
   int64_t episodes = 0;
   double return_sum = 0.0;
   double length_sum = 0.0;
+  std::vector<double> component_sums;  // (C) each component summed over those episodes
 };
 
 }  // namespace
@@ -196,15 +197,19 @@ TrainResult Train(sim::VecEnv& env, runtime::RewardFunction& reward, const PpoCo
   // --- episode statistics ---------------------------------------------------
   std::vector<double> episode_return(num_envs, 0.0);  // raw (unscaled) reward so far
   std::vector<int> episode_length(num_envs, 0);
+  std::vector<double> episode_components(static_cast<size_t>(num_components) * num_envs,
+                                         0.0);  // (C x N) each component summed so far
   const int report_from =
       iterations - std::max(1, static_cast<int>(std::lround(config.report_fraction * iterations)));
   EpisodeTally report_tally;
+  report_tally.component_sums.assign(num_components, 0.0);
   std::vector<double> report_components(num_components, 0.0);
   int report_rows = 0;
   LearningCurve& curve = result.curve;
   curve.component_names = component_names;
   double last_reward = std::nan("");
   double last_length = std::nan("");
+  std::vector<double> last_components(num_components, std::nan(""));
   TrainSummary& summary = result.summary;
   TrainTimings& timings = summary.timings;
 
@@ -212,6 +217,7 @@ TrainResult Train(sim::VecEnv& env, runtime::RewardFunction& reward, const PpoCo
   int64_t step_count = 0;
   for (int iteration = 0; iteration < iterations; ++iteration) {
     EpisodeTally tally;
+    tally.component_sums.assign(num_components, 0.0);
     std::vector<double> component_sums(num_components, 0.0);
 
     // ===== rollout ==========================================================
@@ -281,8 +287,16 @@ TrainResult Train(sim::VecEnv& env, runtime::RewardFunction& reward, const PpoCo
       }
       for (int c = 0; c < num_components; ++c) {
         for (int e = 0; e < num_envs; ++e) {
-          const double v = step_components[static_cast<size_t>(c) * num_envs + e];
-          if (std::isfinite(v)) component_sums[c] += v;
+          const size_t k = static_cast<size_t>(c) * num_envs + e;
+          const double v = step_components[k];
+          if (std::isfinite(v)) {
+            component_sums[c] += v;
+            episode_components[k] += v;
+          }
+          if (terminated[e] || truncated[e]) {
+            tally.component_sums[c] += episode_components[k];
+            episode_components[k] = 0.0;
+          }
         }
       }
 
@@ -453,17 +467,24 @@ TrainResult Train(sim::VecEnv& env, runtime::RewardFunction& reward, const PpoCo
     if (tally.episodes > 0) {
       last_reward = tally.return_sum / tally.episodes;
       last_length = tally.length_sum / tally.episodes;
+      for (int c = 0; c < num_components; ++c) {
+        last_components[c] = tally.component_sums[c] / tally.episodes;
+      }
     }
     row.episode_reward = last_reward;
     row.episode_length = last_length;
     row.components.resize(num_components);
     for (int c = 0; c < num_components; ++c) row.components[c] = component_sums[c] / batch;
+    row.episode_components = last_components;
     curve.rows.push_back(row);
     if (iteration >= report_from) {
       report_tally.episodes += tally.episodes;
       report_tally.return_sum += tally.return_sum;
       report_tally.length_sum += tally.length_sum;
-      for (int c = 0; c < num_components; ++c) report_components[c] += row.components[c];
+      for (int c = 0; c < num_components; ++c) {
+        report_components[c] += row.components[c];
+        report_tally.component_sums[c] += tally.component_sums[c];
+      }
       report_rows += 1;
     }
     summary.episodes += tally.episodes;
@@ -499,9 +520,14 @@ TrainResult Train(sim::VecEnv& env, runtime::RewardFunction& reward, const PpoCo
   }
   summary.component_names = component_names;
   summary.component_means.resize(num_components);
+  summary.component_episode_means.resize(num_components);
   for (int c = 0; c < num_components; ++c) {
     summary.component_means[c] = report_components[c] / std::max(report_rows, 1);
+    summary.component_episode_means[c] =
+        report_tally.episodes > 0 ? report_tally.component_sums[c] / report_tally.episodes
+                                  : last_components[c];
   }
+  summary.checkpoints = SelectCheckpoints(curve);  // the caller redoes it with its evaluations
   const Convergence convergence = DetectConvergence(curve, config.convergence);
   summary.converged = convergence.converged;
   summary.converged_step = convergence.step;

@@ -18,13 +18,43 @@ void AppendNumber(std::string& out, double v) {
 // JSON has no NaN; missing values become null.
 nlohmann::json Number(double v) { return std::isfinite(v) ? nlohmann::json(v) : nullptr; }
 
+nlohmann::json Numbers(const std::vector<double>& values) {
+  nlohmann::json out = nlohmann::json::array();
+  for (double v : values) out.push_back(Number(v));
+  return out;
+}
+
+// A number or null (NaN) from JSON.
+double NumberOr(const nlohmann::json& j, double fallback) {
+  return j.is_number() ? j.get<double>() : fallback;
+}
+
+std::vector<double> NumbersFrom(const nlohmann::json& j) {
+  std::vector<double> out;
+  if (!j.is_array()) return out;
+  for (const nlohmann::json& v : j) out.push_back(NumberOr(v, std::nan("")));
+  return out;
+}
+
 }  // namespace
 
 std::string LearningCurve::ToCsv(const std::vector<CurveColumn>& extra) const {
+  const bool per_episode = !component_names.empty() && !rows.empty() &&
+                           std::all_of(rows.begin(), rows.end(), [&](const CurveRow& row) {
+                             return row.episode_components.size() == component_names.size();
+                           });
   std::string out = "step,episodes,episode_reward,episode_length";
   for (const std::string& name : component_names) out += "," + base::CsvField(name);
+  if (per_episode) {
+    for (const std::string& name : component_names) {
+      out += "," + base::CsvField("per_episode:" + name);
+    }
+  }
+  if (!quick_evals.empty()) out += ",success_rate";
   for (const CurveColumn& column : extra) out += "," + base::CsvField(column.name);
   out += "\n";
+  size_t next_eval = 0;
+  double success = std::nan("");
   for (size_t r = 0; r < rows.size(); ++r) {
     const CurveRow& row = rows[r];
     out += fmt::format("{},{},", row.step, row.episodes);
@@ -35,11 +65,97 @@ std::string LearningCurve::ToCsv(const std::vector<CurveColumn>& extra) const {
       out += ",";
       AppendNumber(out, c);
     }
+    if (per_episode) {
+      for (double c : row.episode_components) {
+        out += ",";
+        AppendNumber(out, c);
+      }
+    }
+    if (!quick_evals.empty()) {
+      while (next_eval < quick_evals.size() && quick_evals[next_eval].step <= row.step) {
+        success = quick_evals[next_eval++].success_rate;
+      }
+      out += ",";
+      AppendNumber(out, success);
+    }
     for (const CurveColumn& column : extra) {
       out += ",";
       AppendNumber(out, r < column.values.size() ? column.values[r] : std::nan(""));
     }
     out += "\n";
+  }
+  return out;
+}
+
+std::vector<Checkpoint> SelectCheckpoints(const LearningCurve& curve, int count) {
+  std::vector<Checkpoint> out;
+  if (curve.rows.empty() || count < 1) return out;
+  const size_t n = curve.rows.size();
+  const size_t num_components = curve.component_names.size();
+  // the rows that end a checkpoint's stretch
+  std::vector<size_t> ends;
+  std::vector<const QuickEval*> evals;
+  if (!curve.quick_evals.empty()) {
+    for (const QuickEval& e : curve.quick_evals) {
+      // the last row at or before the evaluation's step
+      size_t r = 0;
+      while (r + 1 < n && curve.rows[r + 1].step <= e.step) ++r;
+      if (!ends.empty() && ends.back() == r) {
+        evals.back() = &e;  // two evaluations in one row: the later one
+        continue;
+      }
+      ends.push_back(r);
+      evals.push_back(&e);
+    }
+  } else {
+    const size_t k = std::min<size_t>(static_cast<size_t>(count), n);
+    for (size_t i = 1; i <= k; ++i) {
+      const size_t r = (i * n + k - 1) / k - 1;  // ceil(i * n / k) - 1: the last row comes last
+      if (ends.empty() || ends.back() != r) ends.push_back(r);
+    }
+    evals.assign(ends.size(), nullptr);
+  }
+  size_t begin = 0;
+  for (size_t i = 0; i < ends.size(); ++i) {
+    const CurveRow& last = curve.rows[ends[i]];
+    Checkpoint c;
+    c.step = last.step;
+    int64_t episodes = 0;
+    double reward = 0.0, length = 0.0;
+    std::vector<double> components(num_components, 0.0);
+    bool have_components = true;
+    for (size_t r = begin; r <= ends[i]; ++r) {
+      const CurveRow& row = curve.rows[r];
+      if (row.episodes <= 0) continue;
+      episodes += row.episodes;
+      reward += row.episodes * row.episode_reward;
+      length += row.episodes * row.episode_length;
+      have_components = have_components && row.episode_components.size() == num_components;
+      for (size_t k = 0; have_components && k < num_components; ++k) {
+        components[k] += row.episodes * row.episode_components[k];
+      }
+    }
+    if (episodes > 0) {
+      c.episode_reward = reward / episodes;
+      c.episode_length = length / episodes;
+      if (have_components) {
+        for (double& v : components) v /= static_cast<double>(episodes);
+      } else {
+        components.assign(num_components, std::nan(""));
+      }
+      c.components = std::move(components);
+    } else {  // nothing ended in the stretch: what the curve carries
+      c.episode_reward = last.episode_reward;
+      c.episode_length = last.episode_length;
+      c.components = last.episode_components.size() == num_components
+                         ? last.episode_components
+                         : std::vector<double>(num_components, std::nan(""));
+    }
+    c.success_rate = evals[i] != nullptr ? evals[i]->success_rate : std::nan("");
+    c.eval_episode_steps = evals[i] != nullptr ? evals[i]->mean_episode_steps : std::nan("");
+    c.eval_trials = evals[i] != nullptr ? evals[i]->trials : 0;
+    out.push_back(std::move(c));
+    begin = ends[i] + 1;
   }
   return out;
 }
@@ -96,6 +212,16 @@ nlohmann::json TrainSummary::ToJson() const {
   for (size_t i = 0; i < component_names.size() && i < component_means.size(); ++i) {
     components[component_names[i]] = Number(component_means[i]);
   }
+  nlohmann::json checkpoints_json = nlohmann::json::array();
+  for (const Checkpoint& c : checkpoints) {
+    checkpoints_json.push_back({{"step", c.step},
+                                {"episode_reward", Number(c.episode_reward)},
+                                {"episode_length", Number(c.episode_length)},
+                                {"components", Numbers(c.components)},
+                                {"success_rate", Number(c.success_rate)},
+                                {"eval_episode_steps", Number(c.eval_episode_steps)},
+                                {"eval_trials", c.eval_trials}});
+  }
   return {
       {"converged", converged},
       {"converged_step", converged_step},
@@ -105,6 +231,9 @@ nlohmann::json TrainSummary::ToJson() const {
       {"mean_episode_length", Number(mean_episode_length)},
       {"mean_episode_reward", Number(mean_episode_reward)},
       {"component_means", components},
+      {"component_names", component_names},
+      {"component_episode_means", Numbers(component_episode_means)},
+      {"checkpoints", checkpoints_json},
       {"wall_time_seconds", wall_time_seconds},
       {"steps_per_second", steps_per_second},
       {"timings_seconds",
@@ -137,9 +266,39 @@ std::string TrainSummary::FromJson(const nlohmann::json& j, TrainSummary* out) {
   s.mean_episode_length = number("mean_episode_length", 0);
   s.mean_episode_reward = number("mean_episode_reward", 0);
   if (j.contains("component_means") && j["component_means"].is_object()) {
-    for (const auto& [name, v] : j["component_means"].items()) {
-      s.component_names.push_back(name);
-      s.component_means.push_back(v.is_number() ? v.get<double>() : std::nan(""));
+    const nlohmann::json& means = j["component_means"];
+    // the program's order when it is recorded, the object's (sorted) otherwise
+    if (j.contains("component_names") && j["component_names"].is_array()) {
+      for (const nlohmann::json& name : j["component_names"]) {
+        if (!name.is_string()) continue;
+        const std::string n = name.get<std::string>();
+        s.component_names.push_back(n);
+        s.component_means.push_back(means.contains(n) ? NumberOr(means[n], std::nan(""))
+                                                      : std::nan(""));
+      }
+    } else {
+      for (const auto& [name, v] : means.items()) {
+        s.component_names.push_back(name);
+        s.component_means.push_back(NumberOr(v, std::nan("")));
+      }
+    }
+  }
+  if (j.contains("component_episode_means")) {
+    s.component_episode_means = NumbersFrom(j["component_episode_means"]);
+  }
+  if (j.contains("checkpoints") && j["checkpoints"].is_array()) {
+    for (const nlohmann::json& c : j["checkpoints"]) {
+      if (!c.is_object()) continue;
+      Checkpoint k;
+      k.step = static_cast<int64_t>(NumberOr(c.value("step", nlohmann::json()), 0));
+      k.episode_reward = NumberOr(c.value("episode_reward", nlohmann::json()), std::nan(""));
+      k.episode_length = NumberOr(c.value("episode_length", nlohmann::json()), std::nan(""));
+      k.components = NumbersFrom(c.value("components", nlohmann::json()));
+      k.success_rate = NumberOr(c.value("success_rate", nlohmann::json()), std::nan(""));
+      k.eval_episode_steps =
+          NumberOr(c.value("eval_episode_steps", nlohmann::json()), std::nan(""));
+      k.eval_trials = static_cast<int>(NumberOr(c.value("eval_trials", nlohmann::json()), 0));
+      s.checkpoints.push_back(std::move(k));
     }
   }
   s.wall_time_seconds = number("wall_time_seconds", 0);

@@ -141,6 +141,25 @@ TEST(PpoTest, SummaryAndCurveDescribeTheRun) {
   EXPECT_EQ(s.nonfinite_rewards, 0);
   EXPECT_EQ(s.skipped_updates, 0);
   EXPECT_GT(s.final_learning_rate, 0.0);
+  // per episode: the components of the episodes that ended add up to their return
+  for (const CurveRow& row : result.curve.rows) {
+    ASSERT_EQ(row.episode_components.size(), 3u);
+    if (std::isnan(row.episode_reward)) {
+      EXPECT_TRUE(std::isnan(row.episode_components[0]));
+      continue;
+    }
+    double sum = 0.0;
+    for (double v : row.episode_components) sum += v;
+    EXPECT_NEAR(sum, row.episode_reward, 1e-9 * std::abs(row.episode_reward));
+  }
+  ASSERT_EQ(s.component_episode_means.size(), 3u);
+  double per_episode = 0.0;
+  for (double v : s.component_episode_means) per_episode += v;
+  EXPECT_NEAR(per_episode, s.mean_episode_reward, 1e-9 * std::abs(s.mean_episode_reward));
+  // checkpoints over the whole run, the last at its end
+  ASSERT_EQ(s.checkpoints.size(), 10u);
+  EXPECT_EQ(s.checkpoints.back().step, 1280);
+  EXPECT_TRUE(std::isnan(s.checkpoints.back().success_rate));  // no quick evaluations here
 }
 
 // Not finite rewards are counted and replaced, and training goes on.

@@ -70,6 +70,90 @@ TEST(TrainReportTest, CsvQuotesNamesAndAddsColumns) {
             "step,episodes,episode_reward,episode_length,Höhe über Grund");
 }
 
+TEST(TrainReportTest, CsvHasPerEpisodeColumnsAndTheLatestQuickEvaluation) {
+  LearningCurve curve = Curve({NAN, -1.5, -1.0});
+  for (CurveRow& row : curve.rows) row.episode_components = {row.episode_reward};
+  curve.quick_evals = {{.step = 200, .trials = 5, .success_rate = 0.4, .mean_episode_steps = 9}};
+  EXPECT_EQ(curve.ToCsv(),
+            "step,episodes,episode_reward,episode_length,a,per_episode:a,success_rate\n"
+            "100,1,,200,0.5,,\n"
+            "200,1,-1.5,200,0.5,-1.5,0.4\n"
+            "300,1,-1,200,0.5,-1,0.4\n");
+}
+
+// A curve of 20 rows, one episode ending in every other row.
+LearningCurve SparseCurve() {
+  LearningCurve curve;
+  curve.component_names = {"a", "b"};
+  double carried = NAN;
+  for (int i = 0; i < 20; ++i) {
+    CurveRow row{.step = (i + 1) * 100, .episodes = i % 2, .components = {0.0, 0.0}};
+    if (row.episodes > 0) carried = i;
+    row.episode_reward = carried;
+    row.episode_length = carried;
+    row.episode_components = {carried, 2.0};
+    curve.rows.push_back(row);
+  }
+  return curve;
+}
+
+TEST(TrainReportTest, CheckpointsAverageTheEpisodesSinceTheLastOne) {
+  const LearningCurve curve = SparseCurve();
+  const std::vector<Checkpoint> points = SelectCheckpoints(curve, 10);
+  ASSERT_EQ(points.size(), 10u);
+  // rows 2k and 2k + 1: only row 2k + 1 ended an episode, with value 2k + 1
+  for (int k = 0; k < 10; ++k) {
+    EXPECT_EQ(points[k].step, (2 * k + 2) * 100);
+    EXPECT_DOUBLE_EQ(points[k].episode_reward, 2 * k + 1);
+    ASSERT_EQ(points[k].components.size(), 2u);
+    EXPECT_DOUBLE_EQ(points[k].components[0], 2 * k + 1);
+    EXPECT_DOUBLE_EQ(points[k].components[1], 2.0);
+    EXPECT_TRUE(std::isnan(points[k].success_rate));
+  }
+  // fewer rows than checkpoints: one per row
+  EXPECT_EQ(SelectCheckpoints(Curve({1, 2, 3}), 10).size(), 3u);
+  EXPECT_TRUE(SelectCheckpoints(LearningCurve{}, 10).empty());
+}
+
+TEST(TrainReportTest, CheckpointsFollowTheQuickEvaluations) {
+  LearningCurve curve = SparseCurve();
+  curve.quick_evals = {{.step = 450, .trials = 20, .success_rate = 0.1, .mean_episode_steps = 50},
+                       {.step = 2000, .trials = 20, .success_rate = 0.9, .mean_episode_steps = 70}};
+  const std::vector<Checkpoint> points = SelectCheckpoints(curve, 10);
+  ASSERT_EQ(points.size(), 2u);
+  EXPECT_EQ(points[0].step, 400);                   // the last row at or before step 450
+  EXPECT_DOUBLE_EQ(points[0].episode_reward, 2.0);  // rows 1 and 3 ended episodes 1 and 3
+  EXPECT_DOUBLE_EQ(points[0].success_rate, 0.1);
+  EXPECT_DOUBLE_EQ(points[0].eval_episode_steps, 50);
+  EXPECT_EQ(points[0].eval_trials, 20);
+  EXPECT_EQ(points[1].step, 2000);
+  EXPECT_DOUBLE_EQ(points[1].episode_reward, 12.0);  // rows 5, 7, ..., 19
+  EXPECT_DOUBLE_EQ(points[1].success_rate, 0.9);
+}
+
+TEST(TrainReportTest, SummaryJsonRoundTripKeepsCheckpointsAndComponentOrder) {
+  TrainSummary s;
+  s.total_steps = 2000;
+  s.component_names = {"zeta", "alpha"};  // not alphabetical
+  s.component_means = {1.0, 2.0};
+  s.component_episode_means = {10.0, NAN};
+  LearningCurve curve = SparseCurve();
+  curve.quick_evals = {{.step = 2000, .trials = 20, .success_rate = 0.5, .mean_episode_steps = 60}};
+  s.checkpoints = SelectCheckpoints(curve);
+  TrainSummary back;
+  ASSERT_EQ(TrainSummary::FromJson(nlohmann::json::parse(s.ToJson().dump()), &back), "");
+  EXPECT_EQ(back.component_names, s.component_names);
+  EXPECT_EQ(back.component_means, s.component_means);
+  ASSERT_EQ(back.component_episode_means.size(), 2u);
+  EXPECT_EQ(back.component_episode_means[0], 10.0);
+  EXPECT_TRUE(std::isnan(back.component_episode_means[1]));
+  ASSERT_EQ(back.checkpoints.size(), 1u);
+  EXPECT_EQ(back.checkpoints[0].step, 2000);
+  EXPECT_EQ(back.checkpoints[0].components, s.checkpoints[0].components);
+  EXPECT_EQ(back.checkpoints[0].success_rate, 0.5);
+  EXPECT_EQ(back.checkpoints[0].eval_trials, 20);
+}
+
 TEST(TrainReportTest, SummaryJsonHasTheReportedFields) {
   TrainSummary s;
   s.converged = true;
