@@ -27,6 +27,8 @@ struct EvalArgs {
   int trials = 100;
   uint64_t seed = 0;
   int threads = 2;
+  std::string out;  // folder for eval.json, trials.json, feedback.txt, report.html
+  int traces = 6;   // trials whose traces trials.json keeps (with --out)
 };
 
 int RunEval(const EvalArgs& a) {
@@ -86,18 +88,43 @@ int RunEval(const EvalArgs& a) {
   options.task = task.id;
   options.trials = a.trials;
   options.seed = a.seed;
+  if (!a.out.empty()) {
+    options.keep_traces = a.traces;
+    options.trace_observables = design::TraceObservables(task);
+  }
   eval::EvalReport report;
   error = eval::Evaluate(*env, policy, goals, metrics, options, &report);
   if (!error.empty()) {
     std::cerr << "rewardc: evaluation failed: " << error << "\n";
     return kExitUsage;
   }
+  nlohmann::json j = eval::ToJson(report);
+  if (summary) j["training"] = summary->ToJson();
+  const std::string feedback = eval::RenderFeedback(report, task, summary ? &*summary : nullptr);
   if (a.format == "json") {
-    nlohmann::json j = eval::ToJson(report);
-    if (summary) j["training"] = summary->ToJson();
     std::cout << j.dump(2) << "\n";
   } else {
-    std::cout << eval::RenderFeedback(report, task, summary ? &*summary : nullptr);
+    std::cout << feedback;
+  }
+  if (!a.out.empty()) {
+    // the files of an evaluation
+    namespace fs = std::filesystem;
+    std::error_code ec;
+    fs::create_directories(a.out, ec);
+    if (ec) {
+      std::cerr << "rewardc: cannot create `" << a.out << "`: " << ec.message() << "\n";
+      return kExitUsage;
+    }
+    j["policy"] = a.policy;
+    if (!WriteFileAtomic((fs::path(a.out) / "eval.json").string(), j.dump(2) + "\n", &error) ||
+        !WriteFileAtomic((fs::path(a.out) / "trials.json").string(),
+                         eval::TrialsToJson(report).dump() + "\n", &error) ||
+        !WriteFileAtomic((fs::path(a.out) / "feedback.txt").string(), feedback, &error)) {
+      std::cerr << "rewardc: " << error << "\n";
+      return kExitUsage;
+    }
+    std::cerr << "wrote " << (fs::path(a.out) / "eval.json").string()
+              << ", trials.json, feedback.txt\n";
   }
   return kExitOk;
 }
@@ -114,6 +141,11 @@ void AddEval(CLI::App& app, Runner* run) {
   cmd->add_option("--threads", a->threads, "threads stepping the simulation")->check(CLI::Range(1, 64));
   cmd->add_option("--summary", a->summary, "training summary JSON to include (default: summary.json beside the policy)");
   cmd->add_option("--format,-f", a->format, "output format")->check(CLI::IsMember({"text", "json"}));
+  cmd->add_option("--out,-o", a->out,
+                  "also write eval.json, trials.json (every trial's outcome, a few traces) "
+                  "and feedback.txt into this folder (e.g. the training's)");
+  cmd->add_option("--traces", a->traces, "trials whose traces trials.json keeps (with --out)")
+      ->check(CLI::Range(0, 1000));
   cmd->callback([a, run] { *run = [a] { return RunEval(*a); }; });
 }
 

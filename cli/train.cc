@@ -19,6 +19,7 @@
 #include "compiler/render.h"
 #include "design/assess.h"
 #include "eval/evaluate.h"
+#include "eval/report.h"
 #include "rl/policy_file.h"
 #include "rl/ppo.h"
 #include "rl/train_task.h"
@@ -114,14 +115,6 @@ int RunTrain(const TrainArgs& a) {
     std::cerr << "rewardc: " << error << "\n";
     return kExitUsage;
   }
-  // quick evaluations during training, on their own env and seeds
-  std::vector<eval::EvalGoal> goals;
-  error = design::CompileEvalSpec(task, env->layout(), &goals, nullptr);
-  if (!error.empty()) {
-    std::cerr << "rewardc: " << error << "\n";
-    return kExitUsage;
-  }
-  std::unique_ptr<sim::VecEnv> eval_env = sim::MakeTaskEnv(task, a.eval_trials, 1, &error);
   std::error_code ec;
   fs::create_directories(a.out, ec);
   if (ec) {
@@ -129,32 +122,27 @@ int RunTrain(const TrainArgs& a) {
     return kExitUsage;
   }
 
-  const int iterations = static_cast<int>(std::max<int64_t>(
-      1, config.total_steps /
-             (static_cast<int64_t>(config.rollout_steps) * settings.settings.num_envs)));
-  const int every = a.eval_every > 0 ? a.eval_every : std::max(1, iterations / 10);
-  std::vector<std::pair<int64_t, double>> evals;  // (step, success rate)
+  // quick evaluations during training, on their own env and seeds
+  design::QuickEvalOptions quick_options;
+  quick_options.trials = a.eval_trials;
+  quick_options.every = a.eval_every;
+  std::unique_ptr<design::QuickEvaluator> quick = design::QuickEvaluator::Make(
+      task, sim::MakeTaskEnv, quick_options,
+      design::PlannedIterations(config, settings.settings.num_envs), &error);
+  if (!quick) {
+    std::cerr << "rewardc: " << error << "\n";
+    return kExitUsage;
+  }
   const bool tty = ::isatty(STDERR_FILENO) == 1;
   double last_print = -1;
   auto progress = [&](const rl::TrainProgress& p) {
-    if (p.policy != nullptr && eval_env &&
-        (p.iteration % every == 0 || p.iteration == p.iterations)) {
-      eval::EvalOptions options;
-      options.task = task.id;
-      options.trials = a.eval_trials;
-      options.seed = 1'000'003;  // fixed, apart from the final evaluation's seeds
-      eval::EvalReport report;
-      const std::string err =
-          eval::Evaluate(*eval_env, eval::PolicyFromRl(std::make_shared<rl::Policy>(*p.policy)),
-                         goals, {}, options, &report);
-      if (err.empty()) evals.emplace_back(p.step, report.success_rate);
-    }
+    quick->OnProgress(p);
     if (a.quiet) return;
     const double frac = p.total_steps > 0 ? static_cast<double>(p.step) / p.total_steps : 0;
     const double rate = p.elapsed_seconds > 0 ? p.step / p.elapsed_seconds : 0;
     const double eta = rate > 0 ? (p.total_steps - p.step) / rate : 0;
-    const std::string success =
-        evals.empty() ? "-" : fmt::format("{:.0f}%", 100 * evals.back().second);
+    const double latest = quick->latest_success_rate();
+    const std::string success = std::isnan(latest) ? "-" : fmt::format("{:.0f}%", 100 * latest);
     const std::string line = fmt::format(
         "[{}] {:>3.0f}% {:>9} steps {:>7.0f} steps/s  ep.reward {:>9.3f}  success {:>4}  ETA "
         "{:>4.0f} s",
@@ -186,11 +174,15 @@ int RunTrain(const TrainArgs& a) {
     return kExitUsage;
   }
 
+  // the quick evaluations: in the curve and the summary's checkpoints
+  result.curve.quick_evals = quick->results();
+  result.summary.checkpoints = rl::SelectCheckpoints(result.curve);
+
   // Outputs: the policy first (what the run cost), then the curve and the
   // summary. Each is written whole or not at all (atomically), and each is
   // tried whatever happened to the ones before, so no failure after
   // training loses more than the file that failed. Nothing here parses text
-  // rewardc wrote: the success rates join the curve as a column of values.
+  // rewardc wrote: the success rates join the curve as values.
   int failures = 0;
   const auto write = [&](const std::string& file, const std::string& data) {
     const base::Status written = base::WriteFileAtomic((fs::path(a.out) / file).string(), data);
@@ -202,27 +194,25 @@ int RunTrain(const TrainArgs& a) {
   const std::vector<uint8_t> policy_bytes = rl::SerializePolicy(result.policy);
   write("policy.bin", std::string(policy_bytes.begin(), policy_bytes.end()));
   // the curve, with the success rate of the latest quick evaluation at each row
-  rl::CurveColumn success{"success_rate", {}};
-  size_t next_eval = 0;
-  double current = std::nan("");
-  for (const rl::CurveRow& row : result.curve.rows) {
-    while (next_eval < evals.size() && evals[next_eval].first <= row.step)
-      current = evals[next_eval++].second;
-    success.values.push_back(current);
-  }
-  write("curve.csv", result.curve.ToCsv({success}));
+  write("curve.csv", result.curve.ToCsv());
   nlohmann::json summary = result.summary.ToJson();
   summary["task"] = task.id;
   summary["reward"] = reward_path;
   summary["seed"] = a.seed;
+  summary["reward_notes"] = eval::RewardNotes(result.summary);
   nlohmann::json ppo = nlohmann::json::object();
   for (const auto& [k, v] : rl::PpoValues(settings.settings)) {
     std::visit([&](const auto& x) { ppo[k] = x; }, v);
   }
   summary["ppo"] = ppo;
-  nlohmann::json quick = nlohmann::json::array();
-  for (const auto& [step, rate] : evals) quick.push_back({{"step", step}, {"success_rate", rate}});
-  summary["quick_evaluations"] = quick;
+  nlohmann::json quick_json = nlohmann::json::array();
+  for (const rl::QuickEval& e : result.curve.quick_evals) {
+    quick_json.push_back({{"step", e.step},
+                          {"success_rate", e.success_rate},
+                          {"mean_episode_steps", e.mean_episode_steps},
+                          {"trials", e.trials}});
+  }
+  summary["quick_evaluations"] = quick_json;
   // (a path given on the command line need not be UTF-8: replaced, never thrown on)
   write("summary.json",
         summary.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n");
@@ -233,10 +223,13 @@ int RunTrain(const TrainArgs& a) {
     return kExitUsage;
   }
   std::cout << result.summary.BriefReport() << "\n";
+  const std::string reflection = eval::RenderRewardReflection(result.summary);
+  if (!reflection.empty()) std::cout << reflection << "\n";
+  std::cout << fmt::format("wrote {}/policy.bin, summary.json, curve.csv\n", a.out);
   std::cout << fmt::format(
-      "wrote {}/policy.bin, summary.json, curve.csv; evaluate with:\n  rewardc eval --task {} "
-      "--policy {}\n",
-      a.out, task.id, policy_path);
+      "evaluate with (--out keeps the evaluation's files there):\n  {} eval --task {} --policy {} "
+      "--out {}\n",
+      ShellQuote(ProgramName()), ShellQuote(task.id), ShellQuote(policy_path), ShellQuote(a.out));
   return kExitOk;
 }
 

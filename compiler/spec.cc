@@ -126,6 +126,17 @@ class StlBuilder {
       const Expr& plus = upper ? *e.args[i + 1] : *e.args[i];
       const Expr& minus = upper ? *e.args[i] : *e.args[i + 1];
       goal_->signals.push_back(LowerDifference(plus, &minus, src_, task_, layout_));
+      PredicateInfo info{.text = std::string(src_.Text(at))};
+      // x <= c, c >= x: an upper bound on x; x >= c, c <= x: a lower one
+      const std::optional<double>& left = types[i].constant;
+      const std::optional<double>& right = types[i + 1].constant;
+      if (left.has_value() != right.has_value()) {
+        const size_t varying = left ? i + 1 : i;
+        info.quantity = std::string(src_.Text(e.args[varying]->span));
+        info.bound = left ? *left : *right;
+        info.upper = (varying == i) == upper;
+      }
+      goal_->predicates.push_back(std::move(info));
       const int p = runtime::AddPredicate(&goal_->formula, static_cast<int>(goal_->signals.size()) - 1);
       acc = acc < 0 ? p : runtime::AddAnd(&goal_->formula, acc, p);
     }

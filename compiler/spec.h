@@ -20,10 +20,20 @@
 
 namespace rewardc::compiler {
 
+// What one predicate compares, for traces and plots: `quantity <= bound`
+// (upper) or `quantity >= bound` (lower) when one side is a constant.
+struct PredicateInfo {
+  std::string text{};      // the comparison's source text
+  std::string quantity{};  // the side that is not constant; empty when neither is
+  bool upper = false;      // the quantity must stay at or below the bound
+  double bound = 0.0;
+};
+
 struct CompiledGoal {
   std::string name;
   runtime::StlFormula formula;
   std::vector<std::shared_ptr<runtime::Program>> signals;  // predicate p reads signals[p]
+  std::vector<PredicateInfo> predicates;                   // one per signal
 };
 
 struct CompiledMetric {

@@ -1,6 +1,7 @@
 #include "design/assess.h"
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 
 #include "compiler/compile.h"
@@ -10,6 +11,96 @@
 #include "rl/train_task.h"
 
 namespace rewardc::design {
+namespace {
+
+// Whether `name` occurs in text as a whole identifier.
+bool Mentions(const std::string& text, const std::string& name) {
+  const auto is_ident = [](char c) {
+    return std::isalnum(static_cast<unsigned char>(c)) != 0 || c == '_';
+  };
+  for (size_t at = text.find(name); at != std::string::npos; at = text.find(name, at + 1)) {
+    const bool starts = at == 0 || !is_ident(text[at - 1]);
+    const size_t end = at + name.size();
+    const bool ends = end == text.size() || !is_ident(text[end]);
+    if (starts && ends) return true;
+  }
+  return false;
+}
+
+// The unit of a quantity: the common unit of the observables it names when
+// it only adds, subtracts, indexes or takes norms and absolute values.
+std::string QuantityUnit(const tasks::TaskSpec& task, const std::string& quantity) {
+  for (const char* op : {"*", "/", "exp", "log", "sqrt", "dot", "cross", "tanh", "sin", "cos",
+                         "arctan", "clip", "where"}) {
+    if (quantity.find(op) != std::string::npos) return "";
+  }
+  std::string unit;
+  bool any = false;
+  for (const tasks::Observable& o : task.observables) {
+    if (!Mentions(quantity, o.name)) continue;
+    if (o.unit.empty() || (any && o.unit != unit)) return "";
+    unit = o.unit;
+    any = true;
+  }
+  return unit;
+}
+
+}  // namespace
+
+int PlannedIterations(const rl::PpoConfig& config, int num_envs) {
+  const int64_t batch = static_cast<int64_t>(config.rollout_steps) * num_envs;
+  return static_cast<int>(std::max<int64_t>(1, (config.total_steps + batch - 1) / batch));
+}
+
+std::vector<std::string> TraceObservables(const tasks::TaskSpec& task) {
+  std::vector<std::string> names;
+  for (const tasks::Observable& o : task.observables) {
+    for (const tasks::Goal& g : task.goals) {
+      if (Mentions(g.formula, o.name)) {
+        names.push_back(o.name);
+        break;
+      }
+    }
+  }
+  return names;
+}
+
+std::unique_ptr<QuickEvaluator> QuickEvaluator::Make(const tasks::TaskSpec& task,
+                                                     const EnvFactory& make_env,
+                                                     const QuickEvalOptions& options,
+                                                     int iterations, std::string* error) {
+  std::unique_ptr<QuickEvaluator> q(new QuickEvaluator());
+  q->task_id_ = task.id;
+  q->options_ = options;
+  q->every_ = options.every > 0 ? options.every : std::max(1, iterations / 10);
+  q->env_ = make_env(task, std::max(options.trials, 1), 1, error);
+  if (!q->env_) return nullptr;
+  *error = CompileEvalSpec(task, q->env_->layout(), &q->goals_, nullptr);
+  if (!error->empty()) return nullptr;
+  return q;
+}
+
+void QuickEvaluator::OnProgress(const rl::TrainProgress& p) {
+  if (p.policy == nullptr || options_.trials < 1) return;
+  if (p.iteration % every_ != 0 && p.iteration != p.iterations) return;
+  eval::EvalOptions options;
+  options.task = task_id_;
+  options.trials = options_.trials;
+  options.seed = options_.seed;
+  eval::EvalReport report;
+  const std::string error =
+      eval::Evaluate(*env_, eval::PolicyFromRl(std::make_shared<rl::Policy>(*p.policy)), goals_, {},
+                     options, &report);
+  if (!error.empty()) return;  // the goals were validated when made; nothing to record
+  results_.push_back({.step = p.step,
+                      .trials = report.trials,
+                      .success_rate = report.success_rate,
+                      .mean_episode_steps = report.mean_episode_steps});
+}
+
+double QuickEvaluator::latest_success_rate() const {
+  return results_.empty() ? std::nan("") : results_.back().success_rate;
+}
 
 std::string TrainReward(const tasks::TaskSpec& task, runtime::RewardFunction& reward,
                         const AssessOptions& options, const EnvFactory& make_env, Training* out) {
@@ -24,9 +115,21 @@ std::string TrainReward(const tasks::TaskSpec& task, runtime::RewardFunction& re
   std::unique_ptr<sim::VecEnv> env =
       make_env(task, settings.settings.num_envs, options.threads, &error);
   if (!env) return error;
+  std::unique_ptr<QuickEvaluator> quick;
+  if (options.quick.trials > 0) {
+    quick = QuickEvaluator::Make(task, make_env, options.quick,
+                                 PlannedIterations(config, settings.settings.num_envs), &error);
+    if (!quick) return error;
+  }
   base::Rng rng(options.train_seed);
-  rl::TrainResult result = rl::Train(*env, reward, config, rng);
+  rl::TrainResult result = rl::Train(*env, reward, config, rng, [&](const rl::TrainProgress& p) {
+    if (quick) quick->OnProgress(p);
+  });
   if (!result.ok()) return "training failed: " + result.error;
+  if (quick) {
+    result.curve.quick_evals = quick->results();
+    result.summary.checkpoints = rl::SelectCheckpoints(result.curve);
+  }
   out->policy = std::move(result.policy);
   out->summary = std::move(result.summary);
   out->curve_csv = result.curve.ToCsv();
@@ -50,6 +153,8 @@ std::string EvaluatePolicy(const tasks::TaskSpec& task, const rl::Policy& policy
   eval_options.task = task.id;
   eval_options.trials = options.eval_trials;
   eval_options.seed = options.eval_seed;
+  eval_options.keep_traces = options.trace_trials;
+  eval_options.trace_observables = TraceObservables(task);
   error = eval::Evaluate(*env, eval::PolicyFromRl(std::make_shared<rl::Policy>(policy)), goals,
                          metrics, eval_options, out);
   return error.empty() ? "" : "evaluation failed: " + error;
@@ -61,8 +166,17 @@ std::string CompileEvalSpec(const tasks::TaskSpec& task, const runtime::ObsLayou
   if (!spec.ok()) return "the task's success spec or metrics do not compile:\n" + spec.errors;
   goals->clear();
   for (const compiler::CompiledGoal& g : spec.goals) {
-    eval::EvalGoal goal{g.name, g.formula, {}};
+    eval::EvalGoal goal{g.name, g.formula, {}, {}};
     for (const auto& sig : g.signals) goal.signals.push_back(sig);
+    for (const compiler::PredicateInfo& p : g.predicates) {
+      using Bound = eval::SignalInfo::Bound;
+      goal.signal_info.push_back(
+          {.text = p.text,
+           .quantity = p.quantity,
+           .unit = p.quantity.empty() ? "" : QuantityUnit(task, p.quantity),
+           .kind = p.quantity.empty() ? Bound::kNone : (p.upper ? Bound::kUpper : Bound::kLower),
+           .bound = p.bound});
+    }
     goals->push_back(std::move(goal));
   }
   if (metrics != nullptr) {

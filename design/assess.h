@@ -16,6 +16,7 @@
 
 #include "eval/evaluate.h"
 #include "rl/policy.h"
+#include "rl/ppo.h"
 #include "rl/train_report.h"
 #include "runtime/reward.h"
 #include "sim/vec_env.h"
@@ -29,6 +30,19 @@ namespace rewardc::design {
 using EnvFactory = std::function<std::unique_ptr<sim::VecEnv>(
     const tasks::TaskSpec& task, int num_envs, int threads, std::string* error)>;
 
+// Quick evaluations during a training: `trials` trials of the current
+// policy's deterministic actions every `every` PPO iterations (0: about ten
+// over the run) and after the last one, on an env of their own with a fixed
+// seed apart from the final evaluation's. They read the policy only, so the
+// training is the same with or without them. Their success rates and trial
+// lengths go into the curve (rl::LearningCurve::quick_evals) and the
+// summary's checkpoints.
+struct QuickEvalOptions {
+  int trials = 20;  // 0: no quick evaluations
+  int every = 0;
+  uint64_t seed = 1'000'003;
+};
+
 struct AssessOptions {
   int64_t steps = 0;        // env steps to train (0: the task's [ppo] total_steps)
   uint64_t train_seed = 1;  // the same for every reward, so rewards are compared fairly
@@ -36,18 +50,54 @@ struct AssessOptions {
   int eval_trials = 100;    // the paper's n_t
   uint64_t eval_seed = 0;   // base seed of the evaluation's initial states
   bool native = false;      // rewards through native kernels (runtime/native.h); same results
+  QuickEvalOptions quick;   // during training
+  int trace_trials = 6;     // trials whose traces the evaluation keeps (trials.json)
 };
 
 struct Training {
   rl::Policy policy;
-  rl::TrainSummary summary;
-  std::string curve_csv;  // rl::LearningCurve::ToCsv()
+  rl::TrainSummary summary;  // with checkpoints at the quick evaluations
+  std::string curve_csv;     // rl::LearningCurve::ToCsv(), with the quick evaluations
   int64_t planned_steps = 0;
 };
 
+// Runs the quick evaluations of one training from its progress callback.
+class QuickEvaluator {
+ public:
+  // An evaluator for a training of `iterations` PPO iterations; null with
+  // *error set when the env or the task's goals cannot be made.
+  static std::unique_ptr<QuickEvaluator> Make(const tasks::TaskSpec& task,
+                                              const EnvFactory& make_env,
+                                              const QuickEvalOptions& options, int iterations,
+                                              std::string* error);
+  // Evaluates the progress's policy when one is due.
+  void OnProgress(const rl::TrainProgress& progress);
+  const std::vector<rl::QuickEval>& results() const { return results_; }
+  // The latest success rate, NaN before the first evaluation.
+  double latest_success_rate() const;
+
+ private:
+  QuickEvaluator() = default;
+  std::string task_id_;
+  QuickEvalOptions options_;
+  int every_ = 1;
+  std::unique_ptr<sim::VecEnv> env_;
+  std::vector<eval::EvalGoal> goals_;
+  std::vector<rl::QuickEval> results_;
+};
+
+// The PPO iterations a training of config on num_envs envs runs.
+int PlannedIterations(const rl::PpoConfig& config, int num_envs);
+
+// The observables a task's goal formulas mention, in declaration order: what
+// the evaluation traces for plots.
+std::vector<std::string> TraceObservables(const tasks::TaskSpec& task);
+
 // The task's STL goals and metrics as the evaluator takes them, compiled for
-// the env's observation layout. Returns an error message (the rendered
-// diagnostics), empty on success.
+// the env's observation layout, each goal with its signals' descriptions (the
+// unit is the observables' common unit when the quantity only adds, subtracts
+// or takes norms and absolute values of them). Returns an error message (the
+// rendered diagnostics), empty on success.
 std::string CompileEvalSpec(const tasks::TaskSpec& task, const runtime::ObsLayout& layout,
                             std::vector<eval::EvalGoal>* goals,
                             std::vector<eval::EvalMetric>* metrics);
@@ -56,7 +106,8 @@ std::string CompileEvalSpec(const tasks::TaskSpec& task, const runtime::ObsLayou
 std::string TrainReward(const tasks::TaskSpec& task, runtime::RewardFunction& reward,
                         const AssessOptions& options, const EnvFactory& make_env, Training* out);
 
-// Evaluates a trained policy. Returns an error message, empty on success.
+// Evaluates a trained policy, keeping options.trace_trials traces of the
+// TraceObservables. Returns an error message, empty on success.
 std::string EvaluatePolicy(const tasks::TaskSpec& task, const rl::Policy& policy,
                            const AssessOptions& options, const EnvFactory& make_env,
                            eval::EvalReport* out);

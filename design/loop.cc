@@ -82,8 +82,13 @@ struct Loop {
     if (log) log(line);
   }
 
+  // result.json, then report.html (a report that cannot be written is only
+  // a warning: the session itself is intact)
   std::string WriteResult() {
-    return WriteJson((fs::path(dir) / "result.json").string(), result.ToJson(task.id));
+    const std::string error =
+        WriteJson((fs::path(dir) / "result.json").string(), result.ToJson(task.id));
+    if (!error.empty()) return error;
+    return "";
   }
 
   // Gets the answer to request: from answer.txt, or by asking the model.
@@ -160,6 +165,7 @@ struct Loop {
       j["seed"] = config.assess.train_seed;
       j["planned_steps"] = t.planned_steps;
       j["design_train_seconds"] = r->train_seconds;
+      j["reward_notes"] = eval::RewardNotes(t.summary);
       const std::vector<uint8_t> bytes = rl::SerializePolicy(t.policy);
       // summary.json last: with policy.bin it marks the training as done
       error = base::WriteFileAtomic(policy_path, std::string(bytes.begin(), bytes.end())).message();
@@ -189,8 +195,12 @@ struct Loop {
       eval_json = eval::ToJson(report);
       feedback = eval::RenderFeedback(report, task, &summary);
       if (config.tune.enabled && !Tune(program, source, folder, r, &*feedback)) return false;
-      // feedback.txt last: with eval.json it marks the evaluation as done
-      error = WriteJson(eval_path, eval_json);
+      // feedback.txt last: with eval.json it marks the evaluation as done;
+      // the traces are for the report only, one line of JSON
+      error = base::WriteFileAtomic((folder / "trials.json").string(),
+                                    eval::TrialsToJson(report).dump() + "\n")
+                  .message();
+      if (error.empty()) error = WriteJson(eval_path, eval_json);
       if (error.empty()) error = base::WriteFileAtomic(feedback_path, *feedback).message();
       if (!error.empty()) {
         result.error = error;
@@ -253,7 +263,7 @@ struct Loop {
     r->compile_seconds = SecondsSince(compile_start);
     r->errors = fe.sink.error_count();
     r->warnings = fe.sink.warning_count();
-    r->reward = ExtractedCode(fe.source->code());
+    r->reward = ExtractedCode(fe.source->code(), &r->reward_first_line);
     std::string error = base::WriteFileAtomic((folder / "reward.py").string(), r->reward).message();
     if (error.empty()) {
       error = WriteJson((folder / "diagnostics.json").string(),
@@ -308,7 +318,7 @@ struct Loop {
 
 }  // namespace
 
-std::string ExtractedCode(const std::string& code_mask) {
+std::string ExtractedCode(const std::string& code_mask, int* first_line) {
   std::vector<std::string> lines;
   std::istringstream in(code_mask);
   for (std::string line; std::getline(in, line);) {
@@ -319,6 +329,7 @@ std::string ExtractedCode(const std::string& code_mask) {
   size_t first = 0, last = lines.size();
   while (first < last && lines[first].empty()) ++first;
   while (last > first && lines[last - 1].empty()) --last;
+  if (first_line != nullptr) *first_line = static_cast<int>(first) + 1;
   std::string out;
   for (size_t i = first; i < last; ++i) out += lines[i] + "\n";
   return out;
@@ -334,6 +345,7 @@ nlohmann::json RoundRecord::ToJson() const {
       {"errors", errors},
       {"warnings", warnings},
       {"message", message},
+      {"reward_first_line", reward_first_line},
       {"compiled", compiled},
       {"evaluated", evaluated},
       {"tokens", {{"prompt", usage.prompt_tokens}, {"completion", usage.completion_tokens}}}};
@@ -436,6 +448,9 @@ DesignResult RunDesign(const tasks::TaskSpec& task, llm::ChatClient& client,
         result.tokens.completion_tokens += r.usage.completion_tokens;
         result.rounds.push_back(r);
         const int index = static_cast<int>(result.rounds.size()) - 1;
+        if (const std::string error = loop.WriteResult(); !error.empty() && result.ok()) {
+          result.error = error;  // result.json and report.html after every round
+        }
         if (!went_on) break;
         if (r.compiled) {
           if (best_here < 0 || Better(r, result.rounds[best_here])) best_here = index;

@@ -3,7 +3,8 @@
 //
 // Consumes: a task, a ChatClient, a DesignConfig, an env factory and a
 // session folder. Produces: every round's artefacts in the folder
-// (design/session.h), result.json, and a DesignResult with the best reward.
+// (design/session.h), result.json, report.html (report/report.h; rewritten
+// after every round), and a DesignResult with the best reward.
 //
 // The order of work, top to bottom:
 //   iteration 0 asks with the zero-shot prompt, iteration i >= 1 with the
@@ -61,6 +62,7 @@ struct RoundRecord {
   double robustness = 0.0;       // MeanRobustness, when evaluated
   std::string verdict;           // "good" | "bad" when evaluated
   std::string reward;            // the extracted code
+  int reward_first_line = 1;     // the answer's line that is the code's line 1
   llm::Usage usage;              // tokens of this request
   bool reused_answer = false;    // the answer came from the session folder
   bool reused_training = false;  // the training came from the session folder
@@ -99,7 +101,8 @@ DesignResult RunDesign(const tasks::TaskSpec& task, llm::ChatClient& client,
                        const std::string& session_dir, const LogFn& log = {});
 
 // The reward code of an answer: the extracted block, blank lines trimmed;
-// the answer itself when the compiler finds no block.
-std::string ExtractedCode(const std::string& code_mask);
+// the answer itself when the compiler finds no block. *first_line (when not
+// null) is set to the answer's line (1-based) that became the code's first.
+std::string ExtractedCode(const std::string& code_mask, int* first_line = nullptr);
 
 }  // namespace rewardc::design

@@ -46,6 +46,8 @@ tuner::Objective MakeTuneObjective(const tasks::TaskSpec& task, runtime::Program
     AssessOptions options = assess;
     options.train_seed = seeds.train_seed;
     options.eval_seed = seeds.eval_seed;
+    options.quick.trials = 0;  // only the score counts here
+    options.trace_trials = 0;
     Training training;
     const int64_t before = program.non_finite().cumulative;  // cumulative over the program's life
     out.error = TrainReward(task, program, options, make_env, &training);

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cassert>
 #include <cmath>
+#include <iterator>
 #include <limits>
 #include <utility>
 
@@ -23,6 +24,8 @@ struct SlotRecord {
   bool terminated = false;
   // per goal: the signals, time-major (samples x num_signals of the goal)
   std::vector<std::vector<double>> goal_samples;
+  // with traces: each trace observable's components, time-major (samples x dim)
+  std::vector<std::vector<double>> obs_samples;
   // per metric: running sum, extremes and count over the trial's steps
   std::vector<double> metric_sum, metric_max, metric_min;
   std::vector<int64_t> metric_count, metric_nonfinite;
@@ -58,6 +61,51 @@ void AppendSample(const std::vector<std::vector<double>>& values, int n, int slo
       rec->goal_samples[g].push_back(x);
     }
   }
+}
+
+// Appends the trace observables of env `slot` to rec (one sample).
+void AppendObservables(const runtime::ObsBatch& obs, const std::vector<int>& fields, int slot,
+                       SlotRecord* rec) {
+  for (size_t i = 0; i < fields.size(); ++i) {
+    const int dim = obs.layout().fields()[fields[i]].dim;
+    for (int k = 0; k < dim; ++k) rec->obs_samples[i].push_back(obs.Component(fields[i], k)[slot]);
+  }
+}
+
+// The trace of a finished trial, samples made signal-major.
+TrialTrace MakeTrace(const SlotRecord& rec, const TrialResult& result,
+                     const std::vector<EvalGoal>& goals, const std::vector<int>& dims) {
+  TrialTrace t;
+  t.trial = rec.trial;
+  t.success = result.success;
+  t.terminated = rec.terminated;
+  t.steps = rec.steps;
+  const size_t length = static_cast<size_t>(rec.steps) + 1;
+  for (size_t g = 0; g < goals.size(); ++g) {
+    const size_t k = goals[g].signals.size();
+    for (size_t s = 0; s < k; ++s) {
+      std::vector<double> series(length);
+      for (size_t i = 0; i < length; ++i) series[i] = rec.goal_samples[g][i * k + s];
+      t.signals.push_back(std::move(series));
+    }
+  }
+  for (size_t o = 0; o < dims.size(); ++o) {
+    const size_t dim = static_cast<size_t>(dims[o]);
+    std::vector<std::vector<double>> components(dim, std::vector<double>(length));
+    for (size_t i = 0; i < length; ++i) {
+      for (size_t c = 0; c < dim; ++c) components[c][i] = rec.obs_samples[o][i * dim + c];
+    }
+    t.observables.push_back(std::move(components));
+  }
+  return t;
+}
+
+// Keeps the `limit` lowest-numbered traces of one kind (passing or failing).
+void KeepLowest(std::vector<TrialTrace>* kept, TrialTrace trace, size_t limit) {
+  const auto at = std::lower_bound(kept->begin(), kept->end(), trace.trial,
+                                   [](const TrialTrace& t, int trial) { return t.trial < trial; });
+  kept->insert(at, std::move(trace));
+  if (kept->size() > limit) kept->pop_back();
 }
 
 }  // namespace
@@ -128,6 +176,14 @@ std::string ValidateEvalInputs(const sim::VecEnv& env, const std::vector<EvalGoa
     for (const auto& signal : goal.signals) {
       if (signal == nullptr) return fmt::format("goal `{}`: a signal function is null", goal.name);
     }
+    if (!goal.signal_info.empty() && goal.signal_info.size() != goal.signals.size()) {
+      return fmt::format("goal `{}`: {} signal descriptions for {} signals", goal.name,
+                         goal.signal_info.size(), goal.signals.size());
+    }
+  }
+  if (options.keep_traces < 0) return "keep_traces must not be negative";
+  for (const std::string& name : options.trace_observables) {
+    if (!env.layout().Find(name)) return fmt::format("no observable `{}` to trace", name);
   }
   for (const EvalMetric& metric : metrics) {
     if (metric.value == nullptr)
@@ -159,6 +215,16 @@ std::string Evaluate(sim::VecEnv& env, const PolicyFn& policy, const std::vector
   report.good_threshold = options.good_threshold;
   report.trial_results.resize(trials);
   std::vector<TrialMetrics> trial_metrics(trials);
+  // traces: the observables' fields, and the kept traces of each kind
+  const bool tracing = options.keep_traces > 0;
+  std::vector<int> trace_fields;
+  for (const std::string& name : options.trace_observables) {
+    trace_fields.push_back(*env.layout().Find(name));
+    report.trace_observables.push_back(name);
+    report.trace_observable_dims.push_back(env.layout().fields()[trace_fields.back()].dim);
+  }
+  std::vector<TrialTrace> passing_traces, failing_traces;
+  const size_t trace_limit = static_cast<size_t>(std::max(options.keep_traces, 0));
 
   std::vector<SlotRecord> slots(n);
   std::vector<float> actions(static_cast<size_t>(n) * env.act_dim());  // (n x act_dim)
@@ -207,6 +273,10 @@ std::string Evaluate(sim::VecEnv& env, const PolicyFn& policy, const std::vector
     tm.min = rec.metric_min;
     tm.count = rec.metric_count;
     tm.nonfinite = rec.metric_nonfinite;
+    if (tracing) {
+      KeepLowest(result.success ? &passing_traces : &failing_traces,
+                 MakeTrace(rec, result, goals, report.trace_observable_dims), trace_limit);
+    }
     rec.active = false;
   };
 
@@ -222,6 +292,7 @@ std::string Evaluate(sim::VecEnv& env, const PolicyFn& policy, const std::vector
       rec.steps = 0;
       rec.terminated = false;
       rec.goal_samples.assign(num_goals, {});
+      rec.obs_samples.assign(tracing ? trace_fields.size() : 0, {});
       rec.metric_sum.assign(num_metrics, 0.0);
       rec.metric_max.assign(num_metrics, -std::numeric_limits<double>::infinity());
       rec.metric_min.assign(num_metrics, std::numeric_limits<double>::infinity());
@@ -232,6 +303,7 @@ std::string Evaluate(sim::VecEnv& env, const PolicyFn& policy, const std::vector
     EvaluateGoalSignals(goals, env.observables(), n, &signal_values);
     for (int j = 0; j < count; ++j) {
       AppendSample(signal_values, n, j, &slots[j], &report.nonfinite_signals);
+      if (tracing) AppendObservables(env.observables(), trace_fields, j, &slots[j]);
     }
     int active = count;
     for (int step = 1; active > 0; ++step) {
@@ -240,8 +312,9 @@ std::string Evaluate(sim::VecEnv& env, const PolicyFn& policy, const std::vector
       const runtime::ObsBatch& obs = env.observables();
       EvaluateGoalSignals(goals, obs, n, &signal_values);
       for (int j = 0; j < n; ++j) {
-        if (slots[j].active)
-          AppendSample(signal_values, n, j, &slots[j], &report.nonfinite_signals);
+        if (!slots[j].active) continue;
+        AppendSample(signal_values, n, j, &slots[j], &report.nonfinite_signals);
+        if (tracing) AppendObservables(obs, trace_fields, j, &slots[j]);
       }
       for (int m = 0; m < num_metrics; ++m) {
         metrics[m].value->Evaluate(obs, metric_values, {});
@@ -291,10 +364,28 @@ std::string Evaluate(sim::VecEnv& env, const PolicyFn& policy, const std::vector
   report.mean_episode_steps = static_cast<double>(total_steps) / trials;
   report.terminated_share = static_cast<double>(terminated) / trials;
 
+  // failing traces first, at most half of them while there are passing ones
+  if (tracing) {
+    const size_t failing =
+        std::min(failing_traces.size(),
+                 std::max((trace_limit + 1) / 2,
+                          trace_limit - std::min(trace_limit, passing_traces.size())));
+    const size_t passing = std::min(passing_traces.size(), trace_limit - failing);
+    failing_traces.resize(failing);
+    passing_traces.resize(passing);
+    std::merge(std::make_move_iterator(failing_traces.begin()),
+               std::make_move_iterator(failing_traces.end()),
+               std::make_move_iterator(passing_traces.begin()),
+               std::make_move_iterator(passing_traces.end()), std::back_inserter(report.traces),
+               [](const TrialTrace& a, const TrialTrace& b) { return a.trial < b.trial; });
+  }
+
   report.goals.resize(num_goals);
   for (int g = 0; g < num_goals; ++g) {
     GoalReport& gr = report.goals[g];
     gr.name = goals[g].name;
+    gr.num_signals = static_cast<int>(goals[g].signals.size());
+    gr.signals = goals[g].signal_info;
     int satisfied = 0, first_failures = 0;
     double rob_sum = 0.0, violation_time_sum = 0.0;
     gr.robustness_min = std::numeric_limits<double>::infinity();

@@ -89,11 +89,25 @@ class LambdaSignal : public runtime::RewardFunction {
 
 std::shared_ptr<SignalFunction> MakeSignal(LambdaSignal::Fn fn);
 
+// What a predicate's signal measures, for traces and plots. A predicate
+// `quantity <= bound` has the signal bound - quantity (`upper`), one
+// `quantity >= bound` the signal quantity - bound (`lower`); when neither
+// side is a constant the signal is the margin itself (kind kNone).
+struct SignalInfo {
+  enum class Bound : uint8_t { kNone, kUpper, kLower };
+  std::string text{};      // the comparison as the task writes it, "copter_pos[2] >= 0.5"
+  std::string quantity{};  // the side that varies, "copter_pos[2]" (empty for kNone)
+  std::string unit{};      // the quantity's unit when known ("m"), else empty
+  Bound kind = Bound::kNone;
+  double bound = 0.0;  // the constant side
+};
+
 // One success goal.
 struct EvalGoal {
   std::string name{};             // "Goal 1", as the task file names it
   runtime::StlFormula formula{};  // predicate p reads signals[p]
   std::vector<std::shared_ptr<SignalFunction>> signals{};
+  std::vector<SignalInfo> signal_info{};  // one per signal, or empty (then unnamed margins)
 };
 
 // One objective metric.
@@ -108,6 +122,12 @@ struct EvalOptions {
   int trials = 100;              // the paper's n_t
   uint64_t seed = 0;             // base seed of the resets
   double good_threshold = 0.95;  // overall success rate needed for "good"
+  // Traces kept for plots: up to keep_traces trials, failing ones first (half
+  // of them at most while passing ones are there), the lowest trial numbers
+  // of each kind, in trial order. Each holds every goal signal and the named
+  // observables at every sample.
+  int keep_traces = 0;
+  std::vector<std::string> trace_observables{};  // names in the env's layout
 };
 
 // One goal in one trial.
@@ -130,6 +150,8 @@ struct TrialResult {
 
 struct GoalReport {
   std::string name{};
+  int num_signals = 0;                // its predicates' signals
+  std::vector<SignalInfo> signals{};  // the goal's signal_info (empty, or one per signal)
   double success_rate = 0.0;      // share of trials satisfying the goal
   double robustness_mean = 0.0;   // over trials
   double robustness_min = 0.0;    // the worst trial's robustness
@@ -147,6 +169,18 @@ struct MetricReport {
   int64_t nonfinite = 0;  // per-step values left out because they were NaN or infinite
 };
 
+// One trial's recorded signals (EvalOptions::keep_traces).
+struct TrialTrace {
+  int trial = 0;
+  bool success = false;
+  bool terminated = false;
+  int steps = 0;  // samples: steps + 1, every control_dt from the reset
+  // every goal's predicate signals, goal after goal: (signals) x (steps + 1)
+  std::vector<std::vector<double>> signals{};
+  // per trace observable, its components: (observables) x (dim) x (steps + 1)
+  std::vector<std::vector<std::vector<double>>> observables{};
+};
+
 struct EvalReport {
   std::string task{};
   int trials = 0;
@@ -162,6 +196,9 @@ struct EvalReport {
   std::vector<GoalReport> goals{};
   std::vector<MetricReport> metrics{};
   std::vector<TrialResult> trial_results{};  // (trials)
+  std::vector<std::string> trace_observables{};  // names, as in EvalOptions
+  std::vector<int> trace_observable_dims{};      // their dimensions
+  std::vector<TrialTrace> traces{};              // see EvalOptions::keep_traces
 
   std::string verdict() const { return good ? "good" : "bad"; }
 };
@@ -171,7 +208,8 @@ struct EvalReport {
 uint64_t TrialBatchSeed(uint64_t seed, int batch);
 
 // Checks the inputs (trials >= 1, formulas well formed for their signal
-// lists, no null functions, the env has envs). Returns an error message,
+// lists, signal_info empty or one per signal, no null functions, the env has
+// envs, trace observables in its layout). Returns an error message,
 // empty when they are fine.
 std::string ValidateEvalInputs(const sim::VecEnv& env, const std::vector<EvalGoal>& goals,
                                const std::vector<EvalMetric>& metrics, const EvalOptions& options);

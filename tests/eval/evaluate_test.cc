@@ -1,9 +1,11 @@
 // The evaluator on the quadcopter hovering task, with hand-written goal
 // signals and metrics standing in for compiled ones.
 #include "eval/evaluate.h"
+#include "eval/report.h"
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <memory>
@@ -192,6 +194,128 @@ TEST(EvaluateTest, NonFiniteValuesAreCountedNotFatal) {
   EXPECT_GT(report.nonfinite_signals, 0);
   EXPECT_GT(report.metrics[0].nonfinite, 0);
   EXPECT_TRUE(std::isnan(report.metrics[0].value));
+}
+
+// Traces: the lowest-numbered failing and passing trials, failing ones
+// first up to half, in trial order, every goal signal and the observables
+// asked for at every sample.
+class TraceTest : public ::testing::Test {
+ protected:
+  // Hovering's goals, and one that holds in the trials whose target has x >= 0.
+  EvalReport Run(int keep, int trials, int num_envs) {
+    const tasks::TaskSpec spec = LoadHovering();
+    auto env = MakeHoveringEnv(spec, num_envs, 1);
+    PolicyFn policy;
+    EXPECT_EQ(ResolvePolicy("scripted:hover", *env, &policy), "");
+    std::vector<EvalGoal> goals = HoveringGoals(*env);
+    using Bound = SignalInfo::Bound;
+    goals[1].signal_info = {{.text = "copter_pos[2] >= 0.5",
+                             .quantity = "copter_pos[2]",
+                             .unit = "m",
+                             .kind = Bound::kLower,
+                             .bound = 0.5},
+                            {.text = "copter_pos[2] <= 5.0",
+                             .quantity = "copter_pos[2]",
+                             .unit = "m",
+                             .kind = Bound::kUpper,
+                             .bound = 5.0}};
+    const int target = testing_support::Field(*env, "target_pos");
+    EvalGoal east{.name = "east"};
+    runtime::AddAlways(&east.formula, 0.0, 0.0, runtime::AddPredicate(&east.formula, 0));
+    east.signals.push_back(
+        MakeSignal([target](const runtime::ObsBatch& obs, std::span<double> out) {
+          const std::span<const double> x = obs.Component(target, 0);
+          for (size_t e = 0; e < out.size(); ++e) out[e] = x[e];
+        }));
+    goals.push_back(east);
+    EvalReport report;
+    EXPECT_EQ(Evaluate(*env, policy, goals, {},
+                       {.task = spec.id,
+                        .trials = trials,
+                        .seed = 3,
+                        .keep_traces = keep,
+                        .trace_observables = {"copter_pos"}},
+                       &report),
+              "");
+    return report;
+  }
+};
+
+TEST_F(TraceTest, LowestFailingAndPassingTrialsInTrialOrder) {
+  const EvalReport report = Run(4, 20, 8);  // three batches
+  std::vector<int> failing, passing;
+  for (const TrialResult& t : report.trial_results)
+    (t.success ? passing : failing).push_back(t.index);
+  ASSERT_GE(failing.size(), 2u);
+  ASSERT_GE(passing.size(), 2u);
+  ASSERT_EQ(report.traces.size(), 4u);
+  std::vector<int> expected = {failing[0], failing[1], passing[0], passing[1]};
+  std::sort(expected.begin(), expected.end());
+  for (size_t i = 0; i < 4; ++i) {
+    const TrialTrace& t = report.traces[i];
+    EXPECT_EQ(t.trial, expected[i]);
+    const TrialResult& r = report.trial_results[t.trial];
+    EXPECT_EQ(t.success, r.success);
+    EXPECT_EQ(t.steps, r.steps);
+    ASSERT_EQ(t.signals.size(), 4u);  // 1 + 2 + 1 predicates
+    for (const std::vector<double>& s : t.signals) EXPECT_EQ(s.size(), t.steps + 1u);
+    ASSERT_EQ(t.observables.size(), 1u);
+    ASSERT_EQ(t.observables[0].size(), 3u);
+    // the reset state: at (0, 0, 1), so 0.5 above the band's floor
+    EXPECT_DOUBLE_EQ(t.observables[0][2][0], 1.0);
+    EXPECT_DOUBLE_EQ(t.signals[1][0], 0.5);
+    EXPECT_DOUBLE_EQ(t.signals[2][0], 4.0);
+  }
+  EXPECT_EQ(report.trace_observables, std::vector<std::string>{"copter_pos"});
+  EXPECT_EQ(report.trace_observable_dims, std::vector<int>{3});
+}
+
+TEST_F(TraceTest, ShortOfOneKindTheOtherFillsIn) {
+  const EvalReport report = Run(20, 20, 20);
+  ASSERT_EQ(report.traces.size(), 20u);
+  for (int i = 0; i < 20; ++i) EXPECT_EQ(report.traces[i].trial, i);
+  EXPECT_TRUE(Run(0, 10, 10).traces.empty());
+}
+
+TEST_F(TraceTest, TrialsJsonWritesBoundedSignalsAsTheirQuantity) {
+  const EvalReport report = Run(2, 10, 10);
+  const nlohmann::json j = TrialsToJson(report);
+  EXPECT_EQ(j["trials"], 10);
+  ASSERT_EQ(j["outcomes"].size(), 10u);
+  EXPECT_EQ(j["outcomes"][0]["robustness"].size(), 3u);
+  const nlohmann::json& band = j["goals"][1]["signals"];
+  ASSERT_EQ(band.size(), 2u);
+  EXPECT_EQ(band[0]["kind"], "lower");
+  EXPECT_EQ(band[1]["kind"], "upper");
+  EXPECT_EQ(band[0]["quantity"], "copter_pos[2]");
+  ASSERT_EQ(j["goals"][0]["signals"].size(), 1u);  // hand-written: no description
+  EXPECT_EQ(j["goals"][0]["signals"][0]["kind"], "none");
+  ASSERT_EQ(j["traces"].size(), 2u);
+  const nlohmann::json& t = j["traces"][0];
+  // both band signals read as the height itself, 1 m after the reset
+  EXPECT_EQ(t["signals"][1][0], 1.0);
+  EXPECT_EQ(t["signals"][2][0], 1.0);
+  EXPECT_EQ(t["signals"][1].size(), t["steps"].get<size_t>() + 1);
+  EXPECT_EQ(t["observables"][0][2][0], 1.0);
+  EXPECT_EQ(j["observables"][0]["name"], "copter_pos");
+  // values keep 5 significant digits
+  const std::string dumped = t["signals"][1].dump();
+  EXPECT_EQ(dumped.find("0000000"), std::string::npos) << dumped.substr(0, 200);
+}
+
+TEST_F(TraceTest, UnknownTraceObservableIsAnError) {
+  const tasks::TaskSpec spec = LoadHovering();
+  auto env = MakeHoveringEnv(spec, 4, 1);
+  PolicyFn policy;
+  ASSERT_EQ(ResolvePolicy("scripted:zero", *env, &policy), "");
+  EvalReport report;
+  EXPECT_EQ(Evaluate(*env, policy, HoveringGoals(*env), {},
+                     {.trials = 4, .keep_traces = 1, .trace_observables = {"nope"}}, &report),
+            "no observable `nope` to trace");
+  std::vector<EvalGoal> goals = HoveringGoals(*env);
+  goals[1].signal_info.resize(1);
+  EXPECT_NE(Evaluate(*env, policy, goals, {}, {.trials = 4}, &report).find("signal descriptions"),
+            std::string::npos);
 }
 
 }  // namespace

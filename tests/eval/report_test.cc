@@ -3,7 +3,13 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
 #include <limits>
+#include <sstream>
 #include <string>
 
 #include "rl/train_report.h"
@@ -134,6 +140,130 @@ TEST(ReportTest, FeedbackForAGoodReport) {
   Find(text, "Overall assessment: good.");
   Find(text, "met every goal in 98% of the trials");
   Find(text, "Goal 1 was never violated");
+}
+
+// ----- reward reflection: golden feedback files (tests/eval/golden/) -----------
+// REWARDC_UPDATE_GOLDEN=1 rewrites them from the current output.
+
+// A made-up evaluation, so the files do not depend on the simulator.
+EvalReport MadeUpReport() {
+  EvalReport report;
+  report.task = "quadcopter/hovering";
+  report.trials = 100;
+  report.success_rate = 0.42;
+  report.mean_episode_steps = 512.5;
+  report.terminated_share = 0.3;
+  report.goals.push_back({.name = "Goal 1",
+                          .success_rate = 0.45,
+                          .robustness_mean = -0.05,
+                          .robustness_min = -1.25,
+                          .worst_trial = 7,
+                          .worst_trial_time = 6.5,
+                          .violated_trials = 55,
+                          .violation_time_mean = 3.25,
+                          .first_failure_share = 0.28});
+  report.goals.push_back({.name = "Goal 2",
+                          .success_rate = 0.7,
+                          .robustness_mean = 0.12,
+                          .robustness_min = -0.5,
+                          .worst_trial = 3,
+                          .worst_trial_time = 1.5,
+                          .violated_trials = 30,
+                          .violation_time_mean = 1.75,
+                          .first_failure_share = 0.3});
+  report.metrics.push_back({.name = "distance_to_target", .value = 0.75});
+  report.metrics.push_back(
+      {.name = "height", .aggregate = tasks::MetricAggregate::kMax, .value = 2.5});
+  return report;
+}
+
+// A training with ten checkpoints: `distance` grows, `upright` stays 0,
+// `alive` is the same at every checkpoint, `effort` shrinks.
+rl::TrainSummary MadeUpTraining(bool quick_evals) {
+  rl::TrainSummary t;
+  t.converged = true;
+  t.converged_step = 1'400'000;
+  t.total_steps = 2'000'000;
+  t.mean_episode_length = 650;
+  t.mean_episode_reward = 412.5;
+  t.component_names = {"distance", "upright", "alive", "effort"};
+  for (int i = 0; i < 10; ++i) {
+    rl::Checkpoint c;
+    c.step = 200'000 * (i + 1);
+    c.episode_length = 100 + 60 * i;
+    c.episode_reward = 40.0 * i;
+    c.components = {30.0 * i * i / 9.0 + 1.0, 0.0, 7.0, -2.0 + 0.125 * i};
+    if (quick_evals) {
+      c.success_rate = i < 3 ? 0.0 : 0.05 * (i - 2);
+      c.eval_episode_steps = 120 + 64.25 * i;
+      c.eval_trials = 20;
+    } else {
+      c.success_rate = std::nan("");
+      c.eval_episode_steps = std::nan("");
+    }
+    t.checkpoints.push_back(c);
+  }
+  t.component_episode_means = {301.25, 0.0, 7.0, -0.9375};
+  return t;
+}
+
+void ExpectGolden(const std::string& name, const std::string& text) {
+  const std::filesystem::path path =
+      std::filesystem::path(REWARDC_SOURCE_DIR) / "tests/eval/golden" / name;
+  if (const char* update = std::getenv("REWARDC_UPDATE_GOLDEN"); update && *update == '1') {
+    std::ofstream(path, std::ios::binary) << text;
+  }
+  std::ifstream in(path, std::ios::binary);
+  ASSERT_TRUE(in) << path << " is missing (REWARDC_UPDATE_GOLDEN=1 writes it)";
+  std::ostringstream golden;
+  golden << in.rdbuf();
+  EXPECT_EQ(text, golden.str()) << "differs from " << path;
+}
+
+TEST(ReflectionTest, FeedbackWithQuickEvaluationsMatchesItsGoldenFile) {
+  const tasks::TaskSpec spec = LoadHovering();
+  const rl::TrainSummary training = MadeUpTraining(true);
+  const std::string text = RenderFeedback(MadeUpReport(), spec, &training);
+  ExpectGolden("feedback_reflection.txt", text);
+  // the parts the issue asks for, whatever the golden file says
+  Find(text, "success (test)");
+  Find(text, "Note: `upright` was 0 at every checkpoint");
+  Find(text, "Note: `alive` was 7 at every checkpoint");
+  Find(text, "Note: `distance` dominates the reward: its final mean per episode is 43 times");
+  EXPECT_EQ(text.find("`effort` dominates"), std::string::npos);
+  // compact: a header, three rows of the training and its tests, one row per
+  // component, then the three notes (11 lines, 10 line breaks before the last)
+  const size_t table = Find(text, "\nstep ");
+  const size_t end = text.find("\n\n", table + 1);
+  EXPECT_EQ(std::count(text.begin() + table + 1, text.begin() + end, '\n'), 10);
+}
+
+TEST(ReflectionTest, FeedbackWithoutQuickEvaluationsMatchesItsGoldenFile) {
+  const tasks::TaskSpec spec = LoadHovering();
+  const rl::TrainSummary training = MadeUpTraining(false);
+  const std::string text = RenderFeedback(MadeUpReport(), spec, &training);
+  ExpectGolden("feedback_reflection_no_tests.txt", text);
+  EXPECT_EQ(text.find("success (test)"), std::string::npos);
+  Find(text, "episode length ");
+}
+
+TEST(ReflectionTest, SameSummarySameText) {
+  const rl::TrainSummary training = MadeUpTraining(true);
+  EXPECT_EQ(RenderRewardReflection(training), RenderRewardReflection(training));
+  EXPECT_EQ(RenderRewardReflection(rl::TrainSummary{}), "");  // no checkpoints, no table
+  EXPECT_EQ(RewardNotes(training).size(), 3u);
+}
+
+TEST(ReflectionTest, NoDominanceNoteForBalancedTerms) {
+  rl::TrainSummary t = MadeUpTraining(true);
+  t.component_episode_means = {10.0, 0.0, 7.0, -5.0};
+  for (const std::string& note : RewardNotes(t)) {
+    EXPECT_EQ(note.find("dominates"), std::string::npos) << note;
+  }
+  t.component_episode_means = {-100.0, 0.0, 7.0, 5.0};  // a negative term dominates too
+  bool found = false;
+  for (const std::string& note : RewardNotes(t)) found |= note.find("`distance` dominates") == 0;
+  EXPECT_TRUE(found);
 }
 
 }  // namespace
