@@ -86,6 +86,7 @@ add_subdirectory(sim)
 add_subdirectory(rl)
 add_subdirectory(eval)
 add_subdirectory(tuner)
+add_subdirectory(report)
 add_subdirectory(design)
 add_subdirectory(python)  # before cli/: `rewardc --version` says whether it was built
 add_subdirectory(cli)

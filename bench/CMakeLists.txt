@@ -48,3 +48,9 @@ target_link_libraries(lower_bench PRIVATE rewardc_handwritten_rewards rewardc_co
 add_executable(module_bench_ref module_bench_ref.cc)
 rewardc_target_defaults(module_bench_ref)
 target_link_libraries(module_bench_ref PRIVATE rewardc_compiler rewardc_sim rewardc_tasks nlohmann_json::nlohmann_json)
+
+# report_bench: size and render time of a 5-iteration, 4-candidate design session's report.
+add_executable(report_bench report_bench.cc)
+rewardc_target_defaults(report_bench)
+target_compile_definitions(report_bench PRIVATE REWARDC_BINARY_DIR="${PROJECT_BINARY_DIR}")
+target_link_libraries(report_bench PRIVATE rewardc_design rewardc_report rewardc_sim rewardc_tasks fmt::fmt nlohmann_json::nlohmann_json)

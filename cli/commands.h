@@ -3,6 +3,7 @@
 #pragma once
 
 #include <functional>
+#include <string>
 
 #include <CLI/CLI.hpp>
 
@@ -21,5 +22,10 @@ void AddEval(CLI::App& app, Runner* run);
 void AddTrain(CLI::App& app, Runner* run);
 void AddDesign(CLI::App& app, Runner* run);
 void AddTune(CLI::App& app, Runner* run);
+void AddReport(CLI::App& app, Runner* run);
+
+// Writes DIR/report.html for a folder rewardc wrote. Returns an error
+// message, empty on success.
+std::string WriteFolderReport(const std::string& dir);
 
 }  // namespace rewardc::cli

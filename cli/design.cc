@@ -20,6 +20,7 @@
 #include "design/replay.h"
 #include "design/session.h"
 #include "llm/options.h"
+#include "report/report.h"
 #include "sim/task_env.h"
 #include "tasks/task_spec.h"
 
@@ -178,6 +179,8 @@ int RunDesign(DesignArgs a) {
   // where to look next
   const std::string folder = ShellQuote(dir);
   std::cout << fmt::format("\nsession folder: {} (result.json holds the table above)\n", folder);
+  std::cout << fmt::format("  every round's reward, feedback and plots: {}\n",
+                           ShellQuote(report::DefaultReportPath(dir)));
   if (const design::RoundRecord* best = result.best_round()) {
     const std::string round_dir = ShellQuote((fs::path(dir) / best->folder).string());
     std::cout << fmt::format(

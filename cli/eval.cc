@@ -107,7 +107,7 @@ int RunEval(const EvalArgs& a) {
     std::cout << feedback;
   }
   if (!a.out.empty()) {
-    // the files of an evaluation
+    // the files of an evaluation, and the folder's report
     namespace fs = std::filesystem;
     std::error_code ec;
     fs::create_directories(a.out, ec);
@@ -123,8 +123,13 @@ int RunEval(const EvalArgs& a) {
       std::cerr << "rewardc: " << error << "\n";
       return kExitUsage;
     }
-    std::cerr << "wrote " << (fs::path(a.out) / "eval.json").string()
-              << ", trials.json, feedback.txt\n";
+    error = WriteFolderReport(a.out);
+    if (!error.empty()) {
+      std::cerr << "rewardc: warning: no report.html: " << error << "\n";
+    } else {
+      std::cerr << "wrote " << (fs::path(a.out) / "eval.json").string()
+                << ", trials.json, feedback.txt, report.html\n";
+    }
   }
   return kExitOk;
 }
@@ -142,8 +147,8 @@ void AddEval(CLI::App& app, Runner* run) {
   cmd->add_option("--summary", a->summary, "training summary JSON to include (default: summary.json beside the policy)");
   cmd->add_option("--format,-f", a->format, "output format")->check(CLI::IsMember({"text", "json"}));
   cmd->add_option("--out,-o", a->out,
-                  "also write eval.json, trials.json (every trial's outcome, a few traces) "
-                  "and feedback.txt into this folder (e.g. the training's)");
+                  "also write eval.json, trials.json (every trial's outcome, a few traces), "
+                  "feedback.txt and report.html into this folder (e.g. the training's)");
   cmd->add_option("--traces", a->traces, "trials whose traces trials.json keeps (with --out)")
       ->check(CLI::Range(0, 1000));
   cmd->callback([a, run] { *run = [a] { return RunEval(*a); }; });

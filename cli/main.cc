@@ -24,6 +24,7 @@ int main(int argc, char** argv) {
   rewardc::cli::AddTrain(app, &run);
   rewardc::cli::AddDesign(app, &run);
   rewardc::cli::AddTune(app, &run);
+  rewardc::cli::AddReport(app, &run);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -222,12 +222,16 @@ int RunTrain(const TrainArgs& a) {
                              failures, a.out);
     return kExitUsage;
   }
+  const std::string report_error = WriteFolderReport(a.out);
   std::cout << result.summary.BriefReport() << "\n";
   const std::string reflection = eval::RenderRewardReflection(result.summary);
   if (!reflection.empty()) std::cout << reflection << "\n";
-  std::cout << fmt::format("wrote {}/policy.bin, summary.json, curve.csv\n", a.out);
+  std::cout << fmt::format("wrote {}/policy.bin, summary.json, curve.csv{}\n", a.out,
+                           report_error.empty() ? ", report.html" : "");
+  if (!report_error.empty())
+    std::cerr << "rewardc: warning: no report.html: " << report_error << "\n";
   std::cout << fmt::format(
-      "evaluate with (--out keeps the evaluation's files there):\n  {} eval --task {} --policy {} "
+      "evaluate with (--out adds the evaluation to the report):\n  {} eval --task {} --policy {} "
       "--out {}\n",
       ShellQuote(ProgramName()), ShellQuote(task.id), ShellQuote(policy_path), ShellQuote(a.out));
   return kExitOk;

@@ -93,8 +93,12 @@ int RunTune(TuneArgs a) {
     std::cerr << "rewardc: " << error << "\n";
     return kExitUsage;
   }
+  const std::string report_error = WriteFolderReport(a.out);
   std::cout << run.summary.BriefReport();
-  std::cout << fmt::format("wrote {}/tuned.py, tune.json, history.csv\n", a.out);
+  std::cout << fmt::format("wrote {}/tuned.py, tune.json, history.csv{}\n", a.out,
+                           report_error.empty() ? ", report.html" : "");
+  if (!report_error.empty())
+    std::cerr << "rewardc: warning: no report.html: " << report_error << "\n";
   return run.summary.ok() ? kExitOk : kExitErrors;
 }
 
@@ -130,7 +134,8 @@ void AddTune(CLI::App& app, Runner* run) {
                   "seed of the search's initial states (held-out: + 500000)");
   cmd->add_option("--threads", a->assess.threads, "threads (results do not depend on it)")
       ->check(CLI::Range(1, 64));
-  cmd->add_option("--out,-o", a->out, "output folder (tuned.py, tune.json, history.csv)");
+  cmd->add_option("--out,-o", a->out,
+                  "output folder (tuned.py, tune.json, history.csv, report.html)");
   cmd->add_flag("--quiet,-q", a->quiet, "no progress lines");
   cmd->add_flag("--native", a->assess.native,
                 "evaluate the reward through a native kernel built by the system C++ compiler "

@@ -14,6 +14,7 @@
 #include "design/prompt.h"
 #include "design/tune_round.h"
 #include "eval/report.h"
+#include "report/report.h"
 #include "rl/policy_file.h"
 #include "runtime/native.h"
 
@@ -88,6 +89,10 @@ struct Loop {
     const std::string error =
         WriteJson((fs::path(dir) / "result.json").string(), result.ToJson(task.id));
     if (!error.empty()) return error;
+    std::string html;
+    std::string report_error = report::RenderReport(dir, &html);
+    if (report_error.empty()) report_error = WriteFileAtomic(report::DefaultReportPath(dir), html);
+    if (!report_error.empty()) Log("warning: no report.html: " + report_error);
     return "";
   }
 

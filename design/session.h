@@ -7,6 +7,8 @@
 // Layout of a session folder DIR:
 //   session.json             the configuration (never an API key or other secret)
 //   result.json              the summary so far; rewritten after every round
+//   report.html              every round's reward, feedback and plots (report/report.h),
+//                            rewritten after every round
 //   round-NNN-<kind>/        one per request to the model; kind is initial | repair | refine
 //     prompt.json            the request: messages, temperature, max_tokens, seed
 //     answer.txt             the model's raw answer
@@ -16,6 +18,7 @@
 //     params.json            the reward's tunable constants (when it compiled)
 //     summary.json, curve.csv, policy.bin   the training run
 //     eval.json, feedback.txt               the evaluation and the text the model is shown
+//     trials.json            every trial's outcome and a few trials' traces (for the report)
 //     tuned.py, tune.json, history.csv      with --tune: the tuned reward, the tuning
 //                            summary and every evaluation (design/tune_round.h)
 //     timings.json           seconds per step of this round

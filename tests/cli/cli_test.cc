@@ -329,10 +329,40 @@ TEST(CliTrain, TinyRunWritesItsOutputsAndEvaluates) {
   for (const char* f : {"policy.bin", "summary.json", "curve.csv", "reward.py"}) {
     EXPECT_TRUE(std::filesystem::exists(out + "/" + f)) << f;
   }
-  const Result e =
-      Rewardc("eval --task quadcopter/hovering --trials 5 --policy " + out + "/policy.bin");
+  // the reward reflection, on the terminal and in the summary's checkpoints
+  EXPECT_NE(t.out.find("Reward terms during training"), std::string::npos) << t.out;
+  EXPECT_NE(t.out.find("distance_reward"), std::string::npos) << t.out;
+  std::ifstream summary_file(out + "/summary.json");
+  const nlohmann::json summary = nlohmann::json::parse(summary_file);
+  EXPECT_FALSE(summary["checkpoints"].empty());
+  EXPECT_TRUE(summary["checkpoints"].back()["success_rate"].is_number());
+  EXPECT_TRUE(summary["reward_notes"].is_array());
+  // the report of the training, then of training and evaluation
+  ASSERT_TRUE(std::filesystem::exists(out + "/report.html")) << t.out;
+  const auto read = [](const std::string& path) {
+    std::ifstream in(path, std::ios::binary);
+    return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  };
+  EXPECT_NE(read(out + "/report.html").find("No evaluation in this folder yet"), std::string::npos);
+  const Result e = Rewardc("eval --task quadcopter/hovering --trials 5 --policy " + out +
+                           "/policy.bin --out " + out);
   ASSERT_EQ(e.status, 0) << e.out;
   EXPECT_NE(e.out.find("Training:"), std::string::npos) << e.out;  // the summary beside the policy
+  EXPECT_NE(e.out.find("Reward terms during training"), std::string::npos) << e.out;
+  for (const char* f : {"eval.json", "trials.json", "feedback.txt"}) {
+    EXPECT_TRUE(std::filesystem::exists(out + "/" + f)) << f;
+  }
+  const std::string html = read(out + "/report.html");
+  EXPECT_NE(html.find("Robustness of Goal 1 over the trials"), std::string::npos);
+  EXPECT_NE(html.find("Height over time"), std::string::npos);
+  // rewardc report: the same page again, or on standard output
+  const Result r = Rewardc("report " + out + " --out " + out + "/again.html");
+  ASSERT_EQ(r.status, 0) << r.out;
+  EXPECT_EQ(read(out + "/again.html"), html);
+  EXPECT_EQ(Rewardc("report " + out + " --out -").out, html);
+  const Result nothing = Rewardc("report " + ProcessDir() + "/no_such_folder");
+  EXPECT_EQ(nothing.status, 2);
+  EXPECT_NE(nothing.out.find("is not a folder"), std::string::npos) << nothing.out;
   const Result broken = Rewardc("train --task quadcopter/hovering --steps 4096 --quiet --reward " +
                                 Write("broken.py", kBroken));
   EXPECT_EQ(broken.status, 1);
@@ -350,7 +380,7 @@ TEST(CliTune, SmallBudgetWritesTunedSourceAndReport) {
   const Result t = Rewardc("tune --task quadcopter/hovering --reward " + reward +
                            " --budget 3 --steps 4096 --trials 4 --threads 1 --quiet --out " + out);
   ASSERT_EQ(t.status, 0) << t.out;
-  for (const char* f : {"tuned.py", "tune.json", "history.csv"})
+  for (const char* f : {"tuned.py", "tune.json", "history.csv", "report.html"})
     EXPECT_TRUE(std::filesystem::exists(out + "/" + f)) << f;
   std::ifstream in(out + "/tune.json");
   const nlohmann::json j = nlohmann::json::parse(in);
@@ -385,6 +415,8 @@ TEST(CliDesign, ReplayWithTuningRecordsBothRewards) {
     }
   }
   EXPECT_TRUE(tuned_round) << d.out;
+  EXPECT_TRUE(std::filesystem::exists(out + "/report.html"));
+  EXPECT_NE(d.out.find("report.html"), std::string::npos) << d.out;
 }
 
 // A task file whose success formula names an unknown observable: `design`

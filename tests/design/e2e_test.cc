@@ -626,7 +626,7 @@ Outcome ReadOutcome(const std::string& dir) {
     const std::string file = fs::path(path).filename().string();
     if (file == "timings.json" || file == "round.json" || file == "session.json" ||
         file == "summary.json" || file == "result.json" || file == "usage.json" ||
-        file.ends_with(".log")) {
+        file == "report.html" || file.ends_with(".log")) {
       continue;  // wall times and the client's description
     }
     o.files[path] = std::move(text);

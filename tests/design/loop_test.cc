@@ -55,13 +55,16 @@ TEST(LoopTest, RepairRoundAfterACompileError) {
   // the round's files
   for (const char* f : {"prompt.json", "answer.txt", "usage.json", "reward.py", "diagnostics.json",
                         "params.json", "summary.json", "curve.csv", "policy.bin", "eval.json",
-                        "feedback.txt", "timings.json", "round.json"}) {
+                        "trials.json", "feedback.txt", "timings.json", "round.json"}) {
     EXPECT_TRUE(base::FileExists(dir + "/round-002-repair/" + f)) << f;
   }
-  EXPECT_EQ(base::ReadFile(dir + "/round-002-repair/reward.py")
-                .value_or("")
-                .rfind("import numpy as np\n", 0),
-            0u);
+  // the session's report, with both rounds
+  const std::string html = base::ReadFile(dir + "/report.html").value_or("");
+  EXPECT_NE(html.find("id=\"round-1\""), std::string::npos);
+  EXPECT_NE(html.find("id=\"round-2\""), std::string::npos);
+  EXPECT_EQ(
+      base::ReadFile(dir + "/round-002-repair/reward.py").value_or("").rfind("import numpy as np\n", 0),
+      0u);
 }
 
 TEST(LoopTest, AnswerWithoutCodeIsAFailedAttempt) {
@@ -157,8 +160,9 @@ TEST(LoopTest, ReplayIsDeterministic) {
   for (const auto& [path, text] : src) {
     const std::string file = fs::path(path).filename().string();
     if (file == "timings.json" || file == "round.json" || file == "session.json" ||
-        file == "summary.json" || file == "result.json" || file == "usage.json") {
-      continue;  // wall times and the client's description differ
+        file == "summary.json" || file == "result.json" || file == "usage.json" ||
+        file == "report.html") {
+      continue;  // wall times, the folder's name and the client's description differ
     }
     EXPECT_EQ(trees[0].at(path), text) << path;
     EXPECT_EQ(trees[1].at(path), text) << path;
