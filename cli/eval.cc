@@ -9,11 +9,11 @@
 
 #include "cli/commands.h"
 #include "cli/io.h"
-#include "sim/task_env.h"
 #include "design/assess.h"
 #include "eval/evaluate.h"
 #include "eval/report.h"
 #include "rl/train_report.h"
+#include "sim/task_env.h"
 #include "tasks/task_spec.h"
 
 namespace rewardc::cli {
@@ -43,7 +43,8 @@ int RunEval(const EvalArgs& a) {
     return kExitUsage;
   }
   std::string error;
-  std::unique_ptr<sim::VecEnv> env = sim::MakeTaskEnv(task, std::min(a.trials, 100), a.threads, &error);
+  std::unique_ptr<sim::VecEnv> env =
+      sim::MakeTaskEnv(task, std::min(a.trials, 100), a.threads, &error);
   if (!env) {
     std::cerr << "rewardc: " << error << "\n";
     return kExitUsage;
@@ -116,9 +117,13 @@ int RunEval(const EvalArgs& a) {
       return kExitUsage;
     }
     j["policy"] = a.policy;
-    if (!WriteFileAtomic((fs::path(a.out) / "eval.json").string(), j.dump(2) + "\n", &error) ||
+    // (the policy's path need not be UTF-8: replaced, never thrown on)
+    constexpr auto kReplace = nlohmann::json::error_handler_t::replace;
+    if (!WriteFileAtomic((fs::path(a.out) / "eval.json").string(),
+                         j.dump(2, ' ', false, kReplace) + "\n", &error) ||
         !WriteFileAtomic((fs::path(a.out) / "trials.json").string(),
-                         eval::TrialsToJson(report).dump() + "\n", &error) ||
+                         eval::TrialsToJson(report).dump(-1, ' ', false, kReplace) + "\n",
+                         &error) ||
         !WriteFileAtomic((fs::path(a.out) / "feedback.txt").string(), feedback, &error)) {
       std::cerr << "rewardc: " << error << "\n";
       return kExitUsage;
@@ -138,14 +143,20 @@ int RunEval(const EvalArgs& a) {
 
 void AddEval(CLI::App& app, Runner* run) {
   auto a = std::make_shared<EvalArgs>();
-  CLI::App* cmd = app.add_subcommand("eval", "evaluate a policy on a task: STL success, robustness, metrics, feedback");
+  CLI::App* cmd = app.add_subcommand(
+      "eval", "evaluate a policy on a task: STL success, robustness, metrics, feedback");
   cmd->add_option("--task,-t", a->task, "task id or path to a task .toml")->required();
-  cmd->add_option("--policy,-p", a->policy, "a policy file (rewardc train), or scripted:hover / scripted:zero")->required();
+  cmd->add_option("--policy,-p", a->policy,
+                  "a policy file (rewardc train), or scripted:hover / scripted:zero")
+      ->required();
   cmd->add_option("--trials,-n", a->trials, "trials from random initial states");
   cmd->add_option("--seed,-s", a->seed, "seed of the initial states");
-  cmd->add_option("--threads", a->threads, "threads stepping the simulation")->check(CLI::Range(1, 64));
-  cmd->add_option("--summary", a->summary, "training summary JSON to include (default: summary.json beside the policy)");
-  cmd->add_option("--format,-f", a->format, "output format")->check(CLI::IsMember({"text", "json"}));
+  cmd->add_option("--threads", a->threads, "threads stepping the simulation")
+      ->check(CLI::Range(1, 64));
+  cmd->add_option("--summary", a->summary,
+                  "training summary JSON to include (default: summary.json beside the policy)");
+  cmd->add_option("--format,-f", a->format, "output format")
+      ->check(CLI::IsMember({"text", "json"}));
   cmd->add_option("--out,-o", a->out,
                   "also write eval.json, trials.json (every trial's outcome, a few traces), "
                   "feedback.txt and report.html into this folder (e.g. the training's)");

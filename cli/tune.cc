@@ -17,6 +17,7 @@
 #include "compiler/render.h"
 #include "design/tune_round.h"
 #include "runtime/native.h"
+#include "sim/task_env.h"
 #include "tasks/task_spec.h"
 
 namespace rewardc::cli {

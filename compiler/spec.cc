@@ -35,10 +35,8 @@ class StlBuilder {
         const int x = Build(*e.args[0]);
         return x < 0 ? -1 : runtime::AddNot(&goal_->formula, x);
       }
-      case ExprKind::kCompare:
-        return Predicates(e);
-      case ExprKind::kCall:
-        return Call(e);
+      case ExprKind::kCompare: return Predicates(e);
+      case ExprKind::kCall: return Call(e);
       case ExprKind::kUnsupported:
         if (e.text == "->") {  // a -> b
           const int a = Build(*e.args[0]);
@@ -46,10 +44,10 @@ class StlBuilder {
           return a < 0 || b < 0 ? -1 : runtime::AddImplies(&goal_->formula, a, b);
         }
         break;
-      default:
-        break;
+      default: break;
     }
-    Diagnostic& d = sink_.Emit(Code::E0401, e.span, "expected a temporal operator, `and`, `or`, `not` or a comparison");
+    Diagnostic& d = sink_.Emit(Code::E0401, e.span,
+                               "expected a temporal operator, `and`, `or`, `not` or a comparison");
     d.notes.push_back("e.g. `eventually[0, 7](norm(copter_pos - target_pos) <= 0.2)`");
     return -1;
   }
@@ -57,18 +55,21 @@ class StlBuilder {
  private:
   int Call(Expr& e) {
     const Expr& callee = *e.args[0];
-    const bool temporal = callee.kind == ExprKind::kSubscript && callee.args[0]->kind == ExprKind::kName &&
-                          (callee.args[0]->text == "always" || callee.args[0]->text == "eventually" ||
-                           callee.args[0]->text == "until");
+    const bool temporal = callee.kind == ExprKind::kSubscript &&
+                          callee.args[0]->kind == ExprKind::kName &&
+                          (callee.args[0]->text == "always" ||
+                           callee.args[0]->text == "eventually" || callee.args[0]->text == "until");
     if (!temporal) {
-      Diagnostic& d = sink_.Emit(Code::E0401, callee.span, "a formula calls only `always`, `eventually` and `until`");
+      Diagnostic& d = sink_.Emit(Code::E0401, callee.span,
+                                 "a formula calls only `always`, `eventually` and `until`");
       d.helps.push_back("write a temporal operator with its time bounds, e.g. `always[0, 5](...)`");
       return -1;
     }
     const std::string op = callee.args[0]->text;
     double bounds[2];
     if (callee.args.size() != 3) {
-      sink_.Emit(Code::E0402, callee.span, fmt::format("`{}` takes two time bounds: `{}[a, b]`", op, op));
+      sink_.Emit(Code::E0402, callee.span,
+                 fmt::format("`{}` takes two time bounds: `{}[a, b]`", op, op));
       return -1;
     }
     for (int i = 0; i < 2; ++i) {
@@ -82,13 +83,15 @@ class StlBuilder {
       bounds[i] = *t.constant;
     }
     if (bounds[0] < 0 || bounds[1] < bounds[0]) {
-      sink_.Emit(Code::E0402, Join(callee.args[1]->span, callee.args[2]->span),
-                 fmt::format("time bounds [{}, {}] must satisfy 0 <= a <= b", bounds[0], bounds[1]));
+      sink_.Emit(
+          Code::E0402, Join(callee.args[1]->span, callee.args[2]->span),
+          fmt::format("time bounds [{}, {}] must satisfy 0 <= a <= b", bounds[0], bounds[1]));
       return -1;
     }
     const size_t want = op == "until" ? 2 : 1;
     if (e.args.size() - 1 != want || !e.kwargs.empty()) {
-      sink_.Emit(Code::E0401, e.span, fmt::format("`{}` takes {} formula{}", op, want, want == 1 ? "" : "s"));
+      sink_.Emit(Code::E0401, e.span,
+                 fmt::format("`{}` takes {} formula{}", op, want, want == 1 ? "" : "s"));
       return -1;
     }
     const int a = Build(*e.args[1]);
@@ -111,13 +114,16 @@ class StlBuilder {
       const Op op = e.ops[i];
       const Span at = Join(e.args[i]->span, e.args[i + 1]->span);
       if (op != Op::kLt && op != Op::kLe && op != Op::kGt && op != Op::kGe) {
-        sink_.Emit(Code::E0403, at, fmt::format("`{}` has no margin to measure; compare with <, <=, > or >=", OpText(op)));
+        sink_.Emit(
+            Code::E0403, at,
+            fmt::format("`{}` has no margin to measure; compare with <, <=, > or >=", OpText(op)));
         return -1;
       }
       for (size_t k : {i, i + 1}) {
         if (!types[k].is_scalar()) {
-          sink_.Emit(Code::E0403, e.args[k]->span,
-                     fmt::format("a predicate compares scalars, but this is a {}", TypeName(types[k])));
+          sink_.Emit(
+              Code::E0403, e.args[k]->span,
+              fmt::format("a predicate compares scalars, but this is a {}", TypeName(types[k])));
           return -1;
         }
       }
@@ -137,7 +143,8 @@ class StlBuilder {
         info.upper = (varying == i) == upper;
       }
       goal_->predicates.push_back(std::move(info));
-      const int p = runtime::AddPredicate(&goal_->formula, static_cast<int>(goal_->signals.size()) - 1);
+      const int p =
+          runtime::AddPredicate(&goal_->formula, static_cast<int>(goal_->signals.size()) - 1);
       acc = acc < 0 ? p : runtime::AddAnd(&goal_->formula, acc, p);
     }
     return acc;
@@ -152,15 +159,16 @@ class StlBuilder {
 
 }  // namespace
 
-bool CompileStl(const SourceFile& source, const tasks::TaskSpec& task, const runtime::ObsLayout& layout,
-                DiagnosticSink& sink, CompiledGoal* goal) {
+bool CompileStl(const SourceFile& source, const tasks::TaskSpec& task,
+                const runtime::ObsLayout& layout, DiagnosticSink& sink, CompiledGoal* goal) {
   ExprPtr e = ParseExpression(source, ExprText::kStl, sink);
   if (!e) return false;
   StlBuilder builder(source, task, layout, sink, goal);
   const int root = builder.Build(*e);
   if (root < 0 || sink.has_errors()) return false;
   goal->formula.root = root;
-  const std::string invalid = runtime::ValidateStl(goal->formula, static_cast<int>(goal->signals.size()));
+  const std::string invalid =
+      runtime::ValidateStl(goal->formula, static_cast<int>(goal->signals.size()));
   if (!invalid.empty()) {
     sink.Emit(Code::E0401, e->span, invalid);
     return false;
@@ -184,20 +192,23 @@ CompiledSpec CompileSpec(const tasks::TaskSpec& spec, const runtime::ObsLayout& 
     }
   }
   for (const tasks::Metric& m : task.metrics) {
-    SourceFile src(fmt::format("{} (line {}, metric {})", task.path.string(), m.line, m.name), m.expr);
+    SourceFile src(fmt::format("{} (line {}, metric {})", task.path.string(), m.line, m.name),
+                   m.expr);
     DiagnosticSink sink;
     ExprPtr e = ParseExpression(src, ExprText::kMetric, sink);
     if (e) {
       const Type t = CheckExpression(*e, src, task, sink);
       if (!t.is_error() && !t.is_scalar()) {
-        sink.Emit(Code::E0205, e->span, fmt::format("a metric must be a scalar, but this is a {}", TypeName(t)));
+        sink.Emit(Code::E0205, e->span,
+                  fmt::format("a metric must be a scalar, but this is a {}", TypeName(t)));
       }
     }
     if (!e || sink.has_errors()) {
       out.errors += RenderText(src, sink.diagnostics());
       continue;
     }
-    out.metrics.push_back(CompiledMetric{m.name, LowerDifference(*e, nullptr, src, task, layout), m.aggregate});
+    out.metrics.push_back(
+        CompiledMetric{m.name, LowerDifference(*e, nullptr, src, task, layout), m.aggregate});
   }
   return out;
 }

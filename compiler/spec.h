@@ -53,7 +53,7 @@ CompiledSpec CompileSpec(const tasks::TaskSpec& task, const runtime::ObsLayout& 
 
 // One STL formula text: checks it (diagnostics into sink) and, when it is
 // valid, fills *goal. For tests and `rewardc check --stl`.
-bool CompileStl(const SourceFile& source, const tasks::TaskSpec& task, const runtime::ObsLayout& layout,
-                DiagnosticSink& sink, CompiledGoal* goal);
+bool CompileStl(const SourceFile& source, const tasks::TaskSpec& task,
+                const runtime::ObsLayout& layout, DiagnosticSink& sink, CompiledGoal* goal);
 
 }  // namespace rewardc::compiler

@@ -4,10 +4,10 @@
 #include <cctype>
 #include <cmath>
 
+#include "base/rng.h"
 #include "compiler/compile.h"
 #include "compiler/spec.h"
 #include "rl/ppo.h"
-#include "base/rng.h"
 #include "rl/train_task.h"
 
 namespace rewardc::design {
@@ -161,7 +161,8 @@ std::string EvaluatePolicy(const tasks::TaskSpec& task, const rl::Policy& policy
 }
 
 std::string CompileEvalSpec(const tasks::TaskSpec& task, const runtime::ObsLayout& layout,
-                            std::vector<eval::EvalGoal>* goals, std::vector<eval::EvalMetric>* metrics) {
+                            std::vector<eval::EvalGoal>* goals,
+                            std::vector<eval::EvalMetric>* metrics) {
   const compiler::CompiledSpec spec = compiler::CompileSpec(task, layout);
   if (!spec.ok()) return "the task's success spec or metrics do not compile:\n" + spec.errors;
   goals->clear();
@@ -181,7 +182,8 @@ std::string CompileEvalSpec(const tasks::TaskSpec& task, const runtime::ObsLayou
   }
   if (metrics != nullptr) {
     metrics->clear();
-    for (const compiler::CompiledMetric& m : spec.metrics) metrics->push_back(eval::EvalMetric{m.name, m.value, m.aggregate});
+    for (const compiler::CompiledMetric& m : spec.metrics)
+      metrics->push_back(eval::EvalMetric{m.name, m.value, m.aggregate});
   }
   return "";
 }

@@ -202,8 +202,9 @@ struct Loop {
       if (config.tune.enabled && !Tune(program, source, folder, r, &*feedback)) return false;
       // feedback.txt last: with eval.json it marks the evaluation as done;
       // the traces are for the report only, one line of JSON
-      error = base::WriteFileAtomic((folder / "trials.json").string(),
-                                    eval::TrialsToJson(report).dump() + "\n")
+      error = base::WriteFileAtomic(
+                  (folder / "trials.json").string(),
+                  eval::TrialsToJson(report).dump(-1, ' ', false, nlohmann::json::error_handler_t::replace) + "\n")
                   .message();
       if (error.empty()) error = WriteJson(eval_path, eval_json);
       if (error.empty()) error = base::WriteFileAtomic(feedback_path, *feedback).message();

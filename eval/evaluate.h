@@ -152,11 +152,11 @@ struct GoalReport {
   std::string name{};
   int num_signals = 0;                // its predicates' signals
   std::vector<SignalInfo> signals{};  // the goal's signal_info (empty, or one per signal)
-  double success_rate = 0.0;      // share of trials satisfying the goal
-  double robustness_mean = 0.0;   // over trials
-  double robustness_min = 0.0;    // the worst trial's robustness
-  int worst_trial = -1;           // index of that trial
-  double worst_trial_time = 0.0;  // s, time of the worst violation in that trial
+  double success_rate = 0.0;          // share of trials satisfying the goal
+  double robustness_mean = 0.0;       // over trials
+  double robustness_min = 0.0;        // the worst trial's robustness
+  int worst_trial = -1;               // index of that trial
+  double worst_trial_time = 0.0;      // s, time of the worst violation in that trial
   int violated_trials = 0;
   double violation_time_mean = 0.0;  // s, mean worst time over the violating trials (0 if none)
   double first_failure_share = 0.0;  // share of all trials in which this goal failed first
@@ -195,7 +195,7 @@ struct EvalReport {
   int64_t nonfinite_signals = 0;    // NaN / infinite predicate signal values seen
   std::vector<GoalReport> goals{};
   std::vector<MetricReport> metrics{};
-  std::vector<TrialResult> trial_results{};  // (trials)
+  std::vector<TrialResult> trial_results{};      // (trials)
   std::vector<std::string> trace_observables{};  // names, as in EvalOptions
   std::vector<int> trace_observable_dims{};      // their dimensions
   std::vector<TrialTrace> traces{};              // see EvalOptions::keep_traces

@@ -310,12 +310,9 @@ nlohmann::json TrialsToJson(const EvalReport& report) {
 
 std::string AggregateName(tasks::MetricAggregate aggregate) {
   switch (aggregate) {
-    case tasks::MetricAggregate::kMean:
-      return "mean";
-    case tasks::MetricAggregate::kMax:
-      return "max";
-    case tasks::MetricAggregate::kMin:
-      return "min";
+    case tasks::MetricAggregate::kMean: return "mean";
+    case tasks::MetricAggregate::kMax: return "max";
+    case tasks::MetricAggregate::kMin: return "min";
   }
   return "mean";
 }

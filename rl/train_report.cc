@@ -254,7 +254,8 @@ std::string TrainSummary::FromJson(const nlohmann::json& j, TrainSummary* out) {
     if (!j.contains(key) || !j[key].is_number()) return fallback;
     return j[key].get<double>();
   };
-  for (const char* key : {"converged", "total_steps", "mean_episode_length", "mean_episode_reward"}) {
+  for (const char* key :
+       {"converged", "total_steps", "mean_episode_length", "mean_episode_reward"}) {
     if (!j.contains(key)) return fmt::format("the training summary has no `{}`", key);
   }
   TrainSummary s;
@@ -306,7 +307,8 @@ std::string TrainSummary::FromJson(const nlohmann::json& j, TrainSummary* out) {
   s.final_learning_rate = number("final_learning_rate", 0);
   s.nonfinite_rewards = static_cast<int64_t>(number("nonfinite_rewards", 0));
   s.skipped_updates = static_cast<int64_t>(number("skipped_updates", 0));
-  if (j.contains("message") && j["message"].is_string()) s.message = j["message"].get<std::string>();
+  if (j.contains("message") && j["message"].is_string())
+    s.message = j["message"].get<std::string>();
   *out = std::move(s);
   return "";
 }

@@ -119,7 +119,7 @@ struct TrainSummary {
   double mean_episode_length = 0.0;
   double mean_episode_reward = 0.0;
   std::vector<std::string> component_names;
-  std::vector<double> component_means;  // per-step mean of each component, same window
+  std::vector<double> component_means;          // per-step mean of each component, same window
   std::vector<double> component_episode_means;  // each component per episode, same window
   std::vector<Checkpoint> checkpoints;          // SelectCheckpoints of the curve
   double wall_time_seconds = 0.0;

@@ -475,9 +475,11 @@ const char* kOddNames =
     "    d = np.linalg.norm(copter_pos - target_pos)\n"
     "    h = copter_pos[2]\n"
     "    return -d + 0.1 * h, {\"dist, \\\"to\\\" target\": -d, \"Höhe über Grund, 高さ\": 0.1 * "
-    "h}\n";
+    "h, \"<script>alert(1)</script> & <!--\": 0.0 * h}\n";
 
-const std::vector<std::string> kOddNameValues = {"dist, \"to\" target", "Höhe über Grund, 高さ"};
+// The third is markup for the HTML report: it must show as text there.
+const std::vector<std::string> kOddNameValues = {"dist, \"to\" target", "Höhe über Grund, 高さ",
+                                                 "<script>alert(1)</script> & <!--"};
 
 // The rows of a CSV text, as RFC 4180 reads them (quoted fields, "" in quotes).
 std::vector<std::vector<std::string>> ParseCsv(const std::string& text) {
@@ -552,10 +554,19 @@ TEST(CliSecurity, OddComponentNamesReachEveryOutputIntact) {
   // curve.csv: one header cell per name, as written; every row as wide as the header
   const auto rows = ParseCsv(ReadAll(out + "/curve.csv"));
   ASSERT_GE(rows.size(), 2u);
-  EXPECT_EQ(rows[0],
-            (std::vector<std::string>{"step", "episodes", "episode_reward", "episode_length",
-                                      kOddNameValues[0], kOddNameValues[1], "success_rate"}));
+  std::vector<std::string> header = {"step", "episodes", "episode_reward", "episode_length"};
+  header.insert(header.end(), kOddNameValues.begin(), kOddNameValues.end());
+  for (const std::string& name : kOddNameValues) header.push_back("per_episode:" + name);
+  header.push_back("success_rate");
+  EXPECT_EQ(rows[0], header);
   for (const auto& row : rows) EXPECT_EQ(row.size(), rows[0].size());
+  // report.html: the names as text, the markup among them escaped
+  const std::string html = ReadAll(out + "/report.html");
+  EXPECT_NE(html.find("dist, &quot;to&quot; target"), std::string::npos);
+  EXPECT_NE(html.find("Höhe über Grund, 高さ"), std::string::npos);
+  EXPECT_NE(html.find("&lt;script&gt;alert(1)&lt;/script&gt; &amp; &lt;!--"), std::string::npos);
+  EXPECT_EQ(html.find("<script"), std::string::npos);
+  EXPECT_EQ(html.find("<!--"), std::string::npos);
   // summary.json: the names as keys
   std::ifstream summary(out + "/summary.json");
   const nlohmann::json s = nlohmann::json::parse(summary);

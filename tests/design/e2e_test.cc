@@ -513,9 +513,9 @@ TEST_F(E2eLoopTest, NativeRoundsRunNothingFromComponentNames) {
   EXPECT_TRUE(summary["component_means"].contains("height, \"error\"")) << summary.dump(2);
   EXPECT_TRUE(summary["component_means"].contains("Höhe über Grund")) << summary.dump(2);
   const std::string curve = base::ReadFile(round + "curve.csv").value_or("");
-  EXPECT_EQ(
-      curve.substr(0, curve.find('\n')),
-      "step,episodes,episode_reward,episode_length,\"height, \"\"error\"\"\",Höhe über Grund");
+  EXPECT_EQ(curve.substr(0, curve.find('\n')),
+            "step,episodes,episode_reward,episode_length,\"height, \"\"error\"\"\",Höhe über Grund,"
+            "\"per_episode:height, \"\"error\"\"\",per_episode:Höhe über Grund,success_rate");
   const nlohmann::json params = ReadJson(round + "params.json");
   EXPECT_EQ(params["components"], nlohmann::json::array({"height, \"error\"", "Höhe über Grund"}));
   EXPECT_FALSE(fs::exists(marker));

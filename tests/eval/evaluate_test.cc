@@ -12,8 +12,8 @@
 #include <string>
 #include <vector>
 
-#include "rl/policy_file.h"
 #include "base/rng.h"
+#include "rl/policy_file.h"
 #include "runtime/stl.h"
 #include "sim/quadcopter/quadcopter_env.h"
 #include "tasks/task_spec.h"
