@@ -4,11 +4,15 @@ each fixture folder (tests/report/data); the screenshots must show a page with
 the report's plots (not a blank page, not an error page), and Chromium's
 network log must show no request made by the page.
 
-Usage: browser_test.py REWARDC DATA_DIR. Exits 77 (skipped) when Chromium is
-not installed, 1 on a failed check, 0 when every check holds. Two controls
-prove the checks can fail: a page that fetches things must show requests in
-the log, and the error page of a missing file must fail the screenshot check.
+Usage: browser_test.py REWARDC DATA_DIR [--keep DIR] [--height PX]
+Exits 77 (skipped) when Chromium or Pillow (python3-pil, to read the
+screenshots) is not installed, 1 on a failed check, 0 when every check holds.
+Two controls prove the checks can fail: a page that fetches things must show
+requests in the log, and the error page of a missing file must fail the
+screenshot check. --keep DIR keeps the checked screenshots there (the ones in
+docs/report.md were made so); --height sets the window's height (1600 px).
 """
+import argparse
 import json
 import os
 import shutil
@@ -17,8 +21,10 @@ import sys
 import tempfile
 import time
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-import png_image  # noqa: E402
+try:
+    from PIL import Image
+except ImportError:  # reported as a skip in main()
+    Image = None
 
 SKIPPED = 77
 # Okabe and Ito's colours the plots draw with (report/plot.cc)
@@ -80,46 +86,51 @@ def page_requests(net_log):
 
 def screenshot_problems(png, min_colours=2):
     """What is wrong with a screenshot of a report (empty list: nothing)."""
-    img = png_image.read(png)
+    with Image.open(png) as img:
+        rgb = img.convert("RGB")
+    pixels = rgb.width * rgb.height
     problems = []
-    pixels = img.width * img.height
-    ink = 0
-    colours = set()
-    palette = {name: 0 for name in PALETTE}
-    for y in range(img.height):
-        row = img.rows[y]
-        for x in range(0, 3 * img.width, 3):
-            r, g, b = row[x], row[x + 1], row[x + 2]
-            if r < 235 or g < 235 or b < 235:
-                ink += 1
-            colours.add((r >> 3, g >> 3, b >> 3))
-            for name, (pr, pg, pb) in PALETTE.items():
-                if abs(r - pr) < 28 and abs(g - pg) < 28 and abs(b - pb) < 28:
-                    palette[name] += 1
+    data = rgb.getdata()
+    ink = sum(1 for r, g, b in data if r < 235 or g < 235 or b < 235)
     if ink < 0.02 * pixels:
         problems.append("blank: %.2f%% of the pixels are not white" % (100.0 * ink / pixels))
-    if len(colours) < 40:
-        problems.append("only %d distinct colours" % len(colours))
-    drawn = [name for name, n in palette.items() if n >= 40]
+    # distinct colours at 5 bits per channel (anti-aliasing makes many)
+    distinct = {(r >> 3, g >> 3, b >> 3) for r, g, b in set(data)}
+    if len(distinct) < 40:
+        problems.append("only %d distinct colours" % len(distinct))
+    counts = {}
+    for count, (r, g, b) in rgb.getcolors(maxcolors=pixels):
+        for name, (pr, pg, pb) in PALETTE.items():
+            if abs(r - pr) < 28 and abs(g - pg) < 28 and abs(b - pb) < 28:
+                counts[name] = counts.get(name, 0) + count
+    drawn = [name for name in PALETTE if counts.get(name, 0) >= 40]
     if len(drawn) < min_colours:
-        problems.append("plot colours missing: %s drawn (pixels per colour %s)" % (drawn, palette))
+        problems.append("plot colours missing: %s drawn (pixels per colour %s)" % (drawn, counts))
     return problems
 
 
 def main():
-    if len(sys.argv) != 3:
-        print(__doc__)
-        return 2
-    rewardc, data = sys.argv[1], sys.argv[2]
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("rewardc")
+    parser.add_argument("data")
+    parser.add_argument("--keep", help="keep the checked screenshots in this folder")
+    parser.add_argument("--height", type=int, default=1600, help="window height")
+    args = parser.parse_args()
+    rewardc, data = args.rewardc, args.data
     chromium = chromium_path()
     if chromium is None:
         print("SKIPPED: chromium is not installed (scripts/install-deps installs it)")
         return SKIPPED
+    if Image is None:
+        print("SKIPPED: Pillow (python3-pil) is not installed for %s (scripts/install-deps "
+              "installs it)" % sys.executable)
+        return SKIPPED
     work = tempfile.mkdtemp(prefix="report_browser_")
     failures = []
     try:
-        cases = [("design", 1200, 900), ("design", 390, 844), ("train", 1200, 900),
-                 ("tune", 1200, 900), ("eval", 1200, 900)]
+        tall = args.height
+        cases = [("design", 1200, tall), ("design", 390, max(844, tall)), ("train", 1200, tall),
+                 ("tune", 1200, tall), ("eval", 1200, tall)]
         for kind, width, height in cases:
             html = os.path.join(work, "%s-%d.html" % (kind, width))
             subprocess.run([rewardc, "report", os.path.join(data, kind), "--out", html],
@@ -140,6 +151,9 @@ def main():
                 kind, width, len(text.encode()) / 1024.0, seconds,
                 "ok" if not problems else "; ".join(problems)))
             failures += ["%s at %d px: %s" % (kind, width, p) for p in problems]
+            if args.keep and not error:
+                os.makedirs(args.keep, exist_ok=True)
+                shutil.copyfile(png, os.path.join(args.keep, "%s-%d.png" % (kind, width)))
 
         # controls: the checks can fail
         fetching = os.path.join(work, "fetching.html")
