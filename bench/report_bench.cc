@@ -32,7 +32,7 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
-#include "design/files.h"
+#include "base/files.h"
 #include "design/loop.h"
 #include "llm/chat.h"
 #include "report/report.h"
@@ -135,7 +135,7 @@ int main(int argc, char** argv) {
     return 2;
   }
   double session_seconds = 0.0;
-  if (!design::FileExists(session + "/result.json")) {
+  if (!base::FileExists(session + "/result.json")) {
     fs::remove_all(session);
     fs::create_directories(session);
     design::DesignConfig config;
@@ -177,8 +177,8 @@ int main(int argc, char** argv) {
     }
   }
   const std::string report_path = session + "/report.html";
-  if (const std::string error = design::WriteFileAtomic(report_path, html); !error.empty()) {
-    std::cerr << "report_bench: " << error << "\n";
+  if (const base::Status written = base::WriteFileAtomic(report_path, html); !written.ok()) {
+    std::cerr << "report_bench: " << written.message() << "\n";
     return 1;
   }
 

@@ -7,6 +7,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "base/files.h"
 #include "cli/commands.h"
 #include "cli/io.h"
 #include "design/assess.h"
@@ -119,13 +120,17 @@ int RunEval(const EvalArgs& a) {
     j["policy"] = a.policy;
     // (the policy's path need not be UTF-8: replaced, never thrown on)
     constexpr auto kReplace = nlohmann::json::error_handler_t::replace;
-    if (!WriteFileAtomic((fs::path(a.out) / "eval.json").string(),
-                         j.dump(2, ' ', false, kReplace) + "\n", &error) ||
-        !WriteFileAtomic((fs::path(a.out) / "trials.json").string(),
-                         eval::TrialsToJson(report).dump(-1, ' ', false, kReplace) + "\n",
-                         &error) ||
-        !WriteFileAtomic((fs::path(a.out) / "feedback.txt").string(), feedback, &error)) {
-      std::cerr << "rewardc: " << error << "\n";
+    base::Status written = base::WriteFileAtomic((fs::path(a.out) / "eval.json").string(),
+                                                 j.dump(2, ' ', false, kReplace) + "\n");
+    if (written.ok()) {
+      written =
+          base::WriteFileAtomic((fs::path(a.out) / "trials.json").string(),
+                                eval::TrialsToJson(report).dump(-1, ' ', false, kReplace) + "\n");
+    }
+    if (written.ok())
+      written = base::WriteFileAtomic((fs::path(a.out) / "feedback.txt").string(), feedback);
+    if (!written.ok()) {
+      std::cerr << "rewardc: " << written.message() << "\n";
       return kExitUsage;
     }
     error = WriteFolderReport(a.out);

@@ -7,6 +7,7 @@
 
 #include <fmt/format.h>
 
+#include "base/files.h"
 #include "cli/commands.h"
 #include "cli/io.h"
 #include "report/report.h"
@@ -31,8 +32,8 @@ int RunReport(const ReportArgs& a) {
     std::cout << html;
     return kExitOk;
   }
-  if (!WriteFileAtomic(out, html, &error)) {
-    std::cerr << "rewardc: " << error << "\n";
+  if (const base::Status written = base::WriteFileAtomic(out, html); !written.ok()) {
+    std::cerr << "rewardc: " << written.message() << "\n";
     return kExitUsage;
   }
   std::cout << fmt::format("wrote {} ({} report, {:.0f} KB); open it in a browser\n", out,
@@ -46,7 +47,7 @@ int RunReport(const ReportArgs& a) {
 std::string WriteFolderReport(const std::string& dir) {
   std::string html;
   std::string error = report::RenderReport(dir, &html);
-  if (error.empty()) WriteFileAtomic(report::DefaultReportPath(dir), html, &error);
+  if (error.empty()) error = base::WriteFileAtomic(report::DefaultReportPath(dir), html).message();
   return error;
 }
 

@@ -91,7 +91,8 @@ struct Loop {
     if (!error.empty()) return error;
     std::string html;
     std::string report_error = report::RenderReport(dir, &html);
-    if (report_error.empty()) report_error = WriteFileAtomic(report::DefaultReportPath(dir), html);
+    if (report_error.empty())
+      report_error = base::WriteFileAtomic(report::DefaultReportPath(dir), html).message();
     if (!report_error.empty()) Log("warning: no report.html: " + report_error);
     return "";
   }
@@ -202,9 +203,10 @@ struct Loop {
       if (config.tune.enabled && !Tune(program, source, folder, r, &*feedback)) return false;
       // feedback.txt last: with eval.json it marks the evaluation as done;
       // the traces are for the report only, one line of JSON
-      error = base::WriteFileAtomic(
-                  (folder / "trials.json").string(),
-                  eval::TrialsToJson(report).dump(-1, ' ', false, nlohmann::json::error_handler_t::replace) + "\n")
+      error = base::WriteFileAtomic((folder / "trials.json").string(),
+                                    eval::TrialsToJson(report).dump(
+                                        -1, ' ', false, nlohmann::json::error_handler_t::replace) +
+                                        "\n")
                   .message();
       if (error.empty()) error = WriteJson(eval_path, eval_json);
       if (error.empty()) error = base::WriteFileAtomic(feedback_path, *feedback).message();

@@ -3,4 +3,4 @@
 # so design/ and cli/ can both call it.
 add_library(rewardc_report data.cc design.cc evaluation.cc html.cc page.cc plot.cc report.cc training.cc tuning.cc)
 rewardc_target_defaults(rewardc_report)
-target_link_libraries(rewardc_report PUBLIC fmt::fmt nlohmann_json::nlohmann_json)
+target_link_libraries(rewardc_report PUBLIC rewardc_base fmt::fmt nlohmann_json::nlohmann_json)

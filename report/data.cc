@@ -1,22 +1,14 @@
 #include "report/data.h"
 
+#include "base/files.h"
+
 #include <charconv>
 #include <cmath>
-#include <fstream>
-#include <iterator>
 
 namespace rewardc::report {
 
-std::optional<std::string> ReadText(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return std::nullopt;
-  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  if (in.bad()) return std::nullopt;
-  return text;
-}
-
 nlohmann::json ReadJson(const std::string& path) {
-  const std::optional<std::string> text = ReadText(path);
+  const base::Expected<std::string> text = base::ReadFile(path);
   if (!text) return nlohmann::json::value_t::discarded;
   return nlohmann::json::parse(*text, nullptr, /*allow_exceptions=*/false);
 }
@@ -89,7 +81,7 @@ Csv ParseCsv(const std::string& text) {
 }
 
 std::optional<Csv> ReadCsv(const std::string& path) {
-  const std::optional<std::string> text = ReadText(path);
+  const base::Expected<std::string> text = base::ReadFile(path);
   if (!text) return std::nullopt;
   return ParseCsv(*text);
 }

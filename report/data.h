@@ -15,8 +15,6 @@
 
 namespace rewardc::report {
 
-// The whole file, or nullopt.
-std::optional<std::string> ReadText(const std::string& path);
 // A parsed JSON file; a discarded value when it is missing or malformed.
 nlohmann::json ReadJson(const std::string& path);
 

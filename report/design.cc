@@ -1,3 +1,4 @@
+#include "base/files.h"
 #include "report/sections.h"
 
 #include <algorithm>
@@ -225,8 +226,10 @@ std::string RoundSection(const std::string& dir, const json& r, bool best) {
                  "", badges);
   out += Para(Str(r, "message") + " — folder " + folder_name, "sub");
   const json round_json = ReadJson((fs::path(folder) / "round.json").string());
-  const std::optional<std::string> reward = ReadText((fs::path(folder) / "reward.py").string());
-  const std::optional<std::string> answer = ReadText((fs::path(folder) / "answer.txt").string());
+  const base::Expected<std::string> reward =
+      base::ReadFile((fs::path(folder) / "reward.py").string());
+  const base::Expected<std::string> answer =
+      base::ReadFile((fs::path(folder) / "answer.txt").string());
   const std::vector<Diag> diags =
       ReadDiagnostics(ReadJson((fs::path(folder) / "diagnostics.json").string()));
   out += Heading(3, "Reward");
@@ -243,8 +246,8 @@ std::string RoundSection(const std::string& dir, const json& r, bool best) {
     out += "<details><summary>The model's whole answer (answer.txt)</summary>\n" + Pre(*answer) +
            "</details>\n";
   }
-  if (const std::optional<std::string> feedback =
-          ReadText((fs::path(folder) / "feedback.txt").string())) {
+  if (const base::Expected<std::string> feedback =
+          base::ReadFile((fs::path(folder) / "feedback.txt").string())) {
     out += Heading(3, "Feedback given to the model");
     out += Pre(*feedback, "fb");
   }

@@ -1,4 +1,5 @@
 #include "report/report.h"
+#include "base/files.h"
 
 #include <algorithm>
 #include <cmath>
@@ -35,7 +36,7 @@ std::string TrainBody(const std::string& dir) {
               "sub");
   out += Heading(2, "Training", "training");
   out += TrainingSection(dir, 3);
-  if (const std::optional<std::string> reward = ReadText(FilePath(dir, "reward.py"))) {
+  if (const base::Expected<std::string> reward = base::ReadFile(FilePath(dir, "reward.py"))) {
     out += "<details><summary>The reward trained with (reward.py)</summary>\n" + Pre(*reward) +
            "</details>\n";
   }
@@ -49,7 +50,7 @@ std::string TrainBody(const std::string& dir) {
                     "` evaluates the policy and adds its results to this report.",
                 "note");
   }
-  if (const std::optional<std::string> feedback = ReadText(FilePath(dir, "feedback.txt"))) {
+  if (const base::Expected<std::string> feedback = base::ReadFile(FilePath(dir, "feedback.txt"))) {
     out += Heading(3, "Feedback text");
     out += Pre(*feedback, "fb");
   }
@@ -62,7 +63,7 @@ std::string EvalBody(const std::string& dir) {
   out += Para("Folder " + FolderName(dir), "sub");
   out += Heading(2, "Evaluation", "evaluation");
   out += EvaluationSection(dir, 3);
-  if (const std::optional<std::string> feedback = ReadText(FilePath(dir, "feedback.txt"))) {
+  if (const base::Expected<std::string> feedback = base::ReadFile(FilePath(dir, "feedback.txt"))) {
     out += Heading(3, "Feedback text");
     out += Pre(*feedback, "fb");
   }

@@ -1,3 +1,4 @@
+#include "base/files.h"
 #include "report/sections.h"
 
 #include <algorithm>
@@ -139,7 +140,7 @@ std::string TuningSection(const std::string& folder, int level) {
     figures.push_back(RenderBars(bars));
   }
   out += Plots(figures);
-  if (const std::optional<std::string> source = ReadText(FilePath(folder, "tuned.py"))) {
+  if (const base::Expected<std::string> source = base::ReadFile(FilePath(folder, "tuned.py"))) {
     out +=
         "<details><summary>The tuned reward (tuned.py)</summary>\n" + Pre(*source) + "</details>\n";
   }

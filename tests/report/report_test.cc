@@ -2,6 +2,7 @@
 // the fixture folders in tests/report/data), determinism, self-containment,
 // and that nothing from the files can become markup.
 #include "report/report.h"
+#include "base/files.h"
 
 #include <gtest/gtest.h>
 #include <unistd.h>
@@ -53,7 +54,7 @@ std::string Render(const fs::path& dir) {
   return html;
 }
 
-std::string ReadAll(const fs::path& path) { return ReadText(path.string()).value_or(""); }
+std::string ReadAll(const fs::path& path) { return base::ReadFile(path.string()).value_or(""); }
 
 void WriteAll(const fs::path& path, const std::string& text) {
   std::ofstream(path, std::ios::binary) << text;
