@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <bit>
+#include <functional>
 #include <map>
 
 #include <fmt/format.h>
@@ -39,6 +40,131 @@ Liveness MarkLive(const ValueGraph& graph, Value total,
     }
   }
   return live;
+}
+
+// What each literal does, for the tuner (runtime::Param::compared_with and
+// ::product), read from the value graph before multiply-adds are fused.
+void AnnotateParams(ValueGraph& graph, const Liveness& liveness, Value total,
+                    const std::vector<ComponentValue>& components,
+                    const std::vector<std::string>& obs_names) {
+  // nodes numbered uniform first, then varying
+  const size_t nu = graph.uniform.size(), n_all = nu + graph.varying.size();
+  auto id = [&](const Value& v) -> int {
+    if (v.kind == Value::kConstant) return -1;
+    return static_cast<int>(v.kind == Value::kUniform ? v.id : nu + v.id);
+  };
+  auto node = [&](size_t i) -> const Node& {
+    return i < nu ? graph.uniform[i] : graph.varying[i - nu];
+  };
+  auto live = [&](size_t i) { return i < nu ? liveness.uniform[i] : liveness.varying[i - nu]; };
+  auto operands = [](const Node& n) {
+    std::vector<Value> ops = {n.a, n.b, n.c};
+    ops.resize(runtime::Arity(n.code));
+    return ops;
+  };
+  std::vector<int> readers(n_all, 0);
+  for (size_t i = 0; i < n_all; ++i) {
+    if (!live(i) || node(i).kind != Node::kOp) continue;
+    for (const Value& o : operands(node(i))) {
+      if (id(o) >= 0) ++readers[id(o)];
+    }
+  }
+  if (id(total) >= 0) ++readers[id(total)];
+  for (const ComponentValue& c : components) {
+    if (id(c.value) >= 0) ++readers[id(c.value)];
+  }
+
+  // the observable components each varying value reads (creation order is topological)
+  std::vector<std::vector<uint32_t>> reads(graph.varying.size());
+  for (size_t j = 0; j < graph.varying.size(); ++j) {
+    const Node& n = graph.varying[j];
+    if (n.kind == Node::kObservable) reads[j] = {n.index};
+    if (n.kind != Node::kOp || !liveness.varying[j]) continue;
+    for (const Value& o : operands(n)) {
+      if (o.kind == Value::kVarying)
+        reads[j].insert(reads[j].end(), reads[o.id].begin(), reads[o.id].end());
+    }
+    std::sort(reads[j].begin(), reads[j].end());
+    reads[j].erase(std::unique(reads[j].begin(), reads[j].end()), reads[j].end());
+  }
+  // thresholds and bounds: a parameter (or its negation) beside observables
+  auto param_of = [&](const Value& v) -> int {
+    if (v.kind != Value::kUniform) return -1;
+    const Node* n = &graph.uniform[v.id];
+    if (n->kind == Node::kOp && n->code == OpCode::kNeg && n->a.kind == Value::kUniform)
+      n = &graph.uniform[n->a.id];
+    return n->kind == Node::kParam ? static_cast<int>(n->index) : -1;
+  };
+  std::vector<std::vector<uint32_t>> compared(graph.params.size());
+  for (size_t j = 0; j < graph.varying.size(); ++j) {
+    const Node& n = graph.varying[j];
+    if (!liveness.varying[j] || n.kind != Node::kOp) continue;
+    switch (n.code) {
+      case OpCode::kLt:
+      case OpCode::kLe:
+      case OpCode::kGt:
+      case OpCode::kGe:
+      case OpCode::kEq:
+      case OpCode::kNe:
+      case OpCode::kMinimum:
+      case OpCode::kMaximum:
+      case OpCode::kPyMin:
+      case OpCode::kPyMax:
+      case OpCode::kClip: break;
+      default: continue;
+    }
+    const std::vector<Value> ops = operands(n);
+    for (size_t k = 0; k < ops.size(); ++k) {
+      const int p = param_of(ops[k]);
+      if (p < 0) continue;
+      for (size_t m = 0; m < ops.size(); ++m) {
+        if (m != k && ops[m].kind == Value::kVarying)
+          compared[p].insert(compared[p].end(), reads[ops[m].id].begin(), reads[ops[m].id].end());
+      }
+    }
+  }
+  for (size_t p = 0; p < graph.params.size(); ++p) {
+    std::sort(compared[p].begin(), compared[p].end());
+    compared[p].erase(std::unique(compared[p].begin(), compared[p].end()), compared[p].end());
+    graph.params[p].compared_with.clear();
+    for (uint32_t c : compared[p]) graph.params[p].compared_with.push_back(obs_names[c]);
+  }
+
+  // products: a product, quotient or negation joins the single-use products
+  // and parameters it is made of
+  std::vector<size_t> parent(n_all);
+  for (size_t i = 0; i < n_all; ++i) parent[i] = i;
+  std::function<size_t(size_t)> find = [&](size_t i) {
+    return parent[i] == i ? i : parent[i] = find(parent[i]);
+  };
+  auto scales = [&](const Node& n) {
+    return n.kind == Node::kOp &&
+           (n.code == OpCode::kMul || n.code == OpCode::kDiv || n.code == OpCode::kNeg);
+  };
+  std::vector<bool> has_product(n_all, false);
+  for (size_t i = 0; i < n_all; ++i) {
+    if (!live(i) || !scales(node(i))) continue;
+    for (const Value& o : operands(node(i))) {
+      const int j = id(o);
+      if (j >= 0 && readers[j] == 1 && (scales(node(j)) || node(j).kind == Node::kParam))
+        parent[find(j)] = find(i);
+    }
+  }
+  for (size_t i = 0; i < n_all; ++i) {
+    if (live(i) && node(i).kind == Node::kOp &&
+        (node(i).code == OpCode::kMul || node(i).code == OpCode::kDiv))
+      has_product[find(i)] = true;
+  }
+  std::map<size_t, int> product_id;
+  for (size_t i = 0; i < nu; ++i) {
+    const Node& n = graph.uniform[i];
+    if (n.kind != Node::kParam) continue;
+    runtime::Param& p = graph.params[n.index];
+    p.product = -1;
+    if (!liveness.uniform[i] || readers[i] != 1 || !has_product[find(i)]) continue;
+    auto [it, added] = product_id.emplace(find(i), static_cast<int>(product_id.size()));
+    p.product = it->second;
+  }
 }
 
 // x * y + z in one instruction instead of two, where the product has no other
@@ -93,7 +219,14 @@ std::unique_ptr<runtime::Program> EmitProgram(ValueGraph& graph, Value total,
                                               const std::vector<ComponentValue>& components,
                                               const runtime::ObsLayout& layout) {
   auto prog = std::make_unique<runtime::Program>();
-  FuseMultiplyAdd(graph, MarkLive(graph, total, components).varying, total, components);
+  for (const runtime::ObsField& f : layout.fields()) {
+    for (int k = 0; k < f.dim; ++k) {
+      prog->obs_names.push_back(f.dim == 1 ? f.name : fmt::format("{}[{}]", f.name, k));
+    }
+  }
+  const Liveness before_fusion = MarkLive(graph, total, components);
+  AnnotateParams(graph, before_fusion, total, components, prog->obs_names);
+  FuseMultiplyAdd(graph, before_fusion.varying, total, components);
   const Liveness live = MarkLive(graph, total, components);  // the fused products are dead now
 
   // uniform table: parameters, then constants, then computed values
@@ -192,11 +325,6 @@ std::unique_ptr<runtime::Program> EmitProgram(ValueGraph& graph, Value total,
   prog->total = runtime::Output{"total", operand(total), false};
   for (const ComponentValue& c : components)
     prog->components.push_back(runtime::Output{c.name, operand(c.value), c.negated});
-  for (const runtime::ObsField& f : layout.fields()) {
-    for (int k = 0; k < f.dim; ++k) {
-      prog->obs_names.push_back(f.dim == 1 ? f.name : fmt::format("{}[{}]", f.name, k));
-    }
-  }
   prog->Finalize();
   return prog;
 }

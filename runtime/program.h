@@ -122,6 +122,15 @@ struct Param {
   bool is_int = false;          // written as an integer literal
   uint32_t begin = 0, end = 0;  // source span (code point offsets)
   int line = 0, column = 0;
+  // What the literal does, for the tuner (tuner/params.h); set by lowering.
+  // The observable components ("copter_pos[2]") on the other side of the
+  // comparisons, min / max and clip calls the literal is an operand of, sorted;
+  // empty when it is compared with no observable.
+  std::vector<std::string> compared_with;
+  // Literals that are factors of the same product share this id (>= 0): in
+  // `0.1 * np.sum(x) / 2.0` both 0.1 and 2.0 scale one term, so tuning one of
+  // them is enough. -1: not a factor of a product (or read more than once).
+  int product = -1;
 };
 
 // One op of the program; its result is a register (varying) or a uniform.

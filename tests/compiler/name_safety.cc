@@ -155,7 +155,13 @@ std::string CheckSourceIgnoresText(const runtime::Program& program) {
   runtime::Program bare = program;
   bare.total.name.clear();
   for (runtime::Output& o : bare.components) o.name.clear();
-  for (runtime::Param& p : bare.params) p = runtime::Param{"", "", p.value, p.original, p.is_int};
+  for (runtime::Param& p : bare.params) {
+    runtime::Param cleared;  // no name, role or observable names; the numbers kept
+    cleared.value = p.value;
+    cleared.original = p.original;
+    cleared.is_int = p.is_int;
+    p = cleared;
+  }
   for (std::string& n : bare.obs_names) n.clear();
   for (auto* code : {&bare.uniform_code, &bare.varying_code}) {
     for (runtime::Instr& in : *code) in.begin = in.end = 0;
