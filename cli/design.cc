@@ -218,12 +218,16 @@ void AddDesign(CLI::App& app, Runner* run) {
   cmd->add_flag("--quiet,-q", a->quiet, "no progress lines");
   // --tune: each round's reward is tuned (tuner/) before its feedback is written
   cmd->add_flag("--tune", c.tune.enabled, "tune each round's weights before writing its feedback");
-  cmd->add_option("--tune-algorithm", c.tune.algorithm, "bobyqa | sbplx | cobyla | crs2 | esch")
+  cmd->add_option("--tune-schedule", c.tune.schedule, "halving | full (see rewardc tune --help)")
+      ->check(CLI::IsMember({"halving", "full"}));
+  cmd->add_option("--tune-algorithm", c.tune.algorithm,
+                  "bobyqa | sbplx | cobyla | crs2 | esch (--tune-schedule full)")
       ->check(CLI::IsMember({"bobyqa", "sbplx", "cobyla", "crs2", "esch"}));
-  cmd->add_option("--tune-budget", c.tune.budget, "trainings per tuning, the untuned one included")
+  cmd->add_option("--tune-budget", c.tune.budget, "full trainings' worth of env steps per tuning")
       ->check(CLI::Range(1, 10000));
   cmd->add_option("--tune-time-budget", c.tune.time_budget, "seconds per tuning (0: no limit)");
-  cmd->add_option("--tune-steps", c.tune.steps, "env steps per tuning training (default: --steps)");
+  cmd->add_option("--tune-steps", c.tune.steps,
+                  "env steps of a full tuning training (default: --steps)");
   cmd->add_flag(
       "--native", a->native,
       "evaluate rewards through native kernels built by the system C++ compiler (same results)");

@@ -1,8 +1,9 @@
 // `rewardc tune --task T --reward FILE`: tunes a reward's weights (or the
 // parameters named) by training and evaluating it over and over under a
-// derivative-free search; writes tuned.py (the source with the changed
-// literals), tune.json and history.csv, and prints old -> new per parameter
-// and the held-out comparison of the untuned and tuned reward.
+// derivative-free search; prints, before the first training, what it tunes
+// and what it keeps as written (and why); writes tuned.py (the source with
+// the changed literals), tune.json and history.csv, and prints old -> new per
+// parameter and the held-out comparison of the untuned and tuned reward.
 #include <filesystem>
 #include <iostream>
 #include <string>
@@ -19,6 +20,7 @@
 #include "runtime/native.h"
 #include "sim/task_env.h"
 #include "tasks/task_spec.h"
+#include "tuner/params.h"
 
 namespace rewardc::cli {
 namespace {
@@ -32,6 +34,7 @@ struct TuneArgs {
   design::TuneConfig tune;
   design::AssessOptions assess;
   bool quiet = false;
+  bool dry_run = false;
 };
 
 int RunTune(TuneArgs a) {
@@ -54,6 +57,16 @@ int RunTune(TuneArgs a) {
                                       compiled.front_end.sink.diagnostics());
     std::cerr << "rewardc: the reward does not compile; nothing was tuned\n";
     return kExitErrors;
+  }
+  if (a.dry_run) {
+    design::TuneRun plan;
+    design::PlanTuning(task, *compiled.program, a.tune, a.assess, &plan);
+    std::cout << plan.plan;
+    if (!plan.error.empty()) {
+      std::cerr << "rewardc: " << plan.error << "\n";
+      return kExitUsage;
+    }
+    return kExitOk;
   }
   std::error_code ec;
   fs::create_directories(a.out, ec);
@@ -79,9 +92,16 @@ int RunTune(TuneArgs a) {
       std::cerr << "rewardc: warning: no native kernel, the reward stays interpreted: "
                 << built.error << "\n";
   }
-  const design::TuneRun run = design::TuneProgram(
-      task, *compiled.program, *compiled.front_end.source, a.tune, a.assess, make_env, log);
+  // what is tuned and what is kept, before the first training
+  const design::TuneLogFn announce = [](const std::string& text) {
+    std::cout << text << std::flush;
+  };
+  const design::TuneRun run =
+      design::TuneProgram(task, *compiled.program, *compiled.front_end.source, a.tune, a.assess,
+                          make_env, log, announce);
   if (!run.error.empty()) {
+    // a selection that found nothing still says what it saw
+    if (run.params.empty() && !run.fixed.empty()) std::cout << run.plan;
     std::cerr << "rewardc: " << run.error << "\n";
     return kExitUsage;
   }
@@ -114,19 +134,27 @@ void AddTune(CLI::App& app, Runner* run) {
   cmd->add_option("--reward,-r", a->reward, "reward source file; - for stdin")->required();
   cmd->add_option(
          "--params", a->tune.params,
-         "parameters to tune, by name or line:col (default: the weights not fixed by the prompt)")
+         "parameters to tune, by name or line:col (default: the weights; goal bounds stay)")
       ->delimiter(',');
   cmd->add_option("--roles", a->tune.roles, "roles tuned by default (weight, threshold, ...)")
       ->delimiter(',');
-  cmd->add_option("--algorithm,-a", a->tune.algorithm, "search algorithm")
+  cmd->add_option("--schedule", a->tune.schedule,
+                  "halving: short trainings for many points, full ones for the best; full: "
+                  "every evaluation a full training (NLopt)")
+      ->check(CLI::IsMember({"halving", "full"}));
+  cmd->add_option("--algorithm,-a", a->tune.algorithm, "search algorithm of --schedule full")
       ->check(CLI::IsMember({"bobyqa", "sbplx", "cobyla", "crs2", "esch"}));
   cmd->add_option("--budget,-n", a->tune.budget,
-                  "trainings of the search, the untuned one included")
+                  "full trainings' worth of env steps for the search (a training of a ninth of "
+                  "the length costs a ninth)")
       ->check(CLI::Range(1, 10000));
+  cmd->add_option("--range", a->tune.range,
+                  "a weight w is searched in [w / R, w * R] on a log scale")
+      ->check(CLI::Range(1.001, 1e6));
   cmd->add_option("--time-budget", a->tune.time_budget, "seconds for the search (0: no limit)")
       ->check(CLI::Range(0.0, 1e7));
   cmd->add_option("--steps", a->assess.steps,
-                  "env steps per training (default: the task's [ppo] total_steps)");
+                  "env steps of a full training (default: the task's [ppo] total_steps)");
   cmd->add_option("--trials", a->assess.eval_trials, "evaluation trials per training")
       ->check(CLI::Range(1, 10000));
   cmd->add_option("--seed,-s", a->assess.train_seed,
@@ -138,6 +166,8 @@ void AddTune(CLI::App& app, Runner* run) {
   cmd->add_option("--out,-o", a->out,
                   "output folder (tuned.py, tune.json, history.csv, report.html)");
   cmd->add_flag("--quiet,-q", a->quiet, "no progress lines");
+  cmd->add_flag("--dry-run", a->dry_run,
+                "print what would be tuned and what kept (and why), train nothing");
   cmd->add_flag("--native", a->assess.native,
                 "evaluate the reward through a native kernel built by the system C++ compiler "
                 "(same results)");

@@ -1,21 +1,26 @@
 #include "design/tune_round.h"
 
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
+#include <map>
 
 #include <fmt/format.h>
 
 #include "base/files.h"
 #include "compiler/rewrite.h"
 #include "design/session.h"
+#include "rl/train_task.h"
 
 namespace rewardc::design {
 
 namespace fs = std::filesystem;
 
 nlohmann::json TuneConfig::ToJson() const {
-  return {{"enabled", enabled},         {"algorithm", algorithm}, {"budget", budget},
-          {"time_budget", time_budget}, {"steps", steps},         {"trials", trials},
+  return {{"enabled", enabled},         {"schedule", schedule},
+          {"algorithm", algorithm},     {"budget", budget},
+          {"time_budget", time_budget}, {"steps", steps},
+          {"trials", trials},           {"range", range},
           {"params", params},           {"roles", roles}};
 }
 
@@ -23,6 +28,8 @@ TuneConfig TuneConfig::FromJson(const nlohmann::json& j) {
   TuneConfig c;
   if (!j.is_object()) return c;
   c.enabled = j.value("enabled", c.enabled);
+  c.schedule = j.value("schedule", c.schedule);
+  c.range = j.value("range", c.range);
   c.algorithm = j.value("algorithm", c.algorithm);
   c.budget = j.value("budget", c.budget);
   c.time_budget = j.value("time_budget", c.time_budget);
@@ -37,8 +44,8 @@ tuner::Objective MakeTuneObjective(const tasks::TaskSpec& task, runtime::Program
                                    const std::vector<tuner::TunableParam>& params,
                                    const AssessOptions& assess, const EnvFactory& make_env,
                                    const TuneLogFn& log) {
-  return [&task, &program, params, assess, make_env, log](const std::vector<double>& values,
-                                                          const tuner::Seeds& seeds) {
+  return [&task, &program, params, assess, make_env, log](
+             const std::vector<double>& values, const tuner::Seeds& seeds, int64_t steps) {
     tuner::Outcome out;
     program.ResetParams();
     for (size_t i = 0; i < params.size(); ++i) program.SetParam(params[i].index, values[i]);
@@ -48,9 +55,11 @@ tuner::Objective MakeTuneObjective(const tasks::TaskSpec& task, runtime::Program
     options.eval_seed = seeds.eval_seed;
     options.quick.trials = 0;  // only the score counts here
     options.trace_trials = 0;
+    if (steps > 0) options.steps = steps;
     Training training;
     const int64_t before = program.non_finite().cumulative;  // cumulative over the program's life
     out.error = TrainReward(task, program, options, make_env, &training);
+    out.steps = training.summary.total_steps;
     const int64_t nonfinite =
         std::max(training.summary.nonfinite_rewards, program.non_finite().cumulative - before);
     if (out.error.empty() && nonfinite > 0)
@@ -66,45 +75,92 @@ tuner::Objective MakeTuneObjective(const tasks::TaskSpec& task, runtime::Program
     if (log) {
       std::string v;
       for (size_t i = 0; i < values.size(); ++i) v += fmt::format("{}{}", i ? ", " : "", values[i]);
-      log(out.ok
-              ? fmt::format(
-                    "  [{}] seeds {}/{}: success {:.0f} %, robustness {:.3f} ({:.0f} s training)",
-                    v, seeds.train_seed, seeds.eval_seed, 100 * out.success_rate, out.robustness,
-                    training.summary.wall_time_seconds)
-              : fmt::format("  [{}] seeds {}/{}: failed: {}", v, seeds.train_seed, seeds.eval_seed,
-                            out.error));
+      const std::string head = fmt::format("  [{}] {} steps, seeds {}/{}", v, out.steps,
+                                           seeds.train_seed, seeds.eval_seed);
+      log(out.ok ? fmt::format("{}: success {:.0f} %, robustness {:.3f} ({:.0f} s training)", head,
+                               100 * out.success_rate, out.robustness,
+                               training.summary.wall_time_seconds)
+                 : fmt::format("{}: failed: {}", head, out.error));
     }
     return out;
   };
 }
 
-TuneRun TuneProgram(const tasks::TaskSpec& task, runtime::Program& program,
-                    const compiler::SourceFile& source, const TuneConfig& config,
-                    const AssessOptions& assess, const EnvFactory& make_env, const TuneLogFn& log) {
-  TuneRun run;
+void PlanTuning(const tasks::TaskSpec& task, const runtime::Program& program,
+                const TuneConfig& config, const AssessOptions& assess, TuneRun* run) {
   tuner::SelectOptions select;
   select.roles = config.roles;
   select.explicit_params = config.params;
-  run.error = tuner::SelectParams(program.params, task, select, &run.params);
-  if (!run.error.empty()) return run;
-  tuner::TuneOptions options;
-  if (!tuner::ParseAlgorithm(config.algorithm, &options.search.algorithm)) {
-    run.error = "unknown algorithm `" + config.algorithm + "` (bobyqa, sbplx, cobyla, crs2, esch)";
-    return run;
+  select.factor = config.range;
+  run->error = tuner::SelectParams(program.params, task, select, &run->params, &run->fixed);
+  run->plan = tuner::SelectionReport(run->params, run->fixed);
+  if (!run->error.empty()) return;
+  tuner::TuneOptions& options = run->options;
+  if (!tuner::ParseSchedule(config.schedule, &options.schedule)) {
+    run->error = "unknown schedule `" + config.schedule + "` (halving, full)";
+    return;
   }
-  options.search.max_evaluations = config.budget;
+  if (!tuner::ParseAlgorithm(config.algorithm, &options.search.algorithm)) {
+    run->error = "unknown algorithm `" + config.algorithm + "` (bobyqa, sbplx, cobyla, crs2, esch)";
+    return;
+  }
+  options.budget = config.budget;
   options.search.max_seconds = config.time_budget;
   // the assessment's seeds for the search; others, fixed, for the held-out comparison
   options.search_seeds = {assess.train_seed, assess.eval_seed};
   options.heldout_seeds = {assess.train_seed + 1000, assess.eval_seed + 500'000};
-  AssessOptions a = assess;
+  AssessOptions& a = run->assess;
+  a = assess;
   if (config.steps > 0) a.steps = config.steps;
   if (config.trials > 0) a.eval_trials = config.trials;
-  run.error = options.Validate();
-  if (!run.error.empty()) return run;
+  // a full training: the steps asked for, or the task's; shorter ones still
+  // run whole PPO iterations
+  const rl::PpoConfigResult ppo = rl::ReadPpoConfig(task);
+  if (!ppo.ok()) {
+    run->error = ppo.error;
+    return;
+  }
+  options.full_steps = a.steps > 0 ? a.steps : ppo.settings.config.total_steps;
+  options.step_multiple = std::max<int64_t>(
+      1, static_cast<int64_t>(ppo.settings.num_envs) * ppo.settings.config.rollout_steps);
+  run->error = options.Validate();
+  if (!run->error.empty()) return;
 
+  if (options.schedule == tuner::Schedule::kHalving) {
+    const std::vector<int64_t> rungs = tuner::RungSteps(options);
+    std::string lengths;
+    for (size_t r = 0; r < rungs.size(); ++r) {
+      lengths += fmt::format("{}{:.3g}M",
+                             r == 0                  ? ""
+                             : r + 1 == rungs.size() ? " and "
+                                                     : ", ",
+                             rungs[r] / 1e6);
+    }
+    run->plan += fmt::format(
+        "search: successive halving, trainings of {} env steps (the best third of each length "
+        "trained again at the next), for at most {} full trainings' worth of steps",
+        lengths, config.budget);
+  } else {
+    run->plan += fmt::format(
+        "search: {}, every evaluation a full training of {:.3g}M env steps, at most {} of them",
+        config.algorithm, options.full_steps / 1e6, config.budget);
+  }
+  run->plan += "; then the untuned and the tuned reward once more on held-out seeds\n";
+}
+
+TuneRun TuneProgram(const tasks::TaskSpec& task, runtime::Program& program,
+                    const compiler::SourceFile& source, const TuneConfig& config,
+                    const AssessOptions& assess, const EnvFactory& make_env, const TuneLogFn& log,
+                    const TuneLogFn& announce) {
+  TuneRun run;
+  PlanTuning(task, program, config, assess, &run);
+  if (!run.error.empty()) return run;
+  if (announce) announce(run.plan);
+  const tuner::TuneOptions& options = run.options;
+  const AssessOptions& a = run.assess;
   run.summary = tuner::Tune(
       run.params, MakeTuneObjective(task, program, run.params, a, make_env, log), options);
+  run.summary.fixed = run.fixed;
   std::vector<runtime::Param> params = program.params;
   for (auto& p : params) p.value = p.original;
   for (size_t i = 0; i < run.params.size(); ++i)
@@ -117,7 +173,8 @@ TuneRun TuneProgram(const tasks::TaskSpec& task, runtime::Program& program,
   run.json["algorithm"] = config.algorithm;
   run.json["budget"] = config.budget;
   run.json["time_budget"] = config.time_budget;
-  run.json["steps_per_training"] = a.steps;
+  run.json["range"] = config.range;
+  run.json["steps_per_training"] = options.full_steps;
   run.json["trials"] = a.eval_trials;
   run.json["search_seeds"] = {{"train", options.search_seeds.train_seed},
                               {"eval", options.search_seeds.eval_seed}};
@@ -140,6 +197,44 @@ std::string WriteTuneRun(const TuneRun& run, const std::string& folder) {
   return error;
 }
 
+std::string SelectionLine(const nlohmann::json& j) {
+  if (!j.is_object()) return "";
+  const nlohmann::json tuned = j.value("parameters", nlohmann::json::array());
+  const nlohmann::json fixed = j.value("fixed", nlohmann::json::array());
+  if (tuned.empty() && fixed.empty()) return "";
+  auto at = [](const nlohmann::json& p) {
+    return fmt::format("{} at {}:{}", p.value("old", p.value("value", 0.0)), p.value("line", 0),
+                       p.value("column", 0));
+  };
+  auto list = [](const std::vector<std::string>& xs) {
+    std::string out;
+    for (size_t i = 0; i < xs.size(); ++i)
+      out += (i == 0 ? "" : i + 1 == xs.size() ? " and " : ", ") + xs[i];
+    return out;
+  };
+  std::vector<std::string> names;
+  for (const nlohmann::json& p : tuned) names.push_back(at(p));
+  std::string out = fmt::format("The tuner searched {} constant{} ({})", tuned.size(),
+                                tuned.size() == 1 ? "" : "s", list(names));
+  if (fixed.empty()) return out + ".";
+  // the literals kept, by reason; a long tail of plain constants only counted
+  std::map<std::string, std::vector<std::string>> by_why;
+  for (const nlohmann::json& f : fixed)
+    by_why[f.value("why", std::string("role"))].push_back(at(f));
+  std::vector<std::string> kept;
+  auto add = [&](const char* why, const char* what, bool list_them) {
+    auto it = by_why.find(why);
+    if (it == by_why.end()) return;
+    kept.push_back(list_them ? fmt::format("{} ({})", list(it->second), what)
+                             : fmt::format("{} {}", it->second.size(), what));
+  };
+  add("goal_bound", "the task's goal bounds", true);
+  add("same_product", "factors of a term whose weight was searched", true);
+  add("role", "offsets, thresholds and other constants that are not weights", false);
+  add("not_named", "literals not named for tuning", false);
+  return out + " and kept " + list(kept) + " as written.";
+}
+
 std::string TuneFeedback(const nlohmann::json& j) {
   if (!j.is_object() || !j.contains("parameters")) return "";
   std::string changed;
@@ -156,8 +251,13 @@ std::string TuneFeedback(const nlohmann::json& j) {
                : std::string("failed");
   };
   std::string out = fmt::format(
-      "\nAn automatic tuner then retrained this reward {} times with other constant values.\n",
-      j.value("evaluations", 0));
+      "\nAn automatic tuner then retrained this reward {} times with other constant values{}.\n",
+      j.value("evaluations", 0),
+      j.value("schedule", std::string()) == "halving"
+          ? " (most trainings short, the most promising ones at full length)"
+          : "");
+  const std::string selection = SelectionLine(j);
+  if (!selection.empty()) out += selection + "\n";
   if (changed.empty()) {
     out += "It found no better values than yours; the constants stay as they are.\n";
   } else {

@@ -25,12 +25,14 @@ namespace rewardc::design {
 // How a reward is tuned; in DesignConfig as `tune` (session.json's "tune").
 struct TuneConfig {
   bool enabled = false;              // design loop only: tune each round's reward
-  std::string algorithm = "bobyqa";  // bobyqa | sbplx | cobyla | crs2 | esch
-  int budget = 40;           // evaluations (trainings) of the search, the untuned one included
-  double time_budget = 0.0;  // seconds for the search; 0: no limit
-  int64_t steps = 0;         // env steps per training (0: the assessment's)
-  int trials = 0;            // trials per evaluation (0: the assessment's eval_trials)
-  std::vector<std::string> params;  // explicit parameters (name or line:col); empty: the weights
+  std::string schedule = "halving";  // halving | full (tuner/tune.h)
+  std::string algorithm = "bobyqa";  // the full schedule's: bobyqa | sbplx | cobyla | crs2 | esch
+  int budget = 15;                   // full trainings' worth of env steps for the search
+  double time_budget = 0.0;          // seconds for the search; 0: no limit
+  int64_t steps = 0;                 // env steps of a full training (0: the assessment's)
+  int trials = 0;                    // trials per evaluation (0: the assessment's eval_trials)
+  double range = 100.0;              // a weight w is searched in [w / range, w * range]
+  std::vector<std::string> params;   // explicit parameters (name or line:col); empty: the weights
   std::vector<std::string> roles = {"weight"};
 
   nlohmann::json ToJson() const;
@@ -53,24 +55,40 @@ tuner::Objective MakeTuneObjective(const tasks::TaskSpec& task, runtime::Program
 struct TuneRun {
   std::string error;  // options or selection; empty when the search ran
   std::vector<tuner::TunableParam> params;
+  std::vector<tuner::FixedLiteral> fixed;  // the literals left as written, with the reasons
+  std::string plan;            // what is tuned and kept, and the search's schedule (text)
+  tuner::TuneOptions options;  // the search's settings
+  AssessOptions assess;        // the assessment of a full training
   tuner::TuneSummary summary;
   std::string tuned_text;  // the source with the tuned literals
   nlohmann::json json;     // what tune.json holds
 };
 
-// Selects the parameters, tunes them and rewrites the source. The program's
-// parameters are reset afterwards.
+// Selects the parameters and sets up the search without training anything
+// (run->params, fixed, plan, options, assess; run->error when nothing can be
+// tuned): what `rewardc tune --dry-run` shows.
+void PlanTuning(const tasks::TaskSpec& task, const runtime::Program& program,
+                const TuneConfig& config, const AssessOptions& assess, TuneRun* run);
+
+// PlanTuning, then announce(run.plan) before the first training, the search,
+// and the source rewritten with the tuned values. The program's parameters
+// are reset afterwards.
 TuneRun TuneProgram(const tasks::TaskSpec& task, runtime::Program& program,
                     const compiler::SourceFile& source, const TuneConfig& config,
                     const AssessOptions& assess, const EnvFactory& make_env,
-                    const TuneLogFn& log = {});
+                    const TuneLogFn& log = {}, const TuneLogFn& announce = {});
 
 // Writes tuned.py, tune.json and history.csv into folder (atomically).
 // Returns an error message.
 std::string WriteTuneRun(const TuneRun& run, const std::string& folder);
 
-// The paragraph for the model: which constants the tuner changed and what
-// that did on held-out seeds, from a tune.json.
+// The paragraph for the model: what the tuner tuned and what it left (one
+// line), which constants it changed and what that did on held-out seeds,
+// from a tune.json.
 std::string TuneFeedback(const nlohmann::json& tune_json);
+
+// The one line of that paragraph that says what was tuned and what was kept,
+// from tune.json's "parameters" and "fixed"; empty when it has neither.
+std::string SelectionLine(const nlohmann::json& tune_json);
 
 }  // namespace rewardc::design

@@ -4,8 +4,13 @@
 #include <cctype>
 #include <cmath>
 #include <cstdlib>
+#include <cstring>
+#include <tuple>
 
 #include <fmt/format.h>
+
+#include "compiler/lower.h"
+#include "compiler/spec.h"
 
 namespace rewardc::tuner {
 namespace {
@@ -40,7 +45,120 @@ bool SameNumber(double a, double b) {
   return std::fabs(a - b) <= 1e-9 * std::max(1.0, std::fabs(b));
 }
 
+// The observable components a program reads, by name.
+std::vector<std::string> ReadComponents(const runtime::Program& program) {
+  std::vector<std::string> out;
+  auto add = [&](const runtime::Operand& o) {
+    if (o.source == runtime::Source::kObs && o.index < program.obs_names.size())
+      out.push_back(program.obs_names[o.index]);
+  };
+  for (const runtime::Instr& in : program.varying_code) {
+    const int k = runtime::Arity(in.code);
+    add(in.a);
+    if (k > 1) add(in.b);
+    if (k > 2) add(in.c);
+  }
+  add(program.total.value);
+  std::sort(out.begin(), out.end());
+  out.erase(std::unique(out.begin(), out.end()), out.end());
+  return out;
+}
+
+bool Overlap(const std::vector<std::string>& a, const std::vector<std::string>& b) {
+  for (const std::string& x : a) {
+    if (std::find(b.begin(), b.end(), x) != b.end()) return true;
+  }
+  return false;
+}
+
+std::string Join(const std::vector<std::string>& xs) {
+  std::string out;
+  for (size_t i = 0; i < xs.size(); ++i) out += (i ? ", " : "") + xs[i];
+  return out;
+}
+
+// "copter_pos[2]", or "copter_pos[0..2], target_pos[0..2]": runs of one
+// observable's components joined
+std::string Observables(const std::vector<std::string>& comps) {
+  std::vector<std::string> parts;
+  size_t i = 0;
+  while (i < comps.size()) {
+    const size_t open = comps[i].find('[');
+    if (open == std::string::npos || comps[i].back() != ']') {
+      parts.push_back(comps[i++]);
+      continue;
+    }
+    const std::string field = comps[i].substr(0, open);
+    const int first = std::atoi(comps[i].c_str() + open + 1);
+    int last = first;
+    size_t j = i + 1;
+    while (j < comps.size() && comps[j] == fmt::format("{}[{}]", field, last + 1)) {
+      ++last;
+      ++j;
+    }
+    parts.push_back(last > first ? fmt::format("{}[{}..{}]", field, first, last) : comps[i]);
+    i = j;
+  }
+  return Join(parts);
+}
+
+// The part of a prose text around where the number v is written: whole
+// words, about 60 characters, "..." where it was cut.
+std::string Excerpt(const std::string& text, double v) {
+  constexpr size_t kBefore = 40, kAfter = 20;
+  if (text.size() <= kBefore + kAfter) return text;
+  size_t at = 0;  // the first number in the text that reads as v
+  for (size_t i = 0; i < text.size(); ++i) {
+    if (!std::isdigit(static_cast<unsigned char>(text[i]))) continue;
+    if (i > 0 && (std::isdigit(static_cast<unsigned char>(text[i - 1])) || text[i - 1] == '.'))
+      continue;
+    if (SameNumber(std::strtod(text.c_str() + i, nullptr), v)) {
+      at = i;
+      break;
+    }
+  }
+  size_t begin = at > kBefore ? at - kBefore : 0;
+  size_t end = std::min(text.size(), at + kAfter);
+  while (begin > 0 && begin < at && text[begin - 1] != ' ') ++begin;
+  while (end < text.size() && text[end] != ' ') ++end;
+  return (begin > 0 ? "..." : "") + text.substr(begin, end - begin) +
+         (end < text.size() ? "..." : "");
+}
+
+// The goal bound a threshold or bound repeats, if any.
+const GoalBound* RepeatedBound(const runtime::Param& p, const std::vector<GoalBound>& bounds) {
+  if (p.compared_with.empty()) return nullptr;
+  for (const GoalBound& b : bounds) {
+    if (!SameNumber(std::fabs(p.original), b.value)) continue;
+    if (b.observables.empty() || Overlap(b.observables, p.compared_with)) return &b;
+  }
+  return nullptr;
+}
+
+FixedLiteral Fixed(const runtime::Param& p, int index, FixedReason why, std::string reason) {
+  FixedLiteral f;
+  f.index = index;
+  f.name = p.name;
+  f.role = p.role;
+  f.line = p.line;
+  f.column = p.column;
+  f.value = p.original;
+  f.why = why;
+  f.reason = std::move(reason);
+  return f;
+}
+
 }  // namespace
+
+std::string ToString(FixedReason r) {
+  switch (r) {
+    case FixedReason::kNotNamed: return "not_named";
+    case FixedReason::kRole: return "role";
+    case FixedReason::kGoalBound: return "goal_bound";
+    case FixedReason::kSameProduct: return "same_product";
+  }
+  return "?";
+}
 
 std::string SelectOptions::Validate() const {
   if (!(factor > 1) || !std::isfinite(factor)) return "factor must be finite and > 1";
@@ -55,6 +173,33 @@ std::vector<double> PromptNumbers(const tasks::PromptParts& prompt) {
   CollectNumbers(prompt.environment, &out);
   for (const std::string& g : prompt.goals) CollectNumbers(g, &out);
   for (const std::string& r : prompt.rules) CollectNumbers(r, &out);
+  return out;
+}
+
+std::vector<GoalBound> GoalBounds(const tasks::TaskSpec& task) {
+  std::vector<GoalBound> out;
+  // the success formulas: each predicate's constants, with what it reads (a
+  // task whose formulas do not compile has its errors reported elsewhere)
+  const compiler::CompiledSpec spec = compiler::CompileSpec(task, compiler::MakeLayout(task));
+  for (size_t g = 0; g < spec.goals.size(); ++g) {
+    const std::string formula = g < task.goals.size() ? task.goals[g].formula : "";
+    for (const std::shared_ptr<runtime::Program>& signal : spec.goals[g].signals) {
+      const std::vector<std::string> reads = ReadComponents(*signal);
+      for (const runtime::Param& c : signal->params) {
+        out.push_back({std::fabs(c.original), reads,
+                       fmt::format("the success formula of {}: {}", spec.goals[g].name, formula)});
+      }
+    }
+  }
+  // the prompt's goals and rules: numbers in prose, no observable named
+  auto prose = [&](const std::string& text, const char* what) {
+    std::vector<double> numbers;
+    CollectNumbers(text, &numbers);
+    for (double v : numbers)
+      out.push_back({v, {}, fmt::format("the prompt's {} \"{}\"", what, Excerpt(text, v))});
+  };
+  for (const std::string& g : task.prompt.goals) prose(g, "goal");
+  for (const std::string& r : task.prompt.rules) prose(r, "rule");
   return out;
 }
 
@@ -75,8 +220,10 @@ TunableParam MakeBounds(double v0, const SelectOptions& options) {
 }
 
 std::string SelectParams(const std::vector<runtime::Param>& params, const tasks::TaskSpec& task,
-                         const SelectOptions& options, std::vector<TunableParam>* out) {
+                         const SelectOptions& options, std::vector<TunableParam>* out,
+                         std::vector<FixedLiteral>* fixed) {
   out->clear();
+  std::vector<FixedLiteral> kept;
   std::string error = options.Validate();
   if (!error.empty()) return error;
   std::vector<int> chosen;
@@ -99,21 +246,59 @@ std::string SelectParams(const std::vector<runtime::Param>& params, const tasks:
       if (std::find(chosen.begin(), chosen.end(), hits[0]) == chosen.end())
         chosen.push_back(hits[0]);
     }
+    for (size_t i = 0; i < params.size(); ++i) {
+      if (std::find(chosen.begin(), chosen.end(), static_cast<int>(i)) == chosen.end())
+        kept.push_back(Fixed(params[i], static_cast<int>(i), FixedReason::kNotNamed,
+                             "not named in the explicit parameters (--params)"));
+    }
   } else {
-    const std::vector<double> fixed =
-        options.exclude_prompt_constants ? PromptNumbers(task.prompt) : std::vector<double>{};
+    const std::vector<GoalBound> bounds =
+        options.fix_goal_bounds ? GoalBounds(task) : std::vector<GoalBound>{};
+    std::vector<std::pair<int, int>> products;  // product id -> the param tuned for it
     for (size_t i = 0; i < params.size(); ++i) {
       const runtime::Param& p = params[i];
-      if (std::find(options.roles.begin(), options.roles.end(), p.role) == options.roles.end())
+      const int index = static_cast<int>(i);
+      // a goal bound is reported as such whatever its role: it is the reason
+      // that matters to someone reading the list
+      if (const GoalBound* b = RepeatedBound(p, bounds)) {
+        kept.push_back(
+            Fixed(p, index, FixedReason::kGoalBound,
+                  fmt::format("a goal bound: compared with {}, as in {} (tune it with "
+                              "--params {}:{})",
+                              Observables(p.compared_with), b->where, p.line, p.column)));
         continue;
-      const bool in_prompt = std::any_of(fixed.begin(), fixed.end(), [&](double f) {
-        return SameNumber(std::fabs(p.original), f);
-      });
-      if (in_prompt) continue;
-      chosen.push_back(static_cast<int>(i));
+      }
+      if (std::find(options.roles.begin(), options.roles.end(), p.role) == options.roles.end()) {
+        const bool vowel = !p.role.empty() && std::strchr("aeiou", p.role[0]) != nullptr;
+        kept.push_back(Fixed(
+            p, index, FixedReason::kRole,
+            p.role == "weight"
+                ? std::string("weights are not among the selected roles (--roles)")
+                : fmt::format("{} {}, not a weight (tune it with --roles {} or --params {}:{})",
+                              vowel ? "an" : "a", p.role, p.role, p.line, p.column)));
+        continue;
+      }
+      if (options.one_per_product && p.product >= 0) {
+        auto it = std::find_if(products.begin(), products.end(),
+                               [&](const std::pair<int, int>& x) { return x.first == p.product; });
+        if (it != products.end()) {
+          const runtime::Param& first = params[it->second];
+          kept.push_back(Fixed(p, index, FixedReason::kSameProduct,
+                               fmt::format("scales the same term as the weight at {}:{}, which is "
+                                           "tuned: one factor per term is enough",
+                                           first.line, first.column)));
+          continue;
+        }
+        products.emplace_back(p.product, index);
+      }
+      chosen.push_back(index);
     }
-    if (chosen.empty())
-      return "no parameter to tune: no literal has the selected roles outside the prompt's numbers";
+    if (chosen.empty()) {
+      std::string why = "no parameter to tune: no literal has the selected roles";
+      if (!kept.empty()) why += " (" + kept.front().reason + ", ...)";
+      if (fixed) *fixed = kept;
+      return why + "; see `rewardc params` and name literals with --params";
+    }
   }
   for (int i : chosen) {
     const runtime::Param& p = params[i];
@@ -125,7 +310,34 @@ std::string SelectParams(const std::vector<runtime::Param>& params, const tasks:
     t.column = p.column;
     out->push_back(std::move(t));
   }
+  std::sort(kept.begin(), kept.end(), [](const FixedLiteral& a, const FixedLiteral& b) {
+    return std::tie(a.line, a.column) < std::tie(b.line, b.column);
+  });
+  if (fixed) *fixed = kept;
   return "";
+}
+
+std::string SelectionReport(const std::vector<TunableParam>& tuned,
+                            const std::vector<FixedLiteral>& fixed) {
+  std::string out = tuned.empty() ? std::string("nothing to tune\n")
+                                  : fmt::format("tuning {} parameter{}:\n", tuned.size(),
+                                                tuned.size() == 1 ? "" : "s");
+  if (!tuned.empty())
+    out += fmt::format("  {:<24} {:>7}  {:<9} {:>10}  {}\n", "parameter", "at", "role", "value",
+                       "range");
+  for (const TunableParam& p : tuned) {
+    out +=
+        fmt::format("  {:<24} {:>7}  {:<9} {:>10}  [{}, {}] {}\n", p.name,
+                    fmt::format("{}:{}", p.line, p.column), p.role, fmt::format("{}", p.original),
+                    p.lower, p.upper, p.scale == Scale::kLog ? "log" : "linear");
+  }
+  if (fixed.empty()) return out;
+  out += fmt::format("kept as written ({}):\n", fixed.size());
+  for (const FixedLiteral& f : fixed) {
+    out += fmt::format("  {:>10} {:>7}  {:<9} {}\n", fmt::format("{}", f.value),
+                       fmt::format("{}:{}", f.line, f.column), f.role, f.reason);
+  }
+  return out;
 }
 
 double RoundSignificant(double v, int digits) {

@@ -1,21 +1,32 @@
-// Which of a reward's constants the tuner moves, and over what range.
+// Which of a reward's constants the tuner moves, over what range, and why
+// the others stay as they are.
 //
 // Consumes: a compiled program's parameter slots (runtime::Param: one per
-// numeric literal, with a role), the task and SelectOptions. Produces: the
-// TunableParams, each with its box and scale, or an error message.
+// numeric literal, with a role and what lowering saw it do), the task and
+// SelectOptions. Produces: the TunableParams, each with its box and scale;
+// every other literal as a FixedLiteral with the reason it stays; or an
+// error message.
 //
-// The default selection is every literal whose role is `weight`. Literals
-// the task text fixes are left out: a literal whose absolute value appears as
-// a number in the task's prompt text (environment, goals, rules), such as
-// the height band 0.8 and 3.0 of quadcopter/hovering, is a constant of the
-// task, not a knob. The rule is only that textual match, so a weight that
-// happens to equal a number in the prompt (a 1.0 when the prompt says "(0, 0,
-// 1)") is left out too; name it in `explicit_params` to tune it anyway, since
-// an explicit list is taken as given.
+// The default selection is by role and context, never by value:
+//  - a literal whose role is `weight` (a factor or divisor of a term, such as
+//    5.0 in `5.0 / (1 + d)`, or a temperature inside exp or tanh) is tuned,
+//    whatever its value, even when the prompt happens to mention it;
+//  - of several literals that multiply the same product (`0.1 * x / 2.0`),
+//    only the first is tuned: scaling one scales them all, and a second
+//    search dimension along the same direction only costs evaluations;
+//  - a threshold or bound compared with an observable whose value is one of
+//    the task's goal bounds (`0.8 <= z <= 3.0` when a goal says "between 0.8
+//    and 3.0", or `d < 0.2` when a success formula has `norm(...) <= 0.2` over
+//    the same observables) is part of the specification: it stays fixed even
+//    when its role is selected, unless it is named in explicit_params;
+//  - literals of other roles (offset, threshold, exponent, constant, ...)
+//    stay unless their role is added to `roles`.
+// An explicit list of parameters replaces all of this and is taken as given.
 //
 // Ranges: a non-zero value w gets [w / factor, w * factor] on a log scale
-// with the sign of w kept (a weight never changes sign); a zero gets the
-// absolute range [-zero_range, zero_range] on a linear scale.
+// with the sign of w kept (a weight never changes sign); the default factor,
+// 100, reaches a weight two orders of magnitude off. A zero gets the absolute
+// range [-zero_range, zero_range] on a linear scale.
 #pragma once
 
 #include <string>
@@ -41,18 +52,57 @@ struct TunableParam {
   Scale scale = Scale::kLog;
 };
 
+// Why a literal is not tuned.
+enum class FixedReason {
+  kNotNamed,     // explicit parameters were given, and this is not one of them
+  kRole,         // its role is not among the selected roles
+  kGoalBound,    // a threshold or bound that repeats one of the task's goal bounds
+  kSameProduct,  // it multiplies the same product as a literal that is tuned
+};
+// "not_named" | "role" | "goal_bound" | "same_product"
+std::string ToString(FixedReason r);
+
+// A literal the selection leaves as it is.
+struct FixedLiteral {
+  int index = 0;  // into runtime::Program::params
+  std::string name;
+  std::string role;
+  int line = 0, column = 0;
+  double value = 0;
+  FixedReason why = FixedReason::kRole;
+  std::string
+      reason;  // one line for people, e.g. "compared with copter_pos[2]; 0.8 is a bound ..."
+};
+
 struct SelectOptions {
   std::vector<std::string> roles = {"weight"};  // roles selected by default
   // Explicit parameters: a name ("angular_penalty"), a position ("21:22") or
   // a full slot name ("weight@21:22"). When non-empty, replaces the roles
-  // and the prompt rule.
+  // and the rules of the file comment.
   std::vector<std::string> explicit_params;
-  bool exclude_prompt_constants = true;  // the rule in the file comment
-  double factor = 10.0;                  // log range [w / factor, w * factor]; > 1
-  double zero_range = 1.0;               // linear range for zeros; > 0
+  bool fix_goal_bounds = true;  // goal-bound thresholds stay fixed (file comment)
+  bool one_per_product = true;  // one tuned literal per product (file comment)
+  double factor = 100.0;        // log range [w / factor, w * factor]; > 1
+  double zero_range = 1.0;      // linear range for zeros; > 0
 
   std::string Validate() const;
 };
+
+// A number the task fixes for its goals.
+struct GoalBound {
+  double value = 0;  // absolute value
+  // the observable components the bound is compared with in a success
+  // formula; empty for a number of the prompt's goals or rules (prose names
+  // no observable)
+  std::vector<std::string> observables;
+  std::string
+      where;  // for the reason: `goal "Goal 2": copter_pos[2] >= 0.5` or `the prompt: "..."`
+};
+
+// The task's goal bounds: the constants of its success formulas' predicates
+// (with the observables they read) and the numbers of its prompt's goals and
+// rules.
+std::vector<GoalBound> GoalBounds(const tasks::TaskSpec& task);
 
 // Every number written in the task's prompt parts, as absolute values.
 std::vector<double> PromptNumbers(const tasks::PromptParts& prompt);
@@ -60,10 +110,18 @@ std::vector<double> PromptNumbers(const tasks::PromptParts& prompt);
 // The box and scale for a value v0 under options (see the file comment).
 TunableParam MakeBounds(double v0, const SelectOptions& options);
 
-// Selects parameters. Returns an error message (unknown or ambiguous
-// explicit parameter, invalid options, nothing selected), empty on success.
+// Selects parameters; when fixed is given, it receives every other literal
+// with its reason, in source order. Returns an error message (unknown or
+// ambiguous explicit parameter, invalid options, nothing selected), empty on
+// success.
 std::string SelectParams(const std::vector<runtime::Param>& params, const tasks::TaskSpec& task,
-                         const SelectOptions& options, std::vector<TunableParam>* out);
+                         const SelectOptions& options, std::vector<TunableParam>* out,
+                         std::vector<FixedLiteral>* fixed = nullptr);
+
+// The selection as a terminal table: what is tuned (name, position, role,
+// value, range) and what stays (value, position, role, reason).
+std::string SelectionReport(const std::vector<TunableParam>& tuned,
+                            const std::vector<FixedLiteral>& fixed);
 
 // The search coordinate of a value and back. ToValue rounds to 4 significant
 // digits, so what is evaluated is exactly what tuned.py will say.

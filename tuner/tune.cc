@@ -1,5 +1,6 @@
 #include "tuner/tune.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <exception>
@@ -8,6 +9,7 @@
 #include <fmt/format.h>
 
 #include "base/csv.h"
+#include "base/rng.h"
 
 namespace rewardc::tuner {
 namespace {
@@ -20,10 +22,10 @@ double Seconds(Clock::time_point since) {
 
 // Runs the objective; a throw or a non-finite number becomes a failed outcome.
 Outcome RunObjective(const Objective& objective, const std::vector<double>& values,
-                     const Seeds& seeds) {
+                     const Seeds& seeds, int64_t steps) {
   Outcome out;
   try {
-    out = objective(values, seeds);
+    out = objective(values, seeds, steps);
   } catch (const std::exception& e) {
     out = Outcome{};
     out.error = std::string("the objective threw: ") + e.what();
@@ -50,9 +52,91 @@ nlohmann::json OutcomeJson(const Outcome& o) {
 
 }  // namespace
 
+std::string ToString(Schedule s) { return s == Schedule::kHalving ? "halving" : "full"; }
+
+bool ParseSchedule(const std::string& name, Schedule* out) {
+  for (Schedule s : {Schedule::kHalving, Schedule::kFull}) {
+    if (name == ToString(s)) {
+      *out = s;
+      return true;
+    }
+  }
+  return false;
+}
+
+std::string HalvingOptions::Validate() const {
+  if (eta < 2) return "halving eta must be at least 2";
+  if (rungs < 1 || rungs > 6) return "halving rungs must be in 1..6";
+  if (min_points < 1) return "halving min_points must be at least 1";
+  if (!(shrink > 1) || !std::isfinite(shrink)) return "halving shrink must be finite and > 1";
+  return "";
+}
+
+double BracketCost(int n, int eta, const std::vector<int64_t>& rung_steps, int64_t full_steps) {
+  double cost = 0;
+  int alive = n;
+  for (int64_t steps : rung_steps) {
+    cost += alive * static_cast<double>(steps) / static_cast<double>(full_steps);
+    alive = (alive + eta - 1) / eta;
+  }
+  return cost;
+}
+
+std::vector<int64_t> RungSteps(const TuneOptions& options) {
+  const HalvingOptions& h = options.halving;
+  const int64_t m = std::max<int64_t>(1, options.step_multiple);
+  std::vector<int64_t> out;
+  for (int r = 0; r + 1 < h.rungs; ++r) {
+    const double length =
+        static_cast<double>(options.full_steps) / std::pow(h.eta, h.rungs - 1 - r);
+    const int64_t steps =
+        std::min(options.full_steps, std::max<int64_t>(1, std::llround(length / m)) * m);
+    if (out.empty() || out.back() != steps) out.push_back(steps);
+  }
+  if (!out.empty() && out.back() >= options.full_steps) out.pop_back();
+  out.push_back(options.full_steps);
+  return out;
+}
+
+std::vector<std::vector<double>> HaltonPoints(const std::vector<double>& lower,
+                                              const std::vector<double>& upper, int n,
+                                              uint64_t seed, uint64_t stream) {
+  static constexpr int kPrimes[] = {2,  3,  5,  7,  11, 13, 17, 19, 23, 29, 31, 37, 41,
+                                    43, 47, 53, 59, 61, 67, 71, 73, 79, 83, 89, 97};
+  const size_t d = lower.size();
+  // a random shift per dimension (Cranley-Patterson rotation) and a random
+  // start index scramble the sequence, so two streams give different designs
+  base::Rng rng = base::Rng::ForStream(seed, stream);
+  std::vector<double> shift(d);
+  for (double& x : shift) x = rng.Uniform();
+  const uint64_t start = 1 + rng.Below(1000);
+  std::vector<std::vector<double>> out(n, std::vector<double>(d));
+  for (int i = 0; i < n; ++i) {
+    for (size_t k = 0; k < d; ++k) {
+      const int base = kPrimes[k % (sizeof kPrimes / sizeof kPrimes[0])];
+      // the radical inverse of the index in this dimension's prime base
+      double f = 1, u = 0;
+      for (uint64_t m = start + i; m > 0; m /= base) {
+        f /= base;
+        u += f * static_cast<double>(m % base);
+      }
+      u += shift[k];
+      u -= std::floor(u);
+      out[i][k] = lower[k] + u * (upper[k] - lower[k]);
+    }
+  }
+  return out;
+}
+
 std::string TuneOptions::Validate() const {
   std::string error = search.Validate();
   if (!error.empty()) return error;
+  error = halving.Validate();
+  if (!error.empty()) return error;
+  if (!(budget >= 1) || !std::isfinite(budget))
+    return "the budget must be at least one full training";
+  if (full_steps < 1) return "full_steps must be at least 1";
+  if (step_multiple < 1) return "step_multiple must be at least 1";
   if (!(robustness_weight >= 0 && robustness_weight < 0.5))
     return "robustness_weight must be in [0, 0.5): the tie-breaker must not outweigh one success "
            "step";
@@ -66,11 +150,218 @@ double ObjectiveValue(const Outcome& outcome, double robustness_weight) {
   return std::isfinite(v) ? v : kFailedObjective;
 }
 
+namespace {
+
+// The search's state: evaluations, the cache, the incumbent and the budget.
+class Search {
+ public:
+  Search(const std::vector<TunableParam>& params, const Objective& objective,
+         const TuneOptions& options, TuneSummary* summary)
+      : params_(params), objective_(objective), options_(options), s_(*summary) {}
+
+  // Better: higher objective, then higher robustness (what tanh may have
+  // rounded together), then earlier.
+  bool Better(const Evaluation& a, const Evaluation& b) const {
+    if (a.objective != b.objective) return a.objective > b.objective;
+    if (a.outcome.ok && b.outcome.ok && a.outcome.robustness != b.outcome.robustness)
+      return a.outcome.robustness > b.outcome.robustness;
+    return a.number < b.number;
+  }
+
+  // Search coordinates -> rounded values -> an evaluation of `steps` steps,
+  // from the cache when these values were trained this long before (NLopt
+  // asking for a point twice, or a point promoted to a length it had).
+  // Returns its index in the history, or -1 when the budget (or the time) is
+  // spent: nothing was trained.
+  int Evaluate(const std::vector<double>& x, int64_t steps, int bracket, int rung) {
+    std::vector<double> values(x.size());
+    for (size_t i = 0; i < x.size(); ++i) values[i] = ToValue(params_[i], x[i]);
+    if (auto it = seen_.find({values, steps}); it != seen_.end()) return it->second;
+    const double cost = static_cast<double>(steps) / static_cast<double>(options_.full_steps);
+    if (spent_ + cost > options_.budget + 1e-9) {
+      out_of_budget_ = true;
+      return -1;
+    }
+    if (options_.search.max_seconds > 0 && Seconds(start_) >= options_.search.max_seconds) {
+      out_of_time_ = true;
+      return -1;
+    }
+    Evaluation e;
+    e.number = static_cast<int>(s_.history.size()) + 1;
+    e.values = values;
+    e.bracket = bracket;
+    e.rung = rung;
+    e.full = steps >= options_.full_steps;
+    const Clock::time_point t0 = Clock::now();
+    e.outcome = RunObjective(objective_, values, options_.search_seeds, steps);
+    e.seconds = Seconds(t0);
+    e.steps = e.outcome.steps > 0 ? e.outcome.steps : steps;
+    e.objective = ObjectiveValue(e.outcome, options_.robustness_weight);
+    spent_ += cost;  // what was asked for: the budget's unit
+    const int index = static_cast<int>(s_.history.size());
+    seen_[{values, steps}] = index;
+    s_.history.push_back(e);
+    if (e.full && (s_.incumbent < 0 || Better(e, s_.history[s_.incumbent]))) s_.incumbent = index;
+    if (e.full && e.outcome.ok && e.outcome.success_rate >= options_.stop_success_rate)
+      reached_ = true;
+    return index;
+  }
+
+  double spent() const { return spent_; }
+  bool reached() const { return reached_; }
+  bool out_of_budget() const { return out_of_budget_; }
+  bool out_of_time() const { return out_of_time_; }
+  Clock::time_point start() const { return start_; }
+
+ private:
+  const std::vector<TunableParam>& params_;
+  const Objective& objective_;
+  const TuneOptions& options_;
+  TuneSummary& s_;
+  const Clock::time_point start_ = Clock::now();
+  std::map<std::pair<std::vector<double>, int64_t>, int> seen_;
+  double spent_ = 0;
+  bool reached_ = false, out_of_budget_ = false, out_of_time_ = false;
+};
+
+// The full schedule: NLopt proposes, every evaluation a full training.
+void RunFull(Search& search, const std::vector<double>& x0, const std::vector<double>& lower,
+             const std::vector<double>& upper, const TuneOptions& options, TuneSummary* summary) {
+  // the untuned reward first: the reference every point is compared with
+  search.Evaluate(x0, options.full_steps, 0, 0);
+  if (search.reached()) {
+    summary->termination = ToString(Termination::kStoppedByCaller);
+    summary->message = "the untuned reward already reaches the target success rate";
+    return;
+  }
+  const int trainings = static_cast<int>(std::floor(options.budget + 1e-9));
+  if (trainings <= 1) {
+    summary->termination = ToString(Termination::kMaxEvaluations);
+    summary->message = "evaluation budget spent";
+    return;
+  }
+  // the budget counts trainings, which Search enforces: NLopt's own count
+  // includes points it asks for twice (the start point again, or one rounded
+  // to the same values), which cost nothing here
+  SearchOptions nlopt = options.search;
+  nlopt.max_evaluations = 4 * trainings + 10;
+  if (nlopt.max_seconds > 0)
+    nlopt.max_seconds = std::max(1e-3, nlopt.max_seconds - Seconds(search.start()));
+  bool spent = false;
+  const SearchSummary s = Minimize(
+      [&](const std::vector<double>& x, bool* stop) {
+        const int i = search.Evaluate(x, options.full_steps, 0, 0);
+        if (i < 0) {
+          spent = true;
+          *stop = true;
+          return -kFailedObjective;  // not evaluated; the search stops here
+        }
+        *stop = search.reached();
+        return -summary->history[i].objective;  // NLopt minimises
+      },
+      x0, lower, upper, nlopt);
+  summary->termination = ToString(s.termination);
+  summary->message = s.message;
+  if (spent && search.out_of_time()) {
+    summary->termination = ToString(Termination::kMaxTime);
+    summary->message = "time budget spent";
+  } else if (spent) {
+    summary->termination = ToString(Termination::kMaxEvaluations);
+    summary->message = "evaluation budget spent";
+  } else if (s.termination == Termination::kStoppedByCaller) {
+    summary->termination = "target_reached";
+    summary->message =
+        fmt::format("an evaluation reached {:.0f} % success", 100 * options.stop_success_rate);
+  }
+}
+
+// The halving schedule (the file comment of tune.h).
+void RunHalving(Search& search, const std::vector<double>& x0, const std::vector<double>& lower,
+                const std::vector<double>& upper, const TuneOptions& options,
+                TuneSummary* summary) {
+  const HalvingOptions& h = options.halving;
+  const size_t n = x0.size();
+  summary->rung_steps = RungSteps(options);
+  const std::vector<int64_t>& rungs = summary->rung_steps;
+  const int last = static_cast<int>(rungs.size()) - 1;
+  const int cap = std::max(h.min_points, 9 * static_cast<int>(n));
+  bool stopped = false;
+  for (int bracket = 0; !stopped; ++bracket) {
+    // as many points as the rest of the budget pays for (at worst)
+    const double left = options.budget - search.spent();
+    int points = 0;
+    while (points < cap && BracketCost(points + 1, h.eta, rungs, options.full_steps) <= left + 1e-9)
+      ++points;
+    if (points == 0) break;
+    // the start: the untuned reward, then the incumbent
+    std::vector<double> centre = x0;
+    std::vector<double> lo = lower, hi = upper;
+    if (bracket > 0 && summary->incumbent >= 0) {
+      const std::vector<double>& best = summary->history[summary->incumbent].values;
+      const double narrow = std::pow(h.shrink, bracket);
+      for (size_t k = 0; k < n; ++k) {
+        centre[k] = std::clamp(ToSearch(summary->params[k], best[k]), lower[k], upper[k]);
+        const double half = (upper[k] - lower[k]) / 2 / narrow;
+        lo[k] = std::max(lower[k], centre[k] - half);
+        hi[k] = std::min(upper[k], centre[k] + half);
+      }
+    }
+    std::vector<std::vector<double>> xs = {centre};
+    for (std::vector<double>& x : HaltonPoints(lo, hi, points - 1, h.seed, bracket))
+      xs.push_back(std::move(x));
+    for (int rung = 0; rung <= last && !stopped; ++rung) {
+      std::vector<int> scored;  // history indices of this rung's evaluations
+      for (const std::vector<double>& x : xs) {
+        const int i = search.Evaluate(x, rungs[rung], bracket, rung);
+        if (i < 0) {
+          stopped = true;
+          break;
+        }
+        scored.push_back(i);
+        if (search.reached()) {
+          stopped = true;
+          break;
+        }
+      }
+      if (stopped || rung == last) break;
+      // the best 1 / eta go on, in their order of merit
+      std::vector<int> order(scored.size());
+      for (size_t k = 0; k < order.size(); ++k) order[k] = static_cast<int>(k);
+      std::stable_sort(order.begin(), order.end(), [&](int a, int b) {
+        return search.Better(summary->history[scored[a]], summary->history[scored[b]]);
+      });
+      const size_t keep = (xs.size() + h.eta - 1) / h.eta;
+      std::vector<std::vector<double>> next;
+      for (size_t k = 0; k < keep && k < order.size(); ++k) next.push_back(xs[order[k]]);
+      xs = std::move(next);
+    }
+  }
+  if (search.reached()) {
+    summary->termination = "target_reached";
+    summary->message =
+        fmt::format("an evaluation reached {:.0f} % success", 100 * options.stop_success_rate);
+  } else if (search.out_of_time()) {
+    summary->termination = ToString(Termination::kMaxTime);
+    summary->message = "time budget spent";
+  } else {
+    summary->termination = ToString(Termination::kMaxEvaluations);
+    summary->message = fmt::format("training budget spent ({:.3g} of {:.3g} full trainings)",
+                                   search.spent(), options.budget);
+  }
+  // a budget too small for a bracket: the untuned reward alone, at full length
+  if (summary->history.empty()) search.Evaluate(x0, options.full_steps, 0, last);
+}
+
+}  // namespace
+
 TuneSummary Tune(const std::vector<TunableParam>& params, const Objective& objective,
                  const TuneOptions& options) {
   const Clock::time_point start = Clock::now();
   TuneSummary summary;
   summary.params = params;
+  summary.schedule = ToString(options.schedule);
+  summary.full_steps = options.full_steps;
+  summary.budget = options.budget;
   for (const TunableParam& p : params) summary.tuned_values.push_back(p.original);
   std::string error = options.Validate();
   if (error.empty() && params.empty()) error = "no parameters to tune";
@@ -86,80 +377,26 @@ TuneSummary Tune(const std::vector<TunableParam>& params, const Objective& objec
     lower[i] = SearchLower(params[i]);
     upper[i] = SearchUpper(params[i]);
   }
-
-  // one evaluation: search coordinates -> rounded values -> outcome, cached
-  // by value, so NLopt asking for a point twice costs no second training
-  std::map<std::vector<double>, int> seen;  // values -> index into history
-  bool reached = false;
-  bool spent = false;  // a new point was asked for with the budget spent
-  auto evaluate = [&](const std::vector<double>& x) -> double {
-    std::vector<double> values(n);
-    for (size_t i = 0; i < n; ++i) values[i] = ToValue(params[i], x[i]);
-    if (auto it = seen.find(values); it != seen.end())
-      return -summary.history[it->second].objective;
-    if (static_cast<int>(summary.history.size()) >= options.search.max_evaluations) {
-      spent = true;
-      return -kFailedObjective;  // not evaluated; the search stops here
-    }
-    Evaluation e;
-    e.number = static_cast<int>(summary.history.size()) + 1;
-    e.values = values;
-    const Clock::time_point t0 = Clock::now();
-    e.outcome = RunObjective(objective, values, options.search_seeds);
-    e.seconds = Seconds(t0);
-    e.objective = ObjectiveValue(e.outcome, options.robustness_weight);
-    seen[values] = static_cast<int>(summary.history.size());
-    summary.history.push_back(e);
-    if (summary.incumbent < 0 || e.objective > summary.history[summary.incumbent].objective)
-      summary.incumbent = static_cast<int>(summary.history.size()) - 1;
-    if (e.outcome.ok && e.outcome.success_rate >= options.stop_success_rate) reached = true;
-    return -e.objective;  // NLopt minimises
-  };
-
-  // the untuned reward first: the reference every point is compared with
-  evaluate(x0);
-  SearchOptions search = options.search;
-  if (reached) {
-    summary.termination = ToString(Termination::kStoppedByCaller);
-    summary.message = "the untuned reward already reaches the target success rate";
-  } else if (search.max_evaluations <= 1) {
-    summary.termination = ToString(Termination::kMaxEvaluations);
-    summary.message = "evaluation budget spent";
+  Search search(params, objective, options, &summary);
+  if (options.schedule == Schedule::kFull) {
+    RunFull(search, x0, lower, upper, options, &summary);
   } else {
-    // the budget counts trainings, which we enforce ourselves (`spent`):
-    // NLopt's own count includes points it asks for twice (the start point
-    // again, or one rounded to the same values), which cost nothing here
-    search.max_evaluations = 4 * options.search.max_evaluations + 10;
-    if (search.max_seconds > 0)
-      search.max_seconds = std::max(1e-3, search.max_seconds - Seconds(start));
-    const SearchSummary s = Minimize(
-        [&](const std::vector<double>& x, bool* stop) {
-          const double v = evaluate(x);
-          *stop = reached || spent;
-          return v;
-        },
-        x0, lower, upper, search);
-    summary.termination = ToString(s.termination);
-    summary.message = s.message;
-    if (spent) {
-      summary.termination = ToString(Termination::kMaxEvaluations);
-      summary.message = "evaluation budget spent";
-    } else if (s.termination == Termination::kStoppedByCaller) {
-      summary.termination = "target_reached";
-      summary.message =
-          fmt::format("an evaluation reached {:.0f} % success", 100 * options.stop_success_rate);
-    }
+    RunHalving(search, x0, lower, upper, options, &summary);
   }
   if (summary.incumbent >= 0) summary.tuned_values = summary.history[summary.incumbent].values;
 
-  // held-out seeds: the untuned reward and the incumbent, trained afresh
+  // held-out seeds: the untuned reward and the incumbent, trained afresh at full length
   if (options.heldout) {
-    summary.untuned_heldout =
-        RunObjective(objective, summary.history.front().values, options.heldout_seeds);
-    if (summary.incumbent <= 0) {
+    auto heldout = [&](const std::vector<double>& values) {
+      Outcome o = RunObjective(objective, values, options.heldout_seeds, options.full_steps);
+      summary.heldout_steps += o.steps > 0 ? o.steps : options.full_steps;
+      return o;
+    };
+    summary.untuned_heldout = heldout(summary.history.front().values);
+    if (summary.tuned_values == summary.history.front().values) {
       summary.tuned_heldout = summary.untuned_heldout;  // the incumbent is the untuned reward
     } else {
-      summary.tuned_heldout = RunObjective(objective, summary.tuned_values, options.heldout_seeds);
+      summary.tuned_heldout = heldout(summary.tuned_values);
     }
   }
   summary.wall_seconds = Seconds(start);
@@ -176,15 +413,22 @@ bool TuneSummary::ok() const {
   return termination == "target_reached";
 }
 
+int64_t TuneSummary::search_steps() const {
+  int64_t n = 0;
+  for (const Evaluation& e : history) n += e.steps;
+  return n;
+}
+
 std::string TuneSummary::HistoryCsv() const {
   std::string csv = "evaluation";
   for (const TunableParam& p : params) csv += "," + base::CsvField(p.name);
-  csv += ",objective,success_rate,robustness,ok,seconds\n";
+  csv += ",objective,success_rate,robustness,ok,seconds,steps,bracket,rung\n";
   for (const Evaluation& e : history) {
     csv += std::to_string(e.number);
     for (double v : e.values) csv += fmt::format(",{}", v);
-    csv += fmt::format(",{},{},{},{},{:.3f}\n", e.objective, e.outcome.success_rate,
-                       e.outcome.robustness, e.outcome.ok ? 1 : 0, e.seconds);
+    csv += fmt::format(",{},{},{},{},{:.3f},{},{},{}\n", e.objective, e.outcome.success_rate,
+                       e.outcome.robustness, e.outcome.ok ? 1 : 0, e.seconds, e.steps, e.bracket,
+                       e.rung);
   }
   return csv;
 }
@@ -203,16 +447,53 @@ nlohmann::json TuneSummary::ToJson() const {
                   {"upper", p.upper},
                   {"scale", p.scale == Scale::kLog ? "log" : "linear"}});
   }
+  nlohmann::json fx = nlohmann::json::array();
+  for (const FixedLiteral& f : fixed) {
+    fx.push_back({{"name", f.name},
+                  {"role", f.role},
+                  {"line", f.line},
+                  {"column", f.column},
+                  {"value", f.value},
+                  {"why", ToString(f.why)},
+                  {"reason", f.reason}});
+  }
+  nlohmann::json hs = nlohmann::json::array();
+  for (const Evaluation& e : history) {
+    nlohmann::json h = {{"number", e.number},
+                        {"values", e.values},
+                        {"steps", e.steps},
+                        {"full", e.full},
+                        {"bracket", e.bracket},
+                        {"rung", e.rung},
+                        {"objective", e.objective},
+                        {"ok", e.outcome.ok},
+                        {"success_rate", e.outcome.success_rate},
+                        {"robustness", e.outcome.robustness},
+                        {"seconds", e.seconds}};
+    if (!e.outcome.ok) h["error"] = e.outcome.error;
+    hs.push_back(std::move(h));
+  }
   nlohmann::json j = {
       {"evaluations", evaluations()},
       {"termination", termination},
       {"message", message},
       {"wall_seconds", wall_seconds},
       {"parameters", ps},
+      {"fixed", fx},
+      {"schedule", schedule},
+      {"budget_full_trainings", budget},
+      {"full_training_steps", full_steps},
+      {"rung_steps", rung_steps},
+      {"search_training_steps", search_steps()},
+      {"heldout_training_steps", heldout_steps},
+      {"total_training_steps", total_steps()},
+      {"history", hs},
       {"incumbent", incumbent >= 0 ? nlohmann::json(history[incumbent].number) : nlohmann::json()}};
   if (!history.empty()) {
+    // the untuned reward's first evaluation (halving: a short training; see its steps)
     j["untuned_search_objective"] = history.front().objective;
     j["untuned_search_success_rate"] = history.front().outcome.success_rate;
+    j["untuned_search_steps"] = history.front().steps;
   }
   if (incumbent >= 0) {
     j["tuned_search_objective"] = history[incumbent].objective;
@@ -239,11 +520,20 @@ std::string TuneSummary::BriefReport() const {
                        p.scale == Scale::kLog ? "log" : "linear");
   }
   out += fmt::format("termination: {} ({})\n", termination, message);
-  out += fmt::format("evaluations: {} in {:.1f} s\n", evaluations(), wall_seconds);
+  int full = 0;
+  for (const Evaluation& e : history) full += e.full ? 1 : 0;
+  out += fmt::format(
+      "evaluations: {} ({} at full length) in {:.1f} s; {:.3g} M env steps of training ({:.3g} "
+      "full trainings, the held-out ones included)\n",
+      evaluations(), full, wall_seconds, total_steps() / 1e6,
+      full_steps > 0 ? static_cast<double>(total_steps()) / full_steps : 0.0);
   if (!history.empty() && incumbent >= 0) {
-    out += fmt::format("search seeds: untuned {} -> tuned {} (objective {:.4f} -> {:.4f})\n",
+    out += fmt::format("search seeds: untuned {} -> tuned {} (objective {:.4f} -> {:.4f})",
                        Percent(history.front().outcome), Percent(history[incumbent].outcome),
                        history.front().objective, history[incumbent].objective);
+    if (!history.front().full)
+      out += fmt::format(" (the untuned figure after {} steps)", history.front().steps);
+    out += "\n";
   }
   out += fmt::format("held-out seeds: untuned {} -> tuned {}\n", Percent(untuned_heldout),
                      Percent(tuned_heldout));

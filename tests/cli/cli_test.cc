@@ -380,6 +380,9 @@ TEST(CliTune, SmallBudgetWritesTunedSourceAndReport) {
   const Result t = Rewardc("tune --task quadcopter/hovering --reward " + reward +
                            " --budget 3 --steps 4096 --trials 4 --threads 1 --quiet --out " + out);
   ASSERT_EQ(t.status, 0) << t.out;
+  // what it tunes and keeps, before the first training
+  EXPECT_NE(t.out.find("tuning 3 parameters"), std::string::npos) << t.out;
+  EXPECT_LT(t.out.find("kept as written"), t.out.find("termination:")) << t.out;
   for (const char* f : {"tuned.py", "tune.json", "history.csv", "report.html"})
     EXPECT_TRUE(std::filesystem::exists(out + "/" + f)) << f;
   std::ifstream in(out + "/tune.json");
@@ -393,9 +396,41 @@ TEST(CliTune, SmallBudgetWritesTunedSourceAndReport) {
     for (const char* key : {"name", "line", "column", "old", "new"})
       EXPECT_TRUE(p.contains(key)) << key;
   }
+  // the literals kept and why, and the steps spent
+  bool goal_bound = false;
+  for (const auto& f : j["fixed"]) {
+    for (const char* key : {"name", "line", "column", "value", "why", "reason"})
+      EXPECT_TRUE(f.contains(key)) << key;
+    goal_bound = goal_bound || (f["why"] == "goal_bound" && f["value"] == 0.8);
+  }
+  EXPECT_TRUE(goal_bound) << j["fixed"].dump();
+  EXPECT_EQ(j["schedule"], "halving");
+  EXPECT_EQ(j["total_training_steps"].get<int64_t>(),
+            j["search_training_steps"].get<int64_t>() + j["heldout_training_steps"].get<int64_t>());
+  EXPECT_GE(j["search_training_steps"].get<int64_t>(), 4096);
   // the tuned reward compiles
   EXPECT_EQ(Rewardc("check " + out + "/tuned.py --task quadcopter/hovering --no-warnings").status,
             0);
+}
+
+// The reward of the issue: its wrong weights are numbers of the prompt.
+TEST(CliTune, DryRunSaysWhatWouldBeTunedAndWhy) {
+  const std::string reward =
+      std::string(REWARDC_SOURCE_DIR) + "/examples/prompt_weighted_hovering.py";
+  const Result t = Rewardc("tune --task quadcopter/hovering --dry-run --reward " + reward);
+  ASSERT_EQ(t.status, 0) << t.out;
+  for (const char* want :
+       {"tuning 3 parameters", "weight@20:20", "weight@21:22", "[0.02, 200] log",
+        "a goal bound: compared with copter_pos[2]", "--params 17:26", "successive halving"})
+    EXPECT_NE(t.out.find(want), std::string::npos) << want << "\n" << t.out;
+  // nothing but goal bounds: exit 2, with the reasons
+  const Result none = Rewardc("tune --task quadcopter/hovering --dry-run --reward " +
+                              Write("band_only.py",
+                                    "def reward_function(copter_pos):\n"
+                                    "    return 1.0 if 0.8 <= copter_pos[2] <= 3.0 else 0.0\n"));
+  EXPECT_EQ(none.status, 2) << none.out;
+  EXPECT_NE(none.out.find("no parameter to tune"), std::string::npos) << none.out;
+  EXPECT_NE(none.out.find("a goal bound"), std::string::npos) << none.out;
 }
 
 TEST(CliDesign, ReplayWithTuningRecordsBothRewards) {

@@ -1,7 +1,9 @@
 #include "tuner/params.h"
 
+#include <algorithm>
 #include <cmath>
 #include <string>
+#include <tuple>
 
 #include <gtest/gtest.h>
 
@@ -42,6 +44,7 @@ const runtime::Param* Find(const runtime::Program& p, int line, int column) {
 
 TEST(MakeBounds, LogScaleKeepsTheSign) {
   SelectOptions o;
+  o.factor = 10;
   TunableParam p = MakeBounds(0.5, o);
   EXPECT_EQ(p.scale, Scale::kLog);
   EXPECT_DOUBLE_EQ(p.lower, 0.05);
@@ -61,6 +64,14 @@ TEST(MakeBounds, LogScaleKeepsTheSign) {
   EXPECT_DOUBLE_EQ(ToValue(n, 1.0), -20.0);
 }
 
+TEST(MakeBounds, TheDefaultRangeSpansTwoDecadesEachWay) {
+  TunableParam p = MakeBounds(6.0, SelectOptions{});
+  EXPECT_DOUBLE_EQ(p.lower, 0.06);
+  EXPECT_DOUBLE_EQ(p.upper, 600.0);
+  EXPECT_DOUBLE_EQ(SearchLower(p), -2.0);
+  EXPECT_DOUBLE_EQ(SearchUpper(p), 2.0);
+}
+
 TEST(MakeBounds, ZeroGetsALinearAbsoluteRange) {
   SelectOptions o;
   o.zero_range = 2.0;
@@ -74,7 +85,9 @@ TEST(MakeBounds, ZeroGetsALinearAbsoluteRange) {
 }
 
 TEST(MakeBounds, ValuesAreRoundedToFourDigits) {
-  TunableParam p = MakeBounds(0.3, SelectOptions{});
+  SelectOptions o;
+  o.factor = 10;
+  TunableParam p = MakeBounds(0.3, o);
   const double v = ToValue(p, 0.123456);
   EXPECT_EQ(v, RoundSignificant(v, 4));
   EXPECT_EQ(RoundSignificant(1.23456, 4), 1.235);
@@ -95,47 +108,180 @@ TEST(PromptNumbers, ReadsTheTaskText) {
   EXPECT_FALSE(has(6.0));
 }
 
-TEST(SelectParams, WeightsByDefaultWithoutPromptConstants) {
+TEST(SelectParams, WeightsByDefaultGoalBoundsStay) {
   const tasks::TaskSpec task = Hovering();
   compiler::Compiled c = compiler::Compile("r.py", kReward, task);
   ASSERT_TRUE(c.program);
   std::vector<TunableParam> sel;
-  ASSERT_EQ(SelectParams(c.program->params, task, SelectOptions{}, &sel), "");
-  // 5.0 and 6.0 are weights; 0.0 * (...) is a zero weight; 0.8 and 3.0 are thresholds
+  std::vector<FixedLiteral> fixed;
+  ASSERT_EQ(SelectParams(c.program->params, task, SelectOptions{}, &sel, &fixed), "");
+  // 5.0 and 6.0 are weights, and so is the zero weight (a linear range):
+  // tuned whatever their values, 0 included (the prompt says "(0, 0, 1)")
   std::vector<double> values;
   for (const TunableParam& p : sel) {
     EXPECT_EQ(p.role, "weight");
     values.push_back(p.original);
   }
-  EXPECT_NE(std::find(values.begin(), values.end(), 5.0), values.end());
-  EXPECT_NE(std::find(values.begin(), values.end(), 6.0), values.end());
-  for (double v : values) {
-    EXPECT_NE(v, 0.8);
-    EXPECT_NE(v, 3.0);
+  EXPECT_EQ(values, (std::vector<double>{5.0, 6.0, 0.0}));
+  EXPECT_EQ(sel[2].scale, Scale::kLinear);
+  // every other literal is listed with its reason, in source order
+  EXPECT_EQ(fixed.size() + sel.size(), c.program->params.size());
+  for (size_t i = 1; i < fixed.size(); ++i)
+    EXPECT_LT(std::tie(fixed[i - 1].line, fixed[i - 1].column),
+              std::tie(fixed[i].line, fixed[i].column));
+  // 0.8 and 3.0 are compared with the height as the prompt's goal says
+  const FixedLiteral* low = nullptr;
+  for (const FixedLiteral& f : fixed) {
+    EXPECT_FALSE(f.reason.empty());
+    if (f.value == 0.8 || f.value == 3.0) {
+      EXPECT_EQ(f.why, FixedReason::kGoalBound) << f.value;
+      EXPECT_NE(f.reason.find("copter_pos[2]"), std::string::npos) << f.reason;
+      EXPECT_NE(f.reason.find("prompt's goal"), std::string::npos) << f.reason;
+      if (f.value == 0.8) low = &f;
+    } else {
+      EXPECT_EQ(f.why, FixedReason::kRole) << f.value << " " << f.role;
+      EXPECT_NE(f.reason.find("not a weight"), std::string::npos) << f.reason;
+    }
   }
-  // the zero weight (prompt numbers include 0, from "(0, 0, 1)") is excluded by the rule
-  EXPECT_EQ(std::find(values.begin(), values.end(), 0.0), values.end());
+  ASSERT_NE(low, nullptr);
+  EXPECT_EQ(low->line, 9);
+  EXPECT_EQ(low->column, 39);
+  EXPECT_NE(low->reason.find("--params 9:39"), std::string::npos) << low->reason;
 }
 
-TEST(SelectParams, ThresholdsExcludeThePromptsHeightBand) {
+// The reward of the issue: its wrong weights, 2.0 and 3.0, are numbers of
+// the hovering prompt (the target height 2, the height limit 3.0).
+constexpr char kPromptNumbers[] = R"(import numpy as np
+
+
+def reward_function(copter_pos, target_pos, copter_angvels, actions):
+    distance = np.linalg.norm(target_pos - copter_pos)
+    distance_reward = 1.0 / (1.0 + distance)
+    band = 1.0 if 0.8 <= copter_pos[2] <= 3.0 else 0.0
+    spin = 2.0 * np.sum(np.abs(copter_angvels))
+    effort = 3.0 * np.sum(np.abs(actions)) / 4.0
+    return distance_reward + band - spin - effort
+)";
+
+TEST(SelectParams, WeightsThatEqualPromptNumbersAreTuned) {
+  const tasks::TaskSpec task = Hovering();
+  const std::vector<double> prompt = PromptNumbers(task.prompt);
+  for (double v : {1.0, 2.0, 3.0, 0.8})
+    EXPECT_NE(std::find(prompt.begin(), prompt.end(), v), prompt.end()) << v;
+  compiler::Compiled c = compiler::Compile("r.py", kPromptNumbers, task);
+  ASSERT_TRUE(c.program);
+  std::vector<TunableParam> sel;
+  std::vector<FixedLiteral> fixed;
+  ASSERT_EQ(SelectParams(c.program->params, task, SelectOptions{}, &sel, &fixed), "");
+  std::vector<double> values;
+  for (const TunableParam& p : sel) values.push_back(p.original);
+  EXPECT_EQ(values, (std::vector<double>{1.0, 2.0, 3.0}));
+  // 4.0 divides the effort term that 3.0 already scales; 0.8 and 3.0 bound the height
+  int same = 0, bounds = 0;
+  for (const FixedLiteral& f : fixed) {
+    if (f.why == FixedReason::kSameProduct) {
+      ++same;
+      EXPECT_EQ(f.value, 4.0);
+      EXPECT_NE(f.reason.find("9:14"), std::string::npos) << f.reason;  // the 3.0
+    }
+    if (f.why == FixedReason::kGoalBound) {
+      ++bounds;
+      EXPECT_TRUE(f.value == 0.8 || f.value == 3.0) << f.value;
+      EXPECT_EQ(f.line, 7);
+    }
+  }
+  EXPECT_EQ(same, 1);
+  EXPECT_EQ(bounds, 2);
+  // the default range reaches a weight 100 times too heavy
+  const TunableParam& spin = sel[1];
+  EXPECT_LE(spin.lower, 2.0 / 100);
+  EXPECT_GE(spin.upper, 2.0 * 100);
+  EXPECT_EQ(spin.scale, Scale::kLog);
+  // both can be tuned anyway: one factor per term only by default
+  SelectOptions all;
+  all.one_per_product = false;
+  ASSERT_EQ(SelectParams(c.program->params, task, all, &sel), "");
+  EXPECT_EQ(sel.size(), 4u);
+}
+
+TEST(SelectParams, SuccessFormulaBoundsNeedTheSameObservables) {
+  // 0.2 against the distance is Goal 1's bound, 0.5 against the height
+  // Goal 2's; 0.5 against x is a threshold of the reward's own
+  constexpr char reward[] = R"(import numpy as np
+
+
+def reward_function(copter_pos, target_pos):
+    d = np.linalg.norm(target_pos - copter_pos)
+    close = 1.0 if d <= 0.2 else 0.0
+    safe = 1.0 if copter_pos[2] > 0.5 else 0.0
+    east = 1.0 if copter_pos[0] > 0.5 else 0.0
+    return close + safe + east - d
+)";
+  const tasks::TaskSpec task = Hovering();
+  compiler::Compiled c = compiler::Compile("r.py", reward, task);
+  ASSERT_TRUE(c.program);
+  SelectOptions o;
+  o.roles = {"threshold"};
+  std::vector<TunableParam> sel;
+  std::vector<FixedLiteral> fixed;
+  ASSERT_EQ(SelectParams(c.program->params, task, o, &sel, &fixed), "");
+  ASSERT_EQ(sel.size(), 1u);
+  EXPECT_EQ(sel[0].original, 0.5);
+  EXPECT_EQ(sel[0].line, 8);
+  int bounds = 0;
+  for (const FixedLiteral& f : fixed) {
+    if (f.why != FixedReason::kGoalBound) continue;
+    ++bounds;
+    EXPECT_NE(f.reason.find("success formula of Goal " + std::string(f.line == 6 ? "1" : "2")),
+              std::string::npos)
+        << f.reason;
+  }
+  EXPECT_EQ(bounds, 2);
+  // without the rule, every threshold is tuned
+  o.fix_goal_bounds = false;
+  ASSERT_EQ(SelectParams(c.program->params, task, o, &sel), "");
+  EXPECT_EQ(sel.size(), 3u);
+}
+
+TEST(SelectParams, ThresholdsKeepTheGoalsHeightBand) {
   const tasks::TaskSpec task = Hovering();
   compiler::Compiled c = compiler::Compile("r.py", kReward, task);
   ASSERT_TRUE(c.program);
   SelectOptions o;
   o.roles = {"threshold"};
   std::vector<TunableParam> sel;
-  EXPECT_NE(SelectParams(c.program->params, task, o, &sel), "");  // 0.8 and 3.0 are all there is
+  std::vector<FixedLiteral> fixed;
+  const std::string error = SelectParams(c.program->params, task, o, &sel, &fixed);
+  EXPECT_NE(error.find("no parameter to tune"), std::string::npos);  // 0.8 and 3.0 are all there is
   EXPECT_TRUE(sel.empty());
-  o.exclude_prompt_constants = false;
+  EXPECT_FALSE(fixed.empty());  // and the reasons come back with the error
+  EXPECT_NE(SelectionReport(sel, fixed).find("goal bound"), std::string::npos);
+  o.fix_goal_bounds = false;
   ASSERT_EQ(SelectParams(c.program->params, task, o, &sel), "");
   EXPECT_EQ(sel.size(), 2u);
+}
+
+TEST(SelectionReport, ListsWhatIsTunedAndWhy) {
+  const tasks::TaskSpec task = Hovering();
+  compiler::Compiled c = compiler::Compile("r.py", kPromptNumbers, task);
+  ASSERT_TRUE(c.program);
+  std::vector<TunableParam> sel;
+  std::vector<FixedLiteral> fixed;
+  ASSERT_EQ(SelectParams(c.program->params, task, SelectOptions{}, &sel, &fixed), "");
+  const std::string text = SelectionReport(sel, fixed);
+  EXPECT_NE(text.find("tuning 3 parameters"), std::string::npos) << text;
+  EXPECT_NE(text.find("[0.02, 200] log"), std::string::npos) << text;  // 2.0 and its range
+  EXPECT_NE(text.find("8:12"), std::string::npos) << text;
+  EXPECT_NE(text.find("kept as written (" + std::to_string(fixed.size()) + ")"), std::string::npos)
+      << text;
+  for (const FixedLiteral& f : fixed) EXPECT_NE(text.find(f.reason), std::string::npos) << text;
 }
 
 TEST(SelectParams, ExplicitByPositionAndName) {
   const tasks::TaskSpec task = Hovering();
   compiler::Compiled c = compiler::Compile("r.py", kReward, task);
   ASSERT_TRUE(c.program);
-  const runtime::Param* band = Find(*c.program, 9, 39);  // 0.8, fixed by the prompt
+  const runtime::Param* band = Find(*c.program, 9, 39);  // 0.8, a goal bound
   ASSERT_NE(band, nullptr) << compiler::DumpProgram(*c.program, *c.front_end.source);
   const runtime::Param* spin = Find(*c.program, 10, 23);  // 6.0
   ASSERT_NE(spin, nullptr);
@@ -144,7 +290,7 @@ TEST(SelectParams, ExplicitByPositionAndName) {
   std::vector<TunableParam> sel;
   ASSERT_EQ(SelectParams(c.program->params, task, o, &sel), "");
   ASSERT_EQ(sel.size(), 2u);
-  EXPECT_EQ(sel[0].original, 0.8);  // listed explicitly, so tuned despite the prompt
+  EXPECT_EQ(sel[0].original, 0.8);  // listed explicitly, so tuned though a goal bound
   EXPECT_EQ(sel[1].original, 6.0);
   EXPECT_EQ(sel[1].line, 10);
   o.explicit_params = {"nonexistent"};
@@ -163,8 +309,9 @@ TEST(SelectParams, RewrittenSourceChangesOnlyTheTunedLiterals) {
   std::vector<TunableParam> sel;
   ASSERT_EQ(SelectParams(c.program->params, task, SelectOptions{}, &sel), "");
   std::vector<runtime::Param> params = c.program->params;
-  for (const TunableParam& p : sel)
-    params[p.index].value = ToValue(p, p.original == 6.0 ? -0.75 : 0.5);
+  for (const TunableParam& p : sel) {
+    if (p.original != 0) params[p.index].value = ToValue(p, p.original == 6.0 ? -0.75 : 0.5);
+  }
   const std::string text = compiler::RewriteParams(*c.front_end.source, params);
   // 6.0 -> 6 * 10^-0.75 = 1.067 (4 digits); 5.0 -> 5 * 10^0.5 = 15.81
   std::string expected = kReward;

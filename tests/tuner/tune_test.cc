@@ -15,6 +15,7 @@ namespace {
 
 std::vector<TunableParam> TwoWeights() {
   SelectOptions o;
+  o.factor = 10;
   TunableParam a = MakeBounds(5.0, o);
   a.index = 0;
   a.name = "distance";
@@ -24,22 +25,38 @@ std::vector<TunableParam> TwoWeights() {
   return {a, b};
 }
 
+constexpr int64_t kFull = 900;  // env steps of a full fake training
+
 // A fake "training": success rises smoothly as the spin weight falls and the
-// distance weight rises (best at distance 20, spin 0.8); the held-out seeds
-// shift it a little. It records the seeds it was called with.
+// distance weight rises (best at distance 20, spin 0.8); a training of a
+// fraction of the full length gets that fraction of the score, and the
+// held-out seeds shift it a little. It records the seeds and lengths it was
+// called with.
 struct FakeObjective {
   std::vector<Seeds> calls;
-  Outcome operator()(const std::vector<double>& v, const Seeds& s) {
+  std::vector<int64_t> lengths;
+  Outcome operator()(const std::vector<double>& v, const Seeds& s, int64_t steps) {
     calls.push_back(s);
+    lengths.push_back(steps);
     const double d = std::log10(v[0] / 20.0), w = std::log10(v[1] / 0.8);
-    const double score = std::exp(-(d * d + w * w) * 2.0) - (s.train_seed == 7 ? 0.02 : 0.0);
+    const double score =
+        (std::exp(-(d * d + w * w) * 2.0) - (s.train_seed == 7 ? 0.02 : 0.0)) * steps / kFull;
     Outcome o;
     o.ok = true;
     o.success_rate = std::floor(score * 100) / 100;  // steps of 1 %, as 100 trials give
     o.robustness = score - 0.5;
+    o.steps = steps;
     return o;
   }
 };
+
+TuneOptions Options(Schedule schedule, double budget) {
+  TuneOptions o;
+  o.schedule = schedule;
+  o.budget = budget;
+  o.full_steps = kFull;
+  return o;
+}
 
 TEST(ObjectiveValue, SuccessThenRobustness) {
   Outcome a{true, "", 0.5, 0.0};
@@ -53,10 +70,9 @@ TEST(ObjectiveValue, SuccessThenRobustness) {
   EXPECT_EQ(ObjectiveValue(Outcome{true, "", 0.5, std::nan("")}, w), kFailedObjective);
 }
 
-TEST(Tune, ImprovesAFakeObjectiveWithCommonSeeds) {
+TEST(Tune, FullScheduleImprovesAFakeObjectiveWithCommonSeeds) {
   FakeObjective fake;
-  TuneOptions o;
-  o.search.max_evaluations = 40;
+  TuneOptions o = Options(Schedule::kFull, 40);
   TuneSummary s = Tune(TwoWeights(), std::ref(fake), o);
   ASSERT_TRUE(s.ok()) << s.termination << ": " << s.message;
   EXPECT_LE(s.evaluations(), 40);
@@ -89,7 +105,13 @@ TEST(Tune, ImprovesAFakeObjectiveWithCommonSeeds) {
   EXPECT_TRUE(j.contains("wall_seconds"));
   const std::string csv = s.HistoryCsv();
   EXPECT_EQ(csv.substr(0, csv.find('\n')),
-            "evaluation,distance,spin,objective,success_rate,robustness,ok,seconds");
+            "evaluation,distance,spin,objective,success_rate,robustness,ok,seconds,steps,bracket,"
+            "rung");
+  // every evaluation a full training, the held-out ones too
+  for (int64_t n : fake.lengths) EXPECT_EQ(n, kFull);
+  EXPECT_EQ(s.search_steps(), kFull * s.evaluations());
+  EXPECT_EQ(j["total_training_steps"], kFull * (s.evaluations() + 2));
+  EXPECT_EQ(j["schedule"], "full");
   EXPECT_EQ(static_cast<int>(std::count(csv.begin(), csv.end(), '\n')), s.evaluations() + 1);
   EXPECT_NE(s.BriefReport().find("held-out"), std::string::npos);
 }
@@ -98,9 +120,8 @@ TEST(Tune, EveryAlgorithmImprovesTheFakeObjective) {
   for (Algorithm a : {Algorithm::kBobyqa, Algorithm::kSbplx, Algorithm::kCobyla, Algorithm::kCrs2,
                       Algorithm::kEsch}) {
     FakeObjective fake;
-    TuneOptions o;
+    TuneOptions o = Options(Schedule::kFull, 40);
     o.search.algorithm = a;
-    o.search.max_evaluations = 40;
     o.heldout = false;
     TuneSummary s = Tune(TwoWeights(), std::ref(fake), o);
     ASSERT_TRUE(s.ok()) << ToString(a) << ": " << s.termination << " " << s.message;
@@ -110,42 +131,57 @@ TEST(Tune, EveryAlgorithmImprovesTheFakeObjective) {
 
 TEST(Tune, BudgetCutShort) {
   FakeObjective fake;
-  TuneOptions o;
-  o.search.max_evaluations = 5;
+  TuneOptions o = Options(Schedule::kFull, 5);
   o.search.x_tolerance = 0;
   TuneSummary s = Tune(TwoWeights(), std::ref(fake), o);
   EXPECT_EQ(s.termination, "max_evaluations");
   EXPECT_LE(s.evaluations(), 5);
   EXPECT_TRUE(s.ok());
-  o.search.max_evaluations = 1;  // only the untuned reward
+  o.budget = 1;  // only the untuned reward
   s = Tune(TwoWeights(), std::ref(fake), o);
   EXPECT_EQ(s.evaluations(), 1);
+  EXPECT_EQ(s.tuned_values, (std::vector<double>{5.0, 6.0}));
+  o.schedule = Schedule::kHalving;  // too little for a bracket: the untuned reward at full length
+  s = Tune(TwoWeights(), std::ref(fake), o);
+  ASSERT_EQ(s.evaluations(), 1);
+  EXPECT_TRUE(s.history[0].full);
   EXPECT_EQ(s.tuned_values, (std::vector<double>{5.0, 6.0}));
 }
 
 TEST(Tune, StopsAtTheTargetSuccessRate) {
-  TuneOptions o;
+  TuneOptions o = Options(Schedule::kFull, 40);
   o.stop_success_rate = 0.3;
   o.heldout = false;
   FakeObjective fake;
   TuneSummary s = Tune(TwoWeights(), std::ref(fake), o);
   EXPECT_EQ(s.termination, "target_reached");
   EXPECT_GE(s.history.back().outcome.success_rate, 0.3);
+  // halving: only a full-length evaluation counts
+  o.schedule = Schedule::kHalving;
+  s = Tune(TwoWeights(), std::ref(fake), o);
+  EXPECT_EQ(s.termination, "target_reached");
+  EXPECT_TRUE(s.history.back().full);
+  EXPECT_GE(s.history.back().outcome.success_rate, 0.3);
+  for (const Evaluation& e : s.history) {
+    if (!e.full) continue;
+    if (e.number != s.history.back().number) {
+      EXPECT_LT(e.outcome.success_rate, 0.3);
+    }
+  }
 }
 
 TEST(Tune, FailingObjectiveDoesNotCrash) {
   // throws on one side, NaN on another, a failed outcome elsewhere, works near the optimum
   int calls = 0;
-  auto objective = [&](const std::vector<double>& v, const Seeds& s) -> Outcome {
+  auto objective = [&](const std::vector<double>& v, const Seeds& s, int64_t steps) -> Outcome {
     ++calls;
     if (v[1] > 10) throw std::runtime_error("training diverged");
-    if (v[0] < 2) return Outcome{true, "", std::numeric_limits<double>::quiet_NaN(), 0};
-    if (calls % 3 == 0) return Outcome{false, "non-finite rewards: 12", 0, 0};
+    if (v[0] < 2) return Outcome{true, "", std::numeric_limits<double>::quiet_NaN(), 0, steps};
+    if (calls % 3 == 0) return Outcome{false, "non-finite rewards: 12", 0, 0, steps};
     FakeObjective f;
-    return f(v, s);
+    return f(v, s, steps);
   };
-  TuneOptions o;
-  o.search.max_evaluations = 30;
+  TuneOptions o = Options(Schedule::kFull, 30);
   TuneSummary s = Tune(TwoWeights(), objective, o);
   ASSERT_TRUE(s.ok()) << s.termination << ": " << s.message;
   int failed = 0;
@@ -160,10 +196,10 @@ TEST(Tune, FailingObjectiveDoesNotCrash) {
   EXPECT_TRUE(s.history[s.incumbent].outcome.ok);
 
   // every evaluation failing: the untuned values come back, with the reason
-  auto broken = [](const std::vector<double>&, const Seeds&) -> Outcome {
+  auto broken = [](const std::vector<double>&, const Seeds&, int64_t) -> Outcome {
     throw std::runtime_error("boom");
   };
-  o.search.max_evaluations = 6;
+  o.budget = 6;
   s = Tune(TwoWeights(), broken, o);
   EXPECT_EQ(s.tuned_values, (std::vector<double>{5.0, 6.0}));
   EXPECT_FALSE(s.tuned_heldout.ok);
@@ -172,13 +208,125 @@ TEST(Tune, FailingObjectiveDoesNotCrash) {
 
 TEST(Tune, InvalidOptions) {
   FakeObjective fake;
-  TuneOptions o;
+  TuneOptions o = Options(Schedule::kHalving, 15);
   o.robustness_weight = 0.7;
   TuneSummary s = Tune(TwoWeights(), std::ref(fake), o);
   EXPECT_EQ(s.termination, "invalid_options");
   EXPECT_FALSE(s.ok());
   EXPECT_TRUE(fake.calls.empty());
-  EXPECT_EQ(Tune({}, std::ref(fake), TuneOptions{}).termination, "invalid_options");
+  EXPECT_EQ(Tune({}, std::ref(fake), Options(Schedule::kHalving, 15)).termination,
+            "invalid_options");
+  EXPECT_EQ(Tune(TwoWeights(), std::ref(fake), TuneOptions{}).termination,
+            "invalid_options");  // no full_steps
+  o = Options(Schedule::kHalving, 0.5);
+  EXPECT_EQ(Tune(TwoWeights(), std::ref(fake), o).termination, "invalid_options");
+  o = Options(Schedule::kHalving, 15);
+  o.halving.eta = 1;
+  EXPECT_EQ(Tune(TwoWeights(), std::ref(fake), o).termination, "invalid_options");
+  EXPECT_TRUE(fake.calls.empty());
+}
+
+TEST(Halving, RungLengthsAreWholeIterations) {
+  TuneOptions o = Options(Schedule::kHalving, 15);
+  o.full_steps = 2'000'000;
+  o.step_multiple = 4096;
+  EXPECT_EQ(RungSteps(o), (std::vector<int64_t>{221'184, 667'648, 2'000'000}));
+  o.full_steps = 4096;  // shorter than one iteration: one rung, at full length
+  EXPECT_EQ(RungSteps(o), (std::vector<int64_t>{4096}));
+  o.full_steps = 3 * 4096;  // a ninth rounds to a third
+  EXPECT_EQ(RungSteps(o), (std::vector<int64_t>{4096, 3 * 4096}));
+  o.full_steps = 900;
+  o.step_multiple = 1;
+  EXPECT_EQ(RungSteps(o), (std::vector<int64_t>{100, 300, 900}));
+  EXPECT_DOUBLE_EQ(BracketCost(27, 3, RungSteps(o), 900), 27 / 9.0 + 9 / 3.0 + 3);
+  EXPECT_DOUBLE_EQ(BracketCost(10, 3, RungSteps(o), 900), 10 / 9.0 + 4 / 3.0 + 2);
+}
+
+TEST(Halving, PointsFillTheBoxAndRepeat) {
+  const std::vector<double> lo = {-2, 0}, hi = {2, 1};
+  const auto a = HaltonPoints(lo, hi, 50, 1, 0);
+  ASSERT_EQ(a.size(), 50u);
+  int quadrant[4] = {0, 0, 0, 0};
+  for (const std::vector<double>& x : a) {
+    ASSERT_EQ(x.size(), 2u);
+    EXPECT_GE(x[0], -2);
+    EXPECT_LT(x[0], 2);
+    EXPECT_GE(x[1], 0);
+    EXPECT_LT(x[1], 1);
+    ++quadrant[(x[0] > 0 ? 1 : 0) + (x[1] > 0.5 ? 2 : 0)];
+  }
+  for (int q : quadrant) EXPECT_GE(q, 9);  // low discrepancy: about 12 each
+  EXPECT_EQ(HaltonPoints(lo, hi, 50, 1, 0), a);
+  EXPECT_NE(HaltonPoints(lo, hi, 50, 1, 1), a);
+}
+
+TEST(Halving, FindsTheOptimumWithFewerStepsThanFullTrainings) {
+  FakeObjective fake;
+  TuneOptions o = Options(Schedule::kHalving, 15);
+  o.stop_success_rate = 2;  // never: spend the budget
+  TuneSummary s = Tune(TwoWeights(), std::ref(fake), o);
+  ASSERT_TRUE(s.ok()) << s.termination << ": " << s.message;
+  EXPECT_EQ(s.schedule, "halving");
+  EXPECT_EQ(s.rung_steps, (std::vector<int64_t>{100, 300, 900}));
+  // the untuned reward first, at the shortest length
+  EXPECT_EQ(s.history.front().values, (std::vector<double>{5.0, 6.0}));
+  EXPECT_EQ(s.history.front().steps, 100);
+  EXPECT_FALSE(s.history.front().full);
+  // the budget holds, and most trainings were short
+  EXPECT_LE(s.search_steps(), 15 * kFull);
+  int full = 0;
+  for (const Evaluation& e : s.history) {
+    full += e.full ? 1 : 0;
+    EXPECT_EQ(e.steps, s.rung_steps[e.rung]);
+  }
+  EXPECT_GE(full, 3);
+  EXPECT_GT(s.evaluations(), 3 * full);
+  // the incumbent is a full-length evaluation near the optimum (distance 20, spin 0.8)
+  ASSERT_GE(s.incumbent, 0);
+  const Evaluation& best = s.history[s.incumbent];
+  EXPECT_TRUE(best.full);
+  EXPECT_GT(best.outcome.success_rate, 0.8);
+  // against the full schedule with the same budget
+  FakeObjective fake_full;
+  TuneOptions f = Options(Schedule::kFull, 15);
+  f.stop_success_rate = 2;
+  TuneSummary sf = Tune(TwoWeights(), std::ref(fake_full), f);
+  EXPECT_GE(best.objective, sf.history[sf.incumbent].objective - 0.05);
+  // held-out: both at full length, counted apart
+  EXPECT_EQ(s.heldout_steps, 2 * kFull);
+  EXPECT_EQ(fake.lengths.back(), kFull);
+  EXPECT_EQ(fake.calls.back().train_seed, o.heldout_seeds.train_seed);
+  const nlohmann::json j = s.ToJson();
+  EXPECT_EQ(j["search_training_steps"], s.search_steps());
+  EXPECT_EQ(j["total_training_steps"], s.search_steps() + 2 * kFull);
+  EXPECT_EQ(j["history"].size(), s.history.size());
+  EXPECT_EQ(j["rung_steps"].size(), 3u);
+  EXPECT_NE(s.BriefReport().find("at full length"), std::string::npos);
+}
+
+// Success flat at 0 % everywhere: the robustness alone must move both
+// schedules off the untuned point, towards the optimum.
+TEST(Tune, AFlatSuccessRateStillMovesTheSearch) {
+  auto flat = [](const std::vector<double>& v, const Seeds&, int64_t steps) {
+    const double d = std::log10(v[0] / 20.0), w = std::log10(v[1] / 0.8);
+    Outcome o;
+    o.ok = true;
+    o.success_rate = 0;
+    o.robustness = -0.3 - 0.2 * (d * d + w * w);  // from -0.6 at the start to -0.3
+    o.steps = steps;
+    return o;
+  };
+  for (Schedule schedule : {Schedule::kFull, Schedule::kHalving}) {
+    TuneOptions o = Options(schedule, 15);
+    o.heldout = false;
+    TuneSummary s = Tune(TwoWeights(), flat, o);
+    ASSERT_TRUE(s.ok()) << s.termination << ": " << s.message;
+    ASSERT_GE(s.incumbent, 0);
+    const Evaluation& best = s.history[s.incumbent];
+    EXPECT_GT(best.outcome.robustness, s.history.front().outcome.robustness + 0.1)
+        << ToString(schedule);
+    EXPECT_GT(best.objective, s.history.front().objective) << ToString(schedule);
+  }
 }
 
 }  // namespace
