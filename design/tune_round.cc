@@ -8,7 +8,9 @@
 #include <fmt/format.h>
 
 #include "base/files.h"
+#include "compiler/compile.h"
 #include "compiler/rewrite.h"
+#include "compiler/spec.h"
 #include "design/session.h"
 #include "rl/train_task.h"
 
@@ -86,12 +88,30 @@ tuner::Objective MakeTuneObjective(const tasks::TaskSpec& task, runtime::Program
   };
 }
 
+std::vector<tuner::GoalBound> SuccessFormulaBounds(const tasks::TaskSpec& task) {
+  // compiled here: the tuner sees programs, not formulas (a task whose
+  // formulas do not compile has had its errors reported when it loaded)
+  const compiler::CompiledSpec spec = compiler::CompileSpec(task, compiler::MakeLayout(task));
+  std::vector<tuner::GoalPredicate> predicates;
+  for (const compiler::CompiledGoal& goal : spec.goals) {
+    std::string formula;
+    for (const tasks::Goal& g : task.goals) {
+      if (g.name == goal.name) formula = g.formula;
+    }
+    for (const std::shared_ptr<runtime::Program>& signal : goal.signals)
+      predicates.push_back(
+          {signal.get(), fmt::format("the success formula of {}: {}", goal.name, formula)});
+  }
+  return tuner::FormulaBounds(predicates);
+}
+
 void PlanTuning(const tasks::TaskSpec& task, const runtime::Program& program,
                 const TuneConfig& config, const AssessOptions& assess, TuneRun* run) {
   tuner::SelectOptions select;
   select.roles = config.roles;
   select.explicit_params = config.params;
   select.factor = config.range;
+  select.formula_bounds = SuccessFormulaBounds(task);
   run->error = tuner::SelectParams(program.params, task, select, &run->params, &run->fixed);
   run->plan = tuner::SelectionReport(run->params, run->fixed);
   if (!run->error.empty()) return;

@@ -64,6 +64,9 @@ struct TuneRun {
   nlohmann::json json;     // what tune.json holds
 };
 
+// The task's success formulas' bounds, for tuner::SelectOptions::formula_bounds.
+std::vector<tuner::GoalBound> SuccessFormulaBounds(const tasks::TaskSpec& task);
+
 // Selects the parameters and sets up the search without training anything
 // (run->params, fixed, plan, options, assess; run->error when nothing can be
 // tuned): what `rewardc tune --dry-run` shows.

@@ -9,9 +9,6 @@
 
 #include <fmt/format.h>
 
-#include "compiler/lower.h"
-#include "compiler/spec.h"
-
 namespace rewardc::tuner {
 namespace {
 
@@ -176,30 +173,28 @@ std::vector<double> PromptNumbers(const tasks::PromptParts& prompt) {
   return out;
 }
 
-std::vector<GoalBound> GoalBounds(const tasks::TaskSpec& task) {
+std::vector<GoalBound> FormulaBounds(const std::vector<GoalPredicate>& predicates) {
   std::vector<GoalBound> out;
-  // the success formulas: each predicate's constants, with what it reads (a
-  // task whose formulas do not compile has its errors reported elsewhere)
-  const compiler::CompiledSpec spec = compiler::CompileSpec(task, compiler::MakeLayout(task));
-  for (size_t g = 0; g < spec.goals.size(); ++g) {
-    const std::string formula = g < task.goals.size() ? task.goals[g].formula : "";
-    for (const std::shared_ptr<runtime::Program>& signal : spec.goals[g].signals) {
-      const std::vector<std::string> reads = ReadComponents(*signal);
-      for (const runtime::Param& c : signal->params) {
-        out.push_back({std::fabs(c.original), reads,
-                       fmt::format("the success formula of {}: {}", spec.goals[g].name, formula)});
-      }
-    }
+  for (const GoalPredicate& p : predicates) {
+    if (p.signal == nullptr) continue;
+    const std::vector<std::string> reads = ReadComponents(*p.signal);
+    for (const runtime::Param& c : p.signal->params)
+      out.push_back({std::fabs(c.original), reads, p.where});
   }
-  // the prompt's goals and rules: numbers in prose, no observable named
+  return out;
+}
+
+std::vector<GoalBound> PromptBounds(const tasks::PromptParts& prompt) {
+  // numbers in prose: no observable named
+  std::vector<GoalBound> out;
   auto prose = [&](const std::string& text, const char* what) {
     std::vector<double> numbers;
     CollectNumbers(text, &numbers);
     for (double v : numbers)
       out.push_back({v, {}, fmt::format("the prompt's {} \"{}\"", what, Excerpt(text, v))});
   };
-  for (const std::string& g : task.prompt.goals) prose(g, "goal");
-  for (const std::string& r : task.prompt.rules) prose(r, "rule");
+  for (const std::string& g : prompt.goals) prose(g, "goal");
+  for (const std::string& r : prompt.rules) prose(r, "rule");
   return out;
 }
 
@@ -252,8 +247,11 @@ std::string SelectParams(const std::vector<runtime::Param>& params, const tasks:
                              "not named in the explicit parameters (--params)"));
     }
   } else {
-    const std::vector<GoalBound> bounds =
-        options.fix_goal_bounds ? GoalBounds(task) : std::vector<GoalBound>{};
+    std::vector<GoalBound> bounds;
+    if (options.fix_goal_bounds) {
+      bounds = options.formula_bounds;
+      for (GoalBound& b : PromptBounds(task.prompt)) bounds.push_back(std::move(b));
+    }
     std::vector<std::pair<int, int>> products;  // product id -> the param tuned for it
     for (size_t i = 0; i < params.size(); ++i) {
       const runtime::Param& p = params[i];

@@ -17,8 +17,9 @@
 //  - a threshold or bound compared with an observable whose value is one of
 //    the task's goal bounds (`0.8 <= z <= 3.0` when a goal says "between 0.8
 //    and 3.0", or `d < 0.2` when a success formula has `norm(...) <= 0.2` over
-//    the same observables) is part of the specification: it stays fixed even
-//    when its role is selected, unless it is named in explicit_params;
+//    the same observables; the caller passes the formulas' bounds, compiled)
+//    is part of the specification: it stays fixed even when its role is
+//    selected, unless it is named in explicit_params;
 //  - literals of other roles (offset, threshold, exponent, constant, ...)
 //    stay unless their role is added to `roles`.
 // An explicit list of parameters replaces all of this and is taken as given.
@@ -74,20 +75,6 @@ struct FixedLiteral {
       reason;  // one line for people, e.g. "compared with copter_pos[2]; 0.8 is a bound ..."
 };
 
-struct SelectOptions {
-  std::vector<std::string> roles = {"weight"};  // roles selected by default
-  // Explicit parameters: a name ("angular_penalty"), a position ("21:22") or
-  // a full slot name ("weight@21:22"). When non-empty, replaces the roles
-  // and the rules of the file comment.
-  std::vector<std::string> explicit_params;
-  bool fix_goal_bounds = true;  // goal-bound thresholds stay fixed (file comment)
-  bool one_per_product = true;  // one tuned literal per product (file comment)
-  double factor = 100.0;        // log range [w / factor, w * factor]; > 1
-  double zero_range = 1.0;      // linear range for zeros; > 0
-
-  std::string Validate() const;
-};
-
 // A number the task fixes for its goals.
 struct GoalBound {
   double value = 0;  // absolute value
@@ -96,13 +83,40 @@ struct GoalBound {
   // no observable)
   std::vector<std::string> observables;
   std::string
-      where;  // for the reason: `goal "Goal 2": copter_pos[2] >= 0.5` or `the prompt: "..."`
+      where;  // for the reason: `the success formula of Goal 2: ...` or `the prompt's goal "..."`
 };
 
-// The task's goal bounds: the constants of its success formulas' predicates
-// (with the observables they read) and the numbers of its prompt's goals and
-// rules.
-std::vector<GoalBound> GoalBounds(const tasks::TaskSpec& task);
+// One predicate of a success formula, compiled: the signal program (its
+// literals are the predicate's constants) and where it comes from.
+struct GoalPredicate {
+  const runtime::Program* signal = nullptr;
+  std::string where;  // "the success formula of Goal 2: always[0, 7](...)"
+};
+
+// The bounds of the task's success formulas: each predicate's constants, with
+// the observable components its signal reads. The tuner does not compile
+// formulas; its caller does (design/: compiler::CompileSpec).
+std::vector<GoalBound> FormulaBounds(const std::vector<GoalPredicate>& predicates);
+
+// The numbers of the prompt's goals and rules.
+std::vector<GoalBound> PromptBounds(const tasks::PromptParts& prompt);
+
+struct SelectOptions {
+  std::vector<std::string> roles = {"weight"};  // roles selected by default
+  // Explicit parameters: a name ("angular_penalty"), a position ("21:22") or
+  // a full slot name ("weight@21:22"). When non-empty, replaces the roles
+  // and the rules of the file comment.
+  std::vector<std::string> explicit_params;
+  bool fix_goal_bounds = true;  // goal-bound thresholds stay fixed (file comment)
+  // the success formulas' bounds (FormulaBounds); the prompt's are added to
+  // them. Empty: the prompt's alone.
+  std::vector<GoalBound> formula_bounds;
+  bool one_per_product = true;  // one tuned literal per product (file comment)
+  double factor = 100.0;        // log range [w / factor, w * factor]; > 1
+  double zero_range = 1.0;      // linear range for zeros; > 0
+
+  std::string Validate() const;
+};
 
 // Every number written in the task's prompt parts, as absolute values.
 std::vector<double> PromptNumbers(const tasks::PromptParts& prompt);

@@ -79,6 +79,25 @@ TEST(TuneRound, NothingToTuneStillSaysWhy) {
   EXPECT_NE(run.plan.find("a goal bound"), std::string::npos) << run.plan;
 }
 
+TEST(TuneRound, SuccessFormulaBoundsStayToo) {
+  const tasks::TaskSpec task = Hovering();
+  compiler::Compiled c = compiler::Compile("r.py",
+                                           "import numpy as np\n"
+                                           "def reward_function(copter_pos, target_pos):\n"
+                                           "    d = np.linalg.norm(target_pos - copter_pos)\n"
+                                           "    return (1.0 if d <= 0.2 else 0.0) - 0.5 * d\n",
+                                           task);
+  ASSERT_TRUE(c.program);
+  TuneConfig config;
+  config.roles = {"weight", "threshold"};
+  TuneRun run;
+  PlanTuning(task, *c.program, config, AssessOptions{}, &run);
+  ASSERT_EQ(run.error, "");
+  ASSERT_EQ(run.params.size(), 1u);
+  EXPECT_EQ(run.params[0].original, 0.5);
+  EXPECT_NE(run.plan.find("as in the success formula of Goal 1"), std::string::npos) << run.plan;
+}
+
 TEST(TuneRound, FeedbackSaysWhatWasTunedInOneLine) {
   const nlohmann::json j = nlohmann::json::parse(R"({
     "evaluations": 31, "schedule": "halving",

@@ -9,6 +9,7 @@
 
 #include "compiler/compile.h"
 #include "compiler/rewrite.h"
+#include "compiler/spec.h"
 #include "tasks/task_spec.h"
 
 namespace rewardc::tuner {
@@ -34,6 +35,18 @@ tasks::TaskSpec Hovering() {
   tasks::LoadResult r = tasks::LoadTask("quadcopter/hovering");
   EXPECT_TRUE(r.spec.has_value());
   return *r.spec;
+}
+
+// The success formulas' predicates of a task, compiled as design/ does it
+// for the tuner. The programs live in *spec.
+std::vector<GoalBound> FormulaBoundsOf(const tasks::TaskSpec& task, compiler::CompiledSpec* spec) {
+  *spec = compiler::CompileSpec(task, compiler::MakeLayout(task));
+  std::vector<GoalPredicate> predicates;
+  for (const compiler::CompiledGoal& g : spec->goals) {
+    for (const auto& signal : g.signals)
+      predicates.push_back({signal.get(), "the formula of " + g.name});
+  }
+  return FormulaBounds(predicates);
 }
 
 const runtime::Param* Find(const runtime::Program& p, int line, int column) {
@@ -222,6 +235,13 @@ def reward_function(copter_pos, target_pos):
   ASSERT_TRUE(c.program);
   SelectOptions o;
   o.roles = {"threshold"};
+  compiler::CompiledSpec spec;
+  o.formula_bounds = FormulaBoundsOf(task, &spec);
+  // Goal 1's 0.2 over both positions; Goal 2's 0.5 and 5.0 over the height
+  ASSERT_EQ(o.formula_bounds.size(), 3u);
+  EXPECT_EQ(o.formula_bounds[0].value, 0.2);
+  EXPECT_EQ(o.formula_bounds[0].observables.size(), 6u);
+  EXPECT_EQ(o.formula_bounds[1].observables, std::vector<std::string>{"copter_pos[2]"});
   std::vector<TunableParam> sel;
   std::vector<FixedLiteral> fixed;
   ASSERT_EQ(SelectParams(c.program->params, task, o, &sel, &fixed), "");
@@ -232,11 +252,17 @@ def reward_function(copter_pos, target_pos):
   for (const FixedLiteral& f : fixed) {
     if (f.why != FixedReason::kGoalBound) continue;
     ++bounds;
-    EXPECT_NE(f.reason.find("success formula of Goal " + std::string(f.line == 6 ? "1" : "2")),
+    EXPECT_NE(f.reason.find("the formula of Goal " + std::string(f.line == 6 ? "1" : "2")),
               std::string::npos)
         << f.reason;
   }
   EXPECT_EQ(bounds, 2);
+  // the prompt's numbers alone do not fix them: the prompt mentions neither
+  std::vector<FixedLiteral> prompt_only;
+  SelectOptions p = o;
+  p.formula_bounds.clear();
+  ASSERT_EQ(SelectParams(c.program->params, task, p, &sel, &prompt_only), "");
+  EXPECT_EQ(sel.size(), 3u);
   // without the rule, every threshold is tuned
   o.fix_goal_bounds = false;
   ASSERT_EQ(SelectParams(c.program->params, task, o, &sel), "");
