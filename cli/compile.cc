@@ -101,6 +101,7 @@ int RunParams(const Args& a) {
            {"value", p.value},
            {"line", p.line},
            {"column", p.column},
+           {"compared_with", p.compared_with},
            {"text", std::string(c.front_end.source->Text(compiler::Span{p.begin, p.end}))}});
     }
     std::cout << nlohmann::json{{"file", a.file}, {"params", list}}.dump(2) << "\n";

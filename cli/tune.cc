@@ -128,8 +128,8 @@ int RunTune(TuneArgs a) {
 void AddTune(CLI::App& app, Runner* run) {
   auto a = std::make_shared<TuneArgs>();
   a->assess.eval_trials = 100;
-  CLI::App* cmd =
-      app.add_subcommand("tune", "tune a reward's weights: train, evaluate, search (NLopt)");
+  CLI::App* cmd = app.add_subcommand(
+      "tune", "tune a reward's weights: train, evaluate, search (successive halving or NLopt)");
   cmd->add_option("--task,-t", a->task, "task id or path to a task .toml")->required();
   cmd->add_option("--reward,-r", a->reward, "reward source file; - for stdin")->required();
   cmd->add_option(

@@ -275,6 +275,9 @@ bound, constant); value the current value, original the one in the text.)doc")
       .def_readonly("line", &runtime::Param::line)
       .def_readonly("column", &runtime::Param::column)
       .def_readonly("is_int", &runtime::Param::is_int, "written as an integer literal")
+      .def_readonly("compared_with", &runtime::Param::compared_with,
+                    "the observable components ('copter_pos[2]') a threshold or bound is "
+                    "compared with; empty for a literal compared with none")
       .def_property_readonly(
           "at", [](const runtime::Param& p) { return fmt::format("{}:{}", p.line, p.column); },
           "'line:col', another way to name it in set_params")

@@ -223,8 +223,10 @@ def test_params_equal_the_cli(hovering):
     path = hovering.manual_reward
     reward = rewardc.compile(pathlib.Path(path), hovering)
     want = cli_json("params", path, "--task", hovering.id, "--format", "json")["params"]
-    got = [{"name": p.name, "role": p.role, "value": p.value, "line": p.line, "column": p.column} for p in reward.params]
-    assert got == [{k: w[k] for k in ("name", "role", "value", "line", "column")} for w in want]
+    keys = ("name", "role", "value", "line", "column", "compared_with")
+    got = [{k: getattr(p, k) for k in keys} for p in reward.params]
+    assert got == [{k: w[k] for k in keys} for w in want]
+    assert any(p.compared_with for p in reward.params)  # the manual reward's height band
     assert all(p.at == f"{p.line}:{p.column}" for p in reward.params)
 
 
