@@ -54,3 +54,8 @@ add_executable(report_bench report_bench.cc)
 rewardc_target_defaults(report_bench)
 target_compile_definitions(report_bench PRIVATE REWARDC_BINARY_DIR="${PROJECT_BINARY_DIR}")
 target_link_libraries(report_bench PRIVATE rewardc_design rewardc_report rewardc_sim rewardc_tasks fmt::fmt nlohmann_json::nlohmann_json)
+
+# quadruped_physics: accuracy and cost of the ODE quadruped per physics step, solver and drive law.
+add_executable(quadruped_physics quadruped_physics.cc)
+rewardc_target_defaults(quadruped_physics)
+target_link_libraries(quadruped_physics PRIVATE rewardc_sim fmt::fmt nlohmann_json::nlohmann_json)

@@ -1,4 +1,5 @@
-// Steps per second of the simulated envs (quadcopter, manipulator) on one core.
+// Steps per second of the simulated envs (quadcopter, quadruped, manipulator)
+// on one core.
 //
 // Consumes: an optional output path (default sim_bench.json) and an optional
 // task prefix that keeps only the matching rows (e.g. "arm/"). Produces: a
@@ -8,7 +9,10 @@
 // would. "steps" counts env steps (one control step of one env); the
 // "hover" rows include the scripted policy's own cost; the manipulator rows
 // ("arm/<task>") step random actions, redrawn every 30 steps so that the arm
-// keeps moving and the ball meets the tool. steps/s/core divides by wall time
+// keeps moving and the ball meets the tool; the quadruped rows
+// ("quadruped/<task>") stand ("stand", the PD drives holding the default
+// pose, 2 physics steps per control step) or fall and reset ("zero", limp
+// joints). steps/s/core divides by wall time
 // times threads; steps/cpu-s by the process's CPU time, which a machine
 // shared with other work does not inflate.
 #include <time.h>
@@ -28,12 +32,17 @@
 #include "sim/quadcopter/quadcopter.h"
 #include "sim/quadcopter/quadcopter_controllers.h"
 #include "sim/quadcopter/quadcopter_env.h"
+#include "sim/quadruped/quadruped.h"
+#include "sim/quadruped/quadruped_controllers.h"
+#include "sim/quadruped/quadruped_env.h"
 
 namespace {
 
 struct Case {
-  std::string task;    // "hovering" | "wind_field" | "velocity_tracking" | "arm/<task>"
-  std::string policy;  // "zero" | "hover" (the hover policy's own cost included) | "random"
+  std::string task;    // "hovering" | "wind_field" | "velocity_tracking" | "arm/<task>" |
+                       // "quadruped/<task>"
+  std::string policy;  // "zero" | "hover" (the hover policy's own cost included) | "random" |
+                       // "stand"
   int num_envs = 1;
   int num_threads = 1;
 };
@@ -94,8 +103,44 @@ rewardc::sim::QuadcopterTaskConfig ConfigFor(const std::string& task) {
   return rewardc::sim::HoveringConfig();
 }
 
+rewardc::sim::quadruped::QuadrupedTaskConfig QuadrupedConfigFor(const std::string& task) {
+  namespace q = rewardc::sim::quadruped;
+  if (task == "quadruped/velocity_tracking") return q::VelocityTrackingConfig();
+  if (task == "quadruped/walking_to_target") return q::WalkingToTargetConfig();
+  return q::RunningConfig();
+}
+
+Result RunQuadruped(const Case& c) {
+  namespace q = rewardc::sim::quadruped;
+  q::QuadrupedEnv env(q::QuadrupedModel{}, QuadrupedConfigFor(c.task),
+                      {.num_envs = c.num_envs, .num_threads = c.num_threads});
+  env.Reset(1);
+  std::vector<float> actions(static_cast<size_t>(c.num_envs) * q::kActDim, 0.0f);
+  const q::ScriptedPolicy policy = c.policy == "zero" ? &q::ZeroPolicy : &q::StandPolicy;
+  // about 100,000 env steps per case (the quadruped costs some 100 us a step)
+  const int control_steps = std::max(100, 100'000 / c.num_envs);
+  auto run = [&](int steps) {
+    for (int s = 0; s < steps; ++s) {
+      policy(env, actions);
+      env.Step(actions);
+      env.ResetDone();
+    }
+  };
+  run(std::max(1, control_steps / 20));  // warm-up
+  const auto start = std::chrono::steady_clock::now();
+  const double cpu_start = CpuSeconds();
+  run(control_steps);
+  Result r;
+  r.cpu_seconds = CpuSeconds() - cpu_start;
+  r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  r.c = c;
+  r.steps = static_cast<long>(control_steps) * c.num_envs;
+  return r;
+}
+
 Result Run(const Case& c) {
   if (c.task.starts_with("arm/")) return RunArm(c);
+  if (c.task.starts_with("quadruped/")) return RunQuadruped(c);
   using rewardc::sim::kQuadcopterActDim;
   rewardc::sim::QuadcopterEnv env(rewardc::sim::QuadcopterModel{}, ConfigFor(c.task),
                                   {.num_envs = c.num_envs, .num_threads = c.num_threads});
@@ -145,8 +190,14 @@ int main(int argc, char** argv) {
     cases.push_back({task, "random", 128});
   }
   cases.push_back({"arm/ball_catching", "random", 128, 2});
+  // the quadruped (goal: 10,000 steps per second per core)
+  for (int n : {1, 64, 256}) cases.push_back({"quadruped/running", "stand", n});
+  cases.push_back({"quadruped/running", "zero", 256});
+  cases.push_back({"quadruped/velocity_tracking", "stand", 256});
+  cases.push_back({"quadruped/walking_to_target", "stand", 256});
+  cases.push_back({"quadruped/running", "stand", 256, 2});
 
-  fmt::print("{:<20} {:<7} {:>6} {:>8} {:>12} {:>14} {:>10} {:>12}\n", "task", "policy", "envs",
+  fmt::print("{:<28} {:<7} {:>6} {:>8} {:>12} {:>14} {:>10} {:>12}\n", "task", "policy", "envs",
              "threads", "env steps", "steps/s/core", "ns/step", "steps/cpu-s");
   nlohmann::json rows = nlohmann::json::array();
   for (const Case& c : cases) {
@@ -154,7 +205,7 @@ int main(int argc, char** argv) {
     const Result r = Run(c);
     const double sps = r.steps_per_second();
     const double cpu_sps = r.steps / r.cpu_seconds;
-    fmt::print("{:<20} {:<7} {:>6} {:>8} {:>12} {:>14.0f} {:>10.1f} {:>12.0f}\n", c.task, c.policy,
+    fmt::print("{:<28} {:<7} {:>6} {:>8} {:>12} {:>14.0f} {:>10.1f} {:>12.0f}\n", c.task, c.policy,
                c.num_envs, c.num_threads, r.steps, sps, 1e9 / sps, cpu_sps);
     rows.push_back({{"task", c.task},
                     {"policy", c.policy},
@@ -178,6 +229,9 @@ int main(int argc, char** argv) {
                           {"ball_pushing", rewardc::sim::arm::PushingConfig().substeps}}},
                         {"arm_control_hz", 60.0},
                         {"arm_goal_steps_per_second_per_core", 50000},
+                        {"quadruped_physics_steps_per_control_step",
+                         rewardc::sim::quadruped::QuadrupedModel{}.Substeps(1.0 / 60.0)},
+                        {"quadruped_goal_steps_per_second_per_core", 10000},
                         {"results", rows}};
   std::FILE* f = std::fopen(out_path.c_str(), "w");
   if (f == nullptr) {

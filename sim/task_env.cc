@@ -4,6 +4,7 @@
 
 #include "sim/arm/arm_env.h"
 #include "sim/quadcopter/quadcopter_env.h"
+#include "sim/quadruped/quadruped_env.h"
 
 namespace rewardc::sim {
 namespace {
@@ -25,9 +26,12 @@ std::unique_ptr<VecEnv> MakeTaskEnv(const tasks::TaskSpec& task, int num_envs, i
     env = MakeQuadcopterEnv(task, {.num_envs = num_envs, .num_threads = threads}, &errors);
   } else if (task.robot == "manipulator") {
     env = arm::MakeArmEnv(task, {.num_envs = num_envs, .num_threads = threads}, &errors);
+  } else if (task.robot == "quadruped") {
+    env =
+        quadruped::MakeQuadrupedEnv(task, {.num_envs = num_envs, .num_threads = threads}, &errors);
   } else {
     *error = "no simulator for the " + task.robot +
-             " robot yet (the quadcopter and manipulator tasks are simulated)";
+             " robot (the quadcopter, quadruped and manipulator tasks are simulated)";
     return nullptr;
   }
   if (!env) *error = FitError(task.robot, errors);

@@ -228,6 +228,26 @@ TEST(CliEval, FeedbackIsCompleteForEveryQuadcopterTask) {
   }
 }
 
+// The quadruped: the standing controller meets the no-fall goal on every
+// task and, not walking, none of the motion goals; the limp one falls.
+TEST(CliEval, QuadrupedScriptedPolicies) {
+  for (const char* task :
+       {"quadruped/velocity_tracking", "quadruped/running", "quadruped/walking_to_target"}) {
+    const Result stand = Rewardc(std::string("eval --task ") + task +
+                                 " --policy scripted:stand --trials 4 --format json");
+    ASSERT_EQ(stand.status, 0) << stand.out;
+    const nlohmann::json j = nlohmann::json::parse(stand.out);
+    EXPECT_EQ(j["success_rate"], 0.0) << task;
+    const nlohmann::json& goals = j["goals"];
+    ASSERT_FALSE(goals.empty());
+    EXPECT_EQ(goals.back()["success_rate"], 1.0) << task << ": the last goal is not falling";
+    const Result zero = Rewardc(std::string("eval --task ") + task +
+                                " --policy scripted:zero --trials 4 --format json");
+    ASSERT_EQ(zero.status, 0) << zero.out;
+    EXPECT_EQ(nlohmann::json::parse(zero.out)["goals"].back()["success_rate"], 0.0) << task;
+  }
+}
+
 TEST(CliEval, BadInputs) {
   EXPECT_EQ(Rewardc("eval --task quadcopter/hovering --policy /nonexistent/policy.bin").status, 2);
   EXPECT_EQ(Rewardc("eval --task quadcopter/hovering --policy scripted:nope").status, 2);
@@ -236,7 +256,7 @@ TEST(CliEval, BadInputs) {
   EXPECT_EQ(g.status, 2);
   EXPECT_NE(g.out.find("policy"), std::string::npos) << g.out;
   // robots without a simulator yet say so
-  const Result q = Rewardc("eval --task quadruped/running --policy scripted:zero");
+  const Result q = Rewardc("eval --task manipulator/ball_catching --policy scripted:zero");
   EXPECT_EQ(q.status, 2);
   EXPECT_NE(q.out.find("no simulator"), std::string::npos) << q.out;
 }
