@@ -1,9 +1,9 @@
 // libFuzzer harness: raw bytes -> a task file (tasks/*.toml) read by
 // LoadTaskFromString; when it loads, its success formulas and metrics are
 // compiled (CompileSpec) and their programs evaluated once on a small batch,
-// and a quadcopter task's simulator is built from its [env] section, reset
-// and stepped. A broken task file must end in errors that say what is wrong,
-// never in a crash, hang or sanitizer report.
+// and, for a robot with a simulator (quadcopter, quadruped), the simulator is
+// built from its [env] section (sim::MakeTaskEnv), reset and stepped. A broken task file must end
+// in errors that say what is wrong, never in a crash, hang or sanitizer report.
 //
 // The file is named after the text's `id = "robot/name"` (when it is a
 // plain id), under the tasks folder, so that a mutated shipped task still
@@ -18,7 +18,7 @@
 #include "compiler/spec.h"
 #include "fuzz/fuzz_util.h"
 #include "runtime/program.h"
-#include "sim/quadcopter/quadcopter_env.h"
+#include "sim/task_env.h"
 #include "tasks/task_spec.h"
 
 using namespace rewardc;
@@ -64,11 +64,8 @@ int rewardc::fuzz::TaskTarget(const uint8_t* data, size_t size) {
     if (metric.value) metric.value->Evaluate(obs, v, {});
   }
 
-  if (task.robot != "quadcopter") return 0;
-  sim::QuadcopterEnvOptions options;
-  options.num_envs = 2;
-  std::vector<std::string> errors;
-  std::unique_ptr<sim::QuadcopterEnv> env = sim::MakeQuadcopterEnv(task, options, &errors);
+  std::string error;
+  std::unique_ptr<sim::VecEnv> env = sim::MakeTaskEnv(task, 2, 1, &error);
   if (!env) return 0;
   env->Reset(1);
   const std::vector<float> actions(static_cast<size_t>(env->num_envs() * env->act_dim()), 0.25f);

@@ -1,6 +1,7 @@
 #include "sim/quadruped/quadruped.h"
 
 #include <algorithm>
+#include <cmath>
 #include <string_view>
 
 #include <fmt/format.h>
@@ -124,16 +125,12 @@ QuadrupedTaskConfig ConfigFromSpec(const tasks::TaskSpec& spec, std::vector<std:
   CheckKnownEnvKeys(env, "quadruped",
                     {"control_hz", "episode_seconds", "start_pos", "start_joint_velocity_noise",
                      "target_x", "target_y", "target_z", "target_vx", "target_vy", "target_vz",
-                     "action_scale", "action_increments", "terminate_below_height"},
+                     "action_scale", "action_increments", "safe_box_min", "safe_box_max"},
                     errors);
   ReadPositive(env, "control_hz", &config.control_hz, errors);
   ReadPositive(env, "episode_seconds", &config.episode_seconds, errors);
   ReadList(env, "start_pos", 3, config.start_pos.data(), errors);
   ReadNumber(env, "start_joint_velocity_noise", &config.start_joint_velocity_noise, errors);
-  if (!(config.start_joint_velocity_noise >= 0.0)) {
-    ReportEnvError(errors, "env key `start_joint_velocity_noise` must be zero or positive");
-    config.start_joint_velocity_noise = 0.0;
-  }
   ReadInterval(env, "target_x", &config.target_x, errors);
   ReadInterval(env, "target_y", &config.target_y, errors);
   ReadInterval(env, "target_z", &config.target_z, errors);
@@ -148,16 +145,61 @@ QuadrupedTaskConfig ConfigFromSpec(const tasks::TaskSpec& spec, std::vector<std:
   } else {
     config.action_mode = increments == 1.0 ? ActionMode::kIncremental : ActionMode::kOffset;
   }
-  ReadNumber(env, "terminate_below_height", &config.terminate_below_height, errors);
+  ReadList(env, "safe_box_min", 3, config.safe_box_min.data(), errors);
+  ReadList(env, "safe_box_max", 3, config.safe_box_max.data(), errors);
+
+  // Ranges the simulation needs (each message names the bound and why): the
+  // physics step count and the episode length must stay countable, the
+  // start state finite and within what the drives can produce.
+  auto within = [errors](const char* key, double value, double lo, double hi, const char* why) {
+    if (!(value >= lo && value <= hi)) {
+      ReportEnvError(errors, fmt::format("env key `{}` must be between {} and {} ({}), not {}", key,
+                                         lo, hi, why, value));
+    }
+  };
+  within("control_hz", config.control_hz, kMinControlHz, kMaxControlHz,
+         "the physics steps per control step must stay few");
+  within("episode_seconds", config.episode_seconds, config.control_dt(), kMaxEpisodeSeconds,
+         "at least one control step, at most an hour");
+  within("start_joint_velocity_noise", config.start_joint_velocity_noise, 0.0, model.velocity_limit,
+         "the joints' speed limit");
+  for (int k = 0; k < 2; ++k) {
+    within("start_pos", config.start_pos[k], -kMaxCoordinate, kMaxCoordinate,
+           "a finite start in the ground plane");
+  }
+  for (const auto& [key, range] : {std::pair{"target_x", config.target_x},
+                                   {"target_y", config.target_y},
+                                   {"target_z", config.target_z},
+                                   {"target_vx", config.target_vel_x},
+                                   {"target_vy", config.target_vel_y},
+                                   {"target_vz", config.target_vel_z}}) {
+    within(key, range.lo, -kMaxCoordinate, kMaxCoordinate, "finite targets");
+    within(key, range.hi, -kMaxCoordinate, kMaxCoordinate, "finite targets");
+  }
+  for (int k = 0; k < 3; ++k) {
+    // infinite sides are allowed (no bound), NaN and empty boxes are not
+    if (!(config.safe_box_min[k] < config.safe_box_max[k])) {
+      ReportEnvError(errors, fmt::format("env keys `safe_box_min` and `safe_box_max` must give "
+                                         "min < max on every axis, not {} and {} on axis {}",
+                                         config.safe_box_min[k], config.safe_box_max[k], "xyz"[k]));
+    } else if (!(config.start_pos[k] > config.safe_box_min[k] &&
+                 config.start_pos[k] < config.safe_box_max[k])) {
+      ReportEnvError(errors,
+                     fmt::format("env key `start_pos` lies outside the safe box on axis {}: "
+                                 "every episode would end at once",
+                                 "xyz"[k]));
+    }
+  }
 
   // the feet must not start inside the ground
   std::array<double, kNumJoints> angles;
   for (int j = 0; j < kNumJoints; ++j) angles[j] = model.DefaultAngle(j);
   const double standing = StandingHeight(model, angles.data());
-  if (!(config.start_pos[2] >= standing)) {
+  if (!(config.start_pos[2] >= standing && config.start_pos[2] <= kMaxCoordinate)) {
     ReportEnvError(errors,
-                   fmt::format("env key `start_pos` puts the base at z = {}, below the height of "
-                               "the standing robot ({:.3f} m): the feet would start in the ground",
+                   fmt::format("env key `start_pos` puts the base at z = {}: it must be at least "
+                               "the height of the standing robot ({:.3f} m), or the feet start in "
+                               "the ground, and finite",
                                config.start_pos[2], standing));
   }
 

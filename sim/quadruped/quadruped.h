@@ -222,6 +222,12 @@ enum class ActionMode {
                  // limits
 };
 
+// Bounds ConfigFromSpec checks [env] values against.
+inline constexpr double kMinControlHz = 1.0;          // at most 120 physics steps per control step
+inline constexpr double kMaxControlHz = 1000.0;       // one physics step of 1 ms
+inline constexpr double kMaxEpisodeSeconds = 3600.0;  // episodes are seconds long
+inline constexpr double kMaxCoordinate = 1.0e4;       // m or m/s: finite, far beyond any task
+
 // Settings of one quadruped task, from the task file's [env] section.
 struct QuadrupedTaskConfig {
   QuadrupedGoal goal = QuadrupedGoal::kRunForward;
@@ -240,8 +246,9 @@ struct QuadrupedTaskConfig {
   ActionMode action_mode = ActionMode::kOffset;
   double action_scale = 0.5;  // rad per unit action (per step when incremental)
   // The episode terminates when the base touches the ground (always) or its
-  // origin drops below this height (m); -infinity: no height termination.
-  double terminate_below_height = -kUnbounded;
+  // origin leaves this box (m, world frame; infinite sides: no bound).
+  std::array<double, 3> safe_box_min = {-kUnbounded, -kUnbounded, -kUnbounded};
+  std::array<double, 3> safe_box_max = {kUnbounded, kUnbounded, kUnbounded};
   // Names of the observables the task declares, in declaration order; the
   // env fills exactly these (see ObservableDim).
   std::vector<std::string> observables;
@@ -272,13 +279,14 @@ int ObservableDim(std::string_view name);
 //   action_scale                                              number > 0
 //   action_increments                                         number: 1 for
 //       incremental targets (action_scale then per step), 0 for offsets
-//   terminate_below_height                                    number (m)
+//   safe_box_min, safe_box_max                                [x, y, z] (m;
+//       +-inf for no bound): leaving the box ends the episode
 // The goal follows from the task: a target velocity key (or an id ending in
 // "velocity_tracking") makes a velocity-tracking task, a target position key
 // (or "walking_to_target") a target-reaching one, anything else running.
 // Problems (an unknown key, a wrong type or length, an unknown observable,
-// a start below the standing height) are appended to *errors, if given, and
-// the default is kept.
+// a value outside the bounds above, a start below the standing height) are
+// appended to *errors, if given.
 QuadrupedTaskConfig ConfigFromSpec(const tasks::TaskSpec& spec,
                                    std::vector<std::string>* errors = nullptr,
                                    const QuadrupedModel& model = {});

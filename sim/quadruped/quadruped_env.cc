@@ -376,6 +376,8 @@ void QuadrupedEnv::StepEnv(int i, const float* action, bool limp) {
   const double h = physics_dt();
   max_penetration_[i] = 0.0;
   base_contact_[i] = 0;
+  // (a state set from outside may already be out of bounds)
+  if (Diverged(robot)) diverged_[i] = 1;
   for (int s = 0; s < substeps_ && !diverged_[i]; ++s) {
     ApplyDrives(i, limp);
     AddContacts(i, h);
@@ -540,9 +542,12 @@ bool QuadrupedEnv::Diverged(const Robot& robot) {
 }
 
 void QuadrupedEnv::CheckDone(int i) {
-  const double z = pos_[i * 3 + 2];
-  const bool failed =
-      diverged_[i] != 0 || BaseTouchesGround(i) || z < config_.terminate_below_height;
+  bool inside = true;
+  for (int k = 0; k < 3; ++k) {
+    const double x = pos_[i * 3 + k];
+    inside = inside && x >= config_.safe_box_min[k] && x <= config_.safe_box_max[k];
+  }
+  const bool failed = diverged_[i] != 0 || BaseTouchesGround(i) || !inside;
   terminated_[i] = failed ? 1 : 0;
   truncated_[i] = (!failed && episode_step_[i] >= config_.max_episode_steps()) ? 1 : 0;
 }

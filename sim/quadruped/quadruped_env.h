@@ -10,7 +10,7 @@
 // ODE motor rows, QuadrupedModel::drive_mode), the contacts of the four foot
 // spheres and the base box with the ground (friction proportional to the
 // normal force), and one ODE step. The episode terminates when the base
-// touches the ground, drops below the task's termination height or the
+// touches the ground, leaves the task's safe box (the base origin) or the
 // simulation diverges (see kDivergedSpeed), and is truncated at
 // max_episode_steps.
 //

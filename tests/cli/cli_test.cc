@@ -474,6 +474,38 @@ TEST(CliDesign, ReplayWithTuningRecordsBothRewards) {
   EXPECT_NE(d.out.find("report.html"), std::string::npos) << d.out;
 }
 
+// The quadruped's recorded session: the initial answer fails to compile, its
+// repair and the refinement are trained and evaluated (a few thousand steps
+// here; the session's own 200,000 in the example).
+TEST(CliDesign, QuadrupedReplayRunsEveryRound) {
+  const std::string out = ProcessDir() + "/design_quadruped";
+  std::filesystem::remove_all(out);
+  const Result d = Rewardc("design --llm replay:" + std::string(REWARDC_SOURCE_DIR) +
+                           "/examples/sessions/quadruped_running --steps 3072 --trials 4 "
+                           "--threads 1 --out " +
+                           out);
+  ASSERT_EQ(d.status, 0) << d.out;
+  EXPECT_NE(d.out.find("round 1 (initial): does not compile"), std::string::npos) << d.out;
+  for (const char* round : {"round-002-repair", "round-003-refine"}) {
+    for (const char* f : {"reward.py", "summary.json", "policy.bin", "eval.json", "feedback.txt"}) {
+      EXPECT_TRUE(std::filesystem::exists(out + "/" + round + "/" + f)) << round << "/" << f;
+    }
+  }
+}
+
+// `tune` on a quadruped task: the manual reward's weights, a tiny budget.
+TEST(CliTune, QuadrupedManualReward) {
+  const std::string out = ProcessDir() + "/tune_quadruped";
+  std::filesystem::remove_all(out);
+  const Result t = Rewardc("tune --task quadruped/walking_to_target --reward " +
+                           std::string(REWARDC_SOURCE_DIR) +
+                           "/tasks/quadruped/walking_to_target_manual.py --budget 2 --steps 3072 "
+                           "--trials 4 --threads 1 --quiet --out " +
+                           out);
+  ASSERT_EQ(t.status, 0) << t.out;
+  EXPECT_TRUE(std::filesystem::exists(out + "/tuned.py"));
+}
+
 // A task file whose success formula names an unknown observable: `design`
 // stops before its first request (nothing is written), `tasks` reports it.
 TEST(CliDesign, BrokenSuccessFormulaStopsBeforeAnyRequest) {

@@ -119,10 +119,9 @@ TEST(ShippedTasks, EveryTaskLoadsWithoutErrors) {
     EXPECT_TRUE(fs::is_regular_file(spec.manual_reward)) << spec.manual_reward;
     EXPECT_GE(spec.goals.size(), 2u);
     EXPECT_GE(spec.metrics.size(), 5u);
-    // [ppo] holds the tuned PPO settings where a simulator exists (rl/train_task.h checks them)
-    if (spec.robot != "quadcopter" && spec.robot != "manipulator") {
-      EXPECT_TRUE(spec.ppo.empty()) << "no simulator, so no tuned settings yet";
-    }
+    // every robot is simulated, so every task holds its tuned PPO settings
+    // in [ppo] (rl/train_task.h checks them)
+    EXPECT_FALSE(spec.ppo.empty()) << id << ": no tuned [ppo] settings";
     EXPECT_TRUE(spec.env.count("control_hz")) << "sim/ needs the control rate";
     EXPECT_TRUE(spec.env.count("episode_seconds")) << "sim/ needs the episode length";
   }

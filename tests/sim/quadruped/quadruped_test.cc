@@ -388,6 +388,10 @@ TEST(QuadrupedConfigTest, MisfittingSettingsAreReported) {
   spec.env["action_scale"] = -1.0;
   spec.env["action_increments"] = 2.0;
   spec.env["episode_seconds"] = std::string("five");
+  spec.env["control_hz"] = 1e-9;                   // 1e11 physics steps per control step
+  spec.env["start_joint_velocity_noise"] = 1e300;  // beyond any drive
+  spec.env["target_x"] = std::vector<double>{-INFINITY, INFINITY};
+  spec.env["safe_box_min"] = std::vector<double>{-INFINITY, NAN, 0.5};
   tasks::Observable extra;
   extra.name = "copter_pos";
   spec.observables.push_back(extra);
@@ -396,6 +400,8 @@ TEST(QuadrupedConfigTest, MisfittingSettingsAreReported) {
   for (const char* part :
        {"does not fit the quadruped", "no setting `wind_force`", "`start_pos`", "standing robot",
         "`action_scale` must be positive", "`action_increments`", "`episode_seconds` must be",
+        "`control_hz` must be between 1 and 1000", "`start_joint_velocity_noise` must be between",
+        "`target_x` must be between", "`safe_box_min` and `safe_box_max` must give min < max",
         "no observable `copter_pos`"}) {
     EXPECT_NE(error.find(part), std::string::npos) << part << "\n" << error;
   }
