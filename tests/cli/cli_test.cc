@@ -389,6 +389,28 @@ TEST(CliTrain, TinyRunWritesItsOutputsAndEvaluates) {
   EXPECT_NE(broken.out.find("E0101"), std::string::npos) << broken.out;
 }
 
+// Every quadruped task trains its manual reward through the CLI (a few
+// thousand steps) and the policy it writes evaluates against the task's goals.
+TEST(CliTrain, EveryQuadrupedTaskTrainsAndEvaluates) {
+  for (const char* name : {"velocity_tracking", "running", "walking_to_target"}) {
+    const std::string task = std::string("quadruped/") + name;
+    const std::string out = ProcessDir() + "/train-" + name;
+    std::filesystem::remove_all(out);
+    const Result t = Rewardc("train --task " + task +
+                             " --reward manual --steps 3072 --threads 1 --quiet --eval-trials 2 "
+                             "--out " +
+                             out);
+    ASSERT_EQ(t.status, 0) << task << ": " << t.out;
+    const Result e = Rewardc("eval --task " + task + " --trials 4 --format json --policy " + out +
+                             "/policy.bin");
+    ASSERT_EQ(e.status, 0) << task << ": " << e.out;
+    const nlohmann::json j = nlohmann::json::parse(e.out);
+    EXPECT_EQ(j["task"], task);
+    EXPECT_EQ(j["trials"], 4);
+    EXPECT_GE(j["goals"].size(), 2u) << task;
+  }
+}
+
 }  // namespace
 
 namespace {

@@ -141,7 +141,8 @@ def test_tasks_and_task():
     assert t.observable("copter_rot").kind == "quaternion"
     with pytest.raises(KeyError):
         t.observable("nope")
-    assert t.simulated and not rewardc.Task("quadruped/running").simulated
+    assert t.simulated and rewardc.Task("quadruped/running").simulated
+    assert not rewardc.Task("manipulator/ball_catching").simulated
     assert rewardc.Task(pathlib.Path(t.path)) == t
     import pickle
 
