@@ -255,10 +255,6 @@ TEST(CliEval, BadInputs) {
   const Result g = Rewardc("eval --task quadcopter/hovering --policy " + garbage);
   EXPECT_EQ(g.status, 2);
   EXPECT_NE(g.out.find("policy"), std::string::npos) << g.out;
-  // robots without a simulator yet say so
-  const Result q = Rewardc("eval --task manipulator/ball_catching --policy scripted:zero");
-  EXPECT_EQ(q.status, 2);
-  EXPECT_NE(q.out.find("no simulator"), std::string::npos) << q.out;
 }
 
 TEST(CliCompile, DumpParamsAndReward) {

@@ -141,8 +141,7 @@ def test_tasks_and_task():
     assert t.observable("copter_rot").kind == "quaternion"
     with pytest.raises(KeyError):
         t.observable("nope")
-    assert t.simulated and rewardc.Task("quadruped/running").simulated
-    assert not rewardc.Task("manipulator/ball_catching").simulated
+    assert all(rewardc.Task(i).simulated for i in ids)  # every robot has its simulator
     assert rewardc.Task(pathlib.Path(t.path)) == t
     import pickle
 

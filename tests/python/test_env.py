@@ -211,8 +211,6 @@ def test_bad_arguments(hovering):
         rewardc.VecEnv(hovering, 0)
     with pytest.raises(ValueError, match="threads must be >= 1"):
         rewardc.VecEnv(hovering, 2, threads=0)
-    with pytest.raises(ValueError, match="no simulator for the manipulator robot"):
-        rewardc.VecEnv("manipulator/ball_catching", 2)
     other = rewardc.compile(pathlib.Path(rewardc.Task("manipulator/ball_catching").manual_reward), "manipulator/ball_catching")
     with pytest.raises(ValueError, match="compiled for task manipulator/ball_catching"):
         rewardc.VecEnv(hovering, 2, reward=other)
