@@ -15,7 +15,7 @@
 
 #include "compiler/compile.h"
 #include "rl/ppo.h"
-#include "rl/train_task.h"
+#include "rl/ppo_settings.h"
 #include "sim/pendulum/pendulum.h"
 #include "sim/quadcopter/quadcopter_env.h"
 

@@ -7,7 +7,7 @@
 //            [--threads K] [--trials N] [--eval-every N] [--json PATH]
 //            [--save PATH] [--config key=value ...]
 // --steps overrides total_steps, --threads sets both the env and the gradient
-// threads, --config overrides one [ppo] key (rl/train_task.h lists them).
+// threads, --config overrides one [ppo] key (rl/ppo_settings.h lists them).
 // --eval-every N also evaluates every N training steps and reports the first
 // evaluation at or above 95 %, with its training time (evaluations excluded).
 //
@@ -34,7 +34,7 @@
 #include "rl/policy.h"
 #include "rl/policy_file.h"
 #include "rl/ppo.h"
-#include "rl/train_task.h"
+#include "rl/ppo_settings.h"
 #include "sim/quadcopter/quadcopter_env.h"
 #include "tasks/task_spec.h"
 

@@ -22,7 +22,7 @@
 #include "eval/report.h"
 #include "rl/policy_file.h"
 #include "rl/ppo.h"
-#include "rl/train_task.h"
+#include "rl/ppo_settings.h"
 #include "runtime/native.h"
 #include "sim/task_env.h"
 #include "tasks/task_spec.h"

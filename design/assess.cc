@@ -8,7 +8,7 @@
 #include "compiler/compile.h"
 #include "compiler/spec.h"
 #include "rl/ppo.h"
-#include "rl/train_task.h"
+#include "rl/ppo_settings.h"
 
 namespace rewardc::design {
 namespace {

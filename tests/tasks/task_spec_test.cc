@@ -120,7 +120,7 @@ TEST(ShippedTasks, EveryTaskLoadsWithoutErrors) {
     EXPECT_GE(spec.goals.size(), 2u);
     EXPECT_GE(spec.metrics.size(), 5u);
     // every robot is simulated, so every task holds its tuned PPO settings
-    // in [ppo] (rl/train_task.h checks them)
+    // in [ppo] (rl/ppo_settings.h checks them)
     EXPECT_FALSE(spec.ppo.empty()) << id << ": no tuned [ppo] settings";
     EXPECT_TRUE(spec.env.count("control_hz")) << "sim/ needs the control rate";
     EXPECT_TRUE(spec.env.count("episode_seconds")) << "sim/ needs the episode length";

@@ -13,7 +13,7 @@
 #include "compiler/compile.h"
 #include "rl/policy.h"
 #include "rl/ppo.h"
-#include "rl/train_task.h"
+#include "rl/ppo_settings.h"
 #include "sim/arm/arm_env.h"
 #include "tasks/task_spec.h"
 

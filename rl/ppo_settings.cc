@@ -1,4 +1,4 @@
-#include "rl/train_task.h"
+#include "rl/ppo_settings.h"
 
 #include <fmt/format.h>
 
@@ -14,14 +14,10 @@ namespace {
 
 std::string TypeName(const tasks::Value& value) {
   switch (value.index()) {
-    case 0:
-      return "a boolean";
-    case 1:
-      return "a number";
-    case 2:
-      return "a string";
-    default:
-      return "a list";
+    case 0: return "a boolean";
+    case 1: return "a number";
+    case 2: return "a string";
+    default: return "a list";
   }
 }
 

@@ -1,4 +1,4 @@
-#include "rl/train_task.h"
+#include "rl/ppo_settings.h"
 
 #include <gtest/gtest.h>
 
@@ -211,7 +211,7 @@ double MeanEpisodeReward(const tasks::TaskSpec& spec, const Policy* policy) {
   return total / kEpisodes;
 }
 
-TEST(TrainTask, HoveringPolicyBeatsTheZeroPolicy) {
+TEST(TaskPpoSettings, HoveringPolicyBeatsTheZeroPolicy) {
   const tasks::LoadResult loaded = tasks::LoadTask("quadcopter/hovering");
   ASSERT_TRUE(loaded.spec.has_value());
   const tasks::TaskSpec& spec = *loaded.spec;
