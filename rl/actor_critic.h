@@ -13,8 +13,8 @@
 #include <span>
 #include <vector>
 
-#include "rl/mlp.h"
 #include "base/rng.h"
+#include "rl/mlp.h"
 
 namespace rewardc::rl {
 
@@ -42,8 +42,8 @@ class ActorCritic {
   int act_dim() const { return act_dim_; }
   const NetworkConfig& config() const { return config_; }
   size_t num_params() const { return params_.size(); }
-  std::vector<float>& params() { return params_; }
-  const std::vector<float>& params() const { return params_; }
+  ParamVector& params() { return params_; }
+  const ParamVector& params() const { return params_; }
 
   const Mlp& trunk() const { return trunk_; }  // empty unless shared
   const Mlp& policy_head() const { return policy_; }
@@ -60,8 +60,21 @@ class ActorCritic {
   Mlp policy_;                 // -> action mean
   Mlp value_;                  // -> normalised value
   size_t log_std_offset_ = 0;  // act_dim values after the layers
-  std::vector<float> params_;
+  ParamVector params_;
 };
+
+// ½ log 2π, the Gaussian density's normalising term per dimension.
+inline constexpr float kHalfLog2Pi = 0.918938533204672742f;
+
+// log π(a|s) of the Gaussian policy, summed over the action dims (skrl's
+// "sum" reduction), from the standardised residuals z_j = (a_j - mean_j) / σ_j
+// and Σ_j log σ_j:  Σ_j -z_j² / 2 - Σ_j log σ_j - A ½ log 2π. The rollout
+// (which draws z) and the loss (which recomputes it) share this one formula.
+inline float GaussianLogProb(std::span<const float> z, float sum_log_std) {
+  float sum_sq = 0.0f;
+  for (float v : z) sum_sq += v * v;
+  return -0.5f * sum_sq - sum_log_std - static_cast<float>(z.size()) * kHalfLog2Pi;
+}
 
 // Scratch memory for one batch width.
 struct ActorCriticWorkspace {

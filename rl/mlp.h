@@ -25,6 +25,14 @@ namespace rewardc::rl {
 using Matrix = Eigen::MatrixXf;              // columns are samples
 using MatrixRef = Eigen::Ref<const Matrix>;  // a view of contiguous columns
 
+// A flat vector of parameters or gradients, aligned like Eigen's own
+// matrices. Eigen splits some products into vector instructions (fused
+// multiply-adds) and a scalar remainder according to where the data lies in
+// memory, and the two round differently; with the start of every such
+// vector at the same alignment the same inputs give the same bits, whichever
+// heap address the vector got.
+using ParamVector = std::vector<float, Eigen::aligned_allocator<float>>;
+
 enum class Activation {
   kTanh,      // tanh(x)
   kElu,       // x for x > 0, exp(x) - 1 otherwise (alpha = 1)

@@ -7,20 +7,32 @@ namespace rewardc::rl {
 namespace {
 
 void ForwardRaw(const Policy& policy, std::span<const float> obs, int n, ActScratch& scratch) {
-  const int d = policy.model.obs_dim();
-  assert(static_cast<int>(obs.size()) == n * d && "n rows of obs_dim values");
-  if (scratch.obs.cols() != n || scratch.obs.rows() != d) {
-    scratch.obs.resize(d, n);
+  if (scratch.obs.cols() != n || scratch.obs.rows() != policy.model.obs_dim()) {
+    scratch.obs.resize(policy.model.obs_dim(), n);
     scratch.ws.Resize(policy.model, n);
   }
-  std::copy(obs.begin(), obs.end(), scratch.obs.data());
-  if (policy.normalize_observations) {
-    policy.obs_normalizer.Normalize({scratch.obs.data(), obs.size()}, n);
-  }
-  ActorCriticForward(policy.model, scratch.obs, scratch.ws);
+  ForwardObservations(policy, obs, n, scratch.obs, scratch.ws);
 }
 
 }  // namespace
+
+void ForwardObservations(const Policy& policy, std::span<const float> raw_obs, int n,
+                         Eigen::Ref<Matrix> obs, ActorCriticWorkspace& ws) {
+  [[maybe_unused]] const int d = policy.model.obs_dim();
+  assert(static_cast<int>(raw_obs.size()) == n * d && "n rows of obs_dim values");
+  assert(obs.rows() == d && obs.cols() == n && obs.outerStride() == d && "contiguous columns");
+  // env rows (n x d, row-major) are the columns of obs (d x n)
+  std::copy(raw_obs.begin(), raw_obs.end(), obs.data());
+  if (policy.normalize_observations) {
+    policy.obs_normalizer.Normalize({obs.data(), raw_obs.size()}, n);
+  }
+  ActorCriticForward(policy.model, obs, ws);
+}
+
+float ValueFromHead(const Policy& policy, float head) {
+  return policy.normalize_values ? static_cast<float>(policy.value_normalizer.Denormalize(head))
+                                 : head;
+}
 
 void Act(const Policy& policy, std::span<const float> obs, int n, std::span<float> actions,
          ActScratch& scratch) {
@@ -34,11 +46,7 @@ void Value(const Policy& policy, std::span<const float> obs, int n, std::span<fl
            ActScratch& scratch) {
   ForwardRaw(policy, obs, n, scratch);
   const Matrix& v = scratch.ws.value();
-  for (int e = 0; e < n; ++e) {
-    values[e] = policy.normalize_values
-                    ? static_cast<float>(policy.value_normalizer.Denormalize(v(0, e)))
-                    : v(0, e);
-  }
+  for (int e = 0; e < n; ++e) values[e] = ValueFromHead(policy, v(0, e));
 }
 
 }  // namespace rewardc::rl

@@ -27,6 +27,16 @@ struct ActScratch {
   ActorCriticWorkspace ws;
 };
 
+// The one path from raw observations to the model's outputs: copies n raw
+// observations (n x obs_dim, row-major) into obs (obs_dim x n), normalises
+// them with the policy's current statistics, and runs the model on them into
+// ws (sized for n). Training keeps obs (the inputs the update will see).
+void ForwardObservations(const Policy& policy, std::span<const float> raw_obs, int n,
+                         Eigen::Ref<Matrix> obs, ActorCriticWorkspace& ws);
+
+// The value head's output in reward units (after reward scaling).
+float ValueFromHead(const Policy& policy, float head);
+
 // Writes the mean action for n observations into actions (n x act_dim).
 void Act(const Policy& policy, std::span<const float> obs, int n, std::span<float> actions,
          ActScratch& scratch);

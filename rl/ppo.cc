@@ -5,13 +5,13 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <numbers>
 #include <numeric>
 #include <vector>
 
 #include "base/thread_pool.h"
 #include "rl/adam.h"
 #include "rl/gae.h"
+#include "rl/policy.h"
 #include "rl/ppo_loss.h"
 
 namespace rewardc::rl {
@@ -33,17 +33,6 @@ struct EpisodeTally {
 };
 
 }  // namespace
-
-float GaussianLogProb(std::span<const float> action, std::span<const float> mean,
-                      std::span<const float> log_std) {
-  const float half_log_2pi = 0.5f * std::log(2.0f * std::numbers::pi_v<float>);
-  float log_prob = 0.0f;
-  for (size_t j = 0; j < action.size(); ++j) {
-    const float z = (action[j] - mean[j]) * std::exp(-log_std[j]);
-    log_prob += -0.5f * z * z - log_std[j] - half_log_2pi;
-  }
-  return log_prob;
-}
 
 std::string ValidatePpoConfig(const PpoConfig& c, int num_envs) {
   if (c.total_steps < 1) return "`total_steps` must be at least 1";
@@ -126,11 +115,6 @@ TrainResult Train(sim::VecEnv& env, runtime::RewardFunction& reward, const PpoCo
   ActorCritic& model = policy.model;
   const size_t num_params = model.num_params();
   Adam adam(num_params, AdamOptions{.learning_rate = config.learning_rate});
-  // value head output <-> reward units
-  const auto value_from_head = [&](float head) {
-    return config.normalize_values ? static_cast<float>(policy.value_normalizer.Denormalize(head))
-                                   : head;
-  };
 
   // --- rollout buffers, (T x N) samples stored step-major: sample t * N + e
   Matrix obs_buf(obs_dim, batch);          // normalised observations acted on
@@ -151,8 +135,9 @@ TrainResult Train(sim::VecEnv& env, runtime::RewardFunction& reward, const PpoCo
   std::vector<double> step_components(static_cast<size_t>(num_components) * num_envs);  // (C x N)
   ActorCriticWorkspace rollout_ws;
   rollout_ws.Resize(model, num_envs);
-  std::vector<float> log_std(act_dim);
-  std::vector<float> std_dev(act_dim);
+  std::vector<float> std_dev(act_dim);  // σ per action dim, fixed during a rollout
+  std::vector<float> z(act_dim);        // standardised noise of one env's action
+  float sum_log_std = 0.0f;
 
   // --- update buffers ------------------------------------------------------
   std::vector<int> order(batch);      // shuffled sample indices
@@ -168,9 +153,9 @@ TrainResult Train(sim::VecEnv& env, runtime::RewardFunction& reward, const PpoCo
     int begin = 0;  // first sample within the minibatch
     int size = 0;
     ActorCriticWorkspace ws;
-    Matrix d_mean;             // (A x size)
-    Matrix d_value;            // (1 x size)
-    std::vector<float> grads;  // (num_params)
+    Matrix d_mean;      // (A x size)
+    Matrix d_value;     // (1 x size)
+    ParamVector grads;  // (num_params)
     LossStats stats;
   };
   std::vector<Chunk> chunks(num_chunks);
@@ -183,7 +168,7 @@ TrainResult Train(sim::VecEnv& env, runtime::RewardFunction& reward, const PpoCo
     c.d_value.resize(1, c.size);
     c.grads.assign(num_params, 0.0f);
   }
-  std::vector<float> grads(num_params);  // summed minibatch gradient
+  ParamVector grads(num_params);  // summed minibatch gradient
   base::ThreadPool pool(std::min(config.num_threads, num_chunks));
   const LossSettings loss_settings{
       .ratio_clip = static_cast<float>(config.ratio_clip),
@@ -221,34 +206,28 @@ TrainResult Train(sim::VecEnv& env, runtime::RewardFunction& reward, const PpoCo
     std::vector<double> component_sums(num_components, 0.0);
 
     // ===== rollout ==========================================================
+    sum_log_std = 0.0f;
     for (int j = 0; j < act_dim; ++j) {
-      log_std[j] = model.log_std(j);
-      std_dev[j] = std::exp(log_std[j]);
+      std_dev[j] = std::exp(model.log_std(j));
+      sum_log_std += model.log_std(j);
     }
     for (int t = 0; t < steps; ++t) {
       Clock::time_point phase = Clock::now();
       const size_t first = static_cast<size_t>(t) * num_envs;  // sample index of env 0
-      // observe: env rows (N x D) are columns of obs_buf (D x N)
-      float* obs_t = obs_buf.data() + first * obs_dim;
+      // observe (statistics first, so the stored inputs are those the update sees), act
       const std::span<const float> raw_obs = env.policy_obs();
-      std::copy(raw_obs.begin(), raw_obs.end(), obs_t);
-      if (config.normalize_observations) {
-        policy.obs_normalizer.Update(std::span<const float>(obs_t, raw_obs.size()), num_envs);
-        policy.obs_normalizer.Normalize({obs_t, raw_obs.size()}, num_envs);
-      }
-      // act: a = mean + σ ε
-      ActorCriticForward(model, obs_buf.middleCols(first, num_envs), rollout_ws);
+      if (config.normalize_observations) policy.obs_normalizer.Update(raw_obs, num_envs);
+      ForwardObservations(policy, raw_obs, num_envs, obs_buf.middleCols(first, num_envs),
+                          rollout_ws);
+      // a = mean + σ z
       const Matrix& mean = rollout_ws.mean();
       for (int e = 0; e < num_envs; ++e) {
-        float log_prob = 0.0f;
         for (int j = 0; j < act_dim; ++j) {
-          const float eps = static_cast<float>(rng.Normal());
-          act_buf(j, first + e) = mean(j, e) + std_dev[j] * eps;
-          log_prob += -0.5f * eps * eps - log_std[j];
+          z[j] = static_cast<float>(rng.Normal());
+          act_buf(j, first + e) = mean(j, e) + std_dev[j] * z[j];
         }
-        log_prob_buf[first + e] =
-            log_prob - act_dim * 0.5f * std::log(2.0f * std::numbers::pi_v<float>);
-        value_buf[first + e] = value_from_head(rollout_ws.value()(0, e));
+        log_prob_buf[first + e] = GaussianLogProb(z, sum_log_std);
+        value_buf[first + e] = ValueFromHead(policy, rollout_ws.value()(0, e));
       }
       timings.forward += Seconds(phase);
 
@@ -303,15 +282,10 @@ TrainResult Train(sim::VecEnv& env, runtime::RewardFunction& reward, const PpoCo
       // time-outs bootstrap from the value of the observation they stopped at
       if (any_timeout) {
         phase = Clock::now();
-        const std::span<const float> final_obs = env.policy_obs();
-        std::copy(final_obs.begin(), final_obs.end(), step_obs.data());
-        if (config.normalize_observations) {
-          policy.obs_normalizer.Normalize({step_obs.data(), final_obs.size()}, num_envs);
-        }
-        ActorCriticForward(model, step_obs, rollout_ws);
+        ForwardObservations(policy, env.policy_obs(), num_envs, step_obs, rollout_ws);
         for (int e = 0; e < num_envs; ++e) {
           if (truncated[e] && !terminated[e]) {
-            final_value_buf[first + e] = value_from_head(rollout_ws.value()(0, e));
+            final_value_buf[first + e] = ValueFromHead(policy, rollout_ws.value()(0, e));
           }
         }
         timings.forward += Seconds(phase);
@@ -325,14 +299,9 @@ TrainResult Train(sim::VecEnv& env, runtime::RewardFunction& reward, const PpoCo
 
     // value of where the rollout stopped
     Clock::time_point phase = Clock::now();
-    {
-      const std::span<const float> next_obs = env.policy_obs();
-      std::copy(next_obs.begin(), next_obs.end(), step_obs.data());
-      if (config.normalize_observations) {
-        policy.obs_normalizer.Normalize({step_obs.data(), next_obs.size()}, num_envs);
-      }
-      ActorCriticForward(model, step_obs, rollout_ws);
-      for (int e = 0; e < num_envs; ++e) last_values[e] = value_from_head(rollout_ws.value()(0, e));
+    ForwardObservations(policy, env.policy_obs(), num_envs, step_obs, rollout_ws);
+    for (int e = 0; e < num_envs; ++e) {
+      last_values[e] = ValueFromHead(policy, rollout_ws.value()(0, e));
     }
     timings.forward += Seconds(phase);
 
@@ -414,7 +383,7 @@ TrainResult Train(sim::VecEnv& env, runtime::RewardFunction& reward, const PpoCo
         std::copy(chunks[0].grads.begin(), chunks[0].grads.end(), grads.begin());
         for (int k = 0; k < num_chunks; ++k) {
           if (k > 0) {
-            const std::vector<float>& g = chunks[k].grads;
+            const ParamVector& g = chunks[k].grads;
             for (size_t p = 0; p < num_params; ++p) grads[p] += g[p];
           }
           stats.policy_loss += chunks[k].stats.policy_loss;

@@ -30,9 +30,9 @@
 #include <functional>
 #include <string>
 
+#include "base/rng.h"
 #include "rl/actor_critic.h"
 #include "rl/policy.h"
-#include "base/rng.h"
 #include "rl/train_report.h"
 #include "runtime/reward.h"
 #include "sim/vec_env.h"
@@ -110,9 +110,5 @@ struct TrainResult {
 
 TrainResult Train(sim::VecEnv& env, runtime::RewardFunction& reward, const PpoConfig& config,
                   base::Rng& rng, const ProgressCallback& progress = {});
-
-// The sum of log N(a; mean, exp(log_std)) over action dims (skrl's "sum").
-float GaussianLogProb(std::span<const float> action, std::span<const float> mean,
-                      std::span<const float> log_std);
 
 }  // namespace rewardc::rl

@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cassert>
 #include <cmath>
-#include <numbers>
 #include <vector>
 
 namespace rewardc::rl {
@@ -15,7 +14,6 @@ LossStats AddLossGradient(const ActorCritic& model, const LossChunk& chunk,
   const int act_dim = model.act_dim();
   assert(ws.batch == n && d_mean.cols() == n && d_value.cols() == n && "scratch sized for n");
   const float inv_m = 1.0f / static_cast<float>(settings.minibatch_size);
-  const float half_log_2pi = 0.5f * std::log(2.0f * std::numbers::pi_v<float>);
 
   // log σ and 1/σ per action dim, on the stack
   assert(act_dim <= kMaxLossActDim && "action dimension within the loss's fixed scratch");
@@ -35,13 +33,10 @@ LossStats AddLossGradient(const ActorCritic& model, const LossChunk& chunk,
   double dls[kMaxLossActDim] = {};  // Σ over the chunk of d loss / d log σ_j
 
   for (int i = 0; i < n; ++i) {
-    // new log-probability of the stored action
-    float log_prob = -sum_log_std - act_dim * half_log_2pi;
-    for (int j = 0; j < act_dim; ++j) {
-      const float z = (chunk.actions(j, i) - mean(j, i)) * is[j];
-      d_mean(j, i) = z;  // keeps z for the gradient below
-      log_prob -= 0.5f * z * z;
-    }
+    // new log-probability of the stored action; d_mean keeps z for the gradient below
+    float* z = &d_mean(0, i);
+    for (int j = 0; j < act_dim; ++j) z[j] = (chunk.actions(j, i) - mean(j, i)) * is[j];
+    const float log_prob = GaussianLogProb({z, static_cast<size_t>(act_dim)}, sum_log_std);
     const float log_ratio = log_prob - chunk.old_log_prob[i];
     const float ratio = std::exp(log_ratio);
     stats.kl += static_cast<double>((ratio - 1.0f) - log_ratio) * inv_m;
@@ -80,11 +75,11 @@ LossStats AddLossGradient(const ActorCritic& model, const LossChunk& chunk,
   }
 
   // entropy of a diagonal Gaussian: Σ_j (0.5 + 0.5 log 2π + log σ_j), the same for every state
-  const double entropy = act_dim * (0.5 + half_log_2pi) + sum_log_std;
+  const double entropy = act_dim * (0.5 + kHalfLog2Pi) + sum_log_std;
   stats.entropy_loss = -settings.entropy_loss_scale * entropy * n * inv_m;
 
   ActorCriticBackward(model, chunk.obs, ws, d_mean, d_value, grads);
-  const std::vector<float>& params = model.params();
+  const ParamVector& params = model.params();
   for (int j = 0; j < act_dim; ++j) {
     const size_t k = model.log_std_offset() + j;
     // the clamp on log σ passes no gradient outside its limits

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <numbers>
 
 namespace rewardc::rl {
 namespace {
@@ -94,6 +95,24 @@ TEST(ActorCriticTest, InitialisationIsOrthogonalAndSeeded) {
   Eigen::Map<const Matrix> w(m1.params().data() + l.weight_offset, l.out, l.in);
   const Matrix gram = w.transpose() * w;
   EXPECT_TRUE(gram.isApprox(2.0f * Matrix::Identity(5, 5), 1e-4f));
+}
+
+// The shared log-density against the textbook normal density, per dimension.
+TEST(ActorCriticTest, GaussianLogProbIsTheSumOfNormalLogDensities) {
+  const double mean[3] = {0.5, -1.0, 2.0};
+  const double log_std[3] = {-0.7, 0.0, 0.4};
+  const double action[3] = {0.1, -0.2, 3.5};
+  float z[3];
+  double expected = 0.0;
+  for (int j = 0; j < 3; ++j) {
+    const double sigma = std::exp(log_std[j]);
+    z[j] = static_cast<float>((action[j] - mean[j]) / sigma);
+    const double d = action[j] - mean[j];
+    expected += std::log(std::exp(-d * d / (2 * sigma * sigma)) /
+                         (sigma * std::sqrt(2 * std::numbers::pi)));
+  }
+  const float sum_log_std = static_cast<float>(log_std[0] + log_std[1] + log_std[2]);
+  EXPECT_NEAR(GaussianLogProb(z, sum_log_std), expected, 1e-5);
 }
 
 TEST(ActorCriticTest, ActivationNamesRoundTrip) {

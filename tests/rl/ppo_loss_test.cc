@@ -34,10 +34,11 @@ struct Fixture {
     ActorCriticForward(model, obs, ws);
     const float ls[2] = {model.log_std(0), model.log_std(1)};
     for (int i = 0; i < n; ++i) {
-      const float a[2] = {actions(0, i), actions(1, i)};
-      const float m[2] = {ws.mean()(0, i), ws.mean()(1, i)};
+      const float z[2] = {(actions(0, i) - ws.mean()(0, i)) * std::exp(-ls[0]),
+                          (actions(1, i) - ws.mean()(1, i)) * std::exp(-ls[1])};
       // old policy a little different, so that some ratios leave [0.8, 1.2]
-      old_log_prob.push_back(GaussianLogProb(a, m, ls) + static_cast<float>(0.3 * rng.Normal()));
+      old_log_prob.push_back(GaussianLogProb(z, ls[0] + ls[1]) +
+                             static_cast<float>(0.3 * rng.Normal()));
       advantages.push_back(static_cast<float>(rng.Normal()));
       old_values.push_back(ws.value()(0, i) + static_cast<float>(0.3 * rng.Normal()));
       returns.push_back(static_cast<float>(rng.Normal()));
