@@ -58,6 +58,44 @@ if(CMAKE_POSITION_INDEPENDENT_CODE AND CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang"
   add_compile_options(-fno-semantic-interposition)
 endif()
 
+# Instruction set. The policy and value networks are float32 matrix products
+# (Eigen, header-only, rl/); with AVX2 and FMA they run about twice as fast as
+# with the x86-64 baseline (SSE2) that compilers target by default
+# (bench/ppo_bench, README "Training speed"). `auto` builds for x86-64-v3
+# (AVX2, FMA, BMI2: every x86-64 CPU since about 2015) when the building
+# machine has it, `none` keeps the compiler's default, anything else is passed
+# as -march=. Not -march=native: on CPUs with AVX-512 that would give binaries
+# valgrind (callgrind, our load-independent profiler) cannot run. The flag is
+# global, because Eigen's objects must have one alignment in every file that
+# creates or frees them. -ffp-contract=off goes with it: GCC would otherwise
+# fuse a * b + c into one FMA wherever it can in C++, changing results of the
+# simulators and the reward interpreter, which the native tier matches bit for
+# bit; Eigen's kernels call FMA explicitly and keep it.
+set(REWARDC_ARCH "auto" CACHE STRING "instruction set: auto, none, or a -march= value")
+set(REWARDC_ARCH_FLAG "")
+if(REWARDC_ARCH STREQUAL "auto")
+  if(NOT CMAKE_CROSSCOMPILING AND CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64")
+    include(CheckCXXSourceRuns)
+    set(CMAKE_REQUIRED_FLAGS "-march=x86-64-v3")
+    check_cxx_source_runs([=[
+      int main() {
+        __builtin_cpu_init();
+        return __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma") &&
+               __builtin_cpu_supports("bmi2") ? 0 : 1;
+      }]=] REWARDC_HOST_HAS_X86_64_V3)
+    unset(CMAKE_REQUIRED_FLAGS)
+    if(REWARDC_HOST_HAS_X86_64_V3)
+      set(REWARDC_ARCH_FLAG "-march=x86-64-v3")
+    endif()
+  endif()
+elseif(NOT REWARDC_ARCH STREQUAL "none")
+  set(REWARDC_ARCH_FLAG "-march=${REWARDC_ARCH}")
+endif()
+if(REWARDC_ARCH_FLAG)
+  add_compile_options(${REWARDC_ARCH_FLAG} -ffp-contract=off)
+endif()
+message(STATUS "rewardc instruction set: ${REWARDC_ARCH_FLAG} (REWARDC_ARCH=${REWARDC_ARCH})")
+
 # rewardc_target_defaults(target): warnings and the repo-root include path.
 function(rewardc_target_defaults target)
   target_compile_options(${target} PRIVATE ${REWARDC_WARNINGS})

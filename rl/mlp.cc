@@ -15,34 +15,22 @@ using VecMap = Eigen::Map<Eigen::VectorXf>;
 // Applies the activation in place.
 void Activate(Activation activation, Matrix& z) {
   switch (activation) {
-    case Activation::kTanh:
-      z = z.array().tanh();
-      break;
-    case Activation::kElu:
-      z = (z.array() > 0.0f).select(z.array(), z.array().exp() - 1.0f);
-      break;
-    case Activation::kRelu:
-      z = z.array().max(0.0f);
-      break;
-    case Activation::kIdentity:
-      break;
+    case Activation::kTanh: z = z.array().tanh(); break;
+    case Activation::kElu: z = (z.array() > 0.0f).select(z.array(), z.array().exp() - 1.0f); break;
+    case Activation::kRelu: z = z.array().max(0.0f); break;
+    case Activation::kIdentity: break;
   }
 }
 
 // delta *= f'(z), written in terms of the activated output h = f(z).
 void MultiplyByDerivative(Activation activation, const Matrix& h, Eigen::Ref<Matrix> delta) {
   switch (activation) {
-    case Activation::kTanh:
-      delta.array() *= 1.0f - h.array().square();
-      break;
+    case Activation::kTanh: delta.array() *= 1.0f - h.array().square(); break;
     case Activation::kElu:
       delta.array() *= (h.array() > 0.0f).select(1.0f, h.array() + 1.0f);
       break;
-    case Activation::kRelu:
-      delta.array() *= (h.array() > 0.0f).cast<float>();
-      break;
-    case Activation::kIdentity:
-      break;
+    case Activation::kRelu: delta.array() *= (h.array() > 0.0f).cast<float>(); break;
+    case Activation::kIdentity: break;
   }
 }
 
@@ -50,14 +38,10 @@ void MultiplyByDerivative(Activation activation, const Matrix& h, Eigen::Ref<Mat
 
 std::string_view ActivationName(Activation activation) {
   switch (activation) {
-    case Activation::kTanh:
-      return "tanh";
-    case Activation::kElu:
-      return "elu";
-    case Activation::kRelu:
-      return "relu";
-    case Activation::kIdentity:
-      return "identity";
+    case Activation::kTanh: return "tanh";
+    case Activation::kElu: return "elu";
+    case Activation::kRelu: return "relu";
+    case Activation::kIdentity: return "identity";
   }
   return "?";
 }
@@ -105,12 +89,14 @@ void MlpForward(const Mlp& mlp, const float* params, const MatrixRef& x, MlpWork
     ConstVecMap b(params + l.bias_offset, l.out);
     Matrix& z = ws.out[i];
     assert(z.cols() == x.cols() && "workspace sized for this batch");
+    // the bias first, then the product added onto it: one pass over z fewer
+    // than zeroing, multiplying and adding the bias (the same sums)
+    z.colwise() = b;
     if (i == 0) {
-      z.noalias() = w * x;
+      z.noalias() += w * x;
     } else {
-      z.noalias() = w * ws.out[i - 1];
+      z.noalias() += w * ws.out[i - 1];
     }
-    z.colwise() += b;
     Activate(l.activation, z);
   }
 }
