@@ -44,6 +44,17 @@ void ReadPositive(const tasks::ValueMap& env, const std::string& key, double* ou
   *out = value;
 }
 
+void ReadNonNegative(const tasks::ValueMap& env, const std::string& key, double* out,
+                     std::vector<std::string>* errors) {
+  double value = *out;
+  ReadNumber(env, key, &value, errors);
+  if (!(value >= 0.0)) {
+    ReportEnvError(errors, fmt::format("env key `{}` must be zero or positive", key));
+    return;
+  }
+  *out = value;
+}
+
 void ReadList(const tasks::ValueMap& env, const std::string& key, int n, double* out,
               std::vector<std::string>* errors) {
   auto it = env.find(key);

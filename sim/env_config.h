@@ -42,6 +42,9 @@ void ReadNumber(const tasks::ValueMap& env, const std::string& key, double* out,
 // A number that must be > 0 (a rate, a duration); keeps *out otherwise.
 void ReadPositive(const tasks::ValueMap& env, const std::string& key, double* out,
                   std::vector<std::string>* errors);
+// A number that must be >= 0 (a drag coefficient, a noise level); keeps *out otherwise.
+void ReadNonNegative(const tasks::ValueMap& env, const std::string& key, double* out,
+                     std::vector<std::string>* errors);
 // A list of exactly n numbers into out[0..n).
 void ReadList(const tasks::ValueMap& env, const std::string& key, int n, double* out,
               std::vector<std::string>* errors);

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <string_view>
 #include <utility>
+#include <variant>
 
 #include <fmt/format.h>
 
@@ -69,11 +70,13 @@ QuadcopterTaskConfig ConfigFromSpec(const tasks::TaskSpec& spec, std::vector<std
 
   CheckKnownEnvKeys(
       env, "quadcopter",
-      {"control_hz", "episode_seconds", "start_pos",     "target_x",      "target_y",
-       "target_z",   "hover_height",    "target_vel_x",  "target_vel_y",  "target_vel_z",
-       "target_vx",  "target_vy",       "target_vz",     "safe_box_min",  "safe_box_max",
-       "wind_force", "wind_region_x",   "wind_region_y", "wind_region_z", "wind_x_min",
-       "wind_x_max"},
+      {"control_hz", "episode_seconds", "start_pos", "target_x", "target_y", "target_z",
+       "hover_height", "target_vel_x", "target_vel_y", "target_vel_z", "target_vx", "target_vy",
+       "target_vz", "safe_box_min", "safe_box_max", "wind_force", "wind_region_x", "wind_region_y",
+       "wind_region_z", "wind_x_min", "wind_x_max", "policy_target",
+       // model constants (ModelFromSpec)
+       "mass", "inertia", "arm_length", "thrust_to_weight", "motor_time_constant",
+       "yaw_torque_per_thrust", "thrust_noise", "linear_drag", "angular_drag"},
       errors);
 
   ReadPositive(env, "control_hz", &config.control_hz, errors);
@@ -107,8 +110,41 @@ QuadcopterTaskConfig ConfigFromSpec(const tasks::TaskSpec& spec, std::vector<std
   ReadInterval(env, "wind_region_y", &config.wind_region_y, errors);
   ReadInterval(env, "wind_region_z", &config.wind_region_z, errors);
 
+  if (const auto it = env.find("policy_target"); it != env.end()) {
+    const std::string* mode = std::get_if<std::string>(&it->second);
+    if (mode != nullptr && (*mode == "relative" || *mode == "absolute")) {
+      config.absolute_target_obs = *mode == "absolute";
+    } else {
+      ReportEnvError(errors, "env key `policy_target` must be \"relative\" or \"absolute\"");
+    }
+  }
+
   config.observables = MatchObservables(spec, "quadcopter", &QuadcopterObservableDim, errors);
   return config;
+}
+
+QuadcopterModel ModelFromSpec(const tasks::TaskSpec& spec, const QuadcopterModel& model,
+                              std::vector<std::string>* errors) {
+  const tasks::ValueMap& env = spec.env;
+  QuadcopterModel m = model;
+  ReadPositive(env, "mass", &m.mass, errors);
+  ReadPositive(env, "arm_length", &m.arm_length, errors);
+  ReadPositive(env, "thrust_to_weight", &m.thrust_to_weight, errors);
+  ReadPositive(env, "motor_time_constant", &m.motor_time_constant, errors);
+  double inertia[3] = {m.inertia_xx, m.inertia_yy, m.inertia_zz};
+  ReadList(env, "inertia", 3, inertia, errors);
+  if (inertia[0] > 0.0 && inertia[1] > 0.0 && inertia[2] > 0.0) {
+    m.inertia_xx = inertia[0];
+    m.inertia_yy = inertia[1];
+    m.inertia_zz = inertia[2];
+  } else {
+    ReportEnvError(errors, "env key `inertia` must be three positive numbers");
+  }
+  ReadNonNegative(env, "yaw_torque_per_thrust", &m.yaw_torque_per_thrust, errors);
+  ReadNonNegative(env, "thrust_noise", &m.thrust_noise, errors);
+  ReadNonNegative(env, "linear_drag", &m.linear_drag, errors);
+  ReadNonNegative(env, "angular_drag", &m.angular_drag, errors);
+  return m;
 }
 
 // Forward map, with l = rotor_offset and k = yaw_torque_per_thrust:
@@ -141,7 +177,7 @@ void MixInverse(const QuadcopterModel& model, double total_thrust, const double 
   const double k = model.yaw_torque_per_thrust;
   const double ux = torque[0] / l;
   const double uy = torque[1] / l;
-  const double uz = torque[2] / k;
+  const double uz = k > 0.0 ? torque[2] / k : 0.0;  // no yaw torque to ask for without drag
   for (int i = 0; i < 4; ++i) {
     thrust[i] =
         0.25 * (total_thrust + kRotorDirY[i] * ux - kRotorDirX[i] * uy + kRotorSpin[i] * uz);

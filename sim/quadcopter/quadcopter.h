@@ -50,8 +50,13 @@ struct QuadcopterModel {
   double arm_length = 0.046;      // m, centre of mass to rotor axis: 92 mm / 2 [CF]
   double gravity = 9.81;          // m/s^2, as in [OIGE]
   double thrust_to_weight = 1.9;  // all four rotors at full command vs weight [OIGE]
-  // Yaw drag torque per newton of thrust, k_m / k_f = 7.94e-12 / 3.16e-10 [GPD].
-  double yaw_torque_per_thrust = 0.0251;  // m
+  // Yaw (rotor drag) torque per newton of thrust. [OIGE] applies each rotor's
+  // thrust as a force at the rotor and no reaction torque, so yaw is neither
+  // controlled nor disturbed there, and here by default. A real Crazyflie's
+  // k_m / k_f is 7.94e-12 / 3.16e-10 = 0.0251 m [GPD]; with the weak yaw
+  // damping below, that torque let small thrust imbalances spin policies up
+  // to hundreds of rad/s (docs/fidelity.md). A task may set it ([env]).
+  double yaw_torque_per_thrust = 0.0;  // m
   // Time constant of the first-order lag on the normalised rotor speed.
   // [OIGE] filters the speed with a per-step gain 4 dt / 0.15 at dt = 0.01,
   // i.e. a time constant of 0.15 / 4 s; here it is discretised exactly.
@@ -60,10 +65,13 @@ struct QuadcopterModel {
   // by command * noise * N(0, 1), as in [OIGE] (there one draw is shared by
   // all envs; here each env draws its own).
   double thrust_noise = 0.01;
-  // Linear aerodynamic drag, force = -linear_drag * v (world frame). [GPD]
-  // gives 9.1785e-7 N per (rpm m/s) per rotor; at the hover speed of about
-  // 14.5 krpm and four rotors that is 0.053 N s/m, rounded here.
-  double linear_drag = 0.05;  // N s / m
+  // Linear aerodynamic drag, force = -linear_drag * v (world frame). [OIGE]
+  // has none (its PhysX bodies keep the default linear damping of zero), and
+  // neither has the default here. [GPD]'s optional drag model gives 9.1785e-7
+  // N per (rpm m/s) per rotor, about 0.05 N s/m at hover: a task may set it
+  // ([env]); it damps every translation and makes the wind act like a 2 m/s
+  // speed offset (docs/fidelity.md).
+  double linear_drag = 0.0;  // N s / m
   // Rotational damping, torque = -angular_drag * omega. A modelling choice
   // (no published value): weak enough (time constant I / c of 7 s to 11 s)
   // that the controller, not the damping, stabilises the attitude.
@@ -105,6 +113,10 @@ struct QuadcopterTaskConfig {
   std::array<double, 3> safe_box_min = {-5.0, -5.0, 0.5};  // m
   std::array<double, 3> safe_box_max = {5.0, 5.0, 5.0};    // m
   bool terminate_when_flipped = true;                      // body z axis pointing below the horizon
+  // What the policy sees of the goal: the difference target - copter
+  // (relative, as upstream), or the target and the copter's own position
+  // side by side (absolute; see quadcopter_env.h for the layout).
+  bool absolute_target_obs = false;
   // A constant force on the centre of mass while it is inside the open box
   // wind_region_x * wind_region_y * wind_region_z. Zero force: no wind.
   std::array<double, 3> wind_force = {0.0, 0.0, 0.0};  // N, world frame
@@ -142,11 +154,24 @@ int QuadcopterObservableDim(std::string_view name);
 //   wind_force                                     [fx, fy, fz] in N
 //   wind_region_x, wind_region_y, wind_region_z    [lo, hi]
 //   wind_x_min, wind_x_max                         numbers (= wind_region_x)
+//   policy_target                                  "relative" (default) | "absolute"
+// and the model keys of ModelFromSpec (read there, accepted here).
 // A spec with a target velocity key, or whose id ends in "velocity_tracking",
 // is a velocity-tracking task. Problems (an unknown key, a wrong type or
 // length, an unknown observable) are appended to *errors, if given, and the default is kept.
 QuadcopterTaskConfig ConfigFromSpec(const tasks::TaskSpec& spec,
                                     std::vector<std::string>* errors = nullptr);
+
+// Reads the model constants a task's [env] section may change over `model`
+// (the shipped tasks change none; the keys exist so that a study can vary the
+// physics one constant at a time, docs/fidelity.md):
+//   mass, arm_length, thrust_to_weight, motor_time_constant    number > 0
+//   inertia                                                    [xx, yy, zz] > 0
+//   yaw_torque_per_thrust, thrust_noise, linear_drag,
+//   angular_drag                                               number >= 0
+// Problems are appended to *errors and leave the constant as it was.
+QuadcopterModel ModelFromSpec(const tasks::TaskSpec& spec, const QuadcopterModel& model = {},
+                              std::vector<std::string>* errors = nullptr);
 
 // Rotor mixing. Forward: per-rotor thrusts (4, N) to the total thrust along
 // body z (N) and the body torque (3, N m). Inverse: the rotor thrusts that

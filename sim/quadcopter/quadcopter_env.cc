@@ -10,7 +10,11 @@
 namespace rewardc::sim {
 namespace {
 
-int PolicyObsDim(QuadcopterGoal goal) { return goal == QuadcopterGoal::kTrackVelocity ? 19 : 18; }
+int PolicyObsDim(const QuadcopterTaskConfig& config) {
+  const bool velocity = config.goal == QuadcopterGoal::kTrackVelocity;
+  if (config.absolute_target_obs) return velocity ? 20 : 21;
+  return velocity ? 19 : 18;
+}
 
 // Clamps an action to [-1, 1]; NaN becomes -1 (rotor off).
 double ClampAction(float a) {
@@ -34,7 +38,7 @@ QuadcopterEnv::QuadcopterEnv(const QuadcopterModel& model, const QuadcopterTaskC
     : model_(model),
       config_(config),
       n_(std::max(1, options.num_envs)),
-      obs_dim_(PolicyObsDim(config.goal)) {
+      obs_dim_(PolicyObsDim(config)) {
   assert(model_.substeps >= 1 && "at least one physics step per control step");
   // the named observables, in the task's order
   for (const std::string& name : config_.observables) {
@@ -251,9 +255,11 @@ void QuadcopterEnv::WriteOutputs(int i) {
 
   // policy observation
   float* o = &policy_obs_[static_cast<size_t>(i) * obs_dim_];
+  const bool velocity = config_.goal == QuadcopterGoal::kTrackVelocity;
+  const double* goal = velocity ? tv : tp;
+  const double* own = velocity ? v : p;
   for (int k = 0; k < 3; ++k) {
-    o[k] = static_cast<float>(config_.goal == QuadcopterGoal::kTrackVelocity ? tv[k] - v[k]
-                                                                             : tp[k] - p[k]);
+    o[k] = static_cast<float>(config_.absolute_target_obs ? goal[k] : goal[k] - own[k]);
   }
   for (int c = 0; c < 3; ++c) {  // column c of R is body axis c
     for (int k = 0; k < 3; ++k) o[3 + 3 * c + k] = static_cast<float>(r[k * 3 + c]);
@@ -262,7 +268,16 @@ void QuadcopterEnv::WriteOutputs(int i) {
     o[12 + k] = static_cast<float>(v[k]);
     o[15 + k] = static_cast<float>(w[k] * kAngVelObsScale);
   }
-  if (config_.goal == QuadcopterGoal::kTrackVelocity) o[18] = static_cast<float>(tp[2] - p[2]);
+  if (config_.absolute_target_obs) {
+    if (velocity) {
+      o[18] = static_cast<float>(tp[2]);
+      o[19] = static_cast<float>(p[2]);
+    } else {
+      for (int k = 0; k < 3; ++k) o[18 + k] = static_cast<float>(p[k]);
+    }
+  } else if (velocity) {
+    o[18] = static_cast<float>(tp[2] - p[2]);
+  }
 
   // named observables, component-major: component k of env i at (offset + k) * n + i
   double* d = obs_.data().data();
@@ -287,8 +302,9 @@ std::unique_ptr<QuadcopterEnv> MakeQuadcopterEnv(const tasks::TaskSpec& spec,
   std::vector<std::string>* sink = errors != nullptr ? errors : &local;
   const size_t before = sink->size();
   QuadcopterTaskConfig config = ConfigFromSpec(spec, sink);
+  const QuadcopterModel task_model = ModelFromSpec(spec, model, sink);
   if (sink->size() != before) return nullptr;
-  return std::make_unique<QuadcopterEnv>(model, config, options);
+  return std::make_unique<QuadcopterEnv>(task_model, config, options);
 }
 
 }  // namespace rewardc::sim

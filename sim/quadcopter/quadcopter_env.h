@@ -8,8 +8,9 @@
 // the normalised rotor speeds follow sqrt(command) through a first-order lag;
 // each rotor pushes along body +z with max_rotor_thrust * speed^2 (plus a small
 // per-env noise) and twists the body about z with yaw_torque_per_thrust times
-// that thrust. Gravity, linear and rotational drag and, inside the wind
-// region, the wind force act on the body. The episode terminates when the
+// that thrust (zero by default, as upstream). Gravity, linear drag (zero by
+// default), rotational drag and, inside the wind region, the wind force act
+// on the body. The episode terminates when the
 // copter leaves the safe box or turns upside down, and is truncated at
 // max_episode_steps.
 //
@@ -19,6 +20,9 @@
 //   [12, 15)  linear velocity (m/s)
 //   [15, 18)  angular velocity * kAngVelObsScale
 //   [18]      kTrackVelocity only: target height - z (m)
+// With absolute_target_obs the differences give way to both of their terms:
+//   [0, 3)    target_pos (m), or target_vel (m/s)
+//   [18, 21)  kReachTarget: pos (m);  [18, 20) kTrackVelocity: target height, z (m)
 #pragma once
 
 #include <ode/ode.h>
@@ -29,11 +33,11 @@
 #include <string>
 #include <vector>
 
+#include "base/rng.h"
+#include "base/thread_pool.h"
 #include "runtime/obs_layout.h"
 #include "sim/ode.h"
 #include "sim/quadcopter/quadcopter.h"
-#include "base/rng.h"
-#include "base/thread_pool.h"
 #include "sim/vec_env.h"
 
 namespace rewardc::sim {
@@ -111,9 +115,9 @@ class QuadcopterEnv : public VecEnv {
   // Per-substep gain of the motor lag: 1 - exp(-h / motor_time_constant).
   double motor_gain_ = 0.0;
 
-  std::vector<std::unique_ptr<OdeWorld>> worlds_;      // (n) one world per env
-  std::vector<dBodyID> bodies_;                        // (n) the copter of each world
-  std::vector<base::Rng> rngs_;                              // (n) per-env randomness
+  std::vector<std::unique_ptr<OdeWorld>> worlds_;  // (n) one world per env
+  std::vector<dBodyID> bodies_;                    // (n) the copter of each world
+  std::vector<base::Rng> rngs_;                    // (n) per-env randomness
   std::unique_ptr<base::ThreadPool> pool_;
 
   std::vector<double> pos_;          // (n x 3)
@@ -133,8 +137,10 @@ class QuadcopterEnv : public VecEnv {
   std::vector<int> episode_step_;    // (n)
 };
 
-// Builds an env for a loaded task spec. Returns nullptr and fills *errors if
-// the spec's [env] section or observables do not fit the quadcopter.
+// Builds an env for a loaded task spec: ConfigFromSpec, and the model with
+// the spec's constants (ModelFromSpec) over `model`. Returns nullptr and
+// fills *errors if the spec's [env] section or observables do not fit the
+// quadcopter.
 std::unique_ptr<QuadcopterEnv> MakeQuadcopterEnv(const tasks::TaskSpec& spec,
                                                  const QuadcopterEnvOptions& options,
                                                  std::vector<std::string>* errors,

@@ -43,8 +43,11 @@ TEST(QuadcopterModelTest, ConstantsMatchTheUpstreamCrazyflie) {
               1e-12);
 }
 
+// Four thrusts to four outputs is invertible only with rotor drag torque (a
+// task may set it; the default, as upstream, has none).
 TEST(QuadcopterModelTest, MixInverseUndoesMixForward) {
   QuadcopterModel model;
+  model.yaw_torque_per_thrust = 0.0251;
   const double thrust[4] = {0.05, 0.07, 0.02, 0.11};
   double total = 0.0;
   double torque[3];
@@ -467,6 +470,67 @@ TEST(QuadcopterConfigTest, VelocityKeysMakeAVelocityTask) {
   EXPECT_EQ(config.goal, QuadcopterGoal::kTrackVelocity);
   EXPECT_EQ(config.target_vel_x.hi, 1.0);
   EXPECT_EQ(config.target_z.lo, 1.0);  // the hover height
+}
+
+// Model constants a task may change, for studies of the physics; the rest
+// stays as given.
+TEST(QuadcopterConfigTest, ModelConstantsComeFromTheEnvSection) {
+  tasks::TaskSpec spec = HandMadeSpec();
+  spec.env["linear_drag"] = 0.05;
+  spec.env["yaw_torque_per_thrust"] = 0.0251;
+  spec.env["inertia"] = std::vector<double>{2e-5, 2e-5, 3e-5};
+  std::vector<std::string> errors;
+  EXPECT_TRUE(ConfigFromSpec(spec, &errors).observables.size() == 2 && errors.empty());
+  const QuadcopterModel model = ModelFromSpec(spec, QuadcopterModel{}, &errors);
+  EXPECT_TRUE(errors.empty()) << (errors.empty() ? "" : errors[0]);
+  EXPECT_EQ(model.linear_drag, 0.05);
+  EXPECT_EQ(model.yaw_torque_per_thrust, 0.0251);
+  EXPECT_EQ(model.inertia_zz, 3e-5);
+  EXPECT_EQ(model.mass, QuadcopterModel{}.mass);
+  // without yaw drag (the default) the mixer asks for no yaw torque instead
+  // of dividing by zero
+  const QuadcopterModel upstream;
+  ASSERT_EQ(upstream.yaw_torque_per_thrust, 0.0);
+  double thrust[4];
+  const double torque[3] = {0.0, 0.0, 1e-3};
+  MixInverse(upstream, 0.3, torque, thrust);
+  for (double f : thrust) EXPECT_DOUBLE_EQ(f, 0.075);
+
+  spec.env["mass"] = -1.0;
+  spec.env["angular_drag"] = -2.0;
+  errors.clear();
+  const QuadcopterModel bad = ModelFromSpec(spec, QuadcopterModel{}, &errors);
+  ASSERT_EQ(errors.size(), 2u);
+  EXPECT_EQ(errors[0], "env key `mass` must be positive");
+  EXPECT_EQ(errors[1], "env key `angular_drag` must be zero or positive");
+  EXPECT_EQ(bad.mass, QuadcopterModel{}.mass);
+  EXPECT_EQ(MakeQuadcopterEnv(spec, {}, nullptr), nullptr);
+}
+
+// policy_target = "absolute": the target and the copter's position side by
+// side instead of their difference.
+TEST(QuadcopterConfigTest, AbsoluteTargetObservation) {
+  tasks::TaskSpec spec = HandMadeSpec();
+  spec.env["policy_target"] = std::string("absolute");
+  std::vector<std::string> errors;
+  auto env = MakeQuadcopterEnv(spec, {.num_envs = 2}, &errors);
+  ASSERT_NE(env, nullptr) << errors[0];
+  ASSERT_EQ(env->obs_dim(), 21);
+  env->Reset(3);
+  const auto obs = env->policy_obs();
+  for (int e = 0; e < 2; ++e) {
+    for (int k = 0; k < 3; ++k) {
+      EXPECT_FLOAT_EQ(obs[e * 21 + k], static_cast<float>(env->target_pos()[e * 3 + k]));
+      EXPECT_FLOAT_EQ(obs[e * 21 + 18 + k], static_cast<float>(env->pos()[e * 3 + k]));
+    }
+  }
+  spec.env["target_vx"] = std::vector<double>{0.5, 1.0};
+  EXPECT_EQ(MakeQuadcopterEnv(spec, {}, nullptr)->obs_dim(), 20);
+  spec.env["policy_target"] = std::string("sideways");
+  errors.clear();
+  EXPECT_EQ(MakeQuadcopterEnv(spec, {}, &errors), nullptr);
+  ASSERT_FALSE(errors.empty());
+  EXPECT_EQ(errors.back(), "env key `policy_target` must be \"relative\" or \"absolute\"");
 }
 
 // The shipped task files, through the loader.
