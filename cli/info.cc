@@ -13,6 +13,7 @@
 #include "compiler/diagnostics.h"
 #include "compiler/compile.h"
 #include "design/assess.h"
+#include "sim/task_env.h"
 #include "tasks/task_spec.h"
 
 namespace rewardc::cli {
@@ -47,12 +48,18 @@ int RunTasks(const std::string& id, const std::string& format) {
                        {"meaning", o.meaning},
                        {"invariant", o.invariant}});
       }
+      // whether rewardc can train it: the simulator factory is the one place that knows
+      std::string sim_error;
+      const bool simulated = sim::MakeTaskEnv(spec, 1, 1, &sim_error) != nullptr;
       out.push_back({{"id", spec.id},
                      {"title", spec.title},
                      {"robot", spec.robot},
                      {"observables", obs},
                      {"goals", spec.prompt.goals},
-                     {"path", spec.path.string()}});
+                     {"path", spec.path.string()},
+                     {"manual_reward", spec.manual_reward.string()},
+                     {"simulated", simulated},
+                     {"simulator_error", sim_error}});
       continue;
     }
     if (id.empty()) {
