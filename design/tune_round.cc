@@ -12,7 +12,7 @@
 #include "compiler/rewrite.h"
 #include "compiler/spec.h"
 #include "design/session.h"
-#include "rl/train_task.h"
+#include "rl/ppo_settings.h"
 
 namespace rewardc::design {
 

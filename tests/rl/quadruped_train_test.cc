@@ -10,7 +10,7 @@
 #include "bench/handwritten_rewards.h"
 #include "rl/policy.h"
 #include "rl/ppo.h"
-#include "rl/train_task.h"
+#include "rl/ppo_settings.h"
 #include "sim/quadruped/quadruped_controllers.h"
 #include "sim/quadruped/quadruped_env.h"
 #include "tasks/task_spec.h"
