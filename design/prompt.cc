@@ -14,9 +14,13 @@ namespace {
 std::string ShapeWords(const tasks::Observable& obs) {
   switch (obs.kind) {
     case tasks::ObsKind::kScalar:
-      return "scalar";
+      return obs.elem == tasks::ObsElem::kInt    ? "integer"
+             : obs.elem == tasks::ObsElem::kBool ? "truth value, 0 or 1"
+                                                 : "scalar";
     case tasks::ObsKind::kQuaternion:
       return "quaternion, 4 numbers";
+    case tasks::ObsKind::kMatrix:
+      return fmt::format("matrix of {} x {}", obs.rows, obs.cols);
     case tasks::ObsKind::kVector:
       break;
   }

@@ -27,24 +27,39 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// Largest vector dimension an observable may declare. The biggest real one is
-// a quadruped's 12 joint actions; the limit only catches typos like "vec300".
-constexpr int kMaxObservableDim = 64;
+// Most components an observable may declare. A humanoid's observation buffer
+// has 108, a dexterous hand's full state about 200, a height scan a few
+// hundred; lowering scalarises every component, so the limit keeps programs
+// small and catches typos like "vec30000".
+constexpr int kMaxObservableComponents = 1024;
 
 // Keys each table may hold; anything else is reported as a typo.
-constexpr std::array<std::string_view, 12> kTopLevelKeys = {
-    "id",    "robot", "title",   "manual_reward", "prompt", "observables",
-    "rules", "env",   "success", "metrics",       "ppo",    "eval_signals"};
+constexpr std::array<std::string_view, 14> kTopLevelKeys = {"id",
+                                                            "robot",
+                                                            "title",
+                                                            "manual_reward",
+                                                            "quaternion_order",
+                                                            "prompt",
+                                                            "observables",
+                                                            "eval_signals",
+                                                            "constants",
+                                                            "rules",
+                                                            "env",
+                                                            "success",
+                                                            "metrics",
+                                                            "ppo"};
 constexpr std::array<std::string_view, 3> kPromptKeys = {"environment", "goals", "rules"};
-constexpr std::array<std::string_view, 5> kObservableKeys = {"name", "type", "unit", "meaning",
-                                                             "invariant"};
+constexpr std::array<std::string_view, 6> kObservableKeys = {"name",    "type",      "unit",
+                                                             "meaning", "invariant", "group"};
 constexpr std::array<std::string_view, 1> kRulesKeys = {"positive_components"};
 constexpr std::array<std::string_view, 1> kSuccessKeys = {"goals"};
 constexpr std::array<std::string_view, 3> kGoalKeys = {"name", "text", "formula"};
 constexpr std::array<std::string_view, 4> kMetricKeys = {"name", "text", "expr", "aggregate"};
 
 // What a quaternion observable promises when the file does not say it.
-constexpr std::string_view kDefaultQuatInvariant = "unit quaternion, component order w, x, y, z";
+std::string DefaultQuatInvariant(QuatOrder order) {
+  return "unit quaternion, component order " + QuatOrderName(order);
+}
 
 // Collects errors for one file.
 class Reader {
@@ -71,26 +86,16 @@ class Reader {
 // "a string", "an integer", ... for type errors.
 std::string_view Describe(toml::node_type type) {
   switch (type) {
-    case toml::node_type::string:
-      return "a string";
-    case toml::node_type::integer:
-      return "an integer";
-    case toml::node_type::floating_point:
-      return "a float";
-    case toml::node_type::boolean:
-      return "a boolean";
-    case toml::node_type::table:
-      return "a table";
-    case toml::node_type::array:
-      return "an array";
-    case toml::node_type::date:
-      return "a date";
-    case toml::node_type::time:
-      return "a time";
-    case toml::node_type::date_time:
-      return "a date-time";
-    case toml::node_type::none:
-      break;
+    case toml::node_type::string: return "a string";
+    case toml::node_type::integer: return "an integer";
+    case toml::node_type::floating_point: return "a float";
+    case toml::node_type::boolean: return "a boolean";
+    case toml::node_type::table: return "a table";
+    case toml::node_type::array: return "an array";
+    case toml::node_type::date: return "a date";
+    case toml::node_type::time: return "a time";
+    case toml::node_type::date_time: return "a date-time";
+    case toml::node_type::none: break;
   }
   return "nothing";
 }
@@ -281,21 +286,66 @@ std::vector<const toml::table*> GetTableArray(Reader& r, const toml::table& tabl
 
 // --- sections ---------------------------------------------------------------
 
-// Observable `type`: "float", "quat" or "vec<N>".
-std::optional<std::pair<ObsKind, int>> ParseObsType(std::string_view type) {
-  if (type == "float") return std::pair{ObsKind::kScalar, 1};
-  if (type == "quat") return std::pair{ObsKind::kQuaternion, 4};
-  if (type.size() > 3 && type.substr(0, 3) == "vec" && type.size() <= 5) {
-    const std::string_view digits = type.substr(3);
-    if (!std::all_of(digits.begin(), digits.end(),
-                     [](char c) { return std::isdigit(static_cast<unsigned char>(c)); }) ||
-        digits[0] == '0') {
-      return std::nullopt;
-    }
-    const int dim = std::stoi(std::string(digits));
-    if (dim < 1 || dim > kMaxObservableDim) return std::nullopt;
-    return std::pair{ObsKind::kVector, dim};
+// A positive decimal number without a leading zero, or nullopt.
+std::optional<int> ParseCount(std::string_view digits) {
+  if (digits.empty() || digits.size() > 6 || digits[0] == '0' ||
+      !std::all_of(digits.begin(), digits.end(),
+                   [](char c) { return std::isdigit(static_cast<unsigned char>(c)); })) {
+    return std::nullopt;
   }
+  return std::stoi(std::string(digits));
+}
+
+// Observable `type`: "float", "int", "bool", "quat", "vec<N>" or "mat<R>x<C>".
+// Fills kind, elem, dim, rows and cols; nullopt when the spelling is unknown.
+// The component limit is checked by the caller, so that it gets its own message.
+bool ParseObsType(std::string_view type, Observable& obs) {
+  obs.elem = ObsElem::kFloat;
+  obs.rows = obs.cols = 0;
+  if (type == "float" || type == "int" || type == "bool") {
+    obs.kind = ObsKind::kScalar;
+    obs.dim = 1;
+    if (type == "int") obs.elem = ObsElem::kInt;
+    if (type == "bool") obs.elem = ObsElem::kBool;
+    return true;
+  }
+  if (type == "quat") {
+    obs.kind = ObsKind::kQuaternion;
+    obs.dim = 4;
+    return true;
+  }
+  if (type.substr(0, 3) == "vec") {
+    const std::optional<int> n = ParseCount(type.substr(3));
+    if (!n) return false;
+    obs.kind = ObsKind::kVector;
+    obs.dim = *n;
+    return true;
+  }
+  if (type.substr(0, 3) == "mat") {
+    const std::string_view shape = type.substr(3);
+    const auto x = shape.find('x');
+    if (x == std::string_view::npos) return false;
+    const std::optional<int> rows = ParseCount(shape.substr(0, x));
+    const std::optional<int> cols = ParseCount(shape.substr(x + 1));
+    if (!rows || !cols) return false;
+    obs.kind = ObsKind::kMatrix;
+    obs.rows = *rows;
+    obs.cols = *cols;
+    obs.dim = *rows * *cols;
+    return true;
+  }
+  return false;
+}
+
+// `quaternion_order`: "w, x, y, z" / "wxyz" or "x, y, z, w" / "xyzw".
+std::optional<QuatOrder> ParseQuatOrder(std::string_view text) {
+  std::string letters;
+  for (char c : text) {
+    if (c == ',' || c == ' ') continue;
+    letters += static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  }
+  if (letters == "wxyz") return QuatOrder::kWxyz;
+  if (letters == "xyzw") return QuatOrder::kXyzw;
   return std::nullopt;
 }
 
@@ -320,12 +370,14 @@ void ReadPrompt(Reader& r, const toml::table& root, PromptParts& prompt) {
   }
 }
 
-// [[observables]] (section "observables", required) or [[eval_signals]];
-// first_line collects every name declared so far, so that an eval signal
-// cannot repeat an observable's name.
-void ReadObservables(Reader& r, const toml::table& root, const char* section,
-                     std::vector<Observable>& out,
-                     std::map<std::string, int, std::less<>>& first_line) {
+// Every name a reward can read (observables, their groups, constants) and every
+// eval signal, with what it is and the line it was declared on; names must be
+// unique across all.
+using NameTable = std::map<std::string, std::pair<std::string, int>, std::less<>>;
+
+// [[observables]] (section "observables", required) or [[eval_signals]].
+void ReadObservables(Reader& r, const toml::table& root, const char* section, QuatOrder order,
+                     NameTable& names, std::vector<Observable>& out) {
   const bool observables = std::string_view(section) == "observables";
   const std::vector<const toml::table*> tables =
       GetTableArray(r, root, section, "", /*required=*/observables);
@@ -333,6 +385,9 @@ void ReadObservables(Reader& r, const toml::table& root, const char* section,
       observables && node != nullptr && node->is_array() && node->as_array()->empty()) {
     r.Error(node->source(), "the task declares no observables");
   }
+  // Groups are checked after the names, so that a group may come before the
+  // observable whose name it would shadow.
+  std::vector<std::pair<std::string, const toml::node*>> groups;
   for (size_t i = 0; i < tables.size(); ++i) {
     const toml::table& t = *tables[i];
     const std::string where =
@@ -345,27 +400,31 @@ void ReadObservables(Reader& r, const toml::table& root, const char* section,
       if (!IsIdentifier(*name)) {
         r.Error(node.source(), fmt::format("observable name `{}` is not an identifier", *name));
         ok = false;
-      } else if (auto it = first_line.find(*name); it != first_line.end()) {
+      } else if (auto it = names.find(*name); it != names.end()) {
         r.Error(node.source(),
                 fmt::format("duplicate observable name `{}` (first declared on line {})", *name,
-                            it->second));
+                            it->second.second));
         ok = false;
       } else {
-        first_line.emplace(*name, static_cast<int>(node.source().begin.line));
+        names.emplace(*name, std::pair{std::string("an observable"),
+                                       static_cast<int>(node.source().begin.line)});
       }
       obs.name = std::move(*name);
     } else {
       ok = false;
     }
     if (auto type = GetString(r, t, "type", where, true)) {
-      if (auto parsed = ParseObsType(*type)) {
-        obs.kind = parsed->first;
-        obs.dim = parsed->second;
-      } else {
-        r.Error(t.get("type")->source(),
-                fmt::format("unknown observable type `{}`; expected `float`, `quat` or `vec<N>` "
-                            "with N from 1 to {}",
-                            *type, kMaxObservableDim));
+      const toml::node& node = *t.get("type");
+      if (!ParseObsType(*type, obs)) {
+        r.Error(node.source(),
+                fmt::format("unknown observable type `{}`; expected `float`, `int`, `bool`, "
+                            "`quat`, `vec<N>` or `mat<R>x<C>` (e.g. `vec12`, `mat17x3`)",
+                            *type));
+        ok = false;
+      } else if (obs.dim > kMaxObservableComponents) {
+        r.Error(node.source(),
+                fmt::format("observable type `{}` has {} components; at most {} are supported",
+                            *type, obs.dim, kMaxObservableComponents));
         ok = false;
       }
     } else {
@@ -374,10 +433,165 @@ void ReadObservables(Reader& r, const toml::table& root, const char* section,
     if (auto meaning = GetString(r, t, "meaning", where, true)) obs.meaning = Trim(*meaning);
     if (auto unit = GetString(r, t, "unit", where, false)) obs.unit = *unit;
     if (auto invariant = GetString(r, t, "invariant", where, false)) obs.invariant = *invariant;
+    if (auto group = GetString(r, t, "group", where, false)) {
+      const toml::node* node = t.get("group");
+      if (!IsIdentifier(*group)) {
+        r.Error(node->source(), fmt::format("group name `{}` is not an identifier", *group));
+        ok = false;
+      } else {
+        groups.emplace_back(*group, node);
+        obs.group = *group;
+      }
+    }
     if (obs.kind == ObsKind::kQuaternion && obs.invariant.empty()) {
-      obs.invariant = kDefaultQuatInvariant;
+      obs.invariant = DefaultQuatInvariant(order);
     }
     if (ok) out.push_back(std::move(obs));
+  }
+  for (const auto& [group, node] : groups) {
+    const auto it = names.find(group);
+    if (it == names.end()) {
+      names.emplace(group,
+                    std::pair{std::string("a group"), static_cast<int>(node->source().begin.line)});
+    } else if (it->second.first != "a group") {
+      r.Error(node->source(), fmt::format("group `{}` has the name of {} (line {})", group,
+                                          it->second.first, it->second.second));
+    }
+  }
+}
+
+// The numbers of a TOML array, or nullopt (reported) when an element is not a
+// number. `integer` is cleared when one of them is a float.
+std::optional<std::vector<double>> Numbers(Reader& r, const toml::array& array,
+                                           std::string_view what, bool* integer) {
+  std::vector<double> out;
+  for (const toml::node& element : array) {
+    if (const auto* i = element.as_integer()) {
+      out.push_back(static_cast<double>(i->get()));
+    } else if (const auto* f = element.as_floating_point()) {
+      out.push_back(f->get());
+      *integer = false;
+    } else {
+      r.Error(element.source(), fmt::format("elements of {} must be numbers, not {}", what,
+                                            Describe(element.type())));
+      return std::nullopt;
+    }
+  }
+  return out;
+}
+
+// One entry of [constants]; nullopt (reported) when its value has no meaning there.
+std::optional<Constant> ToConstant(Reader& r, std::string_view name, const toml::node& node) {
+  Constant c;
+  c.name = std::string(name);
+  c.line = static_cast<int>(node.source().begin.line);
+  c.column = static_cast<int>(node.source().begin.column);
+  const std::string what = fmt::format("`{}` in [constants]", name);
+  c.integer = true;
+  if (const auto* b = node.as_boolean()) {
+    c.kind = Constant::Kind::kBool;
+    c.values = {b->get() ? 1.0 : 0.0};
+    c.integer = false;
+    return c;
+  }
+  if (const auto* i = node.as_integer()) {
+    c.values = {static_cast<double>(i->get())};
+    return c;
+  }
+  if (const auto* f = node.as_floating_point()) {
+    c.values = {f->get()};
+    c.integer = false;
+    return c;
+  }
+  if (const auto* array = node.as_array()) {
+    if (array->empty()) {
+      r.Error(node.source(), fmt::format("{} is an empty array", what));
+      return std::nullopt;
+    }
+    if (array->front().is_array()) {
+      // An array of rows: a matrix, every row as long as the first.
+      c.kind = Constant::Kind::kMatrix;
+      for (const toml::node& row : *array) {
+        const toml::array* numbers = row.as_array();
+        if (numbers == nullptr) {
+          r.Error(row.source(), fmt::format("rows of {} must be arrays of numbers, not {}", what,
+                                            Describe(row.type())));
+          return std::nullopt;
+        }
+        std::optional<std::vector<double>> values = Numbers(r, *numbers, what, &c.integer);
+        if (!values) return std::nullopt;
+        if (c.rows > 0 && static_cast<int>(values->size()) != c.cols) {
+          r.Error(row.source(),
+                  fmt::format("row {} of {} has {} number{}, row 1 has {}; every row of a matrix "
+                              "must have the same length",
+                              c.rows + 1, what, values->size(), values->size() == 1 ? "" : "s",
+                              c.cols));
+          return std::nullopt;
+        }
+        if (values->empty()) {
+          r.Error(row.source(), fmt::format("row {} of {} is empty", c.rows + 1, what));
+          return std::nullopt;
+        }
+        c.cols = static_cast<int>(values->size());
+        ++c.rows;
+        c.values.insert(c.values.end(), values->begin(), values->end());
+      }
+    } else {
+      c.kind = Constant::Kind::kVector;
+      std::optional<std::vector<double>> values = Numbers(r, *array, what, &c.integer);
+      if (!values) return std::nullopt;
+      c.values = std::move(*values);
+    }
+    if (static_cast<int>(c.values.size()) > kMaxObservableComponents) {
+      r.Error(node.source(), fmt::format("{} has {} numbers; at most {} are supported", what,
+                                         c.values.size(), kMaxObservableComponents));
+      return std::nullopt;
+    }
+    return c;
+  }
+  if (const auto* table = node.as_table()) {
+    c.kind = Constant::Kind::kDict;
+    if (table->empty()) {
+      r.Error(node.source(), fmt::format("{} is an empty table", what));
+      return std::nullopt;
+    }
+    for (auto&& [key, value] : *table) {
+      if (const auto* i = value.as_integer()) {
+        c.values.push_back(static_cast<double>(i->get()));
+      } else if (const auto* f = value.as_floating_point()) {
+        c.values.push_back(f->get());
+        c.integer = false;
+      } else {
+        r.Error(value.source(), fmt::format("`{}` in {} must be a number, not {}", key.str(), what,
+                                            Describe(value.type())));
+        return std::nullopt;
+      }
+      c.keys.emplace_back(key.str());
+    }
+    return c;
+  }
+  ReportType(r, node, name, "[constants]",
+             "a number, a boolean, an array of numbers, an array of rows (a matrix) or a table of "
+             "numbers (a dict)");
+  return std::nullopt;
+}
+
+void ReadConstants(Reader& r, const toml::table& root, NameTable& names,
+                   std::vector<Constant>& out) {
+  const toml::table* table = GetTable(r, root, "constants", "", /*required=*/false);
+  if (table == nullptr) return;
+  for (auto&& [key, node] : *table) {
+    const std::string_view name = key.str();
+    if (!IsIdentifier(name)) {
+      r.Error(key.source(), fmt::format("constant name `{}` is not an identifier", name));
+      continue;
+    }
+    if (auto it = names.find(name); it != names.end()) {
+      r.Error(key.source(), fmt::format("constant `{}` has the name of {} (line {})", name,
+                                        it->second.first, it->second.second));
+      continue;
+    }
+    if (std::optional<Constant> c = ToConstant(r, name, node)) out.push_back(std::move(*c));
   }
 }
 
@@ -576,11 +790,23 @@ LoadResult Load(std::string_view text, std::string file) {
     ResolveManualReward(r, root, *manual, spec);
   }
 
+  if (auto order = GetString(r, root, "quaternion_order", "", false)) {
+    if (std::optional<QuatOrder> parsed = ParseQuatOrder(*order)) {
+      spec.quaternion_order = *parsed;
+    } else {
+      r.Error(root.get("quaternion_order")->source(),
+              fmt::format("unknown quaternion order `{}`; expected `w, x, y, z` (the default) or "
+                          "`x, y, z, w` (Isaac Gym)",
+                          *order));
+    }
+  }
+
   // Sections, each read by a different stage.
   ReadPrompt(r, root, spec.prompt);
-  std::map<std::string, int, std::less<>> declared;  // name -> line of its declaration
-  ReadObservables(r, root, "observables", spec.observables, declared);
-  ReadObservables(r, root, "eval_signals", spec.eval_signals, declared);
+  NameTable names;
+  ReadObservables(r, root, "observables", spec.quaternion_order, names, spec.observables);
+  ReadObservables(r, root, "eval_signals", spec.quaternion_order, names, spec.eval_signals);
+  ReadConstants(r, root, names, spec.constants);
   ReadRules(r, root, spec.rules);
   ReadValueMap(r, root, "env", spec.env);
   ReadGoals(r, root, spec.goals);
@@ -618,12 +844,24 @@ const Observable* TaskSpec::FindEvalSignal(std::string_view name) const {
   return nullptr;
 }
 
+const Constant* TaskSpec::FindConstant(std::string_view name) const {
+  for (const Constant& c : constants) {
+    if (c.name == name) return &c;
+  }
+  return nullptr;
+}
+
 TaskSpec EvalView(const TaskSpec& task) {
   TaskSpec view = task;
   view.observables.insert(view.observables.end(), task.eval_signals.begin(),
                           task.eval_signals.end());
   view.eval_signals.clear();
   return view;
+}
+
+bool TaskSpec::IsObservableGroup(std::string_view name) const {
+  return std::any_of(observables.begin(), observables.end(),
+                     [&](const Observable& o) { return !o.group.empty() && o.group == name; });
 }
 
 std::filesystem::path TasksDir() {
@@ -689,13 +927,16 @@ std::vector<std::string> ListTaskIds() {
 std::string ObsTypeName(const Observable& obs) {
   switch (obs.kind) {
     case ObsKind::kScalar:
-      return "float";
-    case ObsKind::kQuaternion:
-      return "quat";
-    case ObsKind::kVector:
-      break;
+      return obs.elem == ObsElem::kInt ? "int" : obs.elem == ObsElem::kBool ? "bool" : "float";
+    case ObsKind::kQuaternion: return "quat";
+    case ObsKind::kMatrix: return fmt::format("mat{}x{}", obs.rows, obs.cols);
+    case ObsKind::kVector: break;
   }
   return fmt::format("vec{}", obs.dim);
+}
+
+std::string QuatOrderName(QuatOrder order) {
+  return order == QuatOrder::kXyzw ? "x, y, z, w" : "w, x, y, z";
 }
 
 std::string ToString(const TaskError& error) {

@@ -18,20 +18,62 @@
 
 namespace rewardc::tasks {
 
-// The type of an observable, as the reward language sees it.
+// The shape of an observable, as the reward language sees it.
 enum class ObsKind {
-  kScalar,      // float
+  kScalar,      // float, int or bool
   kVector,      // vec<dim>
-  kQuaternion,  // vec<4> with a unit-norm invariant
+  kQuaternion,  // vec<4> with a unit-norm invariant, components in the task's quaternion order
+  kMatrix,      // mat<rows>x<cols>: per env, `rows` vectors of `cols` components (row-major)
+};
+
+// What each component of an observable holds. Every component travels as a
+// float64 in an observation batch; int and bool say which values can occur.
+enum class ObsElem {
+  kFloat,
+  kInt,   // whole numbers, e.g. an episode step counter (`progress_buf`)
+  kBool,  // 0 or 1, e.g. a termination flag (`reset_buf`)
 };
 
 struct Observable {
   std::string name;  // e.g. "copter_pos"; names match the paper's prompts
   ObsKind kind = ObsKind::kVector;
-  int dim = 3;            // 1 for scalars, 4 for quaternions
+  ObsElem elem = ObsElem::kFloat;  // kInt and kBool only for scalars
+  int dim = 3;            // number of components: 1 for scalars, 4 for quaternions, rows * cols
+  int rows = 0;           // kMatrix only
+  int cols = 0;           // kMatrix only
+  std::string group;      // when set, a reward reads it as `group["name"]` (a dict of tensors)
   std::string meaning;    // one line for the prompt and the docs
   std::string unit;       // "m", "m/s", "rad/s", "" for dimensionless
   std::string invariant;  // free text, e.g. "unit quaternion, order w, x, y, z"
+};
+
+// The order of a quaternion's four components in the task's tensors.
+enum class QuatOrder {
+  kWxyz,  // w, x, y, z: Isaac Sim, MuJoCo, this project's shipped tasks (the default)
+  kXyzw,  // x, y, z, w: Isaac Gym, PyBullet, ROS
+};
+
+// A task-level constant: one value shared by every environment, given in the
+// task file's [constants] table (`dt`, `max_episode_length`, reward scales).
+// A reward reads it as a parameter of the same name, like an observable.
+struct Constant {
+  enum class Kind {
+    kNumber,  // dt = 0.0166
+    kBool,    // ignore_z_rot = false
+    kVector,  // motor_efforts = [67.5, 45.0], feet_indices = [4, 8, 12, 16]
+    kMatrix,  // dof_pos_limits = [[-0.8, 0.8], [-1.0, 2.5]]
+    kDict,    // rew_scales = { lin_vel_xy = 1.0, torque = -2.5e-5 }
+  };
+  std::string name;
+  Kind kind = Kind::kNumber;
+  bool integer = false;           // every number was written as a TOML integer
+  std::vector<double> values;     // kNumber/kBool: 1; kVector: n; kMatrix: rows * cols, row-major;
+                                  // kDict: one per key, in key order
+  int rows = 0;                   // kMatrix only
+  int cols = 0;                   // kMatrix only
+  std::vector<std::string> keys;  // kDict only, in the order of `values`
+  int line = 0;                   // where the value is written (for diagnostics)
+  int column = 0;
 };
 
 // Machine-checked task rules (besides the prose rules in the prompt).
@@ -86,6 +128,8 @@ struct TaskSpec {
   // and metrics only (e.g. the arm's actions). Declared like observables, but
   // not shown in the prompt and not readable by a reward.
   std::vector<Observable> eval_signals;
+  std::vector<Constant> constants;  // [constants], in name order
+  QuatOrder quaternion_order = QuatOrder::kWxyz;
   TaskRules rules;
   ValueMap env;                 // [env]: simulation settings, read by sim/
   std::vector<Goal> goals;      // [[success.goals]]
@@ -94,6 +138,9 @@ struct TaskSpec {
 
   const Observable* FindObservable(std::string_view name) const;
   const Observable* FindEvalSignal(std::string_view name) const;
+  const Constant* FindConstant(std::string_view name) const;
+  // Whether some observable has `group = name`.
+  bool IsObservableGroup(std::string_view name) const;
 };
 
 // The task as its success goals and metrics see it: the observables followed
@@ -127,8 +174,11 @@ LoadResult LoadTaskFromString(std::string_view text, std::string file);
 // Ids of every shipped task, sorted.
 std::vector<std::string> ListTaskIds();
 
-// The observable's type as the task file spells it: "float", "vec3", "quat".
+// The observable's type as the task file spells it: "float", "int", "vec3", "quat", "mat17x3".
 std::string ObsTypeName(const Observable& obs);
+
+// "w, x, y, z" or "x, y, z, w".
+std::string QuatOrderName(QuatOrder order);
 
 // "file:line:col: error: message" (line and column left out when unknown).
 std::string ToString(const TaskError& error);

@@ -202,6 +202,40 @@ TEST(ShippedTasks, EnvCarriesThePaperRanges) {
   EXPECT_TRUE(has_max) << "running reports the maximum forward speed";
 }
 
+// --- task files for robots of users' own --------------------------------------
+
+// The Isaac Gym example and the task files of the external corpus
+// (tests/wild/README.md) load without errors: they exercise long vectors,
+// matrices, int and bool observables, groups, constants and the x, y, z, w
+// quaternion order.
+TEST(UserTasks, ExampleAndCorpusTaskFilesLoad) {
+  const fs::path root(REWARDC_SOURCE_DIR);
+  std::vector<fs::path> files = {root / "examples/isaacgym/quadcopter.toml"};
+  for (const auto& entry : fs::recursive_directory_iterator(root / "tests/wild/tasks")) {
+    if (entry.path().extension() == ".toml") files.push_back(entry.path());
+  }
+  ASSERT_GE(files.size(), 10u);
+  for (const fs::path& file : files) {
+    const LoadResult result = LoadTask(file.string());
+    EXPECT_TRUE(result.spec.has_value()) << file << "\n" << Render(result);
+  }
+  const LoadResult anymal = LoadTask((root / "tests/wild/tasks/isaacgym/anymal.toml").string());
+  ASSERT_TRUE(anymal.spec.has_value());
+  EXPECT_EQ(anymal.spec->quaternion_order, QuatOrder::kXyzw);
+  const Observable* forces = anymal.spec->FindObservable("contact_forces");
+  ASSERT_NE(forces, nullptr);
+  EXPECT_EQ(forces->kind, ObsKind::kMatrix);
+  EXPECT_EQ(forces->rows, 17);
+  EXPECT_EQ(forces->cols, 3);
+  EXPECT_EQ(forces->dim, 51);
+  ASSERT_NE(anymal.spec->FindConstant("rew_scales"), nullptr);
+  EXPECT_EQ(anymal.spec->FindConstant("rew_scales")->kind, Constant::Kind::kDict);
+  const LoadResult humanoid = LoadTask((root / "tests/wild/tasks/isaacgym/humanoid.toml").string());
+  ASSERT_TRUE(humanoid.spec.has_value());
+  EXPECT_EQ(humanoid.spec->FindObservable("obs_buf")->dim, 108);
+  EXPECT_EQ(humanoid.spec->FindConstant("motor_efforts")->values.size(), 21u);
+}
+
 // --- the loader on small texts -----------------------------------------------
 
 // A minimal valid task. Line numbers matter: tests below edit single lines.
@@ -303,23 +337,169 @@ TEST(LoadTaskFromString, MinimalTaskLoads) {
 }
 
 TEST(LoadTaskFromString, ObservableTypes) {
-  const std::map<std::string, std::pair<ObsKind, int>> good = {
-      {"float", {ObsKind::kScalar, 1}},    {"vec1", {ObsKind::kVector, 1}},
-      {"vec3", {ObsKind::kVector, 3}},     {"vec12", {ObsKind::kVector, 12}},
-      {"quat", {ObsKind::kQuaternion, 4}},
+  struct Shape {
+    ObsKind kind;
+    ObsElem elem;
+    int dim, rows, cols;
   };
-  for (const auto& [type, kind_dim] : good) {
+  const std::map<std::string, Shape> good = {
+      {"float", {ObsKind::kScalar, ObsElem::kFloat, 1, 0, 0}},
+      {"int", {ObsKind::kScalar, ObsElem::kInt, 1, 0, 0}},
+      {"bool", {ObsKind::kScalar, ObsElem::kBool, 1, 0, 0}},
+      {"vec1", {ObsKind::kVector, ObsElem::kFloat, 1, 0, 0}},
+      {"vec3", {ObsKind::kVector, ObsElem::kFloat, 3, 0, 0}},
+      {"vec12", {ObsKind::kVector, ObsElem::kFloat, 12, 0, 0}},
+      {"vec108", {ObsKind::kVector, ObsElem::kFloat, 108, 0, 0}},
+      {"vec1024", {ObsKind::kVector, ObsElem::kFloat, 1024, 0, 0}},
+      {"quat", {ObsKind::kQuaternion, ObsElem::kFloat, 4, 0, 0}},
+      {"mat17x3", {ObsKind::kMatrix, ObsElem::kFloat, 51, 17, 3}},
+      {"mat1x1", {ObsKind::kMatrix, ObsElem::kFloat, 1, 1, 1}},
+      {"mat12x2", {ObsKind::kMatrix, ObsElem::kFloat, 24, 12, 2}},
+  };
+  for (const auto& [type, shape] : good) {
     const LoadResult result =
         LoadTaskFromString(WithLine(11, "type = \"" + type + "\""), "memory.toml");
     ASSERT_TRUE(result.spec.has_value()) << type << "\n" << Render(result);
-    EXPECT_EQ(result.spec->observables[0].kind, kind_dim.first) << type;
-    EXPECT_EQ(result.spec->observables[0].dim, kind_dim.second) << type;
-    EXPECT_EQ(ObsTypeName(result.spec->observables[0]), type);
+    const Observable& o = result.spec->observables[0];
+    EXPECT_EQ(o.kind, shape.kind) << type;
+    EXPECT_EQ(o.elem, shape.elem) << type;
+    EXPECT_EQ(o.dim, shape.dim) << type;
+    EXPECT_EQ(o.rows, shape.rows) << type;
+    EXPECT_EQ(o.cols, shape.cols) << type;
+    EXPECT_EQ(ObsTypeName(o), type);
   }
-  for (const std::string type : {"vec", "vec0", "vec03", "vector3", "vec3x", "double", "vec999"}) {
+  for (const std::string type : {"vec", "vec0", "vec03", "vector3", "vec3x", "double", "mat3",
+                                 "mat0x3", "mat3x", "matx3", "mat3x3x3", "int3", "vec-1"}) {
     SCOPED_TRACE(type);
     ExpectOneError(WithLine(11, "type = \"" + type + "\""), 11, "unknown observable type");
   }
+  ExpectOneError(WithLine(11, "type = \"vec1025\""), 11,
+                 "observable type `vec1025` has 1025 components; at most 1024 are supported");
+  ExpectOneError(WithLine(11, "type = \"mat100x100\""), 11, "has 10000 components");
+}
+
+TEST(LoadTaskFromString, QuaternionOrder) {
+  const LoadResult fallback = LoadTaskFromString(kMinimal, "memory.toml");
+  ASSERT_TRUE(fallback.spec.has_value()) << Render(fallback);
+  EXPECT_EQ(fallback.spec->quaternion_order, QuatOrder::kWxyz);
+  for (const std::string spelling : {"x, y, z, w", "xyzw", "XYZW", "x,y,z,w"}) {
+    const LoadResult result = LoadTaskFromString(
+        WithLine(3, "title = \"t\"\nquaternion_order = \"" + spelling + "\""), "memory.toml");
+    ASSERT_TRUE(result.spec.has_value()) << spelling << "\n" << Render(result);
+    EXPECT_EQ(result.spec->quaternion_order, QuatOrder::kXyzw);
+    // the default invariant of a quaternion observable says the task's order
+    EXPECT_THAT(result.spec->observables[1].invariant, HasSubstr("x, y, z, w"));
+  }
+  EXPECT_EQ(QuatOrderName(QuatOrder::kWxyz), "w, x, y, z");
+  ExpectOneError(WithLine(3, "title = \"t\"\nquaternion_order = \"zyxw\""), 4,
+                 "unknown quaternion order `zyxw`; expected `w, x, y, z` (the default) or "
+                 "`x, y, z, w` (Isaac Gym)");
+  ExpectOneError(WithLine(3, "title = \"t\"\nquaternion_order = 4"), 4,
+                 "`quaternion_order` must be a string");
+}
+
+TEST(LoadTaskFromString, Constants) {
+  const LoadResult result = LoadTaskFromString(std::string(kMinimal) + R"toml(
+[constants]
+dt = 0.0166
+max_episode_length = 500
+ignore_z_rot = false
+feet_indices = [4, 8, 12, 16]
+motor_efforts = [67.5, 45, 22.5]
+dof_pos_limits = [[-0.8, 0.8], [-1.0, 2.5], [-2.7, -0.9]]
+rew_scales = { lin_vel_xy = 1.0, ang_vel_z = 0.5, torque = -2.5e-5 }
+)toml",
+                                               "memory.toml");
+  ASSERT_TRUE(result.spec.has_value()) << Render(result);
+  const TaskSpec& spec = *result.spec;
+  ASSERT_EQ(spec.constants.size(), 7u);
+  EXPECT_EQ(spec.FindConstant("nope"), nullptr);
+
+  const Constant* dt = spec.FindConstant("dt");
+  ASSERT_NE(dt, nullptr);
+  EXPECT_EQ(dt->kind, Constant::Kind::kNumber);
+  EXPECT_FALSE(dt->integer);
+  EXPECT_EQ(dt->values, std::vector<double>{0.0166});
+  EXPECT_EQ(dt->line, 36);
+  EXPECT_EQ(dt->column, 6);
+
+  const Constant* length = spec.FindConstant("max_episode_length");
+  ASSERT_NE(length, nullptr);
+  EXPECT_TRUE(length->integer);
+  EXPECT_EQ(length->values, std::vector<double>{500});
+
+  const Constant* flag = spec.FindConstant("ignore_z_rot");
+  ASSERT_NE(flag, nullptr);
+  EXPECT_EQ(flag->kind, Constant::Kind::kBool);
+  EXPECT_EQ(flag->values, std::vector<double>{0});
+
+  const Constant* feet = spec.FindConstant("feet_indices");
+  ASSERT_NE(feet, nullptr);
+  EXPECT_EQ(feet->kind, Constant::Kind::kVector);
+  EXPECT_TRUE(feet->integer);
+  EXPECT_EQ(feet->values, (std::vector<double>{4, 8, 12, 16}));
+
+  const Constant* efforts = spec.FindConstant("motor_efforts");
+  ASSERT_NE(efforts, nullptr);
+  EXPECT_FALSE(efforts->integer) << "one float makes the vector a float vector";
+  EXPECT_EQ(efforts->values, (std::vector<double>{67.5, 45, 22.5}));
+
+  const Constant* limits = spec.FindConstant("dof_pos_limits");
+  ASSERT_NE(limits, nullptr);
+  EXPECT_EQ(limits->kind, Constant::Kind::kMatrix);
+  EXPECT_EQ(limits->rows, 3);
+  EXPECT_EQ(limits->cols, 2);
+  EXPECT_EQ(limits->values, (std::vector<double>{-0.8, 0.8, -1.0, 2.5, -2.7, -0.9}));
+
+  const Constant* scales = spec.FindConstant("rew_scales");
+  ASSERT_NE(scales, nullptr);
+  EXPECT_EQ(scales->kind, Constant::Kind::kDict);
+  ASSERT_EQ(scales->keys.size(), 3u);
+  for (size_t i = 0; i < scales->keys.size(); ++i) {
+    const double expected = scales->keys[i] == "lin_vel_xy"  ? 1.0
+                            : scales->keys[i] == "ang_vel_z" ? 0.5
+                                                             : -2.5e-5;
+    EXPECT_EQ(scales->values[i], expected) << scales->keys[i];
+  }
+}
+
+TEST(LoadTaskFromString, ConstantErrors) {
+  const auto with = [](const std::string& line) {
+    return std::string(kMinimal) + "\n[constants]\n" + line + "\n";
+  };
+  // the appended [constants] header is on line 35, the entry on line 36
+  ExpectOneError(with("mode = \"fast\""), 36,
+                 "`mode` in [constants] must be a number, a boolean, an array of numbers");
+  ExpectOneError(with("when = 1979-05-27"), 36, "not a date");
+  ExpectOneError(with("empty = []"), 36, "`empty` in [constants] is an empty array");
+  ExpectOneError(with("mixed = [1, \"two\"]"), 36,
+                 "elements of `mixed` in [constants] must be numbers, not a string");
+  ExpectOneError(with("ragged = [[1, 2], [3]]"), 36,
+                 "row 2 of `ragged` in [constants] has 1 number, row 1 has 2");
+  ExpectOneError(with("rows = [[1, 2], 3]"), 36, "rows of `rows` in [constants] must be arrays");
+  ExpectOneError(with("scales = { a = 1, b = \"x\" }"), 36,
+                 "`b` in `scales` in [constants] must be a number, not a string");
+  ExpectOneError(with("scales = {}"), 36, "`scales` in [constants] is an empty table");
+  ExpectOneError(with("nested = { a = { b = 1 } }"), 36, "must be a number, not a table");
+  ExpectOneError(with("\"not a name\" = 1"), 36, "constant name `not a name` is not an identifier");
+  ExpectOneError(with("pos = 1.0"), 36, "constant `pos` has the name of an observable (line 10)");
+}
+
+TEST(LoadTaskFromString, ObservableGroups) {
+  const LoadResult result =
+      LoadTaskFromString(WithLine(12, "meaning = \"position\"\ngroup = \"states\""), "memory.toml");
+  ASSERT_TRUE(result.spec.has_value()) << Render(result);
+  EXPECT_EQ(result.spec->observables[0].group, "states");
+  EXPECT_TRUE(result.spec->IsObservableGroup("states"));
+  EXPECT_FALSE(result.spec->IsObservableGroup("pos"));
+  EXPECT_FALSE(result.spec->IsObservableGroup(""));
+  ExpectOneError(WithLine(12, "meaning = \"position\"\ngroup = \"rot\""), 13,
+                 "group `rot` has the name of an observable (line 16)");
+  ExpectOneError(WithLine(12, "meaning = \"position\"\ngroup = \"my states\""), 13,
+                 "group name `my states` is not an identifier");
+  ExpectOneError(
+      WithLine(12, "meaning = \"position\"\ngroup = \"states\"") + "\n[constants]\nstates = 1\n",
+      37, "constant `states` has the name of a group (line 13)");
 }
 
 TEST(LoadTaskFromString, TomlSyntaxError) {
