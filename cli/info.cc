@@ -1,5 +1,6 @@
 // `rewardc tasks`, `rewardc builtins`, `rewardc explain CODE`: reference
 // information, printed from the same tables the compiler uses.
+#include <algorithm>
 #include <iostream>
 #include <map>
 #include <string>
@@ -19,10 +20,49 @@
 namespace rewardc::cli {
 namespace {
 
+// An observable as a reward reads it: `name`, or `group["name"]`.
+std::string ObservableLabel(const tasks::Observable& o) {
+  return o.group.empty() ? o.name : fmt::format("{}[\"{}\"]", o.group, o.name);
+}
+
+// A constant's value as the task file writes it.
+std::string ConstantText(const tasks::Constant& c) {
+  auto number = [&](double v) {
+    return c.integer ? fmt::format("{}", static_cast<long long>(v)) : fmt::format("{}", v);
+  };
+  switch (c.kind) {
+    case tasks::Constant::Kind::kBool: return c.values[0] != 0 ? "true" : "false";
+    case tasks::Constant::Kind::kNumber: return number(c.values[0]);
+    case tasks::Constant::Kind::kVector: {
+      std::string s;
+      for (double v : c.values) s += (s.empty() ? "" : ", ") + number(v);
+      return "[" + s + "]";
+    }
+    case tasks::Constant::Kind::kMatrix: {
+      std::string s;
+      for (int r = 0; r < c.rows; ++r) {
+        std::string row;
+        for (int k = 0; k < c.cols; ++k) row += (k ? ", " : "") + number(c.values[r * c.cols + k]);
+        s += (r ? ", " : "") + ("[" + row + "]");
+      }
+      return "[" + s + "]";
+    }
+    case tasks::Constant::Kind::kDict: {
+      std::string s;
+      for (size_t i = 0; i < c.keys.size(); ++i)
+        s += (i ? ", " : "") + fmt::format("{} = {}", c.keys[i], number(c.values[i]));
+      return "{ " + s + " }";
+    }
+  }
+  return "";
+}
+
 int RunTasks(const std::string& id, const std::string& format) {
   std::vector<std::string> ids = id.empty() ? tasks::ListTaskIds() : std::vector<std::string>{id};
   nlohmann::json out = nlohmann::json::array();
   int status = kExitOk;
+  size_t id_w = 0;
+  for (const std::string& t : ids) id_w = std::max(id_w, t.size());
   for (const std::string& t : ids) {
     tasks::LoadResult r = tasks::LoadTask(t);
     if (!r.spec) {
@@ -41,12 +81,35 @@ int RunTasks(const std::string& id, const std::string& format) {
     if (format == "json") {
       nlohmann::json obs = nlohmann::json::array();
       for (const tasks::Observable& o : spec.observables) {
-        obs.push_back({{"name", o.name},
-                       {"type", tasks::ObsTypeName(o)},
-                       {"dim", o.dim},
-                       {"unit", o.unit},
-                       {"meaning", o.meaning},
-                       {"invariant", o.invariant}});
+        nlohmann::json entry = {{"name", o.name},       {"type", tasks::ObsTypeName(o)},
+                                {"dim", o.dim},         {"unit", o.unit},
+                                {"meaning", o.meaning}, {"invariant", o.invariant}};
+        if (o.kind == tasks::ObsKind::kMatrix) entry["shape"] = {o.rows, o.cols};
+        if (!o.group.empty()) entry["group"] = o.group;
+        obs.push_back(std::move(entry));
+      }
+      nlohmann::json constants = nlohmann::json::object();
+      for (const tasks::Constant& c : spec.constants) {
+        switch (c.kind) {
+          case tasks::Constant::Kind::kBool: constants[c.name] = c.values[0] != 0; break;
+          case tasks::Constant::Kind::kNumber: constants[c.name] = c.values[0]; break;
+          case tasks::Constant::Kind::kVector: constants[c.name] = c.values; break;
+          case tasks::Constant::Kind::kMatrix: {
+            nlohmann::json rows = nlohmann::json::array();
+            for (int r = 0; r < c.rows; ++r) {
+              rows.push_back(std::vector<double>(c.values.begin() + r * c.cols,
+                                                 c.values.begin() + (r + 1) * c.cols));
+            }
+            constants[c.name] = rows;
+            break;
+          }
+          case tasks::Constant::Kind::kDict: {
+            nlohmann::json dict = nlohmann::json::object();
+            for (size_t i = 0; i < c.keys.size(); ++i) dict[c.keys[i]] = c.values[i];
+            constants[c.name] = dict;
+            break;
+          }
+        }
       }
       // whether rewardc can train it: the simulator factory is the one place that knows
       std::string sim_error;
@@ -55,6 +118,8 @@ int RunTasks(const std::string& id, const std::string& format) {
                      {"title", spec.title},
                      {"robot", spec.robot},
                      {"observables", obs},
+                     {"constants", constants},
+                     {"quaternion_order", tasks::QuatOrderName(spec.quaternion_order)},
                      {"goals", spec.prompt.goals},
                      {"path", spec.path.string()},
                      {"manual_reward", spec.manual_reward.string()},
@@ -63,13 +128,33 @@ int RunTasks(const std::string& id, const std::string& format) {
       continue;
     }
     if (id.empty()) {
-      std::cout << fmt::format("{:<30} {}\n", spec.id, spec.title);
+      std::cout << fmt::format("{:<{}}  {}\n", spec.id, id_w, spec.title);
       continue;
     }
     std::cout << spec.id << ": " << spec.title << "\n\nobservables:\n";
+    // columns as wide as their longest entry, so long names stay aligned
+    size_t name_w = 0, type_w = 0, unit_w = 0;
     for (const tasks::Observable& o : spec.observables) {
-      std::cout << fmt::format("  {:<16} {:<6} {:<7} {}{}\n", o.name, tasks::ObsTypeName(o), o.unit,
-                               o.meaning, o.invariant.empty() ? "" : " (" + o.invariant + ")");
+      name_w = std::max(name_w, ObservableLabel(o).size());
+      type_w = std::max(type_w, tasks::ObsTypeName(o).size());
+      unit_w = std::max(unit_w, o.unit.size());
+    }
+    for (const tasks::Observable& o : spec.observables) {
+      std::string line = fmt::format("  {:<{}}  {:<{}}  {:<{}}  {}{}", ObservableLabel(o), name_w,
+                                     tasks::ObsTypeName(o), type_w, o.unit, unit_w, o.meaning,
+                                     o.invariant.empty() ? "" : " (" + o.invariant + ")");
+      std::cout << line << "\n";
+    }
+    if (!spec.constants.empty()) {
+      std::cout << "\nconstants:\n";
+      size_t const_w = 0;
+      for (const tasks::Constant& c : spec.constants) const_w = std::max(const_w, c.name.size());
+      for (const tasks::Constant& c : spec.constants) {
+        std::cout << fmt::format("  {:<{}}  {}\n", c.name, const_w, ConstantText(c));
+      }
+    }
+    if (spec.quaternion_order != tasks::QuatOrder::kWxyz) {
+      std::cout << "\nquaternion order: " << tasks::QuatOrderName(spec.quaternion_order) << "\n";
     }
     std::cout << "\ngoals:\n";
     for (size_t i = 0; i < spec.prompt.goals.size(); ++i)

@@ -43,6 +43,8 @@ bool CompilerFound(const std::string& compiler) {
 
 }  // namespace
 
+std::string VersionNumber() { return REWARDC_VERSION; }
+
 std::string VersionText() {
   std::string text = fmt::format("rewardc {}\n", REWARDC_VERSION);
   text += fmt::format("build: {} with {}{}\n", REWARDC_BUILD_TYPE, REWARDC_COMPILER,

@@ -8,5 +8,7 @@ namespace rewardc::cli {
 
 // Several lines; the first is "rewardc X.Y.Z".
 std::string VersionText();
+// "X.Y.Z" alone (for machine-readable output such as SARIF).
+std::string VersionNumber();
 
 }  // namespace rewardc::cli

@@ -1,6 +1,8 @@
 #include "compiler/render.h"
 
 #include <algorithm>
+#include <cctype>
+#include <map>
 
 #include <fmt/format.h>
 
@@ -50,8 +52,8 @@ struct Style {
 // Longest source line shown whole; longer ones are cut to a window around the mark.
 constexpr int kMaxShownColumns = 120;
 
-void Snippet(const SourceFile& src, Span span, char mark, const std::string& label, const char* color,
-             const Style& st, int gutter, std::string& out) {
+void Snippet(const SourceFile& src, Span span, char mark, const std::string& label,
+             const char* color, const Style& st, int gutter, std::string& out) {
   const LineCol a = src.Position(span.begin);
   const LineCol b = src.Position(span.end);
   const std::string_view line = src.Line(a.line);
@@ -72,8 +74,8 @@ void Snippet(const SourceFile& src, Span span, char mark, const std::string& lab
     shown = window;
   }
   out += fmt::format("{}{:>{}} |{} {}\n", st.blue, a.line, gutter, st.reset, shown);
-  out += fmt::format("{}{:>{}} |{} {}{}{}", st.blue, "", gutter, st.reset, std::string(from, ' '), color,
-                     std::string(to - from, mark));
+  out += fmt::format("{}{:>{}} |{} {}{}{}", st.blue, "", gutter, st.reset, std::string(from, ' '),
+                     color, std::string(to - from, mark));
   if (!label.empty()) out += " " + label;
   out += fmt::format("{}\n", st.reset);
 }
@@ -101,22 +103,29 @@ std::string Summary(int errors, int warnings) {
 std::string RenderText(const SourceFile& src, const std::vector<Diagnostic>& diags,
                        const RenderOptions& options) {
   Style st{"", "", "", "", "", ""};
-  if (options.color) st = Style{"\x1b[1;31m", "\x1b[1;33m", "\x1b[1;36m", "\x1b[1m", "\x1b[1;34m", "\x1b[0m"};
+  if (options.color)
+    st = Style{"\x1b[1;31m", "\x1b[1;33m", "\x1b[1;36m", "\x1b[1m", "\x1b[1;34m", "\x1b[0m"};
   std::string out;
   for (const Diagnostic& d : diags) {
     const LineCol pos = src.Position(d.span.begin);
-    const char* color = d.severity == Severity::kError ? st.error : d.severity == Severity::kWarning ? st.warning : st.note;
-    out += fmt::format("{}{}:{}:{}:{} {}{}[{}]{}: {}{}{}\n", st.bold, src.name(), pos.line, pos.column, st.reset, color,
-                       SeverityName(d.severity), Info(d.code).id, st.reset, st.bold, d.message, st.reset);
+    const char* color = d.severity == Severity::kError     ? st.error
+                        : d.severity == Severity::kWarning ? st.warning
+                                                           : st.note;
+    out += fmt::format("{}{}:{}:{}:{} {}{}[{}]{}: {}{}{}\n", st.bold, src.name(), pos.line,
+                       pos.column, st.reset, color, SeverityName(d.severity), Info(d.code).id,
+                       st.reset, st.bold, d.message, st.reset);
     int max_line = pos.line;
     for (const Label& l : d.labels) max_line = std::max(max_line, src.Position(l.span.begin).line);
     const int gutter = static_cast<int>(std::to_string(max_line).size()) + 1;
     if (src.size() > 0 || !src.text().empty()) {
       Snippet(src, d.span, '^', "", color, st, gutter, out);
-      for (const Label& l : d.labels) Snippet(src, l.span, '-', l.message, st.blue, st, gutter, out);
+      for (const Label& l : d.labels)
+        Snippet(src, l.span, '-', l.message, st.blue, st, gutter, out);
     }
-    for (const std::string& h : d.helps) out += fmt::format("{:>{}} = {}help{}: {}\n", "", gutter, st.bold, st.reset, h);
-    for (const std::string& n : d.notes) out += fmt::format("{:>{}} = {}note{}: {}\n", "", gutter, st.bold, st.reset, n);
+    for (const std::string& h : d.helps)
+      out += fmt::format("{:>{}} = {}help{}: {}\n", "", gutter, st.bold, st.reset, h);
+    for (const std::string& n : d.notes)
+      out += fmt::format("{:>{}} = {}note{}: {}\n", "", gutter, st.bold, st.reset, n);
   }
   return out;
 }
@@ -135,8 +144,11 @@ nlohmann::json RenderJson(const SourceFile& src, const std::vector<Diagnostic>& 
     for (const Label& l : d.labels) {
       const LineCol la = src.Position(l.span.begin);
       const LineCol lb = src.Position(l.span.end);
-      labels.push_back({{"message", l.message}, {"line", la.line}, {"column", la.column},
-                        {"end_line", lb.line}, {"end_column", lb.column}});
+      labels.push_back({{"message", l.message},
+                        {"line", la.line},
+                        {"column", la.column},
+                        {"end_line", lb.line},
+                        {"end_column", lb.column}});
     }
     list.push_back({{"severity", SeverityName(d.severity)},
                     {"code", Info(d.code).id},
@@ -151,6 +163,94 @@ nlohmann::json RenderJson(const SourceFile& src, const std::vector<Diagnostic>& 
     warnings += d.severity == Severity::kWarning;
   }
   return {{"file", src.name()}, {"diagnostics", list}, {"errors", errors}, {"warnings", warnings}};
+}
+
+std::string SarifUri(const std::string& path) {
+  std::string out = !path.empty() && path[0] == '/' ? "file://" : "";
+  for (const char c : path) {
+    const auto u = static_cast<unsigned char>(c);
+    if (std::isalnum(u) || c == '-' || c == '.' || c == '_' || c == '~' || c == '/') {
+      out += c;
+    } else {
+      out += fmt::format("%{:02X}", u);
+    }
+  }
+  return out;
+}
+
+namespace {
+
+const char* SarifLevel(Severity s) {
+  switch (s) {
+    case Severity::kError: return "error";
+    case Severity::kWarning: return "warning";
+    case Severity::kNote: return "note";
+  }
+  return "none";
+}
+
+nlohmann::json SarifRegion(const SourceFile& src, Span span) {
+  const LineCol a = src.Position(span.begin);
+  const LineCol b = src.Position(span.end);
+  nlohmann::json region = {{"startLine", a.line}, {"startColumn", a.column}};
+  if (span.end > span.begin) {
+    region["endLine"] = b.line;
+    region["endColumn"] = b.column;
+  }
+  return region;
+}
+
+nlohmann::json SarifLocation(const SourceFile& src, Span span, const std::string& uri) {
+  return {{"physicalLocation",
+           {{"artifactLocation", {{"uri", uri}}}, {"region", SarifRegion(src, span)}}}};
+}
+
+}  // namespace
+
+nlohmann::json RenderSarif(const std::vector<SarifFile>& files, const std::string& version) {
+  nlohmann::json rules = nlohmann::json::array();
+  std::map<std::string, int> rule_index;
+  for (const CodeInfo& info : AllCodes()) {
+    rule_index[info.id] = static_cast<int>(rules.size());
+    rules.push_back({{"id", info.id},
+                     {"shortDescription", {{"text", info.summary}}},
+                     {"fullDescription", {{"text", info.explanation}}},
+                     {"defaultConfiguration", {{"level", SarifLevel(info.severity)}}}});
+  }
+  nlohmann::json results = nlohmann::json::array();
+  nlohmann::json artifacts = nlohmann::json::array();
+  for (const SarifFile& file : files) {
+    const std::string uri = SarifUri(file.source->name());
+    artifacts.push_back({{"location", {{"uri", uri}}}});
+    for (const Diagnostic& d : *file.diagnostics) {
+      std::string text = d.message;
+      for (const std::string& h : d.helps) text += "\nhelp: " + h;
+      for (const std::string& n : d.notes) text += "\nnote: " + n;
+      nlohmann::json result = {{"ruleId", Info(d.code).id},
+                               {"ruleIndex", rule_index[Info(d.code).id]},
+                               {"level", SarifLevel(d.severity)},
+                               {"message", {{"text", text}}},
+                               {"locations", {SarifLocation(*file.source, d.span, uri)}}};
+      if (!d.labels.empty()) {
+        nlohmann::json related = nlohmann::json::array();
+        for (size_t i = 0; i < d.labels.size(); ++i) {
+          nlohmann::json loc = SarifLocation(*file.source, d.labels[i].span, uri);
+          loc["id"] = static_cast<int>(i);
+          loc["message"] = {{"text", d.labels[i].message}};
+          related.push_back(std::move(loc));
+        }
+        result["relatedLocations"] = std::move(related);
+      }
+      results.push_back(std::move(result));
+    }
+  }
+  nlohmann::json driver = {{"name", "rewardc"}, {"version", version}, {"rules", rules}};
+  return {{"version", "2.1.0"},
+          {"runs",
+           {{{"tool", {{"driver", driver}}},
+             {"columnKind", "unicodeCodePoints"},
+             {"artifacts", artifacts},
+             {"results", results}}}}};
 }
 
 }  // namespace rewardc::compiler

@@ -128,6 +128,132 @@ TEST(Cli, UsageAndIoProblemsExitTwo) {
   EXPECT_EQ(Rewardc("explain X9999").status, 2);
 }
 
+TEST(Cli, SeveralFilesGetOneSummaryAndTheWorstStatus) {
+  const std::string clean = Write("multi_clean.py", kClean);
+  const std::string broken = Write("multi_broken.py", kBroken);
+  const Result both =
+      Rewardc("check " + clean + " " + broken + " --task quadcopter/hovering --color never");
+  EXPECT_EQ(both.status, 1) << both.out;
+  EXPECT_NE(both.out.find(broken + ":3:25: error[E0101]"), std::string::npos) << both.out;
+  // the last line sums up every file
+  EXPECT_NE(both.out.find("2 files checked: 1 with errors, 1 clean (1 error, 1 warning)\n"),
+            std::string::npos)
+      << both.out;
+  const Result clean_only = Rewardc("check " + clean + " " + clean + " --task quadcopter/hovering");
+  EXPECT_EQ(clean_only.status, 0) << clean_only.out;
+  EXPECT_EQ(clean_only.out, "2 files checked: 2 clean\n");
+  // an unreadable file is worse than a file with errors
+  const Result missing =
+      Rewardc("check " + broken + " /nonexistent/r.py --task quadcopter/hovering");
+  EXPECT_EQ(missing.status, 2) << missing.out;
+  EXPECT_NE(missing.out.find("1 unreadable"), std::string::npos) << missing.out;
+}
+
+TEST(Cli, AFolderIsEveryPyFileBelowIt) {
+  const std::string dir = ProcessDir() + "/rewards_folder";
+  std::filesystem::create_directories(dir + "/nested");
+  Write("rewards_folder/b.py", kBroken);
+  Write("rewards_folder/nested/a.py", kClean);
+  Write("rewards_folder/notes.txt", "not a reward");
+  const Result r = Rewardc("check " + dir + " --task quadcopter/hovering --format json");
+  EXPECT_EQ(r.status, 1) << r.out;
+  const nlohmann::json j = nlohmann::json::parse(r.out);
+  ASSERT_EQ(j["files"].size(), 2u);
+  EXPECT_EQ(j["files"][0]["file"], dir + "/b.py");  // sorted by path
+  EXPECT_EQ(j["files"][1]["file"], dir + "/nested/a.py");
+  EXPECT_EQ(j["errors"], 1);
+  EXPECT_EQ(j["files_with_errors"], 1);
+  std::filesystem::create_directories(ProcessDir() + "/empty_folder");
+  EXPECT_EQ(Rewardc("check " + ProcessDir() + "/empty_folder --task quadcopter/hovering").status,
+            2);
+}
+
+TEST(Cli, SarifOutput) {
+  const std::string clean = Write("sarif_clean.py", kClean);
+  const std::string broken = Write("sarif broken.py", kBroken);
+  const Result r =
+      Rewardc("check " + clean + " '" + broken + "' --task quadcopter/hovering --format sarif");
+  EXPECT_EQ(r.status, 1) << r.out;
+  const nlohmann::json log = nlohmann::json::parse(r.out);
+  EXPECT_EQ(log["version"], "2.1.0");
+  ASSERT_EQ(log["runs"].size(), 1u);
+  const nlohmann::json& run = log["runs"][0];
+  EXPECT_EQ(run["tool"]["driver"]["name"], "rewardc");
+  EXPECT_EQ(run["columnKind"], "unicodeCodePoints");
+  EXPECT_EQ(run["artifacts"].size(), 2u);
+  // every code is a rule; results point at them by id and index
+  const nlohmann::json& rules = run["tool"]["driver"]["rules"];
+  EXPECT_GT(rules.size(), 50u);
+  ASSERT_EQ(run["results"].size(), 2u);
+  bool found = false;
+  for (const nlohmann::json& res : run["results"]) {
+    EXPECT_EQ(rules[res["ruleIndex"].get<int>()]["id"], res["ruleId"]);
+    if (res["ruleId"] != "E0101") continue;
+    found = true;
+    EXPECT_EQ(res["level"], "error");
+    const nlohmann::json& loc = res["locations"][0]["physicalLocation"];
+    // an absolute path becomes a file URI, the space percent-encoded
+    EXPECT_EQ(loc["artifactLocation"]["uri"].get<std::string>().rfind("file://", 0), 0u);
+    EXPECT_NE(loc["artifactLocation"]["uri"].get<std::string>().find("sarif%20broken.py"),
+              std::string::npos);
+    EXPECT_EQ(loc["region"]["startLine"], 3);
+    EXPECT_EQ(loc["region"]["startColumn"], 25);
+    EXPECT_EQ(loc["region"]["endColumn"], 32);
+    EXPECT_NE(res["message"]["text"].get<std::string>().find("did you mean `distance`?"),
+              std::string::npos);
+  }
+  EXPECT_TRUE(found) << r.out;
+}
+
+TEST(Cli, TasksTableStaysAlignedForLongNames) {
+  std::filesystem::create_directories(ProcessDir() + "/toy");
+  const std::string path = Write("toy/long_names.toml", R"toml(id = "toy/long_names"
+robot = "toy"
+title = "Long observable names"
+quaternion_order = "x, y, z, w"
+
+[prompt]
+environment = "a robot"
+goals = ["move"]
+
+[[observables]]
+name = "pos"
+type = "vec3"
+unit = "m"
+meaning = "position"
+
+[[observables]]
+name = "a_very_long_observable_name"
+type = "mat17x3"
+unit = "N"
+meaning = "contact forces"
+
+[constants]
+dt = 0.02
+rew_scales = { lin_vel = 1.5 }
+feet_indices = [4, 8]
+)toml");
+  const Result r = Rewardc("tasks " + path);
+  EXPECT_EQ(r.status, 0) << r.out;
+  const size_t a = r.out.find("  pos ");
+  const size_t b = r.out.find("  a_very_long_observable_name ");
+  ASSERT_NE(a, std::string::npos) << r.out;
+  ASSERT_NE(b, std::string::npos) << r.out;
+  // the meanings start in the same column
+  const size_t line_a = r.out.rfind('\n', a) + 1;
+  const size_t line_b = r.out.rfind('\n', b) + 1;
+  EXPECT_EQ(r.out.find("position", a) - line_a, r.out.find("contact forces", b) - line_b) << r.out;
+  EXPECT_NE(r.out.find("mat17x3"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("rew_scales    { lin_vel = 1.5 }"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("feet_indices  [4, 8]"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("quaternion order: x, y, z, w"), std::string::npos) << r.out;
+  const Result j = Rewardc("tasks " + path + " --format json");
+  const nlohmann::json spec = nlohmann::json::parse(j.out);
+  EXPECT_EQ(spec["observables"][1]["shape"], nlohmann::json::array({17, 3}));
+  EXPECT_EQ(spec["constants"]["rew_scales"]["lin_vel"], 1.5);
+  EXPECT_EQ(spec["quaternion_order"], "x, y, z, w");
+}
+
 TEST(Cli, ExplainTasksBuiltins) {
   const Result e = Rewardc("explain E0101");
   EXPECT_EQ(e.status, 0);
