@@ -1,10 +1,15 @@
 // Front-end speed: parse + check of each corpus reward, cold (first check in
-// a fresh process, ANTLR's caches empty) and warm (median of repeats), the
-// whole corpus in one process, and the whole corpus through the CLI.
+// a fresh process, ANTLR's caches empty) and warm (median of repeats, as wall
+// time and as the process's CPU time, which a loaded machine disturbs less),
+// the whole corpus in one process, and the whole corpus through the CLI.
 // Prints a table and writes JSON (default check_bench.json).
 //
 //   check_bench [--json PATH] [--repeats N] [--corpus DIR]
+//
+// DIR holds INDEX.tsv (file, task) and the files; a task ending in .toml is
+// a task file relative to DIR (tests/wild), anything else a task id.
 #include <sys/wait.h>
+#include <time.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -76,12 +81,29 @@ std::vector<Entry> LoadManuals() {
 
 double Micros(Clock::duration d) { return std::chrono::duration<double, std::micro>(d).count(); }
 
-double CheckOnce(const Entry& e, const rewardc::tasks::TaskSpec& task) {
+// CPU time of this process (every thread), in microseconds: the front end
+// runs on a thread of its own, so the caller's thread clock would miss it.
+double ProcessCpuMicros() {
+  timespec ts{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) * 1e6 + static_cast<double>(ts.tv_nsec) / 1e3;
+}
+
+// Wall microseconds of one check; *cpu_us (if given) gets its CPU microseconds.
+double CheckOnce(const Entry& e, const rewardc::tasks::TaskSpec& task, double* cpu_us = nullptr) {
+  const double c0 = ProcessCpuMicros();
   const auto t0 = Clock::now();
   rewardc::compiler::FrontEnd fe = rewardc::compiler::RunFrontEnd(e.file, e.text, task);
   const auto t1 = Clock::now();
+  if (cpu_us != nullptr) *cpu_us = ProcessCpuMicros() - c0;
   if (fe.source == nullptr) std::abort();
   return Micros(t1 - t0);
+}
+
+double Median(std::vector<double> v) {
+  if (v.empty()) return 0;
+  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+  return v[v.size() / 2];
 }
 
 // Runs a command, returns wall seconds (-1 on failure to start).
@@ -102,11 +124,16 @@ int main(int argc, char** argv) {
   std::string one;  // child mode: time the first check of one file
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
-    if (a == "--json" && i + 1 < argc) json_path = argv[++i];
-    else if (a == "--repeats" && i + 1 < argc) repeats = std::max(1, std::atoi(argv[++i]));
-    else if (a == "--corpus" && i + 1 < argc) corpus = argv[++i];
-    else if (a == "--one" && i + 1 < argc) one = argv[++i];
-    else if (a == "--all") one = "*";
+    if (a == "--json" && i + 1 < argc)
+      json_path = argv[++i];
+    else if (a == "--repeats" && i + 1 < argc)
+      repeats = std::max(1, std::atoi(argv[++i]));
+    else if (a == "--corpus" && i + 1 < argc)
+      corpus = argv[++i];
+    else if (a == "--one" && i + 1 < argc)
+      one = argv[++i];
+    else if (a == "--all")
+      one = "*";
     else {
       std::cerr << "usage: check_bench [--json PATH] [--repeats N] [--corpus DIR]\n";
       return 2;
@@ -117,7 +144,9 @@ int main(int argc, char** argv) {
   std::map<std::string, rewardc::tasks::TaskSpec> tasks;
   for (const Entry& e : entries) {
     if (tasks.count(e.task)) continue;
-    rewardc::tasks::LoadResult r = rewardc::tasks::LoadTask(e.task);
+    const bool task_file = e.task.size() > 5 && e.task.substr(e.task.size() - 5) == ".toml";
+    rewardc::tasks::LoadResult r =
+        rewardc::tasks::LoadTask(task_file ? (corpus / e.task).string() : e.task);
     if (!r.spec) {
       std::cerr << "cannot load task " << e.task << "\n";
       return 2;
@@ -144,22 +173,29 @@ int main(int argc, char** argv) {
   // cold: a fresh process per file
   std::vector<double> cold(entries.size(), 0);
   for (size_t i = 0; i < entries.size(); ++i) {
-    const std::string cmd = fmt::format("'{}' --one '{}' --corpus '{}'", argv[0], entries[i].file, corpus.string());
+    const std::string cmd =
+        fmt::format("'{}' --one '{}' --corpus '{}'", argv[0], entries[i].file, corpus.string());
     FILE* p = popen(cmd.c_str(), "r");
     if (p && std::fscanf(p, "%lf", &cold[i]) != 1) cold[i] = -1;
     if (p) pclose(p);
   }
-  // warm: median of repeats in this process
+  // warm: median of repeats in this process, wall and CPU
   std::vector<double> warm(entries.size());
+  std::vector<double> warm_cpu(entries.size());
   for (size_t i = 0; i < entries.size(); ++i) {
-    std::vector<double> t;
-    for (int r = 0; r < repeats; ++r) t.push_back(CheckOnce(entries[i], tasks.at(entries[i].task)));
-    std::nth_element(t.begin(), t.begin() + t.size() / 2, t.end());
-    warm[i] = t[t.size() / 2];
+    std::vector<double> t, c;
+    for (int r = 0; r < repeats; ++r) {
+      double cpu = 0;
+      t.push_back(CheckOnce(entries[i], tasks.at(entries[i].task), &cpu));
+      c.push_back(cpu);
+    }
+    warm[i] = Median(t);
+    warm_cpu[i] = Median(c);
   }
   // the whole corpus in one process: from a cold start (a child), and warm (here)
   double corpus_cold_ms = -1;
-  if (FILE* p = popen(fmt::format("'{}' --all --corpus '{}'", argv[0], corpus.string()).c_str(), "r")) {
+  if (FILE* p =
+          popen(fmt::format("'{}' --all --corpus '{}'", argv[0], corpus.string()).c_str(), "r")) {
     if (std::fscanf(p, "%lf", &corpus_cold_ms) != 1) corpus_cold_ms = -1;
     pclose(p);
   }
@@ -170,32 +206,53 @@ int main(int argc, char** argv) {
   const std::string rewardc = fs::path(REWARDC_BINARY_DIR) / "rewardc";
   std::string cli_cmd = "true";
   for (const Entry& e : entries) {
-    const fs::path path = have_corpus ? corpus / e.file : rewardc::tasks::TasksDir() / (e.task + "_manual.py");
-    cli_cmd += fmt::format(" ; '{}' check '{}' --task {} > /dev/null 2>&1", rewardc, path.string(), e.task);
+    const fs::path path =
+        have_corpus ? corpus / e.file : rewardc::tasks::TasksDir() / (e.task + "_manual.py");
+    const bool task_file = e.task.size() > 5 && e.task.substr(e.task.size() - 5) == ".toml";
+    const std::string task = task_file ? (corpus / e.task).string() : e.task;
+    cli_cmd += fmt::format(" ; '{}' check '{}' --task '{}' > /dev/null 2>&1", rewardc,
+                           path.string(), task);
   }
   const double cli_s = fs::exists(rewardc) ? TimeCommand(cli_cmd) : -1;
 
-  std::cout << fmt::format("{:<44} {:>6} {:>10} {:>10}\n", "file", "lines", "cold us", "warm us");
+  std::cout << fmt::format("{:<44} {:>6} {:>10} {:>10} {:>12}\n", "file", "lines", "cold us",
+                           "warm us", "warm cpu us");
   nlohmann::json files = nlohmann::json::array();
-  double warm_sum = 0;
+  double warm_sum = 0, cpu_sum = 0;
   for (size_t i = 0; i < entries.size(); ++i) {
-    std::cout << fmt::format("{:<44} {:>6} {:>10.1f} {:>10.1f}\n", entries[i].file, entries[i].lines, cold[i], warm[i]);
-    files.push_back({{"file", entries[i].file}, {"task", entries[i].task}, {"lines", entries[i].lines},
-                     {"cold_us", cold[i]}, {"warm_us", warm[i]}});
+    std::cout << fmt::format("{:<44} {:>6} {:>10.1f} {:>10.1f} {:>12.1f}\n", entries[i].file,
+                             entries[i].lines, cold[i], warm[i], warm_cpu[i]);
+    files.push_back({{"file", entries[i].file},
+                     {"task", entries[i].task},
+                     {"lines", entries[i].lines},
+                     {"cold_us", cold[i]},
+                     {"warm_us", warm[i]},
+                     {"warm_cpu_us", warm_cpu[i]}});
     warm_sum += warm[i];
+    cpu_sum += warm_cpu[i];
   }
-  std::vector<double> sorted = warm;
-  std::sort(sorted.begin(), sorted.end());
-  const double median = sorted.empty() ? 0 : sorted[sorted.size() / 2];
-  std::cout << fmt::format("\n{} files ({}); warm median {:.1f} us, warm mean {:.1f} us\n", entries.size(),
-                           have_corpus ? "paper corpus" : "shipped manual rewards", median,
-                           warm_sum / std::max<size_t>(1, entries.size()));
-  std::cout << fmt::format("whole corpus in one process: {:.2f} ms from a cold start, {:.2f} ms warm\n",
-                           corpus_cold_ms, corpus_warm_ms);
-  std::cout << fmt::format("whole corpus through the CLI ({} processes): {:.1f} ms\n", entries.size(), cli_s * 1000);
-  nlohmann::json out = {{"corpus", have_corpus ? "paper" : "manual"}, {"files", files},
-                        {"warm_median_us", median}, {"corpus_one_process_cold_ms", corpus_cold_ms}, {"corpus_one_process_warm_ms", corpus_warm_ms},
-                        {"corpus_cli_ms", cli_s * 1000}, {"repeats", repeats}};
+  const double median = Median(warm);
+  const double cpu_median = Median(warm_cpu);
+  const std::string corpus_name =
+      !have_corpus ? "shipped manual rewards" : corpus.filename().string();
+  std::cout << fmt::format(
+      "\n{} files ({}); warm median {:.1f} us, warm mean {:.1f} us; CPU median {:.1f} us, CPU mean "
+      "{:.1f} us\n",
+      entries.size(), corpus_name, median, warm_sum / std::max<size_t>(1, entries.size()),
+      cpu_median, cpu_sum / std::max<size_t>(1, entries.size()));
+  std::cout << fmt::format(
+      "whole corpus in one process: {:.2f} ms from a cold start, {:.2f} ms warm\n", corpus_cold_ms,
+      corpus_warm_ms);
+  std::cout << fmt::format("whole corpus through the CLI ({} processes): {:.1f} ms\n",
+                           entries.size(), cli_s * 1000);
+  nlohmann::json out = {{"corpus", have_corpus ? corpus.filename().string() : "manual"},
+                        {"files", files},
+                        {"warm_median_us", median},
+                        {"warm_cpu_median_us", cpu_median},
+                        {"corpus_one_process_cold_ms", corpus_cold_ms},
+                        {"corpus_one_process_warm_ms", corpus_warm_ms},
+                        {"corpus_cli_ms", cli_s * 1000},
+                        {"repeats", repeats}};
   std::ofstream(json_path) << out.dump(2) << "\n";
   std::cout << "wrote " << json_path << "\n";
   return 0;
