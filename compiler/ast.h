@@ -114,17 +114,27 @@ struct Stmt {
   std::vector<Span> name_spans;
   Span module_span;                    // kFromImport: the module's dotted name
   std::unique_ptr<Function> function;  // kFunctionDef
+  // a `class` (kUnsupported, text "class"): its name in names[0], its `def`s here
+  std::vector<std::unique_ptr<Function>> methods;
+};
+
+// `@expr` above a definition.
+struct Decorator {
+  ExprPtr expr;
+  Span span;              // from the `@` to the end of the expression
+  bool accepted = false;  // one that leaves the function's meaning unchanged
 };
 
 struct Function {
   std::string name;
-  Span span;       // the whole definition
+  Span span;  // the whole definition, from `def` (decorators not included)
   Span name_span;
   Span header;     // `def name(...)` up to the colon
   std::vector<Param> params;
   ExprPtr returns;  // return annotation, may be null
   Block body;
   std::string docstring;
+  std::vector<Decorator> decorators;  // `@...` lines above the `def`, in order
 };
 
 struct Module {

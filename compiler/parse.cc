@@ -1,6 +1,8 @@
 #include "compiler/parse.h"
 
+#include <algorithm>
 #include <atomic>
+#include <cctype>
 #include <cstdint>
 #include <cstdlib>
 #include <functional>
@@ -240,10 +242,49 @@ class Builder {
 
   // --- functions and statements ---
 
+  // The decorators that leave a function's meaning as written: TorchScript
+  // compiles it, no_grad / inference_mode switch off gradient tracking,
+  // staticmethod drops the instance argument (of a method, rejected anyway).
+  static bool KeepsMeaning(std::string text) {
+    text.erase(std::remove_if(text.begin(), text.end(),
+                              [](char c) { return std::isspace(static_cast<unsigned char>(c)); }),
+               text.end());
+    if (text.size() > 2 && text.substr(text.size() - 2) == "()") text.resize(text.size() - 2);
+    static const std::set<std::string> kKept = {"torch.jit.script", "torch.no_grad",
+                                                "torch.inference_mode", "staticmethod"};
+    return kKept.count(text) > 0;
+  }
+
+  void BuildDecorators(const std::vector<P::DecoratorContext*>& list, Function& fn) {
+    for (P::DecoratorContext* d : list) {
+      Decorator dec;
+      dec.expr = d->expr() ? BuildExpr(d->expr()) : ErrorExpr(SpanOf(d));
+      dec.span = Join(SpanOf(d->AT()), dec.expr->span);
+      const std::string text(src_.Text(dec.expr->span));
+      dec.accepted = dec.expr->kind != ExprKind::kError && KeepsMeaning(text);
+      if (!dec.accepted && dec.expr->kind != ExprKind::kError) {
+        Diagnostic& diag =
+            sink_.Emit(Code::E0307, dec.span,
+                       "the decorator `@" + text + "` is not supported: it may change what `" +
+                           fn.name + "` computes");
+        diag.notes.push_back(
+            "a decorator replaces the function by what it returns; rewardc accepts "
+            "`@torch.jit.script`, `@torch.no_grad()` and `@staticmethod`, which leave the "
+            "function as written");
+        diag.helps.push_back("remove the decorator");
+      }
+      fn.decorators.push_back(std::move(dec));
+    }
+  }
+
   std::unique_ptr<Function> BuildFunction(P::FuncDefContext* ctx) {
     auto fn = std::make_unique<Function>();
     fn->name = TextOf(ctx->NAME());
     fn->span = SpanOf(ctx);
+    if (!ctx->decorator().empty()) {  // the definition proper starts at `def`
+      fn->span.begin = SpanOf(ctx->DEF()).begin;
+      BuildDecorators(ctx->decorator(), *fn);
+    }
     fn->name_span = SpanOf(ctx->NAME());
     fn->header = Join(SpanOf(ctx->DEF()), SpanOf(ctx->RPAREN() ? ctx->RPAREN() : ctx->NAME()));
     if (auto* params = ctx->parameters()) {
@@ -449,6 +490,21 @@ class Builder {
       s->text = "while";
       if (c->test()) s->value = BuildTest(c->test());
       BuildSuite(c->suite(), s->body);
+      return s;
+    }
+    if (auto* c = dynamic_cast<P::ClassDefContext*>(ctx)) {
+      // outside the language; its methods are kept for the checker to name
+      StmtPtr s = MakeStmt(StmtKind::kUnsupported, c);
+      s->text = "class";
+      s->keyword = SpanOf(c->CLASS());
+      s->names.push_back(TextOf(c->NAME()));
+      s->name_spans.push_back(SpanOf(c->NAME()));
+      Block body;
+      BuildSuite(c->suite(), body);
+      for (StmtPtr& member : body) {
+        if (member->kind == StmtKind::kFunctionDef)
+          s->methods.push_back(std::move(member->function));
+      }
       return s;
     }
     StmtPtr s = MakeStmt(StmtKind::kUnsupported, ctx);

@@ -132,6 +132,7 @@ void PrintBlock(const Block& block, int depth, std::string& out);
 
 void PrintFunction(const Function& fn, int depth, std::string& out) {
   const std::string pad(4 * depth, ' ');
+  for (const Decorator& d : fn.decorators) out += pad + "@" + Print(*d.expr) + "\n";
   out += pad + "def " + fn.name + "(";
   for (size_t i = 0; i < fn.params.size(); ++i) {
     const Param& p = fn.params[i];

@@ -52,13 +52,19 @@ import_targets
 import_as_name : NAME ( AS NAME )? ;
 
 compound_stmt
-  : DEF NAME LPAREN parameters? RPAREN ( ARROW test )? COLON suite     # funcDef
+  : decorator* DEF NAME LPAREN parameters? RPAREN ( ARROW test )? COLON suite  # funcDef
   | IF test COLON suite elif_clause* else_clause?                       # ifStmt
   | FOR targetlist IN testlist COLON suite else_clause?                 # forStmt
   | WHILE test COLON suite else_clause?                                 # whileStmt
-  | ( CLASS | WITH | TRY | ASYNC ) ~COLON* COLON suite
+  // a class is outside the language; its body is read, so that the checker
+  // can name the reward method inside it instead of finding no function
+  | decorator* CLASS NAME ( LPAREN arglist? RPAREN )? COLON suite       # classDef
+  | ( WITH | TRY | ASYNC ) ~COLON* COLON suite
     ( ( EXCEPT | FINALLY | ELSE ) ~COLON* COLON suite )*                 # unsupportedBlock
   ;
+// `@torch.jit.script` above a definition; which decorators are accepted is
+// decided in compiler/parse.cc
+decorator : AT expr NEWLINE ;
 elif_clause : ELIF test COLON suite ;
 else_clause : ELSE COLON suite ;
 

@@ -221,8 +221,10 @@ void LayoutTokenSource::EmitLine(bool next_is_deeper) {
     Indent level = line_indent_;
     if (!last_opened_block_) {
       // no header opens this block: a phantom level keeps the lines that follow at
-      // the same depth together, and the parser never sees it
-      Report(LayoutIssueKind::kUnexpectedIndent, first);
+      // the same depth together, and the parser never sees it. On the first line
+      // of the file it is the file's margin, not a mistake (a method's body
+      // copied out of its class keeps the class's indentation).
+      if (emitted_line_ || !indents_.empty()) Report(LayoutIssueKind::kUnexpectedIndent, first);
       level.phantom = true;
     } else {
       out_.push_back(MakeToken(RewardLexer::INDENT, "<INDENT>", first, false));
@@ -287,6 +289,7 @@ void LayoutTokenSource::EmitLine(bool next_is_deeper) {
   if (colon) out_.push_back(std::move(colon));
   out_.push_back(std::move(after_last));
   line_.clear();
+  emitted_line_ = true;
 }
 
 std::unique_ptr<Token> LayoutTokenSource::nextToken() {

@@ -6,6 +6,7 @@
 // LLM slips (a `def` line without its `:`, a definition written without
 // `def`) so that parsing can go on past them. Every repair and every layout
 // problem is recorded as a LayoutIssue; the parser never sees bad tokens.
+// An indented first line sets the file's margin (code cut out of a class).
 #pragma once
 
 #include <cstddef>
@@ -96,6 +97,7 @@ class LayoutTokenSource : public antlr4::TokenSource {
   int file_tokens_ = 0;
   bool started_ = false;
   bool last_opened_block_ = false;  // the previous logical line ended with `:`
+  bool emitted_line_ = false;       // a logical line has been queued (the margin is set)
   bool reported_tabs_ = false;      // kTabsSpaces is reported once per file
 };
 

@@ -24,6 +24,7 @@ import math
 import os
 import re
 import sys
+import textwrap
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import numpy as np  # noqa: E402
@@ -92,7 +93,8 @@ def assigned_once(source, text):
 
 
 def run_case(case):
-    source = case["source"]
+    # a file indented as a whole is read from its margin, as rewardc reads it
+    source = textwrap.dedent(case["source"])
     n = case["n"]
     fields = case["fields"]
     obs = {name: np.array([float.fromhex(v) for v in case["obs"][name]]).reshape(dim, n) for name, dim in fields}

@@ -59,6 +59,29 @@ class Tensor(np.ndarray):
 
     double = float
 
+    def bool(self):
+        return np.asarray(self).astype(np.bool_).view(Tensor)
+
+    # torch's shape and autograd methods that reward code calls on per-env values
+    def unsqueeze(self, dim):
+        return np.expand_dims(np.asarray(self), dim).view(Tensor)
+
+    def squeeze(self, dim=None):
+        x = np.asarray(self)
+        if dim is None:
+            return np.squeeze(x).view(Tensor)
+        return (np.squeeze(x, axis=dim) if x.shape[dim] == 1 else x).view(Tensor)
+
+    def detach(self):
+        return self
+
+    def clone(self):
+        return np.array(self).view(Tensor)
+
+    @property
+    def device(self):
+        return "cpu"
+
 
 def as_tensor(x):
     return np.asarray(x, dtype=np.float64).view(Tensor)
@@ -125,6 +148,37 @@ def min(x, dim=None, keepdim=False):  # noqa: A001
     if isinstance(dim, np.ndarray):
         return _wrap(np.minimum(x, dim))
     return _reduce(np.min, x, dim, keepdim)
+
+
+def stack(tensors, dim=0):
+    return _wrap(np.stack([np.asarray(t, dtype=np.float64) for t in tensors], axis=dim))
+
+
+def cat(tensors, dim=0):
+    return _wrap(np.concatenate([np.asarray(t, dtype=np.float64) for t in tensors], axis=dim))
+
+
+def any(x, dim=None, keepdim=False):  # noqa: A001
+    return _reduce(np.any, x, dim, keepdim)
+
+
+def all(x, dim=None, keepdim=False):  # noqa: A001
+    return _reduce(np.all, x, dim, keepdim)
+
+
+def unsqueeze(x, dim):
+    return as_tensor(x).unsqueeze(dim)
+
+
+def squeeze(x, dim=None):
+    return as_tensor(x).squeeze(dim)
+
+
+# torch's names for numpy's arc functions (numpy 1.x has only the arc* spellings)
+asin = lambda x: _wrap(np.arcsin(x))  # noqa: E731
+acos = lambda x: _wrap(np.arccos(x))  # noqa: E731
+atan = lambda x: _wrap(np.arctan(x))  # noqa: E731
+atan2 = lambda y, x: _wrap(np.arctan2(y, x))  # noqa: E731
 
 
 def logical_and(a, b):
