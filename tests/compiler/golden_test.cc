@@ -2,7 +2,8 @@
 // produce (clox style).
 //
 // A file may name its task on a line `# task: <robot>/<task>` (default
-// quadcopter/hovering) and states every diagnostic it expects on lines
+// quadcopter/hovering; a path ending in .toml is a task file relative to the
+// source tree) and states every diagnostic it expects on lines
 // `# expect: <severity> <CODE> <line>:<col>` (1-based, columns in code
 // points, the primary position; the line number is absolute, so the
 // comment can sit anywhere). The produced set must equal the expected set.
@@ -24,9 +25,10 @@
 #include "compiler/diagnostics.h"
 #include "compiler/frontend.h"
 #include "compiler/compile.h"
-#include "compiler/spec.h"
 #include "compiler/render.h"
+#include "compiler/spec.h"
 #include "tasks/task_spec.h"
+#include "tests/compiler/test_util.h"
 
 namespace rewardc::compiler {
 namespace {
@@ -90,7 +92,7 @@ const tasks::TaskSpec& Task(const std::string& id) {
   static std::map<std::string, tasks::TaskSpec> cache;
   auto it = cache.find(id);
   if (it == cache.end()) {
-    tasks::LoadResult r = tasks::LoadTask(id);
+    tasks::LoadResult r = tasks::LoadTask(testing::TaskArgument(id));
     if (!r.spec) ADD_FAILURE() << "cannot load task " << id;
     it = cache.emplace(id, r.spec ? std::move(*r.spec) : tasks::TaskSpec{}).first;
   }
@@ -106,7 +108,7 @@ std::string TestName(const std::filesystem::path& path) {
   return name;
 }
 
-class GoldenTest : public testing::TestWithParam<std::filesystem::path> {};
+class GoldenTest : public ::testing::TestWithParam<std::filesystem::path> {};
 
 TEST_P(GoldenTest, ProducesExactlyTheExpectedDiagnostics) {
   const GoldenFile g = ReadGolden(GetParam());
@@ -137,8 +139,8 @@ TEST_P(GoldenTest, ProducesExactlyTheExpectedDiagnostics) {
                               << RenderText(*fe.source, fe.sink.diagnostics());
 }
 
-INSTANTIATE_TEST_SUITE_P(Golden, GoldenTest, testing::ValuesIn(GoldenPaths()),
-                         [](const testing::TestParamInfo<std::filesystem::path>& info) {
+INSTANTIATE_TEST_SUITE_P(Golden, GoldenTest, ::testing::ValuesIn(GoldenPaths()),
+                         [](const ::testing::TestParamInfo<std::filesystem::path>& info) {
                            return TestName(info.param);
                          });
 

@@ -54,11 +54,19 @@ inline std::vector<CorpusRow> CorpusIndex() {
   return rows;
 }
 
+// A task id, or a task file: a relative path ending in .toml is relative to
+// the source tree (tests/wild/tasks/isaacgym/anymal.toml).
+inline std::string TaskArgument(const std::string& id) {
+  const bool file = id.size() > 5 && id.compare(id.size() - 5, 5, ".toml") == 0;
+  if (!file || std::filesystem::path(id).is_absolute()) return id;
+  return (std::filesystem::path(REWARDC_SOURCE_DIR) / id).string();
+}
+
 inline const tasks::TaskSpec& Task(const std::string& id) {
   static std::map<std::string, tasks::TaskSpec> cache;
   auto it = cache.find(id);
   if (it == cache.end()) {
-    tasks::LoadResult r = tasks::LoadTask(id);
+    tasks::LoadResult r = tasks::LoadTask(TaskArgument(id));
     if (!r.spec) {
       std::fprintf(stderr, "cannot load task %s\n", id.c_str());
       std::abort();
