@@ -15,6 +15,7 @@ const char* KindName(tasks::ObsKind kind) {
     case tasks::ObsKind::kScalar: return "scalar";
     case tasks::ObsKind::kVector: return "vector";
     case tasks::ObsKind::kQuaternion: return "quaternion";
+    case tasks::ObsKind::kMatrix: return "matrix";
   }
   return "?";
 }
@@ -41,8 +42,9 @@ py::dict ValueMapToPython(const tasks::ValueMap& values) {
   return d;
 }
 
-// The shape of one env's value: () for a scalar, (dim,) otherwise.
+// The shape of one env's value: () for a scalar, (rows, cols) for a matrix, (dim,) otherwise.
 py::tuple PerEnvShape(const tasks::Observable& o) {
+  if (o.kind == tasks::ObsKind::kMatrix) return py::make_tuple(o.rows, o.cols);
   return o.kind == tasks::ObsKind::kScalar ? py::tuple() : py::make_tuple(o.dim);
 }
 
@@ -54,7 +56,7 @@ void RegisterTasks(py::module_& m) {
       .def_readonly("name", &tasks::Observable::name)
       .def_property_readonly(
           "kind", [](const tasks::Observable& o) { return KindName(o.kind); },
-          "'scalar', 'vector' or 'quaternion'")
+          "'scalar', 'vector', 'quaternion' or 'matrix'")
       .def_property_readonly(
           "type", [](const tasks::Observable& o) { return tasks::ObsTypeName(o); },
           "as the task file spells it: 'float', 'vec3', 'quat'")
