@@ -259,6 +259,27 @@ Type Checker::CheckElementwise3(BuiltinCall& bc) {
 }
 
 // sum, mean, norm, min, max, ... over the components: a scalar
+// torch.sum(a) without `dim` reduces every element of the batched tensor,
+// the environments too; per environment it is a's own value (a scalar) or
+// the sum of its components (a vector). The compiled reward keeps the per-env
+// meaning, which is what a reward can mean; the warning says where it differs.
+void Checker::WarnBatchReduction(const Expr& call, const Type& x) {
+  Diagnostic& d = Warn(Code::W0206, call.span,
+                       fmt::format("`{}` has no `dim`: in batched torch code it reduces over "
+                                   "the batch of environments",
+                                   TextOf(call)));
+  if (x.is_scalar()) {
+    d.notes.push_back(
+        "rewardc reads a reward per environment, where this is the value itself (so `a - "
+        "torch.mean(a)` is 0 here, and a batch-centred value in torch)");
+    d.helps.push_back("drop the reduction if the per-environment value is meant");
+  } else {
+    d.notes.push_back(
+        "rewardc reads a reward per environment, where this reduces the vector's components");
+    d.helps.push_back("write `dim=-1` to say so");
+  }
+}
+
 Type Checker::CheckReduce(BuiltinCall& bc) {
   const Builtin& b = bc.builtin;
   const Type* receiver = bc.receiver;
@@ -321,6 +342,10 @@ Type Checker::CheckReduce(BuiltinCall& bc) {
   }
   Type out = (b.op == BuiltinOp::kAll || b.op == BuiltinOp::kAny) ? Type::Bool() : Type::Float();
   out.from_observable = x.from_observable;
+  if (!has_axis && b.op != BuiltinOp::kNorm && x.from_observable &&
+      (b.library == Library::kTorch || (b.library == Library::kMethod && torch_style_))) {
+    WarnBatchReduction(call, x);
+  }
   if (b.library == Library::kTorch && (b.op == BuiltinOp::kMax || b.op == BuiltinOp::kMin) &&
       has_axis) {
     // torch.max(x, dim=...) gives (values, indices)

@@ -239,6 +239,13 @@ Type Checker::CheckAttribute(Expr& e, State& st) {
       return t;
     }
     if (e.text == "T" || e.text == "real") return b;
+    if (e.text == "device") {
+      // `device=x.device`: where a tensor lives says nothing about its values
+      // (every value here is a float64 of the host), so it is read and ignored
+      Type t = Type::Make(TypeKind::kString, 0);
+      t.name = "device";
+      return t;
+    }
     Diagnostic& d = Error(Code::E0102, e.span,
                           fmt::format("a {} has no method or attribute `{}`", TypeName(b), e.text));
     AddSuggestions(d, e.text, BuiltinNames(Library::kMethod), "");

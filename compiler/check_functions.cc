@@ -39,8 +39,20 @@ void Checker::CheckEntry(const Function& fn) {
       continue;
     }
     if (const tasks::Observable* o = task_.FindObservable(p.name)) {
-      t = ObservableType(*o);
+      t = ReadObservable(*o, p.span);
       observable = true;
+    } else if (task_.IsObservableGroup(p.name)) {
+      Diagnostic& d = Error(Code::E0308, p.span,
+                            fmt::format("`{}` is a group of observables (a dict of tensors), which "
+                                        "a reward cannot read yet",
+                                        p.name));
+      d.helps.push_back(fmt::format(
+          "take the observables of `{}` as parameters by their own names instead", p.name));
+      BindParam(st, p, Type::Error(), false);
+      continue;
+    } else if (const tasks::Constant* c = task_.FindConstant(p.name)) {
+      t = TaskConstantType(*c, p);
+      observable = true;  // unused: W0101, as for an observable
     } else if (p.default_value) {
       t = CheckExpr(*p.default_value, st);
     } else {
@@ -59,7 +71,7 @@ void Checker::CheckEntry(const Function& fn) {
       NoteObservables(d);
       t = Type::Error();
     }
-    BindParam(st, p, t, observable);
+    BindParam(st, p, t, observable && !t.is_error());  // no W0101 after an error
   }
   CheckBlock(fn.body, st);
   if (!st.returned && !over_budget_) {
@@ -207,7 +219,53 @@ Type Checker::CallUser(const Function& fn, Expr& call, const std::vector<Type>& 
   return out;
 }
 
+Type Checker::ReadObservable(const tasks::Observable& o, Span span) {
+  if (o.kind != tasks::ObsKind::kMatrix) return ObservableType(o);
+  // Read as a flat vector, `contact_forces[:, 0]` would be one number where
+  // torch code means row 0: an error until matrices have their own type.
+  Diagnostic& d = Error(Code::E0308, span,
+                        fmt::format("the observable `{}` is a {}, which a reward cannot read yet",
+                                    o.name, tasks::ObsTypeName(o)));
+  d.notes.push_back(
+      "per-environment matrices are declared for the tools that read task files; "
+      "the reward language has vectors only");
+  d.helps.push_back("declare the rows the reward needs as vector observables of their own");
+  return Type::Error();
+}
+
+Type Checker::TaskConstantType(const tasks::Constant& c, const Param& p) {
+  using K = tasks::Constant::Kind;
+  switch (c.kind) {
+    case K::kNumber: return c.integer ? Type::Int(c.values[0]) : Type::Constant(c.values[0]);
+    case K::kBool: {
+      Type t = Type::Bool();
+      t.constant = c.values[0];
+      t.range = Range{c.values[0], c.values[0]};
+      return t;
+    }
+    case K::kVector: return Type::Vec(static_cast<int>(c.values.size()));
+    case K::kMatrix:
+    case K::kDict: break;
+  }
+  const bool dict = c.kind == K::kDict;
+  Diagnostic& d =
+      Error(Code::E0308, p.span,
+            fmt::format("the task constant `{}` is a {}, which a reward cannot read yet", c.name,
+                        dict ? "dict of named numbers" : "matrix"));
+  d.notes.push_back(
+      fmt::format("`{}` is declared at {}:{}", c.name, task_.path.filename().string(), c.line));
+  d.helps.push_back(dict ? fmt::format("declare the entries the reward reads as numbers in "
+                                       "[constants] (e.g. `{}_{} = ...`) and pass those",
+                                       c.name, c.keys.empty() ? "name" : c.keys[0])
+                         : "declare its rows as vectors in [constants] and pass those");
+  return Type::Error();
+}
+
+// The entry's result: a scalar, `total, {name: term}`, or Isaac Gym's
+// `reward, reset` (the second value a termination flag, reported and not
+// used). A helper may return anything its callers use correctly.
 void Checker::ValidateReturn(const Type& t, const Stmt& s) {
+  if (call_stack_.size() > 1 || (ctx_ && ctx_->quiet)) return;
   if (t.is_error() || t.is_scalar()) return;
   for (const Type& e : t.elems) {
     if (e.is_error()) return;  // already reported
@@ -218,6 +276,25 @@ void Checker::ValidateReturn(const Type& t, const Stmt& s) {
       Error(Code::E0205, s.value->args[0]->span,
             fmt::format("the reward must be a scalar, but this is a {}", TypeName(t.elems[0])));
     }
+    return;
+  }
+  if (t.kind == TypeKind::kTuple && t.elems.size() == 2 && t.elems[1].is_scalar() &&
+      s.value->kind == ExprKind::kTuple && s.value->args.size() == 2) {
+    if (!t.elems[0].is_scalar()) {
+      Error(Code::E0205, s.value->args[0]->span,
+            fmt::format("the reward must be a scalar, but this is a {}", TypeName(t.elems[0])));
+      return;
+    }
+    Diagnostic& d = Warn(Code::W0104, s.value->args[1]->span,
+                         fmt::format("the second value returned, `{}`, is ignored: rewardc takes "
+                                     "only the reward from a reward function",
+                                     TextOf(*s.value->args[1])));
+    d.notes.push_back(
+        "Isaac Gym's `return reward, reset` returns the episode's termination flag as well; here "
+        "episodes end by the task's own termination rules, not by this value");
+    d.helps.push_back(
+        "return the reward alone, or `reward, {\"name\": term, ...}` to name its "
+        "components");
     return;
   }
   if (t.kind == TypeKind::kNone) {
@@ -249,6 +326,8 @@ void Checker::Components(const FnContext& ctx) {
       if (!again) result_.components.push_back({dict.args[i]->text, dict.args[i + 1]->span, false});
     }
     value = value->args[0].get();
+  } else if (value->kind == ExprKind::kTuple && value->args.size() == 2) {
+    value = value->args[0].get();  // `reward, reset`: the termination flag is not the reward's
   }
   std::vector<Component> terms;
   const DefinitionOf definition = [&](const Expr& name) -> const Expr* {

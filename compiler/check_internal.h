@@ -128,6 +128,11 @@ class Checker {
   std::string ObservableList() const;
 
   Type ObservableType(const tasks::Observable& o) const;
+  // An observable as a reward reads it: ObservableType, or E0308 for a matrix.
+  Type ReadObservable(const tasks::Observable& o, Span span);
+  // A parameter that names a task constant ([constants]): its value's type; E0308 for the
+  // kinds a reward cannot read.
+  Type TaskConstantType(const tasks::Constant& c, const Param& p);
 
   // The list of observables, once per file (later diagnostics would only repeat it).
   void NoteObservables(Diagnostic& d);
@@ -253,9 +258,10 @@ class Checker {
       return false;
     }
   };
-  Type CheckElementwise1(BuiltinCall& bc);    // ShapeRule::kElementwise1
-  Type CheckElementwise2(BuiltinCall& bc);    // ShapeRule::kElementwise2
-  Type CheckElementwise3(BuiltinCall& bc);    // ShapeRule::kElementwise3
+  Type CheckElementwise1(BuiltinCall& bc);  // ShapeRule::kElementwise1
+  Type CheckElementwise2(BuiltinCall& bc);  // ShapeRule::kElementwise2
+  Type CheckElementwise3(BuiltinCall& bc);  // ShapeRule::kElementwise3
+  void WarnBatchReduction(const Expr& call, const Type& x);
   Type CheckReduce(BuiltinCall& bc);          // ShapeRule::kReduce
   Type CheckDotOrCross(BuiltinCall& bc);      // ShapeRule::kDot, ShapeRule::kCross
   Type CheckArray(BuiltinCall& bc);           // ShapeRule::kArray

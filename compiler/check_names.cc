@@ -218,7 +218,7 @@ Type Checker::ReadName(Expr& e, State& st, bool as_callee) {
           .helps.push_back(fmt::format("add `{}` to the function's parameters", name));
     }
     NoteObservableRead(name);
-    return ObservableType(*o);
+    return ReadObservable(*o, e.span);
   }
   if (name == "self") {
     Error(Code::E0103, e.span, "`self` is not available in a reward function");

@@ -116,6 +116,8 @@ class Lowerer {
     for (const Param& p : fn.params) {
       if (const tasks::Observable* o = task_.FindObservable(p.name)) {
         state.variables[p.name] = ObservableValue(*o);
+      } else if (const tasks::Constant* c = task_.FindConstant(p.name)) {
+        state.variables[p.name] = ConstantValue(*c);
       } else if (p.default_value) {
         role_name_ = IsLiteral(*p.default_value) ? p.name : "";
         state.variables[p.name] = LowerExpr(*p.default_value, state, "constant");
@@ -137,6 +139,15 @@ class Lowerer {
       comps.push_back(graph_.Observable(static_cast<uint32_t>(f.offset + k)));
     if (o.kind == tasks::ObsKind::kScalar) return LoweredValue::Scalar(comps[0]);
     return LoweredValue::Vector(comps);
+  }
+
+  // A task constant ([constants]): numbers, truth values (0 or 1) and vectors
+  // (the checker rules out the other kinds).
+  static LoweredValue ConstantValue(const tasks::Constant& c) {
+    std::vector<Value> scalars;
+    for (double x : c.values) scalars.push_back(Constant(x));
+    if (c.kind == tasks::Constant::Kind::kVector) return LoweredValue::Vector(scalars);
+    return LoweredValue::Scalar(scalars.empty() ? Constant(std::nan("")) : scalars[0]);
   }
 
   LoweredValue Lookup(const std::string& name, BlockState& state) {
@@ -983,11 +994,16 @@ class Lowerer {
       }
       total = total.elements[0];
     } else if (last_return_ != nullptr && single_return_ && last_return_->value) {
+      const Expr* value = last_return_->value.get();
+      if (total.kind == LoweredValue::kTuple && total.elements.size() == 2) {
+        total = total.elements[0];  // `reward, reset`: the termination flag is not used (W0104)
+        if (value->kind == ExprKind::kTuple && value->args.size() == 2) value = value->args[0].get();
+      }
       const DefinitionOf definition = [&](const Expr& name) -> const Expr* {
         auto it = defs_at_return_.find(name.text);
         return it == defs_at_return_.end() ? nullptr : it->second;
       };
-      for (const Term& t : DecomposeSum(*last_return_->value, definition, src_)) {
+      for (const Term& t : DecomposeSum(*value, definition, src_)) {
         auto it = lowered_.find(t.expr);
         if (it == lowered_.end() || it->second.kind != LoweredValue::kNumber ||
             it->second.scalars.size() != 1)
@@ -995,6 +1011,8 @@ class Lowerer {
         components.push_back({t.name, it->second.scalars[0], t.negated});
       }
       if (components.size() < 2) components.clear();  // a single term is the total itself
+    } else if (total.kind == LoweredValue::kTuple && total.elements.size() == 2) {
+      total = total.elements[0];  // `reward, reset` on one of several returns (W0104)
     }
     const Value total_value = total.kind == LoweredValue::kNumber && !total.scalars.empty()
                                   ? total.scalars[0]

@@ -49,12 +49,20 @@ def corpus_rows():
     return rows
 
 
+def golden_task(name):
+    """A golden file's `# task:` as the CLI takes it: a relative .toml path is
+    relative to the source tree (as in tests/compiler/test_util.h)."""
+    if name.endswith(".toml") and not pathlib.Path(name).is_absolute():
+        return str(SOURCE_DIR / name)
+    return name
+
+
 def golden_files():
     """(path, task id) for every golden reward file (.py)."""
     out = []
     for path in sorted(GOLDEN_DIR.glob("*.py")):
         m = re.search(rb"#\s*task:\s*(\S+)", path.read_bytes())
-        out.append((path, m.group(1).decode() if m else DEFAULT_GOLDEN_TASK))
+        out.append((path, golden_task(m.group(1).decode()) if m else DEFAULT_GOLDEN_TASK))
     return out
 
 

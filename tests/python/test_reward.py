@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 import rewardc
-from conftest import GOLDEN_DIR, cli_json, json_number, obs_to_json, random_obs, run_cli, same_values
+from conftest import GOLDEN_DIR, cli_json, golden_task, json_number, obs_to_json, random_obs, run_cli, same_values
 
 TASKS = rewardc.tasks()
 
@@ -37,7 +37,7 @@ def clean_golden():
         task = "quadcopter/hovering"
         for line in text.splitlines():
             if "# task:" in line:
-                task = line.split("# task:")[1].strip()
+                task = golden_task(line.split("# task:")[1].strip())
         if not any(d.is_error for d in rewardc.check(text, task)):
             out.append((path, task))
     return out
