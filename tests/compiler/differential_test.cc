@@ -25,6 +25,7 @@
 #include <memory>
 #include <random>
 #include <regex>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -71,6 +72,7 @@ double FromHex(const std::string& s) { return std::strtod(s.c_str(), nullptr); }
 struct Case {
   std::string id;
   std::string source;
+  const tasks::TaskSpec* task = nullptr;
   std::unique_ptr<Compiled> compiled;
   runtime::ObsBatch obs;
   std::vector<double> totals;      // (n)
@@ -108,9 +110,15 @@ void FillObs(const tasks::TaskSpec& task, runtime::ObsBatch& obs, uint64_t seed)
           }
         }
       }
+      if (o.elem == tasks::ObsElem::kBool) {
+        v[0] = unit(rng) < 0.5 ? 0.0 : 1.0;
+      } else if (o.elem == tasks::ObsElem::kInt) {
+        v[0] = std::floor(1000.0 * unit(rng));
+      }
       if (o.kind == tasks::ObsKind::kQuaternion) {
-        if (e == 0) {
-          v = {1.0, 0.0, 0.0, 0.0};
+        if (e == 0) {  // the identity rotation
+          v = task.quaternion_order == tasks::QuatOrder::kXyzw ? std::vector<double>{0, 0, 0, 1.0}
+                                                               : std::vector<double>{1.0, 0, 0, 0};
         } else {
           double norm = 0;
           for (double& x : v) {
@@ -132,6 +140,7 @@ std::unique_ptr<Case> MakeCase(std::string id, std::string source, const tasks::
   auto c = std::make_unique<Case>();
   c->id = std::move(id);
   c->source = source;
+  c->task = &task;
   c->compiled = std::make_unique<Compiled>(Compile(c->id, std::move(source), task));
   if (c->compiled->program == nullptr) return c;
   c->obs = runtime::ObsBatch(&c->compiled->layout, n);
@@ -144,21 +153,57 @@ std::unique_ptr<Case> MakeCase(std::string id, std::string source, const tasks::
   return c;
 }
 
+// A task constant as ref.py reads it: a number, a truth value, a list, a
+// list of rows or an object.
+json ConstantJson(const tasks::Constant& c) {
+  switch (c.kind) {
+    case tasks::Constant::Kind::kBool: return c.values[0] != 0;
+    case tasks::Constant::Kind::kNumber:
+      return c.integer ? json(static_cast<long long>(c.values[0])) : json(c.values[0]);
+    case tasks::Constant::Kind::kVector: return c.values;
+    case tasks::Constant::Kind::kMatrix: {
+      json rows = json::array();
+      for (int r = 0; r < c.rows; ++r) {
+        rows.push_back(std::vector<double>(c.values.begin() + r * c.cols,
+                                           c.values.begin() + (r + 1) * c.cols));
+      }
+      return rows;
+    }
+    case tasks::Constant::Kind::kDict: {
+      json d = json::object();
+      for (size_t i = 0; i < c.keys.size(); ++i) d[c.keys[i]] = c.values[i];
+      return d;
+    }
+  }
+  return nullptr;
+}
+
 json CaseJson(const Case& c) {
   json fields = json::array();
   json obs = json::object();
   const int n = c.obs.size();
   for (size_t f = 0; f < c.compiled->layout.fields().size(); ++f) {
     const runtime::ObsField& field = c.compiled->layout.fields()[f];
-    fields.push_back({field.name, field.dim});
+    const tasks::Observable* o = c.task->FindObservable(field.name);
+    fields.push_back(
+        {field.name, field.dim, o ? o->rows : 0, o ? o->cols : 0, o ? o->group : std::string()});
     json values = json::array();
     for (double x : c.obs.Field(static_cast<int>(f))) values.push_back(Hex(x));
     obs[field.name] = std::move(values);
   }
   json comps = json::array();
   for (const runtime::Output& o : c.compiled->program->components) comps.push_back(o.name);
-  return {{"id", c.id}, {"source", c.source}, {"fields", fields},
-          {"n", n},     {"obs", obs},         {"components", comps}};
+  json constants = json::object();
+  for (const tasks::Constant& k : c.task->constants) constants[k.name] = ConstantJson(k);
+  return {
+      {"id", c.id},
+      {"source", c.source},
+      {"fields", fields},
+      {"n", n},
+      {"obs", obs},
+      {"components", comps},
+      {"constants", constants},
+      {"quaternion_order", c.task->quaternion_order == tasks::QuatOrder::kXyzw ? "xyzw" : "wxyz"}};
 }
 
 // Runs ref.py on every case; returns its results by position (empty on failure).
@@ -341,12 +386,30 @@ TEST(Differential, ShippedRewardsMatchPython) {
   // golden files (the ones without errors compile)
   for (const auto& entry : fs::directory_iterator(fs::path(REWARDC_SOURCE_DIR) / "tests/golden")) {
     if (entry.path().extension() != ".py") continue;
+    // W0206 marks a torch reduction whose batched meaning differs from the per-env one
+    // by design: the compiled reward keeps the per-env meaning, Python the batch's
+    if (testing::ReadFile(entry.path()).find("expect: warning W0206") != std::string::npos)
+      continue;
     add("golden:" + entry.path().filename().string(), entry.path(),
         GoldenTask(testing::ReadFile(entry.path())));
   }
   // the paper corpus
   for (const testing::CorpusRow& row : testing::CorpusIndex()) {
     add("corpus:" + row.file, testing::SharedDir() / "corpus/paper" / row.file, row.task);
+  }
+  // the external corpus (tests/wild): its correct rewards compile
+  {
+    const fs::path wild = fs::path(REWARDC_SOURCE_DIR) / "tests/wild";
+    std::istringstream index(testing::ReadFile(wild / "INDEX.tsv"));
+    std::string line;
+    std::getline(index, line);
+    while (std::getline(index, line)) {
+      std::istringstream fields(line);
+      std::string file, task;
+      std::getline(fields, file, '\t');
+      std::getline(fields, task, '\t');
+      add("wild:" + file, wild / file, (wild / task).lexically_normal().string());
+    }
   }
   std::vector<const Case*> cases;
   for (const auto& c : owned) cases.push_back(c.get());
@@ -360,6 +423,10 @@ TEST(Differential, ShippedRewardsMatchPython) {
   }
   // every manual reward compiles and is compared
   EXPECT_EQ(not_compiled_by_kind.count("manual"), 0u);
+  // the external corpus: the 11 files that check clean today compile and are compared; the
+  // other 23 have errors (15 as tests/wild/README.md expects, 8 correct ones that use what
+  // rewardc does not read yet: tests/wild/EXPECTED.tsv)
+  EXPECT_EQ(not_compiled_by_kind["wild"], 23);
   // the 9 manual rewards and the clean golden files; with the paper corpus, 25 more
   EXPECT_GE(s.cases, testing::SharedDir().empty() ? 20 : 45);
 }

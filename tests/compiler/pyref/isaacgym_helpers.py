@@ -10,6 +10,7 @@ component order (ORDER, set per case by ref.py: "xyzw" as in Isaac Gym, or
 documented formulas; no Isaac Gym code is used.
 """
 import numpy as np
+import torch  # the stand-in beside this file: results answer to torch's method names
 
 ORDER = "xyzw"
 
@@ -194,9 +195,21 @@ def quat_from_euler_xyz(roll, pitch, yaw):
     return _quat(qx, qy, qz, qw)
 
 
+def _wrapped(f):
+    def g(*args, **kwargs):
+        out = f(*args, **kwargs)
+        if isinstance(out, tuple):
+            return tuple(torch.as_tensor(o) for o in out)
+        return torch.as_tensor(out)
+    return g
+
+
 NAMES = [
     "quat_mul", "quat_conjugate", "quat_apply", "quat_rotate", "quat_rotate_inverse", "my_quat_rotate",
     "get_basis_vector", "quat_axis", "normalize", "quat_unit", "tf_vector", "tf_apply", "tensor_clamp",
     "saturate", "scale", "unscale", "scale_transform", "unscale_transform", "normalize_angle",
     "quat_from_angle_axis", "quat_diff_rad", "copysign", "get_euler_xyz", "quat_from_euler_xyz",
 ]
+
+# what a reward sees: every helper returns stand-in torch tensors
+EXPORTS = {name: _wrapped(globals()[name]) for name in NAMES}

@@ -2,10 +2,15 @@
 
 Usage: ref.py CASES.json RESULTS.json
 
-CASES.json: {"cases": [{"id", "source", "fields": [[name, dim], ...], "n",
-"obs": {name: [hex floats, component-major: component k of env e at k*n+e]},
-"components": [names]}]}. Every number travels as float.hex() text so NaN,
-inf and every bit survive.
+CASES.json: {"cases": [{"id", "source", "fields": [[name, dim, rows, cols,
+group], ...], "n", "obs": {name: [hex floats, component-major: component k of
+env e at k*n+e]}, "components": [names], "constants": {name: value},
+"quaternion_order": "xyzw" | "wxyz"}]}. Every number travels as float.hex()
+text so NaN, inf and every bit survive; a matrix observable (rows > 0) is
+row-major per env; an observable with a group is read as group["name"];
+constants are numbers, booleans, lists (vectors), lists of lists (matrices)
+or objects (dicts), passed to the reward by name. The Isaac Gym quaternion
+helpers (isaacgym_helpers.py) are visible to every reward.
 
 Numpy-style rewards run once per env with observables as 1-D float64 arrays;
 torch-style ones (torch. calls, x[:, k]) run once on (n, d) arrays through the
@@ -25,10 +30,12 @@ import os
 import re
 import sys
 import textwrap
+import typing
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import numpy as np  # noqa: E402
 import torch  # noqa: E402  (the stand-in)
+import isaacgym_helpers  # noqa: E402
 
 np.seterr(all="ignore")
 TORCH_STYLE = re.compile(r"\btorch\.|\[\s*:\s*,|\[\s*\.\.\.\s*,")
@@ -76,7 +83,18 @@ def call(fn, kwargs, want_locals):
 def split(result):
     if isinstance(result, tuple) and len(result) == 2 and isinstance(result[1], dict):
         return result[0], result[1]
+    if isinstance(result, tuple) and len(result) == 2:
+        return result[0], None  # (reward, reset): the termination flag is not the reward's
     return result, None
+
+
+def constant_value(v, torch_style):
+    if isinstance(v, bool) or isinstance(v, (int, float)):
+        return v
+    if isinstance(v, dict):
+        return dict(v)
+    a = np.array(v, dtype=np.float64)
+    return torch.as_tensor(a) if torch_style else a
 
 
 def assigned_once(source, text):
@@ -97,12 +115,37 @@ def run_case(case):
     source = textwrap.dedent(case["source"])
     n = case["n"]
     fields = case["fields"]
-    obs = {name: np.array([float.fromhex(v) for v in case["obs"][name]]).reshape(dim, n) for name, dim in fields}
+    obs = {f[0]: np.array([float.fromhex(v) for v in case["obs"][f[0]]]).reshape(f[1], n) for f in fields}
+    shapes = {f[0]: (f[2], f[3]) if len(f) > 3 and f[2] > 0 else None for f in fields}
+    groups = {f[0]: f[4] for f in fields if len(f) > 4 and f[4]}
     torch_style = bool(TORCH_STYLE.search(source))
+    isaacgym_helpers.ORDER = case.get("quaternion_order", "wxyz")
+    constants = {k: constant_value(v, torch_style) for k, v in case.get("constants", {}).items()}
     namespace = {"np": np, "numpy": np, "torch": torch, "math": math, "__name__": "reward_module"}
+    # annotations are evaluated when a def runs; LLM output uses these without importing them
+    namespace.update({"Tuple": typing.Tuple, "Dict": typing.Dict, "List": typing.List})
+    namespace.update(isaacgym_helpers.EXPORTS)
+    namespace.update(constants)
     exec(compile(source, case["id"], "exec"), namespace)
     fn = entry_function(namespace, source)
     params = fn.__code__.co_varnames[: fn.__code__.co_argcount]
+    fields = [(f[0], f[1]) for f in fields if f[0] not in groups]
+
+    def batched(name):
+        a = obs[name].T
+        if shapes[name]:
+            a = a.reshape((n,) + tuple(shapes[name]))
+        return torch.as_tensor(a)
+
+    def one_env(name, e):
+        a = obs[name][:, e].copy()
+        return a.reshape(shapes[name]) if shapes[name] else a
+
+    def group_values(value_of):
+        out = {}
+        for name, group in groups.items():
+            out.setdefault(group, {})[name] = value_of(name)
+        return out
     names = case["components"]
     totals = np.empty(n)
     comps = {c: np.empty(n) for c in names}
@@ -115,8 +158,11 @@ def run_case(case):
 
     # observables read without being parameters (W0103) are globals of the reward
     if torch_style:
-        namespace.update({name: torch.as_tensor(obs[name].T) for name, _ in fields if name not in namespace})
-        kwargs = {p: torch.as_tensor(obs[p].T) for p in params if p in obs}
+        namespace.update({name: batched(name) for name, _ in fields if name not in namespace})
+        given = {name: batched(name) for name, _ in fields}
+        given.update(group_values(batched))
+        given.update(constants)
+        kwargs = {p: given[p] for p in params if p in given}
         result, local = call(fn, kwargs, bool(names))
         total, d = split(result)
         from_dict = d is not None
@@ -129,8 +175,11 @@ def run_case(case):
         for e in range(n):
             for name, _ in fields:
                 if name in free:
-                    namespace[name] = obs[name][:, e].copy()
-            kwargs = {p: obs[p][:, e].copy() for p in params if p in obs}
+                    namespace[name] = one_env(name, e)
+            given = {name: one_env(name, e) for name, _ in fields}
+            given.update(group_values(lambda name: one_env(name, e)))
+            given.update(constants)
+            kwargs = {p: given[p] for p in params if p in given}
             result, local = call(fn, kwargs, bool(names))
             total, d = split(result)
             from_dict = d is not None

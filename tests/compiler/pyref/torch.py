@@ -193,6 +193,14 @@ def pow(x, y):  # noqa: A001
     return _wrap(np.power(x, y))
 
 
+class jit:  # noqa: N801 (torch.jit)
+    """@torch.jit.script compiles the function as written: here, the function itself."""
+
+    @staticmethod
+    def script(f):
+        return f
+
+
 def __getattr__(name):
     # every other elementwise function (tanh, exp, sqrt, square, abs, ...) is numpy's
     f = getattr(np, name)
