@@ -9,7 +9,9 @@
 // Only what an output needs is emitted. A product read only by one sum is
 // fused into it (x * y + z in one instruction: one pass over the batch less,
 // the same roundings). Varying nodes are emitted in creation order and a
-// register is reused as soon as its last reader has been emitted.
+// register is reused as soon as its last reader has been emitted. Before the
+// fusion, each parameter is annotated for the tuner: the observables it is
+// compared with and the product it is a factor of (runtime::Param).
 #pragma once
 
 #include <memory>

@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "compiler/lower.h"
+#include "compiler/compile.h"
 #include "tests/compiler/test_util.h"
 
 namespace rewardc::compiler {

@@ -7,7 +7,7 @@
 
 #include <gtest/gtest.h>
 
-#include "compiler/lower.h"
+#include "compiler/compile.h"
 #include "tasks/task_spec.h"
 
 namespace rewardc::design {
