@@ -62,6 +62,23 @@ double CpuSeconds() {
   return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
 }
 
+// Runs `run(steps)` once to warm up (a twentieth of the steps) and then for
+// control_steps, timing the second call by the clock and by CPU time.
+template <class Run>
+Result TimeSteps(const Case& c, int control_steps, const Run& run) {
+  run(std::max(1, control_steps / 20));  // warm-up
+  const auto start = std::chrono::steady_clock::now();
+  const double cpu_start = CpuSeconds();
+  run(control_steps);
+  Result r;
+  r.cpu_seconds = CpuSeconds() - cpu_start;
+  // per core: wall time times the threads that stepped (steps_per_second)
+  r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  r.c = c;
+  r.steps = static_cast<long>(control_steps) * c.num_envs;
+  return r;
+}
+
 rewardc::sim::arm::ArmTaskConfig ArmConfigFor(const std::string& task) {
   if (task == "arm/ball_balancing") return rewardc::sim::arm::BalancingConfig();
   if (task == "arm/ball_pushing") return rewardc::sim::arm::PushingConfig();
@@ -85,16 +102,7 @@ Result RunArm(const Case& c) {
       env.ResetDone();
     }
   };
-  run(std::max(1, control_steps / 20));  // warm-up
-  const auto start = std::chrono::steady_clock::now();
-  const double cpu_start = CpuSeconds();
-  run(control_steps);
-  Result r;
-  r.cpu_seconds = CpuSeconds() - cpu_start;
-  r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  r.c = c;
-  r.steps = static_cast<long>(control_steps) * c.num_envs;
-  return r;
+  return TimeSteps(c, control_steps, run);
 }
 
 rewardc::sim::QuadcopterTaskConfig ConfigFor(const std::string& task) {
@@ -126,16 +134,7 @@ Result RunQuadruped(const Case& c) {
       env.ResetDone();
     }
   };
-  run(std::max(1, control_steps / 20));  // warm-up
-  const auto start = std::chrono::steady_clock::now();
-  const double cpu_start = CpuSeconds();
-  run(control_steps);
-  Result r;
-  r.cpu_seconds = CpuSeconds() - cpu_start;
-  r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  r.c = c;
-  r.steps = static_cast<long>(control_steps) * c.num_envs;
-  return r;
+  return TimeSteps(c, control_steps, run);
 }
 
 Result Run(const Case& c) {
@@ -156,18 +155,7 @@ Result Run(const Case& c) {
       env.ResetDone();
     }
   };
-  run(std::max(1, control_steps / 20));  // warm-up
-  const auto start = std::chrono::steady_clock::now();
-  const double cpu_start = CpuSeconds();
-  run(control_steps);
-  const auto stop = std::chrono::steady_clock::now();
-  Result r;
-  r.cpu_seconds = CpuSeconds() - cpu_start;
-  r.c = c;
-  r.steps = static_cast<long>(control_steps) * c.num_envs;
-  // per core: wall time times the threads that stepped
-  r.seconds = std::chrono::duration<double>(stop - start).count();
-  return r;
+  return TimeSteps(c, control_steps, run);
 }
 
 }  // namespace
