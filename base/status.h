@@ -79,7 +79,8 @@ class [[nodiscard]] Expected {
   }
 
   // The error; only when !ok().
-  const E& error() const { return std::get<1>(state_); }
+  const E& error() const& { return std::get<1>(state_); }
+  E& error() & { return std::get<1>(state_); }
   // The error as a Status (for a caller that returns Status).
   Status status() const requires std::is_same_v<E, std::string> {
     return ok() ? Status::Ok() : Status::Error(error());

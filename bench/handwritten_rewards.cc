@@ -445,21 +445,16 @@ const std::map<std::string, Factory, std::less<>>& Registry() {
 
 }  // namespace
 
-std::unique_ptr<runtime::RewardFunction> MakeHandwrittenReward(std::string_view task_id,
-                                                               const runtime::ObsLayout& layout,
-                                                               std::string* error) {
+base::Expected<std::unique_ptr<runtime::RewardFunction>> MakeHandwrittenReward(
+    std::string_view task_id, const runtime::ObsLayout& layout) {
   const auto& registry = Registry();
   const auto it = registry.find(task_id);
   if (it == registry.end()) {
-    if (error != nullptr) *error = fmt::format("no hand-written reward for task `{}`", task_id);
-    return nullptr;
+    return base::Unexpected(fmt::format("no hand-written reward for task `{}`", task_id));
   }
   FieldFinder finder(layout);
   std::unique_ptr<runtime::RewardFunction> reward = it->second(finder);
-  if (!finder.error().empty()) {
-    if (error != nullptr) *error = finder.error();
-    return nullptr;
-  }
+  if (!finder.error().empty()) return base::Unexpected(finder.error());
   return reward;
 }
 

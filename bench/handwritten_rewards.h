@@ -13,18 +13,18 @@
 #include <string_view>
 #include <vector>
 
+#include "base/status.h"
 #include "runtime/obs_layout.h"
 #include "runtime/reward.h"
 
 namespace rewardc::bench {
 
 // The manual reward of a task id ("quadcopter/hovering"), reading its
-// observables from layout. Returns nullptr and sets *error (if given) when
-// the task has no hand-written reward or the layout lacks an observable it
-// reads, or declares it with another dimension.
-std::unique_ptr<runtime::RewardFunction> MakeHandwrittenReward(std::string_view task_id,
-                                                               const runtime::ObsLayout& layout,
-                                                               std::string* error = nullptr);
+// observables from layout; an error when the task has no hand-written reward
+// or the layout lacks an observable it reads, or declares it with another
+// dimension.
+base::Expected<std::unique_ptr<runtime::RewardFunction>> MakeHandwrittenReward(
+    std::string_view task_id, const runtime::ObsLayout& layout);
 
 // Task ids with a hand-written manual reward, sorted.
 std::vector<std::string> HandwrittenRewardTaskIds();

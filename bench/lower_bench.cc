@@ -162,12 +162,12 @@ int main(int argc, char** argv) {
                             {"varying_ops", compiled.program->varying_code.size()},
                             {"registers", compiled.program->num_registers}});
 
-    std::string error;
-    auto handwritten = rewardc::bench::MakeHandwrittenReward(id, compiled.layout, &error);
-    if (handwritten == nullptr) {
-      std::fprintf(stderr, "%s: %s\n", id.c_str(), error.c_str());
+    auto made = rewardc::bench::MakeHandwrittenReward(id, compiled.layout);
+    if (!made) {
+      std::fprintf(stderr, "%s: %s\n", id.c_str(), made.error().c_str());
       return 1;
     }
+    std::unique_ptr<rewardc::runtime::RewardFunction> handwritten = std::move(made).value();
     // the native tier: the same program built by the system compiler (first
     // build time recorded; later runs find it in the cache)
     rewardc::runtime::Program native = *compiled.program;

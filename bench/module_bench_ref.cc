@@ -106,12 +106,12 @@ int main(int argc, char** argv) {
   }
 
   tasks::LoadResult hovering = tasks::LoadTask("quadcopter/hovering");
-  std::string error;
-  std::unique_ptr<sim::VecEnv> env = sim::MakeTaskEnv(*hovering.spec, n, 1, &error);
-  if (!env) {
-    std::fprintf(stderr, "module_bench_ref: %s\n", error.c_str());
+  base::Expected<std::unique_ptr<sim::VecEnv>> made = sim::MakeTaskEnv(*hovering.spec, n, 1);
+  if (!made) {
+    std::fprintf(stderr, "module_bench_ref: %s\n", made.error().c_str());
     return 2;
   }
+  sim::VecEnv* env = made->get();
   compiler::Compiled manual = CompileManual(*hovering.spec);
   std::vector<float> actions(static_cast<size_t>(n) * env->act_dim(), 0.0f);
   std::vector<double> r(n), comps(manual.program->components.size() * n);

@@ -132,8 +132,8 @@ int main(int argc, char** argv) {
       return 2;
     }
   }
-  if (const std::string error = rewardc::rl::ValidatePpoConfig(config, envs); !error.empty()) {
-    fmt::print(stderr, "error: {}\n", error);
+  if (const rewardc::base::Status status = rewardc::rl::ValidatePpoConfig(config, envs); !status) {
+    fmt::print(stderr, "error: {}\n", status.message());
     return 2;
   }
 
@@ -159,7 +159,7 @@ int main(int argc, char** argv) {
     double last_return = 0.0;
     double eval_seconds = 0.0;  // evaluation time, excluded from the training time
     int64_t next_eval = eval_every;
-    const rewardc::rl::TrainResult result =
+    const rewardc::base::Expected<rewardc::rl::TrainResult> result =
         rewardc::rl::Train(env, reward, config, rng, [&](const rewardc::rl::TrainProgress& p) {
           if (reached || p.step < next_eval) return;
           next_eval += eval_every;
@@ -174,27 +174,27 @@ int main(int argc, char** argv) {
           }
         });
     if (!reached) {
-      last_return = Evaluate(result.policy);
+      last_return = Evaluate(result->policy);
       reached = last_return >= kTargetReturn;
-      reached_step = result.summary.total_steps;
-      reached_time = result.summary.wall_time_seconds - eval_seconds;
+      reached_step = result->summary.total_steps;
+      reached_time = result->summary.wall_time_seconds - eval_seconds;
     }
-    const double final_return = Evaluate(result.policy);
+    const double final_return = Evaluate(result->policy);
     if (reached) {
       ++reached_count;
       reached_seconds += reached_time;
     }
     fmt::print("{:>5} {:>10} {:>12} {:>10.2f} {:>10.1f} {:>10.1f} {:>12.0f}\n", seed,
                reached ? "yes" : "no", reached_step, reached_time, last_return, final_return,
-               result.summary.steps_per_second);
+               result->summary.steps_per_second);
     runs.push_back({{"seed", seed},
                     {"reached", reached},
                     {"steps", reached_step},
                     {"seconds", reached_time},
                     {"return_at_reach", last_return},
                     {"final_return", final_return},
-                    {"total_seconds", result.summary.wall_time_seconds - eval_seconds},
-                    {"train_episode_reward", result.summary.mean_episode_reward}});
+                    {"total_seconds", result->summary.wall_time_seconds - eval_seconds},
+                    {"train_episode_reward", result->summary.mean_episode_reward}});
   }
   fmt::print("\nreached {} of {} seeds", reached_count, seeds);
   if (reached_count > 0) fmt::print(", mean time {:.2f} s", reached_seconds / reached_count);

@@ -150,13 +150,14 @@ int main(int argc, char** argv) {
       c.num_threads = r.threads;
       rewardc::base::Rng rng(1);
       const double cpu_start = ProcessCpuSeconds();
-      const rewardc::rl::TrainResult result = rewardc::rl::Train(env, reward, c, rng);
+      const rewardc::base::Expected<rewardc::rl::TrainResult> result =
+          rewardc::rl::Train(env, reward, c, rng);
       const double cpu = ProcessCpuSeconds() - cpu_start;
       if (!result.ok()) {
-        fmt::print(stderr, "{}: {}\n", r.name, result.error);
+        fmt::print(stderr, "{}: {}\n", r.name, result.error());
         return 1;
       }
-      report(r.name, r.envs, r.threads, cpu, result,
+      report(r.name, r.envs, r.threads, cpu, *result,
              {{"rollout_steps", r.rollout_steps},
               {"learning_epochs", r.epochs},
               {"mini_batches", r.mini_batches},
@@ -175,9 +176,10 @@ int main(int argc, char** argv) {
       std::ifstream in(task.spec->manual_reward);
       return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
     }();
-    rewardc::rl::PpoConfigResult settings = rewardc::rl::ReadPpoConfig(*task.spec);
-    if (!settings.ok()) {
-      fmt::print(stderr, "{}\n", settings.error);
+    rewardc::base::Expected<rewardc::rl::TaskPpoSettings> settings =
+        rewardc::rl::ReadPpoConfig(*task.spec);
+    if (!settings) {
+      fmt::print(stderr, "{}\n", settings.error());
       return 1;
     }
     for (const std::string& o : overrides) {
@@ -185,26 +187,27 @@ int main(int argc, char** argv) {
       const std::string error =
           eq == std::string::npos
               ? fmt::format("--config takes key=value, not `{}`", o)
-              : rewardc::rl::SetPpoField(o.substr(0, eq),
-                                         rewardc::rl::ParsePpoValueText(o.substr(eq + 1)),
-                                         &settings.settings);
+              : rewardc::rl::SetPpoField(
+                    o.substr(0, eq), rewardc::rl::ParsePpoValueText(o.substr(eq + 1)), &*settings)
+                    .message();
       if (!error.empty()) {
         fmt::print(stderr, "error: {}\n", error);
         return 2;
       }
     }
     for (int threads : thread_counts) {
-      rewardc::rl::PpoConfig c = settings.settings.config;
+      rewardc::rl::PpoConfig c = settings->config;
       c.total_steps = steps;
       c.num_threads = threads;
-      if (const std::string error = rewardc::rl::ValidatePpoConfig(c, settings.settings.num_envs);
-          !error.empty()) {
-        fmt::print(stderr, "error: {}\n", error);
+      if (const rewardc::base::Status status =
+              rewardc::rl::ValidatePpoConfig(c, settings->num_envs);
+          !status) {
+        fmt::print(stderr, "error: {}\n", status.message());
         return 2;
       }
       std::vector<std::string> errors;
-      auto env = rewardc::sim::MakeQuadcopterEnv(*task.spec, {settings.settings.num_envs, threads},
-                                                 &errors);
+      auto env =
+          rewardc::sim::MakeQuadcopterEnv(*task.spec, {settings->num_envs, threads}, &errors);
       rewardc::compiler::Compiled reward =
           rewardc::compiler::Compile("hovering_manual.py", manual, *task.spec);
       if (!env || !reward.program) {
@@ -213,18 +216,19 @@ int main(int argc, char** argv) {
       }
       rewardc::base::Rng rng(1);
       const double cpu_start = ProcessCpuSeconds();
-      const rewardc::rl::TrainResult result = rewardc::rl::Train(*env, *reward.program, c, rng);
+      const rewardc::base::Expected<rewardc::rl::TrainResult> result =
+          rewardc::rl::Train(*env, *reward.program, c, rng);
       const double cpu = ProcessCpuSeconds() - cpu_start;
       if (!result.ok()) {
-        fmt::print(stderr, "quadcopter: {}\n", result.error);
+        fmt::print(stderr, "quadcopter: {}\n", result.error());
         return 1;
       }
       nlohmann::json ppo = nlohmann::json::object();
-      for (const auto& [k, v] : rewardc::rl::PpoValues(settings.settings)) {
+      for (const auto& [k, v] : rewardc::rl::PpoValues(*settings)) {
         std::visit([&](const auto& x) { ppo[k] = x; }, v);
       }
-      report(fmt::format("quadcopter hovering, {} thr", threads), settings.settings.num_envs,
-             threads, cpu, result, {{"ppo", ppo}});
+      report(fmt::format("quadcopter hovering, {} thr", threads), settings->num_envs, threads, cpu,
+             *result, {{"ppo", ppo}});
     }
   }
   const double load_after = LoadAverage();

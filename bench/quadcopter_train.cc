@@ -249,8 +249,9 @@ int main(int argc, char** argv) {
     return 2;
   }
   rewardc::rl::TaskPpoSettings settings;
-  if (std::string error = rewardc::rl::ApplyPpoValues(spec.ppo, &settings); !error.empty()) {
-    fmt::print(stderr, "error: {}: [ppo]: {}\n", spec.path.string(), error);
+  if (const rewardc::base::Status status = rewardc::rl::ApplyPpoValues(spec.ppo, &settings);
+      !status) {
+    fmt::print(stderr, "error: {}: [ppo]: {}\n", spec.path.string(), status.message());
     return 2;
   }
   for (const std::string& o : overrides) {
@@ -259,19 +260,20 @@ int main(int argc, char** argv) {
       fmt::print(stderr, "error: --config takes key=value, not `{}`\n", o);
       return 2;
     }
-    const std::string error = rewardc::rl::SetPpoField(
+    const rewardc::base::Status status = rewardc::rl::SetPpoField(
         o.substr(0, eq), rewardc::rl::ParsePpoValueText(o.substr(eq + 1)), &settings);
-    if (!error.empty()) {
-      fmt::print(stderr, "error: --config: {}\n", error);
+    if (!status) {
+      fmt::print(stderr, "error: --config: {}\n", status.message());
       return 2;
     }
   }
   rewardc::rl::PpoConfig& config = settings.config;
   if (steps > 0) config.total_steps = steps;
   config.num_threads = threads;
-  if (std::string error = rewardc::rl::ValidatePpoConfig(config, settings.num_envs);
-      !error.empty()) {
-    fmt::print(stderr, "error: {}\n", error);
+  if (const rewardc::base::Status status =
+          rewardc::rl::ValidatePpoConfig(config, settings.num_envs);
+      !status) {
+    fmt::print(stderr, "error: {}\n", status.message());
     return 2;
   }
   std::vector<std::string> errors;
@@ -281,13 +283,12 @@ int main(int argc, char** argv) {
     for (const auto& e : errors) fmt::print(stderr, "error: {}\n", e);
     return 2;
   }
-  std::string reward_error;
-  std::unique_ptr<rewardc::runtime::RewardFunction> reward =
-      rewardc::bench::MakeHandwrittenReward(spec.id, env->layout(), &reward_error);
-  if (reward == nullptr) {
-    fmt::print(stderr, "error: {}\n", reward_error);
+  auto made_reward = rewardc::bench::MakeHandwrittenReward(spec.id, env->layout());
+  if (!made_reward) {
+    fmt::print(stderr, "error: {}\n", made_reward.error());
     return 2;
   }
+  std::unique_ptr<rewardc::runtime::RewardFunction> reward = std::move(made_reward).value();
 
   fmt::print("{}: PPO on the hand-written manual reward, {} envs, {} steps, seed {}, {} threads\n",
              spec.id, settings.num_envs, config.total_steps, seed, threads);
@@ -306,7 +307,7 @@ int main(int argc, char** argv) {
   int64_t reached_step = -1;
   double reached_seconds = 0.0;
   nlohmann::json evals = nlohmann::json::array();
-  const rewardc::rl::TrainResult result =
+  const rewardc::base::Expected<rewardc::rl::TrainResult> result =
       rewardc::rl::Train(*env, *reward, config, rng, [&](const rewardc::rl::TrainProgress& p) {
         if (eval_every <= 0 || p.step < next_eval) return;
         next_eval += eval_every;
@@ -328,12 +329,12 @@ int main(int argc, char** argv) {
         }
       });
   if (!result.ok()) {
-    fmt::print(stderr, "error: {}\n", result.error);
+    fmt::print(stderr, "error: {}\n", result.error());
     return 1;
   }
-  const rewardc::rl::TrainSummary& s = result.summary;
+  const rewardc::rl::TrainSummary& s = result->summary;
   const double train_seconds = s.wall_time_seconds - eval_seconds;
-  const EvalResult eval = Evaluate(result.policy, spec, trials, threads);
+  const EvalResult eval = Evaluate(result->policy, spec, trials, threads);
 
   fmt::print("\n{}\n", s.BriefReport());
   fmt::print("\n{:<30} {:>9} {:>8} {:>11} {:>9} {:>10}\n", "task", "success", "crashed", "steps",
@@ -359,8 +360,9 @@ int main(int argc, char** argv) {
   }
 
   if (!save_path.empty()) {
-    if (std::string error = rewardc::rl::SavePolicy(result.policy, save_path); !error.empty()) {
-      fmt::print(stderr, "error: {}\n", error);
+    if (const rewardc::base::Status status = rewardc::rl::SavePolicy(result->policy, save_path);
+        !status) {
+      fmt::print(stderr, "error: {}\n", status.message());
     }
   }
   nlohmann::json ppo = nlohmann::json::object();

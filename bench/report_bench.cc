@@ -169,12 +169,13 @@ int main(int argc, char** argv) {
   double render_cpu = 1e9;
   for (int r = 0; r < runs; ++r) {
     const std::clock_t start = std::clock();
-    const std::string error = report::RenderReport(session, &html);
+    const base::Expected<std::string> rendered = report::RenderReport(session);
     render_cpu = std::min(render_cpu, static_cast<double>(std::clock() - start) / CLOCKS_PER_SEC);
-    if (!error.empty()) {
-      std::cerr << "report_bench: " << error << "\n";
+    if (!rendered) {
+      std::cerr << "report_bench: " << rendered.error() << "\n";
       return 1;
     }
+    html = *rendered;
   }
   const std::string report_path = session + "/report.html";
   if (const base::Status written = base::WriteFileAtomic(report_path, html); !written.ok()) {

@@ -24,8 +24,4 @@ void AddDesign(CLI::App& app, Runner* run);
 void AddTune(CLI::App& app, Runner* run);
 void AddReport(CLI::App& app, Runner* run);
 
-// Writes DIR/report.html for a folder rewardc wrote. Returns an error
-// message, empty on success.
-std::string WriteFolderReport(const std::string& dir);
-
 }  // namespace rewardc::cli

@@ -129,26 +129,24 @@ std::optional<double> ObsNumber(const nlohmann::json& x) {
 
 // Observations: {"name": value-or-list, ...} for one env, or a list of those.
 // Observables the reward does not read may be left out (they are 0).
-bool ParseObs(const nlohmann::json& j, const runtime::ObsLayout& layout,
-              const std::vector<bool>& required, runtime::ObsBatch* batch, std::string* error) {
+base::Status ParseObs(const nlohmann::json& j, const runtime::ObsLayout& layout,
+                      const std::vector<bool>& required, runtime::ObsBatch* batch) {
   const nlohmann::json envs = j.is_array() ? j : nlohmann::json::array({j});
   if (envs.empty()) {
-    *error = "no environments in the observations";
-    return false;
+    return base::Status::Error("no environments in the observations");
   }
   *batch = runtime::ObsBatch(&layout, static_cast<int>(envs.size()));
   for (size_t e = 0; e < envs.size(); ++e) {
     if (!envs[e].is_object()) {
-      *error = fmt::format("environment {}: expected an object of observables", e);
-      return false;
+      return base::Status::Error(
+          fmt::format("environment {}: expected an object of observables", e));
     }
     for (size_t f = 0; f < layout.fields().size(); ++f) {
       const runtime::ObsField& field = layout.fields()[f];
       if (!envs[e].contains(field.name)) {
         if (!required[f]) continue;
-        *error = fmt::format("environment {}: observable `{}` is missing (the reward reads it)", e,
-                             field.name);
-        return false;
+        return base::Status::Error(fmt::format(
+            "environment {}: observable `{}` is missing (the reward reads it)", e, field.name));
       }
       const nlohmann::json& v = envs[e][field.name];
       std::vector<double> values;
@@ -156,10 +154,9 @@ bool ParseObs(const nlohmann::json& j, const runtime::ObsLayout& layout,
         for (const auto& x : v) {
           const std::optional<double> d = ObsNumber(x);
           if (!d) {
-            *error = fmt::format(
+            return base::Status::Error(fmt::format(
                 "environment {}: `{}` must hold numbers (or \"nan\", \"inf\", \"-inf\")", e,
-                field.name);
-            return false;
+                field.name));
           }
           values.push_back(*d);
         }
@@ -167,20 +164,20 @@ bool ParseObs(const nlohmann::json& j, const runtime::ObsLayout& layout,
         values.push_back(*d);
       }
       if (static_cast<int>(values.size()) != field.dim) {
-        *error = fmt::format("environment {}: `{}` needs {} value{}, got {}", e, field.name,
-                             field.dim, field.dim == 1 ? "" : "s", values.size());
-        return false;
+        return base::Status::Error(fmt::format("environment {}: `{}` needs {} value{}, got {}", e,
+                                               field.name, field.dim, field.dim == 1 ? "" : "s",
+                                               values.size()));
       }
       batch->SetEnv(static_cast<int>(f), static_cast<int>(e), values);
     }
     for (const auto& [key, value] : envs[e].items()) {
       if (!layout.Find(key)) {
-        *error = fmt::format("environment {}: `{}` is not an observable of the task", e, key);
-        return false;
+        return base::Status::Error(
+            fmt::format("environment {}: `{}` is not an observable of the task", e, key));
       }
     }
   }
-  return true;
+  return base::Status::Ok();
 }
 
 nlohmann::json Number(double x) {
@@ -201,7 +198,6 @@ int RunReward(const Args& a) {
     return kExitUsage;
   }
   if (!CompileOrReport(a, &c, &task, &status)) return status;
-  std::string error;
   base::Expected<std::string> text = ReadInput(a.obs);
   if (!text) {
     std::cerr << "rewardc: " << text.error() << "\n";
@@ -213,8 +209,10 @@ int RunReward(const Args& a) {
     return kExitUsage;
   }
   runtime::ObsBatch batch;
-  if (!ParseObs(j, c.layout, compiler::FieldsRead(*c.program, c.layout), &batch, &error)) {
-    std::cerr << "rewardc: " << a.obs << ": " << error << "\n";
+  if (const base::Status parsed =
+          ParseObs(j, c.layout, compiler::FieldsRead(*c.program, c.layout), &batch);
+      !parsed) {
+    std::cerr << "rewardc: " << a.obs << ": " << parsed.message() << "\n";
     return kExitUsage;
   }
   const int n = batch.size();

@@ -11,11 +11,11 @@
 
 #include <fmt/format.h>
 
+#include "base/files.h"
 #include "cli/commands.h"
 #include "cli/io.h"
 #include "compiler/compile.h"
 #include "design/assess.h"
-#include "base/files.h"
 #include "design/loop.h"
 #include "design/replay.h"
 #include "design/session.h"
@@ -44,27 +44,27 @@ struct DesignArgs {
 };
 
 // The model client for a spec: replay:DIR, or a provider of llm/options.h.
-std::unique_ptr<llm::ChatClient> MakeClient(const design::DesignConfig& c, std::string* error) {
+base::Expected<std::unique_ptr<llm::ChatClient>> MakeClient(const design::DesignConfig& c) {
   if (c.llm.rfind("replay:", 0) == 0) {
-    return design::ReplayClient::Open(c.llm.substr(7), error);
+    base::Expected<std::unique_ptr<design::ReplayClient>> replay =
+        design::ReplayClient::Open(c.llm.substr(7));
+    if (!replay) return base::Unexpected(replay.error());
+    return std::unique_ptr<llm::ChatClient>(std::move(replay).value());
   }
-  std::variant<llm::LlmOptions, llm::ChatError> parsed = llm::ParseLlmSpec(c.llm);
-  if (auto* e = std::get_if<llm::ChatError>(&parsed)) {
-    *error = e->message + " (use replay:DIR, openai:MODEL or anthropic:MODEL)";
-    return nullptr;
+  base::Expected<llm::LlmOptions, llm::ChatError> parsed = llm::ParseLlmSpec(c.llm);
+  if (!parsed) {
+    return base::Unexpected(parsed.error().message +
+                            " (use replay:DIR, openai:MODEL or anthropic:MODEL)");
   }
-  llm::LlmOptions options = std::get<llm::LlmOptions>(parsed);
+  llm::LlmOptions options = std::move(parsed).value();
   options.base_url = c.llm_base_url;
   options.api_key_env = c.llm_key_env;
   options.temperature = c.temperature;
   options.max_tokens = c.max_tokens;
-  std::variant<std::unique_ptr<llm::ChatClient>, llm::ChatError> made =
+  base::Expected<std::unique_ptr<llm::ChatClient>, llm::ChatError> made =
       llm::MakeChatClient(options);
-  if (auto* e = std::get_if<llm::ChatError>(&made)) {
-    *error = e->message;
-    return nullptr;
-  }
-  return std::move(std::get<std::unique_ptr<llm::ChatClient>>(made));
+  if (!made) return base::Unexpected(made.error().message);
+  return std::move(made).value();
 }
 
 int RunDesign(DesignArgs a) {
@@ -78,9 +78,8 @@ int RunDesign(DesignArgs a) {
       std::cerr << "rewardc: `" << dir << "` holds no readable session.json; nothing to resume\n";
       return kExitUsage;
     }
-    const std::string error = design::FromJson(j, &config);
-    if (!error.empty()) {
-      std::cerr << "rewardc: " << dir << ": " << error << "\n";
+    if (const base::Status read = design::FromJson(j, &config); !read) {
+      std::cerr << "rewardc: " << dir << ": " << read.message() << "\n";
       return kExitUsage;
     }
     if (!a.llm.empty()) config.llm = a.llm;
@@ -101,7 +100,7 @@ int RunDesign(DesignArgs a) {
       const nlohmann::json j =
           design::ReadJson((fs::path(config.llm.substr(7)) / "session.json").string());
       design::DesignConfig recorded;
-      if (!j.is_discarded() && design::FromJson(j, &recorded).empty()) {
+      if (!j.is_discarded() && design::FromJson(j, &recorded)) {
         nlohmann::json mine = design::ToJson(config);
         const nlohmann::json theirs = design::ToJson(recorded);
         for (CLI::Option* o : a.tunables) {
@@ -109,7 +108,11 @@ int RunDesign(DesignArgs a) {
           if (o->count() == 0 && theirs.contains(key)) mine[key] = theirs[key];
         }
         if (a.task.empty()) mine["task"] = recorded.task;
-        design::FromJson(mine, &config);
+        // mine is this build's own ToJson with keys of a file that read back: it reads
+        if (const base::Status merged = design::FromJson(mine, &config); !merged) {
+          std::cerr << "rewardc: " << merged.message() << "\n";
+          return kExitUsage;
+        }
         config.llm = a.llm;
       }
     }
@@ -131,19 +134,16 @@ int RunDesign(DesignArgs a) {
   const tasks::TaskSpec& task = *r.spec;
   // before any request: a broken success formula would otherwise show only
   // when the first candidate's training is done
-  std::vector<eval::EvalGoal> goals;
-  const std::string spec_error =
-      design::CompileEvalSpec(task, compiler::MakeLayout(task), &goals, nullptr);
-  if (!spec_error.empty()) {
-    std::cerr << "rewardc: " << spec_error;
+  if (const auto spec = design::CompileEvalSpec(task, compiler::MakeLayout(task)); !spec) {
+    std::cerr << "rewardc: " << spec.error();
     return kExitUsage;
   }
-  std::string error;
-  std::unique_ptr<llm::ChatClient> client = MakeClient(config, &error);
-  if (!client) {
-    std::cerr << "rewardc: " << error << "\n";
+  base::Expected<std::unique_ptr<llm::ChatClient>> made_client = MakeClient(config);
+  if (!made_client) {
+    std::cerr << "rewardc: " << made_client.error() << "\n";
     return kExitUsage;
   }
+  std::unique_ptr<llm::ChatClient> client = std::move(made_client).value();
   config.llm_description = client->Describe();
   std::error_code ec;
   fs::create_directories(dir, ec);

@@ -13,6 +13,7 @@
 #include "design/assess.h"
 #include "eval/evaluate.h"
 #include "eval/report.h"
+#include "report/report.h"
 #include "rl/train_report.h"
 #include "sim/task_env.h"
 #include "tasks/task_spec.h"
@@ -43,24 +44,21 @@ int RunEval(const EvalArgs& a) {
     std::cerr << "rewardc: --trials must be at least 1\n";
     return kExitUsage;
   }
-  std::string error;
-  std::unique_ptr<sim::VecEnv> env =
-      sim::MakeTaskEnv(task, std::min(a.trials, 100), a.threads, &error);
-  if (!env) {
-    std::cerr << "rewardc: " << error << "\n";
+  base::Expected<std::unique_ptr<sim::VecEnv>> made =
+      sim::MakeTaskEnv(task, std::min(a.trials, 100), a.threads);
+  if (!made) {
+    std::cerr << "rewardc: " << made.error() << "\n";
     return kExitUsage;
   }
-  std::vector<eval::EvalGoal> goals;
-  std::vector<eval::EvalMetric> metrics;
-  error = design::CompileEvalSpec(task, env->layout(), &goals, &metrics);
-  if (!error.empty()) {
-    std::cerr << "rewardc: " << error << "\n";
+  sim::VecEnv& env = **made;
+  const base::Expected<design::EvalSpec> spec = design::CompileEvalSpec(task, env.layout());
+  if (!spec) {
+    std::cerr << "rewardc: " << spec.error() << "\n";
     return kExitUsage;
   }
-  eval::PolicyFn policy;
-  error = eval::ResolvePolicy(a.policy, *env, &policy);
-  if (!error.empty()) {
-    std::cerr << "rewardc: " << error << "\n";
+  const base::Expected<eval::PolicyFn> policy = eval::ResolvePolicy(a.policy, env);
+  if (!policy) {
+    std::cerr << "rewardc: " << policy.error() << "\n";
     return kExitUsage;
   }
   // the training summary: given, or the summary.json beside the policy file
@@ -77,13 +75,13 @@ int RunEval(const EvalArgs& a) {
       return kExitUsage;
     }
     nlohmann::json j = nlohmann::json::parse(*text, nullptr, false);
-    rl::TrainSummary s;
-    error = j.is_discarded() ? "not valid JSON" : rl::TrainSummary::FromJson(j, &s);
-    if (!error.empty()) {
-      std::cerr << "rewardc: " << summary_path << ": " << error << "\n";
+    base::Expected<rl::TrainSummary> s =
+        j.is_discarded() ? base::Unexpected("not valid JSON") : rl::TrainSummary::FromJson(j);
+    if (!s) {
+      std::cerr << "rewardc: " << summary_path << ": " << s.error() << "\n";
       return kExitUsage;
     }
-    summary = std::move(s);
+    summary = std::move(s).value();
   }
 
   eval::EvalOptions options;
@@ -94,12 +92,13 @@ int RunEval(const EvalArgs& a) {
     options.keep_traces = a.traces;
     options.trace_observables = design::TraceObservables(task);
   }
-  eval::EvalReport report;
-  error = eval::Evaluate(*env, policy, goals, metrics, options, &report);
-  if (!error.empty()) {
-    std::cerr << "rewardc: evaluation failed: " << error << "\n";
+  const base::Expected<eval::EvalReport> evaluated =
+      eval::Evaluate(env, *policy, spec->goals, spec->metrics, options);
+  if (!evaluated) {
+    std::cerr << "rewardc: evaluation failed: " << evaluated.error() << "\n";
     return kExitUsage;
   }
+  const eval::EvalReport& report = *evaluated;
   nlohmann::json j = eval::ToJson(report);
   if (summary) j["training"] = summary->ToJson();
   const std::string feedback = eval::RenderFeedback(report, task, summary ? &*summary : nullptr);
@@ -133,9 +132,8 @@ int RunEval(const EvalArgs& a) {
       std::cerr << "rewardc: " << written.message() << "\n";
       return kExitUsage;
     }
-    error = WriteFolderReport(a.out);
-    if (!error.empty()) {
-      std::cerr << "rewardc: warning: no report.html: " << error << "\n";
+    if (const base::Status report_written = report::WriteReport(a.out); !report_written) {
+      std::cerr << "rewardc: warning: no report.html: " << report_written.message() << "\n";
     } else {
       std::cerr << "wrote " << (fs::path(a.out) / "eval.json").string()
                 << ", trials.json, feedback.txt, report.html\n";

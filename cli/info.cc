@@ -11,8 +11,8 @@
 #include "cli/commands.h"
 #include "cli/io.h"
 #include "compiler/builtins.h"
-#include "compiler/diagnostics.h"
 #include "compiler/compile.h"
+#include "compiler/diagnostics.h"
 #include "design/assess.h"
 #include "sim/task_env.h"
 #include "tasks/task_spec.h"
@@ -71,11 +71,8 @@ int RunTasks(const std::string& id, const std::string& format) {
       continue;
     }
     const tasks::TaskSpec& spec = *r.spec;
-    std::vector<eval::EvalGoal> goals;
-    const std::string spec_error =
-        design::CompileEvalSpec(spec, compiler::MakeLayout(spec), &goals, nullptr);
-    if (!spec_error.empty()) {
-      std::cerr << spec_error;
+    if (const auto goals = design::CompileEvalSpec(spec, compiler::MakeLayout(spec)); !goals) {
+      std::cerr << goals.error();
       status = kExitUsage;
     }
     if (format == "json") {
@@ -112,8 +109,9 @@ int RunTasks(const std::string& id, const std::string& format) {
         }
       }
       // whether rewardc can train it: the simulator factory is the one place that knows
-      std::string sim_error;
-      const bool simulated = sim::MakeTaskEnv(spec, 1, 1, &sim_error) != nullptr;
+      const base::Expected<std::unique_ptr<sim::VecEnv>> env = sim::MakeTaskEnv(spec, 1, 1);
+      const bool simulated = env.ok();
+      const std::string sim_error = simulated ? "" : env.error();
       out.push_back({{"id", spec.id},
                      {"title", spec.title},
                      {"robot", spec.robot},

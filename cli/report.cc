@@ -21,12 +21,12 @@ struct ReportArgs {
 };
 
 int RunReport(const ReportArgs& a) {
-  std::string html;
-  std::string error = report::RenderReport(a.dir, &html);
-  if (!error.empty()) {
-    std::cerr << "rewardc: " << error << "\n";
+  const base::Expected<std::string> rendered = report::RenderReport(a.dir);
+  if (!rendered) {
+    std::cerr << "rewardc: " << rendered.error() << "\n";
     return kExitUsage;
   }
+  const std::string& html = *rendered;
   const std::string out = a.out.empty() ? report::DefaultReportPath(a.dir) : a.out;
   if (out == "-") {
     std::cout << html;
@@ -43,13 +43,6 @@ int RunReport(const ReportArgs& a) {
 }
 
 }  // namespace
-
-std::string WriteFolderReport(const std::string& dir) {
-  std::string html;
-  std::string error = report::RenderReport(dir, &html);
-  if (error.empty()) error = base::WriteFileAtomic(report::DefaultReportPath(dir), html).message();
-  return error;
-}
 
 void AddReport(CLI::App& app, Runner* run) {
   auto a = std::make_shared<ReportArgs>();

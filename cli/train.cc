@@ -20,6 +20,7 @@
 #include "design/assess.h"
 #include "eval/evaluate.h"
 #include "eval/report.h"
+#include "report/report.h"
 #include "rl/policy_file.h"
 #include "rl/ppo.h"
 #include "rl/ppo_settings.h"
@@ -67,7 +68,6 @@ int RunTrain(const TrainArgs& a) {
     }
     reward_path = task.manual_reward.string();
   }
-  std::string error;
   base::Expected<std::string> text = ReadInput(reward_path);
   if (!text) {
     std::cerr << "rewardc: " << text.error() << "\n";
@@ -83,9 +83,9 @@ int RunTrain(const TrainArgs& a) {
     return kExitErrors;
   }
   // PPO settings: the task's, then the command line's
-  rl::PpoConfigResult settings = rl::ReadPpoConfig(task);
-  if (!settings.ok()) {
-    std::cerr << "rewardc: " << settings.error << "\n";
+  base::Expected<rl::TaskPpoSettings> settings = rl::ReadPpoConfig(task);
+  if (!settings) {
+    std::cerr << "rewardc: " << settings.error() << "\n";
     return kExitUsage;
   }
   for (const std::string& kv : a.set) {
@@ -94,25 +94,24 @@ int RunTrain(const TrainArgs& a) {
       std::cerr << "rewardc: --set expects key=value, got `" << kv << "`\n";
       return kExitUsage;
     }
-    error = rl::SetPpoField(kv.substr(0, eq), rl::ParsePpoValueText(kv.substr(eq + 1)),
-                            &settings.settings);
-    if (!error.empty()) {
-      std::cerr << "rewardc: --set " << kv << ": " << error << "\n";
+    const base::Status set =
+        rl::SetPpoField(kv.substr(0, eq), rl::ParsePpoValueText(kv.substr(eq + 1)), &*settings);
+    if (!set) {
+      std::cerr << "rewardc: --set " << kv << ": " << set.message() << "\n";
       return kExitUsage;
     }
   }
-  rl::PpoConfig& config = settings.settings.config;
+  rl::PpoConfig& config = settings->config;
   if (a.steps > 0) config.total_steps = a.steps;
   config.num_threads = a.threads;
-  error = rl::ValidatePpoConfig(config, settings.settings.num_envs);
-  if (!error.empty()) {
-    std::cerr << "rewardc: PPO settings: " << error << "\n";
+  if (const base::Status valid = rl::ValidatePpoConfig(config, settings->num_envs); !valid) {
+    std::cerr << "rewardc: PPO settings: " << valid.message() << "\n";
     return kExitUsage;
   }
-  std::unique_ptr<sim::VecEnv> env =
-      sim::MakeTaskEnv(task, settings.settings.num_envs, a.threads, &error);
+  base::Expected<std::unique_ptr<sim::VecEnv>> env =
+      sim::MakeTaskEnv(task, settings->num_envs, a.threads);
   if (!env) {
-    std::cerr << "rewardc: " << error << "\n";
+    std::cerr << "rewardc: " << env.error() << "\n";
     return kExitUsage;
   }
   std::error_code ec;
@@ -126,13 +125,13 @@ int RunTrain(const TrainArgs& a) {
   design::QuickEvalOptions quick_options;
   quick_options.trials = a.eval_trials;
   quick_options.every = a.eval_every;
-  std::unique_ptr<design::QuickEvaluator> quick = design::QuickEvaluator::Make(
-      task, sim::MakeTaskEnv, quick_options,
-      design::PlannedIterations(config, settings.settings.num_envs), &error);
-  if (!quick) {
-    std::cerr << "rewardc: " << error << "\n";
+  base::Expected<std::unique_ptr<design::QuickEvaluator>> made_quick = design::QuickEvaluator::Make(
+      task, sim::MakeTaskEnv, quick_options, design::PlannedIterations(config, settings->num_envs));
+  if (!made_quick) {
+    std::cerr << "rewardc: " << made_quick.error() << "\n";
     return kExitUsage;
   }
+  design::QuickEvaluator* quick = made_quick->get();
   const bool tty = ::isatty(STDERR_FILENO) == 1;
   double last_print = -1;
   auto progress = [&](const rl::TrainProgress& p) {
@@ -167,12 +166,14 @@ int RunTrain(const TrainArgs& a) {
     }
   }
   base::Rng rng(a.seed);
-  rl::TrainResult result = rl::Train(*env, *compiled.program, config, rng, progress);
+  base::Expected<rl::TrainResult> trained =
+      rl::Train(**env, *compiled.program, config, rng, progress);
   if (tty && !a.quiet) std::cerr << "\n";
-  if (!result.ok()) {
-    std::cerr << "rewardc: training failed: " << result.error << "\n";
+  if (!trained) {
+    std::cerr << "rewardc: training failed: " << trained.error() << "\n";
     return kExitUsage;
   }
+  rl::TrainResult& result = *trained;
 
   // the quick evaluations: in the curve and the summary's checkpoints
   result.curve.quick_evals = quick->results();
@@ -201,7 +202,7 @@ int RunTrain(const TrainArgs& a) {
   summary["seed"] = a.seed;
   summary["reward_notes"] = eval::RewardNotes(result.summary);
   nlohmann::json ppo = nlohmann::json::object();
-  for (const auto& [k, v] : rl::PpoValues(settings.settings)) {
+  for (const auto& [k, v] : rl::PpoValues(*settings)) {
     std::visit([&](const auto& x) { ppo[k] = x; }, v);
   }
   summary["ppo"] = ppo;
@@ -222,14 +223,13 @@ int RunTrain(const TrainArgs& a) {
                              failures, a.out);
     return kExitUsage;
   }
-  const std::string report_error = WriteFolderReport(a.out);
+  const base::Status report = report::WriteReport(a.out);
   std::cout << result.summary.BriefReport() << "\n";
   const std::string reflection = eval::RenderRewardReflection(result.summary);
   if (!reflection.empty()) std::cout << reflection << "\n";
   std::cout << fmt::format("wrote {}/policy.bin, summary.json, curve.csv{}\n", a.out,
-                           report_error.empty() ? ", report.html" : "");
-  if (!report_error.empty())
-    std::cerr << "rewardc: warning: no report.html: " << report_error << "\n";
+                           report ? ", report.html" : "");
+  if (!report) std::cerr << "rewardc: warning: no report.html: " << report.message() << "\n";
   std::cout << fmt::format(
       "evaluate with (--out adds the evaluation to the report):\n  {} eval --task {} --policy {} "
       "--out {}\n",

@@ -13,10 +13,10 @@
 
 #include "cli/commands.h"
 #include "cli/io.h"
-#include "sim/task_env.h"
 #include "compiler/compile.h"
 #include "compiler/render.h"
 #include "design/tune_round.h"
+#include "report/report.h"
 #include "runtime/native.h"
 #include "sim/task_env.h"
 #include "tasks/task_spec.h"
@@ -81,10 +81,7 @@ int RunTune(TuneArgs a) {
       std::cerr << fmt::format("eval {:>3}", ++n) << line << "\n";
     };
   }
-  const design::EnvFactory make_env = [](const tasks::TaskSpec& t, int num_envs, int threads,
-                                         std::string* err) {
-    return sim::MakeTaskEnv(t, num_envs, threads, err);
-  };
+  const design::EnvFactory make_env = sim::MakeTaskEnv;
   if (a.assess.native) {
     const runtime::NativeResult built = runtime::AttachNative(*compiled.program);
     if (!built.warning.empty()) std::cerr << "rewardc: warning: " << built.warning << "\n";
@@ -109,17 +106,15 @@ int RunTune(TuneArgs a) {
   j["reward"] = a.reward;
   design::TuneRun written = run;
   written.json = j;
-  error = design::WriteTuneRun(written, a.out);
-  if (!error.empty()) {
-    std::cerr << "rewardc: " << error << "\n";
+  if (const base::Status saved = design::WriteTuneRun(written, a.out); !saved) {
+    std::cerr << "rewardc: " << saved.message() << "\n";
     return kExitUsage;
   }
-  const std::string report_error = WriteFolderReport(a.out);
+  const base::Status report = report::WriteReport(a.out);
   std::cout << run.summary.BriefReport();
   std::cout << fmt::format("wrote {}/tuned.py, tune.json, history.csv{}\n", a.out,
-                           report_error.empty() ? ", report.html" : "");
-  if (!report_error.empty())
-    std::cerr << "rewardc: warning: no report.html: " << report_error << "\n";
+                           report ? ", report.html" : "");
+  if (!report) std::cerr << "rewardc: warning: no report.html: " << report.message() << "\n";
   return run.summary.ok() ? kExitOk : kExitErrors;
 }
 

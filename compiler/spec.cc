@@ -167,10 +167,10 @@ bool CompileStl(const SourceFile& source, const tasks::TaskSpec& task,
   const int root = builder.Build(*e);
   if (root < 0 || sink.has_errors()) return false;
   goal->formula.root = root;
-  const std::string invalid =
+  const base::Status valid =
       runtime::ValidateStl(goal->formula, static_cast<int>(goal->signals.size()));
-  if (!invalid.empty()) {
-    sink.Emit(Code::E0401, e->span, invalid);
+  if (!valid) {
+    sink.Emit(Code::E0401, e->span, valid.message());
     return false;
   }
   return true;

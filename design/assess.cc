@@ -65,18 +65,19 @@ std::vector<std::string> TraceObservables(const tasks::TaskSpec& task) {
   return names;
 }
 
-std::unique_ptr<QuickEvaluator> QuickEvaluator::Make(const tasks::TaskSpec& task,
-                                                     const EnvFactory& make_env,
-                                                     const QuickEvalOptions& options,
-                                                     int iterations, std::string* error) {
+base::Expected<std::unique_ptr<QuickEvaluator>> QuickEvaluator::Make(
+    const tasks::TaskSpec& task, const EnvFactory& make_env, const QuickEvalOptions& options,
+    int iterations) {
   std::unique_ptr<QuickEvaluator> q(new QuickEvaluator());
   q->task_id_ = task.id;
   q->options_ = options;
   q->every_ = options.every > 0 ? options.every : std::max(1, iterations / 10);
-  q->env_ = make_env(task, std::max(options.trials, 1), 1, error);
-  if (!q->env_) return nullptr;
-  *error = CompileEvalSpec(task, q->env_->layout(), &q->goals_, nullptr);
-  if (!error->empty()) return nullptr;
+  base::Expected<std::unique_ptr<sim::VecEnv>> env = make_env(task, std::max(options.trials, 1), 1);
+  if (!env) return base::Unexpected(env.error());
+  q->env_ = std::move(env).value();
+  base::Expected<EvalSpec> spec = CompileEvalSpec(task, q->env_->layout());
+  if (!spec) return base::Unexpected(spec.error());
+  q->goals_ = std::move(spec->goals);
   return q;
 }
 
@@ -87,86 +88,90 @@ void QuickEvaluator::OnProgress(const rl::TrainProgress& p) {
   options.task = task_id_;
   options.trials = options_.trials;
   options.seed = options_.seed;
-  eval::EvalReport report;
-  const std::string error =
-      eval::Evaluate(*env_, eval::PolicyFromRl(std::make_shared<rl::Policy>(*p.policy)), goals_, {},
-                     options, &report);
-  if (!error.empty()) return;  // the goals were validated when made; nothing to record
+  const base::Expected<eval::EvalReport> report = eval::Evaluate(
+      *env_, eval::PolicyFromRl(std::make_shared<rl::Policy>(*p.policy)), goals_, {}, options);
+  if (!report) return;  // the goals were validated when made; nothing to record
   results_.push_back({.step = p.step,
-                      .trials = report.trials,
-                      .success_rate = report.success_rate,
-                      .mean_episode_steps = report.mean_episode_steps});
+                      .trials = report->trials,
+                      .success_rate = report->success_rate,
+                      .mean_episode_steps = report->mean_episode_steps});
 }
 
 double QuickEvaluator::latest_success_rate() const {
   return results_.empty() ? std::nan("") : results_.back().success_rate;
 }
 
-std::string TrainReward(const tasks::TaskSpec& task, runtime::RewardFunction& reward,
-                        const AssessOptions& options, const EnvFactory& make_env, Training* out) {
+base::Expected<Training> TrainReward(const tasks::TaskSpec& task, runtime::RewardFunction& reward,
+                                     const AssessOptions& options, const EnvFactory& make_env) {
   // PPO settings: the task's, then the step override
-  rl::PpoConfigResult settings = rl::ReadPpoConfig(task);
-  if (!settings.ok()) return settings.error;
-  rl::PpoConfig& config = settings.settings.config;
+  base::Expected<rl::TaskPpoSettings> settings = rl::ReadPpoConfig(task);
+  if (!settings) return base::Unexpected(settings.error());
+  rl::PpoConfig& config = settings->config;
   if (options.steps > 0) config.total_steps = options.steps;
   config.num_threads = options.threads;
-  std::string error = rl::ValidatePpoConfig(config, settings.settings.num_envs);
-  if (!error.empty()) return "PPO settings: " + error;
-  std::unique_ptr<sim::VecEnv> env =
-      make_env(task, settings.settings.num_envs, options.threads, &error);
-  if (!env) return error;
+  if (base::Status valid = rl::ValidatePpoConfig(config, settings->num_envs); !valid) {
+    return base::Unexpected("PPO settings: " + valid.message());
+  }
+  base::Expected<std::unique_ptr<sim::VecEnv>> env =
+      make_env(task, settings->num_envs, options.threads);
+  if (!env) return base::Unexpected(env.error());
   std::unique_ptr<QuickEvaluator> quick;
   if (options.quick.trials > 0) {
-    quick = QuickEvaluator::Make(task, make_env, options.quick,
-                                 PlannedIterations(config, settings.settings.num_envs), &error);
-    if (!quick) return error;
+    base::Expected<std::unique_ptr<QuickEvaluator>> made = QuickEvaluator::Make(
+        task, make_env, options.quick, PlannedIterations(config, settings->num_envs));
+    if (!made) return base::Unexpected(made.error());
+    quick = std::move(made).value();
   }
   base::Rng rng(options.train_seed);
-  rl::TrainResult result = rl::Train(*env, reward, config, rng, [&](const rl::TrainProgress& p) {
-    if (quick) quick->OnProgress(p);
-  });
-  if (!result.ok()) return "training failed: " + result.error;
+  base::Expected<rl::TrainResult> result =
+      rl::Train(**env, reward, config, rng, [&](const rl::TrainProgress& p) {
+        if (quick) quick->OnProgress(p);
+      });
+  if (!result) return base::Unexpected("training failed: " + result.error());
   if (quick) {
-    result.curve.quick_evals = quick->results();
-    result.summary.checkpoints = rl::SelectCheckpoints(result.curve);
+    result->curve.quick_evals = quick->results();
+    result->summary.checkpoints = rl::SelectCheckpoints(result->curve);
   }
-  out->policy = std::move(result.policy);
-  out->summary = std::move(result.summary);
-  out->curve_csv = result.curve.ToCsv();
-  out->planned_steps = config.total_steps;
-  return "";
+  Training out;
+  out.policy = std::move(result->policy);
+  out.summary = std::move(result->summary);
+  out.curve_csv = result->curve.ToCsv();
+  out.planned_steps = config.total_steps;
+  return out;
 }
 
-std::string EvaluatePolicy(const tasks::TaskSpec& task, const rl::Policy& policy,
-                           const AssessOptions& options, const EnvFactory& make_env,
-                           eval::EvalReport* out) {
-  std::string error;
+base::Expected<eval::EvalReport> EvaluatePolicy(const tasks::TaskSpec& task,
+                                                const rl::Policy& policy,
+                                                const AssessOptions& options,
+                                                const EnvFactory& make_env) {
   // one batch of up to 100 envs, as `rewardc eval` uses, so the numbers agree with it
-  std::unique_ptr<sim::VecEnv> env =
-      make_env(task, std::min(options.eval_trials, 100), options.threads, &error);
-  if (!env) return error;
-  std::vector<eval::EvalGoal> goals;
-  std::vector<eval::EvalMetric> metrics;
-  error = CompileEvalSpec(task, env->layout(), &goals, &metrics);
-  if (!error.empty()) return error;
+  base::Expected<std::unique_ptr<sim::VecEnv>> env =
+      make_env(task, std::min(options.eval_trials, 100), options.threads);
+  if (!env) return base::Unexpected(env.error());
+  base::Expected<EvalSpec> spec = CompileEvalSpec(task, (*env)->layout());
+  if (!spec) return base::Unexpected(spec.error());
   eval::EvalOptions eval_options;
   eval_options.task = task.id;
   eval_options.trials = options.eval_trials;
   eval_options.seed = options.eval_seed;
   eval_options.keep_traces = options.trace_trials;
   eval_options.trace_observables = TraceObservables(task);
-  error = eval::Evaluate(*env, eval::PolicyFromRl(std::make_shared<rl::Policy>(policy)), goals,
-                         metrics, eval_options, out);
-  return error.empty() ? "" : "evaluation failed: " + error;
+  base::Expected<eval::EvalReport> report =
+      eval::Evaluate(**env, eval::PolicyFromRl(std::make_shared<rl::Policy>(policy)), spec->goals,
+                     spec->metrics, eval_options);
+  if (!report) return base::Unexpected("evaluation failed: " + report.error());
+  return report;
 }
 
-std::string CompileEvalSpec(const tasks::TaskSpec& task, const runtime::ObsLayout& layout,
-                            std::vector<eval::EvalGoal>* goals,
-                            std::vector<eval::EvalMetric>* metrics) {
-  const compiler::CompiledSpec spec = compiler::CompileSpec(task, layout);
-  if (!spec.ok()) return "the task's success spec or metrics do not compile:\n" + spec.errors;
-  goals->clear();
-  for (const compiler::CompiledGoal& g : spec.goals) {
+base::Expected<EvalSpec> CompileEvalSpec(const tasks::TaskSpec& task,
+                                         const runtime::ObsLayout& layout) {
+  const compiler::CompiledSpec compiled = compiler::CompileSpec(task, layout);
+  if (!compiled.ok()) {
+    return base::Unexpected("the task's success spec or metrics do not compile:\n" +
+                            compiled.errors);
+  }
+  EvalSpec spec;
+  for (const compiler::CompiledGoal& g : compiled.goals) {
     eval::EvalGoal goal{g.name, g.formula, {}, {}};
     for (const auto& sig : g.signals) goal.signals.push_back(sig);
     for (const compiler::PredicateInfo& p : g.predicates) {
@@ -178,14 +183,11 @@ std::string CompileEvalSpec(const tasks::TaskSpec& task, const runtime::ObsLayou
            .kind = p.quantity.empty() ? Bound::kNone : (p.upper ? Bound::kUpper : Bound::kLower),
            .bound = p.bound});
     }
-    goals->push_back(std::move(goal));
+    spec.goals.push_back(std::move(goal));
   }
-  if (metrics != nullptr) {
-    metrics->clear();
-    for (const compiler::CompiledMetric& m : spec.metrics)
-      metrics->push_back(eval::EvalMetric{m.name, m.value, m.aggregate});
-  }
-  return "";
+  for (const compiler::CompiledMetric& m : compiled.metrics)
+    spec.metrics.push_back(eval::EvalMetric{m.name, m.value, m.aggregate});
+  return spec;
 }
 
 double MeanRobustness(const eval::EvalReport& report) {

@@ -5,8 +5,8 @@
 // summary and learning curve; then an EvalReport over the task's STL goals
 // and metrics. The same steps as `rewardc train` and `rewardc eval`: PPO uses
 // the task's [ppo] settings (with an optional step override), the evaluation
-// runs `trials` seeded trials. Errors (settings, envs, specs) are returned as
-// messages.
+// runs `trials` seeded trials. Errors (settings, envs, specs) come back as
+// base::Expected errors.
 #pragma once
 
 #include <cstdint>
@@ -14,6 +14,7 @@
 #include <memory>
 #include <string>
 
+#include "base/status.h"
 #include "eval/evaluate.h"
 #include "rl/policy.h"
 #include "rl/ppo.h"
@@ -25,10 +26,10 @@
 namespace rewardc::design {
 
 // Makes num_envs envs of the task's robot, stepped by `threads` threads, or
-// returns null with *error set. The CLI passes sim::MakeTaskEnv; design/ does
-// not know which robots have simulators.
-using EnvFactory = std::function<std::unique_ptr<sim::VecEnv>(
-    const tasks::TaskSpec& task, int num_envs, int threads, std::string* error)>;
+// says why it cannot. The CLI passes sim::MakeTaskEnv; design/ does not know
+// which robots have simulators.
+using EnvFactory = std::function<base::Expected<std::unique_ptr<sim::VecEnv>>(
+    const tasks::TaskSpec& task, int num_envs, int threads)>;
 
 // Quick evaluations during a training: `trials` trials of the current
 // policy's deterministic actions every `every` PPO iterations (0: about ten
@@ -64,12 +65,12 @@ struct Training {
 // Runs the quick evaluations of one training from its progress callback.
 class QuickEvaluator {
  public:
-  // An evaluator for a training of `iterations` PPO iterations; null with
-  // *error set when the env or the task's goals cannot be made.
-  static std::unique_ptr<QuickEvaluator> Make(const tasks::TaskSpec& task,
-                                              const EnvFactory& make_env,
-                                              const QuickEvalOptions& options, int iterations,
-                                              std::string* error);
+  // An evaluator for a training of `iterations` PPO iterations, or an error
+  // when the env or the task's goals cannot be made.
+  static base::Expected<std::unique_ptr<QuickEvaluator>> Make(const tasks::TaskSpec& task,
+                                                              const EnvFactory& make_env,
+                                                              const QuickEvalOptions& options,
+                                                              int iterations);
   // Evaluates the progress's policy when one is due.
   void OnProgress(const rl::TrainProgress& progress);
   const std::vector<rl::QuickEval>& results() const { return results_; }
@@ -93,24 +94,29 @@ int PlannedIterations(const rl::PpoConfig& config, int num_envs);
 // the evaluation traces for plots.
 std::vector<std::string> TraceObservables(const tasks::TaskSpec& task);
 
-// The task's STL goals and metrics as the evaluator takes them, compiled for
-// the env's observation layout, each goal with its signals' descriptions (the
-// unit is the observables' common unit when the quantity only adds, subtracts
-// or takes norms and absolute values of them). Returns an error message (the
-// rendered diagnostics), empty on success.
-std::string CompileEvalSpec(const tasks::TaskSpec& task, const runtime::ObsLayout& layout,
-                            std::vector<eval::EvalGoal>* goals,
-                            std::vector<eval::EvalMetric>* metrics);
+// A task's STL goals and metrics as the evaluator takes them.
+struct EvalSpec {
+  std::vector<eval::EvalGoal> goals;
+  std::vector<eval::EvalMetric> metrics;
+};
 
-// Trains a policy on reward. Returns an error message, empty on success.
-std::string TrainReward(const tasks::TaskSpec& task, runtime::RewardFunction& reward,
-                        const AssessOptions& options, const EnvFactory& make_env, Training* out);
+// The task's goals and metrics compiled for the env's observation layout,
+// each goal with its signals' descriptions (the unit is the observables'
+// common unit when the quantity only adds, subtracts or takes norms and
+// absolute values of them), or the rendered diagnostics.
+base::Expected<EvalSpec> CompileEvalSpec(const tasks::TaskSpec& task,
+                                         const runtime::ObsLayout& layout);
+
+// Trains a policy on reward.
+base::Expected<Training> TrainReward(const tasks::TaskSpec& task, runtime::RewardFunction& reward,
+                                     const AssessOptions& options, const EnvFactory& make_env);
 
 // Evaluates a trained policy, keeping options.trace_trials traces of the
-// TraceObservables. Returns an error message, empty on success.
-std::string EvaluatePolicy(const tasks::TaskSpec& task, const rl::Policy& policy,
-                           const AssessOptions& options, const EnvFactory& make_env,
-                           eval::EvalReport* out);
+// TraceObservables.
+base::Expected<eval::EvalReport> EvaluatePolicy(const tasks::TaskSpec& task,
+                                                const rl::Policy& policy,
+                                                const AssessOptions& options,
+                                                const EnvFactory& make_env);
 
 // The mean over goals of each goal's mean robustness: the tie-breaker between
 // rewards with the same success rate.

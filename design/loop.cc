@@ -83,18 +83,22 @@ struct Loop {
     if (log) log(line);
   }
 
+  // Records why the loop stops; returns false for the caller to return.
+  bool Fail(std::string error) {
+    result.error = std::move(error);
+    return false;
+  }
+
   // result.json, then report.html (a report that cannot be written is only
   // a warning: the session itself is intact)
-  std::string WriteResult() {
-    const std::string error =
+  base::Status WriteResult() {
+    base::Status written =
         WriteJson((fs::path(dir) / "result.json").string(), result.ToJson(task.id));
-    if (!error.empty()) return error;
-    std::string html;
-    std::string report_error = report::RenderReport(dir, &html);
-    if (report_error.empty())
-      report_error = base::WriteFileAtomic(report::DefaultReportPath(dir), html).message();
-    if (!report_error.empty()) Log("warning: no report.html: " + report_error);
-    return "";
+    if (!written) return written;
+    if (base::Status report = report::WriteReport(dir); !report) {
+      Log("warning: no report.html: " + report.message());
+    }
+    return base::Status::Ok();
   }
 
   // Gets the answer to request: from answer.txt, or by asking the model.
@@ -111,30 +115,23 @@ struct Loop {
       r->reused_answer = true;
       return true;
     }
-    std::string error = WriteJson((folder / "prompt.json").string(), ToJson(request));
-    if (!error.empty()) {
-      result.error = error;
-      return false;
-    }
+    base::Status written = WriteJson((folder / "prompt.json").string(), ToJson(request));
+    if (!written) return Fail(written.message());
     const auto start = std::chrono::steady_clock::now();
     llm::ChatResult reply = client.Complete(request);
     ++result.llm_calls;
-    if (const auto* e = std::get_if<llm::ChatError>(&reply)) {
-      result.error =
-          "the language model did not answer round " + std::to_string(r->round) + ": " + e->message;
-      return false;
+    if (!reply) {
+      return Fail("the language model did not answer round " + std::to_string(r->round) + ": " +
+                  reply.error().message);
     }
-    llm::ChatResponse response = std::get<llm::ChatResponse>(std::move(reply));
+    llm::ChatResponse response = std::move(reply).value();
     if (response.seconds <= 0) response.seconds = SecondsSince(start);
     r->usage = response.usage;
     r->llm_seconds = response.seconds;
     // usage first: answer.txt is what marks the request as answered
-    error = WriteJson((folder / "usage.json").string(), ToJson(response));
-    if (error.empty()) error = base::WriteFileAtomic(answer_path, response.content).message();
-    if (!error.empty()) {
-      result.error = error;
-      return false;
-    }
+    written = WriteJson((folder / "usage.json").string(), ToJson(response));
+    if (written) written = base::WriteFileAtomic(answer_path, response.content);
+    if (!written) return Fail(written.message());
     *answer = std::move(response.content);
     return true;
   }
@@ -150,20 +147,24 @@ struct Loop {
     bool have_training = false;
     if (base::FileExists(policy_path) && base::FileExists(summary_path)) {
       const nlohmann::json j = ReadJson(summary_path);
-      have_training = !j.is_discarded() && rl::TrainSummary::FromJson(j, &summary).empty() &&
-                      rl::LoadPolicy(policy_path, &policy).empty();
+      base::Expected<rl::TrainSummary> recorded =
+          j.is_discarded() ? base::Unexpected("unreadable") : rl::TrainSummary::FromJson(j);
+      base::Expected<rl::Policy> loaded =
+          recorded ? rl::LoadPolicy(policy_path) : base::Unexpected("not read");
+      have_training = recorded && loaded;
+      if (have_training) {
+        summary = std::move(recorded).value();
+        policy = std::move(loaded).value();
+      }
       r->reused_training = have_training;
       if (have_training) r->train_seconds = j.value("design_train_seconds", 0.0);
     }
     if (!have_training) {
       Log(fmt::format("round {} ({}): training ...", r->round, r->kind));
       const auto start = std::chrono::steady_clock::now();
-      Training t;
-      std::string error = TrainReward(task, program, config.assess, make_env, &t);
-      if (!error.empty()) {
-        result.error = "round " + std::to_string(r->round) + ": " + error;
-        return false;
-      }
+      base::Expected<Training> trained = TrainReward(task, program, config.assess, make_env);
+      if (!trained) return Fail("round " + std::to_string(r->round) + ": " + trained.error());
+      Training& t = *trained;
       ++result.trainings;
       r->train_seconds = SecondsSince(start);
       nlohmann::json j = t.summary.ToJson();
@@ -174,14 +175,11 @@ struct Loop {
       j["reward_notes"] = eval::RewardNotes(t.summary);
       const std::vector<uint8_t> bytes = rl::SerializePolicy(t.policy);
       // summary.json last: with policy.bin it marks the training as done
-      error = base::WriteFileAtomic(policy_path, std::string(bytes.begin(), bytes.end())).message();
-      if (error.empty())
-        error = base::WriteFileAtomic((folder / "curve.csv").string(), t.curve_csv).message();
-      if (error.empty()) error = WriteJson(summary_path, j);
-      if (!error.empty()) {
-        result.error = error;
-        return false;
-      }
+      base::Status written =
+          base::WriteFileAtomic(policy_path, std::string(bytes.begin(), bytes.end()));
+      if (written) written = base::WriteFileAtomic((folder / "curve.csv").string(), t.curve_csv);
+      if (written) written = WriteJson(summary_path, j);
+      if (!written) return Fail(written.message());
       policy = std::move(t.policy);
       summary = std::move(t.summary);
     }
@@ -191,29 +189,24 @@ struct Loop {
     base::Expected<std::string> feedback = base::ReadFile(feedback_path);
     if (eval_json.is_discarded() || !feedback) {
       const auto start = std::chrono::steady_clock::now();
-      eval::EvalReport report;
-      std::string error = EvaluatePolicy(task, policy, config.assess, make_env, &report);
-      if (!error.empty()) {
-        result.error = "round " + std::to_string(r->round) + ": " + error;
-        return false;
-      }
+      base::Expected<eval::EvalReport> evaluated =
+          EvaluatePolicy(task, policy, config.assess, make_env);
+      if (!evaluated) return Fail("round " + std::to_string(r->round) + ": " + evaluated.error());
+      const eval::EvalReport& report = *evaluated;
       r->eval_seconds = SecondsSince(start);
       eval_json = eval::ToJson(report);
       feedback = eval::RenderFeedback(report, task, &summary);
       if (config.tune.enabled && !Tune(program, source, folder, r, &*feedback)) return false;
       // feedback.txt last: with eval.json it marks the evaluation as done;
       // the traces are for the report only, one line of JSON
-      error = base::WriteFileAtomic((folder / "trials.json").string(),
-                                    eval::TrialsToJson(report).dump(
-                                        -1, ' ', false, nlohmann::json::error_handler_t::replace) +
-                                        "\n")
-                  .message();
-      if (error.empty()) error = WriteJson(eval_path, eval_json);
-      if (error.empty()) error = base::WriteFileAtomic(feedback_path, *feedback).message();
-      if (!error.empty()) {
-        result.error = error;
-        return false;
-      }
+      base::Status written =
+          base::WriteFileAtomic((folder / "trials.json").string(),
+                                eval::TrialsToJson(report).dump(
+                                    -1, ' ', false, nlohmann::json::error_handler_t::replace) +
+                                    "\n");
+      if (written) written = WriteJson(eval_path, eval_json);
+      if (written) written = base::WriteFileAtomic(feedback_path, *feedback);
+      if (!written) return Fail(written.message());
     }
     r->evaluated = true;
     ScoresFromEvalJson(eval_json, &r->success_rate, &r->robustness);
@@ -238,10 +231,8 @@ struct Loop {
         return true;
       }
       result.trainings += run.summary.evaluations() + (run.summary.incumbent > 0 ? 2 : 1);
-      const std::string error = WriteTuneRun(run, folder.string());
-      if (!error.empty()) {
-        result.error = error;
-        return false;
+      if (base::Status written = WriteTuneRun(run, folder.string()); !written) {
+        return Fail(written.message());
       }
       tune_json = run.json;
     }
@@ -258,10 +249,7 @@ struct Loop {
     r->folder = folder.filename().string();
     std::error_code ec;
     fs::create_directories(folder, ec);
-    if (ec) {
-      result.error = "cannot create `" + folder.string() + "`: " + ec.message();
-      return false;
-    }
+    if (ec) return Fail("cannot create `" + folder.string() + "`: " + ec.message());
     if (!Answer(request, folder, r, answer)) return false;
 
     // compile: the answer is only ever parsed and checked, never run
@@ -272,17 +260,14 @@ struct Loop {
     r->errors = fe.sink.error_count();
     r->warnings = fe.sink.warning_count();
     r->reward = ExtractedCode(fe.source->code(), &r->reward_first_line);
-    std::string error = base::WriteFileAtomic((folder / "reward.py").string(), r->reward).message();
-    if (error.empty()) {
-      error = WriteJson((folder / "diagnostics.json").string(),
-                        compiler::RenderJson(*fe.source, fe.sink.diagnostics()));
+    base::Status written = base::WriteFileAtomic((folder / "reward.py").string(), r->reward);
+    if (written) {
+      written = WriteJson((folder / "diagnostics.json").string(),
+                          compiler::RenderJson(*fe.source, fe.sink.diagnostics()));
     }
-    if (error.empty() && compiled.program)
-      error = WriteJson((folder / "params.json").string(), ParamsJson(*compiled.program));
-    if (!error.empty()) {
-      result.error = error;
-      return false;
-    }
+    if (written && compiled.program)
+      written = WriteJson((folder / "params.json").string(), ParamsJson(*compiled.program));
+    if (!written) return Fail(written.message());
     if (!compiled.program) {
       bool no_code = false;
       for (const compiler::Diagnostic& d : fe.sink.diagnostics()) {
@@ -312,12 +297,9 @@ struct Loop {
                               {"compile_seconds", r->compile_seconds},
                               {"train_seconds", r->train_seconds},
                               {"eval_seconds", r->eval_seconds}};
-    error = WriteJson((folder / "timings.json").string(), timings);
-    if (error.empty()) error = WriteJson((folder / "round.json").string(), r->ToJson());
-    if (!error.empty()) {
-      result.error = error;
-      return false;
-    }
+    written = WriteJson((folder / "timings.json").string(), timings);
+    if (written) written = WriteJson((folder / "round.json").string(), r->ToJson());
+    if (!written) return Fail(written.message());
     Log(fmt::format("round {} ({}){}: {}", r->round, r->kind,
                     r->reused_answer ? " [recorded answer]" : "", r->message));
     return true;
@@ -418,7 +400,7 @@ DesignResult RunDesign(const tasks::TaskSpec& task, llm::ChatClient& client,
   if (!base::FileExists(session_path)) {
     nlohmann::json j = ToJson(config);
     j["task_id"] = task.id;
-    result.error = WriteJson(session_path, j);
+    result.error = WriteJson(session_path, j).message();
     if (!result.error.empty()) {
       result.stop_reason = "error";
       return result;
@@ -456,8 +438,8 @@ DesignResult RunDesign(const tasks::TaskSpec& task, llm::ChatClient& client,
         result.tokens.completion_tokens += r.usage.completion_tokens;
         result.rounds.push_back(r);
         const int index = static_cast<int>(result.rounds.size()) - 1;
-        if (const std::string error = loop.WriteResult(); !error.empty() && result.ok()) {
-          result.error = error;  // result.json and report.html after every round
+        if (const base::Status written = loop.WriteResult(); !written && result.ok()) {
+          result.error = written.message();  // result.json and report.html after every round
         }
         if (!went_on) break;
         if (r.compiled) {
@@ -477,8 +459,8 @@ DesignResult RunDesign(const tasks::TaskSpec& task, llm::ChatClient& client,
         messages = RepairMessages(messages, answer, diagnostics);
         kind = "repair";
       }
-      const std::string error = loop.WriteResult();
-      if (!error.empty() && result.ok()) result.error = error;
+      const base::Status written = loop.WriteResult();
+      if (!written && result.ok()) result.error = written.message();
     }
     if (!result.ok()) break;
     if (best_here >= 0) {
@@ -493,9 +475,9 @@ DesignResult RunDesign(const tasks::TaskSpec& task, llm::ChatClient& client,
     }
   }
   if (!result.ok()) result.stop_reason = "error";
-  const std::string error = loop.WriteResult();
-  if (!error.empty() && result.ok()) {
-    result.error = error;
+  const base::Status written = loop.WriteResult();
+  if (!written && result.ok()) {
+    result.error = written.message();
     result.stop_reason = "error";
   }
   return result;

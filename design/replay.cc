@@ -9,12 +9,10 @@ namespace rewardc::design {
 
 namespace fs = std::filesystem;
 
-std::unique_ptr<ReplayClient> ReplayClient::Open(const std::string& session_dir,
-                                                 std::string* error) {
+base::Expected<std::unique_ptr<ReplayClient>> ReplayClient::Open(const std::string& session_dir) {
   std::error_code ec;
   if (!fs::is_directory(session_dir, ec)) {
-    *error = "replay: `" + session_dir + "` is not a folder";
-    return nullptr;
+    return base::Unexpected("replay: `" + session_dir + "` is not a folder");
   }
   auto client = std::unique_ptr<ReplayClient>(new ReplayClient());
   client->dir_ = session_dir;
@@ -37,8 +35,8 @@ std::unique_ptr<ReplayClient> ReplayClient::Open(const std::string& session_dir,
     client->rounds_.push_back(std::move(r));
   }
   if (client->rounds_.empty()) {
-    *error = "replay: `" + session_dir + "` holds no answered rounds (round-NNN-*/answer.txt)";
-    return nullptr;
+    return base::Unexpected("replay: `" + session_dir +
+                            "` holds no answered rounds (round-NNN-*/answer.txt)");
   }
   return client;
 }
@@ -83,7 +81,7 @@ llm::ChatResult ReplayClient::Complete(const llm::ChatRequest& request) {
     e.kind = llm::ChatError::Kind::kConfig;
     e.message = "replay: the recorded session `" + dir_ + "` has no answer left (" +
                 std::to_string(rounds_.size()) + " recorded)";
-    return e;
+    return base::Unexpected(std::move(e));
   }
   cursor_ = pick + 1;
   llm::ChatResponse response = rounds_[pick].response;

@@ -18,6 +18,7 @@
 #include <string>
 #include <vector>
 
+#include "base/status.h"
 #include "llm/chat.h"
 
 namespace rewardc::design {
@@ -32,9 +33,9 @@ class ReplayClient : public llm::ChatClient {
     llm::ChatResponse response;
   };
 
-  // Reads every round of the session. Returns null with *error set when the
-  // folder has no readable rounds.
-  static std::unique_ptr<ReplayClient> Open(const std::string& session_dir, std::string* error);
+  // Reads every round of the session; an error when the folder has no
+  // readable rounds.
+  static base::Expected<std::unique_ptr<ReplayClient>> Open(const std::string& session_dir);
 
   llm::ChatResult Complete(const llm::ChatRequest& request) override;
   std::string Describe() const override;

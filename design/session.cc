@@ -37,8 +37,8 @@ nlohmann::json ToJson(const DesignConfig& c) {
   return j;
 }
 
-std::string FromJson(const nlohmann::json& j, DesignConfig* out) {
-  if (!j.is_object()) return "session.json is not a JSON object";
+base::Status FromJson(const nlohmann::json& j, DesignConfig* out) {
+  if (!j.is_object()) return base::Status::Error("session.json is not a JSON object");
   try {
     DesignConfig c;
     c.task = j.value("task", c.task);
@@ -60,12 +60,12 @@ std::string FromJson(const nlohmann::json& j, DesignConfig* out) {
     c.assess.eval_seed = j.value("eval_seed", c.assess.eval_seed);
     c.assess.native = j.value("native", c.assess.native);
     if (j.contains("tune")) c.tune = TuneConfig::FromJson(j["tune"]);
-    if (c.task.empty()) return "session.json names no task";
+    if (c.task.empty()) return base::Status::Error("session.json names no task");
     *out = std::move(c);
   } catch (const nlohmann::json::exception& e) {
-    return std::string("session.json: ") + e.what();
+    return base::Status::Error(std::string("session.json: ") + e.what());
   }
-  return "";
+  return base::Status::Ok();
 }
 
 std::string RoundFolderName(int round, std::string_view kind) {
@@ -140,12 +140,11 @@ llm::ChatResponse ResponseFromJson(const nlohmann::json& j, std::string answer) 
   return r;
 }
 
-std::string WriteJson(const std::string& path, const nlohmann::json& j) {
+base::Status WriteJson(const std::string& path, const nlohmann::json& j) {
   // Invalid UTF-8 (a path from the command line, say) is replaced, never
   // thrown on: a session file must not fail to be written over one byte.
   return base::WriteFileAtomic(
-             path, j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n")
-      .message();
+      path, j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n");
 }
 
 nlohmann::json ReadJson(const std::string& path) {

@@ -35,6 +35,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "base/status.h"
 #include "design/assess.h"
 #include "design/tune_round.h"
 #include "llm/chat.h"
@@ -60,9 +61,9 @@ struct DesignConfig {
 };
 
 nlohmann::json ToJson(const DesignConfig& config);
-// Reads what ToJson wrote (missing keys keep their defaults). Returns an
-// error message, empty on success.
-std::string FromJson(const nlohmann::json& j, DesignConfig* out);
+// Reads what ToJson wrote into *out (missing keys keep their defaults); *out
+// is left as it was on an error.
+base::Status FromJson(const nlohmann::json& j, DesignConfig* out);
 
 // "round-003-repair"
 std::string RoundFolderName(int round, std::string_view kind);
@@ -80,8 +81,8 @@ nlohmann::json ToJson(const llm::ChatResponse& response);
 // The response recorded by ToJson, with content set to answer.
 llm::ChatResponse ResponseFromJson(const nlohmann::json& j, std::string answer);
 
-// Writes j (pretty, with a final newline) atomically. Returns an error message.
-std::string WriteJson(const std::string& path, const nlohmann::json& j);
+// Writes j (pretty, with a final newline) atomically.
+base::Status WriteJson(const std::string& path, const nlohmann::json& j);
 // Reads a JSON file; a discarded value when it is missing or malformed.
 nlohmann::json ReadJson(const std::string& path);
 

@@ -58,21 +58,27 @@ tuner::Objective MakeTuneObjective(const tasks::TaskSpec& task, runtime::Program
     options.quick.trials = 0;  // only the score counts here
     options.trace_trials = 0;
     if (steps > 0) options.steps = steps;
-    Training training;
     const int64_t before = program.non_finite().cumulative;  // cumulative over the program's life
-    out.error = TrainReward(task, program, options, make_env, &training);
-    out.steps = training.summary.total_steps;
-    const int64_t nonfinite =
-        std::max(training.summary.nonfinite_rewards, program.non_finite().cumulative - before);
-    if (out.error.empty() && nonfinite > 0)
-      out.error = fmt::format("{} non-finite rewards during training", nonfinite);
-    eval::EvalReport report;
-    if (out.error.empty())
-      out.error = EvaluatePolicy(task, training.policy, options, make_env, &report);
+    base::Expected<Training> training = TrainReward(task, program, options, make_env);
+    if (!training) {
+      out.error = training.error();
+    } else {
+      out.steps = training->summary.total_steps;
+      const int64_t nonfinite =
+          std::max(training->summary.nonfinite_rewards, program.non_finite().cumulative - before);
+      if (nonfinite > 0)
+        out.error = fmt::format("{} non-finite rewards during training", nonfinite);
+    }
     if (out.error.empty()) {
-      out.ok = true;
-      out.success_rate = report.success_rate;
-      out.robustness = MeanRobustness(report);
+      base::Expected<eval::EvalReport> report =
+          EvaluatePolicy(task, training->policy, options, make_env);
+      if (report) {
+        out.ok = true;
+        out.success_rate = report->success_rate;
+        out.robustness = MeanRobustness(*report);
+      } else {
+        out.error = report.error();
+      }
     }
     if (log) {
       std::string v;
@@ -81,7 +87,7 @@ tuner::Objective MakeTuneObjective(const tasks::TaskSpec& task, runtime::Program
                                            seeds.train_seed, seeds.eval_seed);
       log(out.ok ? fmt::format("{}: success {:.0f} %, robustness {:.3f} ({:.0f} s training)", head,
                                100 * out.success_rate, out.robustness,
-                               training.summary.wall_time_seconds)
+                               training->summary.wall_time_seconds)
                  : fmt::format("{}: failed: {}", head, out.error));
     }
     return out;
@@ -112,7 +118,8 @@ void PlanTuning(const tasks::TaskSpec& task, const runtime::Program& program,
   select.explicit_params = config.params;
   select.factor = config.range;
   select.formula_bounds = SuccessFormulaBounds(task);
-  run->error = tuner::SelectParams(program.params, task, select, &run->params, &run->fixed);
+  run->error =
+      tuner::SelectParams(program.params, task, select, &run->params, &run->fixed).message();
   run->plan = tuner::SelectionReport(run->params, run->fixed);
   if (!run->error.empty()) return;
   tuner::TuneOptions& options = run->options;
@@ -135,15 +142,15 @@ void PlanTuning(const tasks::TaskSpec& task, const runtime::Program& program,
   if (config.trials > 0) a.eval_trials = config.trials;
   // a full training: the steps asked for, or the task's; shorter ones still
   // run whole PPO iterations
-  const rl::PpoConfigResult ppo = rl::ReadPpoConfig(task);
-  if (!ppo.ok()) {
-    run->error = ppo.error;
+  const base::Expected<rl::TaskPpoSettings> ppo = rl::ReadPpoConfig(task);
+  if (!ppo) {
+    run->error = ppo.error();
     return;
   }
-  options.full_steps = a.steps > 0 ? a.steps : ppo.settings.config.total_steps;
-  options.step_multiple = std::max<int64_t>(
-      1, static_cast<int64_t>(ppo.settings.num_envs) * ppo.settings.config.rollout_steps);
-  run->error = options.Validate();
+  options.full_steps = a.steps > 0 ? a.steps : ppo->config.total_steps;
+  options.step_multiple =
+      std::max<int64_t>(1, static_cast<int64_t>(ppo->num_envs) * ppo->config.rollout_steps);
+  run->error = options.Validate().message();
   if (!run->error.empty()) return;
 
   if (options.schedule == tuner::Schedule::kHalving) {
@@ -205,16 +212,16 @@ TuneRun TuneProgram(const tasks::TaskSpec& task, runtime::Program& program,
   return run;
 }
 
-std::string WriteTuneRun(const TuneRun& run, const std::string& folder) {
-  std::string error =
-      base::WriteFileAtomic((fs::path(folder) / "tuned.py").string(), run.tuned_text).message();
-  if (error.empty())
-    error =
-        base::WriteFileAtomic((fs::path(folder) / "history.csv").string(), run.summary.HistoryCsv())
-            .message();
+base::Status WriteTuneRun(const TuneRun& run, const std::string& folder) {
+  base::Status written =
+      base::WriteFileAtomic((fs::path(folder) / "tuned.py").string(), run.tuned_text);
+  if (written) {
+    written = base::WriteFileAtomic((fs::path(folder) / "history.csv").string(),
+                                    run.summary.HistoryCsv());
+  }
   // tune.json last: it marks the tuning as done
-  if (error.empty()) error = WriteJson((fs::path(folder) / "tune.json").string(), run.json);
-  return error;
+  if (written) written = WriteJson((fs::path(folder) / "tune.json").string(), run.json);
+  return written;
 }
 
 std::string SelectionLine(const nlohmann::json& j) {

@@ -13,6 +13,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "base/status.h"
 #include "compiler/source.h"
 #include "design/assess.h"
 #include "runtime/program.h"
@@ -82,8 +83,7 @@ TuneRun TuneProgram(const tasks::TaskSpec& task, runtime::Program& program,
                     const TuneLogFn& log = {}, const TuneLogFn& announce = {});
 
 // Writes tuned.py, tune.json and history.csv into folder (atomically).
-// Returns an error message.
-std::string WriteTuneRun(const TuneRun& run, const std::string& folder);
+base::Status WriteTuneRun(const TuneRun& run, const std::string& folder);
 
 // The paragraph for the model: what the tuner tuned and what it left (one
 // line), which constants it changed and what that did on held-out seeds,

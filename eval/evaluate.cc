@@ -124,30 +124,27 @@ PolicyFn PolicyFromScripted(std::string name) {
   };
 }
 
-std::string ResolvePolicy(std::string_view spec, const sim::VecEnv& env, PolicyFn* out) {
+base::Expected<PolicyFn> ResolvePolicy(std::string_view spec, const sim::VecEnv& env) {
   if (spec.starts_with(kScriptedPrefix)) {
     const std::vector<std::string> names = env.ScriptedPolicyNames();
     if (std::find(names.begin(), names.end(), spec) == names.end()) {
       std::string known;
       for (const std::string& name : names) known += (known.empty() ? "" : ", ") + name;
-      return fmt::format("unknown scripted policy `{}` (this robot has: {})", spec,
-                         known.empty() ? "none" : known);
+      return base::Unexpected(fmt::format("unknown scripted policy `{}` (this robot has: {})", spec,
+                                          known.empty() ? "none" : known));
     }
-    *out = PolicyFromScripted(std::string(spec));
-    return "";
+    return PolicyFromScripted(std::string(spec));
   }
-  auto policy = std::make_shared<rl::Policy>();
-  if (std::string error = rl::LoadPolicy(std::string(spec), policy.get()); !error.empty()) {
-    return error;
-  }
+  base::Expected<rl::Policy> loaded = rl::LoadPolicy(std::string(spec));
+  if (!loaded) return base::Unexpected(loaded.error());
+  auto policy = std::make_shared<rl::Policy>(std::move(loaded).value());
   if (policy->model.obs_dim() != env.obs_dim() || policy->model.act_dim() != env.act_dim()) {
-    return fmt::format(
+    return base::Unexpected(fmt::format(
         "{}: the policy takes {} observations and gives {} actions, but this task's env has {} "
         "and {} (was it trained on another task?)",
-        spec, policy->model.obs_dim(), policy->model.act_dim(), env.obs_dim(), env.act_dim());
+        spec, policy->model.obs_dim(), policy->model.act_dim(), env.obs_dim(), env.act_dim()));
   }
-  *out = PolicyFromRl(std::move(policy));
-  return "";
+  return PolicyFromRl(std::move(policy));
 }
 
 std::shared_ptr<SignalFunction> MakeSignal(LambdaSignal::Fn fn) {
@@ -163,40 +160,47 @@ uint64_t TrialBatchSeed(uint64_t seed, int batch) {
   return z ^ (z >> 31);
 }
 
-std::string ValidateEvalInputs(const sim::VecEnv& env, const std::vector<EvalGoal>& goals,
-                               const std::vector<EvalMetric>& metrics, const EvalOptions& options) {
-  if (options.trials < 1) return fmt::format("trials must be at least 1, got {}", options.trials);
-  if (env.num_envs() < 1) return "the env has no envs";
-  if (!(env.control_dt() > 0.0)) return "the env's control step must be positive";
+base::Status ValidateEvalInputs(const sim::VecEnv& env, const std::vector<EvalGoal>& goals,
+                                const std::vector<EvalMetric>& metrics,
+                                const EvalOptions& options) {
+  if (options.trials < 1)
+    return base::Status::Error(fmt::format("trials must be at least 1, got {}", options.trials));
+  if (env.num_envs() < 1) return base::Status::Error("the env has no envs");
+  if (!(env.control_dt() > 0.0))
+    return base::Status::Error("the env's control step must be positive");
   for (const EvalGoal& goal : goals) {
     const int num_signals = static_cast<int>(goal.signals.size());
-    if (std::string error = runtime::ValidateStl(goal.formula, num_signals); !error.empty()) {
-      return fmt::format("goal `{}`: {}", goal.name, error);
+    if (base::Status valid = runtime::ValidateStl(goal.formula, num_signals); !valid) {
+      return base::Status::Error(fmt::format("goal `{}`: {}", goal.name, valid.message()));
     }
     for (const auto& signal : goal.signals) {
-      if (signal == nullptr) return fmt::format("goal `{}`: a signal function is null", goal.name);
+      if (signal == nullptr)
+        return base::Status::Error(fmt::format("goal `{}`: a signal function is null", goal.name));
     }
     if (!goal.signal_info.empty() && goal.signal_info.size() != goal.signals.size()) {
-      return fmt::format("goal `{}`: {} signal descriptions for {} signals", goal.name,
-                         goal.signal_info.size(), goal.signals.size());
+      return base::Status::Error(fmt::format("goal `{}`: {} signal descriptions for {} signals",
+                                             goal.name, goal.signal_info.size(),
+                                             goal.signals.size()));
     }
   }
-  if (options.keep_traces < 0) return "keep_traces must not be negative";
+  if (options.keep_traces < 0) return base::Status::Error("keep_traces must not be negative");
   for (const std::string& name : options.trace_observables) {
-    if (!env.layout().Find(name)) return fmt::format("no observable `{}` to trace", name);
+    if (!env.layout().Find(name))
+      return base::Status::Error(fmt::format("no observable `{}` to trace", name));
   }
   for (const EvalMetric& metric : metrics) {
     if (metric.value == nullptr)
-      return fmt::format("metric `{}`: its function is null", metric.name);
+      return base::Status::Error(fmt::format("metric `{}`: its function is null", metric.name));
   }
-  return "";
+  return base::Status::Ok();
 }
 
-std::string Evaluate(sim::VecEnv& env, const PolicyFn& policy, const std::vector<EvalGoal>& goals,
-                     const std::vector<EvalMetric>& metrics, const EvalOptions& options,
-                     EvalReport* out) {
-  if (std::string error = ValidateEvalInputs(env, goals, metrics, options); !error.empty()) {
-    return error;
+base::Expected<EvalReport> Evaluate(sim::VecEnv& env, const PolicyFn& policy,
+                                    const std::vector<EvalGoal>& goals,
+                                    const std::vector<EvalMetric>& metrics,
+                                    const EvalOptions& options) {
+  if (base::Status valid = ValidateEvalInputs(env, goals, metrics, options); !valid) {
+    return base::Unexpected(valid.message());
   }
   const int n = env.num_envs();
   const int trials = options.trials;
@@ -438,8 +442,7 @@ std::string Evaluate(sim::VecEnv& env, const PolicyFn& policy, const std::vector
     mr.value = count > 0 ? sum / count : std::numeric_limits<double>::quiet_NaN();
   }
 
-  *out = std::move(report);
-  return "";
+  return report;
 }
 
 }  // namespace rewardc::eval

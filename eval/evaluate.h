@@ -41,6 +41,7 @@
 #include <utility>
 #include <vector>
 
+#include "base/status.h"
 #include "rl/policy.h"
 #include "runtime/obs_layout.h"
 #include "runtime/reward.h"
@@ -60,9 +61,8 @@ PolicyFn PolicyFromRl(std::shared_ptr<const rl::Policy> policy);
 // One of the env's scripted controllers (sim::VecEnv::ScriptedPolicyNames).
 PolicyFn PolicyFromScripted(std::string name);
 // "scripted:<name>", one of env's scripted controllers, or the path of a
-// policy file (rl/policy_file.h) whose shapes fit env. Returns an error
-// message, empty on success.
-std::string ResolvePolicy(std::string_view spec, const sim::VecEnv& env, PolicyFn* out);
+// policy file (rl/policy_file.h) whose shapes fit env.
+base::Expected<PolicyFn> ResolvePolicy(std::string_view spec, const sim::VecEnv& env);
 
 // A signal function: one real value per env from the observables. Any
 // runtime::RewardFunction serves, its total (the `rewards` output) being the
@@ -209,17 +209,16 @@ uint64_t TrialBatchSeed(uint64_t seed, int batch);
 
 // Checks the inputs (trials >= 1, formulas well formed for their signal
 // lists, signal_info empty or one per signal, no null functions, the env has
-// envs, trace observables in its layout). Returns an error message,
-// empty when they are fine.
-std::string ValidateEvalInputs(const sim::VecEnv& env, const std::vector<EvalGoal>& goals,
-                               const std::vector<EvalMetric>& metrics, const EvalOptions& options);
+// envs, trace observables in its layout).
+base::Status ValidateEvalInputs(const sim::VecEnv& env, const std::vector<EvalGoal>& goals,
+                                const std::vector<EvalMetric>& metrics, const EvalOptions& options);
 
-// Runs options.trials trials and fills *out. Returns an error message (from
-// ValidateEvalInputs), empty on success. The env is left in an unspecified
-// state; the signal and metric functions are called once per step on the
-// whole batch.
-std::string Evaluate(sim::VecEnv& env, const PolicyFn& policy, const std::vector<EvalGoal>& goals,
-                     const std::vector<EvalMetric>& metrics, const EvalOptions& options,
-                     EvalReport* out);
+// Runs options.trials trials and reports on them, or returns the error of
+// ValidateEvalInputs. The env is left in an unspecified state; the signal and
+// metric functions are called once per step on the whole batch.
+base::Expected<EvalReport> Evaluate(sim::VecEnv& env, const PolicyFn& policy,
+                                    const std::vector<EvalGoal>& goals,
+                                    const std::vector<EvalMetric>& metrics,
+                                    const EvalOptions& options);
 
 }  // namespace rewardc::eval

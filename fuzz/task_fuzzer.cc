@@ -64,9 +64,9 @@ int rewardc::fuzz::TaskTarget(const uint8_t* data, size_t size) {
     if (metric.value) metric.value->Evaluate(obs, v, {});
   }
 
-  std::string error;
-  std::unique_ptr<sim::VecEnv> env = sim::MakeTaskEnv(task, 2, 1, &error);
-  if (!env) return 0;
+  base::Expected<std::unique_ptr<sim::VecEnv>> made = sim::MakeTaskEnv(task, 2, 1);
+  if (!made) return 0;
+  sim::VecEnv* env = made->get();
   env->Reset(1);
   const std::vector<float> actions(static_cast<size_t>(env->num_envs() * env->act_dim()), 0.25f);
   for (int step = 0; step < 3; ++step) {

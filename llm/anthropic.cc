@@ -10,11 +10,11 @@ namespace {
 
 using nlohmann::json;
 
-ChatError ProtocolError(std::string message) {
+base::Unexpected<ChatError> ProtocolError(std::string message) {
   ChatError error;
   error.kind = ChatError::Kind::kProtocol;
   error.message = std::move(message);
-  return error;
+  return base::Unexpected(std::move(error));
 }
 
 int64_t CountOrZero(const json& object, const char* key) {
@@ -44,7 +44,7 @@ std::string AnthropicRequestBody(std::string_view model, const ChatRequest& requ
   return body.dump(-1, ' ', false, json::error_handler_t::replace);
 }
 
-std::variant<ChatResponse, ChatError> ParseAnthropicResponse(std::string_view body) {
+base::Expected<ChatResponse, ChatError> ParseAnthropicResponse(std::string_view body) {
   const json parsed = json::parse(body, nullptr, /*allow_exceptions=*/false);
   if (parsed.is_discarded()) {
     return ProtocolError(
@@ -79,12 +79,11 @@ std::variant<ChatResponse, ChatError> ParseAnthropicResponse(std::string_view bo
   return response;
 }
 
-std::variant<std::unique_ptr<AnthropicClient>, ChatError> AnthropicClient::Create(
+base::Expected<std::unique_ptr<AnthropicClient>, ChatError> AnthropicClient::Create(
     const LlmOptions& options) {
-  std::variant<std::string, ChatError> api_key = ReadApiKey(options);
-  if (auto* error = std::get_if<ChatError>(&api_key)) return *error;
-  return std::unique_ptr<AnthropicClient>(
-      new AnthropicClient(options, std::get<std::string>(std::move(api_key))));
+  base::Expected<std::string, ChatError> api_key = ReadApiKey(options);
+  if (!api_key) return base::Unexpected(api_key.error());
+  return std::unique_ptr<AnthropicClient>(new AnthropicClient(options, std::move(api_key).value()));
 }
 
 AnthropicClient::AnthropicClient(LlmOptions options, std::string api_key)
@@ -100,7 +99,8 @@ ChatResult AnthropicClient::Complete(const ChatRequest& request) {
   http.headers.push_back({"anthropic-version", std::string(kAnthropicApiVersion)});
   http.body = AnthropicRequestBody(options_.model, request);
 
-  return SendChat(http, options_.transport, options_.retry, jitter_, api_key_, ParseAnthropicResponse);
+  return SendChat(http, options_.transport, options_.retry, jitter_, api_key_,
+                  ParseAnthropicResponse);
 }
 
 std::string AnthropicClient::Describe() const {

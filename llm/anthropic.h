@@ -12,7 +12,6 @@
 #include <memory>
 #include <string>
 #include <string_view>
-#include <variant>
 
 #include "llm/chat.h"
 #include "llm/http.h"
@@ -28,7 +27,7 @@ class AnthropicClient final : public ChatClient {
   // Validates the options (a base URL is required) and reads the key from
   // the variable they name; a missing key is a kConfig error unless the
   // base URL is loopback.
-  static std::variant<std::unique_ptr<AnthropicClient>, ChatError> Create(
+  static base::Expected<std::unique_ptr<AnthropicClient>, ChatError> Create(
       const LlmOptions& options);
 
   ChatResult Complete(const ChatRequest& request) override;
@@ -49,6 +48,6 @@ std::string AnthropicRequestBody(std::string_view model, const ChatRequest& requ
 
 // Reads a Messages answer body; kProtocol errors for invalid JSON or an
 // answer without text content (exposed for tests).
-std::variant<ChatResponse, ChatError> ParseAnthropicResponse(std::string_view body);
+base::Expected<ChatResponse, ChatError> ParseAnthropicResponse(std::string_view body);
 
 }  // namespace rewardc::llm

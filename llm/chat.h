@@ -9,13 +9,14 @@
 #include <cstdint>
 #include <optional>
 #include <string>
-#include <variant>
 #include <vector>
+
+#include "base/status.h"
 
 namespace rewardc::llm {
 
 struct Message {
-  std::string role;     // "system" | "user" | "assistant"
+  std::string role;  // "system" | "user" | "assistant"
   std::string content;
 };
 
@@ -37,8 +38,8 @@ struct ChatResponse {
   std::string model;          // as the server reports it
   std::string finish_reason;  // "stop", "length", ...
   Usage usage;
-  int attempts = 1;           // requests sent, retries included
-  double seconds = 0;         // wall time, retries included
+  int attempts = 1;    // requests sent, retries included
+  double seconds = 0;  // wall time, retries included
 };
 
 struct ChatError {
@@ -55,7 +56,7 @@ struct ChatError {
   int attempts = 1;
 };
 
-using ChatResult = std::variant<ChatResponse, ChatError>;
+using ChatResult = base::Expected<ChatResponse, ChatError>;
 
 class ChatClient {
  public:

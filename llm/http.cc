@@ -81,15 +81,15 @@ struct SlistDeleter {
 
 // One attempt's outcome, with whether another attempt could help.
 struct Attempt {
-  std::variant<HttpResponse, ChatError> result;
+  base::Expected<HttpResponse, ChatError> result = HttpResponse{};
   bool retryable = false;
 };
 
-ChatError MakeError(ChatError::Kind kind, std::string message) {
+base::Unexpected<ChatError> MakeError(ChatError::Kind kind, std::string message) {
   ChatError error;
   error.kind = kind;
   error.message = std::move(message);
-  return error;
+  return base::Unexpected(std::move(error));
 }
 
 Attempt Classify(CURLcode code, const char* detail, const std::string& url,
@@ -130,8 +130,7 @@ Attempt Classify(CURLcode code, const char* detail, const std::string& url,
       return {
           MakeError(ChatError::Kind::kNetwork, fmt::format("request to {} failed: {}", url, what)),
           true};
-    default:
-      break;
+    default: break;
   }
   // Anything else (certificate problems, out of memory, ...) will not get
   // better by asking again.
@@ -228,8 +227,8 @@ double Jitter::Next() {
   return rng_.Uniform();
 }
 
-std::variant<HttpResponse, ChatError> PostOnce(const HttpRequest& request,
-                                               const TransportOptions& transport) {
+base::Expected<HttpResponse, ChatError> PostOnce(const HttpRequest& request,
+                                                 const TransportOptions& transport) {
   return AttemptOnce(request, transport).result;
 }
 
@@ -254,7 +253,8 @@ PostOutcome PostWithRetries(const HttpRequest& request, const TransportOptions& 
     outcome.attempts = attempt;
     std::optional<double> retry_after;
 
-    if (auto* response = std::get_if<HttpResponse>(&result.result)) {
+    if (result.result.ok()) {
+      HttpResponse* response = &result.result.value();
       if (response->status >= 200 && response->status <= 299) {
         outcome.result = std::move(*response);
         break;
@@ -263,16 +263,17 @@ PostOutcome PostWithRetries(const HttpRequest& request, const TransportOptions& 
       retry_after = RetryAfterSeconds(*response);
       ChatError error = MakeError(ChatError::Kind::kHttp,
                                   fmt::format("HTTP {} from {}: {}", response->status, request.url,
-                                              ServerErrorText(response->body)));
+                                              ServerErrorText(response->body)))
+                            .error;
       error.http_status = response->status;
-      result.result = std::move(error);
+      result.result = base::Unexpected(std::move(error));
     }
 
-    ChatError& error = std::get<ChatError>(result.result);
+    ChatError& error = result.result.error();
     if (!result.retryable || attempt >= max_attempts) {
       if (attempt > 1) error.message += fmt::format(" (gave up after {} attempts)", attempt);
       error.attempts = attempt;
-      outcome.result = std::move(error);
+      outcome.result = base::Unexpected(std::move(error));
       break;
     }
     const double wait = retry_after ? std::min(*retry_after, retry.max_retry_after_seconds)
@@ -327,22 +328,24 @@ std::string ServerErrorText(std::string_view body) {
   return text;
 }
 
-ChatResult SendChat(const HttpRequest& http, const TransportOptions& transport, const RetryPolicy& retry,
-                    Jitter& jitter, const std::string& api_key,
-                    std::variant<ChatResponse, ChatError> (*parse)(std::string_view body)) {
+ChatResult SendChat(const HttpRequest& http, const TransportOptions& transport,
+                    const RetryPolicy& retry, Jitter& jitter, const std::string& api_key,
+                    base::Expected<ChatResponse, ChatError> (*parse)(std::string_view body)) {
   PostOutcome outcome = PostWithRetries(http, transport, retry, jitter);
-  if (auto* error = std::get_if<ChatError>(&outcome.result)) {
-    error->message = Redact(std::move(error->message), api_key);
-    error->attempts = outcome.attempts;
-    return *error;
+  if (!outcome.result) {
+    ChatError& error = outcome.result.error();
+    error.message = Redact(std::move(error.message), api_key);
+    error.attempts = outcome.attempts;
+    return base::Unexpected(std::move(error));
   }
-  std::variant<ChatResponse, ChatError> parsed = parse(std::get<HttpResponse>(outcome.result).body);
-  if (auto* error = std::get_if<ChatError>(&parsed)) {
-    error->message = Redact(fmt::format("{} from {}", error->message, http.url), api_key);
-    error->attempts = outcome.attempts;
-    return *error;
+  base::Expected<ChatResponse, ChatError> parsed = parse(outcome.result->body);
+  if (!parsed) {
+    ChatError& error = parsed.error();
+    error.message = Redact(fmt::format("{} from {}", error.message, http.url), api_key);
+    error.attempts = outcome.attempts;
+    return base::Unexpected(std::move(error));
   }
-  ChatResponse response = std::get<ChatResponse>(std::move(parsed));
+  ChatResponse response = std::move(parsed).value();
   response.attempts = outcome.attempts;
   response.seconds = outcome.seconds;
   return response;

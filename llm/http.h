@@ -13,7 +13,6 @@
 #include <optional>
 #include <string>
 #include <string_view>
-#include <variant>
 #include <vector>
 
 #include "base/rng.h"
@@ -69,7 +68,7 @@ struct HttpResponse {
 struct PostOutcome {
   // A 2xx response, or the error that ended the attempts. A final non-2xx
   // answer becomes a kHttp error whose message carries the server's text.
-  std::variant<HttpResponse, ChatError> result;
+  base::Expected<HttpResponse, ChatError> result = HttpResponse{};
   int attempts = 0;
   double seconds = 0;  // wall time of all attempts and waits
 };
@@ -89,8 +88,8 @@ class Jitter {
 // Sends one POST. A non-2xx status is a response, not an error; errors are
 // transport failures: kNetwork, kTimeout, kProtocol (body above the size
 // limit) or kConfig (malformed or unsupported URL).
-std::variant<HttpResponse, ChatError> PostOnce(const HttpRequest& request,
-                                               const TransportOptions& transport);
+base::Expected<HttpResponse, ChatError> PostOnce(const HttpRequest& request,
+                                                 const TransportOptions& transport);
 
 // Sends the POST until it succeeds, fails for good, or runs out of attempts.
 // Waits between attempts: the server's Retry-After (seconds, capped by
@@ -103,7 +102,7 @@ PostOutcome PostWithRetries(const HttpRequest& request, const TransportOptions& 
 // carry the attempt count, and neither they nor anything else carry the key.
 ChatResult SendChat(const HttpRequest& http, const TransportOptions& transport,
                     const RetryPolicy& retry, Jitter& jitter, const std::string& api_key,
-                    std::variant<ChatResponse, ChatError> (*parse)(std::string_view body));
+                    base::Expected<ChatResponse, ChatError> (*parse)(std::string_view body));
 
 // True for 429 and 5xx, the statuses worth another try.
 bool IsRetryableStatus(int status);

@@ -10,11 +10,11 @@ namespace {
 
 using nlohmann::json;
 
-ChatError ProtocolError(std::string message) {
+base::Unexpected<ChatError> ProtocolError(std::string message) {
   ChatError error;
   error.kind = ChatError::Kind::kProtocol;
   error.message = std::move(message);
-  return error;
+  return base::Unexpected(std::move(error));
 }
 
 // A JSON integer field, or 0 when it is missing or not a number (some local
@@ -41,7 +41,7 @@ std::string OpenAiRequestBody(std::string_view model, const ChatRequest& request
   return body.dump(-1, ' ', false, json::error_handler_t::replace);
 }
 
-std::variant<ChatResponse, ChatError> ParseOpenAiResponse(std::string_view body) {
+base::Expected<ChatResponse, ChatError> ParseOpenAiResponse(std::string_view body) {
   const json parsed = json::parse(body, nullptr, /*allow_exceptions=*/false);
   if (parsed.is_discarded()) {
     return ProtocolError(
@@ -75,12 +75,11 @@ std::variant<ChatResponse, ChatError> ParseOpenAiResponse(std::string_view body)
   return response;
 }
 
-std::variant<std::unique_ptr<OpenAiClient>, ChatError> OpenAiClient::Create(
+base::Expected<std::unique_ptr<OpenAiClient>, ChatError> OpenAiClient::Create(
     const LlmOptions& options) {
-  std::variant<std::string, ChatError> api_key = ReadApiKey(options);
-  if (auto* error = std::get_if<ChatError>(&api_key)) return *error;
-  return std::unique_ptr<OpenAiClient>(
-      new OpenAiClient(options, std::get<std::string>(std::move(api_key))));
+  base::Expected<std::string, ChatError> api_key = ReadApiKey(options);
+  if (!api_key) return base::Unexpected(api_key.error());
+  return std::unique_ptr<OpenAiClient>(new OpenAiClient(options, std::move(api_key).value()));
 }
 
 OpenAiClient::OpenAiClient(LlmOptions options, std::string api_key)

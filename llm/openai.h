@@ -11,7 +11,6 @@
 #include <memory>
 #include <string>
 #include <string_view>
-#include <variant>
 
 #include "llm/chat.h"
 #include "llm/http.h"
@@ -24,7 +23,7 @@ class OpenAiClient final : public ChatClient {
   // Validates the options and reads the key from the variable they name
   // (EffectiveKeyEnv). A missing or empty key is a kConfig error unless the
   // base URL is loopback.
-  static std::variant<std::unique_ptr<OpenAiClient>, ChatError> Create(const LlmOptions& options);
+  static base::Expected<std::unique_ptr<OpenAiClient>, ChatError> Create(const LlmOptions& options);
 
   ChatResult Complete(const ChatRequest& request) override;
   // "openai:MODEL at BASE_URL (key from $NAME)"; never the key itself.
@@ -44,6 +43,6 @@ std::string OpenAiRequestBody(std::string_view model, const ChatRequest& request
 
 // Reads a Chat Completions answer body; kProtocol errors for invalid JSON,
 // no choices or a missing message content (exposed for tests).
-std::variant<ChatResponse, ChatError> ParseOpenAiResponse(std::string_view body);
+base::Expected<ChatResponse, ChatError> ParseOpenAiResponse(std::string_view body);
 
 }  // namespace rewardc::llm

@@ -13,12 +13,12 @@
 namespace rewardc::llm {
 namespace {
 
-ChatError ConfigError(std::string message) {
+base::Unexpected<ChatError> ConfigError(std::string message) {
   ChatError error;
   error.kind = ChatError::Kind::kConfig;
   error.message = std::move(message);
   error.attempts = 0;
-  return error;
+  return base::Unexpected(std::move(error));
 }
 
 bool ParseInt(std::string_view text, int64_t* out) {
@@ -70,10 +70,8 @@ std::optional<Flag> LookUpFlag(std::string_view name) {
 
 std::string_view ProviderName(Provider provider) {
   switch (provider) {
-    case Provider::kOpenAi:
-      return "openai";
-    case Provider::kAnthropic:
-      return "anthropic";
+    case Provider::kOpenAi: return "openai";
+    case Provider::kAnthropic: return "anthropic";
   }
   return "unknown";
 }
@@ -91,7 +89,7 @@ std::string EffectiveKeyEnv(const LlmOptions& options) {
                                                               : kOpenAiDefaultKeyEnv);
 }
 
-std::variant<LlmOptions, ChatError> ParseLlmSpec(std::string_view spec) {
+base::Expected<LlmOptions, ChatError> ParseLlmSpec(std::string_view spec) {
   const size_t colon = spec.find(':');
   if (colon == std::string_view::npos) {
     return ConfigError(fmt::format(
@@ -117,8 +115,8 @@ std::variant<LlmOptions, ChatError> ParseLlmSpec(std::string_view spec) {
   return options;
 }
 
-std::variant<LlmOptions, ChatError> ParseLlmFlags(std::span<const std::string> args,
-                                                  std::vector<std::string>* rest) {
+base::Expected<LlmOptions, ChatError> ParseLlmFlags(std::span<const std::string> args,
+                                                    std::vector<std::string>* rest) {
   // The --llm flag decides the provider, so collect every value first.
   std::vector<std::pair<Flag, std::string>> values;
   std::optional<std::string> spec;
@@ -148,9 +146,9 @@ std::variant<LlmOptions, ChatError> ParseLlmFlags(std::span<const std::string> a
   }
   if (!spec) return ConfigError("no --llm PROVIDER:MODEL given");
 
-  std::variant<LlmOptions, ChatError> parsed = ParseLlmSpec(*spec);
-  if (std::holds_alternative<ChatError>(parsed)) return parsed;
-  LlmOptions options = std::get<LlmOptions>(std::move(parsed));
+  base::Expected<LlmOptions, ChatError> parsed = ParseLlmSpec(*spec);
+  if (!parsed) return parsed;
+  LlmOptions options = std::move(parsed).value();
   for (const auto& [flag, value] : values) {
     int64_t integer = 0;
     double number = 0;
@@ -158,14 +156,9 @@ std::variant<LlmOptions, ChatError> ParseLlmFlags(std::span<const std::string> a
       return ConfigError(fmt::format("{} `{}` is not {}", name, value, expected));
     };
     switch (flag) {
-      case Flag::kLlm:
-        break;
-      case Flag::kBaseUrl:
-        options.base_url = value;
-        break;
-      case Flag::kApiKeyEnv:
-        options.api_key_env = value;
-        break;
+      case Flag::kLlm: break;
+      case Flag::kBaseUrl: options.base_url = value; break;
+      case Flag::kApiKeyEnv: options.api_key_env = value; break;
       case Flag::kTemperature:
         if (!ParseDouble(value, &number)) return bad("--temperature", "a number");
         options.temperature = number;
@@ -202,11 +195,10 @@ std::variant<LlmOptions, ChatError> ParseLlmFlags(std::span<const std::string> a
         break;
     }
   }
-  if (std::optional<ChatError> error = ValidateLlmOptions(options)) return *error;
-  return options;
+  return ValidateLlmOptions(std::move(options));
 }
 
-std::optional<ChatError> ValidateLlmOptions(const LlmOptions& options) {
+base::Expected<LlmOptions, ChatError> ValidateLlmOptions(LlmOptions options) {
   if (options.model.empty()) return ConfigError("no model given (--llm PROVIDER:MODEL)");
   if (options.provider == Provider::kAnthropic && options.base_url.empty()) {
     return ConfigError("the anthropic provider has no built-in endpoint: give --base-url");
@@ -239,11 +231,11 @@ std::optional<ChatError> ValidateLlmOptions(const LlmOptions& options) {
     return ConfigError(
         "retry backoff settings must be non-negative, with a multiplier of at least 1");
   }
-  return std::nullopt;
+  return options;
 }
 
-std::variant<std::string, ChatError> ReadApiKey(const LlmOptions& options) {
-  if (std::optional<ChatError> error = ValidateLlmOptions(options)) return *error;
+base::Expected<std::string, ChatError> ReadApiKey(const LlmOptions& options) {
+  if (auto valid = ValidateLlmOptions(options); !valid) return base::Unexpected(valid.error());
   const std::string key_env = EffectiveKeyEnv(options);
   const std::string base_url = EffectiveBaseUrl(options);
   const char* key = std::getenv(key_env.c_str());
@@ -264,16 +256,14 @@ ChatRequest MakeRequest(const LlmOptions& options, std::vector<Message> messages
   return request;
 }
 
-std::variant<std::unique_ptr<ChatClient>, ChatError> MakeChatClient(const LlmOptions& options) {
-  auto upcast = [](auto created) -> std::variant<std::unique_ptr<ChatClient>, ChatError> {
-    if (auto* error = std::get_if<ChatError>(&created)) return *error;
-    return std::unique_ptr<ChatClient>(std::move(std::get<0>(created)));
+base::Expected<std::unique_ptr<ChatClient>, ChatError> MakeChatClient(const LlmOptions& options) {
+  auto upcast = [](auto created) -> base::Expected<std::unique_ptr<ChatClient>, ChatError> {
+    if (!created) return base::Unexpected(created.error());
+    return std::unique_ptr<ChatClient>(std::move(created).value());
   };
   switch (options.provider) {
-    case Provider::kOpenAi:
-      return upcast(OpenAiClient::Create(options));
-    case Provider::kAnthropic:
-      return upcast(AnthropicClient::Create(options));
+    case Provider::kOpenAi: return upcast(OpenAiClient::Create(options));
+    case Provider::kAnthropic: return upcast(AnthropicClient::Create(options));
   }
   return ConfigError("unknown provider");
 }

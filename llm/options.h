@@ -15,7 +15,6 @@
 #include <span>
 #include <string>
 #include <string_view>
-#include <variant>
 #include <vector>
 
 #include "llm/chat.h"
@@ -60,7 +59,7 @@ std::string EffectiveKeyEnv(const LlmOptions& options);
 // Parses "PROVIDER:MODEL" (e.g. "openai:gpt-4o", "anthropic:claude-x",
 // "openai:llama3.1:8b" — the model is everything after the first colon)
 // into options with every other field at its default.
-std::variant<LlmOptions, ChatError> ParseLlmSpec(std::string_view spec);
+base::Expected<LlmOptions, ChatError> ParseLlmSpec(std::string_view spec);
 
 // Parses the LLM flags, each as `--flag VALUE` or `--flag=VALUE`:
 //   --llm PROVIDER:MODEL       required
@@ -72,19 +71,20 @@ std::variant<LlmOptions, ChatError> ParseLlmSpec(std::string_view spec);
 //   --llm-attempts N           --llm-max-response-bytes N
 // Arguments that are not LLM flags go to `rest` when it is given, and are
 // an error otherwise. The result is validated (ValidateLlmOptions).
-std::variant<LlmOptions, ChatError> ParseLlmFlags(std::span<const std::string> args,
-                                                  std::vector<std::string>* rest = nullptr);
+base::Expected<LlmOptions, ChatError> ParseLlmFlags(std::span<const std::string> args,
+                                                    std::vector<std::string>* rest = nullptr);
 
-// Checks ranges and required fields; nullopt when the options are usable.
-// Does not look at the environment (the key is checked by MakeChatClient).
-std::optional<ChatError> ValidateLlmOptions(const LlmOptions& options);
+// The options when their ranges and required fields are usable, else a
+// kConfig error. Does not look at the environment (the key is checked by
+// MakeChatClient).
+base::Expected<LlmOptions, ChatError> ValidateLlmOptions(LlmOptions options);
 
 // The API key from the variable EffectiveKeyEnv names, after the options are
 // validated (ValidateLlmOptions errors come first). "" is returned for an
 // unset or empty variable when the base URL is loopback; otherwise that is a
 // kConfig error naming the variable (never a value). What every client's
 // Create does before constructing.
-std::variant<std::string, ChatError> ReadApiKey(const LlmOptions& options);
+base::Expected<std::string, ChatError> ReadApiKey(const LlmOptions& options);
 
 // A request with the options' sampling settings.
 ChatRequest MakeRequest(const LlmOptions& options, std::vector<Message> messages);
@@ -92,6 +92,6 @@ ChatRequest MakeRequest(const LlmOptions& options, std::vector<Message> messages
 // Validates the options, reads the API key from the environment and builds
 // the provider's client. A missing key is a kConfig error naming the
 // variable, except for loopback base URLs, where local servers run keyless.
-std::variant<std::unique_ptr<ChatClient>, ChatError> MakeChatClient(const LlmOptions& options);
+base::Expected<std::unique_ptr<ChatClient>, ChatError> MakeChatClient(const LlmOptions& options);
 
 }  // namespace rewardc::llm

@@ -73,12 +73,13 @@ class PyEnv {
   PyEnv(TaskPtr task, int num_envs, int threads) : task_(std::move(task)) {
     if (num_envs < 1) throw py::value_error(fmt::format("num_envs must be >= 1, got {}", num_envs));
     if (threads < 1) throw py::value_error(fmt::format("threads must be >= 1, got {}", threads));
-    std::string error;
+    base::Expected<std::unique_ptr<sim::VecEnv>> made = base::Unexpected("not made");
     {
       py::gil_scoped_release release;
-      env_ = sim::MakeTaskEnv(*task_, num_envs, threads, &error);
+      made = sim::MakeTaskEnv(*task_, num_envs, threads);
     }
-    if (!env_) throw py::value_error(fmt::format("task {}: {}", task_->id, error));
+    if (!made) throw py::value_error(fmt::format("task {}: {}", task_->id, made.error()));
+    env_ = std::move(made).value();
     actions_.assign(static_cast<size_t>(env_->num_envs()) * env_->act_dim(), 0.0f);
   }
 

@@ -90,8 +90,8 @@ int ParamIndex(const runtime::Program& program, const tasks::TaskSpec& task,
   tuner::SelectOptions options;
   options.explicit_params = {key};
   std::vector<tuner::TunableParam> chosen;
-  const std::string error = tuner::SelectParams(program.params, task, options, &chosen);
-  if (!error.empty()) throw py::value_error(error);
+  const base::Status selected = tuner::SelectParams(program.params, task, options, &chosen);
+  if (!selected) throw py::value_error(selected.message());
   return chosen[0].index;
 }
 

@@ -147,8 +147,7 @@ with every problem in .errors, when the task cannot be loaded.)doc")
           "simulated",
           [](const PyTask& t) {
             py::gil_scoped_release release;
-            std::string error;
-            return sim::MakeTaskEnv(*t.spec, 1, 1, &error) != nullptr;
+            return sim::MakeTaskEnv(*t.spec, 1, 1).ok();
           },
           "whether rewardc has a simulator for this task (rewardc.VecEnv)")
       .def("__repr__",

@@ -1,5 +1,4 @@
 #include "report/report.h"
-#include "base/files.h"
 
 #include <algorithm>
 #include <cmath>
@@ -16,6 +15,7 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include "base/files.h"
 #include "report/data.h"
 #include "report/html.h"
 #include "report/page.h"
@@ -107,15 +107,21 @@ std::string DefaultReportPath(const std::string& dir) {
   return (fs::path(dir) / "report.html").string();
 }
 
-std::string RenderReport(const std::string& dir, std::string* html) {
+base::Status WriteReport(const std::string& dir) {
+  base::Expected<std::string> html = RenderReport(dir);
+  if (!html) return html.status();
+  return base::WriteFileAtomic(DefaultReportPath(dir), *html);
+}
+
+base::Expected<std::string> RenderReport(const std::string& dir) {
   const FolderKind kind = DetectFolder(dir);
   std::error_code ec;
-  if (!fs::is_directory(dir, ec)) return fmt::format("`{}` is not a folder", dir);
+  if (!fs::is_directory(dir, ec)) return base::Unexpected(fmt::format("`{}` is not a folder", dir));
   if (kind == FolderKind::kNone) {
-    return fmt::format(
+    return base::Unexpected(fmt::format(
         "`{}` holds nothing rewardc wrote (no session.json, tune.json, summary.json, curve.csv "
         "or eval.json)",
-        dir);
+        dir));
   }
   std::string body{};
   try {
@@ -127,12 +133,11 @@ std::string RenderReport(const std::string& dir, std::string* html) {
       case FolderKind::kNone: break;
     }
   } catch (const std::exception& e) {  // a reader that should not throw did
-    return fmt::format("cannot render the report of `{}`: {}", dir, e.what());
+    return base::Unexpected(fmt::format("cannot render the report of `{}`: {}", dir, e.what()));
   }
   const std::string title =
       fmt::format("rewardc report: {} {}", FolderKindName(kind), FolderName(dir));
-  *html = Page(title, body);
-  return "";
+  return Page(title, body);
 }
 
 }  // namespace rewardc::report

@@ -31,6 +31,8 @@
 
 #include <string>
 
+#include "base/status.h"
+
 namespace rewardc::report {
 
 enum class FolderKind { kNone, kDesign, kTrain, kTune, kEval };
@@ -40,12 +42,15 @@ enum class FolderKind { kNone, kDesign, kTrain, kTune, kEval };
 FolderKind DetectFolder(const std::string& dir);
 const char* FolderKindName(FolderKind kind);  // "design session", ...
 
-// Renders the report of dir into *html. Returns an error message (dir is
-// not a folder rewardc wrote), empty on success; files that are missing or
-// unreadable inside a known folder are named in the page, not errors.
-std::string RenderReport(const std::string& dir, std::string* html);
+// The report of dir as an HTML page, or an error when dir is not a folder
+// rewardc wrote; files that are missing or unreadable inside a known folder
+// are named in the page, not errors.
+base::Expected<std::string> RenderReport(const std::string& dir);
 
 // The report's default place: DIR/report.html.
 std::string DefaultReportPath(const std::string& dir);
+
+// Renders dir's report and writes it (atomically) to its default place.
+base::Status WriteReport(const std::string& dir);
 
 }  // namespace rewardc::report

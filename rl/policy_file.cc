@@ -5,8 +5,8 @@
 #include <array>
 #include <bit>
 #include <cstring>
-#include <fstream>
-#include <iterator>
+
+#include "base/files.h"
 
 namespace rewardc::rl {
 namespace {
@@ -136,15 +136,15 @@ std::vector<uint8_t> SerializePolicy(const Policy& policy) {
   return std::move(w.bytes);
 }
 
-std::string DeserializePolicy(std::span<const uint8_t> bytes, Policy* out) {
+base::Expected<Policy> DeserializePolicy(std::span<const uint8_t> bytes) {
   if (bytes.size() < sizeof(kMagic) || std::memcmp(bytes.data(), kMagic, sizeof(kMagic)) != 0) {
-    return "not a policy file (bad magic)";
+    return base::Unexpected("not a policy file (bad magic)");
   }
   Reader r(bytes.subspan(sizeof(kMagic)));
   const uint32_t version = r.Get<uint32_t>();
   if (!r.truncated && version != kPolicyFileVersion) {
-    return fmt::format("unsupported policy file version {} (this build reads {})", version,
-                       kPolicyFileVersion);
+    return base::Unexpected(fmt::format("unsupported policy file version {} (this build reads {})",
+                                        version, kPolicyFileVersion));
   }
   const uint32_t obs_dim = r.Get<uint32_t>();
   const uint32_t act_dim = r.Get<uint32_t>();
@@ -152,10 +152,10 @@ std::string DeserializePolicy(std::span<const uint8_t> bytes, Policy* out) {
   const uint32_t shared = r.Get<uint32_t>();
   const uint32_t num_hidden = r.Get<uint32_t>();
   const auto corrupt = [] { return std::string("policy file is corrupt (bad header)"); };
-  if (r.truncated) return "policy file is truncated (in the header)";
+  if (r.truncated) return base::Unexpected("policy file is truncated (in the header)");
   if (obs_dim == 0 || obs_dim > kMaxDim || act_dim == 0 || act_dim > kMaxDim ||
       activation >= std::size(kActivations) || shared > 1 || num_hidden > kMaxHidden) {
-    return corrupt();
+    return base::Unexpected(corrupt());
   }
   NetworkConfig net;
   net.activation = kActivations[activation];
@@ -163,11 +163,11 @@ std::string DeserializePolicy(std::span<const uint8_t> bytes, Policy* out) {
   net.hidden.resize(num_hidden);
   for (int& h : net.hidden) {
     const uint32_t width = r.Get<uint32_t>();
-    if (!r.truncated && (width == 0 || width > kMaxDim)) return corrupt();
+    if (!r.truncated && (width == 0 || width > kMaxDim)) return base::Unexpected(corrupt());
     h = static_cast<int>(width);
   }
-  if (r.truncated) return "policy file is truncated (in the header)";
-  if (net.shared && net.hidden.empty()) return corrupt();
+  if (r.truncated) return base::Unexpected("policy file is truncated (in the header)");
+  if (net.shared && net.hidden.empty()) return base::Unexpected(corrupt());
 
   Policy policy;
   policy.model = ActorCritic(static_cast<int>(obs_dim), static_cast<int>(act_dim), net);
@@ -176,48 +176,41 @@ std::string DeserializePolicy(std::span<const uint8_t> bytes, Policy* out) {
   policy.normalize_values = r.Get<uint32_t>() == 1;
   GetNormalizer(r, 1, &policy.value_normalizer);
   const uint64_t num_params = r.Get<uint64_t>();
-  if (r.truncated) return "policy file is truncated (in the normaliser statistics)";
+  if (r.truncated)
+    return base::Unexpected("policy file is truncated (in the normaliser statistics)");
   if (num_params != policy.model.num_params()) {
-    return fmt::format("policy file is corrupt ({} parameters stored, the network has {})",
-                       num_params, policy.model.num_params());
+    return base::Unexpected(
+        fmt::format("policy file is corrupt ({} parameters stored, the network has {})", num_params,
+                    policy.model.num_params()));
   }
   r.GetArray(policy.model.params().data(), num_params);
   const size_t body_end = sizeof(kMagic) + r.pos();
   const uint32_t stored_crc = r.Get<uint32_t>();
   if (r.truncated) {
-    return fmt::format("policy file is truncated ({} bytes, expected {})", bytes.size(),
-                       body_end + sizeof(uint32_t));
+    return base::Unexpected(fmt::format("policy file is truncated ({} bytes, expected {})",
+                                        bytes.size(), body_end + sizeof(uint32_t)));
   }
   if (sizeof(kMagic) + r.pos() != bytes.size()) {
-    return "policy file is corrupt (unexpected bytes after the checksum)";
+    return base::Unexpected("policy file is corrupt (unexpected bytes after the checksum)");
   }
   if (Crc32(bytes.first(body_end)) != stored_crc) {
-    return "policy file is corrupt (checksum mismatch)";
+    return base::Unexpected("policy file is corrupt (checksum mismatch)");
   }
-  *out = std::move(policy);
-  return {};
+  return policy;
 }
 
-std::string SavePolicy(const Policy& policy, const std::string& path) {
+base::Status SavePolicy(const Policy& policy, const std::string& path) {
   const std::vector<uint8_t> bytes = SerializePolicy(policy);
-  std::ofstream file(path, std::ios::binary | std::ios::trunc);
-  if (!file) return fmt::format("cannot open `{}` for writing", path);
-  file.write(reinterpret_cast<const char*>(bytes.data()),
-             static_cast<std::streamsize>(bytes.size()));
-  file.close();
-  if (!file) return fmt::format("cannot write `{}`", path);
-  return {};
+  return base::WriteFileAtomic(path, std::string(bytes.begin(), bytes.end()));
 }
 
-std::string LoadPolicy(const std::string& path, Policy* out) {
-  std::ifstream file(path, std::ios::binary);
-  if (!file) return fmt::format("cannot open `{}`", path);
-  const std::vector<uint8_t> bytes((std::istreambuf_iterator<char>(file)),
-                                   std::istreambuf_iterator<char>());
-  if (file.bad()) return fmt::format("cannot read `{}`", path);
-  std::string error = DeserializePolicy(bytes, out);
-  if (!error.empty()) return fmt::format("`{}`: {}", path, error);
-  return {};
+base::Expected<Policy> LoadPolicy(const std::string& path) {
+  base::Expected<std::string> bytes = base::ReadFile(path);
+  if (!bytes) return base::Unexpected(bytes.error());
+  base::Expected<Policy> policy =
+      DeserializePolicy(std::span(reinterpret_cast<const uint8_t*>(bytes->data()), bytes->size()));
+  if (!policy) return base::Unexpected(fmt::format("`{}`: {}", path, policy.error()));
+  return policy;
 }
 
 }  // namespace rewardc::rl

@@ -18,6 +18,7 @@
 #include <string>
 #include <vector>
 
+#include "base/status.h"
 #include "rl/policy.h"
 
 namespace rewardc::rl {
@@ -28,11 +29,11 @@ inline constexpr uint32_t kPolicyFileVersion = 1;
 uint32_t Crc32(std::span<const uint8_t> bytes);
 
 std::vector<uint8_t> SerializePolicy(const Policy& policy);
-// Returns an error message, empty on success (then *out holds the policy).
-std::string DeserializePolicy(std::span<const uint8_t> bytes, Policy* out);
+// The policy in bytes, or why they are not one (bad magic, version,
+// truncation, checksum).
+base::Expected<Policy> DeserializePolicy(std::span<const uint8_t> bytes);
 
-// Returns an error message, empty on success.
-std::string SavePolicy(const Policy& policy, const std::string& path);
-std::string LoadPolicy(const std::string& path, Policy* out);
+base::Status SavePolicy(const Policy& policy, const std::string& path);
+base::Expected<Policy> LoadPolicy(const std::string& path);
 
 }  // namespace rewardc::rl

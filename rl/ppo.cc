@@ -34,64 +34,72 @@ struct EpisodeTally {
 
 }  // namespace
 
-std::string ValidatePpoConfig(const PpoConfig& c, int num_envs) {
-  if (c.total_steps < 1) return "`total_steps` must be at least 1";
-  if (c.rollout_steps < 1) return "`rollout_steps` must be at least 1";
+base::Status ValidatePpoConfig(const PpoConfig& c, int num_envs) {
+  if (c.total_steps < 1) return base::Status::Error("`total_steps` must be at least 1");
+  if (c.rollout_steps < 1) return base::Status::Error("`rollout_steps` must be at least 1");
   if (!(c.reward_scale > 0.0) || !std::isfinite(c.reward_scale)) {
-    return "`reward_scale` must be a positive number";
+    return base::Status::Error("`reward_scale` must be a positive number");
   }
-  if (!(c.gamma >= 0.0 && c.gamma <= 1.0)) return "`gamma` must be in [0, 1]";
-  if (!(c.lambda >= 0.0 && c.lambda <= 1.0)) return "`lambda` must be in [0, 1]";
-  if (c.learning_epochs < 1) return "`learning_epochs` must be at least 1";
-  if (c.mini_batches < 1) return "`mini_batches` must be at least 1";
-  if (!(c.learning_rate > 0.0)) return "`learning_rate` must be positive";
-  if (!(c.ratio_clip > 0.0)) return "`ratio_clip` must be positive";
-  if (c.clip_values && !(c.value_clip > 0.0)) return "`value_clip` must be positive";
-  if (!(c.value_loss_scale >= 0.0)) return "`value_loss_scale` must be non-negative";
-  if (!(c.entropy_loss_scale >= 0.0)) return "`entropy_loss_scale` must be non-negative";
-  if (!(c.grad_norm_clip >= 0.0)) return "`grad_norm_clip` must be non-negative (0 = off)";
-  if (!(c.kl_early_stop >= 0.0)) return "`kl_early_stop` must be non-negative (0 = off)";
+  if (!(c.gamma >= 0.0 && c.gamma <= 1.0)) return base::Status::Error("`gamma` must be in [0, 1]");
+  if (!(c.lambda >= 0.0 && c.lambda <= 1.0))
+    return base::Status::Error("`lambda` must be in [0, 1]");
+  if (c.learning_epochs < 1) return base::Status::Error("`learning_epochs` must be at least 1");
+  if (c.mini_batches < 1) return base::Status::Error("`mini_batches` must be at least 1");
+  if (!(c.learning_rate > 0.0)) return base::Status::Error("`learning_rate` must be positive");
+  if (!(c.ratio_clip > 0.0)) return base::Status::Error("`ratio_clip` must be positive");
+  if (c.clip_values && !(c.value_clip > 0.0))
+    return base::Status::Error("`value_clip` must be positive");
+  if (!(c.value_loss_scale >= 0.0))
+    return base::Status::Error("`value_loss_scale` must be non-negative");
+  if (!(c.entropy_loss_scale >= 0.0))
+    return base::Status::Error("`entropy_loss_scale` must be non-negative");
+  if (!(c.grad_norm_clip >= 0.0))
+    return base::Status::Error("`grad_norm_clip` must be non-negative (0 = off)");
+  if (!(c.kl_early_stop >= 0.0))
+    return base::Status::Error("`kl_early_stop` must be non-negative (0 = off)");
   if (c.kl_adaptive_lr) {
-    if (!(c.kl_threshold > 0.0)) return "`kl_threshold` must be positive";
-    if (!(c.kl_factor > 1.0)) return "`kl_factor` must be greater than 1";
-    if (!(c.lr_factor > 1.0)) return "`lr_factor` must be greater than 1";
+    if (!(c.kl_threshold > 0.0)) return base::Status::Error("`kl_threshold` must be positive");
+    if (!(c.kl_factor > 1.0)) return base::Status::Error("`kl_factor` must be greater than 1");
+    if (!(c.lr_factor > 1.0)) return base::Status::Error("`lr_factor` must be greater than 1");
     if (!(c.min_lr > 0.0 && c.min_lr <= c.max_lr)) {
-      return "`min_lr` must be positive and at most `max_lr`";
+      return base::Status::Error("`min_lr` must be positive and at most `max_lr`");
     }
   }
   if (c.network.hidden.empty() && c.network.shared) {
-    return "a shared network needs at least one hidden layer";
+    return base::Status::Error("a shared network needs at least one hidden layer");
   }
   for (int h : c.network.hidden) {
-    if (h < 1) return "hidden layer widths must be at least 1";
+    if (h < 1) return base::Status::Error("hidden layer widths must be at least 1");
   }
   if (c.network.activation == Activation::kIdentity) {
-    return "the hidden activation must be tanh, elu or relu";
+    return base::Status::Error("the hidden activation must be tanh, elu or relu");
   }
-  if (c.num_threads < 1) return "`num_threads` must be at least 1";
-  if (c.grad_chunk_size < 1) return "`grad_chunk_size` must be at least 1";
+  if (c.num_threads < 1) return base::Status::Error("`num_threads` must be at least 1");
+  if (c.grad_chunk_size < 1) return base::Status::Error("`grad_chunk_size` must be at least 1");
   if (!(c.report_fraction > 0.0 && c.report_fraction <= 1.0)) {
-    return "`report_fraction` must be in (0, 1]";
+    return base::Status::Error("`report_fraction` must be in (0, 1]");
   }
   if (num_envs > 0) {
     const int64_t batch = static_cast<int64_t>(c.rollout_steps) * num_envs;
     if (batch % c.mini_batches != 0) {
-      return fmt::format("`mini_batches` ({}) must divide rollout_steps x num_envs ({})",
-                         c.mini_batches, batch);
+      return base::Status::Error(fmt::format(
+          "`mini_batches` ({}) must divide rollout_steps x num_envs ({})", c.mini_batches, batch));
     }
   }
-  return {};
+  return base::Status::Ok();
 }
 
-TrainResult Train(sim::VecEnv& env, runtime::RewardFunction& reward, const PpoConfig& config,
-                  base::Rng& rng, const ProgressCallback& progress) {
-  TrainResult result;
-  result.error = ValidatePpoConfig(config, env.num_envs());
-  if (result.error.empty() && env.act_dim() > kMaxLossActDim) {
-    result.error =
-        fmt::format("action dimension {} exceeds the supported {}", env.act_dim(), kMaxLossActDim);
+base::Expected<TrainResult> Train(sim::VecEnv& env, runtime::RewardFunction& reward,
+                                  const PpoConfig& config, base::Rng& rng,
+                                  const ProgressCallback& progress) {
+  if (base::Status valid = ValidatePpoConfig(config, env.num_envs()); !valid) {
+    return base::Unexpected(valid.message());
   }
-  if (!result.error.empty()) return result;
+  if (env.act_dim() > kMaxLossActDim) {
+    return base::Unexpected(
+        fmt::format("action dimension {} exceeds the supported {}", env.act_dim(), kMaxLossActDim));
+  }
+  TrainResult result;
   const Clock::time_point start = Clock::now();
 
   const int num_envs = env.num_envs();                // N

@@ -31,6 +31,7 @@
 #include <string>
 
 #include "base/rng.h"
+#include "base/status.h"
 #include "rl/actor_critic.h"
 #include "rl/policy.h"
 #include "rl/train_report.h"
@@ -78,9 +79,9 @@ struct PpoConfig {
   ConvergenceOptions convergence;  // see train_report.h
 };
 
-// Returns an error message for the first invalid field, empty when valid.
-// With num_envs > 0 also checks that the minibatches divide the rollout.
-std::string ValidatePpoConfig(const PpoConfig& config, int num_envs = 0);
+// The first invalid field, or Ok. With num_envs > 0 also checks that the
+// minibatches divide the rollout.
+base::Status ValidatePpoConfig(const PpoConfig& config, int num_envs = 0);
 
 // Reported after every iteration (e.g. for a progress bar).
 struct TrainProgress {
@@ -101,14 +102,15 @@ struct TrainProgress {
 using ProgressCallback = std::function<void(const TrainProgress&)>;
 
 struct TrainResult {
-  std::string error;  // empty when training ran
   Policy policy;
   TrainSummary summary;
   LearningCurve curve;
-  bool ok() const { return error.empty(); }
 };
 
-TrainResult Train(sim::VecEnv& env, runtime::RewardFunction& reward, const PpoConfig& config,
-                  base::Rng& rng, const ProgressCallback& progress = {});
+// Trains a policy, or says why the settings do not fit the env. A training
+// whose rewards turn non-finite still returns (the summary counts them).
+base::Expected<TrainResult> Train(sim::VecEnv& env, runtime::RewardFunction& reward,
+                                  const PpoConfig& config, base::Rng& rng,
+                                  const ProgressCallback& progress = {});
 
 }  // namespace rewardc::rl

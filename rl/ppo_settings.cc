@@ -31,7 +31,7 @@ bool FitsInteger(double x) {
 
 // One key: how to set it from a Value and how to read it back.
 struct Entry {
-  std::function<std::string(std::string_view key, const tasks::Value&, TaskPpoSettings&)> set;
+  std::function<base::Status(std::string_view key, const tasks::Value&, TaskPpoSettings&)> set;
   std::function<tasks::Value(const TaskPpoSettings&)> get;
 };
 
@@ -41,18 +41,23 @@ template <typename Get>
 Entry Scalar(Get get) {
   Entry entry;
   entry.set = [get](std::string_view key, const tasks::Value& value,
-                    TaskPpoSettings& s) -> std::string {
+                    TaskPpoSettings& s) -> base::Status {
     auto& field = get(s);
     using T = std::remove_reference_t<decltype(field)>;
     if constexpr (std::is_same_v<T, bool>) {
       const bool* b = std::get_if<bool>(&value);
-      if (b == nullptr) return fmt::format("`{}` must be a boolean, not {}", key, TypeName(value));
+      if (b == nullptr)
+        return base::Status::Error(
+            fmt::format("`{}` must be a boolean, not {}", key, TypeName(value)));
       field = *b;
     } else {
       const double* x = std::get_if<double>(&value);
-      if (x == nullptr) return fmt::format("`{}` must be a number, not {}", key, TypeName(value));
+      if (x == nullptr)
+        return base::Status::Error(
+            fmt::format("`{}` must be a number, not {}", key, TypeName(value)));
       if constexpr (std::is_integral_v<T>) {
-        if (!FitsInteger<T>(*x)) return fmt::format("`{}` must be a whole number, not {}", key, *x);
+        if (!FitsInteger<T>(*x))
+          return base::Status::Error(fmt::format("`{}` must be a whole number, not {}", key, *x));
       }
       field = static_cast<T>(*x);
     }
@@ -112,38 +117,42 @@ const std::map<std::string, Entry, std::less<>>& Entries() {
         REWARDC_PPO_FIELD("tail_fraction", config.convergence.tail_fraction),
     };
     // network widths: a list of whole numbers
-    m->emplace("hidden", Entry{[](std::string_view key, const tasks::Value& value,
-                                  TaskPpoSettings& s) -> std::string {
-                                 const auto* list = std::get_if<std::vector<double>>(&value);
-                                 if (list == nullptr) {
-                                   return fmt::format("`{}` must be a list of layer widths, not {}",
-                                                      key, TypeName(value));
-                                 }
-                                 std::vector<int> widths;
-                                 for (double w : *list) {
-                                   if (!FitsInteger<int>(w)) {
-                                     return fmt::format("`{}` must list whole numbers, not {}", key,
-                                                        w);
-                                   }
-                                   widths.push_back(static_cast<int>(w));
-                                 }
-                                 s.config.network.hidden = std::move(widths);
-                                 return {};
-                               },
-                               [](const TaskPpoSettings& s) -> tasks::Value {
-                                 return std::vector<double>(s.config.network.hidden.begin(),
-                                                            s.config.network.hidden.end());
-                               }});
+    m->emplace("hidden",
+               Entry{[](std::string_view key, const tasks::Value& value,
+                        TaskPpoSettings& s) -> base::Status {
+                       const auto* list = std::get_if<std::vector<double>>(&value);
+                       if (list == nullptr) {
+                         return base::Status::Error(fmt::format(
+                             "`{}` must be a list of layer widths, not {}", key, TypeName(value)));
+                       }
+                       std::vector<int> widths;
+                       for (double w : *list) {
+                         if (!FitsInteger<int>(w)) {
+                           return base::Status::Error(
+                               fmt::format("`{}` must list whole numbers, not {}", key, w));
+                         }
+                         widths.push_back(static_cast<int>(w));
+                       }
+                       s.config.network.hidden = std::move(widths);
+                       return {};
+                     },
+                     [](const TaskPpoSettings& s) -> tasks::Value {
+                       return std::vector<double>(s.config.network.hidden.begin(),
+                                                  s.config.network.hidden.end());
+                     }});
     // hidden activation by name
     m->emplace("activation",
                Entry{[](std::string_view key, const tasks::Value& value,
-                        TaskPpoSettings& s) -> std::string {
+                        TaskPpoSettings& s) -> base::Status {
                        const auto* name = std::get_if<std::string>(&value);
                        if (name == nullptr) {
-                         return fmt::format("`{}` must be a string, not {}", key, TypeName(value));
+                         return base::Status::Error(
+                             fmt::format("`{}` must be a string, not {}", key, TypeName(value)));
                        }
                        const std::optional<Activation> a = ParseActivation(*name);
-                       if (!a) return fmt::format("unknown activation `{}` for `{}`", *name, key);
+                       if (!a)
+                         return base::Status::Error(
+                             fmt::format("unknown activation `{}` for `{}`", *name, key));
                        s.config.network.activation = *a;
                        return {};
                      },
@@ -159,31 +168,33 @@ const std::map<std::string, Entry, std::less<>>& Entries() {
 
 }  // namespace
 
-std::string SetPpoField(std::string_view key, const tasks::Value& value,
-                        TaskPpoSettings* settings) {
+base::Status SetPpoField(std::string_view key, const tasks::Value& value,
+                         TaskPpoSettings* settings) {
   const auto& entries = Entries();
   const auto it = entries.find(key);
-  if (it == entries.end()) return fmt::format("unknown PPO setting `{}`", key);
+  if (it == entries.end()) return base::Status::Error(fmt::format("unknown PPO setting `{}`", key));
   return it->second.set(key, value, *settings);
 }
 
-std::string ApplyPpoValues(const tasks::ValueMap& values, TaskPpoSettings* settings) {
+base::Status ApplyPpoValues(const tasks::ValueMap& values, TaskPpoSettings* settings) {
   for (const auto& [key, value] : values) {
-    if (std::string error = SetPpoField(key, value, settings); !error.empty()) return error;
+    if (base::Status set = SetPpoField(key, value, settings); !set) return set;
   }
-  return {};
+  return base::Status::Ok();
 }
 
-PpoConfigResult ReadPpoConfig(const tasks::TaskSpec& spec, const TaskPpoSettings& defaults) {
-  PpoConfigResult result;
-  result.settings = defaults;
-  std::string error = ApplyPpoValues(spec.ppo, &result.settings);
-  if (error.empty() && result.settings.num_envs < 1) error = "`num_envs` must be at least 1";
-  if (error.empty()) error = ValidatePpoConfig(result.settings.config, result.settings.num_envs);
-  if (!error.empty()) {
-    result.error = fmt::format("{}: [ppo]: {}", spec.path.string(), error);
+base::Expected<TaskPpoSettings> ReadPpoConfig(const tasks::TaskSpec& spec,
+                                              const TaskPpoSettings& defaults) {
+  TaskPpoSettings settings = defaults;
+  base::Status status = ApplyPpoValues(spec.ppo, &settings);
+  if (status && settings.num_envs < 1) {
+    status = base::Status::Error("`num_envs` must be at least 1");
   }
-  return result;
+  if (status) status = ValidatePpoConfig(settings.config, settings.num_envs);
+  if (!status) {
+    return base::Unexpected(fmt::format("{}: [ppo]: {}", spec.path.string(), status.message()));
+  }
+  return settings;
 }
 
 tasks::ValueMap PpoValues(const TaskPpoSettings& settings) {

@@ -20,6 +20,7 @@
 #include <string_view>
 #include <vector>
 
+#include "base/status.h"
 #include "rl/ppo.h"
 #include "tasks/task_spec.h"
 
@@ -30,23 +31,19 @@ struct TaskPpoSettings {
   int num_envs = 256;  // envs per rollout step
 };
 
-// Sets one key. Returns an error message (unknown key, wrong type, not a
-// whole number, unknown activation), empty when the value was applied.
-std::string SetPpoField(std::string_view key, const tasks::Value& value, TaskPpoSettings* settings);
+// Sets one key, or says why not (unknown key, wrong type, not a whole
+// number, unknown activation).
+base::Status SetPpoField(std::string_view key, const tasks::Value& value,
+                         TaskPpoSettings* settings);
 
-// Applies every key of values over *settings, in key order. Returns the
-// first error, empty when every key applied.
-std::string ApplyPpoValues(const tasks::ValueMap& values, TaskPpoSettings* settings);
-
-struct PpoConfigResult {
-  std::string error;  // empty when the settings are usable
-  TaskPpoSettings settings;
-  bool ok() const { return error.empty(); }
-};
+// Applies every key of values over *settings, in key order, stopping at the
+// first error.
+base::Status ApplyPpoValues(const tasks::ValueMap& values, TaskPpoSettings* settings);
 
 // Reads spec.ppo over defaults and validates the result (ValidatePpoConfig
 // with num_envs, and num_envs >= 1). Errors name the task file.
-PpoConfigResult ReadPpoConfig(const tasks::TaskSpec& spec, const TaskPpoSettings& defaults = {});
+base::Expected<TaskPpoSettings> ReadPpoConfig(const tasks::TaskSpec& spec,
+                                              const TaskPpoSettings& defaults = {});
 
 // Every key with its current value: the inverse of ApplyPpoValues, for
 // reports and JSON.

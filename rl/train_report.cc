@@ -4,7 +4,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <fstream>
 
 #include "base/csv.h"
 
@@ -160,15 +159,6 @@ std::vector<Checkpoint> SelectCheckpoints(const LearningCurve& curve, int count)
   return out;
 }
 
-std::string LearningCurve::WriteCsv(const std::string& path) const {
-  std::ofstream file(path, std::ios::binary);
-  if (!file) return fmt::format("cannot open `{}` for writing", path);
-  file << ToCsv();
-  file.close();
-  if (!file) return fmt::format("cannot write `{}`", path);
-  return {};
-}
-
 Convergence DetectConvergence(const LearningCurve& curve, const ConvergenceOptions& options) {
   Convergence result;
   std::vector<double> values;
@@ -248,15 +238,17 @@ nlohmann::json TrainSummary::ToJson() const {
   };
 }
 
-std::string TrainSummary::FromJson(const nlohmann::json& j, TrainSummary* out) {
-  if (!j.is_object()) return "a training summary must be a JSON object";
+base::Expected<TrainSummary> TrainSummary::FromJson(const nlohmann::json& j) {
+  if (!j.is_object()) return base::Unexpected("a training summary must be a JSON object");
   auto number = [&](const char* key, double fallback) {
     if (!j.contains(key) || !j[key].is_number()) return fallback;
     return j[key].get<double>();
   };
   for (const char* key :
        {"converged", "total_steps", "mean_episode_length", "mean_episode_reward"}) {
-    if (!j.contains(key)) return fmt::format("the training summary has no `{}`", key);
+    if (!j.contains(key)) {
+      return base::Unexpected(fmt::format("the training summary has no `{}`", key));
+    }
   }
   TrainSummary s;
   s.converged = j["converged"].is_boolean() && j["converged"].get<bool>();
@@ -309,8 +301,7 @@ std::string TrainSummary::FromJson(const nlohmann::json& j, TrainSummary* out) {
   s.skipped_updates = static_cast<int64_t>(number("skipped_updates", 0));
   if (j.contains("message") && j["message"].is_string())
     s.message = j["message"].get<std::string>();
-  *out = std::move(s);
-  return "";
+  return s;
 }
 
 std::string TrainSummary::BriefReport() const {

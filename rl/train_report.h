@@ -22,6 +22,8 @@
 #include <string>
 #include <vector>
 
+#include "base/status.h"
+
 namespace rewardc::rl {
 
 struct CurveRow {
@@ -64,8 +66,6 @@ struct LearningCurve {
   // row; NaN is written as an empty cell. Names are quoted as CSV wants
   // (base/csv.h): a component name may hold commas and quotes.
   std::string ToCsv(const std::vector<CurveColumn>& extra = {}) const;
-  // Writes ToCsv() to path; returns an error message, empty on success.
-  std::string WriteCsv(const std::string& path) const;
 };
 
 struct ConvergenceOptions {
@@ -131,8 +131,8 @@ struct TrainSummary {
   std::string message;            // one line on how the run ended
 
   nlohmann::json ToJson() const;
-  // Reads what ToJson wrote; returns an error message (empty on success).
-  static std::string FromJson(const nlohmann::json& j, TrainSummary* out);
+  // Reads what ToJson wrote.
+  static base::Expected<TrainSummary> FromJson(const nlohmann::json& j);
   // A few lines for a terminal.
   std::string BriefReport() const;
 };

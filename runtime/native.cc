@@ -23,6 +23,8 @@
 #include <fmt/format.h>
 #include <openssl/evp.h>
 
+#include "base/status.h"
+
 extern char** environ;
 
 namespace rewardc::runtime {
@@ -174,19 +176,18 @@ std::string NotPrivate(const struct stat& st, const std::string& what) {
 // rename or remove ours), and the folder itself belongs to this user and is
 // writable by nobody else. Afterwards the folder is used through the
 // descriptor only (openat, renameat), so renaming a path later changes
-// nothing. An invalid descriptor when the folder cannot be used (*error says why).
-int OpenCacheDir(const fs::path& dir, std::string* error) {
+// nothing. The descriptor, or why the folder cannot be used.
+base::Expected<int> OpenCacheDir(const fs::path& dir) {
   std::error_code ec;
   if (dir.has_parent_path()) fs::create_directories(dir.parent_path(), ec);
   if (::mkdir(dir.c_str(), 0700) != 0 && errno != EEXIST) {
-    *error =
-        fmt::format("cannot create the cache directory {}: {}", dir.string(), ErrnoText(errno));
-    return -1;
+    return base::Unexpected(
+        fmt::format("cannot create the cache directory {}: {}", dir.string(), ErrnoText(errno)));
   }
   const fs::path real = fs::canonical(dir, ec);
   if (ec) {
-    *error = fmt::format("cannot resolve the cache directory {}: {}", dir.string(), ec.message());
-    return -1;
+    return base::Unexpected(
+        fmt::format("cannot resolve the cache directory {}: {}", dir.string(), ec.message()));
   }
   const std::string fix =
       "; a library planted there would run in this process, so the cache directory must belong "
@@ -199,33 +200,30 @@ int OpenCacheDir(const fs::path& dir, std::string* error) {
   for (size_t i = 0; i + 1 < chain.size(); ++i) {
     struct stat st {};
     if (::lstat(chain[i].c_str(), &st) != 0 || !S_ISDIR(st.st_mode)) {
-      *error =
-          fmt::format("cannot check {} (on the way to the cache directory)", chain[i].string());
-      return -1;
+      return base::Unexpected(
+          fmt::format("cannot check {} (on the way to the cache directory)", chain[i].string()));
     }
     const bool owner_ok = st.st_uid == ::geteuid() || st.st_uid == 0;
     const bool mode_ok = (st.st_mode & (S_IWGRP | S_IWOTH)) == 0 || (st.st_mode & S_ISVTX) != 0;
     if (!owner_ok || !mode_ok) {
-      *error = fmt::format(
+      return base::Unexpected(fmt::format(
           "{}, on the way to the cache directory {}, {}{}", chain[i].string(), real.string(),
           owner_ok ? fmt::format("is writable by others (mode {:o})", st.st_mode & 07777)
                    : fmt::format("belongs to another user (uid {})", st.st_uid),
-          fix);
-      return -1;
+          fix));
     }
   }
   const int fd = ::open(real.c_str(), O_RDONLY | O_DIRECTORY | O_NOFOLLOW | O_CLOEXEC);
   if (fd < 0) {
-    *error = fmt::format("cannot open the cache directory {}: {}", real.string(), ErrnoText(errno));
-    return -1;
+    return base::Unexpected(
+        fmt::format("cannot open the cache directory {}: {}", real.string(), ErrnoText(errno)));
   }
   struct stat st {};
   std::string why = ::fstat(fd, &st) != 0 ? "cannot be checked"
                                           : NotPrivate(st, "the cache directory " + real.string());
   if (!why.empty()) {
     ::close(fd);
-    *error = why + fix;
-    return -1;
+    return base::Unexpected(why + fix);
   }
   return fd;
 }
@@ -284,21 +282,22 @@ bool WriteAll(int fd, std::string_view data) {
 }
 
 // Writes dirfd/name (mode 0600) through a new temporary file renamed into
-// place, so a reader finds the old file, the new one or none. "" or why not.
-std::string WritePrivateFile(int dirfd, const std::string& name, std::string_view data) {
+// place, so a reader finds the old file, the new one or none.
+base::Status WritePrivateFile(int dirfd, const std::string& name, std::string_view data) {
   static std::atomic<int> counter{0};
   const std::string tmp = fmt::format("{}.tmp.{}.{}", name, ::getpid(), counter.fetch_add(1));
   const int fd =
       ::openat(dirfd, tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0600);
-  if (fd < 0) return fmt::format("cannot create {}: {}", tmp, ErrnoText(errno));
+  if (fd < 0)
+    return base::Status::Error(fmt::format("cannot create {}: {}", tmp, ErrnoText(errno)));
   const bool written = WriteAll(fd, data);
   const bool closed = ::close(fd) == 0;
   if (!written || !closed || ::renameat(dirfd, tmp.c_str(), dirfd, name.c_str()) != 0) {
     const int e = errno;
     ::unlinkat(dirfd, tmp.c_str(), 0);
-    return fmt::format("cannot write {}: {}", name, ErrnoText(e));
+    return base::Status::Error(fmt::format("cannot write {}: {}", name, ErrnoText(e)));
   }
-  return "";
+  return base::Status::Ok();
 }
 
 // A fresh folder of this process's own in the temp dir (mkdtemp: mode 0700,
@@ -322,13 +321,16 @@ struct BuildDir {
 };
 
 // Writes folder/name, a new file (mode 0600) in a folder of this process's own.
-std::string WriteFileIn(const fs::path& folder, const std::string& name, std::string_view data) {
+base::Status WriteFileIn(const fs::path& folder, const std::string& name, std::string_view data) {
   const fs::path path = folder / name;
   const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0600);
-  if (fd < 0) return fmt::format("cannot create {}: {}", path.string(), ErrnoText(errno));
+  if (fd < 0)
+    return base::Status::Error(
+        fmt::format("cannot create {}: {}", path.string(), ErrnoText(errno)));
   const bool written = WriteAll(fd, data);
-  if (::close(fd) != 0 || !written) return fmt::format("cannot write {}", path.string());
-  return "";
+  if (::close(fd) != 0 || !written)
+    return base::Status::Error(fmt::format("cannot write {}", path.string()));
+  return base::Status::Ok();
 }
 
 // Runs argv in folder cwd with stdout and stderr to log; the exit status, or
@@ -384,26 +386,23 @@ struct LoadedLibrary {
   }
 };
 
-std::shared_ptr<LoadedLibrary> LoadLibrary(std::string_view bytes, std::string* error) {
+base::Expected<std::shared_ptr<LoadedLibrary>> LoadLibrary(std::string_view bytes) {
   auto lib = std::make_shared<LoadedLibrary>();
   lib->fd = ::memfd_create("rewardc-kernel", MFD_CLOEXEC | MFD_ALLOW_SEALING);
   if (lib->fd < 0) {
-    *error = "cannot create a memory file for the kernel: " + ErrnoText(errno);
-    return nullptr;
+    return base::Unexpected("cannot create a memory file for the kernel: " + ErrnoText(errno));
   }
   if (!WriteAll(lib->fd, bytes) ||
       ::fcntl(lib->fd, F_ADD_SEALS, F_SEAL_SHRINK | F_SEAL_GROW | F_SEAL_WRITE | F_SEAL_SEAL) !=
           0) {
-    *error = "cannot fill and seal the kernel's memory file: " + ErrnoText(errno);
-    return nullptr;
+    return base::Unexpected("cannot fill and seal the kernel's memory file: " + ErrnoText(errno));
   }
   lib->path = fmt::format("/proc/self/fd/{}", lib->fd);
   lib->handle = ::dlopen(lib->path.c_str(), RTLD_NOW | RTLD_LOCAL);
   if (lib->handle == nullptr) {
     const char* why = ::dlerror();
-    *error = fmt::format("cannot load the kernel through {}: {}", lib->path,
-                         why != nullptr ? why : "unknown error");
-    return nullptr;
+    return base::Unexpected(fmt::format("cannot load the kernel through {}: {}", lib->path,
+                                        why != nullptr ? why : "unknown error"));
   }
   return lib;
 }
@@ -665,8 +664,12 @@ NativeResult AttachNative(std::span<Program* const> programs, const NativeOption
     return finish();
   }
   const fs::path dir = NativeCacheDir(options);
-  const Fd cache(OpenCacheDir(dir, &result.error));
-  if (!cache.ok()) return finish();
+  base::Expected<int> cache_fd = OpenCacheDir(dir);
+  if (!cache_fd) {
+    result.error = cache_fd.error();
+    return finish();
+  }
+  const Fd cache(*cache_fd);
   // <key>.so, its checksum <key>.sha256, and <key>.cc, the source it was built from
   const std::string so = key + ".so", sum = key + ".sha256", cc = key + ".cc";
   result.library = dir / so;
@@ -700,9 +703,8 @@ NativeResult AttachNative(std::span<Program* const> programs, const NativeOption
       result.error = "cannot create a private build folder in the temp dir: " + ErrnoText(errno);
       return finish();
     }
-    std::string error = WriteFileIn(build.path, "kernel.cc", source);
-    if (!error.empty()) {
-      result.error = error;
+    if (base::Status written = WriteFileIn(build.path, "kernel.cc", source); !written) {
+      result.error = written.message();
       return finish();
     }
     std::vector<std::string> argv = {compiler};
@@ -736,16 +738,21 @@ NativeResult AttachNative(std::span<Program* const> programs, const NativeOption
       library = std::move(*built);
     }
     // into the cache: the checksum last, so an entry is whole once it has one
-    error = WritePrivateFile(cache.get(), so, library);
-    if (error.empty()) error = WritePrivateFile(cache.get(), cc, source);
-    if (error.empty()) error = WritePrivateFile(cache.get(), sum, Checksum(library, so));
-    if (!error.empty()) {
-      result.error = fmt::format("cannot store the built library in {}: {}", dir.string(), error);
+    base::Status stored = WritePrivateFile(cache.get(), so, library);
+    if (stored) stored = WritePrivateFile(cache.get(), cc, source);
+    if (stored) stored = WritePrivateFile(cache.get(), sum, Checksum(library, so));
+    if (!stored) {
+      result.error =
+          fmt::format("cannot store the built library in {}: {}", dir.string(), stored.message());
       return finish();
     }
   }
-  std::shared_ptr<LoadedLibrary> loaded = LoadLibrary(library, &result.error);
-  if (!loaded) return finish();
+  base::Expected<std::shared_ptr<LoadedLibrary>> loaded_library = LoadLibrary(library);
+  if (!loaded_library) {
+    result.error = loaded_library.error();
+    return finish();
+  }
+  std::shared_ptr<LoadedLibrary> loaded = *loaded_library;
   std::vector<Program::NativeKernel> kernels;
   for (size_t i = 0; i < programs.size(); ++i) {
     const std::string name = fmt::format("{}{}", kSymbolPrefix, i);

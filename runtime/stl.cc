@@ -245,18 +245,15 @@ std::string Bounds(const StlNode& node) { return fmt::format("[{}, {}]", node.lo
 std::string DumpNode(const StlFormula& f, int id) {
   const StlNode& node = f.nodes[id];
   switch (node.op) {
-    case StlOp::kPredicate:
-      return fmt::format("(s{} >= 0)", node.signal);
-    case StlOp::kNot:
-      return "not " + DumpNode(f, node.left);
+    case StlOp::kPredicate: return fmt::format("(s{} >= 0)", node.signal);
+    case StlOp::kNot: return "not " + DumpNode(f, node.left);
     case StlOp::kAnd:
       return fmt::format("({} and {})", DumpNode(f, node.left), DumpNode(f, node.right));
     case StlOp::kOr:
       return fmt::format("({} or {})", DumpNode(f, node.left), DumpNode(f, node.right));
     case StlOp::kImplies:
       return fmt::format("({} implies {})", DumpNode(f, node.left), DumpNode(f, node.right));
-    case StlOp::kAlways:
-      return fmt::format("always{}{}", Bounds(node), DumpNode(f, node.left));
+    case StlOp::kAlways: return fmt::format("always{}{}", Bounds(node), DumpNode(f, node.left));
     case StlOp::kEventually:
       return fmt::format("eventually{}{}", Bounds(node), DumpNode(f, node.left));
     case StlOp::kUntil:
@@ -303,33 +300,37 @@ int StlWindowEndSteps(double hi, double dt) {
   return static_cast<int>(std::clamp<double>(k, 0.0, static_cast<double>(kMaxWindowSteps)));
 }
 
-std::string ValidateStl(const StlFormula& f, int num_signals) {
+base::Status ValidateStl(const StlFormula& f, int num_signals) {
   const int count = static_cast<int>(f.nodes.size());
-  if (count == 0) return "the formula has no nodes";
-  if (f.root < 0 || f.root >= count) return fmt::format("root {} is not a node", f.root);
+  if (count == 0) return base::Status::Error("the formula has no nodes");
+  if (f.root < 0 || f.root >= count)
+    return base::Status::Error(fmt::format("root {} is not a node", f.root));
   for (int id = 0; id < count; ++id) {
     const StlNode& node = f.nodes[id];
     const auto child_ok = [&](int child) { return child >= 0 && child < id; };
     if (node.op == StlOp::kPredicate) {
       if (node.signal < 0 || node.signal >= num_signals) {
-        return fmt::format("node {}: signal {} outside [0, {})", id, node.signal, num_signals);
+        return base::Status::Error(
+            fmt::format("node {}: signal {} outside [0, {})", id, node.signal, num_signals));
       }
       continue;
     }
     if (!child_ok(node.left)) {
-      return fmt::format("node {}: operand {} must be an earlier node", id, node.left);
+      return base::Status::Error(
+          fmt::format("node {}: operand {} must be an earlier node", id, node.left));
     }
     if (IsBinary(node.op) && !child_ok(node.right)) {
-      return fmt::format("node {}: operand {} must be an earlier node", id, node.right);
+      return base::Status::Error(
+          fmt::format("node {}: operand {} must be an earlier node", id, node.right));
     }
     if (IsTemporal(node.op)) {
       if (!(node.lo >= 0.0) || !(node.hi >= node.lo)) {
-        return fmt::format("node {}: bounds [{}, {}] must satisfy 0 <= lo <= hi", id, node.lo,
-                           node.hi);
+        return base::Status::Error(fmt::format(
+            "node {}: bounds [{}, {}] must satisfy 0 <= lo <= hi", id, node.lo, node.hi));
       }
     }
   }
-  return "";
+  return base::Status::Ok();
 }
 
 std::string DumpStl(const StlFormula& f) {

@@ -64,6 +64,8 @@
 #include <string>
 #include <vector>
 
+#include "base/status.h"
+
 namespace rewardc::runtime {
 
 // The kind of an StlNode.
@@ -105,10 +107,10 @@ int AddAlways(StlFormula* f, double lo, double hi, int operand);
 int AddEventually(StlFormula* f, double lo, double hi, int operand);
 int AddUntil(StlFormula* f, int left, double lo, double hi, int right);
 
-// An error message for a malformed formula (bad child index, child after its
-// parent, negative or reversed bounds, signal outside [0, num_signals)), or
-// empty when it is well formed. Monitor assumes a well-formed formula.
-std::string ValidateStl(const StlFormula& f, int num_signals);
+// Why a formula is malformed (bad child index, child after its parent,
+// negative or reversed bounds, signal outside [0, num_signals)), or Ok when
+// it is well formed. Monitor assumes a well-formed formula.
+base::Status ValidateStl(const StlFormula& f, int num_signals);
 
 // Text form for logs and tests: `always[0, 7]((s0 >= 0) and (s1 >= 0))`.
 std::string DumpStl(const StlFormula& f);

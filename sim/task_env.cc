@@ -18,8 +18,8 @@ std::string FitError(const std::string& robot, const std::vector<std::string>& e
 
 }  // namespace
 
-std::unique_ptr<VecEnv> MakeTaskEnv(const tasks::TaskSpec& task, int num_envs, int threads,
-                                    std::string* error) {
+base::Expected<std::unique_ptr<VecEnv>> MakeTaskEnv(const tasks::TaskSpec& task, int num_envs,
+                                                    int threads) {
   std::vector<std::string> errors;
   std::unique_ptr<VecEnv> env;
   if (task.robot == "quadcopter") {
@@ -30,11 +30,11 @@ std::unique_ptr<VecEnv> MakeTaskEnv(const tasks::TaskSpec& task, int num_envs, i
     env =
         quadruped::MakeQuadrupedEnv(task, {.num_envs = num_envs, .num_threads = threads}, &errors);
   } else {
-    *error = "no simulator for the " + task.robot +
-             " robot (the quadcopter, quadruped and manipulator tasks are simulated)";
-    return nullptr;
+    return base::Unexpected(
+        "no simulator for the " + task.robot +
+        " robot (the quadcopter, quadruped and manipulator tasks are simulated)");
   }
-  if (!env) *error = FitError(task.robot, errors);
+  if (!env) return base::Unexpected(FitError(task.robot, errors));
   return env;
 }
 

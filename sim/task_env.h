@@ -9,16 +9,17 @@
 #include <memory>
 #include <string>
 
+#include "base/status.h"
 #include "sim/vec_env.h"
 #include "tasks/task_spec.h"
 
 namespace rewardc::sim {
 
 // A batch of num_envs envs for the task, stepped by `threads` threads (the
-// results do not depend on it), or null with *error set: the robot has no
-// simulator, or the task's [env] section or observables do not fit it (one
-// line per problem).
-std::unique_ptr<VecEnv> MakeTaskEnv(const tasks::TaskSpec& task, int num_envs, int threads,
-                                    std::string* error);
+// results do not depend on it), or an error: the robot has no simulator, or
+// the task's [env] section or observables do not fit it (one line per
+// problem).
+base::Expected<std::unique_ptr<VecEnv>> MakeTaskEnv(const tasks::TaskSpec& task, int num_envs,
+                                                    int threads);
 
 }  // namespace rewardc::sim

@@ -74,16 +74,11 @@ double Callback(const std::vector<double>& x, std::vector<double>& grad, void* d
 
 nlopt::algorithm ToNlopt(Algorithm a) {
   switch (a) {
-    case Algorithm::kBobyqa:
-      return nlopt::LN_BOBYQA;
-    case Algorithm::kSbplx:
-      return nlopt::LN_SBPLX;
-    case Algorithm::kCobyla:
-      return nlopt::LN_COBYLA;
-    case Algorithm::kCrs2:
-      return nlopt::GN_CRS2_LM;
-    case Algorithm::kEsch:
-      return nlopt::GN_ESCH;
+    case Algorithm::kBobyqa: return nlopt::LN_BOBYQA;
+    case Algorithm::kSbplx: return nlopt::LN_SBPLX;
+    case Algorithm::kCobyla: return nlopt::LN_COBYLA;
+    case Algorithm::kCrs2: return nlopt::GN_CRS2_LM;
+    case Algorithm::kEsch: return nlopt::GN_ESCH;
   }
   return nlopt::LN_BOBYQA;
 }
@@ -92,44 +87,29 @@ bool IsGlobal(Algorithm a) { return a == Algorithm::kCrs2 || a == Algorithm::kEs
 
 Termination FromResult(nlopt::result r) {
   switch (r) {
-    case nlopt::MAXEVAL_REACHED:
-      return Termination::kMaxEvaluations;
-    case nlopt::MAXTIME_REACHED:
-      return Termination::kMaxTime;
+    case nlopt::MAXEVAL_REACHED: return Termination::kMaxEvaluations;
+    case nlopt::MAXTIME_REACHED: return Termination::kMaxTime;
     case nlopt::SUCCESS:
     case nlopt::STOPVAL_REACHED:
     case nlopt::FTOL_REACHED:
-    case nlopt::XTOL_REACHED:
-      return Termination::kConverged;
-    case nlopt::ROUNDOFF_LIMITED:
-      return Termination::kRoundoffLimited;
-    case nlopt::FORCED_STOP:
-      return Termination::kForcedStop;
-    case nlopt::INVALID_ARGS:
-      return Termination::kInvalidArgument;
-    case nlopt::OUT_OF_MEMORY:
-      return Termination::kOutOfMemory;
-    default:
-      return Termination::kFailure;
+    case nlopt::XTOL_REACHED: return Termination::kConverged;
+    case nlopt::ROUNDOFF_LIMITED: return Termination::kRoundoffLimited;
+    case nlopt::FORCED_STOP: return Termination::kForcedStop;
+    case nlopt::INVALID_ARGS: return Termination::kInvalidArgument;
+    case nlopt::OUT_OF_MEMORY: return Termination::kOutOfMemory;
+    default: return Termination::kFailure;
   }
 }
 
 const char* ResultText(nlopt::result r) {
   switch (r) {
-    case nlopt::MAXEVAL_REACHED:
-      return "evaluation budget spent";
-    case nlopt::MAXTIME_REACHED:
-      return "time budget spent";
-    case nlopt::SUCCESS:
-      return "converged";
-    case nlopt::STOPVAL_REACHED:
-      return "stop value reached";
-    case nlopt::FTOL_REACHED:
-      return "converged: change in f below tolerance";
-    case nlopt::XTOL_REACHED:
-      return "converged: step in x below tolerance";
-    default:
-      return "stopped";
+    case nlopt::MAXEVAL_REACHED: return "evaluation budget spent";
+    case nlopt::MAXTIME_REACHED: return "time budget spent";
+    case nlopt::SUCCESS: return "converged";
+    case nlopt::STOPVAL_REACHED: return "stop value reached";
+    case nlopt::FTOL_REACHED: return "converged: change in f below tolerance";
+    case nlopt::XTOL_REACHED: return "converged: step in x below tolerance";
+    default: return "stopped";
   }
 }
 
@@ -137,16 +117,11 @@ const char* ResultText(nlopt::result r) {
 
 std::string ToString(Algorithm a) {
   switch (a) {
-    case Algorithm::kBobyqa:
-      return "bobyqa";
-    case Algorithm::kSbplx:
-      return "sbplx";
-    case Algorithm::kCobyla:
-      return "cobyla";
-    case Algorithm::kCrs2:
-      return "crs2";
-    case Algorithm::kEsch:
-      return "esch";
+    case Algorithm::kBobyqa: return "bobyqa";
+    case Algorithm::kSbplx: return "sbplx";
+    case Algorithm::kCobyla: return "cobyla";
+    case Algorithm::kCrs2: return "crs2";
+    case Algorithm::kEsch: return "esch";
   }
   return "?";
 }
@@ -164,24 +139,15 @@ bool ParseAlgorithm(const std::string& name, Algorithm* out) {
 
 std::string ToString(Termination t) {
   switch (t) {
-    case Termination::kMaxEvaluations:
-      return "max_evaluations";
-    case Termination::kMaxTime:
-      return "max_time";
-    case Termination::kStoppedByCaller:
-      return "stopped_by_caller";
-    case Termination::kConverged:
-      return "converged";
-    case Termination::kRoundoffLimited:
-      return "roundoff_limited";
-    case Termination::kForcedStop:
-      return "forced_stop";
-    case Termination::kInvalidArgument:
-      return "invalid_argument";
-    case Termination::kOutOfMemory:
-      return "out_of_memory";
-    case Termination::kFailure:
-      return "failure";
+    case Termination::kMaxEvaluations: return "max_evaluations";
+    case Termination::kMaxTime: return "max_time";
+    case Termination::kStoppedByCaller: return "stopped_by_caller";
+    case Termination::kConverged: return "converged";
+    case Termination::kRoundoffLimited: return "roundoff_limited";
+    case Termination::kForcedStop: return "forced_stop";
+    case Termination::kInvalidArgument: return "invalid_argument";
+    case Termination::kOutOfMemory: return "out_of_memory";
+    case Termination::kFailure: return "failure";
   }
   return "?";
 }
@@ -192,16 +158,17 @@ bool IsUsable(Termination t) {
          t == Termination::kRoundoffLimited;
 }
 
-std::string SearchOptions::Validate() const {
-  if (max_evaluations < 1) return "max_evaluations must be at least 1";
+base::Status SearchOptions::Validate() const {
+  if (max_evaluations < 1) return base::Status::Error("max_evaluations must be at least 1");
   if (!(max_seconds >= 0) || !std::isfinite(max_seconds))
-    return "max_seconds must be finite and >= 0 (0: no limit)";
-  if (!(initial_step > 0 && initial_step <= 1)) return "initial_step must be in (0, 1]";
+    return base::Status::Error("max_seconds must be finite and >= 0 (0: no limit)");
+  if (!(initial_step > 0 && initial_step <= 1))
+    return base::Status::Error("initial_step must be in (0, 1]");
   if (!(x_tolerance >= 0) || !std::isfinite(x_tolerance))
-    return "x_tolerance must be finite and >= 0";
-  if (!std::isfinite(failure_value)) return "failure_value must be finite";
-  if (population < 0) return "population must be >= 0 (0: NLopt's default)";
-  return "";
+    return base::Status::Error("x_tolerance must be finite and >= 0");
+  if (!std::isfinite(failure_value)) return base::Status::Error("failure_value must be finite");
+  if (population < 0) return base::Status::Error("population must be >= 0 (0: NLopt's default)");
+  return base::Status::Ok();
 }
 
 SearchSummary Minimize(const SearchFunction& f, const std::vector<double>& x0,
@@ -213,7 +180,7 @@ SearchSummary Minimize(const SearchFunction& f, const std::vector<double>& x0,
   const Clock::time_point start = Clock::now();
   const size_t n = x0.size();
   // the problem, checked before NLopt sees it
-  std::string error = options.Validate();
+  std::string error = options.Validate().message();
   if (error.empty() && n == 0) error = "nothing to search: no variables";
   if (error.empty() && (lower.size() != n || upper.size() != n))
     error = "bounds and start point differ in size";

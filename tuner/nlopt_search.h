@@ -16,6 +16,8 @@
 #include <string>
 #include <vector>
 
+#include "base/status.h"
+
 namespace rewardc::tuner {
 
 enum class Algorithm {
@@ -61,7 +63,7 @@ struct SearchOptions {
   int population = 0;          // CRS2 / ESCH population; 0: NLopt's default
 
   // An error message for the first bad field, empty when valid.
-  std::string Validate() const;
+  base::Status Validate() const;
 };
 
 // The function to minimise. Set *stop to end the search after this

@@ -157,12 +157,14 @@ std::string ToString(FixedReason r) {
   return "?";
 }
 
-std::string SelectOptions::Validate() const {
-  if (!(factor > 1) || !std::isfinite(factor)) return "factor must be finite and > 1";
-  if (!(zero_range > 0) || !std::isfinite(zero_range)) return "zero_range must be finite and > 0";
+base::Status SelectOptions::Validate() const {
+  if (!(factor > 1) || !std::isfinite(factor))
+    return base::Status::Error("factor must be finite and > 1");
+  if (!(zero_range > 0) || !std::isfinite(zero_range))
+    return base::Status::Error("zero_range must be finite and > 0");
   if (roles.empty() && explicit_params.empty())
-    return "no roles and no explicit parameters: nothing to select";
-  return "";
+    return base::Status::Error("no roles and no explicit parameters: nothing to select");
+  return base::Status::Ok();
 }
 
 std::vector<double> PromptNumbers(const tasks::PromptParts& prompt) {
@@ -214,13 +216,12 @@ TunableParam MakeBounds(double v0, const SelectOptions& options) {
   return p;
 }
 
-std::string SelectParams(const std::vector<runtime::Param>& params, const tasks::TaskSpec& task,
-                         const SelectOptions& options, std::vector<TunableParam>* out,
-                         std::vector<FixedLiteral>* fixed) {
+base::Status SelectParams(const std::vector<runtime::Param>& params, const tasks::TaskSpec& task,
+                          const SelectOptions& options, std::vector<TunableParam>* out,
+                          std::vector<FixedLiteral>* fixed) {
   out->clear();
   std::vector<FixedLiteral> kept;
-  std::string error = options.Validate();
-  if (!error.empty()) return error;
+  if (base::Status valid = options.Validate(); !valid) return valid;
   std::vector<int> chosen;
   if (!options.explicit_params.empty()) {
     for (const std::string& want : options.explicit_params) {
@@ -231,12 +232,13 @@ std::string SelectParams(const std::vector<runtime::Param>& params, const tasks:
         if (want == p.name || want == pos || want == p.role + "@" + pos)
           hits.push_back(static_cast<int>(i));
       }
-      if (hits.empty()) return fmt::format("no parameter `{}` (see `rewardc params`)", want);
+      if (hits.empty())
+        return base::Status::Error(fmt::format("no parameter `{}` (see `rewardc params`)", want));
       if (hits.size() > 1) {
         std::string where;
         for (int h : hits) where += fmt::format(" {}:{}", params[h].line, params[h].column);
-        return fmt::format("`{}` names {} literals; choose by line:col:{}", want, hits.size(),
-                           where);
+        return base::Status::Error(
+            fmt::format("`{}` names {} literals; choose by line:col:{}", want, hits.size(), where));
       }
       if (std::find(chosen.begin(), chosen.end(), hits[0]) == chosen.end())
         chosen.push_back(hits[0]);
@@ -295,7 +297,7 @@ std::string SelectParams(const std::vector<runtime::Param>& params, const tasks:
       std::string why = "no parameter to tune: no literal has the selected roles";
       if (!kept.empty()) why += " (" + kept.front().reason + ", ...)";
       if (fixed) *fixed = kept;
-      return why + "; see `rewardc params` and name literals with --params";
+      return base::Status::Error(why + "; see `rewardc params` and name literals with --params");
     }
   }
   for (int i : chosen) {
@@ -312,7 +314,7 @@ std::string SelectParams(const std::vector<runtime::Param>& params, const tasks:
     return std::tie(a.line, a.column) < std::tie(b.line, b.column);
   });
   if (fixed) *fixed = kept;
-  return "";
+  return base::Status::Ok();
 }
 
 std::string SelectionReport(const std::vector<TunableParam>& tuned,

@@ -33,6 +33,7 @@
 #include <string>
 #include <vector>
 
+#include "base/status.h"
 #include "runtime/program.h"
 #include "tasks/task_spec.h"
 
@@ -115,7 +116,7 @@ struct SelectOptions {
   double factor = 100.0;        // log range [w / factor, w * factor]; > 1
   double zero_range = 1.0;      // linear range for zeros; > 0
 
-  std::string Validate() const;
+  base::Status Validate() const;
 };
 
 // Every number written in the task's prompt parts, as absolute values.
@@ -125,12 +126,11 @@ std::vector<double> PromptNumbers(const tasks::PromptParts& prompt);
 TunableParam MakeBounds(double v0, const SelectOptions& options);
 
 // Selects parameters; when fixed is given, it receives every other literal
-// with its reason, in source order. Returns an error message (unknown or
-// ambiguous explicit parameter, invalid options, nothing selected), empty on
-// success.
-std::string SelectParams(const std::vector<runtime::Param>& params, const tasks::TaskSpec& task,
-                         const SelectOptions& options, std::vector<TunableParam>* out,
-                         std::vector<FixedLiteral>* fixed = nullptr);
+// with its reason, in source order. Fails on an unknown or ambiguous explicit
+// parameter, invalid options, or nothing selected.
+base::Status SelectParams(const std::vector<runtime::Param>& params, const tasks::TaskSpec& task,
+                          const SelectOptions& options, std::vector<TunableParam>* out,
+                          std::vector<FixedLiteral>* fixed = nullptr);
 
 // The selection as a terminal table: what is tuned (name, position, role,
 // value, range) and what stays (value, position, role, reason).

@@ -64,12 +64,13 @@ bool ParseSchedule(const std::string& name, Schedule* out) {
   return false;
 }
 
-std::string HalvingOptions::Validate() const {
-  if (eta < 2) return "halving eta must be at least 2";
-  if (rungs < 1 || rungs > 6) return "halving rungs must be in 1..6";
-  if (min_points < 1) return "halving min_points must be at least 1";
-  if (!(shrink > 1) || !std::isfinite(shrink)) return "halving shrink must be finite and > 1";
-  return "";
+base::Status HalvingOptions::Validate() const {
+  if (eta < 2) return base::Status::Error("halving eta must be at least 2");
+  if (rungs < 1 || rungs > 6) return base::Status::Error("halving rungs must be in 1..6");
+  if (min_points < 1) return base::Status::Error("halving min_points must be at least 1");
+  if (!(shrink > 1) || !std::isfinite(shrink))
+    return base::Status::Error("halving shrink must be finite and > 1");
+  return base::Status::Ok();
 }
 
 double BracketCost(int n, int eta, const std::vector<int64_t>& rung_steps, int64_t full_steps) {
@@ -128,20 +129,20 @@ std::vector<std::vector<double>> HaltonPoints(const std::vector<double>& lower,
   return out;
 }
 
-std::string TuneOptions::Validate() const {
-  std::string error = search.Validate();
-  if (!error.empty()) return error;
-  error = halving.Validate();
-  if (!error.empty()) return error;
+base::Status TuneOptions::Validate() const {
+  if (base::Status valid = search.Validate(); !valid) return valid;
+  if (base::Status valid = halving.Validate(); !valid) return valid;
   if (!(budget >= 1) || !std::isfinite(budget))
-    return "the budget must be at least one full training";
-  if (full_steps < 1) return "full_steps must be at least 1";
-  if (step_multiple < 1) return "step_multiple must be at least 1";
+    return base::Status::Error("the budget must be at least one full training");
+  if (full_steps < 1) return base::Status::Error("full_steps must be at least 1");
+  if (step_multiple < 1) return base::Status::Error("step_multiple must be at least 1");
   if (!(robustness_weight >= 0 && robustness_weight < 0.5))
-    return "robustness_weight must be in [0, 0.5): the tie-breaker must not outweigh one success "
-           "step";
-  if (!std::isfinite(stop_success_rate)) return "stop_success_rate must be finite";
-  return "";
+    return base::Status::Error(
+        "robustness_weight must be in [0, 0.5): the tie-breaker must not outweigh one success "
+        "step");
+  if (!std::isfinite(stop_success_rate))
+    return base::Status::Error("stop_success_rate must be finite");
+  return base::Status::Ok();
 }
 
 double ObjectiveValue(const Outcome& outcome, double robustness_weight) {
@@ -363,7 +364,7 @@ TuneSummary Tune(const std::vector<TunableParam>& params, const Objective& objec
   summary.full_steps = options.full_steps;
   summary.budget = options.budget;
   for (const TunableParam& p : params) summary.tuned_values.push_back(p.original);
-  std::string error = options.Validate();
+  std::string error = options.Validate().message();
   if (error.empty() && params.empty()) error = "no parameters to tune";
   if (!error.empty()) {
     summary.termination = "invalid_options";

@@ -101,7 +101,7 @@ struct HalvingOptions {
   double shrink = 3.0;  // each further bracket's box: the first's log width / shrink^k; > 1
   uint64_t seed = 1;    // the design's scrambling
 
-  std::string Validate() const;
+  base::Status Validate() const;
 };
 
 // The worst-case cost in full trainings of a bracket of n points (no point
@@ -133,7 +133,7 @@ struct TuneOptions {
   double stop_success_rate = 1.0;    // stop the search once an evaluation reaches it (> 1: never)
   bool heldout = true;               // run the held-out comparison
 
-  std::string Validate() const;
+  base::Status Validate() const;
 };
 
 // The halving schedule's training lengths: full / eta^(rungs - 1), ...,

@@ -35,32 +35,27 @@ AssessOptions Tiny() {
 
 TEST(Assess, CompilesTheTasksGoalsAndMetricsForTheEnvsLayout) {
   const tasks::TaskSpec& task = testing::Hovering();
-  std::string error;
-  std::unique_ptr<sim::VecEnv> env = sim::MakeTaskEnv(task, 2, 1, &error);
-  ASSERT_NE(env, nullptr) << error;
-  std::vector<eval::EvalGoal> goals;
-  std::vector<eval::EvalMetric> metrics;
-  ASSERT_EQ(CompileEvalSpec(task, env->layout(), &goals, &metrics), "");
-  ASSERT_EQ(goals.size(), task.goals.size());
-  for (size_t g = 0; g < goals.size(); ++g) {
-    EXPECT_EQ(goals[g].name, task.goals[g].name);
-    EXPECT_FALSE(goals[g].signals.empty());
+  auto env = sim::MakeTaskEnv(task, 2, 1);
+  ASSERT_TRUE(env) << env.error();
+  const base::Expected<EvalSpec> spec = CompileEvalSpec(task, (*env)->layout());
+  ASSERT_TRUE(spec) << spec.error();
+  ASSERT_EQ(spec->goals.size(), task.goals.size());
+  for (size_t g = 0; g < spec->goals.size(); ++g) {
+    EXPECT_EQ(spec->goals[g].name, task.goals[g].name);
+    EXPECT_FALSE(spec->goals[g].signals.empty());
   }
-  ASSERT_EQ(metrics.size(), task.metrics.size());
-  for (size_t m = 0; m < metrics.size(); ++m) EXPECT_EQ(metrics[m].name, task.metrics[m].name);
-  // the metrics are optional
-  std::vector<eval::EvalGoal> only_goals;
-  EXPECT_EQ(CompileEvalSpec(task, env->layout(), &only_goals, nullptr), "");
-  EXPECT_EQ(only_goals.size(), goals.size());
+  ASSERT_EQ(spec->metrics.size(), task.metrics.size());
+  for (size_t m = 0; m < spec->metrics.size(); ++m)
+    EXPECT_EQ(spec->metrics[m].name, task.metrics[m].name);
 }
 
 TEST(Assess, ABrokenSuccessFormulaIsReportedNotThrown) {
   tasks::TaskSpec task = testing::Hovering();
   task.goals[0].formula = "eventually(norm(no_such_signal) <= 0.2)";
-  std::vector<eval::EvalGoal> goals;
-  const std::string error = CompileEvalSpec(task, compiler::MakeLayout(task), &goals, nullptr);
-  EXPECT_NE(error.find("do not compile"), std::string::npos) << error;
-  EXPECT_NE(error.find("no_such_signal"), std::string::npos) << error;
+  const base::Expected<EvalSpec> spec = CompileEvalSpec(task, compiler::MakeLayout(task));
+  ASSERT_FALSE(spec);
+  EXPECT_NE(spec.error().find("do not compile"), std::string::npos) << spec.error();
+  EXPECT_NE(spec.error().find("no_such_signal"), std::string::npos) << spec.error();
 }
 
 TEST(Assess, TrainsWithTheStepOverrideAndEvaluatesRepeatably) {
@@ -68,41 +63,46 @@ TEST(Assess, TrainsWithTheStepOverrideAndEvaluatesRepeatably) {
   compiler::Compiled compiled = Reward(task);
   ASSERT_NE(compiled.program, nullptr);
   runtime::Program& reward = *compiled.program;
-  Training training;
-  ASSERT_EQ(TrainReward(task, reward, Tiny(), testing::Envs(), &training), "");
+  const base::Expected<Training> trained = TrainReward(task, reward, Tiny(), testing::Envs());
+  ASSERT_TRUE(trained) << trained.error();
+  const Training& training = *trained;
   EXPECT_EQ(training.planned_steps, 4096);
   EXPECT_GE(training.summary.total_steps, 4096);
   EXPECT_EQ(training.curve_csv.rfind("step", 0), 0u) << training.curve_csv.substr(0, 80);
   // the component the reward names is in the summary
   EXPECT_EQ(training.summary.component_names, std::vector<std::string>{"closeness"});
 
-  eval::EvalReport a, b;
-  ASSERT_EQ(EvaluatePolicy(task, training.policy, Tiny(), testing::Envs(), &a), "");
-  ASSERT_EQ(EvaluatePolicy(task, training.policy, Tiny(), testing::Envs(), &b), "");
-  EXPECT_EQ(a.trials, 6);
-  EXPECT_EQ(a.goals.size(), task.goals.size());
-  EXPECT_EQ(a.success_rate, b.success_rate);
-  EXPECT_EQ(MeanRobustness(a), MeanRobustness(b));
+  const auto a = EvaluatePolicy(task, training.policy, Tiny(), testing::Envs());
+  const auto b = EvaluatePolicy(task, training.policy, Tiny(), testing::Envs());
+  ASSERT_TRUE(a) << a.error();
+  ASSERT_TRUE(b) << b.error();
+  EXPECT_EQ(a->trials, 6);
+  EXPECT_EQ(a->goals.size(), task.goals.size());
+  EXPECT_EQ(a->success_rate, b->success_rate);
+  EXPECT_EQ(MeanRobustness(*a), MeanRobustness(*b));
 }
 
-TEST(Assess, FailuresOfSettingsAndEnvsComeBackAsMessages) {
+TEST(Assess, FailuresOfSettingsAndEnvsComeBackAsErrors) {
   const tasks::TaskSpec& task = testing::Hovering();
   compiler::Compiled compiled = Reward(task);
   ASSERT_NE(compiled.program, nullptr);
   runtime::Program& reward = *compiled.program;
-  const EnvFactory no_env = [](const tasks::TaskSpec&, int, int, std::string* error) {
-    *error = "no simulator here";
-    return std::unique_ptr<sim::VecEnv>();
+  const EnvFactory no_env = [](const tasks::TaskSpec&, int,
+                               int) -> base::Expected<std::unique_ptr<sim::VecEnv>> {
+    return base::Unexpected("no simulator here");
   };
-  Training training;
-  EXPECT_EQ(TrainReward(task, reward, Tiny(), no_env, &training), "no simulator here");
-  eval::EvalReport report;
-  EXPECT_EQ(EvaluatePolicy(task, training.policy, Tiny(), no_env, &report), "no simulator here");
+  const auto trained = TrainReward(task, reward, Tiny(), no_env);
+  ASSERT_FALSE(trained);
+  EXPECT_EQ(trained.error(), "no simulator here");
+  const auto evaluated = EvaluatePolicy(task, rl::Policy(), Tiny(), no_env);
+  ASSERT_FALSE(evaluated);
+  EXPECT_EQ(evaluated.error(), "no simulator here");
 
   tasks::TaskSpec bad = task;
   bad.ppo["learning_epochs"] = tasks::Value(0.0);
-  const std::string error = TrainReward(bad, reward, Tiny(), testing::Envs(), &training);
-  EXPECT_NE(error.find("learning_epochs"), std::string::npos) << error;
+  const auto refused = TrainReward(bad, reward, Tiny(), testing::Envs());
+  ASSERT_FALSE(refused);
+  EXPECT_NE(refused.error().find("learning_epochs"), std::string::npos) << refused.error();
 }
 
 TEST(Assess, MeanRobustnessAveragesTheGoals) {

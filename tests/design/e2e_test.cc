@@ -189,11 +189,11 @@ class E2eLoopTest : public ::testing::Test {
                    const llm::LlmOptions* options = nullptr, const DesignConfig* config = nullptr) {
     const llm::LlmOptions o = options != nullptr ? *options : Options(server);
     auto made = llm::MakeChatClient(o);
-    if (auto* e = std::get_if<llm::ChatError>(&made)) {
-      ADD_FAILURE() << "MakeChatClient: " << e->message;
+    if (!made) {
+      ADD_FAILURE() << "MakeChatClient: " << made.error().message;
       return {};
     }
-    llm::ChatClient& client = *std::get<std::unique_ptr<llm::ChatClient>>(made);
+    llm::ChatClient& client = *made.value();
     DesignConfig c = config != nullptr ? *config : Config();
     c.llm_base_url = o.base_url;
     c.llm_description = client.Describe();

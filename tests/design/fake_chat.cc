@@ -28,7 +28,7 @@ llm::ChatResult FakeChat::Complete(const llm::ChatRequest& request) {
     e.kind = llm::ChatError::Kind::kHttp;
     e.http_status = 410;
     e.message = "fake chat: no scripted answer left";
-    return e;
+    return base::Unexpected(std::move(e));
   }
   llm::ChatResponse r;
   r.content = answers_[i];

@@ -62,9 +62,10 @@ TEST(LoopTest, RepairRoundAfterACompileError) {
   const std::string html = base::ReadFile(dir + "/report.html").value_or("");
   EXPECT_NE(html.find("id=\"round-1\""), std::string::npos);
   EXPECT_NE(html.find("id=\"round-2\""), std::string::npos);
-  EXPECT_EQ(
-      base::ReadFile(dir + "/round-002-repair/reward.py").value_or("").rfind("import numpy as np\n", 0),
-      0u);
+  EXPECT_EQ(base::ReadFile(dir + "/round-002-repair/reward.py")
+                .value_or("")
+                .rfind("import numpy as np\n", 0),
+            0u);
 }
 
 TEST(LoopTest, AnswerWithoutCodeIsAFailedAttempt) {
@@ -147,12 +148,11 @@ TEST(LoopTest, ReplayIsDeterministic) {
   std::vector<std::map<std::string, std::string>> trees;
   for (const char* name : {"replay_a", "replay_b"}) {
     const std::string dir = testing::FreshDir(name);
-    std::string error;
-    std::unique_ptr<ReplayClient> replay = ReplayClient::Open(original, &error);
-    ASSERT_TRUE(replay) << error;
-    const DesignResult again = RunOn(*replay, c, dir);
+    base::Expected<std::unique_ptr<ReplayClient>> replay = ReplayClient::Open(original);
+    ASSERT_TRUE(replay) << replay.error();
+    const DesignResult again = RunOn(**replay, c, dir);
     ASSERT_TRUE(again.ok()) << again.error;
-    EXPECT_EQ(replay->calls(), 3);
+    EXPECT_EQ((*replay)->calls(), 3);
     EXPECT_EQ(again.Table(), first.Table());
     trees.push_back(testing::ReadTree(dir));
   }
@@ -266,8 +266,8 @@ TEST(LoopTest, OpenAiClientThroughTheLoopbackServer) {
   options.base_url = server.url() + "/v1";
   options.api_key_env = "REWARDC_DESIGN_TEST_KEY2";
   auto made = llm::MakeChatClient(options);
-  ASSERT_TRUE(std::holds_alternative<std::unique_ptr<llm::ChatClient>>(made));
-  llm::ChatClient& client = *std::get<std::unique_ptr<llm::ChatClient>>(made);
+  ASSERT_TRUE(made.ok());
+  llm::ChatClient& client = *made.value();
   const std::string dir = testing::FreshDir("openai");
   DesignConfig c = testing::TinyConfig();
   c.llm = "openai:fake-model";

@@ -21,7 +21,7 @@ void Record(const std::string& dir, int round, const std::string& kind, const st
   if (!messages.empty()) {
     llm::ChatRequest r;
     r.messages = messages;
-    ASSERT_EQ(WriteJson((folder / "prompt.json").string(), ToJson(r)), "");
+    ASSERT_TRUE(WriteJson((folder / "prompt.json").string(), ToJson(r)).ok());
   }
 }
 
@@ -32,17 +32,16 @@ llm::ChatRequest Ask(const std::string& text) {
 }
 
 std::string Content(const llm::ChatResult& r) {
-  const auto* ok = std::get_if<llm::ChatResponse>(&r);
-  return ok ? ok->content : "error: " + std::get<llm::ChatError>(r).message;
+  return r ? r->content : "error: " + r.error().message;
 }
 
 TEST(ReplayTest, AnswersInRecordedOrderThenRunsOut) {
   const std::string dir = testing::FreshDir("replay_order");
   Record(dir, 2, "repair", "second");
   Record(dir, 1, "initial", "first");
-  std::string error;
-  std::unique_ptr<ReplayClient> c = ReplayClient::Open(dir, &error);
-  ASSERT_TRUE(c) << error;
+  base::Expected<std::unique_ptr<ReplayClient>> opened = ReplayClient::Open(dir);
+  ASSERT_TRUE(opened) << opened.error();
+  ReplayClient* c = opened->get();
   EXPECT_EQ(c->recorded(), 2);
   EXPECT_EQ(Content(c->Complete(Ask("a"))), "first");
   EXPECT_EQ(Content(c->Complete(Ask("b"))), "second");
@@ -54,16 +53,16 @@ TEST(ReplayTest, MatchingPromptSkipsAhead) {
   Record(dir, 1, "initial", "first", {{"user", "a"}});
   Record(dir, 2, "repair", "second", {{"user", "b"}});
   Record(dir, 3, "refine", "third", {{"user", "c"}});
-  std::string error;
-  std::unique_ptr<ReplayClient> c = ReplayClient::Open(dir, &error);
-  ASSERT_TRUE(c) << error;
+  base::Expected<std::unique_ptr<ReplayClient>> opened = ReplayClient::Open(dir);
+  ASSERT_TRUE(opened) << opened.error();
+  ReplayClient* c = opened->get();
   EXPECT_EQ(Content(c->Complete(Ask("c"))), "third");  // as a resumed session asks
 }
 
 TEST(ReplayTest, EmptyFolderIsAnError) {
-  std::string error;
-  EXPECT_FALSE(ReplayClient::Open(testing::FreshDir("replay_empty"), &error));
-  EXPECT_NE(error.find("no answered rounds"), std::string::npos);
+  const auto opened = ReplayClient::Open(testing::FreshDir("replay_empty"));
+  ASSERT_FALSE(opened);
+  EXPECT_NE(opened.error().find("no answered rounds"), std::string::npos);
 }
 
 }  // namespace

@@ -21,9 +21,9 @@ TEST(SessionTest, ConfigRoundTrips) {
   c.assess.steps = 1234;
   c.llm_key_env = "MY_KEY";
   DesignConfig back;
-  ASSERT_EQ(FromJson(ToJson(c), &back), "");
+  ASSERT_TRUE(FromJson(ToJson(c), &back).ok());
   EXPECT_EQ(ToJson(back), ToJson(c));
-  EXPECT_NE(FromJson(nlohmann::json::array(), &back), "");
+  EXPECT_FALSE(FromJson(nlohmann::json::array(), &back).ok());
 }
 
 TEST(SessionTest, RequestAndResponseRoundTrip) {

@@ -27,17 +27,23 @@ using testing_support::HoveringMetrics;
 using testing_support::LoadHovering;
 using testing_support::MakeHoveringEnv;
 
+// The policy of a spec these tests know to be valid for env.
+PolicyFn Resolve(std::string_view spec, const sim::VecEnv& env) {
+  base::Expected<PolicyFn> policy = ResolvePolicy(spec, env);
+  EXPECT_TRUE(policy) << policy.error();
+  return policy ? *policy : PolicyFn();
+}
+
 EvalReport RunHovering(std::string_view policy_name, int num_envs, int num_threads,
                        int trials = 100, uint64_t seed = 5) {
   const tasks::TaskSpec spec = LoadHovering();
   auto env = MakeHoveringEnv(spec, num_envs, num_threads);
-  PolicyFn policy;
-  EXPECT_EQ(ResolvePolicy(policy_name, *env, &policy), "");
-  EvalReport report;
-  const std::string error = Evaluate(*env, policy, HoveringGoals(*env), HoveringMetrics(*env),
-                                     {.task = spec.id, .trials = trials, .seed = seed}, &report);
-  EXPECT_EQ(error, "");
-  return report;
+  const PolicyFn policy = Resolve(policy_name, *env);
+  base::Expected<EvalReport> report =
+      Evaluate(*env, policy, HoveringGoals(*env), HoveringMetrics(*env),
+               {.task = spec.id, .trials = trials, .seed = seed});
+  EXPECT_TRUE(report) << report.error();
+  return report ? *report : EvalReport();
 }
 
 TEST(EvaluateTest, HoverControllerSucceedsOnHovering) {
@@ -142,16 +148,16 @@ TEST(EvaluateTest, RunsATrainedPolicyFromItsFile) {
   policy.value_normalizer = rl::RunningNormalizer(1);
   const std::string path =
       (std::filesystem::temp_directory_path() / "rewardc_eval_test_policy.bin").string();
-  ASSERT_EQ(rl::SavePolicy(policy, path), "");
-  PolicyFn fn;
-  ASSERT_EQ(ResolvePolicy(path, *env, &fn), "");
-  EvalReport from_file, direct;
-  ASSERT_EQ(
-      Evaluate(*env, fn, HoveringGoals(*env), HoveringMetrics(*env), {.trials = 8}, &from_file),
-      "");
-  ASSERT_EQ(Evaluate(*env, PolicyFromRl(std::make_shared<rl::Policy>(policy)), HoveringGoals(*env),
-                     HoveringMetrics(*env), {.trials = 8}, &direct),
-            "");
+  ASSERT_TRUE(rl::SavePolicy(policy, path));
+  const PolicyFn fn = Resolve(path, *env);
+  const auto evaluated_from_file =
+      Evaluate(*env, fn, HoveringGoals(*env), HoveringMetrics(*env), {.trials = 8});
+  const auto evaluated_direct = Evaluate(*env, PolicyFromRl(std::make_shared<rl::Policy>(policy)),
+                                         HoveringGoals(*env), HoveringMetrics(*env), {.trials = 8});
+  ASSERT_TRUE(evaluated_from_file) << evaluated_from_file.error();
+  ASSERT_TRUE(evaluated_direct) << evaluated_direct.error();
+  const EvalReport& from_file = *evaluated_from_file;
+  const EvalReport& direct = *evaluated_direct;
   std::filesystem::remove(path);
   EXPECT_EQ(from_file.trials, 8);
   EXPECT_EQ(from_file.success_rate, direct.success_rate);
@@ -163,33 +169,31 @@ TEST(EvaluateTest, RunsATrainedPolicyFromItsFile) {
 TEST(EvaluateTest, RejectsBadInputs) {
   const tasks::TaskSpec spec = LoadHovering();
   auto env = MakeHoveringEnv(spec, 4, 1);
-  PolicyFn policy;
-  ASSERT_EQ(ResolvePolicy("scripted:hover", *env, &policy), "");
-  EvalReport report;
-  EXPECT_NE(Evaluate(*env, policy, {}, {}, {.trials = 0}, &report), "");
+  const PolicyFn policy = Resolve("scripted:hover", *env);
+  EXPECT_FALSE(Evaluate(*env, policy, {}, {}, {.trials = 0}));
   std::vector<EvalGoal> goals = HoveringGoals(*env);
   goals[0].signals.clear();  // the formula reads signal 0, now missing
-  EXPECT_NE(Evaluate(*env, policy, goals, {}, {}, &report), "");
+  EXPECT_FALSE(Evaluate(*env, policy, goals, {}, {}));
   std::vector<EvalMetric> metrics = HoveringMetrics(*env);
   metrics[0].value = nullptr;
-  EXPECT_NE(Evaluate(*env, policy, HoveringGoals(*env), metrics, {}, &report), "");
-  EXPECT_NE(ResolvePolicy("scripted:nope", *env, &policy), "");
-  EXPECT_NE(ResolvePolicy("/no/such/policy.bin", *env, &policy), "");
+  EXPECT_FALSE(Evaluate(*env, policy, HoveringGoals(*env), metrics, {}));
+  EXPECT_FALSE(ResolvePolicy("scripted:nope", *env));
+  EXPECT_FALSE(ResolvePolicy("/no/such/policy.bin", *env));
 }
 
 TEST(EvaluateTest, NonFiniteValuesAreCountedNotFatal) {
   const tasks::TaskSpec spec = LoadHovering();
   auto env = MakeHoveringEnv(spec, 5, 1);
-  PolicyFn policy;
-  ASSERT_EQ(ResolvePolicy("scripted:hover", *env, &policy), "");
+  const PolicyFn policy = Resolve("scripted:hover", *env);
   EvalGoal goal{.name = "Goal 1"};
   runtime::AddAlways(&goal.formula, 0, 7, runtime::AddPredicate(&goal.formula, 0));
   goal.signals.push_back(MakeSignal([](const runtime::ObsBatch&, std::span<double> out) {
     for (double& x : out) x = std::nan("");
   }));
   EvalMetric metric{.name = "nan", .value = goal.signals[0]};
-  EvalReport report;
-  ASSERT_EQ(Evaluate(*env, policy, {goal}, {metric}, {.trials = 5}, &report), "");
+  const auto evaluated = Evaluate(*env, policy, {goal}, {metric}, {.trials = 5});
+  ASSERT_TRUE(evaluated) << evaluated.error();
+  const EvalReport& report = *evaluated;
   EXPECT_EQ(report.goals[0].success_rate, 0.0);
   EXPECT_GT(report.nonfinite_signals, 0);
   EXPECT_GT(report.metrics[0].nonfinite, 0);
@@ -205,8 +209,7 @@ class TraceTest : public ::testing::Test {
   EvalReport Run(int keep, int trials, int num_envs) {
     const tasks::TaskSpec spec = LoadHovering();
     auto env = MakeHoveringEnv(spec, num_envs, 1);
-    PolicyFn policy;
-    EXPECT_EQ(ResolvePolicy("scripted:hover", *env, &policy), "");
+    const PolicyFn policy = Resolve("scripted:hover", *env);
     std::vector<EvalGoal> goals = HoveringGoals(*env);
     using Bound = SignalInfo::Bound;
     goals[1].signal_info = {{.text = "copter_pos[2] >= 0.5",
@@ -228,16 +231,14 @@ class TraceTest : public ::testing::Test {
           for (size_t e = 0; e < out.size(); ++e) out[e] = x[e];
         }));
     goals.push_back(east);
-    EvalReport report;
-    EXPECT_EQ(Evaluate(*env, policy, goals, {},
-                       {.task = spec.id,
-                        .trials = trials,
-                        .seed = 3,
-                        .keep_traces = keep,
-                        .trace_observables = {"copter_pos"}},
-                       &report),
-              "");
-    return report;
+    base::Expected<EvalReport> report = Evaluate(*env, policy, goals, {},
+                                                 {.task = spec.id,
+                                                  .trials = trials,
+                                                  .seed = 3,
+                                                  .keep_traces = keep,
+                                                  .trace_observables = {"copter_pos"}});
+    EXPECT_TRUE(report) << report.error();
+    return report ? *report : EvalReport();
   }
 };
 
@@ -306,16 +307,16 @@ TEST_F(TraceTest, TrialsJsonWritesBoundedSignalsAsTheirQuantity) {
 TEST_F(TraceTest, UnknownTraceObservableIsAnError) {
   const tasks::TaskSpec spec = LoadHovering();
   auto env = MakeHoveringEnv(spec, 4, 1);
-  PolicyFn policy;
-  ASSERT_EQ(ResolvePolicy("scripted:zero", *env, &policy), "");
-  EvalReport report;
-  EXPECT_EQ(Evaluate(*env, policy, HoveringGoals(*env), {},
-                     {.trials = 4, .keep_traces = 1, .trace_observables = {"nope"}}, &report),
-            "no observable `nope` to trace");
+  const PolicyFn policy = Resolve("scripted:zero", *env);
+  const auto unknown = Evaluate(*env, policy, HoveringGoals(*env), {},
+                                {.trials = 4, .keep_traces = 1, .trace_observables = {"nope"}});
+  ASSERT_FALSE(unknown);
+  EXPECT_EQ(unknown.error(), "no observable `nope` to trace");
   std::vector<EvalGoal> goals = HoveringGoals(*env);
   goals[1].signal_info.resize(1);
-  EXPECT_NE(Evaluate(*env, policy, goals, {}, {.trials = 4}, &report).find("signal descriptions"),
-            std::string::npos);
+  const auto mismatched = Evaluate(*env, policy, goals, {}, {.trials = 4});
+  ASSERT_FALSE(mismatched);
+  EXPECT_NE(mismatched.error().find("signal descriptions"), std::string::npos);
 }
 
 }  // namespace

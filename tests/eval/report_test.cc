@@ -25,13 +25,14 @@ using testing_support::MakeHoveringEnv;
 
 EvalReport ZeroPolicyReport(const tasks::TaskSpec& spec) {
   auto env = MakeHoveringEnv(spec, 20, 1);
-  PolicyFn policy;
-  EXPECT_EQ(ResolvePolicy("scripted:zero", *env, &policy), "");
-  EvalReport report;
-  EXPECT_EQ(Evaluate(*env, policy, HoveringGoals(*env), HoveringMetrics(*env),
-                     {.task = spec.id, .trials = 20, .seed = 1}, &report),
-            "");
-  return report;
+  const base::Expected<PolicyFn> policy = ResolvePolicy("scripted:zero", *env);
+  EXPECT_TRUE(policy) << policy.error();
+  if (!policy) return {};
+  base::Expected<EvalReport> report =
+      Evaluate(*env, *policy, HoveringGoals(*env), HoveringMetrics(*env),
+               {.task = spec.id, .trials = 20, .seed = 1});
+  EXPECT_TRUE(report) << report.error();
+  return report ? *report : EvalReport();
 }
 
 // Position of needle in text, failing the test when it is missing.

@@ -42,11 +42,11 @@ class AnthropicClientTest : public ::testing::Test {
 
   std::unique_ptr<AnthropicClient> MakeClient(const LlmOptions& options) {
     auto created = AnthropicClient::Create(options);
-    if (auto* error = std::get_if<ChatError>(&created)) {
-      ADD_FAILURE() << error->message;
+    if (!created) {
+      ADD_FAILURE() << created.error().message;
       return nullptr;
     }
-    return std::get<std::unique_ptr<AnthropicClient>>(std::move(created));
+    return std::move(created).value();
   }
 };
 
@@ -64,8 +64,8 @@ TEST_F(AnthropicClientTest, GoodAnswerAndRequestShape) {
   auto client = MakeClient(Options(server));
   ASSERT_TRUE(client);
   ChatResult result = client->Complete(SimpleRequest());
-  ASSERT_TRUE(std::holds_alternative<ChatResponse>(result)) << std::get<ChatError>(result).message;
-  const ChatResponse& response = std::get<ChatResponse>(result);
+  ASSERT_TRUE(result.ok()) << result.error().message;
+  const ChatResponse& response = result.value();
   EXPECT_EQ(response.content, "return 1.0");
   EXPECT_EQ(response.model, "claude-x");
   EXPECT_EQ(response.finish_reason, "end_turn");
@@ -97,8 +97,8 @@ TEST_F(AnthropicClientTest, OverloadedIsRetried) {
   auto client = MakeClient(Options(server));
   ASSERT_TRUE(client);
   ChatResult result = client->Complete(SimpleRequest());
-  ASSERT_TRUE(std::holds_alternative<ChatResponse>(result));
-  EXPECT_EQ(std::get<ChatResponse>(result).attempts, 2);
+  ASSERT_TRUE(result.ok());
+  EXPECT_EQ(result.value().attempts, 2);
 }
 
 TEST_F(AnthropicClientTest, NoTextContentIsProtocolError) {
@@ -106,8 +106,8 @@ TEST_F(AnthropicClientTest, NoTextContentIsProtocolError) {
   auto client = MakeClient(Options(server));
   ASSERT_TRUE(client);
   ChatResult result = client->Complete(SimpleRequest());
-  ASSERT_TRUE(std::holds_alternative<ChatError>(result));
-  EXPECT_EQ(std::get<ChatError>(result).kind, ChatError::Kind::kProtocol);
+  ASSERT_TRUE(!result.ok());
+  EXPECT_EQ(result.error().kind, ChatError::Kind::kProtocol);
 }
 
 TEST_F(AnthropicClientTest, KeyNotInDescribeOrErrors) {
@@ -118,9 +118,9 @@ TEST_F(AnthropicClientTest, KeyNotInDescribeOrErrors) {
   EXPECT_THAT(client->Describe(), Not(HasSubstr(kKey)));
   EXPECT_THAT(client->Describe(), HasSubstr("anthropic:claude-test"));
   ChatResult result = client->Complete(SimpleRequest());
-  ASSERT_TRUE(std::holds_alternative<ChatError>(result));
-  EXPECT_EQ(std::get<ChatError>(result).http_status, 401);
-  EXPECT_THAT(std::get<ChatError>(result).message, Not(HasSubstr(kKey)));
+  ASSERT_TRUE(!result.ok());
+  EXPECT_EQ(result.error().http_status, 401);
+  EXPECT_THAT(result.error().message, Not(HasSubstr(kKey)));
 }
 
 TEST(AnthropicOptionsTest, BaseUrlIsRequired) {
@@ -128,9 +128,9 @@ TEST(AnthropicOptionsTest, BaseUrlIsRequired) {
   options.provider = Provider::kAnthropic;
   options.model = "claude-test";
   auto created = AnthropicClient::Create(options);
-  ASSERT_TRUE(std::holds_alternative<ChatError>(created));
-  EXPECT_EQ(std::get<ChatError>(created).kind, ChatError::Kind::kConfig);
-  EXPECT_THAT(std::get<ChatError>(created).message, HasSubstr("--base-url"));
+  ASSERT_TRUE(!created.ok());
+  EXPECT_EQ(created.error().kind, ChatError::Kind::kConfig);
+  EXPECT_THAT(created.error().message, HasSubstr("--base-url"));
 }
 
 }  // namespace

@@ -72,8 +72,8 @@ TEST(ServerErrorTextTest, PrefersErrorMessageAndFlattens) {
 
 TEST(PostOnceTest, BadUrlIsConfigError) {
   auto result = PostOnce({"notaurl://x", {}, "{}"}, TransportOptions{});
-  ASSERT_TRUE(std::holds_alternative<ChatError>(result));
-  EXPECT_EQ(std::get<ChatError>(result).kind, ChatError::Kind::kConfig);
+  ASSERT_TRUE(!result.ok());
+  EXPECT_EQ(result.error().kind, ChatError::Kind::kConfig);
 }
 
 TEST(FakeServerTest, ExhaustedScriptAnswers410AndServerIsBounded) {
@@ -83,12 +83,12 @@ TEST(FakeServerTest, ExhaustedScriptAnswers410AndServerIsBounded) {
   ASSERT_TRUE(server.ok()) << server.error();
   const HttpRequest request{server.url() + "/x", {{"X-Test", "1"}}, R"({"a":1})"};
   auto first = PostOnce(request, TransportOptions{});
-  ASSERT_TRUE(std::holds_alternative<HttpResponse>(first));
-  EXPECT_EQ(std::get<HttpResponse>(first).status, 200);
+  ASSERT_TRUE(first.ok());
+  EXPECT_EQ(first.value().status, 200);
   auto second = PostOnce(request, TransportOptions{});
-  ASSERT_TRUE(std::holds_alternative<HttpResponse>(second));
-  EXPECT_EQ(std::get<HttpResponse>(second).status, 410);
-  EXPECT_THAT(std::get<HttpResponse>(second).body, HasSubstr("no scripted response left"));
+  ASSERT_TRUE(second.ok());
+  EXPECT_EQ(second.value().status, 410);
+  EXPECT_THAT(second.value().body, HasSubstr("no scripted response left"));
 
   const auto received = server.requests();
   ASSERT_EQ(received.size(), 2u);
@@ -102,8 +102,8 @@ TEST(FakeServerTest, ExhaustedScriptAnswers410AndServerIsBounded) {
   quick.total_timeout_seconds = 0.5;
   for (int i = 0; i < 50 && server.request_count() == 2; ++i) {
     auto third = PostOnce(request, quick);
-    if (std::holds_alternative<ChatError>(third)) {
-      EXPECT_EQ(std::get<ChatError>(third).kind, ChatError::Kind::kNetwork);
+    if (!third.ok()) {
+      EXPECT_EQ(third.error().kind, ChatError::Kind::kNetwork);
       break;
     }
   }
@@ -116,9 +116,9 @@ TEST(FakeServerTest, HandlerSeesRequests) {
   });
   ASSERT_TRUE(server.ok());
   auto result = PostOnce({server.url(), {}, "hello"}, TransportOptions{});
-  ASSERT_TRUE(std::holds_alternative<HttpResponse>(result));
-  EXPECT_EQ(std::get<HttpResponse>(result).body, "0:hello");
-  EXPECT_EQ(std::get<HttpResponse>(result).Header("content-type"), "application/json");
+  ASSERT_TRUE(result.ok());
+  EXPECT_EQ(result.value().body, "0:hello");
+  EXPECT_EQ(result.value().Header("content-type"), "application/json");
 }
 
 }  // namespace

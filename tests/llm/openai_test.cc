@@ -53,21 +53,21 @@ class OpenAiClientTest : public ::testing::Test {
 
   std::unique_ptr<OpenAiClient> MakeClient(const LlmOptions& options) {
     auto created = OpenAiClient::Create(options);
-    if (auto* error = std::get_if<ChatError>(&created)) {
-      ADD_FAILURE() << error->message;
+    if (!created) {
+      ADD_FAILURE() << created.error().message;
       return nullptr;
     }
-    return std::get<std::unique_ptr<OpenAiClient>>(std::move(created));
+    return std::move(created).value();
   }
 };
 
 const ChatError& ErrorOf(const ChatResult& result) {
   static const ChatError kNone{};
-  if (!std::holds_alternative<ChatError>(result)) {
+  if (result.ok()) {
     ADD_FAILURE() << "expected an error, got an answer";
     return kNone;
   }
-  return std::get<ChatError>(result);
+  return result.error();
 }
 
 TEST_F(OpenAiClientTest, GoodAnswer) {
@@ -75,8 +75,8 @@ TEST_F(OpenAiClientTest, GoodAnswer) {
   auto client = MakeClient(FastOptions(server));
   ASSERT_TRUE(client);
   ChatResult result = client->Complete(SimpleRequest());
-  ASSERT_TRUE(std::holds_alternative<ChatResponse>(result)) << ErrorOf(result).message;
-  const ChatResponse& response = std::get<ChatResponse>(result);
+  ASSERT_TRUE(result.ok()) << ErrorOf(result).message;
+  const ChatResponse& response = result.value();
   EXPECT_EQ(response.content, "def reward(): ...");
   EXPECT_EQ(response.model, "m-1");
   EXPECT_EQ(response.finish_reason, "stop");
@@ -92,7 +92,7 @@ TEST_F(OpenAiClientTest, RequestCarriesBodyAndKey) {
   ASSERT_TRUE(client);
   ChatRequest request = SimpleRequest();
   request.seed = 99;
-  ASSERT_TRUE(std::holds_alternative<ChatResponse>(client->Complete(request)));
+  ASSERT_TRUE(client->Complete(request).ok());
 
   std::vector<fake_http::ReceivedRequest> received = server.requests();
   ASSERT_EQ(received.size(), 1u);
@@ -117,7 +117,7 @@ TEST_F(OpenAiClientTest, NoSeedFieldWhenUnset) {
   FakeServer server({ScriptedResponse::Json(OpenAiAnswer("ok"))});
   auto client = MakeClient(FastOptions(server));
   ASSERT_TRUE(client);
-  ASSERT_TRUE(std::holds_alternative<ChatResponse>(client->Complete(SimpleRequest())));
+  ASSERT_TRUE(client->Complete(SimpleRequest()).ok());
   EXPECT_FALSE(nlohmann::json::parse(server.requests().at(0).body).contains("seed"));
 }
 
@@ -131,9 +131,9 @@ TEST_F(OpenAiClientTest, RetryAfterIsHonoured) {
   ChatResult result = client->Complete(SimpleRequest());
   const double elapsed =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  ASSERT_TRUE(std::holds_alternative<ChatResponse>(result)) << ErrorOf(result).message;
-  EXPECT_EQ(std::get<ChatResponse>(result).content, "after the wait");
-  EXPECT_EQ(std::get<ChatResponse>(result).attempts, 2);
+  ASSERT_TRUE(result.ok()) << ErrorOf(result).message;
+  EXPECT_EQ(result.value().content, "after the wait");
+  EXPECT_EQ(result.value().attempts, 2);
   EXPECT_GE(elapsed, 0.2);
   EXPECT_EQ(server.request_count(), 2);
 }
@@ -144,9 +144,9 @@ TEST_F(OpenAiClientTest, ServerErrorIsRetried) {
   auto client = MakeClient(FastOptions(server));
   ASSERT_TRUE(client);
   ChatResult result = client->Complete(SimpleRequest());
-  ASSERT_TRUE(std::holds_alternative<ChatResponse>(result)) << ErrorOf(result).message;
-  EXPECT_EQ(std::get<ChatResponse>(result).content, "second time lucky");
-  EXPECT_EQ(std::get<ChatResponse>(result).attempts, 2);
+  ASSERT_TRUE(result.ok()) << ErrorOf(result).message;
+  EXPECT_EQ(result.value().content, "second time lucky");
+  EXPECT_EQ(result.value().attempts, 2);
 }
 
 TEST_F(OpenAiClientTest, PersistentServerErrorGivesUpAfterMaxAttempts) {
@@ -200,8 +200,8 @@ TEST_F(OpenAiClientTest, CloseWithoutResponseIsRetriedAsNetworkError) {
   auto client = MakeClient(FastOptions(server));
   ASSERT_TRUE(client);
   ChatResult result = client->Complete(SimpleRequest());
-  ASSERT_TRUE(std::holds_alternative<ChatResponse>(result)) << ErrorOf(result).message;
-  EXPECT_EQ(std::get<ChatResponse>(result).attempts, 2);
+  ASSERT_TRUE(result.ok()) << ErrorOf(result).message;
+  EXPECT_EQ(result.value().attempts, 2);
 }
 
 TEST_F(OpenAiClientTest, ConnectionRefusedIsNetworkErrorWithClearMessage) {
@@ -256,8 +256,8 @@ TEST_F(OpenAiClientTest, FiveMegabyteAnswer) {
   auto client = MakeClient(FastOptions(server));
   ASSERT_TRUE(client);
   ChatResult result = client->Complete(SimpleRequest());
-  ASSERT_TRUE(std::holds_alternative<ChatResponse>(result)) << ErrorOf(result).message;
-  EXPECT_EQ(std::get<ChatResponse>(result).content, big);
+  ASSERT_TRUE(result.ok()) << ErrorOf(result).message;
+  EXPECT_EQ(result.value().content, big);
 }
 
 TEST_F(OpenAiClientTest, AnswerAboveSizeLimitIsRejectedClearly) {
@@ -306,8 +306,8 @@ TEST_F(OpenAiClientTest, MissingKeyForRemoteEndpointIsConfigErrorNamingVariable)
   options.base_url = "https://llm.example/v1";
   options.api_key_env = kKeyEnv;
   auto created = OpenAiClient::Create(options);
-  ASSERT_TRUE(std::holds_alternative<ChatError>(created));
-  const ChatError& error = std::get<ChatError>(created);
+  ASSERT_TRUE(!created.ok());
+  const ChatError& error = created.error();
   EXPECT_EQ(error.kind, ChatError::Kind::kConfig);
   EXPECT_THAT(error.message, HasSubstr(kKeyEnv));
 }
@@ -317,15 +317,15 @@ TEST_F(OpenAiClientTest, LoopbackServerNeedsNoKey) {
   FakeServer server({ScriptedResponse::Json(OpenAiAnswer("keyless"))});
   auto client = MakeClient(FastOptions(server));
   ASSERT_TRUE(client);
-  ASSERT_TRUE(std::holds_alternative<ChatResponse>(client->Complete(SimpleRequest())));
+  ASSERT_TRUE(client->Complete(SimpleRequest()).ok());
   EXPECT_FALSE(server.requests().at(0).Header("authorization").has_value());
 }
 
 TEST(OpenAiResponseTest, MissingUsageCountsAsZero) {
   auto parsed = ParseOpenAiResponse(R"({"choices":[{"message":{"content":"hi"}}]})");
-  ASSERT_TRUE(std::holds_alternative<ChatResponse>(parsed));
-  EXPECT_EQ(std::get<ChatResponse>(parsed).content, "hi");
-  EXPECT_EQ(std::get<ChatResponse>(parsed).usage.total(), 0);
+  ASSERT_TRUE(parsed.ok());
+  EXPECT_EQ(parsed.value().content, "hi");
+  EXPECT_EQ(parsed.value().usage.total(), 0);
 }
 
 }  // namespace

@@ -10,19 +10,19 @@ namespace {
 
 using ::testing::HasSubstr;
 
-const ChatError& ErrorOf(const std::variant<LlmOptions, ChatError>& parsed) {
+const ChatError& ErrorOf(const base::Expected<LlmOptions, ChatError>& parsed) {
   static const ChatError kNone{};
-  if (!std::holds_alternative<ChatError>(parsed)) {
+  if (parsed.ok()) {
     ADD_FAILURE() << "expected an error";
     return kNone;
   }
-  return std::get<ChatError>(parsed);
+  return parsed.error();
 }
 
 TEST(ParseLlmSpecTest, OpenAiWithDefaults) {
   auto parsed = ParseLlmSpec("openai:gpt-4o");
-  ASSERT_TRUE(std::holds_alternative<LlmOptions>(parsed));
-  const LlmOptions& options = std::get<LlmOptions>(parsed);
+  ASSERT_TRUE(parsed.ok());
+  const LlmOptions& options = parsed.value();
   EXPECT_EQ(options.provider, Provider::kOpenAi);
   EXPECT_EQ(options.model, "gpt-4o");
   EXPECT_EQ(EffectiveBaseUrl(options), kOpenAiDefaultBaseUrl);
@@ -33,8 +33,8 @@ TEST(ParseLlmSpecTest, OpenAiWithDefaults) {
 
 TEST(ParseLlmSpecTest, ModelMayContainColons) {
   auto parsed = ParseLlmSpec("openai:llama3.1:8b");
-  ASSERT_TRUE(std::holds_alternative<LlmOptions>(parsed));
-  EXPECT_EQ(std::get<LlmOptions>(parsed).model, "llama3.1:8b");
+  ASSERT_TRUE(parsed.ok());
+  EXPECT_EQ(parsed.value().model, "llama3.1:8b");
 }
 
 TEST(ParseLlmSpecTest, UnknownProvider) {
@@ -68,8 +68,8 @@ TEST(ParseLlmFlagsTest, AllFlags) {
                                          "--llm-max-response-bytes",
                                          "1000000"};
   auto parsed = ParseLlmFlags(args);
-  ASSERT_TRUE(std::holds_alternative<LlmOptions>(parsed)) << ErrorOf(parsed).message;
-  const LlmOptions& options = std::get<LlmOptions>(parsed);
+  ASSERT_TRUE(parsed.ok()) << ErrorOf(parsed).message;
+  const LlmOptions& options = parsed.value();
   EXPECT_EQ(options.model, "qwen");
   EXPECT_EQ(EffectiveBaseUrl(options), "http://localhost:8000/v1");
   EXPECT_EQ(EffectiveKeyEnv(options), "MY_KEY");
@@ -91,7 +91,7 @@ TEST(ParseLlmFlagsTest, OtherArgumentsGoToRest) {
   const std::vector<std::string> args = {"design", "--llm", "openai:m", "--rounds", "3"};
   std::vector<std::string> rest;
   auto parsed = ParseLlmFlags(args, &rest);
-  ASSERT_TRUE(std::holds_alternative<LlmOptions>(parsed));
+  ASSERT_TRUE(parsed.ok());
   EXPECT_EQ(rest, (std::vector<std::string>{"design", "--rounds", "3"}));
   EXPECT_THAT(ErrorOf(ParseLlmFlags(args)).message, HasSubstr("unknown LLM option `design`"));
 }
@@ -123,14 +123,13 @@ TEST(MakeChatClientTest, BuildsEitherProvider) {
   options.base_url = "http://127.0.0.1:9/v1";
   options.api_key_env = "REWARDC_TEST_FACTORY_KEY";
   auto openai = MakeChatClient(options);
-  ASSERT_TRUE(std::holds_alternative<std::unique_ptr<ChatClient>>(openai));
-  EXPECT_EQ(std::get<std::unique_ptr<ChatClient>>(openai)->Describe(),
+  ASSERT_TRUE(openai.ok());
+  EXPECT_EQ(openai.value()->Describe(),
             "openai:m at http://127.0.0.1:9/v1 (key from $REWARDC_TEST_FACTORY_KEY)");
   options.provider = Provider::kAnthropic;
   auto anthropic = MakeChatClient(options);
-  ASSERT_TRUE(std::holds_alternative<std::unique_ptr<ChatClient>>(anthropic));
-  EXPECT_THAT(std::get<std::unique_ptr<ChatClient>>(anthropic)->Describe(),
-              HasSubstr("anthropic:m"));
+  ASSERT_TRUE(anthropic.ok());
+  EXPECT_THAT(anthropic.value()->Describe(), HasSubstr("anthropic:m"));
   unsetenv("REWARDC_TEST_FACTORY_KEY");
 }
 

@@ -49,9 +49,9 @@ int main(int argc, char** argv) {
   const int steps = std::stoi(argv[4]);
   const int threads = std::stoi(argv[5]);
 
-  std::string error;
-  std::unique_ptr<sim::VecEnv> env = sim::MakeTaskEnv(task, n, threads, &error);
-  if (!env) return Fail(error);
+  base::Expected<std::unique_ptr<sim::VecEnv>> made = sim::MakeTaskEnv(task, n, threads);
+  if (!made) return Fail(made.error());
+  std::unique_ptr<sim::VecEnv> env = std::move(made).value();
   std::ifstream manual(task.manual_reward, std::ios::binary);
   const std::string text((std::istreambuf_iterator<char>(manual)),
                          std::istreambuf_iterator<char>());

@@ -48,10 +48,9 @@ fs::path CopyFixture(const std::string& kind, const std::string& where) {
 }
 
 std::string Render(const fs::path& dir) {
-  std::string html;
-  const std::string error = RenderReport(dir.string(), &html);
-  EXPECT_EQ(error, "") << dir;
-  return html;
+  const base::Expected<std::string> html = RenderReport(dir.string());
+  EXPECT_TRUE(html) << dir << ": " << html.error();
+  return html.value_or("");
 }
 
 std::string ReadAll(const fs::path& path) { return base::ReadFile(path.string()).value_or(""); }
@@ -346,11 +345,11 @@ TEST(ReportTest, BrokenFilesAreNamedNotFatal) {
 }
 
 TEST(ReportTest, FoldersRewardcDidNotWriteAreErrors) {
-  std::string html;
-  EXPECT_NE(RenderReport((Scratch("empty") / "nothing").string(), &html), "");
+  EXPECT_FALSE(RenderReport((Scratch("empty") / "nothing").string()));
   const fs::path empty = Scratch("empty2");
-  EXPECT_NE(RenderReport(empty.string(), &html).find("holds nothing rewardc wrote"),
-            std::string::npos);
+  const auto nothing = RenderReport(empty.string());
+  ASSERT_FALSE(nothing);
+  EXPECT_NE(nothing.error().find("holds nothing rewardc wrote"), std::string::npos);
   EXPECT_EQ(DetectFolder((DataDir() / "design").string()), FolderKind::kDesign);
   EXPECT_EQ(DetectFolder((DataDir() / "train").string()), FolderKind::kTrain);
   EXPECT_EQ(DetectFolder((DataDir() / "tune").string()), FolderKind::kTune);

@@ -36,9 +36,10 @@ TEST(PolicyFileTest, RoundTripKeepsEverything) {
   for (bool shared : {false, true}) {
     const Policy saved = MakePolicy(shared);
     const std::string path = TempPath(shared ? "rl_shared.policy" : "rl_separate.policy");
-    ASSERT_EQ(SavePolicy(saved, path), "");
-    Policy loaded;
-    ASSERT_EQ(LoadPolicy(path, &loaded), "");
+    ASSERT_TRUE(SavePolicy(saved, path));
+    const base::Expected<Policy> read = LoadPolicy(path);
+    ASSERT_TRUE(read) << read.error();
+    const Policy& loaded = *read;
     EXPECT_EQ(loaded.model.params(), saved.model.params());
     EXPECT_EQ(loaded.model.config().hidden, saved.model.config().hidden);
     EXPECT_EQ(loaded.model.config().activation, saved.model.config().activation);
@@ -69,11 +70,10 @@ TEST(PolicyFileTest, CrcMatchesTheStandardCheckValue) {
 TEST(PolicyFileTest, EveryTruncationIsDetected) {
   const std::vector<uint8_t> bytes = SerializePolicy(MakePolicy(false));
   for (size_t len = 0; len < bytes.size(); ++len) {
-    Policy out;
-    const std::string error = DeserializePolicy(std::span(bytes).first(len), &out);
-    ASSERT_FALSE(error.empty()) << "length " << len;
+    const base::Expected<Policy> out = DeserializePolicy(std::span(bytes).first(len));
+    ASSERT_FALSE(out) << "length " << len;
     if (len >= 12) {
-      EXPECT_NE(error.find("truncated"), std::string::npos) << error;
+      EXPECT_NE(out.error().find("truncated"), std::string::npos) << out.error();
     }
   }
 }
@@ -84,27 +84,25 @@ TEST(PolicyFileTest, CorruptBytesAreDetected) {
   for (size_t i = 8; i < bytes.size(); ++i) {
     std::vector<uint8_t> bad = bytes;
     bad[i] ^= 0x10;
-    Policy out;
-    EXPECT_FALSE(DeserializePolicy(bad, &out).empty()) << "byte " << i;
+    EXPECT_FALSE(DeserializePolicy(bad)) << "byte " << i;
   }
   // a flipped weight is reported as a checksum failure
   std::vector<uint8_t> bad = bytes;
   bad[bytes.size() - 10] ^= 0x01;
-  Policy out;
-  EXPECT_NE(DeserializePolicy(bad, &out).find("checksum"), std::string::npos);
+  EXPECT_NE(DeserializePolicy(bad).error().find("checksum"), std::string::npos);
 }
 
 TEST(PolicyFileTest, BadMagicVersionAndMissingFile) {
   std::vector<uint8_t> bytes = SerializePolicy(MakePolicy(false));
-  Policy out;
   std::vector<uint8_t> bad_magic = bytes;
   bad_magic[0] = 'X';
-  EXPECT_NE(DeserializePolicy(bad_magic, &out).find("magic"), std::string::npos);
+  EXPECT_NE(DeserializePolicy(bad_magic).error().find("magic"), std::string::npos);
   std::vector<uint8_t> bad_version = bytes;
   bad_version[8] = 7;
-  EXPECT_NE(DeserializePolicy(bad_version, &out).find("version 7"), std::string::npos);
-  EXPECT_NE(LoadPolicy(TempPath("no_such_dir/none.policy"), &out).find("cannot open"),
-            std::string::npos);
+  EXPECT_NE(DeserializePolicy(bad_version).error().find("version 7"), std::string::npos);
+  const base::Expected<Policy> missing = LoadPolicy(TempPath("no_such_dir/none.policy"));
+  ASSERT_FALSE(missing);
+  EXPECT_NE(missing.error().find("no such file"), std::string::npos) << missing.error();
 }
 
 }  // namespace

@@ -23,15 +23,15 @@ bool Contains(const std::string& text, const std::string& part) {
 
 TEST(SetPpoField, AppliesEachKindOfField) {
   TaskPpoSettings s;
-  EXPECT_EQ(SetPpoField("rollout_steps", Value{16.0}, &s), "");
-  EXPECT_EQ(SetPpoField("total_steps", Value{3e6}, &s), "");
-  EXPECT_EQ(SetPpoField("learning_rate", Value{5e-4}, &s), "");
-  EXPECT_EQ(SetPpoField("kl_adaptive_lr", Value{false}, &s), "");
-  EXPECT_EQ(SetPpoField("hidden", Value{std::vector<double>{128, 64}}, &s), "");
-  EXPECT_EQ(SetPpoField("activation", Value{std::string("elu")}, &s), "");
-  EXPECT_EQ(SetPpoField("initial_log_std", Value{-0.5}, &s), "");
-  EXPECT_EQ(SetPpoField("tail_fraction", Value{0.3}, &s), "");
-  EXPECT_EQ(SetPpoField("num_envs", Value{128.0}, &s), "");
+  EXPECT_TRUE(SetPpoField("rollout_steps", Value{16.0}, &s).ok());
+  EXPECT_TRUE(SetPpoField("total_steps", Value{3e6}, &s).ok());
+  EXPECT_TRUE(SetPpoField("learning_rate", Value{5e-4}, &s).ok());
+  EXPECT_TRUE(SetPpoField("kl_adaptive_lr", Value{false}, &s).ok());
+  EXPECT_TRUE(SetPpoField("hidden", Value{std::vector<double>{128, 64}}, &s).ok());
+  EXPECT_TRUE(SetPpoField("activation", Value{std::string("elu")}, &s).ok());
+  EXPECT_TRUE(SetPpoField("initial_log_std", Value{-0.5}, &s).ok());
+  EXPECT_TRUE(SetPpoField("tail_fraction", Value{0.3}, &s).ok());
+  EXPECT_TRUE(SetPpoField("num_envs", Value{128.0}, &s).ok());
   EXPECT_EQ(s.config.rollout_steps, 16);
   EXPECT_EQ(s.config.total_steps, 3'000'000);
   EXPECT_DOUBLE_EQ(s.config.learning_rate, 5e-4);
@@ -45,7 +45,7 @@ TEST(SetPpoField, AppliesEachKindOfField) {
 
 TEST(SetPpoField, UnknownKeyIsAnError) {
   TaskPpoSettings s;
-  const std::string error = SetPpoField("learning_rat", Value{1e-3}, &s);
+  const std::string error = SetPpoField("learning_rat", Value{1e-3}, &s).message();
   EXPECT_TRUE(Contains(error, "unknown")) << error;
   EXPECT_TRUE(Contains(error, "`learning_rat`")) << error;
 }
@@ -71,7 +71,7 @@ TEST(SetPpoField, TypeErrorsNameTheKeyAndLeaveTheField) {
       {"activation", Value{std::string("sigmoid")}, "unknown activation"},
   };
   for (const Case& c : cases) {
-    const std::string error = SetPpoField(c.key, c.value, &s);
+    const std::string error = SetPpoField(c.key, c.value, &s).message();
     EXPECT_TRUE(Contains(error, std::string("`") + c.key + "`")) << c.key << ": " << error;
     EXPECT_TRUE(Contains(error, c.expect)) << c.key << ": " << error;
   }
@@ -83,7 +83,7 @@ TEST(SetPpoField, TypeErrorsNameTheKeyAndLeaveTheField) {
 TEST(ApplyPpoValues, StopsAtTheFirstError) {
   TaskPpoSettings s;
   const ValueMap values = {{"gamma", Value{0.95}}, {"nonsense", Value{1.0}}};
-  EXPECT_TRUE(Contains(ApplyPpoValues(values, &s), "`nonsense`"));
+  EXPECT_TRUE(Contains(ApplyPpoValues(values, &s).message(), "`nonsense`"));
 }
 
 TEST(PpoValues, RoundTripsThroughApply) {
@@ -96,7 +96,7 @@ TEST(PpoValues, RoundTripsThroughApply) {
   const ValueMap values = PpoValues(s);
   EXPECT_EQ(values.size(), PpoFieldNames().size());
   TaskPpoSettings back;
-  ASSERT_EQ(ApplyPpoValues(values, &back), "");
+  ASSERT_TRUE(ApplyPpoValues(values, &back).ok());
   EXPECT_EQ(PpoValues(back), values);
   EXPECT_EQ(back.num_envs, 64);
   EXPECT_EQ(back.config.network.hidden, (std::vector<int>{32, 16, 8}));
@@ -104,10 +104,10 @@ TEST(PpoValues, RoundTripsThroughApply) {
 
 TEST(ReadPpoConfig, EmptySectionGivesTheDefaults) {
   tasks::TaskSpec spec;
-  const PpoConfigResult r = ReadPpoConfig(spec);
-  ASSERT_TRUE(r.ok()) << r.error;
-  EXPECT_EQ(r.settings.config.rollout_steps, PpoConfig{}.rollout_steps);
-  EXPECT_EQ(r.settings.num_envs, TaskPpoSettings{}.num_envs);
+  const base::Expected<TaskPpoSettings> r = ReadPpoConfig(spec);
+  ASSERT_TRUE(r.ok()) << r.error();
+  EXPECT_EQ(r->config.rollout_steps, PpoConfig{}.rollout_steps);
+  EXPECT_EQ(r->num_envs, TaskPpoSettings{}.num_envs);
 }
 
 TEST(ReadPpoConfig, ValidatesAndNamesTheFile) {
@@ -116,18 +116,20 @@ TEST(ReadPpoConfig, ValidatesAndNamesTheFile) {
   spec.ppo = {{"num_envs", Value{10.0}},
               {"rollout_steps", Value{3.0}},
               {"mini_batches", Value{4.0}}};  // 30 samples do not split into 4
-  PpoConfigResult r = ReadPpoConfig(spec);
-  EXPECT_FALSE(r.ok());
-  EXPECT_TRUE(Contains(r.error, "tasks/x/y.toml")) << r.error;
-  EXPECT_TRUE(Contains(r.error, "`mini_batches`")) << r.error;
+  base::Expected<TaskPpoSettings> r = ReadPpoConfig(spec);
+  ASSERT_FALSE(r.ok());
+  EXPECT_TRUE(Contains(r.error(), "tasks/x/y.toml")) << r.error();
+  EXPECT_TRUE(Contains(r.error(), "`mini_batches`")) << r.error();
 
   spec.ppo = {{"num_envs", Value{0.0}}};
   r = ReadPpoConfig(spec);
-  EXPECT_TRUE(Contains(r.error, "`num_envs`")) << r.error;
+  ASSERT_FALSE(r);
+  EXPECT_TRUE(Contains(r.error(), "`num_envs`")) << r.error();
 
   spec.ppo = {{"gamma", Value{2.0}}};
   r = ReadPpoConfig(spec);
-  EXPECT_TRUE(Contains(r.error, "`gamma`")) << r.error;
+  ASSERT_FALSE(r);
+  EXPECT_TRUE(Contains(r.error(), "`gamma`")) << r.error();
 }
 
 TEST(ReadPpoConfig, ShippedQuadcopterSettingsAreValid) {
@@ -136,8 +138,8 @@ TEST(ReadPpoConfig, ShippedQuadcopterSettingsAreValid) {
     const tasks::LoadResult loaded = tasks::LoadTask(id);
     ASSERT_TRUE(loaded.spec.has_value()) << id;
     EXPECT_FALSE(loaded.spec->ppo.empty()) << id << ": [ppo] is tuned, so it is not empty";
-    const PpoConfigResult r = ReadPpoConfig(*loaded.spec);
-    EXPECT_TRUE(r.ok()) << id << ": " << r.error;
+    const base::Expected<TaskPpoSettings> r = ReadPpoConfig(*loaded.spec);
+    EXPECT_TRUE(r.ok()) << id << ": " << r.error();
   }
 }
 
@@ -161,9 +163,9 @@ TEST(HandwrittenHoveringReward, MatchesTheManualFormula) {
   std::vector<std::string> errors;
   auto env = sim::MakeQuadcopterEnv(*loaded.spec, {.num_envs = 1}, &errors);
   ASSERT_NE(env, nullptr);
-  std::string error;
-  auto reward = bench::MakeHandwrittenReward("quadcopter/hovering", env->layout(), &error);
-  ASSERT_NE(reward, nullptr) << error;
+  auto made = bench::MakeHandwrittenReward("quadcopter/hovering", env->layout());
+  ASSERT_TRUE(made) << made.error();
+  auto reward = std::move(made).value();
   runtime::ObsBatch obs(&env->layout(), 1);
   const auto set = [&](const char* name, std::vector<double> v) {
     obs.SetEnv(*env->layout().Find(name), 0, v);
@@ -191,7 +193,8 @@ double MeanEpisodeReward(const tasks::TaskSpec& spec, const Policy* policy) {
   constexpr int kEpisodes = 32;
   std::vector<std::string> errors;
   auto env = sim::MakeQuadcopterEnv(spec, {.num_envs = kEpisodes}, &errors);
-  auto reward = bench::MakeHandwrittenReward(spec.id, env->layout());
+  // a task of the registry: value() holds the reward
+  auto reward = bench::MakeHandwrittenReward(spec.id, env->layout()).value();
   env->Reset(2024);
   std::vector<float> actions(kEpisodes * sim::kQuadcopterActDim, 0.0f);
   std::vector<double> r(kEpisodes);
@@ -215,26 +218,27 @@ TEST(TaskPpoSettings, HoveringPolicyBeatsTheZeroPolicy) {
   const tasks::LoadResult loaded = tasks::LoadTask("quadcopter/hovering");
   ASSERT_TRUE(loaded.spec.has_value());
   const tasks::TaskSpec& spec = *loaded.spec;
-  PpoConfigResult settings = ReadPpoConfig(spec);
-  ASSERT_TRUE(settings.ok()) << settings.error;
+  base::Expected<TaskPpoSettings> settings = ReadPpoConfig(spec);
+  ASSERT_TRUE(settings.ok()) << settings.error();
   // a few seconds of the task's own settings: enough to learn to stay up
   // and drift towards the target, far from the full run
-  PpoConfig config = settings.settings.config;
+  PpoConfig config = settings->config;
   config.total_steps = 300'000;
   config.num_threads = 2;
   std::vector<std::string> errors;
-  auto env = sim::MakeQuadcopterEnv(
-      spec, {.num_envs = settings.settings.num_envs, .num_threads = 2}, &errors);
+  auto env =
+      sim::MakeQuadcopterEnv(spec, {.num_envs = settings->num_envs, .num_threads = 2}, &errors);
   ASSERT_NE(env, nullptr);
-  auto reward = bench::MakeHandwrittenReward(spec.id, env->layout());
-  ASSERT_NE(reward, nullptr);
+  auto made = bench::MakeHandwrittenReward(spec.id, env->layout());
+  ASSERT_TRUE(made) << made.error();
+  auto reward = std::move(made).value();
   base::Rng rng(7);
-  const TrainResult result = Train(*env, *reward, config, rng);
-  ASSERT_TRUE(result.ok()) << result.error;
-  EXPECT_EQ(result.summary.nonfinite_rewards, 0);
+  const base::Expected<TrainResult> result = Train(*env, *reward, config, rng);
+  ASSERT_TRUE(result.ok()) << result.error();
+  EXPECT_EQ(result->summary.nonfinite_rewards, 0);
 
   const double zero = MeanEpisodeReward(spec, nullptr);
-  const double trained = MeanEpisodeReward(spec, &result.policy);
+  const double trained = MeanEpisodeReward(spec, &result->policy);
   // The zero policy sinks out of the safe box within about a second
   // (a few hundred reward); a policy that stays up for the whole 7 s earns
   // well over a thousand. A factor of three leaves room for noise.

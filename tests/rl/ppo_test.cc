@@ -48,23 +48,24 @@ double EvaluateReturn(const Policy& policy, int episodes) {
 }
 
 TEST(PpoTest, ValidatorNamesTheBadField) {
-  EXPECT_EQ(ValidatePpoConfig(PpoConfig{}), "");
+  EXPECT_TRUE(ValidatePpoConfig(PpoConfig{}).ok());
   PpoConfig c;
   c.gamma = 1.5;
-  EXPECT_NE(ValidatePpoConfig(c).find("`gamma`"), std::string::npos);
+  EXPECT_NE(ValidatePpoConfig(c).message().find("`gamma`"), std::string::npos);
   c = PpoConfig{};
   c.learning_rate = 0.0;
-  EXPECT_NE(ValidatePpoConfig(c).find("`learning_rate`"), std::string::npos);
+  EXPECT_NE(ValidatePpoConfig(c).message().find("`learning_rate`"), std::string::npos);
   c = PpoConfig{};
   c.mini_batches = 3;
-  EXPECT_EQ(ValidatePpoConfig(c), "");
-  EXPECT_NE(ValidatePpoConfig(c, 4).find("`mini_batches`"), std::string::npos);  // 3 ∤ 128
+  EXPECT_TRUE(ValidatePpoConfig(c).ok());
+  EXPECT_NE(ValidatePpoConfig(c, 4).message().find("`mini_batches`"),
+            std::string::npos);  // 3 ∤ 128
   c = PpoConfig{};
   c.network.activation = Activation::kIdentity;
-  EXPECT_NE(ValidatePpoConfig(c).find("activation"), std::string::npos);
+  EXPECT_NE(ValidatePpoConfig(c).message().find("activation"), std::string::npos);
   c = PpoConfig{};
   c.reward_scale = std::numeric_limits<double>::quiet_NaN();
-  EXPECT_NE(ValidatePpoConfig(c).find("`reward_scale`"), std::string::npos);
+  EXPECT_NE(ValidatePpoConfig(c).message().find("`reward_scale`"), std::string::npos);
 }
 
 TEST(PpoTest, TrainReturnsTheValidationError) {
@@ -73,12 +74,12 @@ TEST(PpoTest, TrainReturnsTheValidationError) {
   PpoConfig c = PendulumConfig(1000);
   c.mini_batches = 5;  // 64 * 3 = 192 is not a multiple of 5
   base::Rng rng(1);
-  const TrainResult result = Train(env, reward, c, rng);
+  const base::Expected<TrainResult> result = Train(env, reward, c, rng);
   EXPECT_FALSE(result.ok());
-  EXPECT_NE(result.error.find("`mini_batches`"), std::string::npos);
+  EXPECT_NE(result.error().find("`mini_batches`"), std::string::npos);
 }
 
-TrainResult ShortRun(int threads, bool shared) {
+base::Expected<TrainResult> ShortRun(int threads, bool shared) {
   sim::PendulumEnv env(sim::PendulumOptions{.num_envs = 4});
   sim::PendulumGymReward reward(env.layout());
   PpoConfig c = PendulumConfig(4 * 64 * 4);  // 4 iterations
@@ -92,21 +93,21 @@ TrainResult ShortRun(int threads, bool shared) {
 
 TEST(PpoTest, BitIdenticalAcrossThreadCounts) {
   for (bool shared : {false, true}) {
-    const TrainResult one = ShortRun(1, shared);
-    const TrainResult two = ShortRun(2, shared);
-    ASSERT_TRUE(one.ok()) << one.error;
-    ASSERT_TRUE(two.ok()) << two.error;
-    EXPECT_EQ(one.policy.model.params(), two.policy.model.params());
-    EXPECT_EQ(SerializePolicy(one.policy), SerializePolicy(two.policy));
-    ASSERT_EQ(one.curve.rows.size(), two.curve.rows.size());
-    for (size_t i = 0; i < one.curve.rows.size(); ++i) {
-      EXPECT_EQ(one.curve.rows[i].components, two.curve.rows[i].components);
+    const base::Expected<TrainResult> one = ShortRun(1, shared);
+    const base::Expected<TrainResult> two = ShortRun(2, shared);
+    ASSERT_TRUE(one.ok()) << one.error();
+    ASSERT_TRUE(two.ok()) << two.error();
+    EXPECT_EQ(one->policy.model.params(), two->policy.model.params());
+    EXPECT_EQ(SerializePolicy(one->policy), SerializePolicy(two->policy));
+    ASSERT_EQ(one->curve.rows.size(), two->curve.rows.size());
+    for (size_t i = 0; i < one->curve.rows.size(); ++i) {
+      EXPECT_EQ(one->curve.rows[i].components, two->curve.rows[i].components);
     }
     // and training changed the parameters at all
     base::Rng rng(99);
-    ActorCritic fresh(3, 1, one.policy.model.config());
+    ActorCritic fresh(3, 1, one->policy.model.config());
     fresh.Initialize(rng);
-    EXPECT_NE(fresh.params(), one.policy.model.params());
+    EXPECT_NE(fresh.params(), one->policy.model.params());
   }
 }
 
@@ -117,15 +118,16 @@ TEST(PpoTest, SummaryAndCurveDescribeTheRun) {
   int calls = 0;
   int64_t last_step = 0;
   base::Rng rng(5);
-  const TrainResult result = Train(env, reward, c, rng, [&](const TrainProgress& p) {
-    ++calls;
-    EXPECT_GT(p.step, last_step);
-    last_step = p.step;
-    EXPECT_EQ(p.iterations, 10);
-  });
-  ASSERT_TRUE(result.ok()) << result.error;
+  const base::Expected<TrainResult> result =
+      Train(env, reward, c, rng, [&](const TrainProgress& p) {
+        ++calls;
+        EXPECT_GT(p.step, last_step);
+        last_step = p.step;
+        EXPECT_EQ(p.iterations, 10);
+      });
+  ASSERT_TRUE(result.ok()) << result.error();
   EXPECT_EQ(calls, 10);
-  const TrainSummary& s = result.summary;
+  const TrainSummary& s = result->summary;
   EXPECT_EQ(s.total_steps, 1280);
   EXPECT_EQ(s.iterations, 10);
   EXPECT_EQ(s.episodes, 6);  // 2 envs x 3 complete 200-step episodes in 640 steps each
@@ -135,14 +137,14 @@ TEST(PpoTest, SummaryAndCurveDescribeTheRun) {
   double per_step = 0.0;
   for (double v : s.component_means) per_step += v;
   EXPECT_LT(per_step, 0.0);
-  ASSERT_EQ(result.curve.rows.size(), 10u);
-  EXPECT_TRUE(std::isnan(result.curve.rows[0].episode_reward));  // no episode ended yet
-  EXPECT_FALSE(std::isnan(result.curve.rows[9].episode_reward));
+  ASSERT_EQ(result->curve.rows.size(), 10u);
+  EXPECT_TRUE(std::isnan(result->curve.rows[0].episode_reward));  // no episode ended yet
+  EXPECT_FALSE(std::isnan(result->curve.rows[9].episode_reward));
   EXPECT_EQ(s.nonfinite_rewards, 0);
   EXPECT_EQ(s.skipped_updates, 0);
   EXPECT_GT(s.final_learning_rate, 0.0);
   // per episode: the components of the episodes that ended add up to their return
-  for (const CurveRow& row : result.curve.rows) {
+  for (const CurveRow& row : result->curve.rows) {
     ASSERT_EQ(row.episode_components.size(), 3u);
     if (std::isnan(row.episode_reward)) {
       EXPECT_TRUE(std::isnan(row.episode_components[0]));
@@ -179,10 +181,10 @@ TEST(PpoTest, NonFiniteRewardsAreCounted) {
   sim::PendulumEnv env(sim::PendulumOptions{.num_envs = 2});
   NanReward reward;
   base::Rng rng(5);
-  const TrainResult result = Train(env, reward, PendulumConfig(256), rng);
-  ASSERT_TRUE(result.ok()) << result.error;
-  EXPECT_EQ(result.summary.nonfinite_rewards, 128);  // env 0 on each of 2 x 64 steps
-  for (float p : result.policy.model.params()) ASSERT_TRUE(std::isfinite(p));
+  const base::Expected<TrainResult> result = Train(env, reward, PendulumConfig(256), rng);
+  ASSERT_TRUE(result.ok()) << result.error();
+  EXPECT_EQ(result->summary.nonfinite_rewards, 128);  // env 0 on each of 2 x 64 steps
+  for (float p : result->policy.model.params()) ASSERT_TRUE(std::isfinite(p));
 }
 
 TEST(PpoTest, PendulumLearnsInAShortRun) {
@@ -197,8 +199,8 @@ TEST(PpoTest, PendulumLearnsInAShortRun) {
   c.grad_chunk_size = 128;
   c.network.hidden = {64, 64};
   base::Rng rng(2024);
-  const TrainResult trained = Train(env, reward, c, rng);
-  ASSERT_TRUE(trained.ok()) << trained.error;
+  const base::Expected<TrainResult> trained = Train(env, reward, c, rng);
+  ASSERT_TRUE(trained.ok()) << trained.error();
   base::Rng fresh_rng(2024);
   Policy untrained;
   untrained.model = ActorCritic(3, 1, c.network);
@@ -206,7 +208,7 @@ TEST(PpoTest, PendulumLearnsInAShortRun) {
   untrained.obs_normalizer = RunningNormalizer(3);
   untrained.value_normalizer = RunningNormalizer(1);
   const double before = EvaluateReturn(untrained, 32);
-  const double after = EvaluateReturn(trained.policy, 32);
+  const double after = EvaluateReturn(trained->policy, 32);
   // a random-ish policy scores about -1200; learning must clearly beat it
   EXPECT_GT(after, before + 300.0) << "before " << before << " after " << after;
 }

@@ -26,8 +26,8 @@ TEST(ReadPpoConfig, ShippedQuadrupedSettingsAreValid) {
     const tasks::LoadResult loaded = tasks::LoadTask(id);
     ASSERT_TRUE(loaded.spec.has_value()) << id;
     EXPECT_FALSE(loaded.spec->ppo.empty()) << id << ": [ppo] is tuned, so it is not empty";
-    const PpoConfigResult r = ReadPpoConfig(*loaded.spec);
-    EXPECT_TRUE(r.ok()) << id << ": " << r.error;
+    const base::Expected<TaskPpoSettings> r = ReadPpoConfig(*loaded.spec);
+    EXPECT_TRUE(r.ok()) << id << ": " << r.error();
   }
 }
 
@@ -42,7 +42,8 @@ Outcome RunEpisodes(const tasks::TaskSpec& spec, const Policy* policy, const cha
   constexpr int kEpisodes = 16;
   std::vector<std::string> errors;
   auto env = q::MakeQuadrupedEnv(spec, {.num_envs = kEpisodes, .num_threads = 2}, &errors);
-  auto reward = bench::MakeHandwrittenReward(spec.id, env->layout());
+  // a task of the registry: value() holds the reward
+  auto reward = bench::MakeHandwrittenReward(spec.id, env->layout()).value();
   env->Reset(2024);
   std::vector<float> actions(kEpisodes * q::kActDim, 0.0f);
   std::vector<double> r(kEpisodes);
@@ -75,27 +76,27 @@ TEST(TrainTask, RunningPolicyBeatsTheLimpAndTheStandingRobot) {
   const tasks::LoadResult loaded = tasks::LoadTask("quadruped/running");
   ASSERT_TRUE(loaded.spec.has_value());
   const tasks::TaskSpec& spec = *loaded.spec;
-  PpoConfigResult settings = ReadPpoConfig(spec);
-  ASSERT_TRUE(settings.ok()) << settings.error;
+  base::Expected<TaskPpoSettings> settings = ReadPpoConfig(spec);
+  ASSERT_TRUE(settings.ok()) << settings.error();
   // a few seconds of the task's own settings: enough to stay up and start to
   // creep forward, far from a run at 2 m/s
-  PpoConfig config = settings.settings.config;
+  PpoConfig config = settings->config;
   config.total_steps = 60'000;
   config.num_threads = 2;
   std::vector<std::string> errors;
-  auto env = q::MakeQuadrupedEnv(spec, {.num_envs = settings.settings.num_envs, .num_threads = 2},
-                                 &errors);
+  auto env = q::MakeQuadrupedEnv(spec, {.num_envs = settings->num_envs, .num_threads = 2}, &errors);
   ASSERT_NE(env, nullptr);
-  auto reward = bench::MakeHandwrittenReward(spec.id, env->layout());
-  ASSERT_NE(reward, nullptr);
+  auto made = bench::MakeHandwrittenReward(spec.id, env->layout());
+  ASSERT_TRUE(made) << made.error();
+  auto reward = std::move(made).value();
   base::Rng rng(7);
-  const TrainResult result = Train(*env, *reward, config, rng);
-  ASSERT_TRUE(result.ok()) << result.error;
-  EXPECT_EQ(result.summary.nonfinite_rewards, 0);
+  const base::Expected<TrainResult> result = Train(*env, *reward, config, rng);
+  ASSERT_TRUE(result.ok()) << result.error();
+  EXPECT_EQ(result->summary.nonfinite_rewards, 0);
 
   const Outcome zero = RunEpisodes(spec, nullptr, "scripted:zero");
   const Outcome stand = RunEpisodes(spec, nullptr, "scripted:stand");
-  const Outcome trained = RunEpisodes(spec, &result.policy, nullptr);
+  const Outcome trained = RunEpisodes(spec, &result->policy, nullptr);
   RecordProperty("trained_episode_reward", std::to_string(trained.reward));
   RecordProperty("trained_forward_speed", std::to_string(trained.forward));
   // The limp robot falls within a fraction of a second (a few reward);

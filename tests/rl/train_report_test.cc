@@ -140,8 +140,10 @@ TEST(TrainReportTest, SummaryJsonRoundTripKeepsCheckpointsAndComponentOrder) {
   LearningCurve curve = SparseCurve();
   curve.quick_evals = {{.step = 2000, .trials = 20, .success_rate = 0.5, .mean_episode_steps = 60}};
   s.checkpoints = SelectCheckpoints(curve);
-  TrainSummary back;
-  ASSERT_EQ(TrainSummary::FromJson(nlohmann::json::parse(s.ToJson().dump()), &back), "");
+  const base::Expected<TrainSummary> read =
+      TrainSummary::FromJson(nlohmann::json::parse(s.ToJson().dump()));
+  ASSERT_TRUE(read) << read.error();
+  const TrainSummary& back = *read;
   EXPECT_EQ(back.component_names, s.component_names);
   EXPECT_EQ(back.component_means, s.component_means);
   ASSERT_EQ(back.component_episode_means.size(), 2u);

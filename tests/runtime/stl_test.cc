@@ -27,7 +27,7 @@ StlResult Monitor(const StlFormula& f, const std::vector<std::vector<double>>& r
                        .num_signals = static_cast<int>(rows.size()),
                        .length = static_cast<int>(rows[0].size()),
                        .dt = dt};
-  EXPECT_EQ(ValidateStl(f, trace.num_signals), "");
+  EXPECT_TRUE(ValidateStl(f, trace.num_signals).ok());
   return MonitorStl(f, trace, &ws);
 }
 
@@ -225,21 +225,21 @@ TEST(StlTest, WindowStepsRoundTowardsTheInside) {
 
 TEST(StlTest, ValidateReportsMalformedFormulas) {
   StlFormula empty;
-  EXPECT_NE(ValidateStl(empty, 1), "");
+  EXPECT_FALSE(ValidateStl(empty, 1).ok());
   StlFormula bad_signal;
   AddPredicate(&bad_signal, 3);
-  EXPECT_NE(ValidateStl(bad_signal, 2), "");
+  EXPECT_FALSE(ValidateStl(bad_signal, 2).ok());
   StlFormula forward;
   forward.nodes.push_back({.op = StlOp::kNot, .left = 1});
   forward.nodes.push_back({.op = StlOp::kPredicate, .signal = 0});
   forward.root = 0;
-  EXPECT_NE(ValidateStl(forward, 1), "");
+  EXPECT_FALSE(ValidateStl(forward, 1).ok());
   StlFormula reversed;
   AddAlways(&reversed, 2.0, 1.0, AddPredicate(&reversed, 0));
-  EXPECT_NE(ValidateStl(reversed, 1), "");
+  EXPECT_FALSE(ValidateStl(reversed, 1).ok());
   StlFormula good;
   AddAlways(&good, 0.0, 7.0, AddAnd(&good, AddPredicate(&good, 0), AddPredicate(&good, 1)));
-  EXPECT_EQ(ValidateStl(good, 2), "");
+  EXPECT_TRUE(ValidateStl(good, 2).ok());
   EXPECT_EQ(StlSignalCount(good), 2);
 }
 
@@ -331,10 +331,8 @@ int RandomNode(StlFormula* f, std::mt19937_64& rng, int depth, int num_signals) 
   };
   double lo = 0, hi = 0;
   switch (kind) {
-    case 0:
-      return AddPredicate(f, std::uniform_int_distribution<int>(0, num_signals - 1)(rng));
-    case 1:
-      return AddNot(f, RandomNode(f, rng, depth - 1, num_signals));
+    case 0: return AddPredicate(f, std::uniform_int_distribution<int>(0, num_signals - 1)(rng));
+    case 1: return AddNot(f, RandomNode(f, rng, depth - 1, num_signals));
     case 2: {
       const int a = RandomNode(f, rng, depth - 1, num_signals);
       return AddAnd(f, a, RandomNode(f, rng, depth - 1, num_signals));
@@ -369,7 +367,7 @@ TEST(StlPropertyTest, MatchesTheDirectEvaluationAndTheSignOfRobustness) {
   for (int round = 0; round < 400; ++round) {
     StlFormula f;
     RandomNode(&f, rng, 4, kSignals);
-    ASSERT_EQ(ValidateStl(f, kSignals), "");
+    ASSERT_TRUE(ValidateStl(f, kSignals).ok());
     const int length = std::uniform_int_distribution<int>(1, 14)(rng);
     std::vector<std::vector<double>> rows(kSignals, std::vector<double>(length));
     std::uniform_int_distribution<int> level(-4, 4);

@@ -127,7 +127,7 @@ TEST(SelectParams, WeightsByDefaultGoalBoundsStay) {
   ASSERT_TRUE(c.program);
   std::vector<TunableParam> sel;
   std::vector<FixedLiteral> fixed;
-  ASSERT_EQ(SelectParams(c.program->params, task, SelectOptions{}, &sel, &fixed), "");
+  ASSERT_TRUE(SelectParams(c.program->params, task, SelectOptions{}, &sel, &fixed).ok());
   // 5.0 and 6.0 are weights, and so is the zero weight (a linear range):
   // tuned whatever their values, 0 included (the prompt says "(0, 0, 1)")
   std::vector<double> values;
@@ -185,7 +185,7 @@ TEST(SelectParams, WeightsThatEqualPromptNumbersAreTuned) {
   ASSERT_TRUE(c.program);
   std::vector<TunableParam> sel;
   std::vector<FixedLiteral> fixed;
-  ASSERT_EQ(SelectParams(c.program->params, task, SelectOptions{}, &sel, &fixed), "");
+  ASSERT_TRUE(SelectParams(c.program->params, task, SelectOptions{}, &sel, &fixed).ok());
   std::vector<double> values;
   for (const TunableParam& p : sel) values.push_back(p.original);
   EXPECT_EQ(values, (std::vector<double>{1.0, 2.0, 3.0}));
@@ -213,7 +213,7 @@ TEST(SelectParams, WeightsThatEqualPromptNumbersAreTuned) {
   // both can be tuned anyway: one factor per term only by default
   SelectOptions all;
   all.one_per_product = false;
-  ASSERT_EQ(SelectParams(c.program->params, task, all, &sel), "");
+  ASSERT_TRUE(SelectParams(c.program->params, task, all, &sel).ok());
   EXPECT_EQ(sel.size(), 4u);
 }
 
@@ -244,7 +244,7 @@ def reward_function(copter_pos, target_pos):
   EXPECT_EQ(o.formula_bounds[1].observables, std::vector<std::string>{"copter_pos[2]"});
   std::vector<TunableParam> sel;
   std::vector<FixedLiteral> fixed;
-  ASSERT_EQ(SelectParams(c.program->params, task, o, &sel, &fixed), "");
+  ASSERT_TRUE(SelectParams(c.program->params, task, o, &sel, &fixed).ok());
   ASSERT_EQ(sel.size(), 1u);
   EXPECT_EQ(sel[0].original, 0.5);
   EXPECT_EQ(sel[0].line, 8);
@@ -261,11 +261,11 @@ def reward_function(copter_pos, target_pos):
   std::vector<FixedLiteral> prompt_only;
   SelectOptions p = o;
   p.formula_bounds.clear();
-  ASSERT_EQ(SelectParams(c.program->params, task, p, &sel, &prompt_only), "");
+  ASSERT_TRUE(SelectParams(c.program->params, task, p, &sel, &prompt_only).ok());
   EXPECT_EQ(sel.size(), 3u);
   // without the rule, every threshold is tuned
   o.fix_goal_bounds = false;
-  ASSERT_EQ(SelectParams(c.program->params, task, o, &sel), "");
+  ASSERT_TRUE(SelectParams(c.program->params, task, o, &sel).ok());
   EXPECT_EQ(sel.size(), 3u);
 }
 
@@ -277,13 +277,13 @@ TEST(SelectParams, ThresholdsKeepTheGoalsHeightBand) {
   o.roles = {"threshold"};
   std::vector<TunableParam> sel;
   std::vector<FixedLiteral> fixed;
-  const std::string error = SelectParams(c.program->params, task, o, &sel, &fixed);
+  const std::string error = SelectParams(c.program->params, task, o, &sel, &fixed).message();
   EXPECT_NE(error.find("no parameter to tune"), std::string::npos);  // 0.8 and 3.0 are all there is
   EXPECT_TRUE(sel.empty());
   EXPECT_FALSE(fixed.empty());  // and the reasons come back with the error
   EXPECT_NE(SelectionReport(sel, fixed).find("goal bound"), std::string::npos);
   o.fix_goal_bounds = false;
-  ASSERT_EQ(SelectParams(c.program->params, task, o, &sel), "");
+  ASSERT_TRUE(SelectParams(c.program->params, task, o, &sel).ok());
   EXPECT_EQ(sel.size(), 2u);
 }
 
@@ -293,7 +293,7 @@ TEST(SelectionReport, ListsWhatIsTunedAndWhy) {
   ASSERT_TRUE(c.program);
   std::vector<TunableParam> sel;
   std::vector<FixedLiteral> fixed;
-  ASSERT_EQ(SelectParams(c.program->params, task, SelectOptions{}, &sel, &fixed), "");
+  ASSERT_TRUE(SelectParams(c.program->params, task, SelectOptions{}, &sel, &fixed).ok());
   const std::string text = SelectionReport(sel, fixed);
   EXPECT_NE(text.find("tuning 3 parameters"), std::string::npos) << text;
   EXPECT_NE(text.find("[0.02, 200] log"), std::string::npos) << text;  // 2.0 and its range
@@ -314,16 +314,17 @@ TEST(SelectParams, ExplicitByPositionAndName) {
   SelectOptions o;
   o.explicit_params = {"9:39", spin->name};
   std::vector<TunableParam> sel;
-  ASSERT_EQ(SelectParams(c.program->params, task, o, &sel), "");
+  ASSERT_TRUE(SelectParams(c.program->params, task, o, &sel).ok());
   ASSERT_EQ(sel.size(), 2u);
   EXPECT_EQ(sel[0].original, 0.8);  // listed explicitly, so tuned though a goal bound
   EXPECT_EQ(sel[1].original, 6.0);
   EXPECT_EQ(sel[1].line, 10);
   o.explicit_params = {"nonexistent"};
-  EXPECT_NE(SelectParams(c.program->params, task, o, &sel).find("no parameter"), std::string::npos);
+  EXPECT_NE(SelectParams(c.program->params, task, o, &sel).message().find("no parameter"),
+            std::string::npos);
   // the zero weight by position: a linear range
   o.explicit_params = {"11:17"};
-  ASSERT_EQ(SelectParams(c.program->params, task, o, &sel), "");
+  ASSERT_TRUE(SelectParams(c.program->params, task, o, &sel).ok());
   ASSERT_EQ(sel.size(), 1u);
   EXPECT_EQ(sel[0].scale, Scale::kLinear);
 }
@@ -333,7 +334,7 @@ TEST(SelectParams, RewrittenSourceChangesOnlyTheTunedLiterals) {
   compiler::Compiled c = compiler::Compile("r.py", kReward, task);
   ASSERT_TRUE(c.program);
   std::vector<TunableParam> sel;
-  ASSERT_EQ(SelectParams(c.program->params, task, SelectOptions{}, &sel), "");
+  ASSERT_TRUE(SelectParams(c.program->params, task, SelectOptions{}, &sel).ok());
   std::vector<runtime::Param> params = c.program->params;
   for (const TunableParam& p : sel) {
     if (p.original != 0) params[p.index].value = ToValue(p, p.original == 6.0 ? -0.75 : 0.5);

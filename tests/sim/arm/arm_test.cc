@@ -395,9 +395,9 @@ TEST(ArmEnvTest, SameSeedGivesTheSameTraceOnOneAndTwoThreads) {
 TEST(ArmTaskTest, ShippedTasksBuildThroughMakeTaskEnv) {
   for (const char* id :
        {"manipulator/ball_catching", "manipulator/ball_balancing", "manipulator/ball_pushing"}) {
-    std::string error;
-    auto env = MakeTaskEnv(LoadOrDie(id), 3, 1, &error);
-    ASSERT_NE(env, nullptr) << id << ": " << error;
+    auto made = MakeTaskEnv(LoadOrDie(id), 3, 1);
+    ASSERT_TRUE(made) << id << ": " << made.error();
+    const auto& env = *made;
     EXPECT_EQ(env->act_dim(), 7);
     EXPECT_EQ(env->max_episode_steps(), 300);
     EXPECT_NEAR(env->control_dt(), 1.0 / 60.0, 1e-12);
@@ -428,9 +428,8 @@ std::string MisfitError(const std::string& env_toml_lines) {
           env_toml_lines,
       "patch.toml");
   if (!patch.spec) return "task did not load: " + patch.errors[0].message;
-  std::string error;
-  auto env = MakeTaskEnv(*patch.spec, 1, 1, &error);
-  return env ? "" : error;
+  auto env = MakeTaskEnv(*patch.spec, 1, 1);
+  return env ? "" : env.error();
 }
 
 TEST(ArmTaskTest, MisfittingEnvSettingsGetClearErrors) {
@@ -463,8 +462,9 @@ TEST(ArmTaskTest, ObservablesOfAnotherSceneAreRefused) {
       "type = \"vec3\"\nmeaning = \"m\"\n[env]\ncontainer_nominal_pos = [0.35, 0, 0.88]\n",
       "x.toml");
   ASSERT_TRUE(loaded.spec);
-  std::string error;
-  EXPECT_EQ(MakeTaskEnv(*loaded.spec, 1, 1, &error), nullptr);
+  auto made = MakeTaskEnv(*loaded.spec, 1, 1);
+  ASSERT_FALSE(made);
+  const std::string error = made.error();
   EXPECT_NE(error.find("`tray_pos` does not exist in the basket"), std::string::npos) << error;
   EXPECT_NE(error.find("no observable `ball_spin`"), std::string::npos) << error;
 }

@@ -59,23 +59,23 @@ TEST(ArmTraining, ShortCatchingTrainingBeatsTheZeroPolicy) {
   const tasks::TaskSpec& spec = *loaded.spec;
   compiler::Compiled reward = compiler::Compile("manual.py", ReadText(spec.manual_reward), spec);
   ASSERT_NE(reward.program, nullptr);
-  rl::PpoConfigResult settings = rl::ReadPpoConfig(spec);
-  ASSERT_TRUE(settings.ok()) << settings.error;
+  base::Expected<rl::TaskPpoSettings> settings = rl::ReadPpoConfig(spec);
+  ASSERT_TRUE(settings.ok()) << settings.error();
   // a fifth of the task's own run: the arm learns to move the basket under
   // the ball, far from catching every throw
-  rl::PpoConfig config = settings.settings.config;
+  rl::PpoConfig config = settings->config;
   config.total_steps = 150'000;
   config.num_threads = 2;
   std::vector<std::string> errors;
-  auto env = MakeArmEnv(spec, {.num_envs = settings.settings.num_envs, .num_threads = 2}, &errors);
+  auto env = MakeArmEnv(spec, {.num_envs = settings->num_envs, .num_threads = 2}, &errors);
   ASSERT_NE(env, nullptr);
   base::Rng rng(7);
-  const rl::TrainResult result = rl::Train(*env, *reward.program, config, rng);
-  ASSERT_TRUE(result.ok()) << result.error;
-  EXPECT_EQ(result.summary.nonfinite_rewards, 0);
+  const base::Expected<rl::TrainResult> result = rl::Train(*env, *reward.program, config, rng);
+  ASSERT_TRUE(result.ok()) << result.error();
+  EXPECT_EQ(result->summary.nonfinite_rewards, 0);
 
   const double zero = MeanEpisodeReward(spec, *reward.program, nullptr);
-  const double trained = MeanEpisodeReward(spec, *reward.program, &result.policy);
+  const double trained = MeanEpisodeReward(spec, *reward.program, &result->policy);
   // With the arm still, the ball falls past the basket and hits the ground
   // after about 35 steps (under 1 in reward); a policy that brings the
   // basket towards the ball keeps it in play longer and closer.

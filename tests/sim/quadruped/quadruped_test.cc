@@ -372,9 +372,9 @@ TEST(QuadrupedConfigTest, ShippedTasksBuildTheirEnvs) {
     EXPECT_EQ(config.goal, e.goal);
     EXPECT_EQ(config.max_episode_steps(), 300);
     EXPECT_EQ(config.observables.size(), spec.observables.size());
-    std::string error;
-    auto env = MakeTaskEnv(spec, 2, 1, &error);
-    ASSERT_NE(env, nullptr) << error;
+    auto made = MakeTaskEnv(spec, 2, 1);
+    ASSERT_TRUE(made) << made.error();
+    const auto& env = *made;
     EXPECT_EQ(env->obs_dim(), kObsDim);
     EXPECT_EQ(env->act_dim(), kActDim);
     EXPECT_DOUBLE_EQ(env->control_dt(), 1.0 / 60.0);
@@ -395,8 +395,9 @@ TEST(QuadrupedConfigTest, MisfittingSettingsAreReported) {
   tasks::Observable extra;
   extra.name = "copter_pos";
   spec.observables.push_back(extra);
-  std::string error;
-  EXPECT_EQ(MakeTaskEnv(spec, 1, 1, &error), nullptr);
+  auto made = MakeTaskEnv(spec, 1, 1);
+  ASSERT_FALSE(made);
+  const std::string error = made.error();
   for (const char* part :
        {"does not fit the quadruped", "no setting `wind_force`", "`start_pos`", "standing robot",
         "`action_scale` must be positive", "`action_increments`", "`episode_seconds` must be",
