@@ -16,3 +16,6 @@ file(CONFIGURE OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/native_prelude.inc
 target_include_directories(rewardc_runtime PRIVATE ${CMAKE_CURRENT_BINARY_DIR})
 # The compiler kernels are built with unless REWARDC_CXX says otherwise.
 target_compile_definitions(rewardc_runtime PRIVATE REWARDC_NATIVE_DEFAULT_CXX="${CMAKE_CXX_COMPILER}")
+# The interpreter's loops: without errno from libm, std::sqrt vectorises (the
+# same correctly rounded results; the native tier's kernels are built so too).
+set_source_files_properties(program.cc PROPERTIES COMPILE_OPTIONS -fno-math-errno)

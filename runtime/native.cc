@@ -440,7 +440,7 @@ std::string KernelSource(const Program& p, int id) {
         assert(o.index < reg_name.size() && !reg_name[o.index].empty() &&
                "register read before written");
         return reg_name[o.index];
-      case Source::kObs: obs_used[o.index] = true; return fmt::format("c{}[e]", o.index);
+      case Source::kObs: obs_used[o.index] = true; return fmt::format("c{0}[e * s{0}]", o.index);
       case Source::kUniform: break;
     }
     uniform_used[o.index] = true;
@@ -508,8 +508,12 @@ std::string KernelSource(const Program& p, int id) {
     mark_init += fmt::format("  uint64_t m{} = 0;\n", c + 1);
     mark_store += fmt::format("  if (kComponents) marks[{0}] = m{0};\n", c + 1);
   }
+  // a stride of 1 is a constant in the contiguous variant, so its loads vectorise
+  std::string strided = "false";
   for (const auto& [index, used] : obs_used) {
-    columns += fmt::format("  const double* __restrict c{0} = obs + {0} * nn;\n", index);
+    columns += fmt::format("  const double* __restrict c{0} = columns[{0}];\n", index);
+    columns += fmt::format("  const std::ptrdiff_t s{0} = kStrided ? strides[{0}] : 1;\n", index);
+    strided += fmt::format(" || strides[{}] != 1", index);
   }
   for (const auto& [index, used] : uniform_used)
     loads += fmt::format("  const double u{0} = uniforms[{0}];\n", index);
@@ -523,34 +527,46 @@ std::string KernelSource(const Program& p, int id) {
   src += fmt::format("// kernel {}: {} varying ops, {} components\n", id, p.varying_code.size(),
                      p.components.size());
   src += fmt::format("namespace rewardc_native::kernel{} {{\n", id);
-  src += "template <bool kComponents, bool kReciprocals>\n";
-  src += "void Run(int n, const double* __restrict obs, const double* __restrict uniforms,\n";
+  src += "template <bool kComponents, bool kReciprocals, bool kStrided>\n";
   src +=
-      "         double* __restrict rewards, double* __restrict components, uint64_t* __restrict "
-      "marks) {\n";
+      "void Run(int n, const double* const* __restrict columns, const std::ptrdiff_t* __restrict "
+      "strides,\n";
+  src +=
+      "         const double* __restrict uniforms, double* __restrict rewards, double* __restrict "
+      "components,\n";
+  src += "         uint64_t* __restrict marks) {\n";
   src += "  const std::ptrdiff_t nn = n;\n";
   src += columns + loads + mark_init;
-  src += "  (void)nn; (void)obs; (void)uniforms; (void)components; (void)kReciprocals;\n";
+  src +=
+      "  (void)nn; (void)columns; (void)strides; (void)uniforms; (void)components; "
+      "(void)kReciprocals;\n";
   src += "  for (std::ptrdiff_t e = 0; e < nn; ++e) {\n";
   src += body + stores;
   if (!comp_stores.empty()) src += "    if constexpr (kComponents) {\n" + comp_stores + "    }\n";
   src += "  }\n" + mark_store + "}\n}  // namespace rewardc_native::kernel" + std::to_string(id) +
          "\n\n";
   src += fmt::format(
-      "extern \"C\" void {}{}(int n, const double* obs, const double* uniforms, double* rewards,\n",
+      "extern \"C\" void {}{}(int n, const double* const* columns, const std::ptrdiff_t* "
+      "strides,\n",
       kSymbolPrefix, id);
-  src += "                               double* components, uint64_t* marks) {\n";
+  src +=
+      "                      const double* uniforms, double* rewards, double* components, "
+      "uint64_t* marks) {\n";
   src += fmt::format("  using rewardc_native::kernel{}::Run;\n", id);
   src += "  const bool reciprocals = " + exact + ";\n";
-  src += "  if (components != nullptr) {\n";
+  src += "  const bool strided = " + strided + ";\n";
   src +=
-      "    (reciprocals ? Run<true, true> : Run<true, false>)(n, obs, uniforms, rewards, "
-      "components, marks);\n";
-  src += "  } else {\n";
-  src +=
-      "    (reciprocals ? Run<false, true> : Run<false, false>)(n, obs, uniforms, rewards, "
-      "components, marks);\n";
-  src += "  }\n}\n\n";
+      "  using K = void (*)(int, const double* const*, const std::ptrdiff_t*, const double*, "
+      "double*, double*, uint64_t*);\n";
+  // strided: always divides (multiplying by an exact reciprocal gives the same bits, so the
+  // variant without it is enough, and the library has six copies of the loop, not eight)
+  src += "  static const K kRuns[6] = {Run<false, false, false>, Run<false, true, false>,\n";
+  src += "                             Run<true, false, false>,  Run<true, true, false>,\n";
+  src += "                             Run<false, false, true>,  Run<true, false, true>};\n";
+  src += "  const int which = strided ? 4 + (components != nullptr)\n";
+  src += "                            : (components != nullptr) * 2 + reciprocals;\n";
+  src += "  kRuns[which](n, columns, strides, uniforms, rewards, components, marks);\n";
+  src += "}\n\n";
   return src;
 }
 

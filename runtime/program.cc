@@ -56,6 +56,33 @@ inline void Ternary(double* __restrict d, Arg a, Arg b, Arg c, int m, F f) {
   }
 }
 
+// Rows of a strided array into K runs: to[j * kChunk + i] = from[i * stride + j]
+// for the m rows of a chunk (exact copies). Rows of exactly K values (a
+// C-contiguous (n x K) array) take a loop with the stride known, which the
+// compiler vectorises with shuffles.
+template <int K>
+inline void Deinterleave(const double* __restrict from, ptrdiff_t stride, int m,
+                         double* __restrict to) {
+  if (stride == K) {
+    for (int i = 0; i < m; ++i) {
+      for (int j = 0; j < K; ++j) to[j * Program::kChunk + i] = from[i * K + j];
+    }
+    return;
+  }
+  for (int i = 0; i < m; ++i) {
+    const double* row = from + i * stride;
+    for (int j = 0; j < K; ++j) to[j * Program::kChunk + i] = row[j];
+  }
+}
+
+inline void DeinterleaveAny(const double* __restrict from, ptrdiff_t stride, uint32_t count, int m,
+                            double* __restrict to) {
+  for (int i = 0; i < m; ++i) {
+    const double* row = from + i * stride;
+    for (uint32_t j = 0; j < count; ++j) to[j * Program::kChunk + i] = row[j];
+  }
+}
+
 }  // namespace
 
 const char* OpCodeName(OpCode code) {
@@ -229,6 +256,28 @@ void Program::Finalize() {
 #endif
   component_names_.clear();
   for (const Output& c : components) component_names_.push_back(c.name);
+  std::vector<bool> read;
+  auto note = [&](const Operand& o) {
+    if (o.source != Source::kObs) return;
+    if (read.size() <= o.index) read.resize(o.index + 1, false);
+    read[o.index] = true;
+  };
+  for (const Instr& in : varying_code) {
+    const int k = Arity(in.code);
+    note(in.a);
+    if (k >= 2) note(in.b);
+    if (k >= 3) note(in.c);
+  }
+  note(total.value);
+  for (const Output& c : components) note(c.value);
+  obs_read_.clear();
+  for (uint32_t c = 0; c < read.size(); ++c)
+    if (read[c]) obs_read_.push_back(c);
+  obs_width_ = static_cast<uint32_t>(read.size());
+  batch_column_.assign(obs_width_, nullptr);
+  batch_stride_.assign(obs_width_, 1);
+  chunk_obs_.assign(obs_width_, nullptr);
+  gathered_.assign(obs_read_.size() * kChunk, 0.0);
   uniforms_ = uniform_init;
   regs_.assign(static_cast<size_t>(num_registers) * kChunk, 0.0);
   stats_ = NonFiniteStats{};
@@ -273,7 +322,17 @@ void Program::DetachNative() {
 }
 
 void Program::Evaluate(const ObsBatch& obs, std::span<double> rewards, std::span<double> comps) {
-  [[maybe_unused]] const int n = obs.size();
+  const int n = obs.size();
+  assert(obs.data().size() >= static_cast<size_t>(obs_width_) * n &&
+         "the batch holds every component the program reads");
+  for (uint32_t c : obs_read_) batch_column_[c] = obs.data().data() + static_cast<size_t>(c) * n;
+  Evaluate(ObsColumns{n, batch_column_, batch_stride_}, rewards, comps);
+}
+
+void Program::Evaluate(const ObsColumns& obs, std::span<double> rewards, std::span<double> comps) {
+  [[maybe_unused]] const int n = obs.n;
+  assert(obs.column.size() >= obs_width_ && obs.stride.size() >= obs_width_ &&
+         "a column for every component the program reads");
   assert(static_cast<int>(rewards.size()) >= n && "one reward per env");
   assert((comps.empty() || comps.size() >= components.size() * static_cast<size_t>(n)) &&
          "components: (num_components x n) or empty");
@@ -300,8 +359,8 @@ void Program::FinishOutput(double* dst, int m, int64_t* count) const {
   *count += bad;
 }
 
-void Program::RunNative(const ObsBatch& obs, std::span<double> rewards, std::span<double> comps) {
-  const int n = obs.size();
+void Program::RunNative(const ObsColumns& obs, std::span<double> rewards, std::span<double> comps) {
+  const int n = obs.n;
   if (n == 0) return;
   double* comp_data = comps.empty() || components.empty() ? nullptr : comps.data();
   uint64_t marks_small[8];
@@ -311,7 +370,8 @@ void Program::RunNative(const ObsBatch& obs, std::span<double> rewards, std::spa
     marks_large.assign(components.size() + 1, 0);
     marks = marks_large.data();
   }
-  native_kernel_(n, obs.data().data(), uniforms_.data(), rewards.data(), comp_data, marks);
+  native_kernel_(n, obs.column.data(), obs.stride.data(), uniforms_.data(), rewards.data(),
+                 comp_data, marks);
   if (MarksNonFinite(marks[0])) FinishOutput(rewards.data(), n, &stats_.total);
   if (comp_data != nullptr) {
     for (size_t c = 0; c < components.size(); ++c) {
@@ -322,21 +382,59 @@ void Program::RunNative(const ObsBatch& obs, std::span<double> rewards, std::spa
   }
 }
 
-void Program::Interpret(const ObsBatch& obs, std::span<double> rewards, std::span<double> comps) {
+void Program::Interpret(const ObsColumns& obs, std::span<double> rewards, std::span<double> comps) {
   using namespace ops;
-  const int n = obs.size();
+  const int n = obs.n;
   if (regs_.size() < static_cast<size_t>(num_registers) * kChunk)
     regs_.assign(static_cast<size_t>(num_registers) * kChunk, 0.0);
-  const double* obs_data = obs.data().data();
   double* regs = regs_.data();
+  const double** chunk_obs = chunk_obs_.data();
+  // What to gather per chunk: the strided components in groups of neighbours
+  // (components j, j+1, ... of one row: column[c + 1] == column[c] + 1, the
+  // same stride), so a row-major (n x k) array is deinterleaved in one pass.
+  std::vector<Gather>& gathers = gathers_;
+  std::vector<uint32_t>& contiguous = contiguous_;
+  gathers.clear();
+  contiguous.clear();
+  for (size_t r = 0; r < obs_read_.size(); ++r) {
+    const uint32_t c = obs_read_[r];
+    if (obs.stride[c] == 1) {
+      contiguous.push_back(c);
+      continue;
+    }
+    chunk_obs[c] = gathered_.data() + r * kChunk;
+    if (!gathers.empty()) {
+      Gather& last = gathers.back();
+      const uint32_t prev = obs_read_[last.slot + last.count - 1];
+      if (last.slot + last.count == r && prev + 1 == c && obs.stride[prev] == obs.stride[c] &&
+          obs.column[prev] + 1 == obs.column[c]) {
+        ++last.count;
+        continue;
+      }
+    }
+    gathers.push_back(Gather{obs.column[c], obs.stride[c], static_cast<uint32_t>(r), 1});
+  }
 
   for (int start = 0; start < n; start += kChunk) {
     const int m = std::min(kChunk, n - start);
+    // the chunk's observables: in place when contiguous, else gathered once
+    // (exact copies) into runs of their own that the ops then read
+    for (const Gather& g : gathers) {
+      const double* from = g.first + static_cast<ptrdiff_t>(start) * g.stride;
+      double* to = gathered_.data() + g.slot * kChunk;
+      switch (g.count) {
+        case 1: Deinterleave<1>(from, g.stride, m, to); break;
+        case 2: Deinterleave<2>(from, g.stride, m, to); break;
+        case 3: Deinterleave<3>(from, g.stride, m, to); break;
+        case 4: Deinterleave<4>(from, g.stride, m, to); break;
+        default: DeinterleaveAny(from, g.stride, g.count, m, to);
+      }
+    }
+    for (const uint32_t c : contiguous) chunk_obs[c] = obs.column[c] + start;
     auto arg = [&](const Operand& o) -> Arg {
       switch (o.source) {
         case Source::kRegister: return Arg{regs + static_cast<size_t>(o.index) * kChunk, 0, false};
-        case Source::kObs:
-          return Arg{obs_data + static_cast<size_t>(o.index) * n + start, 0, false};
+        case Source::kObs: return Arg{chunk_obs[o.index], 0, false};
         case Source::kUniform: break;
       }
       return Arg{nullptr, uniforms_[o.index], true};

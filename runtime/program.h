@@ -1,7 +1,8 @@
 // A batched reward program: the target of lowering (compiler/lower.h).
 //
-// Consumes: an ObsBatch of n environments and the current parameter values.
-// Produces: n totals, n values per component, and counts of non-finite
+// Consumes: an ObsBatch of n environments (or ObsColumns: the same values
+// wherever they are, e.g. a caller's row-major arrays read in place) and the
+// current parameter values. Produces: n totals, n values per component, and counts of non-finite
 // results. Vectors are scalarised by the compiler, so every op works on one
 // number per env: an op processes a whole chunk of envs per call (dispatch is
 // paid once per chunk, as in vectorised query engines).
@@ -13,6 +14,7 @@
 //   varying   one value per env, computed chunk by chunk into registers
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 #include <cstring>
 #include <functional>
@@ -172,6 +174,20 @@ struct NonFiniteStats {
   int64_t cumulative = 0;           // over every Evaluate since Reset
 };
 
+// Where Evaluate reads the observables from: per observable component (the
+// index of a kObs operand, the layout's component order), a pointer to env
+// 0's value and the distance in doubles from one env's value to the next's.
+// An ObsBatch is the case column[c] = data + c * n, stride 1; a C-contiguous
+// (n x k) float64 array of field f gives column[offset(f) + j] = data + j,
+// stride k. Only the components the program reads need a column
+// (Program::obs_read()); the values are read, never written, and the result
+// is the same bit for bit wherever they are.
+struct ObsColumns {
+  int n = 0;
+  std::span<const double* const> column;  // (total_dim): component c of env e at
+  std::span<const ptrdiff_t> stride;      // (total_dim)  column[c][e * stride[c]]
+};
+
 class Program : public RewardFunction {
  public:
   // Chunk of envs processed per op call: small enough for the registers to stay in L1/L2.
@@ -195,6 +211,11 @@ class Program : public RewardFunction {
   const std::vector<std::string>& component_names() const override { return component_names_; }
   void Evaluate(const ObsBatch& obs, std::span<double> rewards,
                 std::span<double> components) override;
+  // The same on observables read in place (see ObsColumns); obs.column and
+  // obs.stride must cover every index of obs_read().
+  void Evaluate(const ObsColumns& obs, std::span<double> rewards, std::span<double> components);
+  // The observable components the program reads (kObs operand indices), sorted; set by Finalize.
+  const std::vector<uint32_t>& obs_read() const { return obs_read_; }
 
   // Finishes construction (call after filling the fields above).
   void Finalize();
@@ -215,13 +236,15 @@ class Program : public RewardFunction {
 
   // --- native tier (runtime/native.h) ---
   // A compiled kernel: computes the total and (when components is not null)
-  // every component of n envs, from the obs block (component-major, n per
-  // component) and the uniform table. Non-finite values are left as they are.
+  // every component of n envs, from the observables (component c of env e at
+  // columns[c][e * strides[c]], as ObsColumns) and the uniform table.
+  // Non-finite values are left as they are.
   //   rewards: (n)   components: (num_components x n) or null
   // marks: (1 + num_components) entries, each the OR of NonFiniteMark over
   // that output's n values (the total first).
-  using NativeKernel = void (*)(int n, const double* obs, const double* uniforms, double* rewards,
-                                double* components, uint64_t* marks);
+  using NativeKernel = void (*)(int n, const double* const* columns, const ptrdiff_t* strides,
+                                const double* uniforms, double* rewards, double* components,
+                                uint64_t* marks);
   // From now on Evaluate calls kernel; keep_alive owns what the kernel lives
   // in (the loaded library) and is shared by copies of the program.
   void AttachNativeKernel(NativeKernel kernel, std::shared_ptr<void> keep_alive);
@@ -230,14 +253,32 @@ class Program : public RewardFunction {
 
  private:
   void RunUniforms();
-  void Interpret(const ObsBatch& obs, std::span<double> rewards, std::span<double> comps);
-  void RunNative(const ObsBatch& obs, std::span<double> rewards, std::span<double> comps);
+  void Interpret(const ObsColumns& obs, std::span<double> rewards, std::span<double> comps);
+  void RunNative(const ObsColumns& obs, std::span<double> rewards, std::span<double> comps);
   // Counts the non-finite values of dst[0..m) into *count and, under
   // kReplaceWithZero, replaces them by 0 (called only where a mark says so).
   void FinishOutput(double* dst, int m, int64_t* count) const;
   std::vector<std::string> component_names_;
   std::vector<double> uniforms_;
   std::vector<double> regs_;  // (num_registers x kChunk)
+  std::vector<uint32_t> obs_read_;
+  // Evaluate(ObsBatch)'s columns: (obs_width_) each
+  std::vector<const double*> batch_column_;
+  std::vector<ptrdiff_t> batch_stride_;
+  uint32_t obs_width_ = 0;  // 1 + the largest component index read (0: none)
+  // The interpreter's view of one chunk: component c's m values at chunk_obs_[c],
+  // in place when its stride is 1, else gathered into gathered_.
+  std::vector<const double*> chunk_obs_;  // (obs_width_)
+  std::vector<double> gathered_;          // (obs_read_.size() x kChunk)
+  // Components count neighbours from `first` on (a stride apart from env to env),
+  // gathered into the runs from gathered_[slot * kChunk] on; set per Evaluate.
+  struct Gather {
+    const double* first;
+    ptrdiff_t stride;
+    uint32_t slot, count;
+  };
+  std::vector<Gather> gathers_;
+  std::vector<uint32_t> contiguous_;  // components read in place
   NonFinitePolicy policy_ = NonFinitePolicy::kReplaceWithZero;
   NonFiniteStats stats_;
   bool ok_ = true;

@@ -1,7 +1,8 @@
 // The native tier against the interpreter, op by op: every OpCode, with
 // varying and uniform operands, on edge values, must give the same bits
 // (NaN matching NaN); plus parameters after attaching, the non-finite
-// counts and policies, batch sizes, the cache and the failure paths.
+// counts and policies, batch sizes, observables read in place with strides
+// (both tiers), the cache and the failure paths.
 #include "runtime/native.h"
 
 #include <gtest/gtest.h>
@@ -104,6 +105,27 @@ Program OneOp(OpCode code, int uniform_slot, double uniform_value) {
   return p;
 }
 
+// Totals and component values of two runs, bit for bit (at most 5 failures reported).
+void ExpectSameBits(const std::vector<double>& r1, const std::vector<double>& r2,
+                    const std::vector<double>& c1, const std::vector<double>& c2,
+                    const std::string& what, const char* first, const char* second) {
+  int bad = 0;
+  for (size_t e = 0; e < r1.size() && bad < 5; ++e) {
+    if (!SameValue(r1[e], r2[e])) {
+      ADD_FAILURE() << what << ": env " << e << " total: " << first << " " << r1[e] << ", "
+                    << second << " " << r2[e];
+      ++bad;
+    }
+  }
+  for (size_t i = 0; i < c1.size() && bad < 5; ++i) {
+    if (!SameValue(c1[i], c2[i])) {
+      ADD_FAILURE() << what << ": component value " << i << ": " << first << " " << c1[i] << ", "
+                    << second << " " << c2[i];
+      ++bad;
+    }
+  }
+}
+
 void ExpectSameResults(Program& interpreted, Program& native, const ObsBatch& obs,
                        const std::string& what) {
   const int n = obs.size();
@@ -111,24 +133,44 @@ void ExpectSameResults(Program& interpreted, Program& native, const ObsBatch& ob
   std::vector<double> r1(n), r2(n), c1(k * n), c2(k * n);
   interpreted.Evaluate(obs, r1, c1);
   native.Evaluate(obs, r2, c2);
-  int bad = 0;
-  for (int e = 0; e < n && bad < 5; ++e) {
-    if (!SameValue(r1[e], r2[e])) {
-      ADD_FAILURE() << what << ": env " << e << " total: interpreted " << r1[e] << ", native "
-                    << r2[e];
-      ++bad;
-    }
-  }
-  for (size_t i = 0; i < c1.size() && bad < 5; ++i) {
-    if (!SameValue(c1[i], c2[i])) {
-      ADD_FAILURE() << what << ": component value " << i << ": interpreted " << c1[i] << ", native "
-                    << c2[i];
-      ++bad;
-    }
-  }
+  ExpectSameBits(r1, r2, c1, c2, what, "interpreted", "native");
   EXPECT_EQ(interpreted.non_finite().total, native.non_finite().total) << what;
   EXPECT_EQ(interpreted.non_finite().components, native.non_finite().components) << what;
   EXPECT_EQ(interpreted.ok(), native.ok()) << what;
+}
+
+// The same program on the same values read in place from a caller's
+// row-major (n x 3) array (stride 4: a padding column of NaN between rows),
+// and from one stored last env first (stride -4), must give the bits and
+// counts it gives on the component-major batch.
+void ExpectSameOnColumns(Program& p, const ObsBatch& obs, const std::string& what) {
+  const int n = obs.size();
+  const size_t k = p.components.size();
+  std::vector<double> want(n), want_c(k * n);
+  p.Evaluate(obs, want, want_c);
+  const NonFiniteStats want_stats = p.non_finite();
+  constexpr ptrdiff_t kRow = 4;
+  std::vector<double> rows(static_cast<size_t>(n) * kRow, kNan), reversed(rows.size(), kNan);
+  for (int e = 0; e < n; ++e) {
+    for (int j = 0; j < 3; ++j) {
+      rows[e * kRow + j] = obs.Component(j, 0)[e];
+      reversed[(n - 1 - e) * kRow + j] = obs.Component(j, 0)[e];
+    }
+  }
+  for (const bool backwards : {false, true}) {
+    std::vector<const double*> column(3);
+    std::vector<ptrdiff_t> stride(3, backwards ? -kRow : kRow);
+    for (int j = 0; j < 3; ++j) {
+      column[j] = backwards ? reversed.data() + (n - 1) * kRow + j : rows.data() + j;
+    }
+    if (n == 0) column.assign(3, nullptr);
+    std::vector<double> got(n), got_c(k * n);
+    p.Evaluate(ObsColumns{n, column, stride}, got, got_c);
+    const std::string where = what + (backwards ? " (stride -4)" : " (stride 4)");
+    ExpectSameBits(want, got, want_c, got_c, where, "contiguous", "in place");
+    EXPECT_EQ(p.non_finite().total, want_stats.total) << where;
+    EXPECT_EQ(p.non_finite().components, want_stats.components) << where;
+  }
 }
 
 TEST_F(NativeTest, EveryOpGivesTheInterpretersBits) {
@@ -169,6 +211,11 @@ TEST_F(NativeTest, EveryOpGivesTheInterpretersBits) {
     std::swap(g.obs.Component(0, 0)[e], g.obs.Component(2, 0)[e]);
   for (size_t i = 0; i < native.size(); ++i)
     ExpectSameResults(interpreted[i], native[i], g.obs, names[i] + " (c sweep)");
+  // both tiers read strided observables in place, every op
+  for (size_t i = 0; i < native.size(); ++i) {
+    ExpectSameOnColumns(interpreted[i], f.obs, names[i] + " interpreted");
+    ExpectSameOnColumns(native[i], f.obs, names[i] + " native");
+  }
 }
 
 TEST_F(NativeTest, ParametersChangeWithoutRebuilding) {
@@ -242,6 +289,8 @@ TEST_F(NativeTest, EveryBatchSizeAndNoComponents) {
     interpreted.Evaluate(f.obs, r1, {});
     native.Evaluate(f.obs, r2, {});
     for (int e = 0; e < n; ++e) EXPECT_TRUE(SameValue(r1[e], r2[e])) << "no components, env " << e;
+    ExpectSameOnColumns(interpreted, f.obs, "interpreted, n = " + std::to_string(n));
+    ExpectSameOnColumns(native, f.obs, "native, n = " + std::to_string(n));
   }
 }
 
