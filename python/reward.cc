@@ -7,6 +7,7 @@
 #include <cmath>
 #include <limits>
 #include <optional>
+#include <string_view>
 
 #include <fmt/format.h>
 
@@ -23,17 +24,22 @@ namespace {
 // One array of the obs mapping, checked, with the field it fills.
 struct Input {
   int field = 0;
-  py::array array;  // keeps the data alive while the GIL is released
+  py::object array;  // keeps the data alive while the GIL is released (an object:
+                     // a default py::array would allocate an empty array)
   ArrayView view;
 };
 
-std::string KeyName(py::handle key) {
-  if (!py::isinstance<py::str>(key)) {
-    throw py::type_error(
-        fmt::format("obs keys must be observable names (str), not {}",
-                    py::str(py::type::handle_of(key).attr("__name__")).cast<std::string>()));
-  }
-  return key.cast<std::string>();
+// The observable name a key of the mapping holds, as UTF-8 (valid while
+// the key lives), or a TypeError for a key that is not a str.
+std::string_view KeyName(py::handle key) {
+  Py_ssize_t size = 0;
+  const char* text =
+      PyUnicode_Check(key.ptr()) ? PyUnicode_AsUTF8AndSize(key.ptr(), &size) : nullptr;
+  if (text != nullptr) return {text, static_cast<size_t>(size)};
+  if (PyErr_Occurred() != nullptr) throw py::error_already_set();  // a str with lone surrogates
+  throw py::type_error(
+      fmt::format("obs keys must be observable names (str), not {}",
+                  py::str(py::type::handle_of(key).attr("__name__")).cast<std::string>()));
 }
 
 std::string ObservableList(const runtime::ObsLayout& layout) {
@@ -56,30 +62,35 @@ std::string UnknownName(const std::string& name, const tasks::TaskSpec& task,
 }
 
 // Checks one value of the mapping against its field and adds it to inputs.
-void AddInput(const std::string& name, py::handle value, int field, const runtime::ObsField& f,
+// The usual case (a float64 or float32 ndarray) formats no text.
+void AddInput(std::string_view name, py::handle value, int field, const runtime::ObsField& f,
               ptrdiff_t* n, std::string* n_from, std::vector<Input>* inputs) {
-  const std::string what = fmt::format("observable `{}`", name);
-  Input in;
-  in.field = field;
-  in.array = AsArray(value, what);
-  RequireFloat(in.array, what);
-  const bool shape_ok =
-      f.dim == 1 ? (in.array.ndim() == 1 || (in.array.ndim() == 2 && in.array.shape(1) == 1))
-                 : (in.array.ndim() == 2 && in.array.shape(1) == f.dim);
+  const auto what = [&] { return fmt::format("observable `{}`", name); };
+  py::array array = py::isinstance<py::array>(value) ? py::reinterpret_borrow<py::array>(value)
+                                                     : AsArray(value, what());
+  const py::dtype dt = array.dtype();
+  if (dt.kind() != 'f' || (dt.itemsize() != 8 && dt.itemsize() != 4)) RequireFloat(array, what());
+  const bool shape_ok = f.dim == 1
+                            ? (array.ndim() == 1 || (array.ndim() == 2 && array.shape(1) == 1))
+                            : (array.ndim() == 2 && array.shape(1) == f.dim);
   if (!shape_ok) {
-    throw py::value_error(fmt::format("{} must have shape {}{}, got {}", what, BatchedShape(f.dim),
-                                      f.dim == 1 ? " or (N, 1)" : "", ShapeText(in.array)));
+    throw py::value_error(fmt::format("{} must have shape {}{}, got {}", what(),
+                                      BatchedShape(f.dim), f.dim == 1 ? " or (N, 1)" : "",
+                                      ShapeText(array)));
   }
-  const ptrdiff_t rows = in.array.shape(0);
+  const ptrdiff_t rows = array.shape(0);
   if (*n < 0) {
     *n = rows;
     *n_from = name;
   } else if (rows != *n) {
     throw py::value_error(
-        fmt::format("{} has {} rows but `{}` has {}: every array needs one row per env", what, rows,
-                    *n_from, *n));
+        fmt::format("{} has {} rows but `{}` has {}: every array needs one row per env", what(),
+                    rows, *n_from, *n));
   }
-  in.view = ViewOf(&in.array);
+  Input in;
+  in.field = field;
+  in.view = ViewOf(&array);
+  in.array = std::move(array);
   inputs->push_back(std::move(in));
 }
 
@@ -138,28 +149,42 @@ std::unique_ptr<PyReward> CompileReward(py::handle source, py::handle task, bool
 PyReward::PyReward(TaskPtr task, std::unique_ptr<compiler::Compiled> compiled)
     : task_(std::move(task)), compiled_(std::move(compiled)) {
   reads_ = compiler::FieldsRead(*compiled_->program, compiled_->layout);
+  for (const runtime::Output& c : compiled_->program->components)
+    component_keys_.push_back(py::str(c.name));
+  columns_.assign(compiled_->layout.total_dim(), nullptr);
+  strides_.assign(compiled_->layout.total_dim(), 1);
 }
 
 py::tuple PyReward::Call(py::handle obs) {
   const runtime::ObsLayout& lay = layout();
-  if (!py::hasattr(obs, "keys") || !py::hasattr(obs, "__getitem__")) {
+  const bool is_dict = PyDict_Check(obs.ptr()) != 0;
+  if (!is_dict && (!py::hasattr(obs, "keys") || !py::hasattr(obs, "__getitem__"))) {
     throw py::type_error(
         fmt::format("obs must be a mapping from observable name to array (a dict), not {}",
                     py::str(py::type::handle_of(obs).attr("__name__")).cast<std::string>()));
   }
   std::vector<Input> inputs;
+  inputs.reserve(lay.fields().size());
   std::vector<bool> given(lay.fields().size(), false);
   ptrdiff_t n = -1;
   std::string n_from;
   auto take = [&](py::handle key, py::handle value) {
-    const std::string name = KeyName(key);
+    const std::string_view name = KeyName(key);
     const std::optional<int> field = lay.Find(name);
-    if (!field) throw py::value_error(UnknownName(name, *task_, lay));
+    if (!field) throw py::value_error(UnknownName(std::string(name), *task_, lay));
     given[*field] = true;
     AddInput(name, value, *field, lay.fields()[*field], &n, &n_from, &inputs);
   };
-  if (py::isinstance<py::dict>(obs)) {
-    for (const auto& [key, value] : py::reinterpret_borrow<py::dict>(obs)) take(key, value);
+  if (is_dict) {
+    // borrowed references, valid while the dict is untouched (nothing here runs Python code
+    // except numpy.asarray on a value that is not an array, which gets a reference of its own)
+    Py_ssize_t pos = 0;
+    PyObject *key = nullptr, *value = nullptr;
+    while (PyDict_Next(obs.ptr(), &pos, &key, &value)) {
+      const py::object k = py::reinterpret_borrow<py::object>(key);
+      const py::object v = py::reinterpret_borrow<py::object>(value);
+      take(k, v);
+    }
   } else {
     for (py::handle key : obs.attr("keys")()) take(key, obs[key]);
   }
@@ -194,24 +219,49 @@ py::tuple PyReward::Call(py::handle obs) {
   {
     py::gil_scoped_release release;
     std::lock_guard<std::mutex> lock(mutex_);
-    if (batch_.size() != n || batch_.data().empty()) {
-      batch_ = runtime::ObsBatch(&lay, static_cast<int>(n));
-    }
+    // float64 arrays are read where they are (any strides); float32 ones are
+    // converted into the batch, component-major
     for (const Input& in : inputs) {
-      if (reads_[in.field]) CopyComponentMajor(in.view, batch_.Field(in.field).data());
+      if (!reads_[in.field]) continue;
+      const runtime::ObsField& f = lay.fields()[in.field];
+      const ArrayView& v = in.view;
+      if (v.f32) {
+        if (batch_.size() != n || batch_.data().empty()) {
+          batch_ = runtime::ObsBatch(&lay, static_cast<int>(n));
+        }
+        double* block = batch_.Field(in.field).data();
+        CopyComponentMajor(v, block);
+        for (int j = 0; j < f.dim; ++j) {
+          columns_[f.offset + j] = block + static_cast<ptrdiff_t>(j) * n;
+          strides_[f.offset + j] = 1;
+        }
+      } else {
+        const double* data = static_cast<const double*>(v.data);
+        for (int j = 0; j < f.dim; ++j) {
+          columns_[f.offset + j] = data + j * v.stride1;
+          strides_[f.offset + j] = v.stride0;
+        }
+      }
     }
     runtime::Program& p = program();
     // the program's own numbers: non-finite values are kept (and counted)
     p.set_non_finite_policy(runtime::NonFinitePolicy::kFail);
-    p.Evaluate(batch_, {rewards_data, static_cast<size_t>(n)},
+    p.Evaluate(runtime::ObsColumns{static_cast<int>(n), columns_, strides_},
+               {rewards_data, static_cast<size_t>(n)},
                {components_data, static_cast<size_t>(num_components * n)});
     last_non_finite_ = p.non_finite().total;
   }
   py::dict parts;
   for (ptrdiff_t c = 0; c < num_components; ++c) {
     // row c of the (components x N) block, a view that keeps the block alive
-    parts[py::str(prog.components[c].name)] = py::array_t<double>(
-        {n}, {static_cast<py::ssize_t>(sizeof(double))}, components_data + c * n, components);
+    // (numpy's own indexing: no shape vectors to build)
+    PyObject* row = PySequence_GetItem(components.ptr(), c);
+    if (row == nullptr) throw py::error_already_set();
+    if (PyDict_SetItem(parts.ptr(), component_keys_[c].ptr(), row) != 0) {
+      Py_DECREF(row);
+      throw py::error_already_set();
+    }
+    Py_DECREF(row);
   }
   return py::make_tuple(std::move(rewards), std::move(parts));
 }

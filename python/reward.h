@@ -6,9 +6,11 @@
 // and N values per component, as numpy arrays, the program's own numbers
 // (non-finite values kept, as `rewardc reward` reports them).
 //
-// The arrays are copied into the program's component-major batch
-// (runtime/obs_layout.h) only for the observables the reward reads. One
-// mutex per reward guards the program's scratch registers and that batch:
+// float64 arrays are read where they are, whatever their strides (the
+// program takes them as runtime::ObsColumns); float32 arrays the reward
+// reads are converted into the program's component-major batch
+// (runtime/obs_layout.h). One mutex per reward guards the program's scratch
+// registers, that batch and the column table:
 // calls from several Python threads are serialised, never mixed; it is
 // always taken with the GIL released, so a waiting thread never blocks
 // the interpreter.
@@ -59,7 +61,10 @@ class PyReward {
   std::unique_ptr<compiler::Compiled> compiled_;  // heap: the batch points at its layout
   std::vector<bool> reads_;                       // (fields of the layout)
   std::mutex mutex_;
-  runtime::ObsBatch batch_;                   // reused while N stays the same
+  runtime::ObsBatch batch_;                   // float32 inputs; reused while N stays the same
+  std::vector<const double*> columns_;        // (total_dim) where each component is read,
+  std::vector<ptrdiff_t> strides_;            // (total_dim) see runtime::ObsColumns
+  std::vector<py::object> component_keys_;    // the components' names as str, made once
   std::atomic<int64_t> last_non_finite_ = 0;  // read without the mutex
 };
 

@@ -64,14 +64,39 @@ def test_evaluation_equals_the_cli(path, task, tmp_path):
     assert reward.non_finite == want_bad
 
 
-# vec3, vec4 and (walking_to_target's actions) vec12 fields: every copy path
+@pytest.fixture(scope="module")
+def native_cache(tmp_path_factory):
+    """A kernel cache of this file's own, shared by its tests."""
+    return tmp_path_factory.mktemp("native-cache")
+
+
+def compile_tier(task, native, cache, monkeypatch):
+    if not native:
+        return rewardc.compile(pathlib.Path(task.manual_reward), task)
+    monkeypatch.setenv("REWARDC_CACHE_DIR", str(cache))
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        reward = rewardc.compile(pathlib.Path(task.manual_reward), task, native=True)
+    if not reward.native:
+        pytest.skip(f"no native kernel here: {reward.native_error}")
+    return reward
+
+
+# vec3, vec4 and (walking_to_target's actions) vec12 fields. float64 arrays
+# are read in place whatever their strides, float32 ones converted: every
+# layout must give the bits of component-major input (column-major (N, k):
+# each component one contiguous run, the program's own batch order), on
+# both tiers.
+@pytest.mark.parametrize("native", [False, True], ids=["interpreted", "native"])
 @pytest.mark.parametrize("task_id", ["quadcopter/hovering", "quadruped/walking_to_target"])
-def test_layouts_give_the_same_values(task_id):
+def test_layouts_give_the_same_values(task_id, native, native_cache, monkeypatch):
     task = rewardc.Task(task_id)
-    reward = rewardc.compile(pathlib.Path(task.manual_reward), task)
+    reward = compile_tier(task, native, native_cache, monkeypatch)
     rng = np.random.default_rng(3)
-    obs = random_obs(task, 200, rng, special=0.01)
-    want, want_parts = reward(obs)
+    obs = random_obs(task, 300, rng, special=0.01)  # 300: a partial third chunk
+    want, want_parts = reward({k: np.asfortranarray(v) for k, v in obs.items()})
+    interpreted = rewardc.compile(pathlib.Path(task.manual_reward), task)
+    assert same_values(interpreted(obs)[0], want)
 
     def same(o):
         got, parts = reward(o)
@@ -79,14 +104,31 @@ def test_layouts_give_the_same_values(task_id):
         for k in parts:
             assert same_values(parts[k], want_parts[k])
 
-    same({k: np.asfortranarray(v) for k, v in obs.items()})  # column-major
+    same(obs)  # C-contiguous (row-major)
     same({k: np.ascontiguousarray(np.repeat(v, 2, axis=0)[::2]) for k, v in obs.items()})
     same({k: np.repeat(v, 2, axis=0)[::2] for k, v in obs.items()})  # row stride 2
     same({k: np.ascontiguousarray(v[::-1])[::-1] for k, v in obs.items()})  # negative strides
     padded = {k: np.concatenate([v, np.zeros_like(v)], axis=1) if v.ndim == 2 else v for k, v in obs.items()}
     same({k: v[:, : obs[k].shape[1]] if v.ndim == 2 else v for k, v in padded.items()})  # column slices
+    same({k: np.ascontiguousarray(v[:, ::-1])[:, ::-1] if v.ndim == 2 else v for k, v in obs.items()})  # columns backwards
+    same({k: np.ascontiguousarray(v.T).T if v.ndim == 2 else v for k, v in obs.items()})  # column-major copy
     same({k: v.astype(">f8") for k, v in obs.items()})  # big-endian
     same({k: v.tolist() for k, v in obs.items()})  # lists
+    # one structured block: every observable a slice of the same (N, total) array, as a simulator might hand it
+    block = np.concatenate([v.reshape(len(v), -1) for v in obs.values()], axis=1)
+    sliced, at = {}, 0
+    for k, v in obs.items():
+        width = 1 if v.ndim == 1 else v.shape[1]
+        sliced[k] = block[:, at] if v.ndim == 1 else block[:, at : at + width]
+        at += width
+    same(sliced)
+    # float32 and float64 mixed: the float32 values as float64, read in place beside converted ones
+    obs32 = {k: v.astype(np.float32) for k, v in obs.items()}
+    want32 = reward({k: np.asfortranarray(v.astype(np.float64)) for k, v in obs32.items()})[0]
+    mixed = dict(obs32)
+    first = reward.observables[0]
+    mixed[first] = obs32[first].astype(np.float64)
+    assert same_values(reward(mixed)[0], want32)
 
     class TensorLike:  # a CPU tensor: converts through __array__
         def __init__(self, a):
