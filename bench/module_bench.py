@@ -8,6 +8,12 @@ Usage (from the repository root, after building):
   PYTHONPATH=build/python /usr/bin/python3 bench/module_bench.py [--n 4096]
       [--ref build/bench/module_bench_ref] [--json module_bench.json]
 
+The arrays are C-contiguous float64 (N, dim) (row-major: what a Python
+caller has); f32 is the same as float32, F/C++ the same as column-major
+arrays (each component one contiguous run, the C++ batch's own layout)
+over C++. The last column is what the module adds to a call on one env
+(module minus C++, N = 1), the part of its cost that does not grow with N.
+
 Times are CPU time of the calling thread per call (time.thread_time here,
 CLOCK_THREAD_CPUTIME_ID in bench/module_bench_ref.cc), the best of 7 runs of
 about 20 ms; wall-clock times and the load average go into the JSON too.
@@ -84,18 +90,22 @@ def main():
     n = args.n
     load_before = os.getloadavg()
 
-    with tempfile.TemporaryDirectory() as tmp:
-        out = pathlib.Path(tmp) / "ref.json"
-        subprocess.run([args.ref, str(n), str(out)], check=True)
-        ref = json.loads(out.read_text())
+    def run_ref(envs):
+        with tempfile.TemporaryDirectory() as tmp:
+            out = pathlib.Path(tmp) / "ref.json"
+            subprocess.run([args.ref, str(envs), str(out)], check=True)
+            return json.loads(out.read_text())
+
+    ref = run_ref(n)
+    ref_one = run_ref(1)  # the fixed cost of a call: the same rewards on one env
 
     lower_bench = load_lower_bench()
     rng = np.random.default_rng(7)
     rows = []
     print(f"N = {n}; CPU time per call of the calling thread, best of {REPEATS} runs (us)\n")
-    print(f"{'':<30} {'interpreted':>26}  {'':>8} {'native kernel':>26}  {'':>8}")
-    print(f"{'reward':<30} {'C++':>8} {'module':>8} {'mod/C++':>8}  {'f32':>8} {'C++':>8} {'module':>8} "
-          f"{'mod/C++':>8}  {'numpy':>8} {'np/int':>7} {'np/nat':>7}")
+    print(f"{'':<30} {'interpreted':>26}  {'':>8} {'':>8} {'native kernel':>26}  {'':>8}")
+    print(f"{'reward':<30} {'C++':>8} {'module':>8} {'mod/C++':>8}  {'f32':>8} {'F/C++':>8} {'C++':>8} {'module':>8} "
+          f"{'mod/C++':>8}  {'numpy':>8} {'np/int':>7} {'np/nat':>7}  {'N=1 +':>6}")
     for task_id in rewardc.tasks():
         task = rewardc.Task(task_id)
         reward = rewardc.compile(pathlib.Path(task.manual_reward), task)
@@ -107,6 +117,11 @@ def main():
         want = batched(**kwargs)[0]
         assert np.allclose(got, want, rtol=1e-9, atol=1e-9), task_id
         module_cpu, module_wall = timed(lambda: reward(obs))
+        # the arrays in the C++ call's own layout (each component one contiguous run)
+        obs_f = {k: np.asfortranarray(v) for k, v in obs.items()}
+        colmajor_cpu, _ = timed(lambda: reward(obs_f))
+        one = {k: v[:1] for k, v in obs.items()}
+        module_one_cpu, _ = timed(lambda: reward(one))
         f32_cpu, _ = timed(lambda: reward(obs32))
         numpy_cpu, numpy_wall = timed(lambda: batched(**kwargs))
         cpp = ref["rewards"][task_id]
@@ -120,6 +135,8 @@ def main():
             "module_cpu_us": module_cpu,
             "module_wall_us": module_wall,
             "module_float32_cpu_us": f32_cpu,
+            "module_column_major_cpu_us": colmajor_cpu,
+            "module_column_major_over_cpp": colmajor_cpu / cpp["cpu_us"],
             "cpp_native_cpu_us": cpp_native,
             "module_native_cpu_us": native_cpu,
             "numpy_cpu_us": numpy_cpu,
@@ -128,11 +145,17 @@ def main():
             "module_native_over_cpp_native": native_cpu / cpp_native,
             "numpy_over_module": numpy_cpu / module_cpu,
             "numpy_over_module_native": numpy_cpu / native_cpu,
+            # one env: what the module adds to any call (C-contiguous arrays)
+            "cpp_one_env_cpu_us": ref_one["rewards"][task_id]["cpu_us"],
+            "module_one_env_cpu_us": module_one_cpu,
+            "module_fixed_cost_us": module_one_cpu - ref_one["rewards"][task_id]["cpu_us"],
         }
         rows.append(row)
         print(f"{task_id:<30} {cpp['cpu_us']:8.1f} {module_cpu:8.1f} {row['module_over_cpp']:8.2f}  {f32_cpu:8.1f} "
+              f"{row['module_column_major_over_cpp']:8.2f} "
               f"{cpp_native:8.1f} {native_cpu:8.1f} {row['module_native_over_cpp_native']:8.2f}  "
-              f"{numpy_cpu:8.1f} {row['numpy_over_module']:7.2f} {row['numpy_over_module_native']:7.2f}")
+              f"{numpy_cpu:8.1f} {row['numpy_over_module']:7.2f} {row['numpy_over_module_native']:7.2f}  "
+              f"{row['module_fixed_cost_us']:6.2f}")
 
     steps = []
     print(f"\n{'quadcopter/hovering step':<30} {'C++':>8} {'VecEnv':>8} {'Py/C++':>8}")

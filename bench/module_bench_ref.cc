@@ -3,7 +3,8 @@
 //
 // Consumes: N (envs) and an output path. Produces: JSON with, per task's
 // manual reward, the CPU time of one runtime::Program::Evaluate on an
-// ObsBatch of N random envs, interpreted and with the native kernel (when
+// ObsBatch of N random envs (standard normal values, quaternions scaled to unit
+// norm as the Python side does), interpreted and with the native kernel (when
 // the system compiler can build it), and, for the quadcopter hovering
 // task, the CPU time of one control step of N envs (Step + ResetDone, as
 // bench/sim_bench steps, with zero actions) without and with that reward.
@@ -15,9 +16,11 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <iterator>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -94,6 +97,20 @@ int main(int argc, char** argv) {
     runtime::ObsBatch batch(&c.layout, n);
     base::Rng rng(7);
     for (double& x : batch.data()) x = rng.Normal();
+    // unit quaternions, as bench/module_bench.py gives the module (so both
+    // run the same branches: no NaN from an arccos of more than 1)
+    for (const tasks::Observable& o : loaded.spec->observables) {
+      const std::optional<int> field = c.layout.Find(o.name);
+      if (o.kind != tasks::ObsKind::kQuaternion || !field) continue;
+      std::vector<double> q(o.dim);
+      for (int e = 0; e < n; ++e) {
+        batch.GetEnv(*field, e, q);
+        double norm = 0;
+        for (double x : q) norm += x * x;
+        for (double& x : q) x /= std::sqrt(norm);
+        batch.SetEnv(*field, e, q);
+      }
+    }
     std::vector<double> out(n), comps(c.program->components.size() * n);
     const Timing t = Time([&] { c.program->Evaluate(batch, out, comps); });
     rewards[id] = {{"cpu_us", t.cpu_us}, {"wall_us", t.wall_us}};
