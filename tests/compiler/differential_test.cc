@@ -185,8 +185,9 @@ json CaseJson(const Case& c) {
   for (size_t f = 0; f < c.compiled->layout.fields().size(); ++f) {
     const runtime::ObsField& field = c.compiled->layout.fields()[f];
     const tasks::Observable* o = c.task->FindObservable(field.name);
-    fields.push_back(
-        {field.name, field.dim, o ? o->rows : 0, o ? o->cols : 0, o ? o->group : std::string()});
+    fields.push_back({field.name, field.dim, o ? o->rows : 0, o ? o->cols : 0,
+                      o ? o->group : std::string(),
+                      o != nullptr && o->kind == tasks::ObsKind::kScalar});
     json values = json::array();
     for (double x : c.obs.Field(static_cast<int>(f))) values.push_back(Hex(x));
     obs[field.name] = std::move(values);

@@ -3,7 +3,7 @@
 Usage: ref.py CASES.json RESULTS.json
 
 CASES.json: {"cases": [{"id", "source", "fields": [[name, dim, rows, cols,
-group], ...], "n", "obs": {name: [hex floats, component-major: component k of
+group, scalar], ...], "n", "obs": {name: [hex floats, component-major: component k of
 env e at k*n+e]}, "components": [names], "constants": {name: value},
 "quaternion_order": "xyzw" | "wxyz"}]}. Every number travels as float.hex()
 text so NaN, inf and every bit survive; a matrix observable (rows > 0) is
@@ -118,6 +118,7 @@ def run_case(case):
     obs = {f[0]: np.array([float.fromhex(v) for v in case["obs"][f[0]]]).reshape(f[1], n) for f in fields}
     shapes = {f[0]: (f[2], f[3]) if len(f) > 3 and f[2] > 0 else None for f in fields}
     groups = {f[0]: f[4] for f in fields if len(f) > 4 and f[4]}
+    scalars = {f[0] for f in fields if len(f) > 5 and f[5]}
     torch_style = bool(TORCH_STYLE.search(source))
     isaacgym_helpers.ORDER = case.get("quaternion_order", "wxyz")
     constants = {k: constant_value(v, torch_style) for k, v in case.get("constants", {}).items()}
@@ -132,7 +133,8 @@ def run_case(case):
     fields = [(f[0], f[1]) for f in fields if f[0] not in groups]
 
     def batched(name):
-        a = obs[name].T
+        # a scalar observable is a (n,) tensor in torch code, a vector one (n, d)
+        a = obs[name][0] if name in scalars else obs[name].T
         if shapes[name]:
             a = a.reshape((n,) + tuple(shapes[name]))
         return torch.as_tensor(a)
