@@ -164,14 +164,22 @@ std::vector<Builtin> MakeTable() {
 
   // methods beyond the reductions (torch tensors and numpy arrays)
   const Unary methods[] = {
-      {"abs", O::kAbs, "absolute value", false, false},   {"exp", O::kExp, "e to the power x", false, false},
-      {"log", O::kLog, "natural logarithm", false, false}, {"sqrt", O::kSqrt, "square root", false, false},
-      {"square", O::kSquare, "x * x", false, false},      {"tanh", O::kTanh, "hyperbolic tangent", false, false},
-      {"sin", O::kSin, "sine", false, false},             {"cos", O::kCos, "cosine", false, false},
-      {"sign", O::kSign, "sign", false, false},           {"sigmoid", O::kSigmoid, "logistic function", false, false},
-      {"neg", O::kNegative, "-x", false, false},          {"float", O::kFloat, "as float (no-op for values)", false, false},
-      {"double", O::kFloat, "as float64 (no-op)", false, false}, {"item", O::kFloat, "the scalar value (no-op)", false, false},
-      {"squeeze", O::kFloat, "drop size-1 axes (no-op for per-env values)", false, false},
+      {"abs", O::kAbs, "absolute value", false, false},
+      {"exp", O::kExp, "e to the power x", false, false},
+      {"log", O::kLog, "natural logarithm", false, false},
+      {"sqrt", O::kSqrt, "square root", false, false},
+      {"square", O::kSquare, "x * x", false, false},
+      {"tanh", O::kTanh, "hyperbolic tangent", false, false},
+      {"sin", O::kSin, "sine", false, false},
+      {"cos", O::kCos, "cosine", false, false},
+      {"sign", O::kSign, "sign", false, false},
+      {"sigmoid", O::kSigmoid, "logistic function", false, false},
+      {"neg", O::kNegative, "-x", false, false},
+      {"float", O::kFloat, "as float (no-op for values)", false, false},
+      {"double", O::kFloat, "as float64 (no-op)", false, false},
+      {"item", O::kFloat, "the scalar value (no-op)", false, false},
+      {"detach", O::kFloat, "the value itself (no gradients here)", false, false},
+      {"clone", O::kFloat, "the value itself (values are never shared)", false, false},
       {"flatten", O::kFloat, "no-op for per-env vectors", false, false},
       {"relu", O::kRelu, "max(x, 0)", false, false},
   };
@@ -179,6 +187,18 @@ std::vector<Builtin> MakeTable() {
   t.push_back({M::kMethod, "clamp", O::kClip, R::kElementwise3, 0, 2, {"min", "max"}, "x.clamp(min=lo, max=hi)", "limit x"});
   t.push_back({M::kMethod, "clip", O::kClip, R::kElementwise3, 0, 2, {"min", "max"}, "x.clip(lo, hi)", "limit x"});
   t.push_back({M::kMethod, "pow", O::kPow, R::kElementwise2, 1, 1, none, "x.pow(y)", "x ** y"});
+  // torch's unsqueeze / squeeze on one env's value: x.unsqueeze(-1) of a scalar is a vec1
+  // (a (num_envs, 1) tensor), which broadcasts against vectors; x.unsqueeze(0) of a task
+  // constant adds the axis the batch broadcasts along (no change per env)
+  const std::vector<std::string> dim_kw = {"dim"};
+  t.push_back({M::kMethod, "unsqueeze", O::kUnsqueeze, R::kAxis, 0, 1, dim_kw, "x.unsqueeze(-1)",
+               "a scalar as a vec1 (to broadcast against vectors)"});
+  t.push_back({M::kTorch, "unsqueeze", O::kUnsqueeze, R::kAxis, 1, 2, dim_kw,
+               "torch.unsqueeze(x, -1)", "a scalar as a vec1 (to broadcast against vectors)"});
+  t.push_back({M::kMethod, "squeeze", O::kSqueeze, R::kAxis, 0, 1, dim_kw, "x.squeeze(-1)",
+               "a vec1 as a scalar; other values unchanged"});
+  t.push_back({M::kTorch, "squeeze", O::kSqueeze, R::kAxis, 1, 2, dim_kw, "torch.squeeze(x, -1)",
+               "a vec1 as a scalar; other values unchanged"});
 
   // Python builtins
   t.push_back({M::kBuiltins, "abs", O::kAbs, R::kElementwise1, 1, 1, none, "abs(x)", "absolute value"});
@@ -190,6 +210,61 @@ std::vector<Builtin> MakeTable() {
   t.push_back({M::kBuiltins, "bool", O::kBool, R::kElementwise1, 1, 1, none, "bool(x)", "as a truth value"});
   t.push_back({M::kBuiltins, "pow", O::kPow, R::kElementwise2, 2, 2, none, "pow(x, y)", "x ** y"});
   t.push_back({M::kBuiltins, "round", O::kRound, R::kElementwise1, 1, 1, none, "round(x)", "round half to even"});
+
+  // Isaac Gym's helpers (isaacgym/torch_utils.py, IsaacGymEnvs' torch_jit_utils.py), which
+  // Isaac Gym rewards call by bare name. Upstream they take (num_envs, 4) quaternions in
+  // the order x, y, z, w; here they take one env's quaternion in the task's
+  // quaternion_order, and compute what upstream computes, in its order of operations.
+  const std::vector<std::string> axis_kw = {"axis"};
+  const std::vector<std::string> eps_kw = {"eps"};
+  struct Helper {
+    const char* name;
+    O op;
+    int min_args, max_args;
+    const std::vector<std::string>* keywords;
+    const char* signature;
+    const char* doc;
+  };
+  const Helper helpers[] = {
+      {"quat_mul", O::kQuatMul, 2, 2, &none, "quat_mul(a, b)", "quaternion product a * b"},
+      {"quat_conjugate", O::kQuatConjugate, 1, 1, &none, "quat_conjugate(q)",
+       "the conjugate (inverse of a unit quaternion)"},
+      {"quat_apply", O::kQuatApply, 2, 2, &none, "quat_apply(q, v)", "v rotated by q (3-vector)"},
+      {"tf_vector", O::kQuatApply, 2, 2, &none, "tf_vector(q, v)", "v rotated by q (3-vector)"},
+      {"quat_rotate", O::kQuatRotate, 2, 2, &none, "quat_rotate(q, v)",
+       "v rotated by q (3-vector)"},
+      {"my_quat_rotate", O::kQuatRotate, 2, 2, &none, "my_quat_rotate(q, v)",
+       "v rotated by q (3-vector)"},
+      {"get_basis_vector", O::kQuatRotate, 2, 2, &none, "get_basis_vector(q, v)",
+       "v rotated by q (3-vector)"},
+      {"quat_rotate_inverse", O::kQuatRotateInverse, 2, 2, &none, "quat_rotate_inverse(q, v)",
+       "v rotated by the inverse of q: a world vector in q's frame"},
+      {"quat_axis", O::kQuatAxis, 1, 2, &axis_kw, "quat_axis(q, axis=0)",
+       "q's local x, y or z axis (axis 0, 1, 2) in the world frame"},
+      {"normalize", O::kNormalize, 1, 2, &eps_kw, "normalize(v, eps=1e-9)", "v / max(|v|, eps)"},
+      {"quat_unit", O::kQuatUnit, 1, 1, &none, "quat_unit(q)", "q / max(|q|, 1e-9)"},
+      {"tf_apply", O::kTfApply, 3, 3, &none, "tf_apply(q, t, v)",
+       "v rotated by q, then moved by t"},
+      {"tensor_clamp", O::kTensorClamp, 3, 3, &none, "tensor_clamp(x, lo, hi)",
+       "max(min(x, hi), lo)"},
+      {"saturate", O::kTensorClamp, 3, 3, &none, "saturate(x, lo, hi)", "max(min(x, hi), lo)"},
+      {"scale", O::kScale, 3, 3, &none, "scale(x, lo, hi)", "[-1, 1] mapped to [lo, hi]"},
+      {"unscale", O::kUnscale, 3, 3, &none, "unscale(x, lo, hi)", "[lo, hi] mapped to [-1, 1]"},
+      {"normalize_angle", O::kNormalizeAngle, 1, 1, &none, "normalize_angle(x)",
+       "the angle wrapped to [-pi, pi]"},
+      {"quat_diff_rad", O::kQuatDiffRad, 2, 2, &none, "quat_diff_rad(a, b)",
+       "the angle (radians) of the rotation between a and b"},
+      {"get_euler_xyz", O::kGetEulerXyz, 1, 1, &none, "roll, pitch, yaw = get_euler_xyz(q)",
+       "Euler angles x, y, z of q, each in [0, 2 pi)"},
+      {"quat_from_euler_xyz", O::kQuatFromEulerXyz, 3, 3, &none,
+       "quat_from_euler_xyz(roll, pitch, yaw)", "the quaternion of Euler angles x, y, z"},
+      {"quat_from_angle_axis", O::kQuatFromAngleAxis, 2, 2, &none,
+       "quat_from_angle_axis(angle, axis)",
+       "the unit quaternion turning by angle about axis (3-vector)"},
+  };
+  for (const Helper& h : helpers)
+    t.push_back({M::kIsaacGym, h.name, h.op, R::kIsaacGym, h.min_args, h.max_args, *h.keywords,
+                 h.signature, h.doc});
 
   // constants
   for (M m : {M::kNumpy, M::kTorch, M::kMath}) {
@@ -230,7 +305,7 @@ const Builtin* FindBuiltin(Library module, std::string_view name) {
   // The checker looks up every name it reads: an index instead of a scan of
   // the table. The first entry of a (module, name) pair wins, as in a scan.
   using Index = std::unordered_map<std::string_view, const Builtin*>;
-  constexpr size_t kModules = static_cast<size_t>(Library::kMethod) + 1;
+  constexpr size_t kModules = static_cast<size_t>(Library::kIsaacGym) + 1;
   static const std::array<Index, kModules> index = [] {
     std::array<Index, kModules> by_module;
     for (const Builtin& b : AllBuiltins())
@@ -265,6 +340,7 @@ const char* ModuleName(Library module) {
     case Library::kTorch: return "torch";
     case Library::kMath: return "math";
     case Library::kMethod: return "method";
+    case Library::kIsaacGym: return "isaacgym.torch_utils";
   }
   return "?";
 }
@@ -275,7 +351,8 @@ const char* LibraryPrefix(Library library) {
     case Library::kTorch: return "torch.";
     case Library::kMath: return "math.";
     case Library::kMethod: return "x.";
-    case Library::kBuiltins: return "";
+    case Library::kBuiltins:
+    case Library::kIsaacGym: return "";
   }
   return "";
 }

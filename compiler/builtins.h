@@ -31,6 +31,12 @@ enum class BuiltinOp {
   kArray, kZeros, kOnes, kZerosLike, kOnesLike, kFullLike,
   // Python builtins with their own rules
   kPyMin, kPyMax, kPySum, kLen,
+  // Isaac Gym's quaternion and vector helpers (torch_utils / torch_jit_utils), per env
+  kQuatMul, kQuatConjugate, kQuatApply, kQuatRotate, kQuatRotateInverse, kQuatAxis,
+  kNormalize, kQuatUnit, kTfApply, kTensorClamp, kScale, kUnscale, kNormalizeAngle,
+  kQuatDiffRad, kGetEulerXyz, kQuatFromEulerXyz, kQuatFromAngleAxis,
+  // torch's axis insertion and removal, as it acts on one env's value
+  kUnsqueeze, kSqueeze,
   // constants
   kPi, kE, kInf, kNan,
 };
@@ -49,6 +55,8 @@ enum class ShapeRule {
   kVariadicMinMax, // min(a, b, ...) -> broadcast; min(vec) -> scalar
   kPySum,          // sum(vec) -> scalar
   kLen,            // len(vec) -> int constant
+  kIsaacGym,       // the Isaac Gym helpers: each its own signature (quat, vec3, ...)
+  kAxis,           // unsqueeze(x, dim) / squeeze(x, dim): scalar <-> vec1, or no change
   kConstant,       // not called: a value
 };
 
@@ -59,6 +67,7 @@ enum class Library {
   kTorch,
   kMath,
   kMethod,    // methods on values: x.sum(-1), x.abs(), ...
+  kIsaacGym,  // Isaac Gym's torch_utils helpers, called by bare name: quat_mul(a, b), ...
 };
 
 struct Builtin {
@@ -80,7 +89,8 @@ const Builtin* FindBuiltin(Library module, std::string_view name);
 std::vector<std::string> BuiltinNames(Library module);
 // "numpy" / "torch" / "math" -> Module; false for anything else.
 bool ModuleFromName(std::string_view name, Library* out);
-const char* ModuleName(Library module);  // "numpy", "torch", "math", "builtins", "method"
+// "numpy", "torch", "math", "builtins", "method", "isaacgym.torch_utils"
+const char* ModuleName(Library module);
 // How a library's functions are written in a reward: "np.", "torch.", "math.", "x." (methods), "".
 const char* LibraryPrefix(Library library);
 // Whether `prefix` names a submodule ("linalg" in numpy).

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 
 #include "compiler/fold.h"
 
@@ -115,6 +116,8 @@ Type Checker::CheckBuiltin(const Builtin& b, const Type* receiver, Expr& call,
     case ShapeRule::kPySum: return CheckPySum(bc);
     case ShapeRule::kLen: return CheckLen(bc);
     case ShapeRule::kConstant: return CheckConstantCall(bc);
+    case ShapeRule::kIsaacGym: return CheckIsaacGym(bc);
+    case ShapeRule::kAxis: return CheckAxis(bc);
   }
   return Type::Error();
 }
@@ -480,6 +483,8 @@ Type Checker::CheckLike(BuiltinCall& bc) {
   Type out = args[0].kind == TypeKind::kVec ? Type::Vec(args[0].dim) : Type::Float();
   const double v = b.op == BuiltinOp::kZerosLike ? 0 : 1;
   out.range = Range{v, v};
+  // the shape of an observable's value: in torch it has the batch axis (unsqueeze)
+  out.from_observable = args[0].from_observable;
   if (out.kind == TypeKind::kFloat) out.constant = v;
   return out;
 }
@@ -568,6 +573,191 @@ Type Checker::CheckLen(BuiltinCall& bc) {
   if (x.kind == TypeKind::kVec) return Type::Int(x.dim);
   if (x.kind == TypeKind::kTuple) return Type::Int(static_cast<double>(x.elems.size()));
   Error(Code::E0207, call.span, fmt::format("`len` of a {} is not defined", TypeName(x)));
+  return Type::Error();
+}
+
+// Isaac Gym's helpers: quaternions are vec4 in the task's quaternion order, vectors vec3
+Type Checker::CheckIsaacGym(BuiltinCall& bc) {
+  const Builtin& b = bc.builtin;
+  Expr& call = bc.call;
+  std::vector<Type>& args = bc.args;
+  const std::string& name = bc.name;
+  const auto need = [&](size_t i, int dim, const char* what) {
+    const Type& a = args[i];
+    const bool ok = dim == 0 ? a.is_scalar() : a.kind == TypeKind::kVec && a.dim == dim;
+    if (ok) return true;
+    Diagnostic& d = Error(
+        Code::E0201, ArgSpan(call, nullptr, i),
+        fmt::format("argument {} of `{}` must be {}, not a {}", i + 1, name, what, TypeName(a)));
+    d.notes.push_back(fmt::format("signature: {}", b.signature));
+    return false;
+  };
+  const auto vec = [&](int dim, bool unit) {
+    Type t = Type::Vec(dim);
+    t.unit_norm = unit;
+    t.from_observable = bc.FromObservable();
+    return t;
+  };
+  const auto scalar = [&](Range r) {
+    Type t = Type::Float();
+    t.range = r;
+    t.from_observable = bc.FromObservable();
+    return t;
+  };
+  constexpr const char* kQuat = "a quaternion (4 numbers)";
+  constexpr const char* kVec3 = "a 3-vector";
+  constexpr const char* kScalar = "a scalar";
+  switch (b.op) {
+    case BuiltinOp::kQuatMul:
+      if (!need(0, 4, kQuat) || !need(1, 4, kQuat)) return Type::Error();
+      return vec(4, args[0].unit_norm && args[1].unit_norm);
+    case BuiltinOp::kQuatConjugate:
+      if (!need(0, 4, kQuat)) return Type::Error();
+      return vec(4, args[0].unit_norm);
+    case BuiltinOp::kQuatApply:
+    case BuiltinOp::kQuatRotate:
+    case BuiltinOp::kQuatRotateInverse:
+      if (!need(0, 4, kQuat) || !need(1, 3, kVec3)) return Type::Error();
+      return vec(3, false);
+    case BuiltinOp::kTfApply:
+      if (!need(0, 4, kQuat) || !need(1, 3, kVec3) || !need(2, 3, kVec3)) return Type::Error();
+      return vec(3, false);
+    case BuiltinOp::kQuatAxis: {
+      if (!need(0, 4, kQuat)) return Type::Error();
+      std::optional<double> axis = bc.axis;
+      Span where = bc.axis_span;
+      if (args.size() > 1) {
+        if (bc.has_axis) {
+          Error(Code::E0204, call.span, fmt::format("`{}` is given its axis twice", name));
+          return Type::Error();
+        }
+        axis = args[1].kind == TypeKind::kInt ? args[1].constant : std::nullopt;
+        where = ArgSpan(call, nullptr, 1);
+      } else if (!bc.has_axis) {
+        axis = 0;  // upstream's default
+      }
+      if (!axis || (*axis != 0 && *axis != 1 && *axis != 2)) {
+        Error(Code::E0208, where,
+              fmt::format("the axis of `{}` must be the constant 0, 1 or 2 (x, y or z)", name));
+        return Type::Error();
+      }
+      Type out = vec(3, false);
+      out.range = Range{-1, 1};
+      return out;
+    }
+    case BuiltinOp::kNormalize:
+      if (args[0].kind != TypeKind::kVec) return need(0, 3, "a vector"), Type::Error();
+      if (args.size() > 1 && !need(1, 0, kScalar)) return Type::Error();
+      return vec(args[0].dim, false);
+    case BuiltinOp::kQuatUnit:
+      if (!need(0, 4, kQuat)) return Type::Error();
+      return vec(4, false);
+    case BuiltinOp::kTensorClamp:
+    case BuiltinOp::kScale:
+    case BuiltinOp::kUnscale: {
+      Type out = Broadcast(args[0], args[1], call.span, Quote(name));
+      if (!out.is_error()) out = Broadcast(out, args[2], call.span, Quote(name));
+      if (out.is_error()) return out;
+      if (out.kind == TypeKind::kInt) out.kind = TypeKind::kFloat;
+      out.range = interval::Full();
+      return out;
+    }
+    case BuiltinOp::kNormalizeAngle: {
+      if (args[0].kind == TypeKind::kVec) return vec(args[0].dim, false);
+      Type out = scalar(Range{-std::numbers::pi, std::numbers::pi});
+      return out;
+    }
+    case BuiltinOp::kQuatDiffRad:
+      if (!need(0, 4, kQuat) || !need(1, 4, kQuat)) return Type::Error();
+      return scalar(Range{0, std::numbers::pi});
+    case BuiltinOp::kGetEulerXyz: {
+      if (!need(0, 4, kQuat)) return Type::Error();
+      Type out = Type::Make(TypeKind::kTuple, 0);
+      out.elems.assign(3, scalar(Range{0, 2 * std::numbers::pi}));
+      return out;
+    }
+    case BuiltinOp::kQuatFromEulerXyz:
+      if (!need(0, 0, kScalar) || !need(1, 0, kScalar) || !need(2, 0, kScalar))
+        return Type::Error();
+      return vec(4, false);
+    case BuiltinOp::kQuatFromAngleAxis:
+      if (!need(0, 0, kScalar) || !need(1, 3, kVec3)) return Type::Error();
+      return vec(4, false);
+    default: break;
+  }
+  return Type::Error();
+}
+
+// x.unsqueeze(dim) / x.squeeze(dim) as torch computes them on the batched
+// tensor: a value read from the observables is (num_envs, ...), a task
+// constant (or a literal) has no batch axis.
+Type Checker::CheckAxis(BuiltinCall& bc) {
+  const Builtin& b = bc.builtin;
+  Expr& call = bc.call;
+  std::vector<Type>& args = bc.args;
+  const std::string& name = bc.name;
+  const Type& x = args[0];
+  std::optional<double> dim = bc.axis;
+  Span where = bc.axis_span;
+  if (args.size() > 1) {
+    if (bc.has_axis) {
+      Error(Code::E0204, call.span, fmt::format("`{}` is given its dim twice", name));
+      return Type::Error();
+    }
+    dim = args[1].kind == TypeKind::kInt ? args[1].constant : std::nullopt;
+    where = ArgSpan(call, bc.receiver, 1);
+    if (!dim) {
+      Error(Code::E0208, where, fmt::format("the dim of `{}` must be an integer constant", name));
+      return Type::Error();
+    }
+  }
+  const bool batched = x.from_observable;
+  const int rank = (x.kind == TypeKind::kVec ? 1 : 0) + (batched ? 1 : 0);  // torch's ndim
+  if (b.op == BuiltinOp::kSqueeze) {
+    // squeeze() drops every size-1 axis, squeeze(d) axis d if its size is 1: per env, a
+    // vec1 becomes a scalar (the batch axis has the batch's size)
+    const bool last = !dim || *dim == -1 || *dim == rank - 1;
+    if (x.kind == TypeKind::kVec && x.dim == 1 && last) {
+      Type out = x.elem_bool ? Type::Bool() : Type::Float();
+      out.range = x.range;
+      out.from_observable = x.from_observable;
+      return out;
+    }
+    return x;
+  }
+  if (!dim) {
+    Error(Code::E0203, call.span, fmt::format("`{}` needs the dim to insert", name));
+    return Type::Error();
+  }
+  // the new axis's position among rank + 1 axes
+  const int at = *dim < 0 ? static_cast<int>(*dim) + rank + 1 : static_cast<int>(*dim);
+  if (at < 0 || at > rank) {
+    Error(Code::E0208, where,
+          fmt::format("dim {} is out of range for `{}` of a tensor with {} dimension{}", *dim,
+                      TextOf(call), rank, rank == 1 ? "" : "s"));
+    return Type::Error();
+  }
+  if (batched && at == 0) {
+    Diagnostic& d =
+        Error(Code::E0309, call.span,
+              fmt::format("`{}` adds an axis before the batch of environments", TextOf(call)));
+    d.notes.push_back(
+        "a reward is written for one environment: the batch is implicit, and cannot be reshaped");
+    d.helps.push_back("`unsqueeze(-1)` makes a per-env scalar broadcast against vectors");
+    return Type::Error();
+  }
+  if (at == rank && x.kind != TypeKind::kVec) {  // a scalar as a vec1
+    Type out = Type::Vec(1);
+    out.elem_bool = x.kind == TypeKind::kBool;
+    out.range = x.range;
+    out.from_observable = x.from_observable;
+    return out;
+  }
+  if (!batched && at == 0) return x;  // a constant: the axis the batch broadcasts along
+  Diagnostic& d = Error(Code::E0201, call.span,
+                        fmt::format("`{}` makes a {} a matrix, which a reward cannot hold",
+                                    TextOf(call), TypeName(x)));
+  d.notes.push_back("per environment the language has scalars and vectors");
   return Type::Error();
 }
 

@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <set>
 
 #include "compiler/fold.h"
 
@@ -255,8 +256,63 @@ Type Checker::CheckAttribute(Expr& e, State& st) {
   return Type::Error();
 }
 
+// Torch calls that reshape or multiply the whole batch of environments: one
+// error for the call (its arguments are not checked: their reshapes are the
+// same construct), or false when the call is not one of them.
+bool Checker::BatchOperation(const Expr& call) {
+  const Expr& callee = *call.args[0];
+  if (callee.kind != ExprKind::kAttribute) return false;
+  static const std::set<std::string> kReshapes = {"view",    "reshape",   "expand", "repeat",
+                                                  "permute", "transpose", "view_as"};
+  const Expr& base = *callee.args[0];
+  const bool torch_call = base.kind == ExprKind::kName && aliases_.count(base.text) &&
+                          aliases_.at(base.text).module == Library::kTorch &&
+                          aliases_.at(base.text).prefix.empty();
+  const bool product = torch_call && (callee.text == "bmm" || callee.text == "matmul");
+  if (!product && (torch_call || !kReshapes.count(callee.text))) return false;
+  // numpy's per-env `v.reshape(-1)` and `v.transpose()` reshape nothing but the vector
+  bool torch_file = torch_style_;
+  for (const auto& [alias, target] : aliases_)
+    torch_file = torch_file || target.module == Library::kTorch;
+  if (!product && !torch_file && (callee.text == "reshape" || callee.text == "transpose"))
+    return false;
+  // `torch.bmm(a.view(n, 1, 3), ...)`: the reshape names the construct best
+  const Expr* reshape = nullptr;
+  for (size_t i = 1; product && i < call.args.size() && !reshape; ++i) {
+    const Expr& a = *call.args[i];
+    if (a.kind == ExprKind::kCall && a.args[0]->kind == ExprKind::kAttribute &&
+        kReshapes.count(a.args[0]->text))
+      reshape = &a;
+  }
+  // `view(num_envs, 1, 3)` of `axis1`: the method first, as a reader searches for it
+  auto method_of = [this](const Expr& c) {
+    const std::string whole = TextOf(c);
+    const std::string receiver = TextOf(*c.args[0]->args[0]);
+    return fmt::format("`{}` of `{}`", whole.substr(std::min(whole.size(), receiver.size() + 1)),
+                       receiver);
+  };
+  std::string message =
+      !product  ? fmt::format("{} reshapes the batch of environments", method_of(call))
+      : reshape ? fmt::format("{} reshapes the batch of environments into matrices for `torch.{}`",
+                              method_of(*reshape), callee.text)
+                : fmt::format("`torch.{}` multiplies matrices across the batch of environments",
+                              callee.text);
+  Diagnostic& d = Error(Code::E0309, call.span, message);
+  d.notes.push_back(
+      "a reward is written for one environment: the batch is implicit, and cannot be reshaped");
+  if (product) {
+    d.helps.push_back(
+        "`torch.bmm(a.view(n, 1, 3), b.view(n, 3, 1))` of two vectors is their dot product: "
+        "write `torch.sum(a * b, dim=-1)`");
+  } else {
+    d.helps.push_back("use the per-environment value as it is");
+  }
+  return true;
+}
+
 Type Checker::CheckCall(Expr& e, State& st) {
   Expr& callee = *e.args[0];
+  if (BatchOperation(e)) return Type::Error();
   // an attribute chain: remember the outermost link for messages about the chain
   const Expr* saved = outer_attribute_;
   outer_attribute_ = callee.kind == ExprKind::kAttribute ? &callee : nullptr;
@@ -316,14 +372,16 @@ Type Checker::CheckUnary(Expr& e, State& st) {
 }
 
 Type Checker::Broadcast(const Type& a, const Type& b, Span span, const std::string& what) {
-  if (a.kind == TypeKind::kVec && b.kind == TypeKind::kVec && a.dim != b.dim) {
+  // numpy's broadcasting: a vec1 (torch's `x.unsqueeze(-1)`) stretches to the other length
+  if (a.kind == TypeKind::kVec && b.kind == TypeKind::kVec && a.dim != b.dim && a.dim != 1 &&
+      b.dim != 1) {
     Error(Code::E0201, span,
           fmt::format("{}: a {} and a {} have different lengths", what, TypeName(a), TypeName(b)));
     return Type::Error();
   }
-  Type out = a.kind == TypeKind::kVec   ? Type::Vec(a.dim)
-             : b.kind == TypeKind::kVec ? Type::Vec(b.dim)
-                                        : Type::Float();
+  const int a_dim = a.kind == TypeKind::kVec ? a.dim : 0;
+  const int b_dim = b.kind == TypeKind::kVec ? b.dim : 0;
+  Type out = a_dim + b_dim > 0 ? Type::Vec(std::max(a_dim, b_dim)) : Type::Float();
   if (a.kind == TypeKind::kInt && b.kind == TypeKind::kInt) out = Type::Make(TypeKind::kInt, 0);
   out.from_observable = a.from_observable || b.from_observable;
   return out;

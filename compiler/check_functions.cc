@@ -301,6 +301,29 @@ void Checker::ValidateReturn(const Type& t, const Stmt& s) {
     Error(Code::E0205, span, "`return` without a value: the reward must be a number");
     return;
   }
+  // Isaac Gym's `return reward, resets, goal_resets, progress_buf, ...`: the
+  // function updates the environment's buffers besides computing the reward
+  if (t.kind == TypeKind::kTuple && t.elems.size() > 2 && s.value->kind == ExprKind::kTuple &&
+      s.value->args.size() == t.elems.size() && t.elems[0].is_scalar()) {
+    std::string rest;
+    for (size_t i = 1; i < s.value->args.size(); ++i) {
+      rest += (i == 1                          ? ""
+               : i + 1 == s.value->args.size() ? " and "
+                                               : ", ") +
+              Quote(TextOf(*s.value->args[i]));
+    }
+    Diagnostic& d = Error(Code::E0205, span,
+                          fmt::format("the function returns {} values: besides the reward `{}`, "
+                                      "it returns {}",
+                                      t.elems.size(), TextOf(*s.value->args[0]), rest));
+    d.notes.push_back(
+        "returning the environment's buffers updates them (resets, progress, success counts); "
+        "a reward is a function of one environment's values and updates nothing: the task's "
+        "own rules end episodes and count successes");
+    d.helps.push_back(
+        fmt::format("return the reward alone: `return {}`", TextOf(*s.value->args[0])));
+    return;
+  }
   Diagnostic& d = Error(Code::E0205, span,
                         fmt::format("the reward must be a scalar, but this is a {}", TypeName(t)));
   if (t.kind == TypeKind::kVec)

@@ -271,6 +271,10 @@ class Checker {
   Type CheckPySum(BuiltinCall& bc);           // ShapeRule::kPySum
   Type CheckLen(BuiltinCall& bc);             // ShapeRule::kLen
   Type CheckConstantCall(BuiltinCall& bc);    // ShapeRule::kConstant
+  Type CheckIsaacGym(BuiltinCall& bc);        // ShapeRule::kIsaacGym
+  Type CheckAxis(BuiltinCall& bc);            // ShapeRule::kAxis
+  bool BatchOperation(const Expr& call);      // E0309 for a reshape of the batch
+  void AssignComponent(Expr& target, const Type& t, State& st);  // v[k] = x
 
   static Range UnaryRange(BuiltinOp op, Range r);
 

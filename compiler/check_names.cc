@@ -156,15 +156,111 @@ void Checker::Assign(Expr& target, const Type& t, const Expr* value, State& st) 
       d.helps.push_back(fmt::format("use a local variable, e.g. `{} = ...`", target.text));
       return;
     }
-    case ExprKind::kSubscript: {
-      Diagnostic& d = Error(Code::E0109, target.span,
-                            fmt::format("cannot assign to the component `{}`", TextOf(target)));
-      d.helps.push_back("build a new vector instead, e.g. with `np.array([...])`");
-      return;
-    }
+    case ExprKind::kSubscript: AssignComponent(target, t, st); return;
     case ExprKind::kError: return;
     default: Error(Code::E0109, target.span, fmt::format("cannot assign to `{}`", TextOf(target)));
   }
+}
+
+// Whether `value` makes a new array (arithmetic, most calls), so that writing
+// one of its components changes nothing else. A name, a slice, an attribute,
+// a user function's result and the methods that return their receiver
+// (`x.float()`, `x.detach()`, `x.squeeze()`, `np.asarray(x)`) share memory
+// with another value, which a component assignment would change too.
+static bool MakesNewArray(const Expr& value) {
+  switch (value.kind) {
+    case ExprKind::kBinary:
+    case ExprKind::kUnary:
+    case ExprKind::kCompare: return true;
+    case ExprKind::kCall: {
+      const Type& callee = value.args[0]->type;
+      if (callee.kind != TypeKind::kBuiltin || callee.builtin == nullptr) return false;
+      const Builtin& b = *callee.builtin;
+      if (b.library == Library::kMethod && b.op == BuiltinOp::kFloat)
+        return std::string_view(b.name) == "clone";
+      if (b.op == BuiltinOp::kUnsqueeze || b.op == BuiltinOp::kSqueeze) return false;
+      return std::string_view(b.name) != "asarray";
+    }
+    default: return false;
+  }
+}
+
+// `v[k] = x` / `v[:, k] = x`: component k of a local vector becomes the scalar x
+// (torch and numpy write it in place; here the variable takes the new value).
+void Checker::AssignComponent(Expr& target, const Type& t, State& st) {
+  auto refuse = [&](const std::string& why) {
+    Diagnostic& d = Error(Code::E0109, target.span,
+                          fmt::format("cannot assign to the component `{}`", TextOf(target)));
+    if (!why.empty()) d.notes.push_back(why);
+    d.helps.push_back("build a new vector instead, e.g. with `torch.stack([...], dim=-1)`");
+  };
+  Expr& base = *target.args[0];
+  std::vector<Expr*> idx;
+  for (size_t i = 1; i < target.args.size(); ++i) idx.push_back(target.args[i].get());
+  while (idx.size() > 1 && (idx[0]->kind == ExprKind::kEllipsis ||
+                            (idx[0]->kind == ExprKind::kSlice && !idx[0]->args[0] &&
+                             !idx[0]->args[1] && !idx[0]->args[2]))) {
+    idx.erase(idx.begin());
+  }
+  auto var = base.kind == ExprKind::kName ? st.vars.find(base.text) : st.vars.end();
+  if (var == st.vars.end()) {
+    refuse(base.kind == ExprKind::kName && task_.FindObservable(base.text)
+               ? fmt::format("`{}` is the environment's tensor: writing it would change the "
+                             "environment",
+                             base.text)
+               : "only a component of a local vector can be assigned");
+    return;
+  }
+  for (int id : var->second.defs) {
+    const Def& def = defs_[id];
+    if (def.is_param) {
+      refuse(
+          fmt::format("`{}` is a parameter: writing it in place changes the caller's value "
+                      "(for an observable, the environment's tensor)",
+                      base.text));
+      return;
+    }
+    if (def.value == nullptr || !MakesNewArray(*def.value)) {
+      refuse(
+          fmt::format("`{}` may share its memory with another value (`{}`), which the "
+                      "assignment would change too",
+                      base.text, def.value ? TextOf(*def.value) : def.name));
+      return;
+    }
+  }
+  const Type vec = var->second.type;
+  if (vec.is_error() || t.is_error()) return;
+  if (vec.kind != TypeKind::kVec) {
+    Error(Code::E0207, base.span, fmt::format("a {} has no components", TypeName(vec)));
+    return;
+  }
+  if (idx.size() != 1 || idx[0]->kind == ExprKind::kSlice || idx[0]->kind == ExprKind::kEllipsis) {
+    refuse("one component can be assigned, chosen by an integer constant");
+    return;
+  }
+  const Type k = CheckExpr(*idx[0], st);
+  if (k.is_error()) return;
+  if (k.kind != TypeKind::kInt || !k.constant) {
+    Error(Code::E0208, idx[0]->span, "the index of a component must be an integer constant");
+    return;
+  }
+  if (*k.constant < -vec.dim || *k.constant >= vec.dim) {
+    Error(Code::E0202, idx[0]->span,
+          fmt::format("index {} is out of range for a {}", *k.constant, TypeName(vec)));
+    return;
+  }
+  if (!t.is_scalar()) {
+    Error(Code::E0201, target.span,
+          fmt::format("a component of `{}` is one number, not a {}", base.text, TypeName(t)));
+    return;
+  }
+  for (int id : var->second.defs) defs_[id].used = true;
+  Type out = Type::Vec(vec.dim);
+  out.from_observable = vec.from_observable || t.from_observable;
+  out.range = interval::Union(vec.range, t.range);
+  out.elem_bool = vec.elem_bool && t.kind == TypeKind::kBool;
+  var->second.type = out;
+  target.type = t;
 }
 
 Type Checker::ReadName(Expr& e, State& st, bool as_callee) {
@@ -220,6 +316,10 @@ Type Checker::ReadName(Expr& e, State& st, bool as_callee) {
     NoteObservableRead(name);
     return ReadObservable(*o, e.span);
   }
+  // Isaac Gym's helpers come into a reward's file with `from isaacgym.torch_utils import *`
+  // (Eureka's outputs call them without an import): after the task's names, so an
+  // observable called `scale` stays the observable
+  if (const Builtin* b = FindBuiltin(Library::kIsaacGym, name)) return BuiltinType(b);
   if (name == "self") {
     Error(Code::E0103, e.span, "`self` is not available in a reward function");
     return Type::Error();
@@ -238,6 +338,7 @@ Type Checker::ReadName(Expr& e, State& st, bool as_callee) {
   for (const auto& [n, c] : module_constants_) candidates.push_back(n);
   if (as_callee) {
     for (const std::string& b : BuiltinNames(Library::kBuiltins)) candidates.push_back(b);
+    for (const std::string& b : BuiltinNames(Library::kIsaacGym)) candidates.push_back(b);
   }
   std::sort(candidates.begin(), candidates.end());
   candidates.erase(std::unique(candidates.begin(), candidates.end()), candidates.end());

@@ -1,10 +1,12 @@
 #include "compiler/lower.h"
 
 #include <algorithm>
+#include <array>
 #include <bit>
 #include <cassert>
 #include <cmath>
 #include <map>
+#include <numbers>
 #include <optional>
 #include <tuple>
 #include <unordered_map>
@@ -176,6 +178,16 @@ class Lowerer {
     if (target.kind == ExprKind::kName) {
       value.definition = def;
       state.variables[target.text] = std::move(value);
+      return;
+    }
+    if (target.kind == ExprKind::kSubscript) {  // `v[k] = x`, `v[:, k] = x` (checked)
+      LoweredValue& v = state.variables[target.args[0]->text];
+      const Expr& index = *target.args.back();
+      const long n = static_cast<long>(v.scalars.size());
+      long k = static_cast<long>(index.type.constant.value_or(0));
+      if (k < 0) k += n;
+      v.scalars[std::clamp(k, 0L, n - 1)] = value.scalars[0];
+      v.definition = nullptr;  // its components no longer read as its expression
       return;
     }
     if (target.kind == ExprKind::kTuple || target.kind == ExprKind::kList) {
@@ -929,10 +941,229 @@ class Lowerer {
         return LoweredValue::Scalar(Fold(code, xs, sp));
       }
       case BuiltinOp::kLen: return LoweredValue::Scalar(Constant(call.type.constant.value_or(0)));
+      case BuiltinOp::kUnsqueeze:
+      case BuiltinOp::kSqueeze:  // the checker decided the shape: a scalar, a vec1, or as it was
+        if (call.type.kind == TypeKind::kVec && !args[0].is_vector)
+          return LoweredValue::Vector({args[0].scalars[0]});
+        if (call.type.kind != TypeKind::kVec && args[0].is_vector)
+          return LoweredValue::Scalar(args[0].scalars[0]);
+        return args[0];
+      case BuiltinOp::kQuatMul:
+      case BuiltinOp::kQuatConjugate:
+      case BuiltinOp::kQuatApply:
+      case BuiltinOp::kQuatRotate:
+      case BuiltinOp::kQuatRotateInverse:
+      case BuiltinOp::kQuatAxis:
+      case BuiltinOp::kNormalize:
+      case BuiltinOp::kQuatUnit:
+      case BuiltinOp::kTfApply:
+      case BuiltinOp::kTensorClamp:
+      case BuiltinOp::kScale:
+      case BuiltinOp::kUnscale:
+      case BuiltinOp::kNormalizeAngle:
+      case BuiltinOp::kQuatDiffRad:
+      case BuiltinOp::kGetEulerXyz:
+      case BuiltinOp::kQuatFromEulerXyz:
+      case BuiltinOp::kQuatFromAngleAxis: return LowerIsaacGym(b, call, args, kwarg, state);
       case BuiltinOp::kPi:
       case BuiltinOp::kE:
       case BuiltinOp::kInf:
       case BuiltinOp::kNan: break;
+    }
+    return LoweredValue::Scalar(Constant(std::nan("")));
+  }
+
+  // Isaac Gym's helpers, per env, with upstream's operations in upstream's order
+  // (isaacgym/torch_utils.py): a quaternion's x, y, z, w are read and written in the
+  // task's quaternion order.
+  template <typename Kwarg>
+  LoweredValue LowerIsaacGym(const Builtin& b, const Expr& call,
+                             const std::vector<LoweredValue>& args, const Kwarg& kwarg,
+                             BlockState& state) {
+    const Span sp = call.span;
+    const bool xyzw = task_.quaternion_order == tasks::QuatOrder::kXyzw;
+    auto op2 = [&](OpCode code, Value x, Value y) {
+      return graph_.Op(code, x, y, Constant(0), sp);
+    };
+    auto add = [&](Value x, Value y) { return op2(OpCode::kAdd, x, y); };
+    auto sub = [&](Value x, Value y) { return op2(OpCode::kSub, x, y); };
+    auto mul = [&](Value x, Value y) { return op2(OpCode::kMul, x, y); };
+    auto div = [&](Value x, Value y) { return op2(OpCode::kDiv, x, y); };
+    auto op1 = [&](OpCode code, Value x) { return op2(code, x, Constant(0)); };
+    auto c = [&](double v) { return Constant(v); };
+    struct Quat {
+      Value x, y, z, w;
+    };
+    auto parts = [&](const LoweredValue& q) {
+      const auto& s = q.scalars;
+      return xyzw ? Quat{s[0], s[1], s[2], s[3]} : Quat{s[1], s[2], s[3], s[0]};
+    };
+    auto quat = [&](Quat q) {
+      return LoweredValue::Vector(xyzw ? std::vector<Value>{q.x, q.y, q.z, q.w}
+                                       : std::vector<Value>{q.w, q.x, q.y, q.z});
+    };
+    using V3 = std::array<Value, 3>;
+    auto v3 = [](const LoweredValue& v) { return V3{v.scalars[0], v.scalars[1], v.scalars[2]}; };
+    auto cross = [&](const V3& a, const V3& d) {
+      return V3{sub(mul(a[1], d[2]), mul(a[2], d[1])), sub(mul(a[2], d[0]), mul(a[0], d[2])),
+                sub(mul(a[0], d[1]), mul(a[1], d[0]))};
+    };
+    auto vector = [](const V3& v) { return LoweredValue::Vector({v[0], v[1], v[2]}); };
+    auto quat_mul = [&](Quat a, Quat d) {
+      const Value ww = mul(add(a.z, a.x), add(d.x, d.y));
+      const Value yy = mul(sub(a.w, a.y), add(d.w, d.z));
+      const Value zz = mul(add(a.w, a.y), sub(d.w, d.z));
+      const Value xx = add(add(ww, yy), zz);
+      const Value qq = mul(c(0.5), add(xx, mul(sub(a.z, a.x), sub(d.x, d.y))));
+      return Quat{add(sub(qq, xx), mul(add(a.x, a.w), add(d.x, d.w))),
+                  add(sub(qq, yy), mul(sub(a.w, a.x), add(d.y, d.z))),
+                  add(sub(qq, zz), mul(add(a.z, a.y), sub(d.w, d.x))),
+                  add(sub(qq, ww), mul(sub(a.z, a.y), sub(d.y, d.z)))};
+    };
+    auto conjugate = [&](Quat a) {
+      return Quat{op1(OpCode::kNeg, a.x), op1(OpCode::kNeg, a.y), op1(OpCode::kNeg, a.z), a.w};
+    };
+    // quat_apply: v + w t + xyz x t, with t = 2 (xyz x v)
+    auto apply = [&](Quat q, const V3& v) {
+      const V3 xyz{q.x, q.y, q.z};
+      V3 t = cross(xyz, v);
+      for (Value& k : t) k = mul(k, c(2));
+      const V3 u = cross(xyz, t);
+      V3 out;
+      for (int k = 0; k < 3; ++k) out[k] = add(add(v[k], mul(q.w, t[k])), u[k]);
+      return out;
+    };
+    // quat_rotate(_inverse): v (2 w^2 - 1) +- (xyz x v) w 2 + xyz (xyz . v) 2
+    auto rotate = [&](Quat q, const V3& v, bool inverse) {
+      const Value s = sub(mul(c(2), mul(q.w, q.w)), c(1));
+      const V3 xyz{q.x, q.y, q.z};
+      const V3 cr = cross(xyz, v);
+      const Value d = add(add(mul(q.x, v[0]), mul(q.y, v[1])), mul(q.z, v[2]));
+      V3 out;
+      for (int k = 0; k < 3; ++k) {
+        const Value a = mul(v[k], s);
+        const Value bb = mul(mul(cr[k], q.w), c(2));
+        const Value cc = mul(mul(xyz[k], d), c(2));
+        out[k] = add(inverse ? sub(a, bb) : add(a, bb), cc);
+      }
+      return out;
+    };
+    // normalize: x / max(|x|, eps)
+    auto normalize = [&](const std::vector<Value>& xs, Value eps) {
+      Value sq = mul(xs[0], xs[0]);
+      for (size_t k = 1; k < xs.size(); ++k) sq = add(sq, mul(xs[k], xs[k]));
+      const Value n = op2(OpCode::kMaximum, op1(OpCode::kSqrt, sq), eps);
+      std::vector<Value> out;
+      for (const Value& x : xs) out.push_back(div(x, n));
+      return out;
+    };
+    auto elementwise3 = [&](auto f) {
+      const LoweredValue ab = Map2(args[0], args[1], [](Value x, Value) { return x; });
+      const LoweredValue abc = Map2(ab, args[2], [](Value x, Value) { return x; });
+      LoweredValue out = abc;
+      for (size_t i = 0; i < out.scalars.size(); ++i) {
+        auto at = [&](const LoweredValue& l) { return l.scalars[l.scalars.size() == 1 ? 0 : i]; };
+        out.scalars[i] = f(at(args[0]), at(args[1]), at(args[2]));
+      }
+      return out;
+    };
+    switch (b.op) {
+      case BuiltinOp::kQuatMul: return quat(quat_mul(parts(args[0]), parts(args[1])));
+      case BuiltinOp::kQuatConjugate: return quat(conjugate(parts(args[0])));
+      case BuiltinOp::kQuatApply: return vector(apply(parts(args[0]), v3(args[1])));
+      case BuiltinOp::kTfApply: {
+        const V3 r = apply(parts(args[0]), v3(args[2]));
+        const V3 t = v3(args[1]);
+        return vector(V3{add(r[0], t[0]), add(r[1], t[1]), add(r[2], t[2])});
+      }
+      case BuiltinOp::kQuatRotate:
+      case BuiltinOp::kQuatRotateInverse:
+        return vector(rotate(parts(args[0]), v3(args[1]), b.op == BuiltinOp::kQuatRotateInverse));
+      case BuiltinOp::kQuatAxis: {
+        double axis = 0;
+        if (call.args.size() > 2 && call.args[2]->type.constant)
+          axis = *call.args[2]->type.constant;
+        if (const Expr* k = kwarg("axis"); k && k->type.constant) axis = *k->type.constant;
+        V3 basis{c(0), c(0), c(0)};
+        basis[static_cast<size_t>(std::clamp(axis, 0.0, 2.0))] = c(1);
+        return vector(rotate(parts(args[0]), basis, false));
+      }
+      case BuiltinOp::kNormalize: {
+        Value eps = c(1e-9);
+        if (args.size() > 1) eps = args[1].scalars[0];
+        if (const Expr* k = kwarg("eps")) eps = LowerExpr(*k, state, "constant").scalars[0];
+        return LoweredValue::Vector(normalize(args[0].scalars, eps));
+      }
+      case BuiltinOp::kQuatUnit: return LoweredValue::Vector(normalize(args[0].scalars, c(1e-9)));
+      case BuiltinOp::kTensorClamp:
+        return elementwise3([&](Value x, Value lo, Value hi) {
+          return op2(OpCode::kMaximum, op2(OpCode::kMinimum, x, hi), lo);
+        });
+      case BuiltinOp::kScale:
+        return elementwise3([&](Value x, Value lo, Value hi) {
+          return add(mul(mul(c(0.5), add(x, c(1))), sub(hi, lo)), lo);
+        });
+      case BuiltinOp::kUnscale:
+        return elementwise3([&](Value x, Value lo, Value hi) {
+          return div(sub(sub(mul(c(2), x), hi), lo), sub(hi, lo));
+        });
+      case BuiltinOp::kNormalizeAngle:
+        return Map1(args[0], [&](Value x) {
+          return op2(OpCode::kArctan2, op1(OpCode::kSin, x), op1(OpCode::kCos, x));
+        });
+      case BuiltinOp::kQuatDiffRad: {
+        const Quat m = quat_mul(parts(args[0]), conjugate(parts(args[1])));
+        const Value n = op1(OpCode::kSqrt, add(add(mul(m.x, m.x), mul(m.y, m.y)), mul(m.z, m.z)));
+        return LoweredValue::Scalar(
+            mul(c(2), op1(OpCode::kArcsin, op2(OpCode::kMinimum, n, c(1)))));
+      }
+      case BuiltinOp::kGetEulerXyz: {
+        const Quat q = parts(args[0]);
+        const double two_pi = 2 * std::numbers::pi;
+        const Value sinr = mul(c(2), add(mul(q.w, q.x), mul(q.y, q.z)));
+        const Value cosr =
+            add(sub(sub(mul(q.w, q.w), mul(q.x, q.x)), mul(q.y, q.y)), mul(q.z, q.z));
+        const Value roll = op2(OpCode::kArctan2, sinr, cosr);
+        const Value sinp = mul(c(2), sub(mul(q.w, q.y), mul(q.z, q.x)));
+        // upstream's copysign(pi / 2, sinp) is |pi / 2| * sign(sinp)
+        const Value edge = mul(c(std::numbers::pi / 2), op1(OpCode::kSign, sinp));
+        const Value pitch =
+            graph_.Op(OpCode::kSelect, op2(OpCode::kGe, op1(OpCode::kAbs, sinp), c(1)), edge,
+                      op1(OpCode::kArcsin, sinp), sp);
+        const Value siny = mul(c(2), add(mul(q.w, q.z), mul(q.x, q.y)));
+        const Value cosy =
+            sub(sub(add(mul(q.w, q.w), mul(q.x, q.x)), mul(q.y, q.y)), mul(q.z, q.z));
+        const Value yaw = op2(OpCode::kArctan2, siny, cosy);
+        LoweredValue t;
+        t.kind = LoweredValue::kTuple;
+        for (Value angle : {roll, pitch, yaw})
+          t.elements.push_back(LoweredValue::Scalar(op2(OpCode::kMod, angle, c(two_pi))));
+        return t;
+      }
+      case BuiltinOp::kQuatFromEulerXyz: {
+        const Value roll = args[0].scalars[0], pitch = args[1].scalars[0], yaw = args[2].scalars[0];
+        const Value cy = op1(OpCode::kCos, mul(yaw, c(0.5))),
+                    sy = op1(OpCode::kSin, mul(yaw, c(0.5)));
+        const Value cr = op1(OpCode::kCos, mul(roll, c(0.5))),
+                    sr = op1(OpCode::kSin, mul(roll, c(0.5)));
+        const Value cp = op1(OpCode::kCos, mul(pitch, c(0.5)));
+        const Value spv = op1(OpCode::kSin, mul(pitch, c(0.5)));
+        return quat(Quat{sub(mul(mul(cy, sr), cp), mul(mul(sy, cr), spv)),
+                         add(mul(mul(cy, cr), spv), mul(mul(sy, sr), cp)),
+                         sub(mul(mul(sy, cr), cp), mul(mul(cy, sr), spv)),
+                         add(mul(mul(cy, cr), cp), mul(mul(sy, sr), spv))});
+      }
+      case BuiltinOp::kQuatFromAngleAxis: {
+        const Value theta = div(args[0].scalars[0], c(2));
+        const std::vector<Value> axis = normalize(args[1].scalars, c(1e-9));
+        const Value s = op1(OpCode::kSin, theta);
+        // upstream concatenates x, y, z, w and normalises in that order
+        std::vector<Value> q = {mul(axis[0], s), mul(axis[1], s), mul(axis[2], s),
+                                op1(OpCode::kCos, theta)};
+        q = normalize(q, c(1e-9));
+        return quat(Quat{q[0], q[1], q[2], q[3]});
+      }
+      default: break;
     }
     return LoweredValue::Scalar(Constant(std::nan("")));
   }

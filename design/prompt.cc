@@ -39,6 +39,8 @@ std::string ModuleLabel(compiler::Library library) {
       return "methods on vectors";
     case compiler::Library::kBuiltins:
       return "Python builtins";
+    case compiler::Library::kIsaacGym:
+      return "Isaac Gym's quaternion helpers (quaternions in the task's order)";
   }
   return "";
 }

@@ -424,10 +424,10 @@ TEST(Differential, ShippedRewardsMatchPython) {
   }
   // every manual reward compiles and is compared
   EXPECT_EQ(not_compiled_by_kind.count("manual"), 0u);
-  // the external corpus: the 11 files that check clean today compile and are compared; the
-  // other 23 have errors (15 as tests/wild/README.md expects, 8 correct ones that use what
+  // the external corpus: the 17 files that check clean today compile and are compared; the
+  // other 17 have errors (15 as tests/wild/README.md expects, 2 correct ones that use what
   // rewardc does not read yet: tests/wild/EXPECTED.tsv)
-  EXPECT_EQ(not_compiled_by_kind["wild"], 23);
+  EXPECT_EQ(not_compiled_by_kind["wild"], 17);
   // the 9 manual rewards and the clean golden files; with the paper corpus, 25 more
   EXPECT_GE(s.cases, testing::SharedDir().empty() ? 20 : 45);
 }

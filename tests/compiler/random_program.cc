@@ -287,7 +287,7 @@ class Generator {
 
   std::string Vector(int d, int depth) {
     if (depth <= 0 || Chance(0.3)) return VectorLeaf(d);
-    switch (Pick(7)) {
+    switch (Pick(8)) {
       case 0:
       case 1: {
         static const std::vector<std::string> ops = {"+", "-", "*", "/"};
@@ -308,6 +308,19 @@ class Generator {
         static const std::vector<std::string> fns = {"np.minimum", "np.maximum"};
         return OneOf(fns) + "(" + Vector(d, depth - 1) + ", " + Vector(d, depth - 1) + ")";
       }
+      case 6:
+        // Isaac Gym's quaternion helpers (in the task's quaternion order)
+        if (d == 3 && Chance(0.5)) {
+          static const std::vector<std::string> fns = {"quat_rotate", "quat_rotate_inverse",
+                                                       "quat_apply"};
+          return OneOf(fns) + "(" + Vector(4, depth - 1) + ", " + Vector(3, depth - 1) + ")";
+        }
+        if (d == 4 && Chance(0.5)) {
+          return Chance(0.5)
+                     ? "quat_mul(" + Vector(4, depth - 1) + ", " + Vector(4, depth - 1) + ")"
+                     : "quat_conjugate(" + Vector(4, depth - 1) + ")";
+        }
+        [[fallthrough]];
       default: {
         if (d == 3 && Chance(0.5))
           return "np.cross(" + Vector(3, depth - 1) + ", " + Vector(3, depth - 1) + ")";

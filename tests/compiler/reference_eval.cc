@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <functional>
 #include <limits>
@@ -100,11 +101,13 @@ Value Zip(const Value& a, const Value& b, const std::function<double(double, dou
   RequireNumeric(b, what);
   if (a.kind == Value::kNum && b.kind == Value::kNum) return Value::Num(f(a.num, b.num));
   const size_t n = std::max(a.width(), b.width());
-  if ((a.kind == Value::kVec && a.width() != n) || (b.kind == Value::kVec && b.width() != n)) {
+  // numpy broadcasting: a vector of length 1 stretches to the other's length
+  if ((a.width() != 1 && a.width() != n) || (b.width() != 1 && b.width() != n)) {
     Unsupported(fmt::format("{}: vectors of lengths {} and {}", what, a.width(), b.width()));
   }
   std::vector<double> out(n);
-  for (size_t i = 0; i < n; ++i) out[i] = f(a.at(i), b.at(i));
+  for (size_t i = 0; i < n; ++i)
+    out[i] = f(a.at(a.width() == 1 ? 0 : i), b.at(b.width() == 1 ? 0 : i));
   return Value::Vec(std::move(out));
 }
 
@@ -118,11 +121,12 @@ Value Zip3(const Value& a, const Value& b, const Value& c,
   }
   const size_t n = std::max({a.width(), b.width(), c.width()});
   for (const Value* v : {&a, &b, &c}) {
-    if (v->kind == Value::kVec && v->width() != n)
+    if (v->width() != 1 && v->width() != n)
       Unsupported(fmt::format("{}: vector lengths differ", what));
   }
+  auto at = [](const Value& v, size_t i) { return v.at(v.width() == 1 ? 0 : i); };
   std::vector<double> out(n);
-  for (size_t i = 0; i < n; ++i) out[i] = f(a.at(i), b.at(i), c.at(i));
+  for (size_t i = 0; i < n; ++i) out[i] = f(at(a, i), at(b, i), at(c, i));
   return Value::Vec(std::move(out));
 }
 
@@ -432,6 +436,19 @@ class Interpreter {
         Raises(fmt::format("unpacking {} values into {} names", parts.size(), target.args.size()));
       }
       for (size_t i = 0; i < parts.size(); ++i) Bind(*target.args[i], parts[i], vars);
+      return;
+    }
+    if (target.kind == ExprKind::kSubscript && target.args[0]->kind == ExprKind::kName) {
+      // `v[k] = x` / `v[:, k] = x`: component k of a local vector
+      auto it = vars.find(target.args[0]->text);
+      if (it == vars.end() || it->second.kind != Value::kVec) Raises("component of a non-vector");
+      std::vector<double>& vec = it->second.vec;
+      const std::optional<double> index = target.args.back()->type.constant;
+      if (!index) Unsupported("component index that is not a constant");
+      long k = static_cast<long>(*index);
+      if (k < 0) k += static_cast<long>(vec.size());
+      if (k < 0 || k >= static_cast<long>(vec.size())) Raises("index out of range");
+      vec[static_cast<size_t>(k)] = Scalar(v, "a component");
       return;
     }
     Unsupported("assignment to something other than names");
@@ -1075,6 +1092,203 @@ class Interpreter {
       case BuiltinOp::kE:
       case BuiltinOp::kInf:
       case BuiltinOp::kNan: Unsupported("a constant called as a function");
+      case BuiltinOp::kUnsqueeze:
+      case BuiltinOp::kSqueeze: {  // the shape the checker decided
+        const Value& x = arg(0);
+        if (call.type.kind == TypeKind::kVec && x.kind == Value::kNum) return Value::Vec({x.num});
+        if (call.type.kind != TypeKind::kVec && x.kind == Value::kVec) {
+          if (x.vec.size() != 1) Unsupported("squeeze of a vector");
+          return Value::Num(x.vec[0]);
+        }
+        return x;
+      }
+      case BuiltinOp::kQuatMul:
+      case BuiltinOp::kQuatConjugate:
+      case BuiltinOp::kQuatApply:
+      case BuiltinOp::kQuatRotate:
+      case BuiltinOp::kQuatRotateInverse:
+      case BuiltinOp::kQuatAxis:
+      case BuiltinOp::kNormalize:
+      case BuiltinOp::kQuatUnit:
+      case BuiltinOp::kTfApply:
+      case BuiltinOp::kTensorClamp:
+      case BuiltinOp::kScale:
+      case BuiltinOp::kUnscale:
+      case BuiltinOp::kNormalizeAngle:
+      case BuiltinOp::kQuatDiffRad:
+      case BuiltinOp::kGetEulerXyz:
+      case BuiltinOp::kQuatFromEulerXyz:
+      case BuiltinOp::kQuatFromAngleAxis: return IsaacGymHelper(b, args, kw);
+    }
+    Unsupported(fmt::format("builtin `{}`", b.name));
+  }
+
+  // Isaac Gym's torch_utils helpers on one env, written out from upstream's
+  // formulas in their order of operations; quaternions in the task's order.
+  struct Quat {
+    double x, y, z, w;
+  };
+  Quat QuatOf(const Value& v, const char* name) const {
+    if (v.kind != Value::kVec || v.vec.size() != 4)
+      Unsupported(std::string(name) + " of a non-quaternion");
+    const auto& q = v.vec;
+    if (task_.quaternion_order == tasks::QuatOrder::kXyzw) return {q[0], q[1], q[2], q[3]};
+    return {q[1], q[2], q[3], q[0]};
+  }
+  Value OfQuat(const Quat& q) const {
+    if (task_.quaternion_order == tasks::QuatOrder::kXyzw) return Value::Vec({q.x, q.y, q.z, q.w});
+    return Value::Vec({q.w, q.x, q.y, q.z});
+  }
+  static std::array<double, 3> Vec3(const Value& v, const char* name) {
+    if (v.kind != Value::kVec || v.vec.size() != 3)
+      Unsupported(std::string(name) + " of a non-3-vector");
+    return {v.vec[0], v.vec[1], v.vec[2]};
+  }
+  static std::array<double, 3> Cross3(const std::array<double, 3>& a,
+                                      const std::array<double, 3>& b) {
+    return {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
+  }
+  static Quat QuatMul(const Quat& a, const Quat& b) {
+    const double ww = (a.z + a.x) * (b.x + b.y);
+    const double yy = (a.w - a.y) * (b.w + b.z);
+    const double zz = (a.w + a.y) * (b.w - b.z);
+    const double xx = ww + yy + zz;
+    const double qq = 0.5 * (xx + (a.z - a.x) * (b.x - b.y));
+    return {qq - xx + (a.x + a.w) * (b.x + b.w), qq - yy + (a.w - a.x) * (b.y + b.z),
+            qq - zz + (a.z + a.y) * (b.w - b.x), qq - ww + (a.z - a.y) * (b.y - b.z)};
+  }
+  static std::array<double, 3> Rotate(const Quat& q, const std::array<double, 3>& v, bool inverse) {
+    const double s = 2.0 * (q.w * q.w) - 1.0;
+    const std::array<double, 3> u = {q.x, q.y, q.z};
+    const std::array<double, 3> c = Cross3(u, v);
+    const double d = q.x * v[0] + q.y * v[1] + q.z * v[2];
+    std::array<double, 3> out;
+    for (int k = 0; k < 3; ++k) {
+      const double a = v[k] * s, b = c[k] * q.w * 2.0;
+      out[k] = (inverse ? a - b : a + b) + u[k] * d * 2.0;
+    }
+    return out;
+  }
+  static std::array<double, 3> Apply(const Quat& q, const std::array<double, 3>& v) {
+    const std::array<double, 3> u = {q.x, q.y, q.z};
+    std::array<double, 3> t = Cross3(u, v);
+    for (double& k : t) k *= 2;
+    const std::array<double, 3> c = Cross3(u, t);
+    return {v[0] + q.w * t[0] + c[0], v[1] + q.w * t[1] + c[1], v[2] + q.w * t[2] + c[2]};
+  }
+  static std::vector<double> Normalized(std::vector<double> x, double eps) {
+    double sq = 0;
+    for (size_t k = 0; k < x.size(); ++k) sq = k == 0 ? x[0] * x[0] : sq + x[k] * x[k];
+    const double n = NpMaximum(std::sqrt(sq), eps);
+    for (double& v : x) v /= n;
+    return x;
+  }
+  static Value Vec3Value(const std::array<double, 3>& v) { return Value::Vec({v[0], v[1], v[2]}); }
+
+  Value IsaacGymHelper(const Builtin& b, const std::vector<Value>& args,
+                       const std::map<std::string, Value>& kw) {
+    auto arg = [&](size_t i) -> const Value& {
+      if (i >= args.size()) Unsupported(fmt::format("`{}` is missing argument {}", b.name, i));
+      return args[i];
+    };
+    auto three = [&](const std::function<double(double, double, double)>& f) {
+      const size_t n = std::max({arg(0).width(), arg(1).width(), arg(2).width()});
+      const bool vec =
+          arg(0).kind == Value::kVec || arg(1).kind == Value::kVec || arg(2).kind == Value::kVec;
+      std::vector<double> out(n);
+      for (size_t i = 0; i < n; ++i) {
+        auto at = [&](const Value& v) { return v.width() == 1 ? v.at(0) : v.at(i); };
+        out[i] = f(at(arg(0)), at(arg(1)), at(arg(2)));
+      }
+      return vec ? Value::Vec(out) : Value::Num(out[0]);
+    };
+    switch (b.op) {
+      case BuiltinOp::kQuatMul:
+        return OfQuat(QuatMul(QuatOf(arg(0), b.name), QuatOf(arg(1), b.name)));
+      case BuiltinOp::kQuatConjugate: {
+        const Quat q = QuatOf(arg(0), b.name);
+        return OfQuat({-q.x, -q.y, -q.z, q.w});
+      }
+      case BuiltinOp::kQuatApply:
+        return Vec3Value(Apply(QuatOf(arg(0), b.name), Vec3(arg(1), b.name)));
+      case BuiltinOp::kTfApply: {
+        const std::array<double, 3> r = Apply(QuatOf(arg(0), b.name), Vec3(arg(2), b.name));
+        const std::array<double, 3> t = Vec3(arg(1), b.name);
+        return Value::Vec({r[0] + t[0], r[1] + t[1], r[2] + t[2]});
+      }
+      case BuiltinOp::kQuatRotate:
+      case BuiltinOp::kQuatRotateInverse:
+        return Vec3Value(Rotate(QuatOf(arg(0), b.name), Vec3(arg(1), b.name),
+                                b.op == BuiltinOp::kQuatRotateInverse));
+      case BuiltinOp::kQuatAxis: {
+        double axis = 0;
+        if (args.size() > 1) axis = ConstantArg(args[1]).value_or(0);
+        if (auto it = kw.find("axis"); it != kw.end()) axis = ConstantArg(it->second).value_or(0);
+        std::array<double, 3> basis = {0, 0, 0};
+        basis[static_cast<size_t>(axis)] = 1;
+        return Vec3Value(Rotate(QuatOf(arg(0), b.name), basis, false));
+      }
+      case BuiltinOp::kNormalize: {
+        double eps = 1e-9;
+        if (args.size() > 1) eps = Scalar(args[1], b.name);
+        if (auto it = kw.find("eps"); it != kw.end()) eps = Scalar(it->second, b.name);
+        if (arg(0).kind != Value::kVec) Unsupported("normalize of a scalar");
+        return Value::Vec(Normalized(arg(0).vec, eps));
+      }
+      case BuiltinOp::kQuatUnit:
+        if (arg(0).kind != Value::kVec) Unsupported("quat_unit of a scalar");
+        return Value::Vec(Normalized(arg(0).vec, 1e-9));
+      case BuiltinOp::kTensorClamp:
+        return three(
+            [](double x, double lo, double hi) { return NpMaximum(NpMinimum(x, hi), lo); });
+      case BuiltinOp::kScale:
+        return three(
+            [](double x, double lo, double hi) { return 0.5 * (x + 1.0) * (hi - lo) + lo; });
+      case BuiltinOp::kUnscale:
+        return three(
+            [](double x, double lo, double hi) { return (2.0 * x - hi - lo) / (hi - lo); });
+      case BuiltinOp::kNormalizeAngle:
+        return Map(
+            arg(0), [](double x) { return std::atan2(std::sin(x), std::cos(x)); }, b.name);
+      case BuiltinOp::kQuatDiffRad: {
+        const Quat a = QuatOf(arg(0), b.name), c = QuatOf(arg(1), b.name);
+        const Quat m = QuatMul(a, {-c.x, -c.y, -c.z, c.w});
+        const double n = std::sqrt(m.x * m.x + m.y * m.y + m.z * m.z);
+        return Value::Num(2.0 * std::asin(NpMinimum(n, 1.0)));
+      }
+      case BuiltinOp::kGetEulerXyz: {
+        const Quat q = QuatOf(arg(0), b.name);
+        const double roll = std::atan2(2.0 * (q.w * q.x + q.y * q.z),
+                                       q.w * q.w - q.x * q.x - q.y * q.y + q.z * q.z);
+        const double sinp = 2.0 * (q.w * q.y - q.z * q.x);
+        const double pitch = std::fabs(sinp) >= 1 ? kPi / 2.0 * NpSign(sinp) : std::asin(sinp);
+        const double yaw = std::atan2(2.0 * (q.w * q.z + q.x * q.y),
+                                      q.w * q.w + q.x * q.x - q.y * q.y - q.z * q.z);
+        Value t;
+        t.kind = Value::kTuple;
+        for (double angle : {roll, pitch, yaw})
+          t.items.push_back(Value::Num(Remainder(angle, 2 * kPi)));
+        return t;
+      }
+      case BuiltinOp::kQuatFromEulerXyz: {
+        const double roll = Scalar(arg(0), b.name), pitch = Scalar(arg(1), b.name),
+                     yaw = Scalar(arg(2), b.name);
+        const double cy = std::cos(yaw * 0.5), sy = std::sin(yaw * 0.5);
+        const double cr = std::cos(roll * 0.5), sr = std::sin(roll * 0.5);
+        const double cp = std::cos(pitch * 0.5), sp = std::sin(pitch * 0.5);
+        return OfQuat({cy * sr * cp - sy * cr * sp, cy * cr * sp + sy * sr * cp,
+                       sy * cr * cp - cy * sr * sp, cy * cr * cp + sy * sr * sp});
+      }
+      case BuiltinOp::kQuatFromAngleAxis: {
+        const double theta = Scalar(arg(0), b.name) / 2;
+        if (arg(1).kind != Value::kVec || arg(1).vec.size() != 3) Unsupported("axis of 3");
+        const std::vector<double> axis = Normalized(arg(1).vec, 1e-9);
+        const double s = std::sin(theta);
+        const std::vector<double> q =
+            Normalized({axis[0] * s, axis[1] * s, axis[2] * s, std::cos(theta)}, 1e-9);
+        return OfQuat({q[0], q[1], q[2], q[3]});
+      }
+      default: break;
     }
     Unsupported(fmt::format("builtin `{}`", b.name));
   }

@@ -407,6 +407,34 @@ std::vector<std::string> BuiltinCalls(const Builtin& b, const std::string& f) {
     case ShapeRule::kVariadicMinMax: return {f + "(x, y)", f + "(x, y, 1.0)", f + "(v)", f + "(q)"};
     case ShapeRule::kPySum: return {f + "(v)", f + "([x, y, 1.0])", f + "(q)"};
     case ShapeRule::kLen: return {f + "(v) * x"};
+    case ShapeRule::kAxis:
+      if (b.op == BuiltinOp::kUnsqueeze) {
+        return {"np.sum(" + call("x", "-1") + " * v)", "np.sum(" + call("x", "1") + " + w)",
+                call("(x > y)", "dim=-1") + " * 2.0", call("np.array([1.5])", "0") + " + v"};
+      }
+      return {call("np.array([x])", "") + " * v", call("np.array([y])", "-1"), call("v", "-1"),
+              call("x", "")};
+    case ShapeRule::kIsaacGym: {
+      const std::string other = "np.array([x, y, 1.0, 0.5])";
+      switch (b.op) {
+        case BuiltinOp::kQuatMul:
+        case BuiltinOp::kQuatDiffRad: return {f + "(q, q)", f + "(q, " + other + ")"};
+        case BuiltinOp::kQuatConjugate:
+        case BuiltinOp::kQuatUnit: return {f + "(q)", f + "(" + other + ")"};
+        case BuiltinOp::kQuatAxis: return {f + "(q)", f + "(q, 1)", f + "(q, axis=2)"};
+        case BuiltinOp::kNormalize: return {f + "(v)", f + "(q)", f + "(v, eps=0.5)", f + "(v, x)"};
+        case BuiltinOp::kTfApply: return {f + "(q, v, w)"};
+        case BuiltinOp::kTensorClamp:
+        case BuiltinOp::kScale:
+        case BuiltinOp::kUnscale:
+          return {f + "(v, w, 2.0)", f + "(x, y, 1.0)", f + "(v, -1.0, w)", f + "(x, v, w)"};
+        case BuiltinOp::kNormalizeAngle: return {f + "(x)", f + "(v)"};
+        case BuiltinOp::kGetEulerXyz: return {"sum(" + f + "(q))", f + "(" + other + ")[1]"};
+        case BuiltinOp::kQuatFromEulerXyz: return {f + "(x, y, 1.0)"};
+        case BuiltinOp::kQuatFromAngleAxis: return {f + "(x, v)"};
+        default: return {f + "(q, v)"};  // quat_apply, quat_rotate, quat_rotate_inverse
+      }
+    }
   }
   return {};
 }
@@ -424,7 +452,7 @@ TEST(Reference, EveryBuiltinAgrees) {
       spellings.push_back({"", ""});
     } else {
       spellings.push_back({"", prefix + b.name});
-      if (b.library != Library::kBuiltins) {
+      if (b.library != Library::kBuiltins && b.library != Library::kIsaacGym) {
         const std::string name = b.name;
         const size_t dot = name.rfind('.');
         const std::string module = std::string(ModuleName(b.library)) +
