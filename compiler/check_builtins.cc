@@ -93,7 +93,9 @@ Type Checker::CheckBuiltin(const Builtin& b, const Type* receiver, Expr& call,
         (b.rule == ShapeRule::kPySum && args[i].kind == TypeKind::kTuple) ||
         (b.rule == ShapeRule::kLen && args[i].kind == TypeKind::kTuple) ||
         (b.op == BuiltinOp::kFloat && args[i].kind == TypeKind::kString) ||
-        (b.rule == ShapeRule::kReduce && i == 1 && args[i].kind == TypeKind::kNone);
+        (b.rule == ShapeRule::kReduce && i == 1 && args[i].kind == TypeKind::kNone) ||
+        // torch.clip(x, 0.0, None) / x.clamp(None, 1.0): a bound left open
+        (b.op == BuiltinOp::kClip && i >= 1 && args[i].kind == TypeKind::kNone);
     if (!numeric_ok) {
       Error(Code::E0207, ArgSpan(call, receiver, i),
             fmt::format("`{}` cannot take a {}", name, TypeName(args[i])));

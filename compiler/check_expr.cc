@@ -590,6 +590,42 @@ Type Checker::CheckCompare(Expr& e, State& st) {
   return out;
 }
 
+// `states["cubeA_pos"]` of a group of observables (the observable), or
+// `rew_scales["lin_vel"]` of a dict constant (its number): the key a string.
+Type Checker::ReadEntry(const Type& dict, const std::vector<Expr*>& idx, Expr& e) {
+  const bool group = !dict.elems.empty();
+  std::vector<std::string> keys;
+  if (group) {
+    for (const tasks::Observable& o : task_.observables) {
+      if (o.group == dict.name) keys.push_back(o.name);
+    }
+  } else if (const tasks::Constant* c = task_.FindConstant(dict.name)) {
+    keys = c->keys;
+  }
+  if (idx.size() != 1 || idx[0]->kind != ExprKind::kString) {
+    Error(Code::E0208, e.span,
+          fmt::format("`{}` is read with a string key, e.g. `{}[\"{}\"]`", dict.name, dict.name,
+                      keys.empty() ? "name" : keys[0]));
+    return Type::Error();
+  }
+  const std::string& key = idx[0]->text;
+  for (size_t i = 0; i < keys.size(); ++i) {
+    if (keys[i] != key) continue;
+    if (group) {
+      NoteObservableRead(key);
+      return ReadObservable(*task_.FindObservable(key), e.span);
+    }
+    return Type::Constant(task_.FindConstant(dict.name)->values[i]);
+  }
+  Diagnostic& d =
+      Error(Code::E0101, idx[0]->span, fmt::format("`{}` has no entry `{}`", dict.name, key));
+  std::string list;
+  for (const std::string& k : keys) list += (list.empty() ? "" : ", ") + Quote(k);
+  d.notes.push_back(fmt::format("the task declares {}", list));
+  AddSuggestions(d, key, keys, "");
+  return Type::Error();
+}
+
 Type Checker::CheckSubscript(Expr& e, State& st) {
   const Type base = CheckExpr(*e.args[0], st);
   std::vector<Expr*> idx;
@@ -609,6 +645,7 @@ Type Checker::CheckSubscript(Expr& e, State& st) {
     }
     return base;
   }
+  if (base.kind == TypeKind::kDict && !base.name.empty()) return ReadEntry(base, idx, e);
   if (idx.size() != 1) {
     Error(Code::E0207, e.span, fmt::format("a {} takes one index", TypeName(base)));
     return Type::Error();

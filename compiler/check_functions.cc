@@ -42,14 +42,11 @@ void Checker::CheckEntry(const Function& fn) {
       t = ReadObservable(*o, p.span);
       observable = true;
     } else if (task_.IsObservableGroup(p.name)) {
-      Diagnostic& d = Error(Code::E0308, p.span,
-                            fmt::format("`{}` is a group of observables (a dict of tensors), which "
-                                        "a reward cannot read yet",
-                                        p.name));
-      d.helps.push_back(fmt::format(
-          "take the observables of `{}` as parameters by their own names instead", p.name));
-      BindParam(st, p, Type::Error(), false);
-      continue;
+      // a dict of tensors: `states["cubeA_pos"]` reads the observable of that name
+      t = Type::Make(TypeKind::kDict, 0);
+      t.name = p.name;
+      t.elems.push_back(Type::Bool());  // marks a group (a dict constant has none)
+      observable = true;
     } else if (const tasks::Constant* c = task_.FindConstant(p.name)) {
       t = TaskConstantType(*c, p);
       observable = true;  // unused: W0101, as for an observable
@@ -244,8 +241,12 @@ Type Checker::TaskConstantType(const tasks::Constant& c, const Param& p) {
       return t;
     }
     case K::kVector: return Type::Vec(static_cast<int>(c.values.size()));
-    case K::kMatrix:
-    case K::kDict: break;
+    case K::kDict: {  // named numbers: `rew_scales["lin_vel"]` is a constant
+      Type t = Type::Make(TypeKind::kDict, 0);
+      t.name = c.name;
+      return t;
+    }
+    case K::kMatrix: break;
   }
   const bool dict = c.kind == K::kDict;
   Diagnostic& d =

@@ -275,6 +275,7 @@ class Checker {
   Type CheckAxis(BuiltinCall& bc);            // ShapeRule::kAxis
   bool BatchOperation(const Expr& call);      // E0309 for a reshape of the batch
   void AssignComponent(Expr& target, const Type& t, State& st);  // v[k] = x
+  Type ReadEntry(const Type& dict, const std::vector<Expr*>& idx, Expr& e);  // d["key"]
 
   static Range UnaryRange(BuiltinOp op, Range r);
 

@@ -120,6 +120,15 @@ class Lowerer {
         state.variables[p.name] = ObservableValue(*o);
       } else if (const tasks::Constant* c = task_.FindConstant(p.name)) {
         state.variables[p.name] = ConstantValue(*c);
+      } else if (task_.IsObservableGroup(p.name)) {  // `states["cubeA_pos"]`
+        LoweredValue group;
+        group.kind = LoweredValue::kDict;
+        for (const tasks::Observable& o : task_.observables) {
+          if (o.group != p.name) continue;
+          group.keys.push_back(o.name);
+          group.values.push_back(ObservableValue(o));
+        }
+        state.variables[p.name] = std::move(group);
       } else if (p.default_value) {
         role_name_ = IsLiteral(*p.default_value) ? p.name : "";
         state.variables[p.name] = LowerExpr(*p.default_value, state, "constant");
@@ -149,6 +158,13 @@ class Lowerer {
     std::vector<Value> scalars;
     for (double x : c.values) scalars.push_back(Constant(x));
     if (c.kind == tasks::Constant::Kind::kVector) return LoweredValue::Vector(scalars);
+    if (c.kind == tasks::Constant::Kind::kDict) {  // `rew_scales["lin_vel"]`
+      LoweredValue dict;
+      dict.kind = LoweredValue::kDict;
+      dict.keys = c.keys;
+      for (const Value& v : scalars) dict.values.push_back(LoweredValue::Scalar(v));
+      return dict;
+    }
     return LoweredValue::Scalar(scalars.empty() ? Constant(std::nan("")) : scalars[0]);
   }
 
@@ -690,6 +706,12 @@ class Lowerer {
       idx.erase(idx.begin());
     }
     const Expr& index = *idx[0];
+    if (base.kind == LoweredValue::kDict) {  // a group or dict constant: the key (checked)
+      for (size_t i = 0; i < base.keys.size(); ++i) {
+        if (base.keys[i] == index.text) return base.values[i];
+      }
+      return LoweredValue::Scalar(Constant(std::nan("")));
+    }
     if (base.kind == LoweredValue::kTuple) {
       long k = ToLong(IndexValue(index, state));
       if (k < 0) k += static_cast<long>(base.elements.size());

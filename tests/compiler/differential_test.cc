@@ -424,10 +424,10 @@ TEST(Differential, ShippedRewardsMatchPython) {
   }
   // every manual reward compiles and is compared
   EXPECT_EQ(not_compiled_by_kind.count("manual"), 0u);
-  // the external corpus: the 17 files that check clean today compile and are compared; the
-  // other 17 have errors (15 as tests/wild/README.md expects, 2 correct ones that use what
-  // rewardc does not read yet: tests/wild/EXPECTED.tsv)
-  EXPECT_EQ(not_compiled_by_kind["wild"], 17);
+  // the external corpus: the 18 files that check clean today compile and are compared; the
+  // other 16 have errors (15 as tests/wild/README.md expects, and igym_anymal, correct, which
+  // reads a per-env matrix: tests/wild/EXPECTED.tsv)
+  EXPECT_EQ(not_compiled_by_kind["wild"], 16);
   // the 9 manual rewards and the clean golden files; with the paper corpus, 25 more
   EXPECT_GE(s.cases, testing::SharedDir().empty() ? 20 : 45);
 }

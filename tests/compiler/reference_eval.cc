@@ -291,6 +291,17 @@ class Interpreter {
       for (const Param& p : entry->params) {
         if (const tasks::Observable* o = task_.FindObservable(p.name)) {
           frame.vars[p.name] = ObservableValue(*o);
+        } else if (const tasks::Constant* c = task_.FindConstant(p.name)) {
+          frame.vars[p.name] = ConstantParam(*c);
+        } else if (task_.IsObservableGroup(p.name)) {  // a dict of the group's observables
+          Value d;
+          d.kind = Value::kDict;
+          for (const tasks::Observable& o : task_.observables) {
+            if (o.group != p.name) continue;
+            d.keys.push_back(o.name);
+            d.items.push_back(ObservableValue(o));
+          }
+          frame.vars[p.name] = std::move(d);
         } else if (p.default_value) {
           Frame module_scope;  // Python evaluates defaults where the function is defined
           frame.vars[p.name] = Eval(*p.default_value, module_scope);
@@ -546,6 +557,26 @@ class Interpreter {
     Raises("unbound name " + n);
   }
 
+  // A task constant as the reward receives it: a number, a vector or a dict
+  // of named numbers (matrices are not read).
+  static Value ConstantParam(const tasks::Constant& c) {
+    using K = tasks::Constant::Kind;
+    switch (c.kind) {
+      case K::kNumber:
+      case K::kBool: return Value::Num(c.values.at(0));
+      case K::kVector: return Value::Vec(c.values);
+      case K::kDict: {
+        Value d;
+        d.kind = Value::kDict;
+        d.keys = c.keys;
+        for (double v : c.values) d.items.push_back(Value::Num(v));
+        return d;
+      }
+      case K::kMatrix: break;
+    }
+    Unsupported("a matrix constant");
+  }
+
   static Value ConstantOf(const Builtin& b) {
     switch (b.op) {
       case BuiltinOp::kPi: return Value::Num(kPi);
@@ -751,6 +782,13 @@ class Interpreter {
     while (idx.size() > 1 && whole(idx[0])) idx.erase(idx.begin());
     if (idx.size() != 1) Unsupported("several indices");
     const Expr& index = *idx[0];
+    if (base.kind == Value::kDict) {  // a group or dict constant, by its string key
+      if (index.kind != ExprKind::kString) Unsupported("a dict index that is not a string");
+      for (size_t i = 0; i < base.keys.size(); ++i) {
+        if (base.keys[i] == index.text) return base.items[i];
+      }
+      Raises("KeyError: " + index.text);
+    }
     if (base.kind == Value::kTuple) {
       long k = IndexValue(index, frame);
       const long n = static_cast<long>(base.items.size());

@@ -1,6 +1,7 @@
 # Isaac Gym's quaternion helpers (torch_utils) on one env's quaternion in the
 # task's order (x, y, z, w here); unsqueeze / squeeze / detach / clone as
-# torch computes them per environment; a task constant gets its batch axis.
+# torch computes them per environment; a task constant gets its batch axis;
+# a clip with one bound left open (None).
 # task: examples/isaacgym/quadcopter.toml
 import torch
 
@@ -15,7 +16,7 @@ def compute_quadcopter_reward(root_positions, root_quats, root_linvels, root_ang
     roll, pitch, yaw = get_euler_xyz(root_quats)
     direction = normalize(root_positions)
     clamped = tensor_clamp(root_angvels, -torch.ones_like(root_angvels), torch.ones_like(root_angvels))
-    speed = torch.norm(root_linvels, dim=-1).detach().clone()
+    speed = torch.clip(torch.norm(root_linvels, dim=-1).detach().clone(), 0.0, None)
     weights = torch.tensor([0.5, 0.25, 0.25]).unsqueeze(0)
     scaled = (speed.unsqueeze(-1) * direction * weights).sum(dim=-1)
     squeezed = torch.sum(clamped, dim=-1, keepdim=True).squeeze(-1)
