@@ -5,6 +5,7 @@
 #include "compiler/check.h"
 
 #include <algorithm>
+#include <set>
 
 #include "compiler/check_internal.h"
 #include "compiler/components.h"
@@ -165,6 +166,11 @@ void Checker::NoteObservableRead(const std::string& name) {
   }
 }
 
+// The modules that define Isaac Gym's helpers (isaacgym, IsaacGymEnvs, and
+// IsaacGymEnvs' tasks importing from their own package).
+static const std::set<std::string> kHelperModules = {
+    "isaacgym.torch_utils", "isaacgymenvs.utils.torch_jit_utils", "utils.torch_jit_utils"};
+
 void Checker::Import(const Stmt& s) {
   for (size_t i = 0; i < s.names.size(); ++i) {
     std::string path = s.kind == StmtKind::kImport ? s.names[i] : s.text + "." + s.names[i];
@@ -172,6 +178,20 @@ void Checker::Import(const Stmt& s) {
                                  ? s.names[i].substr(0, s.names[i].find('.'))
                                  : s.text.substr(0, s.text.find('.'));
     if (root == "typing" || root == "__future__") continue;  // annotations only
+    // Isaac Gym's helpers from the modules that define them: they are builtins
+    // (called by bare name without an import too)
+    if (s.kind == StmtKind::kFromImport && kHelperModules.count(s.text)) {
+      if (s.names[i] == "*") continue;
+      if (const Builtin* b = FindBuiltin(Library::kIsaacGym, s.names[i])) {
+        imported_builtins_[s.aliases[i]] = b;
+        continue;
+      }
+      Diagnostic& d = Error(Code::E0102, s.name_spans[i],
+                            fmt::format("`{}.{}` is not one of the Isaac Gym helpers rewardc has",
+                                        s.text, s.names[i]));
+      AddSuggestions(d, s.names[i], BuiltinNames(Library::kIsaacGym), "");
+      continue;
+    }
     Library m;
     if (!ModuleFromName(root, &m)) {
       const Span where = s.kind == StmtKind::kFromImport ? s.module_span : s.name_spans[i];

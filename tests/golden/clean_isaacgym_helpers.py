@@ -1,16 +1,19 @@
 # Isaac Gym's quaternion helpers (torch_utils) on one env's quaternion in the
 # task's order (x, y, z, w here); unsqueeze / squeeze / detach / clone as
 # torch computes them per environment; a task constant gets its batch axis;
-# a clip with one bound left open (None).
+# a clip with one bound left open (None). The helpers may be imported from
+# their modules, or called without an import as Eureka's outputs do.
 # task: examples/isaacgym/quadcopter.toml
 import torch
+from isaacgym.torch_utils import quat_rotate_inverse as to_body
+from isaacgymenvs.utils.torch_jit_utils import *
 
 
 @torch.jit.script
 def compute_quadcopter_reward(root_positions, root_quats, root_linvels, root_angvels):
     ups = quat_axis(root_quats, 2)
     up_reward = 1.0 / (1.0 + torch.abs(1 - ups[..., 2]) ** 2)
-    local_vel = quat_rotate_inverse(root_quats, root_linvels)
+    local_vel = to_body(root_quats, root_linvels)
     heading = quat_rotate(root_quats, torch.tensor([1.0, 0.0, 0.0]))
     level = quat_mul(root_quats, quat_conjugate(root_quats))
     roll, pitch, yaw = get_euler_xyz(root_quats)

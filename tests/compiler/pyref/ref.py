@@ -30,6 +30,7 @@ import os
 import re
 import sys
 import textwrap
+import types
 import typing
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
@@ -38,6 +39,12 @@ import torch  # noqa: E402  (the stand-in)
 import isaacgym_helpers  # noqa: E402
 
 np.seterr(all="ignore")
+# `from isaacgym.torch_utils import quat_mul` (and IsaacGymEnvs' spellings) finds the helpers
+for _name in ("isaacgym", "isaacgym.torch_utils", "isaacgymenvs", "isaacgymenvs.utils",
+              "isaacgymenvs.utils.torch_jit_utils", "utils", "utils.torch_jit_utils"):
+    _module = types.ModuleType(_name)
+    _module.__dict__.update(isaacgym_helpers.EXPORTS)
+    sys.modules[_name] = _module
 TORCH_STYLE = re.compile(r"\btorch\.|\[\s*:\s*,|\[\s*\.\.\.\s*,")
 ENTRY_NAMES = ("reward_function", "compute_reward", "reward")
 
