@@ -112,9 +112,24 @@ find_package(antlr4-runtime REQUIRED)
 find_package(CLI11 CONFIG REQUIRED)
 find_package(Eigen3 REQUIRED NO_MODULE)
 pkg_check_modules(ODE REQUIRED IMPORTED_TARGET ode)
+# MPI (Open MPI: openmpi-bin, libopenmpi-dev) is optional: with it, dist/
+# spreads work items over the ranks of `mpirun -n P`; without it, or with
+# -DREWARDC_MPI=OFF, everything runs in one process.
+option(REWARDC_MPI "spread work items over MPI ranks when MPI is found" ON)
+set(REWARDC_HAVE_MPI OFF)
+if(REWARDC_MPI)
+  # MPI's C API from C++; not the deprecated C++ bindings
+  set(MPI_CXX_SKIP_MPICXX ON)
+  find_package(MPI COMPONENTS CXX)
+  if(MPI_CXX_FOUND)
+    set(REWARDC_HAVE_MPI ON)
+  endif()
+endif()
+message(STATUS "rewardc MPI: ${REWARDC_HAVE_MPI} (REWARDC_MPI=${REWARDC_MPI})")
 
 # --- layers, lowest first (docs/ARCHITECTURE.md) ----------------------------
 add_subdirectory(base)
+add_subdirectory(dist)
 add_subdirectory(runtime)
 add_subdirectory(tasks)
 add_subdirectory(llm)

@@ -6,8 +6,19 @@
 #include "cli/commands.h"
 #include "cli/io.h"
 #include "cli/version.h"
+#include "design/work.h"
+#include "dist/dist.h"
+#include "sim/task_env.h"
 
 int main(int argc, char** argv) {
+  // under mpirun, every rank but 0 runs the work items rank 0 hands out
+  // (dist/dist.h); rank 0 runs the command
+  rewardc::dist::World world(&argc, &argv);
+  if (!world.is_root()) {
+    return world.Serve([](const nlohmann::json& item) {
+      return rewardc::design::RunWorkItem(item, nullptr, rewardc::sim::MakeTaskEnv);
+    });
+  }
   CLI::App app{"rewardc: compile, check and optimise reward functions for robot RL"};
   app.require_subcommand(1);
   app.set_version_flag("--version", rewardc::cli::VersionText,

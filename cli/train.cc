@@ -6,6 +6,7 @@
 #include <cmath>
 #include <filesystem>
 #include <iostream>
+#include <limits>
 #include <string>
 
 #include <fmt/format.h>
@@ -18,6 +19,8 @@
 #include "compiler/compile.h"
 #include "compiler/render.h"
 #include "design/assess.h"
+#include "design/work.h"
+#include "dist/dist.h"
 #include "eval/evaluate.h"
 #include "eval/report.h"
 #include "report/report.h"
@@ -39,6 +42,7 @@ struct TrainArgs {
   std::string out = "train-out";
   int64_t steps = 0;  // 0: the task's [ppo] total_steps
   uint64_t seed = 1;
+  int seeds = 1;  // trainings with seeds seed, seed + 1, ...: one folder each and a summary
   int threads = 2;
   int eval_every = 0;  // iterations between quick evaluations (0: about ten per run)
   int eval_trials = 20;
@@ -50,6 +54,179 @@ struct TrainArgs {
 std::string Bar(double fraction, int width) {
   const int full = static_cast<int>(std::clamp(fraction, 0.0, 1.0) * width);
   return std::string(full, '#') + std::string(width - full, '.');
+}
+
+// summary.json of one training: the summary and what the run was.
+nlohmann::json SummaryJson(const rl::TrainSummary& summary, const tasks::TaskSpec& task,
+                           const std::string& reward_path, uint64_t seed,
+                           const rl::TaskPpoSettings& settings,
+                           const std::vector<rl::QuickEval>& quick_evals) {
+  nlohmann::json j = summary.ToJson();
+  j["task"] = task.id;
+  j["reward"] = reward_path;
+  j["seed"] = seed;
+  j["reward_notes"] = eval::RewardNotes(summary);
+  nlohmann::json ppo = nlohmann::json::object();
+  for (const auto& [k, v] : rl::PpoValues(settings)) {
+    std::visit([&](const auto& x) { ppo[k] = x; }, v);
+  }
+  j["ppo"] = ppo;
+  nlohmann::json quick_json = nlohmann::json::array();
+  for (const rl::QuickEval& e : quick_evals) {
+    quick_json.push_back({{"step", e.step},
+                          {"success_rate", e.success_rate},
+                          {"mean_episode_steps", e.mean_episode_steps},
+                          {"trials", e.trials}});
+  }
+  j["quick_evaluations"] = quick_json;
+  return j;
+}
+
+// Writes a training's files to dir: the policy first (what the run cost),
+// then the curve and the summary. Each is written whole or not at all
+// (atomically), and each is tried whatever happened to the ones before, so
+// no failure after training loses more than the file that failed. Returns
+// how many could not be written (each reported).
+int WriteTrainFolder(const std::string& dir, const std::vector<uint8_t>& policy_bytes,
+                     const std::string& curve_csv, const nlohmann::json& summary,
+                     const std::string& reward_text) {
+  int failures = 0;
+  const auto write = [&](const std::string& file, const std::string& data) {
+    const base::Status written = base::WriteFileAtomic((fs::path(dir) / file).string(), data);
+    if (written.ok()) return;
+    std::cerr << "rewardc: " << written.message() << "\n";
+    ++failures;
+  };
+  write("policy.bin", std::string(policy_bytes.begin(), policy_bytes.end()));
+  write("curve.csv", curve_csv);
+  // (a path given on the command line need not be UTF-8: replaced, never thrown on)
+  write("summary.json",
+        summary.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n");
+  write("reward.py", reward_text);
+  return failures;
+}
+
+// The success rate of a training's last quick evaluation (NaN without one).
+double FinalSuccess(const nlohmann::json& summary) {
+  const nlohmann::json& q = summary["quick_evaluations"];
+  return q.empty() ? std::nan("") : q.back().value("success_rate", std::nan(""));
+}
+
+// `--seeds S`: S trainings as work items (dist/dist.h; spread over the ranks
+// under mpirun), each written to DIR/seed-<seed>/ as it arrives, then
+// DIR/seeds.json: every seed's final success and episode reward, their mean
+// and worst.
+int RunSeeds(const TrainArgs& a, const tasks::TaskSpec& task, const std::string& reward_path,
+             const std::string& reward_text, const rl::TaskPpoSettings& settings) {
+  std::vector<nlohmann::json> items;
+  for (int k = 0; k < a.seeds; ++k) {
+    design::AssessItem item;
+    item.task = a.task;
+    item.reward_name = reward_path == "-" ? "<stdin>" : reward_path;
+    item.reward = reward_text;
+    item.evaluate = false;
+    item.options.steps = a.steps;
+    item.options.train_seed = a.seed + static_cast<uint64_t>(k);
+    item.options.threads = a.threads;
+    item.options.ppo_set = a.set;
+    item.options.native = a.native;
+    item.options.quick.trials = a.eval_trials;
+    item.options.quick.every = a.eval_every;
+    items.push_back(design::ToJson(item));
+  }
+  const dist::World* world = dist::CurrentWorld();
+  if (!a.quiet) {
+    std::cerr << fmt::format(
+        "training {} seeds ({} to {}){}\n", a.seeds, a.seed,
+        a.seed + static_cast<uint64_t>(a.seeds) - 1,
+        world != nullptr && world->size() > 1 ? fmt::format(" on {} ranks", world->size()) : "");
+  }
+  int failures = 0;
+  std::vector<nlohmann::json> summaries(items.size());
+  std::vector<std::string> errors(items.size());
+  const auto on_result = [&](size_t k, const base::Expected<nlohmann::json>& result) {
+    const uint64_t seed = a.seed + k;
+    base::Expected<design::AssessOutput> output =
+        result ? design::AssessOutputFromJson(*result)
+               : base::Expected<design::AssessOutput>(base::Unexpected(result.error()));
+    base::Expected<rl::TrainSummary> parsed =
+        output ? rl::TrainSummary::FromJson(output->summary)
+               : base::Expected<rl::TrainSummary>(base::Unexpected(output.error()));
+    if (!parsed) {
+      errors[k] = parsed.error();
+      std::cerr << fmt::format("rewardc: seed {}: {}\n", seed, parsed.error());
+      return;
+    }
+    const rl::TrainSummary& summary = *parsed;
+    const std::string dir = (fs::path(a.out) / fmt::format("seed-{}", seed)).string();
+    std::error_code ec;
+    fs::create_directories(dir, ec);
+    summaries[k] = SummaryJson(summary, task, reward_path, seed, settings, output->quick_evals);
+    failures += WriteTrainFolder(dir, output->policy, output->curve_csv, summaries[k], reward_text);
+    const base::Status report = report::WriteReport(dir);
+    if (!report)
+      std::cerr << "rewardc: warning: no report.html in " << dir << ": " << report.message()
+                << "\n";
+    if (!a.quiet) {
+      const double success = FinalSuccess(summaries[k]);
+      const std::string brief = summary.BriefReport();
+      std::cerr << fmt::format("seed {}: {}; success {}\n", seed, brief.substr(0, brief.find('\n')),
+                               std::isnan(success) ? "-" : fmt::format("{:.0f}%", 100 * success));
+    }
+  };
+  dist::Map(
+      items,
+      [&](const nlohmann::json& item) {
+        return design::RunWorkItem(item, &task, sim::MakeTaskEnv);
+      },
+      on_result);
+
+  // the summary over seeds, in seed order
+  nlohmann::json per_seed = nlohmann::json::array();
+  double sum = 0, worst = std::numeric_limits<double>::infinity();
+  int trained = 0, with_success = 0;
+  for (size_t k = 0; k < items.size(); ++k) {
+    nlohmann::json s = {{"seed", a.seed + k}, {"folder", fmt::format("seed-{}", a.seed + k)}};
+    if (!errors[k].empty()) {
+      s["error"] = errors[k];
+    } else {
+      ++trained;
+      const double success = FinalSuccess(summaries[k]);
+      s["success_rate"] = std::isnan(success) ? nlohmann::json(nullptr) : nlohmann::json(success);
+      s["mean_episode_reward"] = summaries[k].value("mean_episode_reward", nlohmann::json());
+      if (!std::isnan(success)) {
+        sum += success;
+        worst = std::min(worst, success);
+        ++with_success;
+      }
+    }
+    per_seed.push_back(s);
+  }
+  nlohmann::json j = {{"task", task.id},
+                      {"reward", reward_path},
+                      {"seeds", per_seed},
+                      {"trained", trained},
+                      {"failed", static_cast<int>(items.size()) - trained}};
+  j["mean_success_rate"] = with_success > 0 ? nlohmann::json(sum / with_success) : nlohmann::json();
+  j["worst_success_rate"] = with_success > 0 ? nlohmann::json(worst) : nlohmann::json();
+  const base::Status written =
+      base::WriteFileAtomic((fs::path(a.out) / "seeds.json").string(),
+                            j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n");
+  if (!written.ok()) {
+    std::cerr << "rewardc: " << written.message() << "\n";
+    ++failures;
+  }
+  std::cout << fmt::format("{} of {} seeds trained", trained, a.seeds);
+  if (with_success > 0)
+    std::cout << fmt::format("; success mean {:.1f}%, worst {:.1f}%", 100 * sum / with_success,
+                             100 * worst);
+  std::cout << fmt::format("\nwrote {}/seed-*/ and {}/seeds.json\n", a.out, a.out);
+  if (failures > 0) {
+    std::cerr << fmt::format("rewardc: {} of the run's files could not be written to {}\n",
+                             failures, a.out);
+    return kExitUsage;
+  }
+  return trained == a.seeds ? kExitOk : kExitUsage;
 }
 
 int RunTrain(const TrainArgs& a) {
@@ -120,6 +297,7 @@ int RunTrain(const TrainArgs& a) {
     std::cerr << "rewardc: cannot create `" << a.out << "`: " << ec.message() << "\n";
     return kExitUsage;
   }
+  if (a.seeds > 1) return RunSeeds(a, task, reward_path, reward_text, *settings);
 
   // quick evaluations during training, on their own env and seeds
   design::QuickEvalOptions quick_options;
@@ -179,45 +357,13 @@ int RunTrain(const TrainArgs& a) {
   result.curve.quick_evals = quick->results();
   result.summary.checkpoints = rl::SelectCheckpoints(result.curve);
 
-  // Outputs: the policy first (what the run cost), then the curve and the
-  // summary. Each is written whole or not at all (atomically), and each is
-  // tried whatever happened to the ones before, so no failure after
-  // training loses more than the file that failed. Nothing here parses text
-  // rewardc wrote: the success rates join the curve as values.
-  int failures = 0;
-  const auto write = [&](const std::string& file, const std::string& data) {
-    const base::Status written = base::WriteFileAtomic((fs::path(a.out) / file).string(), data);
-    if (written.ok()) return;
-    std::cerr << "rewardc: " << written.message() << "\n";
-    ++failures;
-  };
+  // Outputs: nothing here parses text rewardc wrote: the success rates join
+  // the curve as values.
   const std::string policy_path = (fs::path(a.out) / "policy.bin").string();
-  const std::vector<uint8_t> policy_bytes = rl::SerializePolicy(result.policy);
-  write("policy.bin", std::string(policy_bytes.begin(), policy_bytes.end()));
-  // the curve, with the success rate of the latest quick evaluation at each row
-  write("curve.csv", result.curve.ToCsv());
-  nlohmann::json summary = result.summary.ToJson();
-  summary["task"] = task.id;
-  summary["reward"] = reward_path;
-  summary["seed"] = a.seed;
-  summary["reward_notes"] = eval::RewardNotes(result.summary);
-  nlohmann::json ppo = nlohmann::json::object();
-  for (const auto& [k, v] : rl::PpoValues(*settings)) {
-    std::visit([&](const auto& x) { ppo[k] = x; }, v);
-  }
-  summary["ppo"] = ppo;
-  nlohmann::json quick_json = nlohmann::json::array();
-  for (const rl::QuickEval& e : result.curve.quick_evals) {
-    quick_json.push_back({{"step", e.step},
-                          {"success_rate", e.success_rate},
-                          {"mean_episode_steps", e.mean_episode_steps},
-                          {"trials", e.trials}});
-  }
-  summary["quick_evaluations"] = quick_json;
-  // (a path given on the command line need not be UTF-8: replaced, never thrown on)
-  write("summary.json",
-        summary.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n");
-  write("reward.py", reward_text);
+  const int failures = WriteTrainFolder(
+      a.out, rl::SerializePolicy(result.policy), result.curve.ToCsv(),
+      SummaryJson(result.summary, task, reward_path, a.seed, *settings, result.curve.quick_evals),
+      reward_text);
   if (failures > 0) {
     std::cerr << fmt::format("rewardc: {} of the run's files could not be written to {}\n",
                              failures, a.out);
@@ -249,6 +395,11 @@ void AddTrain(CLI::App& app, Runner* run) {
   cmd->add_option("--steps", a->steps,
                   "env steps to train (default: the task's [ppo] total_steps)");
   cmd->add_option("--seed,-s", a->seed, "training seed");
+  cmd->add_option("--seeds", a->seeds,
+                  "train with S seeds (--seed, --seed + 1, ...) as work items, spread over the "
+                  "ranks under mpirun: one folder per seed in --out and seeds.json (mean and "
+                  "worst success)")
+      ->check(CLI::Range(1, 10000));
   cmd->add_option("--threads", a->threads, "threads (results do not depend on it)")
       ->check(CLI::Range(1, 64));
   cmd->add_option("--eval-every", a->eval_every, "iterations between quick evaluations");

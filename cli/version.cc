@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include "compiler/parse.h"
+#include "dist/dist.h"
 #include "llm/http.h"
 #include "runtime/native.h"
 #include "sim/ode.h"
@@ -54,7 +55,7 @@ std::string VersionText() {
                       CompilerFound(compiler) ? "available" : "off, no compiler found", compiler,
                       std::getenv("REWARDC_CXX") != nullptr ? ", from $REWARDC_CXX" : "",
                       runtime::NativeCacheDir({}).string());
-  text += "MPI: not built (runs on one machine)\n";
+  text += "MPI: " + dist::Description() + "\n";
   text += fmt::format("Python module: {}\n", REWARDC_PYTHON_MODULE_STATUS);
   text += "libraries: " + compiler::AntlrRuntimeVersion() + ", " + sim::OdeVersion() + ", " +
           tuner::NloptVersion() + ", " + llm::CurlVersion() + "\n";

@@ -106,6 +106,15 @@ base::Expected<Training> TrainReward(const tasks::TaskSpec& task, runtime::Rewar
   // PPO settings: the task's, then the step override
   base::Expected<rl::TaskPpoSettings> settings = rl::ReadPpoConfig(task);
   if (!settings) return base::Unexpected(settings.error());
+  for (const std::string& kv : options.ppo_set) {
+    const size_t eq = kv.find('=');
+    if (eq == std::string::npos) {
+      return base::Unexpected("a [ppo] override must be key=value, got `" + kv + "`");
+    }
+    const base::Status set =
+        rl::SetPpoField(kv.substr(0, eq), rl::ParsePpoValueText(kv.substr(eq + 1)), &*settings);
+    if (!set) return base::Unexpected("[ppo] override " + kv + ": " + set.message());
+  }
   rl::PpoConfig& config = settings->config;
   if (options.steps > 0) config.total_steps = options.steps;
   config.num_threads = options.threads;
@@ -136,6 +145,7 @@ base::Expected<Training> TrainReward(const tasks::TaskSpec& task, runtime::Rewar
   out.policy = std::move(result->policy);
   out.summary = std::move(result->summary);
   out.curve_csv = result->curve.ToCsv();
+  out.quick_evals = result->curve.quick_evals;
   out.planned_steps = config.total_steps;
   return out;
 }

@@ -13,6 +13,7 @@
 #include <functional>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "base/status.h"
 #include "eval/evaluate.h"
@@ -52,13 +53,15 @@ struct AssessOptions {
   uint64_t eval_seed = 0;   // base seed of the evaluation's initial states
   bool native = false;      // rewards through native kernels (runtime/native.h); same results
   QuickEvalOptions quick;   // during training
-  int trace_trials = 6;     // trials whose traces the evaluation keeps (trials.json)
+  std::vector<std::string> ppo_set;  // key=value overrides of the task's [ppo] (rl::SetPpoField)
+  int trace_trials = 6;              // trials whose traces the evaluation keeps (trials.json)
 };
 
 struct Training {
   rl::Policy policy;
   rl::TrainSummary summary;  // with checkpoints at the quick evaluations
   std::string curve_csv;     // rl::LearningCurve::ToCsv(), with the quick evaluations
+  std::vector<rl::QuickEval> quick_evals;
   int64_t planned_steps = 0;
 };
 

@@ -18,7 +18,7 @@ function(rewardc_add_test name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT ${REWARDC_TEST_TIMEOUT})
 endfunction()
 
-foreach(dir base runtime tasks grammar compiler sim rl eval cli llm tuner report design fuzz python)
+foreach(dir base dist runtime tasks grammar compiler sim rl eval cli llm tuner report design fuzz python)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})
   endif()
