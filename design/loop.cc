@@ -13,6 +13,8 @@
 #include "compiler/render.h"
 #include "design/prompt.h"
 #include "design/tune_round.h"
+#include "design/work.h"
+#include "dist/dist.h"
 #include "eval/report.h"
 #include "report/report.h"
 #include "rl/policy_file.h"
@@ -68,6 +70,13 @@ nlohmann::json ParamsJson(const runtime::Program& program) {
   }
   return {{"params", list}, {"components", program.component_names()}};
 }
+
+// What became of a candidate's work item: its error ("" when it trained or
+// its training was on disk already), and the seconds its evaluation took.
+struct ItemOutcome {
+  std::string error;
+  double eval_seconds = 0.0;
+};
 
 // Everything one round needs besides its request.
 struct Loop {
@@ -136,6 +145,43 @@ struct Loop {
     return true;
   }
 
+  // A training's files; summary.json last: with policy.bin it marks the
+  // training as done.
+  base::Status WriteTraining(const fs::path& folder, const rl::TrainSummary& summary,
+                             int64_t planned_steps, double seconds,
+                             const std::vector<uint8_t>& policy, const std::string& curve_csv) {
+    return WriteTraining(folder, summary.ToJson(), summary, planned_steps, seconds, policy,
+                         curve_csv);
+  }
+  // the same, with the summary's JSON as a work item sent it
+  base::Status WriteTraining(const fs::path& folder, nlohmann::json j,
+                             const rl::TrainSummary& summary, int64_t planned_steps, double seconds,
+                             const std::vector<uint8_t>& policy, const std::string& curve_csv) {
+    j["task"] = task.id;
+    j["seed"] = config.assess.train_seed;
+    j["planned_steps"] = planned_steps;
+    j["design_train_seconds"] = seconds;
+    j["reward_notes"] = eval::RewardNotes(summary);
+    base::Status written = base::WriteFileAtomic((folder / "policy.bin").string(),
+                                                 std::string(policy.begin(), policy.end()));
+    if (written) written = base::WriteFileAtomic((folder / "curve.csv").string(), curve_csv);
+    if (written) written = WriteJson((folder / "summary.json").string(), j);
+    return written;
+  }
+
+  // An evaluation's files; feedback.txt last: with eval.json it marks the
+  // evaluation as done; the traces are for the report only, one line of
+  // JSON.
+  static base::Status WriteEvaluation(const fs::path& folder, const nlohmann::json& eval_json,
+                                      const nlohmann::json& trials, const std::string& feedback) {
+    base::Status written = base::WriteFileAtomic(
+        (folder / "trials.json").string(),
+        trials.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace) + "\n");
+    if (written) written = WriteJson((folder / "eval.json").string(), eval_json);
+    if (written) written = base::WriteFileAtomic((folder / "feedback.txt").string(), feedback);
+    return written;
+  }
+
   // Trains (or reloads) and evaluates (or reloads) a compiled reward.
   // Returns false (with result.error set) on failures that stop the loop.
   bool Assess(runtime::Program& program, const compiler::SourceFile& source, const fs::path& folder,
@@ -167,19 +213,11 @@ struct Loop {
       Training& t = *trained;
       ++result.trainings;
       r->train_seconds = SecondsSince(start);
-      nlohmann::json j = t.summary.ToJson();
-      j["task"] = task.id;
-      j["seed"] = config.assess.train_seed;
-      j["planned_steps"] = t.planned_steps;
-      j["design_train_seconds"] = r->train_seconds;
-      j["reward_notes"] = eval::RewardNotes(t.summary);
-      const std::vector<uint8_t> bytes = rl::SerializePolicy(t.policy);
-      // summary.json last: with policy.bin it marks the training as done
-      base::Status written =
-          base::WriteFileAtomic(policy_path, std::string(bytes.begin(), bytes.end()));
-      if (written) written = base::WriteFileAtomic((folder / "curve.csv").string(), t.curve_csv);
-      if (written) written = WriteJson(summary_path, j);
-      if (!written) return Fail(written.message());
+      if (const base::Status written =
+              WriteTraining(folder, t.summary, t.planned_steps, r->train_seconds,
+                            rl::SerializePolicy(t.policy), t.curve_csv);
+          !written)
+        return Fail(written.message());
       policy = std::move(t.policy);
       summary = std::move(t.summary);
     }
@@ -197,16 +235,10 @@ struct Loop {
       eval_json = eval::ToJson(report);
       feedback = eval::RenderFeedback(report, task, &summary);
       if (config.tune.enabled && !Tune(program, source, folder, r, &*feedback)) return false;
-      // feedback.txt last: with eval.json it marks the evaluation as done;
-      // the traces are for the report only, one line of JSON
-      base::Status written =
-          base::WriteFileAtomic((folder / "trials.json").string(),
-                                eval::TrialsToJson(report).dump(
-                                    -1, ' ', false, nlohmann::json::error_handler_t::replace) +
-                                    "\n");
-      if (written) written = WriteJson(eval_path, eval_json);
-      if (written) written = base::WriteFileAtomic(feedback_path, *feedback);
-      if (!written) return Fail(written.message());
+      if (const base::Status written =
+              WriteEvaluation(folder, eval_json, eval::TrialsToJson(report), *feedback);
+          !written)
+        return Fail(written.message());
     }
     r->evaluated = true;
     ScoresFromEvalJson(eval_json, &r->success_rate, &r->robustness);
@@ -240,11 +272,12 @@ struct Loop {
     return true;
   }
 
-  // One request and everything after it. Returns false when the loop must stop.
-  // On return, *diagnostics holds the rendered compiler output (when it
-  // failed to compile) and *answer the raw answer.
-  bool Round(RoundRecord* r, const llm::ChatRequest& request, std::string* answer,
-             std::string* diagnostics, std::string* feedback) {
+  // One request, its answer and its compilation. Returns false when the
+  // loop must stop. On return, *diagnostics holds the rendered compiler
+  // output (when it failed to compile), *answer the raw answer and
+  // *compiled the compiled reward (r->compiled says whether there is one).
+  bool Front(RoundRecord* r, const llm::ChatRequest& request, std::string* answer,
+             std::string* diagnostics, compiler::Compiled* compiled) {
     const fs::path folder = fs::path(dir) / RoundFolderName(r->round, r->kind);
     r->folder = folder.filename().string();
     std::error_code ec;
@@ -254,8 +287,8 @@ struct Loop {
 
     // compile: the answer is only ever parsed and checked, never run
     const auto compile_start = std::chrono::steady_clock::now();
-    compiler::Compiled compiled = compiler::Compile("answer", *answer, task);
-    const compiler::FrontEnd& fe = compiled.front_end;
+    *compiled = compiler::Compile("answer", *answer, task);
+    const compiler::FrontEnd& fe = compiled->front_end;
     r->compile_seconds = SecondsSince(compile_start);
     r->errors = fe.sink.error_count();
     r->warnings = fe.sink.warning_count();
@@ -265,44 +298,124 @@ struct Loop {
       written = WriteJson((folder / "diagnostics.json").string(),
                           compiler::RenderJson(*fe.source, fe.sink.diagnostics()));
     }
-    if (written && compiled.program)
-      written = WriteJson((folder / "params.json").string(), ParamsJson(*compiled.program));
+    if (written && compiled->program)
+      written = WriteJson((folder / "params.json").string(), ParamsJson(*compiled->program));
     if (!written) return Fail(written.message());
-    if (!compiled.program) {
-      bool no_code = false;
-      for (const compiler::Diagnostic& d : fe.sink.diagnostics()) {
-        no_code = no_code || std::string_view(compiler::Info(d.code).id) == "E0016";
-      }
-      r->message =
-          no_code ? "the answer holds no reward code; counted as a failed attempt"
-                  : fmt::format("does not compile: {}", compiler::Summary(r->errors, r->warnings));
-      *diagnostics = compiler::RenderText(*fe.source, fe.sink.diagnostics());
-      if (r->errors == 0) *diagnostics += "error: the reward could not be compiled\n";
-      if (no_code) r->reward.clear();
-    } else {
+    if (compiled->program) {
       r->compiled = true;
-      if (config.assess.native) {
-        const runtime::NativeResult built = runtime::AttachNative(*compiled.program);
-        if (!built.warning.empty()) Log("warning: " + built.warning);
-        if (!built.ok)
-          Log("warning: no native kernel, the reward stays interpreted: " + built.error);
-      }
-      if (!Assess(*compiled.program, *fe.source, folder, r)) return false;
-      r->message = fmt::format("compiled{}; success {:.0f}% ({})",
-                               r->warnings > 0 ? " with " + compiler::Summary(0, r->warnings) : "",
-                               100 * r->success_rate, r->verdict);
-      *feedback = *base::ReadFile((folder / "feedback.txt").string());
+      return true;
     }
+    bool no_code = false;
+    for (const compiler::Diagnostic& d : fe.sink.diagnostics()) {
+      no_code = no_code || std::string_view(compiler::Info(d.code).id) == "E0016";
+    }
+    r->message =
+        no_code ? "the answer holds no reward code; counted as a failed attempt"
+                : fmt::format("does not compile: {}", compiler::Summary(r->errors, r->warnings));
+    *diagnostics = compiler::RenderText(*fe.source, fe.sink.diagnostics());
+    if (r->errors == 0) *diagnostics += "error: the reward could not be compiled\n";
+    if (no_code) r->reward.clear();
+    return true;
+  }
+
+  // What follows a compiled round's training: its evaluation (read from the
+  // folder when a work item wrote it), tuning with --tune, the message. A
+  // work item that failed (item.error) leaves the round compiled but not
+  // evaluated, with the error as its message. Returns false when the loop
+  // must stop.
+  bool Back(RoundRecord* r, compiler::Compiled& compiled, const ItemOutcome& item) {
+    const fs::path folder = fs::path(dir) / r->folder;
+    if (!item.error.empty()) {
+      r->message = "training failed: " + item.error;
+      return true;
+    }
+    r->eval_seconds = item.eval_seconds;
+    if (config.assess.native) {
+      const runtime::NativeResult built = runtime::AttachNative(*compiled.program);
+      if (!built.warning.empty()) Log("warning: " + built.warning);
+      if (!built.ok) Log("warning: no native kernel, the reward stays interpreted: " + built.error);
+    }
+    if (!Assess(*compiled.program, *compiled.front_end.source, folder, r)) return false;
+    r->message = fmt::format("compiled{}; success {:.0f}% ({})",
+                             r->warnings > 0 ? " with " + compiler::Summary(0, r->warnings) : "",
+                             100 * r->success_rate, r->verdict);
+    return true;
+  }
+
+  // A round's last files: timings.json, then round.json. Returns false when
+  // the loop must stop.
+  bool Finish(RoundRecord* r) {
+    const fs::path folder = fs::path(dir) / r->folder;
     nlohmann::json timings = {{"llm_seconds", r->llm_seconds},
                               {"compile_seconds", r->compile_seconds},
                               {"train_seconds", r->train_seconds},
                               {"eval_seconds", r->eval_seconds}};
-    written = WriteJson((folder / "timings.json").string(), timings);
+    base::Status written = WriteJson((folder / "timings.json").string(), timings);
     if (written) written = WriteJson((folder / "round.json").string(), r->ToJson());
     if (!written) return Fail(written.message());
     Log(fmt::format("round {} ({}){}: {}", r->round, r->kind,
                     r->reused_answer ? " [recorded answer]" : "", r->message));
     return true;
+  }
+
+  // The trainings (and, without --tune, evaluations) of an iteration's
+  // compiled candidates whose training is not in their folder yet, as work
+  // items (dist/dist.h): on the MPI ranks under mpirun, one after another
+  // here otherwise. Each result's files are written (atomically) as it
+  // arrives, so a resumed session reruns only the items in flight. Returns
+  // each candidate's outcome.
+  std::vector<ItemOutcome> TrainCandidates(const std::vector<const RoundRecord*>& rounds,
+                                           const std::vector<const std::string*>& answers) {
+    std::vector<ItemOutcome> outcomes(rounds.size());
+    std::vector<nlohmann::json> items;
+    std::vector<size_t> which;  // items[i] trains rounds[which[i]]
+    for (size_t k = 0; k < rounds.size(); ++k) {
+      const fs::path folder = fs::path(dir) / rounds[k]->folder;
+      if (base::FileExists((folder / "policy.bin").string()) &&
+          base::FileExists((folder / "summary.json").string()))
+        continue;
+      AssessItem item;
+      item.task = config.task.empty() ? task.id : config.task;
+      item.reward_name = "answer";
+      item.reward = *answers[k];
+      item.options = config.assess;
+      item.evaluate = !config.tune.enabled;  // the tuner needs the program: it runs here
+      items.push_back(ToJson(item));
+      which.push_back(k);
+    }
+    if (items.empty()) return outcomes;
+    const dist::World* world = dist::CurrentWorld();
+    Log(fmt::format(
+        "training {} candidate{}{} ...", items.size(), items.size() == 1 ? "" : "s",
+        world != nullptr && world->size() > 1 ? fmt::format(" on {} ranks", world->size()) : ""));
+    const auto on_result = [&](size_t i, const base::Expected<nlohmann::json>& item_result) {
+      const size_t k = which[i];
+      const RoundRecord& r = *rounds[k];
+      base::Expected<AssessOutput> out =
+          item_result ? AssessOutputFromJson(*item_result)
+                      : base::Expected<AssessOutput>(base::Unexpected(item_result.error()));
+      base::Expected<rl::TrainSummary> parsed =
+          out ? rl::TrainSummary::FromJson(out->summary)
+              : base::Expected<rl::TrainSummary>(base::Unexpected(out.error()));
+      if (!parsed) {
+        outcomes[k].error = parsed.error();
+        Log(fmt::format("round {} ({}): training failed: {}", r.round, r.kind, parsed.error()));
+        return;
+      }
+      const rl::TrainSummary& summary = *parsed;
+      ++result.trainings;
+      const fs::path folder = fs::path(dir) / r.folder;
+      base::Status written = WriteTraining(folder, out->summary, summary, out->planned_steps,
+                                           out->train_seconds, out->policy, out->curve_csv);
+      if (written.ok() && out->evaluated)
+        written = WriteEvaluation(folder, out->eval, out->trials, out->feedback);
+      if (!written.ok() && result.ok()) result.error = written.message();
+      outcomes[k].eval_seconds = out->eval_seconds;
+    };
+    dist::Map(
+        items, [&](const nlohmann::json& item) { return RunWorkItem(item, &task, make_env); },
+        on_result);
+    return outcomes;
   }
 };
 
@@ -416,6 +529,11 @@ DesignResult RunDesign(const tasks::TaskSpec& task, llm::ChatClient& client,
     const std::vector<llm::Message> base =
         refine ? RefineMessages(task, history, config.history_window) : InitialMessages(task);
     int best_here = -1;
+    // first every candidate's request (and repairs) until it compiles, then
+    // their trainings together (TrainCandidates), then each one's rest in order
+    std::vector<int> compiled_rounds;  // indices into result.rounds
+    std::vector<std::string> compiled_answers;
+    std::vector<compiler::Compiled> compiled_rewards;
     for (int candidate = 0; candidate < config.samples && result.ok(); ++candidate) {
       std::vector<llm::Message> messages = base;
       std::string kind = refine ? "refine" : "initial";
@@ -430,8 +548,10 @@ DesignResult RunDesign(const tasks::TaskSpec& task, llm::ChatClient& client,
         request.temperature = config.temperature;
         request.max_tokens = config.max_tokens;
         request.seed = static_cast<int64_t>(config.llm_seed) + round;
-        std::string answer, diagnostics, feedback;
-        const bool went_on = loop.Round(&r, request, &answer, &diagnostics, &feedback);
+        std::string answer, diagnostics;
+        compiler::Compiled compiled;
+        bool went_on = loop.Front(&r, request, &answer, &diagnostics, &compiled);
+        if (went_on && !r.compiled) went_on = loop.Finish(&r);
         if (r.folder.empty()) break;
         if (!went_on && !r.reused_answer && answer.empty()) break;  // no answer: nothing to record
         result.tokens.prompt_tokens += r.usage.prompt_tokens;
@@ -443,11 +563,9 @@ DesignResult RunDesign(const tasks::TaskSpec& task, llm::ChatClient& client,
         }
         if (!went_on) break;
         if (r.compiled) {
-          if (best_here < 0 || Better(r, result.rounds[best_here])) best_here = index;
-          if (result.best < 0 || Better(r, result.rounds[result.best])) {
-            result.best = index;
-            result.best_eval = ReadJson((fs::path(session_dir) / r.folder / "eval.json").string());
-          }
+          compiled_rounds.push_back(index);
+          compiled_answers.push_back(std::move(answer));
+          compiled_rewards.push_back(std::move(compiled));
           break;
         }
         if (attempt == config.repairs) {
@@ -461,6 +579,32 @@ DesignResult RunDesign(const tasks::TaskSpec& task, llm::ChatClient& client,
       }
       const base::Status written = loop.WriteResult();
       if (!written && result.ok()) result.error = written.message();
+    }
+    if (!result.ok()) break;
+    std::vector<const RoundRecord*> to_train;
+    std::vector<const std::string*> answers;
+    for (size_t k = 0; k < compiled_rounds.size(); ++k) {
+      to_train.push_back(&result.rounds[compiled_rounds[k]]);
+      answers.push_back(&compiled_answers[k]);
+    }
+    const std::vector<ItemOutcome> outcomes = loop.TrainCandidates(to_train, answers);
+    for (size_t k = 0; k < compiled_rounds.size() && result.ok(); ++k) {
+      const int index = compiled_rounds[k];
+      RoundRecord r = result.rounds[index];
+      bool went_on = loop.Back(&r, compiled_rewards[k], outcomes[k]);
+      if (went_on) went_on = loop.Finish(&r);
+      result.rounds[index] = r;
+      if (const base::Status written = loop.WriteResult(); !written && result.ok()) {
+        result.error = written.message();
+      }
+      if (!went_on) break;
+      if (r.evaluated) {
+        if (best_here < 0 || Better(r, result.rounds[best_here])) best_here = index;
+        if (result.best < 0 || Better(r, result.rounds[result.best])) {
+          result.best = index;
+          result.best_eval = ReadJson((fs::path(session_dir) / r.folder / "eval.json").string());
+        }
+      }
     }
     if (!result.ok()) break;
     if (best_here >= 0) {

@@ -9,14 +9,20 @@
 // The order of work, top to bottom:
 //   iteration 0 asks with the zero-shot prompt, iteration i >= 1 with the
 //   feedback of the rounds before it; each iteration asks `samples` times
-//   (one request each, one after another: with two cores, candidates are
-//   trained sequentially, every training using both threads)
+//   (one request each, one after another)
 //   for each answer: extract and compile it (the model's text is compiled,
 //   never executed); with errors, ask for a repair, at most `repairs` times
 //   per candidate; these repair rounds do not count as iterations; an answer
 //   without code is a failed attempt like any other compile error
-//   a reward that compiles is trained with PPO (the task's [ppo] settings)
-//   and its policy evaluated over eval_trials seeded trials
+//   once every candidate of the iteration has compiled (or run out of
+//   repairs), the compiled rewards are trained with PPO (the task's [ppo]
+//   settings) and their policies evaluated over eval_trials seeded trials,
+//   as work items (design/work.h, dist/dist.h): under `mpirun -n P` on P
+//   ranks at once, otherwise one after another here; each result's files
+//   are written as it arrives. A work item that fails (bad settings, a
+//   training that fails) is that candidate's error ("training failed: ..."),
+//   not evaluated; the iteration goes on. Every candidate trains with the
+//   same seed (train_seed), whichever rank runs it
 //   with config.tune.enabled (`--tune`), the reward is then tuned (design/
 //   tune_round.h); the feedback says which constants the tuner changed and
 //   what that did on held-out seeds; the round is still scored by the model's
@@ -28,7 +34,8 @@
 //
 // Resuming: the loop always starts from the beginning and takes every step
 // whose result is already on disk from there (see session.h), so a resumed
-// session repeats no answered request and no finished training. Since every
+// session repeats no answered request and no finished training (under
+// mpirun or not: a killed job reruns only the items that were in flight). Since every
 // step is deterministic given its inputs, the rounds come out the same.
 #pragma once
 

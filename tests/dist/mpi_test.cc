@@ -1,5 +1,8 @@
 // The built `rewardc` under mpirun, against the same commands in one
-// process: 3 ranks give the same files. Trainings are tiny (4096 steps).
+// process: 3 ranks give the same files; a failing work item is that
+// candidate's error and the round completes; a worker that dies ends the job
+// with the session intact, and --resume finishes it as an uninterrupted run
+// would, asking the model nothing again. Trainings are tiny (4096 steps).
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -94,6 +97,31 @@ void ExpectSameTree(const std::string& a, const std::string& b) {
   EXPECT_EQ(ta.size(), tb.size());
 }
 
+// A recorded "session" of four answers, one hovering reward each, for
+// `--llm replay:DIR`.
+std::string Answers() {
+  const std::string dir = Fresh("answers");
+  const char* bodies[] = {
+      "    return 1.0 / (1.0 + np.linalg.norm(target_pos - copter_pos))\n",
+      "    return -np.linalg.norm(target_pos - copter_pos)\n",
+      "    d = np.linalg.norm(target_pos - copter_pos)\n    return np.exp(-d)\n",
+      "    d = np.linalg.norm(target_pos - copter_pos)\n    return np.exp(-2.0 * d)\n",
+  };
+  for (int i = 0; i < 4; ++i) {
+    const fs::path round = fs::path(dir) / ("round-00" + std::to_string(i + 1) + "-initial");
+    fs::create_directories(round);
+    std::ofstream(round / "answer.txt") << "Here it is.\n\n```python\nimport numpy as np\n\n"
+                                           "def reward_function(copter_pos, target_pos):\n"
+                                        << bodies[i] << "```\n";
+  }
+  return dir;
+}
+
+std::string DesignArgs(const std::string& answers, const std::string& out) {
+  return "design --task quadcopter/hovering --llm replay:" + answers + " --samples 4 " +
+         "--iterations 0 --steps 4096 --trials 4 --threads 1 --quiet --out " + out;
+}
+
 const std::string kTrain =
     "train --task quadcopter/hovering --reward manual --steps 4096 --eval-trials 2 --threads 1 "
     "--quiet --seeds 3 --out ";
@@ -122,6 +150,78 @@ TEST(Mpi, TrainSeedsOnThreeRanksWritesWhatOneProcessWrites) {
   // seeds 1..3 differ: the seed reaches the training
   EXPECT_NE(Read(fs::path(three) / "seed-1/policy.bin"),
             Read(fs::path(three) / "seed-2/policy.bin"));
+}
+
+TEST(Mpi, DesignOnThreeRanksWritesTheSessionOneProcessWrites) {
+  const std::string answers = Answers();
+  const std::string one = Fresh("design-1"), three = Fresh("design-3");
+  const Result a = Rewardc(DesignArgs(answers, one));
+  ASSERT_EQ(a.status, 0) << a.out;
+  const Result b = Rewardc(DesignArgs(answers, three), 3);
+  ASSERT_EQ(b.status, 0) << b.out;
+  const nlohmann::json result = nlohmann::json::parse(Read(fs::path(three) / "result.json"));
+  ASSERT_EQ(result["rounds"].size(), 4u) << result.dump(2);
+  for (const nlohmann::json& r : result["rounds"]) EXPECT_TRUE(r["evaluated"]) << r.dump();
+  ExpectSameTree(one, three);
+}
+
+TEST(Mpi, AFailingItemIsThatCandidatesErrorAndTheRoundCompletes) {
+  const std::string answers = Answers();
+  const std::string out = Fresh("design-fail");
+  const Result r = Rewardc(DesignArgs(answers, out), 3, "REWARDC_DIST_TEST_FAIL_ITEM=1");
+  EXPECT_EQ(r.status, 0) << r.out;
+  const nlohmann::json result = nlohmann::json::parse(Read(fs::path(out) / "result.json"));
+  ASSERT_EQ(result["rounds"].size(), 4u) << result.dump(2);
+  EXPECT_EQ(result["stop_reason"], "max_iterations");
+  for (int i = 0; i < 4; ++i) {
+    const nlohmann::json& round = result["rounds"][i];
+    EXPECT_EQ(round["evaluated"], i != 1) << round.dump();
+  }
+  const std::string message = result["rounds"][1]["message"];
+  EXPECT_NE(message.find("training failed"), std::string::npos) << message;
+  EXPECT_NE(message.find("REWARDC_DIST_TEST_FAIL_ITEM"), std::string::npos) << message;
+  EXPECT_FALSE(fs::exists(fs::path(out) / "round-002-initial" / "policy.bin"));
+}
+
+TEST(Mpi, AWorkerThatDiesEndsTheJobAndResumeFinishesTheSession) {
+  const std::string answers = Answers();
+  const std::string whole = Fresh("design-whole"), killed = Fresh("design-killed");
+  ASSERT_EQ(Rewardc(DesignArgs(answers, whole)).status, 0);
+  const Result dead = Rewardc(DesignArgs(answers, killed), 3, "REWARDC_DIST_TEST_DIE_AFTER=1");
+  EXPECT_NE(dead.status, 0) << dead.out;
+  ASSERT_TRUE(fs::exists(fs::path(killed) / "session.json")) << dead.out;
+  // every answer was recorded before the trainings began
+  for (int i = 1; i <= 4; ++i) {
+    EXPECT_TRUE(fs::exists(fs::path(killed) / ("round-00" + std::to_string(i) + "-initial") /
+                           "answer.txt"));
+  }
+  // the job may end while rank 0 writes a result: a training without its
+  // evaluation is then evaluated on resuming, not trained again
+  int evaluated = 0, trained = 0;
+  for (int i = 1; i <= 4; ++i) {
+    const fs::path round = fs::path(killed) / ("round-00" + std::to_string(i) + "-initial");
+    evaluated += fs::exists(round / "feedback.txt");
+    trained += fs::exists(round / "summary.json");
+  }
+  EXPECT_LT(evaluated, 4) << "the job ended only after every item was done";
+  const Result resumed = Rewardc("design --resume " + killed + " --quiet");
+  ASSERT_EQ(resumed.status, 0) << resumed.out;
+  const nlohmann::json result = nlohmann::json::parse(Read(fs::path(killed) / "result.json"));
+  EXPECT_EQ(result["llm_calls_this_run"], 0) << result.dump(2);
+  EXPECT_EQ(result["trainings_this_run"], 4 - trained) << result.dump(2);
+  // result.json counts this run's trainings; everything else is the same
+  std::map<std::string, std::string> a = Tree(whole), b = Tree(killed);
+  a.erase("result.json");
+  b.erase("result.json");
+  EXPECT_EQ(a.size(), b.size());
+  for (const auto& [path, text] : a) EXPECT_TRUE(b[path] == text) << path << " differs";
+  nlohmann::json ra = nlohmann::json::parse(Read(fs::path(whole) / "result.json"));
+  nlohmann::json rb = result;
+  for (nlohmann::json* j : {&ra, &rb}) {
+    j->erase("trainings_this_run");
+    j->erase("llm_calls_this_run");
+  }
+  EXPECT_EQ(ra, rb);
 }
 
 }  // namespace
