@@ -28,22 +28,28 @@ bool LaunchedByMpi() {
   return false;
 }
 
-// Sleeps between polls: short right after a message, up to 20 ms when
-// nothing comes (a worker waits for items while rank 0 asks the LLM, and
-// must not spin a core meanwhile, as MPI's blocking receives do).
+// Sleeps between polls: short right after a message, up to 2 ms when
+// nothing comes. A worker waits for items while rank 0 asks the LLM and must
+// not spin a core meanwhile, as Open MPI's blocking receives do; 500 polls a
+// second cost well under 1 % of a core, and the delay they add to an item
+// (at most 2 ms on each side) is small beside a training.
 class Backoff {
  public:
-  void Reset() { wait_ = std::chrono::microseconds(200); }
+  void Reset() { wait_ = std::chrono::microseconds(100); }
   void Wait() {
     std::this_thread::sleep_for(wait_);
-    wait_ = std::min(wait_ * 2, std::chrono::microseconds(20'000));
+    wait_ = std::min(wait_ * 2, std::chrono::microseconds(2'000));
   }
 
  private:
-  std::chrono::microseconds wait_{200};
+  std::chrono::microseconds wait_{100};
 };
 
 #ifdef REWARDC_HAVE_MPI
+double SecondsSince(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
 // The item's result as the message carries it.
 nlohmann::json ResultMessage(size_t index, const base::Expected<nlohmann::json>& result) {
   nlohmann::json m = {{"index", index}};
@@ -67,18 +73,21 @@ constexpr int kItemTag = 1;
 constexpr int kResultTag = 2;
 constexpr int kStopTag = 3;
 
-void Send(const nlohmann::json& message, int dest, int tag) {
+// Sends message as CBOR; returns its size in bytes.
+size_t Send(const nlohmann::json& message, int dest, int tag) {
   const std::vector<uint8_t> bytes = nlohmann::json::to_cbor(message);
   MPI_Send(bytes.data(), static_cast<int>(bytes.size()), MPI_BYTE, dest, tag, MPI_COMM_WORLD);
+  return bytes.size();
 }
 
 // Receives the message that status announced.
-nlohmann::json Receive(const MPI_Status& status) {
+nlohmann::json Receive(const MPI_Status& status, size_t* size = nullptr) {
   int count = 0;
   MPI_Get_count(&status, MPI_BYTE, &count);
   std::vector<uint8_t> bytes(static_cast<size_t>(count));
   MPI_Recv(bytes.data(), count, MPI_BYTE, status.MPI_SOURCE, status.MPI_TAG, MPI_COMM_WORLD,
            MPI_STATUS_IGNORE);
+  if (size != nullptr) *size = bytes.size();
   if (bytes.empty()) return nlohmann::json();
   return nlohmann::json::from_cbor(bytes, true, false);  // discarded when malformed
 }
@@ -185,11 +194,14 @@ int World::Serve(const Runner& run) {
       return 2;  // rank 0 sent what it never sends
     }
     const size_t index = message["index"].get<size_t>();
-    Send(ResultMessage(index, static_cast<long>(index) == fail_item
-                                  ? base::Unexpected("item " + std::to_string(index) +
-                                                     " failed (REWARDC_DIST_TEST_FAIL_ITEM)")
-                                  : RunGuarded(run, message.value("item", nlohmann::json()))),
-         0, kResultTag);
+    const auto start = std::chrono::steady_clock::now();
+    nlohmann::json reply =
+        ResultMessage(index, static_cast<long>(index) == fail_item
+                                 ? base::Unexpected("item " + std::to_string(index) +
+                                                    " failed (REWARDC_DIST_TEST_FAIL_ITEM)")
+                                 : RunGuarded(run, message.value("item", nlohmann::json())));
+    reply["run_seconds"] = SecondsSince(start);
+    Send(reply, 0, kResultTag);
     if (++sent == die_after) std::_Exit(3);
   }
 #else
@@ -232,6 +244,12 @@ std::vector<base::Expected<nlohmann::json>> Map(const std::vector<nlohmann::json
     std::deque<int> idle;
     for (int w = 1; w < world->size(); ++w) idle.push_back(w);
     std::vector<long> in_flight(static_cast<size_t>(world->size()), -1);
+    std::vector<size_t> sent_bytes(static_cast<size_t>(world->size()), 0);
+    std::vector<std::chrono::steady_clock::time_point> sent_at(static_cast<size_t>(world->size()));
+    // REWARDC_DIST_STATS=FILE: one JSON line per item a worker ran (sizes,
+    // round trip, the worker's own time), for bench/mpi_bench.py
+    const char* stats_path = std::getenv("REWARDC_DIST_STATS");
+    std::FILE* stats = stats_path == nullptr ? nullptr : std::fopen(stats_path, "a");
     std::future<base::Expected<nlohmann::json>> local;
     size_t local_index = 0;
     size_t next = 0;
@@ -240,7 +258,9 @@ std::vector<base::Expected<nlohmann::json>> Map(const std::vector<nlohmann::json
       while (next < n && !idle.empty()) {
         const int w = idle.front();
         idle.pop_front();
-        Send({{"index", next}, {"item", items[next]}}, w, kItemTag);
+        sent_at[static_cast<size_t>(w)] = std::chrono::steady_clock::now();
+        sent_bytes[static_cast<size_t>(w)] =
+            Send({{"index", next}, {"item", items[next]}}, w, kItemTag);
         in_flight[static_cast<size_t>(w)] = static_cast<long>(next++);
       }
       if (!local.valid() && next < n) {
@@ -258,9 +278,21 @@ std::vector<base::Expected<nlohmann::json>> Map(const std::vector<nlohmann::json
       MPI_Status status;
       MPI_Iprobe(MPI_ANY_SOURCE, kResultTag, MPI_COMM_WORLD, &flag, &status);
       if (flag != 0) {
-        const nlohmann::json message = Receive(status);
+        size_t received_bytes = 0;
+        const nlohmann::json message = Receive(status, &received_bytes);
         const int w = status.MPI_SOURCE;
         const long index = in_flight[static_cast<size_t>(w)];
+        if (stats != nullptr && message.is_object()) {
+          const nlohmann::json line = {
+              {"index", index},
+              {"rank", w},
+              {"item_bytes", sent_bytes[static_cast<size_t>(w)]},
+              {"result_bytes", received_bytes},
+              {"round_trip_seconds", SecondsSince(sent_at[static_cast<size_t>(w)])},
+              {"run_seconds", message.value("run_seconds", 0.0)}};
+          std::fprintf(stats, "%s\n", line.dump().c_str());
+          std::fflush(stats);
+        }
         in_flight[static_cast<size_t>(w)] = -1;
         idle.push_back(w);
         if (index >= 0) {
@@ -279,6 +311,7 @@ std::vector<base::Expected<nlohmann::json>> Map(const std::vector<nlohmann::json
         backoff.Wait();
       }
     }
+    if (stats != nullptr) std::fclose(stats);
 #endif
   }
   std::vector<base::Expected<nlohmann::json>> out;

@@ -1,0 +1,146 @@
+#!/usr/bin/env python3
+"""The design loop's candidates on MPI ranks vs one process.
+
+Runs `rewardc design --samples 4 --iterations 0` on quadcopter/hovering with
+four recorded answers (`--llm replay:`, no model is asked) twice:
+
+  one process, --threads 2             (today's loop: candidates one after another)
+  mpirun -n 2 --oversubscribe, --threads 1  (two 1-thread trainings side by side)
+
+and prints wall time, CPU time (user + system of rewardc and its ranks), the
+machine's load average before and after each run, whether the two sessions
+hold the same files (timing fields and session.json's thread count left
+out), and the messaging cost per work
+item from REWARDC_DIST_STATS (round trip seen by rank 0 minus the worker's own
+time: encoding, MPI transfer, polling latency, decoding) against the training
+it carries. Writes mpi_bench.json.
+
+Usage: bench/mpi_bench.py [--build build] [--steps 131072] [--trials 20] [--json mpi_bench.json]
+Needs a build with MPI (REWARDC_MPI) and mpirun on PATH.
+"""
+import argparse
+import json
+import os
+import pathlib
+import resource
+import shutil
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+
+ANSWERS = [
+    "    return 1.0 / (1.0 + np.linalg.norm(target_pos - copter_pos))\n",
+    "    return -np.linalg.norm(target_pos - copter_pos)\n",
+    "    d = np.linalg.norm(target_pos - copter_pos)\n    return np.exp(-d)\n",
+    "    d = np.linalg.norm(target_pos - copter_pos)\n    return np.exp(-2.0 * d)\n",
+]
+TIMING_KEYS = {"wall_time_seconds", "steps_per_second", "timings_seconds", "design_train_seconds", "seconds"}
+
+
+def write_answers(root):
+    for i, body in enumerate(ANSWERS):
+        d = root / f"round-{i + 1:03d}-initial"
+        d.mkdir(parents=True)
+        (d / "answer.txt").write_text(
+            "Here it is.\n\n```python\nimport numpy as np\n\n"
+            "def reward_function(copter_pos, target_pos):\n" + body + "```\n")
+
+
+def tree(root):
+    files = {}
+    for p in sorted(root.rglob("*")):
+        if not p.is_file() or p.name in ("timings.json", "report.html"):
+            continue
+        data = p.read_bytes()
+        if p.name in ("summary.json", "usage.json", "session.json"):
+            j = json.loads(data)
+            for k in TIMING_KEYS | ({"threads"} if p.name == "session.json" else set()):
+                j.pop(k, None)
+            data = json.dumps(j, sort_keys=True).encode()
+        files[str(p.relative_to(root))] = data
+    return files
+
+
+def run(cmd, env):
+    load_before = os.getloadavg()
+    usage_before = resource.getrusage(resource.RUSAGE_CHILDREN)
+    start = time.monotonic()
+    proc = subprocess.run(cmd, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    wall = time.monotonic() - start
+    usage = resource.getrusage(resource.RUSAGE_CHILDREN)
+    if proc.returncode != 0:
+        sys.exit(f"mpi_bench: {' '.join(cmd)} failed ({proc.returncode}):\n{proc.stdout}")
+    cpu = (usage.ru_utime - usage_before.ru_utime) + (usage.ru_stime - usage_before.ru_stime)
+    return {"wall_seconds": wall, "cpu_seconds": cpu, "load_before": load_before, "load_after": os.getloadavg()}
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--build", default="build")
+    ap.add_argument("--steps", type=int, default=131072)
+    ap.add_argument("--trials", type=int, default=20)
+    ap.add_argument("--json", default="mpi_bench.json")
+    a = ap.parse_args()
+    rewardc = str(pathlib.Path(a.build).resolve() / "rewardc")
+    mpirun = shutil.which("mpirun")
+    if mpirun is None:
+        sys.exit("mpi_bench: no mpirun on PATH")
+    work = pathlib.Path(tempfile.mkdtemp(prefix="mpi_bench_"))
+    answers = work / "answers"
+    write_answers(answers)
+    env = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1")
+    stats = work / "stats.jsonl"
+
+    def design(out, threads):
+        return [rewardc, "design", "--task", "quadcopter/hovering", "--llm", f"replay:{answers}",
+                "--samples", "4", "--iterations", "0", "--steps", str(a.steps), "--trials",
+                str(a.trials), "--threads", str(threads), "--quiet", "--out", str(work / out)]
+
+    one = run(["nice"] + design("one", 2), env)
+    ranks = run(["nice", mpirun, "-n", "2", "--oversubscribe"] + design("mpi", 1),
+                dict(env, REWARDC_DIST_STATS=str(stats)))
+    same = tree(work / "one") == tree(work / "mpi")
+
+    items = [json.loads(line) for line in stats.read_text().splitlines()] if stats.exists() else []
+    overhead_ms = [1000 * (i["round_trip_seconds"] - i["run_seconds"]) for i in items]
+    share = [(i["round_trip_seconds"] - i["run_seconds"]) / i["run_seconds"] for i in items if i["run_seconds"] > 0]
+    result = {
+        "task": "quadcopter/hovering", "candidates": 4, "steps": a.steps, "eval_trials": a.trials,
+        "one_process_2_threads": one, "mpirun_2_ranks_1_thread": ranks,
+        "wall_ratio": one["wall_seconds"] / ranks["wall_seconds"],
+        "cpu_ratio": one["cpu_seconds"] / ranks["cpu_seconds"],
+        "same_files": same,
+        "worker_items": items,
+        "overhead_ms_mean": statistics.mean(overhead_ms) if overhead_ms else None,
+        "overhead_share_mean": statistics.mean(share) if share else None,
+        "cpu_count": os.cpu_count(),
+    }
+    pathlib.Path(a.json).write_text(json.dumps(result, indent=2) + "\n")
+
+    print(f"4 candidates of quadcopter/hovering, {a.steps} steps each, {a.trials} evaluation trials "
+          f"({os.cpu_count()} cores)")
+    print(f"{'run':<34} {'wall s':>8} {'CPU s':>8}  load before -> after (1 min)")
+    for name, r in (("one process, --threads 2", one), ("mpirun -n 2, --threads 1", ranks)):
+        print(f"{name:<34} {r['wall_seconds']:>8.2f} {r['cpu_seconds']:>8.2f}  "
+              f"{r['load_before'][0]:.2f} -> {r['load_after'][0]:.2f}")
+    print(f"wall ratio (one process / mpirun): {result['wall_ratio']:.2f}x; CPU ratio {result['cpu_ratio']:.2f}x")
+    print(f"same session files: {'yes' if same else 'NO'}")
+    for i, ms in zip(items, overhead_ms):
+        print(f"item {i['index']} on rank {i['rank']}: sent {i['item_bytes']} B, got {i['result_bytes']} B, "
+              f"worker {i['run_seconds']:.2f} s, messaging {ms:.1f} ms "
+              f"({100 * ms / 1000 / i['run_seconds']:.2f} %)")
+    if overhead_ms:
+        print(f"messaging per item: mean {result['overhead_ms_mean']:.1f} ms, "
+              f"{100 * result['overhead_share_mean']:.2f} % of the item's own time")
+    print(f"wrote {a.json}")
+    if same:
+        shutil.rmtree(work)
+    else:
+        print(f"the sessions differ: kept in {work}")
+    return 0 if same else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())
