@@ -190,8 +190,11 @@ int World::Serve(const Runner& run) {
     backoff.Reset();
     const nlohmann::json message = Receive(status);
     if (status.MPI_TAG == kStopTag) return 0;
-    if (!message.is_object() || !message.contains("index")) {
-      return 2;  // rank 0 sent what it never sends
+    if (!message.is_object() || !message.contains("index") ||
+        !message["index"].is_number_unsigned()) {
+      // rank 0 sent what it never sends; exiting non-zero ends the job
+      std::fprintf(stderr, "rewardc: rank %d: malformed work item message\n", rank_);
+      return 2;
     }
     const size_t index = message["index"].get<size_t>();
     const auto start = std::chrono::steady_clock::now();
