@@ -1,6 +1,7 @@
 # sim: batched environments. What the robots share (the VecEnv interface, the
-# random generator, the thread pool, ODE set-up, [env] reading, the task-env
-# factory) sits here; each robot lives in a folder of its own.
+# batch plumbing every ODE robot derives from (batch_env.h), ODE set-up, [env]
+# reading, the task-env factory) sits here; each robot lives in a folder of
+# its own.
 # May include runtime/ and tasks/. Every .cc below this folder is part of the library.
 file(GLOB_RECURSE REWARDC_SIM_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
 add_library(rewardc_sim ${REWARDC_SIM_SOURCES})

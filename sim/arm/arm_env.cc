@@ -110,17 +110,20 @@ struct ArmEnv::World {
 };
 
 ArmEnv::ArmEnv(const ArmModel& model, const ArmTaskConfig& config, const ArmEnvOptions& options)
-    : model_(model),
+    : BatchEnv({.num_envs = options.num_envs,
+                .num_threads = options.num_threads,
+                .obs_dim = PolicyObsDim(config.scene),
+                .act_dim = kArmActDim,
+                .control_dt = config.control_dt(),
+                .max_episode_steps = config.max_episode_steps()}),
+      model_(model),
       config_(config),
-      n_(std::max(1, options.num_envs)),
-      obs_dim_(PolicyObsDim(config.scene)),
       mount_(ToolMount(model, config)) {
   assert(config_.substeps >= 1 && "at least one physics step per control step");
   for (const std::string& name : config_.observables) {
     const int dim = ArmObservableDim(name);
     assert(dim > 0 && "every configured observable is one the env can fill");
-    const int field = layout_.Add(name, dim);
-    const int offset = layout_.fields()[field].offset;
+    const int offset = AddObservable(name, dim);
     if (name == "ball_pos") off_ball_pos_ = offset;
     if (name == "ball_vel") off_ball_vel_ = offset;
     if (name == "ball_angvel") off_ball_angvel_ = offset;
@@ -132,27 +135,20 @@ ArmEnv::ArmEnv(const ArmModel& model, const ArmTaskConfig& config, const ArmEnvO
     if (name == "joint_vel") off_joint_vel_ = offset;
     if (name == "actions") off_actions_ = offset;
   }
-  obs_ = runtime::ObsBatch(&layout_, n_);
+  AllocateObservables();
 
-  EnsureOdeThreadData();
-  worlds_.resize(n_);
-  for (int i = 0; i < n_; ++i) worlds_[i] = std::make_unique<World>(model_, config_);
-  pool_ = std::make_unique<base::ThreadPool>(options.num_threads, [] { EnsureOdeThreadData(); });
-
-  rngs_.resize(n_);
-  for (auto* v : {&q_, &qd_, &target_, &start_q_, &last_action_}) v->assign(n_ * kArmJoints, 0.0);
-  for (auto* v : {&ball_pos_, &ball_vel_, &ball_angvel_}) v->assign(n_ * 3, 0.0);
-  poses_.resize(n_);
-  tool_frames_.resize(n_);
-  policy_obs_.assign(static_cast<size_t>(n_) * obs_dim_, 0.0f);
-  terminated_.assign(n_, 0);
-  truncated_.assign(n_, 0);
-  episode_step_.assign(n_, 0);
+  const int n = num_envs();
+  worlds_.resize(n);
+  for (int i = 0; i < n; ++i) worlds_[i] = std::make_unique<World>(model_, config_);
+  for (auto* v : {&q_, &qd_, &target_, &start_q_, &last_action_}) v->assign(n * kArmJoints, 0.0);
+  for (auto* v : {&ball_pos_, &ball_vel_, &ball_angvel_}) v->assign(n * 3, 0.0);
+  poses_.resize(n);
+  tool_frames_.resize(n);
   Reset(0);
 }
 
 ArmEnv::~ArmEnv() {
-  pool_.reset();  // no worker touches a world past this point
+  StopWorkers();  // no worker touches a world past this point
   worlds_.clear();
 }
 
@@ -161,55 +157,24 @@ std::vector<std::string> ArmEnv::ScriptedPolicyNames() const {
 }
 
 bool ArmEnv::ScriptedActions(std::string_view name, std::span<float> actions) const {
-  const ScriptedPolicy policy = FindScriptedPolicy(name, config_.scene);
-  if (policy == nullptr) return false;
-  policy(*this, actions);
-  return true;
-}
-
-void ArmEnv::Reset(uint64_t seed) {
-  EnsureOdeThreadData();
-  for (int i = 0; i < n_; ++i) rngs_[i] = base::Rng::ForStream(seed, static_cast<uint64_t>(i));
-  pool_->ParallelFor(n_, [this](int begin, int end) {
-    for (int i = begin; i < end; ++i) ResetEnv(i);
-  });
-}
-
-void ArmEnv::ResetDone() {
-  EnsureOdeThreadData();
-  pool_->ParallelFor(n_, [this](int begin, int end) {
-    for (int i = begin; i < end; ++i) {
-      if (terminated_[i] || truncated_[i]) ResetEnv(i);
-    }
-  });
-}
-
-void ArmEnv::Step(std::span<const float> actions) {
-  assert(actions.size() == static_cast<size_t>(n_) * kArmActDim && "one row of 7 actions per env");
-  EnsureOdeThreadData();
-  pool_->ParallelFor(n_, [this, actions](int begin, int end) {
-    for (int i = begin; i < end; ++i) StepEnv(i, actions.data() + i * kArmActDim);
-  });
+  return RunScripted(FindScriptedPolicy(name, config_.scene), *this, actions);
 }
 
 void ArmEnv::ResetEnv(int i) {
-  base::Rng& rng = rngs_[i];
+  base::Rng& gen = rng(i);
   // every draw happens in every task, so the streams line up across tasks
   double* q = &q_[i * kArmJoints];
   for (int j = 0; j < kArmJoints; ++j) {
-    const double noise = rng.Uniform(-config_.start_q_noise, config_.start_q_noise);
+    const double noise = gen.Uniform(-config_.start_q_noise, config_.start_q_noise);
     q[j] = std::clamp(config_.start_q[j] + noise, model_.q_min[j], model_.q_max[j]);
     qd_[i * kArmJoints + j] = 0.0;
     target_[i * kArmJoints + j] = q[j];
     start_q_[i * kArmJoints + j] = q[j];
     last_action_[i * kArmJoints + j] = 0.0;
   }
-  const double bx = rng.Uniform(config_.ball_start_x.lo, config_.ball_start_x.hi);
-  const double by = rng.Uniform(config_.ball_start_y.lo, config_.ball_start_y.hi);
-  const double bz = rng.Uniform(config_.ball_start_z.lo, config_.ball_start_z.hi);
-  const double vx = rng.Uniform(config_.ball_start_vx.lo, config_.ball_start_vx.hi);
-  const double vy = rng.Uniform(config_.ball_start_vy.lo, config_.ball_start_vy.hi);
-  const double vz = rng.Uniform(config_.ball_start_vz.lo, config_.ball_start_vz.hi);
+  double ball[3], ball_vel[3];  // (3) m, (3) m/s
+  DrawPoint(gen, config_.ball_start_x, config_.ball_start_y, config_.ball_start_z, ball);
+  DrawPoint(gen, config_.ball_start_vx, config_.ball_start_vy, config_.ball_start_vz, ball_vel);
 
   World& w = *worlds_[i];
   JointVector qv;
@@ -219,16 +184,12 @@ void ArmEnv::ResetEnv(int i) {
   PlaceTool(i, tool_frames_[i], tool_frames_[i], config_.physics_dt());
 
   const dQuaternion identity = {1, 0, 0, 0};
-  dBodySetPosition(w.ball, bx, by, bz);
+  dBodySetPosition(w.ball, ball[0], ball[1], ball[2]);
   dBodySetQuaternion(w.ball, identity);
-  dBodySetLinearVel(w.ball, vx, vy, vz);
+  dBodySetLinearVel(w.ball, ball_vel[0], ball_vel[1], ball_vel[2]);
   dBodySetAngularVel(w.ball, 0, 0, 0);
   dBodySetForce(w.ball, 0, 0, 0);
   dBodySetTorque(w.ball, 0, 0, 0);
-
-  terminated_[i] = 0;
-  truncated_[i] = 0;
-  episode_step_[i] = 0;
   ReadBallState(i);
   WriteOutputs(i);
 }
@@ -283,7 +244,7 @@ void ArmEnv::AddContacts(int i) {
   }
 }
 
-void ArmEnv::StepEnv(int i, const float* action) {
+bool ArmEnv::StepEnv(int i, const float* action) {
   World& w = *worlds_[i];
   double* q = &q_[i * kArmJoints];
   double* qd = &qd_[i * kArmJoints];
@@ -312,10 +273,9 @@ void ArmEnv::StepEnv(int i, const float* action) {
     tool_frames_[i] = next;
   }
 
-  ++episode_step_[i];
   ReadBallState(i);
-  CheckDone(i);
   WriteOutputs(i);
+  return Failed(i);
 }
 
 void ArmEnv::ReadBallState(int i) {
@@ -330,16 +290,14 @@ void ArmEnv::ReadBallState(int i) {
   }
 }
 
-void ArmEnv::CheckDone(int i) {
+bool ArmEnv::Failed(int i) const {
   const double* b = &ball_pos_[i * 3];
   const std::array<double, 3>& t = tool_frames_[i].p;
   const double dx = b[0] - t[0], dy = b[1] - t[1], dz = b[2] - t[2];
   const double distance = std::sqrt(dx * dx + dy * dy + dz * dz);
   // written so that NaN counts as a failure
-  const bool failed = !(b[2] >= config_.terminate_ball_z_below) ||
-                      !(distance <= config_.terminate_ball_tool_distance_above);
-  terminated_[i] = failed ? 1 : 0;
-  truncated_[i] = (!failed && episode_step_[i] >= config_.max_episode_steps()) ? 1 : 0;
+  return !(b[2] >= config_.terminate_ball_z_below) ||
+         !(distance <= config_.terminate_ball_tool_distance_above);
 }
 
 void ArmEnv::WriteOutputs(int i) {
@@ -351,7 +309,7 @@ void ArmEnv::WriteOutputs(int i) {
   const Frame& tool = tool_frames_[i];
   const std::array<double, 3>& tcp = poses_[i].tcp.p;
 
-  float* o = &policy_obs_[static_cast<size_t>(i) * obs_dim_];
+  float* o = policy_obs_row(i);
   const bool table = config_.scene == ArmScene::kTable;
   const double vel_scale = table ? 0.01 : 0.1;  // upstream dofVelocityScale
   for (int j = 0; j < kArmJoints; ++j) {
@@ -375,11 +333,9 @@ void ArmEnv::WriteOutputs(int i) {
     }
   }
 
-  // named observables, component-major: component k of env i at (offset + k) * n + i
-  double* d = obs_.data().data();
-  auto put = [d, i, this](int offset, const double* values, int dim) {
-    if (offset < 0) return;
-    for (int k = 0; k < dim; ++k) d[static_cast<size_t>(offset + k) * n_ + i] = values[k];
+  // named observables
+  auto put = [this, i](int offset, const double* values, int dim) {
+    PutObservable(offset, i, values, dim);
   };
   double quat[4];
   ToQuaternion(tool.r, quat);

@@ -35,15 +35,13 @@
 #include <memory>
 #include <span>
 #include <string>
+#include <string_view>
 #include <vector>
 
-#include "base/rng.h"
-#include "base/thread_pool.h"
-#include "runtime/obs_layout.h"
 #include "sim/arm/arm.h"
 #include "sim/arm/arm_scenes.h"
+#include "sim/batch_env.h"
 #include "sim/ode.h"
-#include "sim/vec_env.h"
 
 namespace rewardc::sim::arm {
 
@@ -70,31 +68,13 @@ struct ArmEnvOptions {
   int num_threads = 1;  // threads stepping the batch (the caller counts as one)
 };
 
-class ArmEnv : public VecEnv {
+class ArmEnv final : public BatchEnv {
  public:
   // The config's observables must all be known (see ArmObservableDim);
   // ConfigFromSpec drops unknown ones and reports them.
   ArmEnv(const ArmModel& model, const ArmTaskConfig& config, const ArmEnvOptions& options);
   ~ArmEnv() override;
 
-  ArmEnv(const ArmEnv&) = delete;
-  ArmEnv& operator=(const ArmEnv&) = delete;
-
-  // VecEnv
-  int num_envs() const override { return n_; }
-  int obs_dim() const override { return obs_dim_; }
-  int act_dim() const override { return kArmActDim; }
-  double control_dt() const override { return config_.control_dt(); }
-  int max_episode_steps() const override { return config_.max_episode_steps(); }
-  const runtime::ObsLayout& layout() const override { return layout_; }
-  void Reset(uint64_t seed) override;
-  void Step(std::span<const float> actions) override;
-  void ResetDone() override;
-  std::span<const float> policy_obs() const override { return policy_obs_; }
-  const runtime::ObsBatch& observables() const override { return obs_; }
-  std::span<const uint8_t> terminated() const override { return terminated_; }
-  std::span<const uint8_t> truncated() const override { return truncated_; }
-  std::span<const int> episode_step() const override { return episode_step_; }
   // scripted:hold, scripted:zero, and for the table scene scripted:push
   // (sim/arm/arm_controllers.h)
   std::vector<std::string> ScriptedPolicyNames() const override;
@@ -124,40 +104,31 @@ class ArmEnv : public VecEnv {
  private:
   struct World;  // one env's ODE objects
 
-  void ResetEnv(int i);
-  void StepEnv(int i, const float* action);
+  // BatchEnv
+  void ResetEnv(int i) override;
+  bool StepEnv(int i, const float* action) override;
+
   void PlaceTool(int i, const Frame& from, const Frame& to, double h);
   void AddContacts(int i);
   void ReadBallState(int i);
-  void CheckDone(int i);
+  bool Failed(int i) const;  // the ball dropped or left the tool
   void WriteOutputs(int i);
 
   const ArmModel model_;
   const ArmTaskConfig config_;
-  const int n_;
-  const int obs_dim_;
   const Frame mount_;  // the tool's frame in the TCP frame
-  runtime::ObsLayout layout_;
 
-  // Component offset in layout_ of each known observable, -1 when not declared.
+  // Component offset in the layout of each known observable, -1 when not declared.
   int off_ball_pos_ = -1, off_ball_vel_ = -1, off_ball_angvel_ = -1, off_tool_pos_ = -1;
   int off_tool_rot_ = -1, off_gripper_pos_ = -1, off_hole_pos_ = -1, off_joint_pos_ = -1;
   int off_joint_vel_ = -1, off_actions_ = -1;
 
   std::vector<std::unique_ptr<World>> worlds_;  // (n)
-  std::vector<base::Rng> rngs_;                 // (n) per-env randomness
-  std::unique_ptr<base::ThreadPool> pool_;
 
   std::vector<double> q_, qd_, target_, start_q_, last_action_;  // (n x 7) each
   std::vector<double> ball_pos_, ball_vel_, ball_angvel_;        // (n x 3) each
   std::vector<ArmPose> poses_;                                   // (n)
   std::vector<Frame> tool_frames_;                               // (n)
-
-  std::vector<float> policy_obs_;    // (n x obs_dim)
-  runtime::ObsBatch obs_;            // (layout total_dim x n), component-major
-  std::vector<uint8_t> terminated_;  // (n)
-  std::vector<uint8_t> truncated_;   // (n)
-  std::vector<int> episode_step_;    // (n)
 };
 
 // Builds an env for a loaded task spec. Returns nullptr and fills *errors if

@@ -35,17 +35,20 @@ bool InsideBox(const double p[3], const std::array<double, 3>& lo,
 
 QuadcopterEnv::QuadcopterEnv(const QuadcopterModel& model, const QuadcopterTaskConfig& config,
                              const QuadcopterEnvOptions& options)
-    : model_(model),
-      config_(config),
-      n_(std::max(1, options.num_envs)),
-      obs_dim_(PolicyObsDim(config)) {
+    : BatchEnv({.num_envs = options.num_envs,
+                .num_threads = options.num_threads,
+                .obs_dim = PolicyObsDim(config),
+                .act_dim = kQuadcopterActDim,
+                .control_dt = config.control_dt(),
+                .max_episode_steps = config.max_episode_steps()}),
+      model_(model),
+      config_(config) {
   assert(model_.substeps >= 1 && "at least one physics step per control step");
   // the named observables, in the task's order
   for (const std::string& name : config_.observables) {
     const int dim = QuadcopterObservableDim(name);
     assert(dim > 0 && "every configured observable is one the env can fill");
-    const int field = layout_.Add(name, dim);
-    const int offset = layout_.fields()[field].offset;
+    const int offset = AddObservable(name, dim);
     if (name == "copter_pos") off_copter_pos_ = offset;
     if (name == "copter_rot") off_copter_rot_ = offset;
     if (name == "target_pos") off_target_pos_ = offset;
@@ -54,44 +57,39 @@ QuadcopterEnv::QuadcopterEnv(const QuadcopterModel& model, const QuadcopterTaskC
     if (name == "copter_linvels") off_linvels_ = offset;
     if (name == "target_vel") off_target_vel_ = offset;
   }
-  obs_ = runtime::ObsBatch(&layout_, n_);
+  AllocateObservables();
+  const int n = num_envs();
 
   const double h = config_.control_dt() / model_.substeps;
   motor_gain_ = 1.0 - std::exp(-h / model_.motor_time_constant);
 
   // one world with one body per env: envs never interact
-  worlds_.resize(n_);
-  bodies_.resize(n_);
+  worlds_.resize(n);
+  bodies_.resize(n);
   dMass mass;
   dMassSetParameters(&mass, model_.mass, 0, 0, 0, model_.inertia_xx, model_.inertia_yy,
                      model_.inertia_zz, 0, 0, 0);
-  for (int i = 0; i < n_; ++i) {
+  for (int i = 0; i < n; ++i) {
     worlds_[i] = std::make_unique<OdeWorld>();
     dWorldSetGravity(worlds_[i]->id(), 0, 0, -model_.gravity);
     bodies_[i] = dBodyCreate(worlds_[i]->id());
     dBodySetMass(bodies_[i], &mass);
   }
-  pool_ = std::make_unique<base::ThreadPool>(options.num_threads, [] { EnsureOdeThreadData(); });
 
-  rngs_.resize(n_);
-  pos_.assign(n_ * 3, 0.0);
-  quat_.assign(n_ * 4, 0.0);
-  rot_.assign(n_ * 9, 0.0);
-  linvel_.assign(n_ * 3, 0.0);
-  angvel_.assign(n_ * 3, 0.0);
-  target_pos_.assign(n_ * 3, 0.0);
-  target_vel_.assign(n_ * 3, 0.0);
-  rotor_speed_.assign(n_ * 4, 0.0);
-  last_action_.assign(n_ * 4, 0.0);
-  policy_obs_.assign(static_cast<size_t>(n_) * obs_dim_, 0.0f);
-  terminated_.assign(n_, 0);
-  truncated_.assign(n_, 0);
-  episode_step_.assign(n_, 0);
+  pos_.assign(n * 3, 0.0);
+  quat_.assign(n * 4, 0.0);
+  rot_.assign(n * 9, 0.0);
+  linvel_.assign(n * 3, 0.0);
+  angvel_.assign(n * 3, 0.0);
+  target_pos_.assign(n * 3, 0.0);
+  target_vel_.assign(n * 3, 0.0);
+  rotor_speed_.assign(n * 4, 0.0);
+  last_action_.assign(n * 4, 0.0);
   Reset(0);
 }
 
 QuadcopterEnv::~QuadcopterEnv() {
-  pool_.reset();  // no worker touches a world past this point
+  StopWorkers();  // no worker touches a world past this point
   worlds_.clear();
 }
 
@@ -100,49 +98,16 @@ std::vector<std::string> QuadcopterEnv::ScriptedPolicyNames() const {
 }
 
 bool QuadcopterEnv::ScriptedActions(std::string_view name, std::span<float> actions) const {
-  const ScriptedPolicy policy = FindScriptedPolicy(name);
-  if (policy == nullptr) return false;
-  policy(*this, actions);
-  return true;
-}
-
-void QuadcopterEnv::Reset(uint64_t seed) {
-  EnsureOdeThreadData();
-  for (int i = 0; i < n_; ++i) rngs_[i] = base::Rng::ForStream(seed, static_cast<uint64_t>(i));
-  pool_->ParallelFor(n_, [this](int begin, int end) {
-    for (int i = begin; i < end; ++i) ResetEnv(i);
-  });
-}
-
-void QuadcopterEnv::ResetDone() {
-  EnsureOdeThreadData();
-  pool_->ParallelFor(n_, [this](int begin, int end) {
-    for (int i = begin; i < end; ++i) {
-      if (terminated_[i] || truncated_[i]) ResetEnv(i);
-    }
-  });
-}
-
-void QuadcopterEnv::Step(std::span<const float> actions) {
-  assert(actions.size() == static_cast<size_t>(n_) * kQuadcopterActDim &&
-         "one row of 4 actions per env");
-  EnsureOdeThreadData();
-  pool_->ParallelFor(n_, [this, actions](int begin, int end) {
-    for (int i = begin; i < end; ++i) StepEnv(i, actions.data() + i * kQuadcopterActDim);
-  });
+  return RunScripted(FindScriptedPolicy(name), *this, actions);
 }
 
 void QuadcopterEnv::ResetEnv(int i) {
-  base::Rng& rng = rngs_[i];
+  base::Rng& gen = rng(i);
   // the six draws happen in every task, so streams line up across tasks
   double* tp = &target_pos_[i * 3];
   double* tv = &target_vel_[i * 3];
-  tp[0] = rng.Uniform(config_.target_x.lo, config_.target_x.hi);
-  tp[1] = rng.Uniform(config_.target_y.lo, config_.target_y.hi);
-  tp[2] = rng.Uniform(config_.target_z.lo, config_.target_z.hi);
-  tv[0] = rng.Uniform(config_.target_vel_x.lo, config_.target_vel_x.hi);
-  tv[1] = rng.Uniform(config_.target_vel_y.lo, config_.target_vel_y.hi);
-  tv[2] = rng.Uniform(config_.target_vel_z.lo, config_.target_vel_z.hi);
+  DrawPoint(gen, config_.target_x, config_.target_y, config_.target_z, tp);
+  DrawPoint(gen, config_.target_vel_x, config_.target_vel_y, config_.target_vel_z, tv);
 
   // at rest, level, motors stopped
   dBodyID body = bodies_[i];
@@ -155,15 +120,11 @@ void QuadcopterEnv::ResetEnv(int i) {
   dBodySetTorque(body, 0, 0, 0);
   std::fill_n(&rotor_speed_[i * 4], 4, 0.0);
   std::fill_n(&last_action_[i * 4], 4, 0.0);
-
-  terminated_[i] = 0;
-  truncated_[i] = 0;
-  episode_step_[i] = 0;
   ReadBodyState(i);
   WriteOutputs(i);
 }
 
-void QuadcopterEnv::StepEnv(int i, const float* action) {
+bool QuadcopterEnv::StepEnv(int i, const float* action) {
   dWorldID world = worlds_[i]->id();
   dBodyID body = bodies_[i];
   double* speed = &rotor_speed_[i * 4];
@@ -179,8 +140,8 @@ void QuadcopterEnv::StepEnv(int i, const float* action) {
     speed_target[k] = std::sqrt(command[k]);
   }
   if (model_.thrust_noise > 0.0) {
-    base::Rng& rng = rngs_[i];
-    for (int k = 0; k < 4; ++k) noise[k] = model_.thrust_noise * command[k] * rng.Normal();
+    base::Rng& gen = rng(i);
+    for (int k = 0; k < 4; ++k) noise[k] = model_.thrust_noise * command[k] * gen.Normal();
   }
 
   const double h = config_.control_dt() / model_.substeps;
@@ -214,10 +175,9 @@ void QuadcopterEnv::StepEnv(int i, const float* action) {
     dWorldStep(world, h);
   }
 
-  ++episode_step_[i];
   ReadBodyState(i);
-  CheckDone(i);
   WriteOutputs(i);
+  return Failed(i);
 }
 
 void QuadcopterEnv::ReadBodyState(int i) {
@@ -236,13 +196,12 @@ void QuadcopterEnv::ReadBodyState(int i) {
   for (int k = 0; k < 4; ++k) quat_[i * 4 + k] = q[k];
 }
 
-void QuadcopterEnv::CheckDone(int i) {
+bool QuadcopterEnv::Failed(int i) const {
   const double* p = &pos_[i * 3];
   bool failed = !InsideBox(p, config_.safe_box_min, config_.safe_box_max);
   // R[2][2] is the world-z component of the body z axis
   if (config_.terminate_when_flipped && !(rot_[i * 9 + 8] >= 0.0)) failed = true;
-  terminated_[i] = failed ? 1 : 0;
-  truncated_[i] = (!failed && episode_step_[i] >= config_.max_episode_steps()) ? 1 : 0;
+  return failed;
 }
 
 void QuadcopterEnv::WriteOutputs(int i) {
@@ -254,7 +213,7 @@ void QuadcopterEnv::WriteOutputs(int i) {
   const double* tv = &target_vel_[i * 3];
 
   // policy observation
-  float* o = &policy_obs_[static_cast<size_t>(i) * obs_dim_];
+  float* o = policy_obs_row(i);
   const bool velocity = config_.goal == QuadcopterGoal::kTrackVelocity;
   const double* goal = velocity ? tv : tp;
   const double* own = velocity ? v : p;
@@ -279,11 +238,9 @@ void QuadcopterEnv::WriteOutputs(int i) {
     o[18] = static_cast<float>(tp[2] - p[2]);
   }
 
-  // named observables, component-major: component k of env i at (offset + k) * n + i
-  double* d = obs_.data().data();
-  auto put = [d, i, this](int offset, const double* values, int dim) {
-    if (offset < 0) return;
-    for (int k = 0; k < dim; ++k) d[static_cast<size_t>(offset + k) * n_ + i] = values[k];
+  // named observables
+  auto put = [this, i](int offset, const double* values, int dim) {
+    PutObservable(offset, i, values, dim);
   };
   put(off_copter_pos_, p, 3);
   put(off_copter_rot_, &quat_[i * 4], 4);

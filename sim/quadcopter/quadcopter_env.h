@@ -31,14 +31,12 @@
 #include <memory>
 #include <span>
 #include <string>
+#include <string_view>
 #include <vector>
 
-#include "base/rng.h"
-#include "base/thread_pool.h"
-#include "runtime/obs_layout.h"
+#include "sim/batch_env.h"
 #include "sim/ode.h"
 #include "sim/quadcopter/quadcopter.h"
-#include "sim/vec_env.h"
 
 namespace rewardc::sim {
 
@@ -51,7 +49,7 @@ struct QuadcopterEnvOptions {
   int num_threads = 1;  // threads stepping the batch (the caller counts as one)
 };
 
-class QuadcopterEnv : public VecEnv {
+class QuadcopterEnv final : public BatchEnv {
  public:
   // The config's observables must all be known (see QuadcopterObservableDim);
   // ConfigFromSpec drops unknown ones and reports them.
@@ -59,25 +57,6 @@ class QuadcopterEnv : public VecEnv {
                 const QuadcopterEnvOptions& options);
   ~QuadcopterEnv() override;
 
-  QuadcopterEnv(const QuadcopterEnv&) = delete;
-  QuadcopterEnv& operator=(const QuadcopterEnv&) = delete;
-
-  // VecEnv
-  int num_envs() const override { return n_; }
-  int obs_dim() const override { return obs_dim_; }
-  int act_dim() const override { return kQuadcopterActDim; }
-  double control_dt() const override { return config_.control_dt(); }
-  int max_episode_steps() const override { return config_.max_episode_steps(); }
-  const runtime::ObsLayout& layout() const override { return layout_; }
-  void Reset(uint64_t seed) override;
-  void Step(std::span<const float> actions) override;
-  // Resets the flagged envs and clears their flags.
-  void ResetDone() override;
-  std::span<const float> policy_obs() const override { return policy_obs_; }
-  const runtime::ObsBatch& observables() const override { return obs_; }
-  std::span<const uint8_t> terminated() const override { return terminated_; }
-  std::span<const uint8_t> truncated() const override { return truncated_; }
-  std::span<const int> episode_step() const override { return episode_step_; }
   // scripted:hover, scripted:zero (sim/quadcopter/quadcopter_controllers.h)
   std::vector<std::string> ScriptedPolicyNames() const override;
   bool ScriptedActions(std::string_view name, std::span<float> actions) const override;
@@ -97,19 +76,18 @@ class QuadcopterEnv : public VecEnv {
   std::span<const double> last_action() const { return last_action_; }  // (n x 4) in [-1, 1]
 
  private:
-  void ResetEnv(int i);
-  void StepEnv(int i, const float* action);
+  // BatchEnv
+  void ResetEnv(int i) override;
+  bool StepEnv(int i, const float* action) override;
+
   void ReadBodyState(int i);  // ODE body -> pos_, quat_, rot_, linvel_, angvel_
-  void CheckDone(int i);
-  void WriteOutputs(int i);  // policy_obs_ and obs_ of env i
+  bool Failed(int i) const;   // out of the safe box, or flipped
+  void WriteOutputs(int i);   // policy observation and observables of env i
 
   const QuadcopterModel model_;
   const QuadcopterTaskConfig config_;
-  const int n_;
-  const int obs_dim_;
-  runtime::ObsLayout layout_;
 
-  // Component offset in layout_ of each known observable, -1 when not declared.
+  // Component offset in the layout of each known observable, -1 when not declared.
   int off_copter_pos_ = -1, off_copter_rot_ = -1, off_target_pos_ = -1, off_angvels_ = -1;
   int off_actions_ = -1, off_linvels_ = -1, off_target_vel_ = -1;
   // Per-substep gain of the motor lag: 1 - exp(-h / motor_time_constant).
@@ -117,8 +95,6 @@ class QuadcopterEnv : public VecEnv {
 
   std::vector<std::unique_ptr<OdeWorld>> worlds_;  // (n) one world per env
   std::vector<dBodyID> bodies_;                    // (n) the copter of each world
-  std::vector<base::Rng> rngs_;                    // (n) per-env randomness
-  std::unique_ptr<base::ThreadPool> pool_;
 
   std::vector<double> pos_;          // (n x 3)
   std::vector<double> quat_;         // (n x 4)
@@ -129,12 +105,6 @@ class QuadcopterEnv : public VecEnv {
   std::vector<double> target_vel_;   // (n x 3)
   std::vector<double> rotor_speed_;  // (n x 4) normalised rotor speed, lagged
   std::vector<double> last_action_;  // (n x 4) clamped actions of the last step
-
-  std::vector<float> policy_obs_;    // (n x obs_dim)
-  runtime::ObsBatch obs_;            // (layout total_dim x n), component-major
-  std::vector<uint8_t> terminated_;  // (n)
-  std::vector<uint8_t> truncated_;   // (n)
-  std::vector<int> episode_step_;    // (n)
 };
 
 // Builds an env for a loaded task spec: ConfigFromSpec, and the model with

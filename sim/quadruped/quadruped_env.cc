@@ -153,9 +153,14 @@ double ClampAction(float a) {
 
 QuadrupedEnv::QuadrupedEnv(const QuadrupedModel& model, const QuadrupedTaskConfig& config,
                            const QuadrupedEnvOptions& options)
-    : model_(model),
+    : BatchEnv({.num_envs = options.num_envs,
+                .num_threads = options.num_threads,
+                .obs_dim = kObsDim,
+                .act_dim = kActDim,
+                .control_dt = config.control_dt(),
+                .max_episode_steps = config.max_episode_steps()}),
+      model_(model),
       config_(config),
-      n_(std::max(1, options.num_envs)),
       substeps_(model.Substeps(config.control_dt())) {
   assert(model_.max_physics_step > 0.0 && "a positive physics step");
   for (int j = 0; j < kNumJoints; ++j) {
@@ -166,8 +171,7 @@ QuadrupedEnv::QuadrupedEnv(const QuadrupedModel& model, const QuadrupedTaskConfi
   for (const std::string& name : config_.observables) {
     const int dim = ObservableDim(name);
     assert(dim > 0 && "every configured observable is one the env can fill");
-    const int field = layout_.Add(name, dim);
-    const int offset = layout_.fields()[field].offset;
+    const int offset = AddObservable(name, dim);
     if (name == "robot_pos") off_pos_ = offset;
     if (name == "robot_rot") off_rot_ = offset;
     if (name == "robot_linvel") off_linvel_ = offset;
@@ -176,38 +180,32 @@ QuadrupedEnv::QuadrupedEnv(const QuadrupedModel& model, const QuadrupedTaskConfi
     if (name == "target_vel") off_target_vel_ = offset;
     if (name == "target_pos") off_target_pos_ = offset;
   }
-  obs_ = runtime::ObsBatch(&layout_, n_);
+  AllocateObservables();
 
-  robots_.resize(n_);
+  const int n = num_envs();
+  robots_.resize(n);
   for (Robot& robot : robots_) Build(robot);
-  pool_ = std::make_unique<base::ThreadPool>(options.num_threads, [] { EnsureOdeThreadData(); });
-
-  rngs_.resize(n_);
-  pos_.assign(n_ * 3, 0.0);
-  quat_.assign(n_ * 4, 0.0);
-  rot_.assign(n_ * 9, 0.0);
-  linvel_.assign(n_ * 3, 0.0);
-  angvel_.assign(n_ * 3, 0.0);
-  joint_pos_.assign(n_ * kNumJoints, 0.0);
-  joint_vel_.assign(n_ * kNumJoints, 0.0);
-  joint_target_.assign(n_ * kNumJoints, 0.0);
-  joint_torque_.assign(n_ * kNumJoints, 0.0);
-  foot_pos_.assign(n_ * kNumLegs * 3, 0.0);
-  target_pos_.assign(n_ * 3, 0.0);
-  target_vel_.assign(n_ * 3, 0.0);
-  last_action_.assign(n_ * kActDim, 0.0);
-  max_penetration_.assign(n_, 0.0);
-  base_contact_.assign(n_, 0);
-  diverged_.assign(n_, 0);
-  policy_obs_.assign(static_cast<size_t>(n_) * kObsDim, 0.0f);
-  terminated_.assign(n_, 0);
-  truncated_.assign(n_, 0);
-  episode_step_.assign(n_, 0);
+  pos_.assign(n * 3, 0.0);
+  quat_.assign(n * 4, 0.0);
+  rot_.assign(n * 9, 0.0);
+  linvel_.assign(n * 3, 0.0);
+  angvel_.assign(n * 3, 0.0);
+  joint_pos_.assign(n * kNumJoints, 0.0);
+  joint_vel_.assign(n * kNumJoints, 0.0);
+  joint_target_.assign(n * kNumJoints, 0.0);
+  joint_torque_.assign(n * kNumJoints, 0.0);
+  foot_pos_.assign(n * kNumLegs * 3, 0.0);
+  target_pos_.assign(n * 3, 0.0);
+  target_vel_.assign(n * 3, 0.0);
+  last_action_.assign(n * kActDim, 0.0);
+  max_penetration_.assign(n, 0.0);
+  base_contact_.assign(n, 0);
+  diverged_.assign(n, 0);
   Reset(0);
 }
 
 QuadrupedEnv::~QuadrupedEnv() {
-  pool_.reset();  // no worker touches a world past this point
+  StopWorkers();  // no worker touches a world past this point
   for (Robot& robot : robots_) {
     if (robot.contacts != nullptr) dJointGroupDestroy(robot.contacts);
   }
@@ -270,65 +268,33 @@ std::vector<std::string> QuadrupedEnv::ScriptedPolicyNames() const {
 }
 
 bool QuadrupedEnv::ScriptedActions(std::string_view name, std::span<float> actions) const {
-  const ScriptedPolicy policy = FindScriptedPolicy(name);
-  if (policy == nullptr) return false;
-  policy(*this, actions);
-  return true;
-}
-
-void QuadrupedEnv::Reset(uint64_t seed) {
-  EnsureOdeThreadData();
-  for (int i = 0; i < n_; ++i) rngs_[i] = base::Rng::ForStream(seed, static_cast<uint64_t>(i));
-  pool_->ParallelFor(n_, [this](int begin, int end) {
-    for (int i = begin; i < end; ++i) ResetEnv(i);
-  });
-}
-
-void QuadrupedEnv::ResetDone() {
-  EnsureOdeThreadData();
-  pool_->ParallelFor(n_, [this](int begin, int end) {
-    for (int i = begin; i < end; ++i) {
-      if (terminated_[i] || truncated_[i]) ResetEnv(i);
-    }
-  });
+  return RunScripted(FindScriptedPolicy(name), *this, actions);
 }
 
 void QuadrupedEnv::Step(std::span<const float> actions) {
-  assert(actions.size() == static_cast<size_t>(n_) * kActDim && "one row of 12 actions per env");
-  EnsureOdeThreadData();
-  const bool limp = limp_next_step_;
+  limp_this_step_ = limp_next_step_;
   limp_next_step_ = false;
-  pool_->ParallelFor(n_, [this, actions, limp](int begin, int end) {
-    for (int i = begin; i < end; ++i) StepEnv(i, actions.data() + i * kActDim, limp);
-  });
+  BatchEnv::Step(actions);
 }
 
 void QuadrupedEnv::ResetEnv(int i) {
-  base::Rng& rng = rngs_[i];
+  base::Rng& gen = rng(i);
   // the six target draws happen in every task, so streams line up across tasks
   double* tp = &target_pos_[i * 3];
   double* tv = &target_vel_[i * 3];
-  tp[0] = rng.Uniform(config_.target_x.lo, config_.target_x.hi);
-  tp[1] = rng.Uniform(config_.target_y.lo, config_.target_y.hi);
-  tp[2] = rng.Uniform(config_.target_z.lo, config_.target_z.hi);
-  tv[0] = rng.Uniform(config_.target_vel_x.lo, config_.target_vel_x.hi);
-  tv[1] = rng.Uniform(config_.target_vel_y.lo, config_.target_vel_y.hi);
-  tv[2] = rng.Uniform(config_.target_vel_z.lo, config_.target_vel_z.hi);
+  DrawPoint(gen, config_.target_x, config_.target_y, config_.target_z, tp);
+  DrawPoint(gen, config_.target_vel_x, config_.target_vel_y, config_.target_vel_z, tv);
 
   // standing in the default pose, level, facing +x, joint velocities jittered
   std::array<double, kNumJoints> qd;
   const double noise = config_.start_joint_velocity_noise;
-  for (double& v : qd) v = rng.Uniform(-noise, noise);
+  for (double& v : qd) v = gen.Uniform(-noise, noise);
   SetState(i, config_.start_pos, {1, 0, 0, 0}, {0, 0, 0}, {0, 0, 0}, default_angles_, qd);
   std::fill_n(&last_action_[i * kActDim], kActDim, 0.0);
   std::fill_n(&joint_torque_[i * kNumJoints], kNumJoints, 0.0);
   max_penetration_[i] = 0.0;
   base_contact_[i] = 0;
   diverged_[i] = 0;
-
-  terminated_[i] = 0;
-  truncated_[i] = 0;
-  episode_step_[i] = 0;
   ReadState(i);
   WriteOutputs(i);
 }
@@ -362,7 +328,8 @@ void QuadrupedEnv::SetState(int i, const std::array<double, 3>& pos,
   ReadState(i);
 }
 
-void QuadrupedEnv::StepEnv(int i, const float* action, bool limp) {
+bool QuadrupedEnv::StepEnv(int i, const float* action) {
+  const bool limp = limp_this_step_;
   Robot& robot = robots_[i];
   dWorldID world = robot.world->id();
   double* act = &last_action_[i * kActDim];
@@ -392,10 +359,9 @@ void QuadrupedEnv::StepEnv(int i, const float* action, bool limp) {
     diverged_[i] = Diverged(robot) ? 1 : 0;
   }
 
-  ++episode_step_[i];
   ReadState(i);
-  CheckDone(i);
   WriteOutputs(i);
+  return Failed(i);
 }
 
 double ApplyExplicitPd(dJointID joint, double target, double q, double qd, double kp, double kd,
@@ -541,15 +507,13 @@ bool QuadrupedEnv::Diverged(const Robot& robot) {
   return false;
 }
 
-void QuadrupedEnv::CheckDone(int i) {
+bool QuadrupedEnv::Failed(int i) const {
   bool inside = true;
   for (int k = 0; k < 3; ++k) {
     const double x = pos_[i * 3 + k];
     inside = inside && x >= config_.safe_box_min[k] && x <= config_.safe_box_max[k];
   }
-  const bool failed = diverged_[i] != 0 || BaseTouchesGround(i) || !inside;
-  terminated_[i] = failed ? 1 : 0;
-  truncated_[i] = (!failed && episode_step_[i] >= config_.max_episode_steps()) ? 1 : 0;
+  return diverged_[i] != 0 || BaseTouchesGround(i) || !inside;
 }
 
 void QuadrupedEnv::WriteOutputs(int i) {
@@ -562,7 +526,7 @@ void QuadrupedEnv::WriteOutputs(int i) {
   std::copy_n(&rot_[i * 9], 9, r.begin());
 
   // policy observation
-  float* o = &policy_obs_[static_cast<size_t>(i) * kObsDim];
+  float* o = policy_obs_row(i);
   const Vec3 v_body = MatTVec(r, {v[0], v[1], v[2]});
   const Vec3 w_body = MatTVec(r, {w[0], w[1], w[2]});
   const Vec3 gravity = MatTVec(r, {0.0, 0.0, -1.0});
@@ -603,11 +567,9 @@ void QuadrupedEnv::WriteOutputs(int i) {
     o[36 + j] = static_cast<float>(act[j]);
   }
 
-  // named observables, component-major: component k of env i at (offset + k) * n + i
-  double* d = obs_.data().data();
-  auto put = [d, i, this](int offset, const double* values, int dim) {
-    if (offset < 0) return;
-    for (int k = 0; k < dim; ++k) d[static_cast<size_t>(offset + k) * n_ + i] = values[k];
+  // named observables
+  auto put = [this, i](int offset, const double* values, int dim) {
+    PutObservable(offset, i, values, dim);
   };
   put(off_pos_, p, 3);
   put(off_rot_, &quat_[i * 4], 4);

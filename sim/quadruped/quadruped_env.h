@@ -48,12 +48,9 @@
 #include <string_view>
 #include <vector>
 
-#include "base/rng.h"
-#include "base/thread_pool.h"
-#include "runtime/obs_layout.h"
+#include "sim/batch_env.h"
 #include "sim/ode.h"
 #include "sim/quadruped/quadruped.h"
-#include "sim/vec_env.h"
 
 namespace rewardc::sim::quadruped {
 
@@ -85,7 +82,7 @@ struct QuadrupedEnvOptions {
   int num_threads = 1;  // threads stepping the batch (the caller counts as one)
 };
 
-class QuadrupedEnv : public VecEnv {
+class QuadrupedEnv final : public BatchEnv {
  public:
   // The config's observables must all be known (see ObservableDim);
   // ConfigFromSpec drops unknown ones and reports them.
@@ -93,25 +90,8 @@ class QuadrupedEnv : public VecEnv {
                const QuadrupedEnvOptions& options);
   ~QuadrupedEnv() override;
 
-  QuadrupedEnv(const QuadrupedEnv&) = delete;
-  QuadrupedEnv& operator=(const QuadrupedEnv&) = delete;
-
-  // VecEnv
-  int num_envs() const override { return n_; }
-  int obs_dim() const override { return kObsDim; }
-  int act_dim() const override { return kActDim; }
-  double control_dt() const override { return config_.control_dt(); }
-  int max_episode_steps() const override { return config_.max_episode_steps(); }
-  const runtime::ObsLayout& layout() const override { return layout_; }
-  void Reset(uint64_t seed) override;
+  // Steps every env (BatchEnv::Step), limp if SetLimpForNextStep asked so.
   void Step(std::span<const float> actions) override;
-  // Resets the flagged envs and clears their flags.
-  void ResetDone() override;
-  std::span<const float> policy_obs() const override { return policy_obs_; }
-  const runtime::ObsBatch& observables() const override { return obs_; }
-  std::span<const uint8_t> terminated() const override { return terminated_; }
-  std::span<const uint8_t> truncated() const override { return truncated_; }
-  std::span<const int> episode_step() const override { return episode_step_; }
   // scripted:stand, scripted:zero (sim/quadruped/quadruped_controllers.h)
   std::vector<std::string> ScriptedPolicyNames() const override;
   bool ScriptedActions(std::string_view name, std::span<float> actions) const override;
@@ -165,14 +145,16 @@ class QuadrupedEnv : public VecEnv {
     dJointGroupID contacts = nullptr;
   };
 
+  // BatchEnv
+  void ResetEnv(int i) override;
+  bool StepEnv(int i, const float* action) override;
+
   void Build(Robot& robot);
-  void ResetEnv(int i);
-  void StepEnv(int i, const float* action, bool limp);
   void ApplyDrives(int i, bool limp);
   void AddContacts(int i, double h);
-  void ReadState(int i);  // ODE -> pos_, quat_, ..., joint_pos_, foot_pos_
-  void CheckDone(int i);
-  void WriteOutputs(int i);  // policy_obs_ and obs_ of env i
+  void ReadState(int i);     // ODE -> pos_, quat_, ..., joint_pos_, foot_pos_
+  bool Failed(int i) const;  // base on the ground, out of the box, or diverged
+  void WriteOutputs(int i);  // policy observation and observables of env i
   bool BaseTouchesGround(int i) const;
   // Some body moves faster than kDivergedSpeed / kDivergedAngularSpeed (or
   // not at a finite speed): the integration has blown up.
@@ -180,20 +162,17 @@ class QuadrupedEnv : public VecEnv {
 
   const QuadrupedModel model_;
   const QuadrupedTaskConfig config_;
-  const int n_;
   const int substeps_;
-  runtime::ObsLayout layout_;
   std::array<double, kNumJoints> default_angles_{};
   std::array<std::array<double, 2>, kNumJoints> limits_{};
 
-  // Component offset in layout_ of each known observable, -1 when not declared.
+  // Component offset in the layout of each known observable, -1 when not declared.
   int off_pos_ = -1, off_rot_ = -1, off_linvel_ = -1, off_angvel_ = -1;
   int off_actions_ = -1, off_target_vel_ = -1, off_target_pos_ = -1;
 
-  std::vector<Robot> robots_;    // (n)
-  std::vector<base::Rng> rngs_;  // (n) per-env randomness
-  std::unique_ptr<base::ThreadPool> pool_;
+  std::vector<Robot> robots_;  // (n)
   mutable bool limp_next_step_ = false;
+  bool limp_this_step_ = false;  // read by StepEnv: the flag as Step found it
 
   std::vector<double> pos_;              // (n x 3)
   std::vector<double> quat_;             // (n x 4)
@@ -211,12 +190,6 @@ class QuadrupedEnv : public VecEnv {
   std::vector<double> max_penetration_;  // (n)
   std::vector<uint8_t> base_contact_;    // (n) the base touched the ground in the last step
   std::vector<uint8_t> diverged_;        // (n) the simulation blew up; the episode ends
-
-  std::vector<float> policy_obs_;    // (n x kObsDim)
-  runtime::ObsBatch obs_;            // (layout total_dim x n), component-major
-  std::vector<uint8_t> terminated_;  // (n)
-  std::vector<uint8_t> truncated_;   // (n)
-  std::vector<int> episode_step_;    // (n)
 };
 
 // Builds an env for a loaded task spec. Returns nullptr and fills *errors if
