@@ -353,7 +353,7 @@ int StlSignalCount(const StlFormula& f) {
 }
 
 StlResult MonitorStl(const StlFormula& f, const StlTrace& trace, StlWorkspace* ws) {
-  assert(ValidateStl(f, trace.num_signals).empty() && "MonitorStl needs a well-formed formula");
+  assert(ValidateStl(f, trace.num_signals).ok() && "MonitorStl needs a well-formed formula");
   assert(trace.length >= 1 && trace.dt > 0.0 && "a trace has at least one sample");
   assert(trace.values.size() >= static_cast<size_t>(trace.num_signals) * trace.length &&
          "trace values are (num_signals x length)");
