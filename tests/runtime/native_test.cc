@@ -160,10 +160,10 @@ void ExpectSameOnColumns(Program& p, const ObsBatch& obs, const std::string& wha
   for (const bool backwards : {false, true}) {
     std::vector<const double*> column(3);
     std::vector<ptrdiff_t> stride(3, backwards ? -kRow : kRow);
-    for (int j = 0; j < 3; ++j) {
+    // (no envs: no arrays to point into, and no arithmetic on a null pointer)
+    for (int j = 0; j < 3 && n > 0; ++j) {
       column[j] = backwards ? reversed.data() + (n - 1) * kRow + j : rows.data() + j;
     }
-    if (n == 0) column.assign(3, nullptr);
     std::vector<double> got(n), got_c(k * n);
     p.Evaluate(ObsColumns{n, column, stride}, got, got_c);
     const std::string where = what + (backwards ? " (stride -4)" : " (stride 4)");
