@@ -92,8 +92,10 @@ nlohmann::json Receive(const MPI_Status& status, size_t* size = nullptr) {
   return nlohmann::json::from_cbor(bytes, true, false);  // discarded when malformed
 }
 
-// The test hook of the fault tests: a worker ends itself (as a dead node
-// would) after sending this many results. Read from REWARDC_DIST_TEST_DIE_AFTER.
+// The test hook of the fault tests: once a worker has sent this many results
+// it ends itself on receiving the next item, without replying, as a node that
+// dies mid-training would; the item's result then never arrives, so the job
+// cannot finish. Read from REWARDC_DIST_TEST_DIE_AFTER.
 int DieAfter() {
   const char* v = std::getenv("REWARDC_DIST_TEST_DIE_AFTER");
   return v == nullptr ? -1 : std::atoi(v);
@@ -196,6 +198,7 @@ int World::Serve(const Runner& run) {
       std::fprintf(stderr, "rewardc: rank %d: malformed work item message\n", rank_);
       return 2;
     }
+    if (sent == die_after) std::_Exit(3);
     const size_t index = message["index"].get<size_t>();
     const auto start = std::chrono::steady_clock::now();
     nlohmann::json reply =
@@ -205,7 +208,7 @@ int World::Serve(const Runner& run) {
                                  : RunGuarded(run, message.value("item", nlohmann::json())));
     reply["run_seconds"] = SecondsSince(start);
     Send(reply, 0, kResultTag);
-    if (++sent == die_after) std::_Exit(3);
+    ++sent;
   }
 #else
   (void)run;

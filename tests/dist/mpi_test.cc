@@ -187,7 +187,8 @@ TEST(Mpi, AWorkerThatDiesEndsTheJobAndResumeFinishesTheSession) {
   const std::string answers = Answers();
   const std::string whole = Fresh("design-whole"), killed = Fresh("design-killed");
   ASSERT_EQ(Rewardc(DesignArgs(answers, whole)).status, 0);
-  const Result dead = Rewardc(DesignArgs(answers, killed), 3, "REWARDC_DIST_TEST_DIE_AFTER=1");
+  // both workers die holding their first item, so at most two items finish
+  const Result dead = Rewardc(DesignArgs(answers, killed), 3, "REWARDC_DIST_TEST_DIE_AFTER=0");
   EXPECT_NE(dead.status, 0) << dead.out;
   ASSERT_TRUE(fs::exists(fs::path(killed) / "session.json")) << dead.out;
   // every answer was recorded before the trainings began
@@ -203,7 +204,7 @@ TEST(Mpi, AWorkerThatDiesEndsTheJobAndResumeFinishesTheSession) {
     evaluated += fs::exists(round / "feedback.txt");
     trained += fs::exists(round / "summary.json");
   }
-  EXPECT_LT(evaluated, 4) << "the job ended only after every item was done";
+  EXPECT_LE(evaluated, 2) << "the job ended only after every item was done";
   const Result resumed = Rewardc("design --resume " + killed + " --quiet");
   ASSERT_EQ(resumed.status, 0) << resumed.out;
   const nlohmann::json result = nlohmann::json::parse(Read(fs::path(killed) / "result.json"));
