@@ -19,6 +19,7 @@
 #include "design/loop.h"
 #include "design/replay.h"
 #include "design/session.h"
+#include "dist/dist.h"
 #include "llm/options.h"
 #include "report/report.h"
 #include "sim/task_env.h"
@@ -153,9 +154,16 @@ int RunDesign(DesignArgs a) {
   }
   if (!a.quiet) {
     std::cerr << fmt::format(
-        "design {} with {}: {} refinement iteration(s), {} sample(s) each, up to {} repair(s); "
-        "candidates are trained one after another\n",
-        task.id, config.llm_description, config.iterations, config.samples, config.repairs);
+        "design {} with {}: {} refinement iteration(s), {} sample(s) each, up to {} repair(s){}; "
+        "{}\n",
+        task.id, config.llm_description, config.iterations, config.samples, config.repairs,
+        config.train_seeds > 1
+            ? fmt::format(", {} training seeds per candidate (ranked by the mean)",
+                          config.train_seeds)
+            : "",
+        dist::CurrentWorld() != nullptr && dist::CurrentWorld()->size() > 1
+            ? fmt::format("trainings on {} ranks at once", dist::CurrentWorld()->size())
+            : "trainings one after another (mpirun -n P: P at once)");
   }
   const auto start = std::chrono::steady_clock::now();
   design::LogFn log;
@@ -237,8 +245,13 @@ void AddDesign(CLI::App& app, Runner* run) {
                       "refinement iterations after the initial design")
           ->check(CLI::Range(0, 100)),
       cmd->add_option("--samples", c.samples,
-                      "candidate rewards per iteration (trained one after another)")
+                      "candidate rewards per iteration (under mpirun, trained on the ranks at "
+                      "once)")
           ->check(CLI::Range(1, 16)),
+      cmd->add_option("--train_seeds,--train-seeds", c.train_seeds,
+                      "trainings per candidate (seeds --seed, --seed + 1, ...): ranked by the "
+                      "mean success over them, the worst shown beside it")
+          ->check(CLI::Range(1, 64)),
       cmd->add_option("--repairs", c.repairs, "repair requests per candidate after compile errors")
           ->check(CLI::Range(0, 20)),
       cmd->add_option("--history_window,--history", c.history_window,

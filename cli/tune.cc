@@ -93,6 +93,7 @@ int RunTune(TuneArgs a) {
   const design::TuneLogFn announce = [](const std::string& text) {
     std::cout << text << std::flush;
   };
+  a.tune.task_ref = a.task;  // what a worker rank loads
   const design::TuneRun run =
       design::TuneProgram(task, *compiled.program, *compiled.front_end.source, a.tune, a.assess,
                           make_env, log, announce);
@@ -156,7 +157,12 @@ void AddTune(CLI::App& app, Runner* run) {
                   "training seed of the search (held-out: seed + 1000)");
   cmd->add_option("--eval-seed", a->assess.eval_seed,
                   "seed of the search's initial states (held-out: + 500000)");
-  cmd->add_option("--threads", a->assess.threads, "threads (results do not depend on it)")
+  cmd->add_option("--threads", a->assess.threads,
+                  "threads per training (results do not depend on it); under mpirun, per rank")
+      ->check(CLI::Range(1, 64));
+  cmd->add_option("--train-seeds", a->tune.train_seeds,
+                  "training seeds per point (seed, seed + 1, ...): a point scores the mean over "
+                  "them; the budget counts every seed's training")
       ->check(CLI::Range(1, 64));
   cmd->add_option("--out,-o", a->out,
                   "output folder (tuned.py, tune.json, history.csv, report.html)");

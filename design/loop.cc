@@ -1,9 +1,11 @@
 #include "design/loop.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <limits>
+#include <map>
 #include <sstream>
 
 #include <fmt/format.h>
@@ -76,7 +78,92 @@ nlohmann::json ParamsJson(const runtime::Program& program) {
 struct ItemOutcome {
   std::string error;
   double eval_seconds = 0.0;
+  // with --train-seeds: the first seed's feedback (its evaluation's files
+  // but feedback.txt are written; Assess adds what the seeds did), and the
+  // errors of the other seeds (by seed index) whose items failed
+  std::string feedback;
+  std::map<int, std::string> seed_errors;
 };
+
+// A candidate's training seed k (0-based) and the folder it writes (the
+// round folder for the first).
+uint64_t TrainingSeed(const DesignConfig& config, int k) {
+  return config.assess.train_seed + static_cast<uint64_t>(k);
+}
+fs::path SeedFolder(const fs::path& round_folder, const DesignConfig& config, int k) {
+  return k == 0 ? round_folder : round_folder / fmt::format("seed-{}", TrainingSeed(config, k));
+}
+
+// A candidate's figures over its training seeds (seeds.json): each seed's
+// success and robustness (a seed without an evaluation counts as 0 % and
+// carries its error), the mean and worst success, the mean robustness over
+// the seeds that evaluated, and whether every seed is `good`.
+struct SeedStats {
+  nlohmann::json json;
+  double mean = 0.0, worst = 0.0, robustness = 0.0;
+  std::vector<double> rates;
+  bool all_good = true;
+};
+
+SeedStats StatsOverSeeds(const DesignConfig& config, const fs::path& folder,
+                         const nlohmann::json& first_eval,
+                         const std::map<int, std::string>& errors) {
+  SeedStats st;
+  nlohmann::json seeds = nlohmann::json::array();
+  double robustness_sum = 0.0;
+  int evaluated = 0;
+  for (int k = 0; k < config.train_seeds; ++k) {
+    const nlohmann::json eval_json =
+        k == 0 ? first_eval : ReadJson((SeedFolder(folder, config, k) / "eval.json").string());
+    nlohmann::json one = {{"seed", TrainingSeed(config, k)}};
+    if (k > 0) one["folder"] = SeedFolder(folder, config, k).filename().string();
+    double rate = 0.0;
+    if (eval_json.is_object()) {
+      double robustness = 0.0;
+      ScoresFromEvalJson(eval_json, &rate, &robustness);
+      one["success_rate"] = rate;
+      one["robustness"] = NumberOrNull(robustness);
+      one["verdict"] = eval_json.value("verdict", "bad");
+      st.all_good = st.all_good && one["verdict"] == "good";
+      robustness_sum += robustness;
+      ++evaluated;
+    } else {
+      const auto it = errors.find(k);
+      one["success_rate"] = 0.0;
+      one["error"] = it != errors.end() ? it->second : std::string("no evaluation");
+      st.all_good = false;
+    }
+    st.rates.push_back(rate);
+    seeds.push_back(std::move(one));
+  }
+  for (double r : st.rates) st.mean += r / static_cast<double>(st.rates.size());
+  st.worst = st.rates.empty() ? 0.0 : *std::min_element(st.rates.begin(), st.rates.end());
+  st.robustness = evaluated > 0 ? robustness_sum / evaluated : kNegInf;
+  st.json = {{"ranked_by", "mean_success_rate"},
+             {"seeds", seeds},
+             {"mean_success_rate", st.mean},
+             {"worst_success_rate", st.worst},
+             {"mean_robustness", NumberOrNull(st.robustness)},
+             {"all_good", st.all_good}};
+  return st;
+}
+
+// What the model is told about the seeds, after the first seed's feedback.
+std::string SeedsFeedback(const SeedStats& st) {
+  std::string each;
+  for (const nlohmann::json& s : st.json["seeds"]) {
+    each += fmt::format("{}{} (seed {})", each.empty() ? "" : ", ",
+                        s.contains("error")
+                            ? std::string("failed")
+                            : fmt::format("{:.0f}%", 100 * s.value("success_rate", 0.0)),
+                        s.value("seed", uint64_t{0}));
+  }
+  return fmt::format(
+      "\nThe report above is the first of {} trainings of this reward with different seeds. "
+      "Success rate per seed: {}; mean {:.0f}%, worst {:.0f}%. Rewards are ranked by the mean "
+      "over seeds; a failed training counts as 0%.\n",
+      st.rates.size(), each, 100 * st.mean, 100 * st.worst);
+}
 
 // Everything one round needs besides its request.
 struct Loop {
@@ -151,14 +238,15 @@ struct Loop {
                              int64_t planned_steps, double seconds,
                              const std::vector<uint8_t>& policy, const std::string& curve_csv) {
     return WriteTraining(folder, summary.ToJson(), summary, planned_steps, seconds, policy,
-                         curve_csv);
+                         curve_csv, config.assess.train_seed);
   }
   // the same, with the summary's JSON as a work item sent it
   base::Status WriteTraining(const fs::path& folder, nlohmann::json j,
                              const rl::TrainSummary& summary, int64_t planned_steps, double seconds,
-                             const std::vector<uint8_t>& policy, const std::string& curve_csv) {
+                             const std::vector<uint8_t>& policy, const std::string& curve_csv,
+                             uint64_t seed) {
     j["task"] = task.id;
-    j["seed"] = config.assess.train_seed;
+    j["seed"] = seed;
     j["planned_steps"] = planned_steps;
     j["design_train_seconds"] = seconds;
     j["reward_notes"] = eval::RewardNotes(summary);
@@ -174,18 +262,26 @@ struct Loop {
   // JSON.
   static base::Status WriteEvaluation(const fs::path& folder, const nlohmann::json& eval_json,
                                       const nlohmann::json& trials, const std::string& feedback) {
+    base::Status written = WriteEvaluationData(folder, eval_json, trials);
+    if (written) written = base::WriteFileAtomic((folder / "feedback.txt").string(), feedback);
+    return written;
+  }
+  // the same without feedback.txt
+  static base::Status WriteEvaluationData(const fs::path& folder, const nlohmann::json& eval_json,
+                                          const nlohmann::json& trials) {
     base::Status written = base::WriteFileAtomic(
         (folder / "trials.json").string(),
         trials.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace) + "\n");
     if (written) written = WriteJson((folder / "eval.json").string(), eval_json);
-    if (written) written = base::WriteFileAtomic((folder / "feedback.txt").string(), feedback);
     return written;
   }
 
   // Trains (or reloads) and evaluates (or reloads) a compiled reward.
   // Returns false (with result.error set) on failures that stop the loop.
+  // With --train-seeds, item (the first seed's work item, when it ran in
+  // this run) holds that seed's feedback and the other seeds' errors.
   bool Assess(runtime::Program& program, const compiler::SourceFile& source, const fs::path& folder,
-              RoundRecord* r) {
+              RoundRecord* r, const ItemOutcome* item = nullptr) {
     const std::string policy_path = (folder / "policy.bin").string();
     const std::string summary_path = (folder / "summary.json").string();
     rl::Policy policy;
@@ -225,6 +321,24 @@ struct Loop {
     const std::string feedback_path = (folder / "feedback.txt").string();
     nlohmann::json eval_json = ReadJson(eval_path);
     base::Expected<std::string> feedback = base::ReadFile(feedback_path);
+    const bool seeds = config.train_seeds > 1;
+    static const std::map<int, std::string> kNoErrors;
+    const std::map<int, std::string>& seed_errors = item != nullptr ? item->seed_errors : kNoErrors;
+    // with --train-seeds: seeds.json, then what the seeds did after the feedback
+    const auto add_seeds = [&](std::string* text) {
+      if (!seeds) return base::Status::Ok();
+      const SeedStats st = StatsOverSeeds(config, folder, eval_json, seed_errors);
+      *text += SeedsFeedback(st);
+      return WriteJson((folder / "seeds.json").string(), st.json);
+    };
+    if (!eval_json.is_discarded() && !feedback && item != nullptr && !item->feedback.empty()) {
+      // the first seed's item evaluated the policy; its feedback waited for the other seeds
+      std::string text = item->feedback;
+      base::Status written = add_seeds(&text);
+      if (written) written = base::WriteFileAtomic(feedback_path, text);
+      if (!written) return Fail(written.message());
+      feedback = std::move(text);
+    }
     if (eval_json.is_discarded() || !feedback) {
       const auto start = std::chrono::steady_clock::now();
       base::Expected<eval::EvalReport> evaluated =
@@ -235,14 +349,24 @@ struct Loop {
       eval_json = eval::ToJson(report);
       feedback = eval::RenderFeedback(report, task, &summary);
       if (config.tune.enabled && !Tune(program, source, folder, r, &*feedback)) return false;
-      if (const base::Status written =
-              WriteEvaluation(folder, eval_json, eval::TrialsToJson(report), *feedback);
-          !written)
-        return Fail(written.message());
+      base::Status written = add_seeds(&*feedback);
+      if (written)
+        written = WriteEvaluation(folder, eval_json, eval::TrialsToJson(report), *feedback);
+      if (!written) return Fail(written.message());
     }
     r->evaluated = true;
     ScoresFromEvalJson(eval_json, &r->success_rate, &r->robustness);
     r->verdict = eval_json.value("verdict", "bad");
+    if (seeds) {
+      // ranked by the mean over seeds, good only when every seed is
+      const SeedStats st = StatsOverSeeds(config, folder, eval_json, seed_errors);
+      r->train_seeds = config.train_seeds;
+      r->success_rate = st.mean;
+      r->robustness = st.robustness;
+      r->worst_success_rate = st.worst;
+      r->seed_success_rates = st.rates;
+      r->verdict = st.all_good ? "good" : "bad";
+    }
     return true;
   }
 
@@ -256,8 +380,10 @@ struct Loop {
     nlohmann::json tune_json = ReadJson(tune_path);
     if (tune_json.is_discarded()) {
       Log(fmt::format("round {} ({}): tuning ...", r->round, r->kind));
-      const TuneRun run =
-          TuneProgram(task, program, source, config.tune, config.assess, make_env, log);
+      TuneConfig tune = config.tune;
+      tune.train_seeds = config.train_seeds;  // the points scored as the candidates are
+      tune.task_ref = config.task.empty() ? task.id : config.task;
+      const TuneRun run = TuneProgram(task, program, source, tune, config.assess, make_env, log);
       if (!run.error.empty()) {
         Log(fmt::format("round {} ({}): not tuned: {}", r->round, r->kind, run.error));
         return true;
@@ -335,10 +461,15 @@ struct Loop {
       if (!built.warning.empty()) Log("warning: " + built.warning);
       if (!built.ok) Log("warning: no native kernel, the reward stays interpreted: " + built.error);
     }
-    if (!Assess(*compiled.program, *compiled.front_end.source, folder, r)) return false;
-    r->message = fmt::format("compiled{}; success {:.0f}% ({})",
+    if (!Assess(*compiled.program, *compiled.front_end.source, folder, r, &item)) return false;
+    const std::string success =
+        r->train_seeds > 1
+            ? fmt::format("success mean {:.0f}%, worst {:.0f}% over {} seeds",
+                          100 * r->success_rate, 100 * r->worst_success_rate, r->train_seeds)
+            : fmt::format("success {:.0f}%", 100 * r->success_rate);
+    r->message = fmt::format("compiled{}; {} ({})",
                              r->warnings > 0 ? " with " + compiler::Summary(0, r->warnings) : "",
-                             100 * r->success_rate, r->verdict);
+                             success, r->verdict);
     return true;
   }
 
@@ -368,28 +499,40 @@ struct Loop {
                                            const std::vector<const std::string*>& answers) {
     std::vector<ItemOutcome> outcomes(rounds.size());
     std::vector<nlohmann::json> items;
-    std::vector<size_t> which;  // items[i] trains rounds[which[i]]
+    std::vector<std::pair<size_t, int>> which;  // items[i] trains rounds[first] with seed second
     for (size_t k = 0; k < rounds.size(); ++k) {
-      const fs::path folder = fs::path(dir) / rounds[k]->folder;
-      if (base::FileExists((folder / "policy.bin").string()) &&
-          base::FileExists((folder / "summary.json").string()))
-        continue;
-      AssessItem item;
-      item.task = config.task.empty() ? task.id : config.task;
-      item.reward_name = "answer";
-      item.reward = *answers[k];
-      item.options = config.assess;
-      item.evaluate = !config.tune.enabled;  // the tuner needs the program: it runs here
-      items.push_back(ToJson(item));
-      which.push_back(k);
+      const fs::path round_folder = fs::path(dir) / rounds[k]->folder;
+      for (int seed = 0; seed < config.train_seeds; ++seed) {
+        const fs::path folder = SeedFolder(round_folder, config, seed);
+        const bool trained = base::FileExists((folder / "policy.bin").string()) &&
+                             base::FileExists((folder / "summary.json").string());
+        // the other seeds are done once evaluated too (the first seed's
+        // evaluation is Assess's)
+        if (trained && (seed == 0 || base::FileExists((folder / "feedback.txt").string())))
+          continue;
+        AssessItem item;
+        item.task = config.task.empty() ? task.id : config.task;
+        item.reward_name = "answer";
+        item.reward = *answers[k];
+        item.options = config.assess;
+        item.options.train_seed = TrainingSeed(config, seed);
+        // the tuner needs the program: with --tune the first seed's
+        // evaluation runs here
+        item.evaluate = seed > 0 || !config.tune.enabled;
+        items.push_back(ToJson(item));
+        which.emplace_back(k, seed);
+      }
     }
     if (items.empty()) return outcomes;
     const dist::World* world = dist::CurrentWorld();
     Log(fmt::format(
-        "training {} candidate{}{} ...", items.size(), items.size() == 1 ? "" : "s",
+        "training {} candidate{}{}{} ...", rounds.size(), rounds.size() == 1 ? "" : "s",
+        config.train_seeds > 1
+            ? fmt::format(" with {} seeds each ({} trainings)", config.train_seeds, items.size())
+            : "",
         world != nullptr && world->size() > 1 ? fmt::format(" on {} ranks", world->size()) : ""));
     const auto on_result = [&](size_t i, const base::Expected<nlohmann::json>& item_result) {
-      const size_t k = which[i];
+      const auto [k, seed] = which[i];
       const RoundRecord& r = *rounds[k];
       base::Expected<AssessOutput> out =
           item_result ? AssessOutputFromJson(*item_result)
@@ -398,19 +541,35 @@ struct Loop {
           out ? rl::TrainSummary::FromJson(out->summary)
               : base::Expected<rl::TrainSummary>(base::Unexpected(out.error()));
       if (!parsed) {
-        outcomes[k].error = parsed.error();
-        Log(fmt::format("round {} ({}): training failed: {}", r.round, r.kind, parsed.error()));
+        if (seed == 0) {
+          outcomes[k].error = parsed.error();
+        } else {
+          outcomes[k].seed_errors[seed] = parsed.error();
+        }
+        Log(fmt::format("round {} ({}){}: training failed: {}", r.round, r.kind,
+                        seed > 0 ? fmt::format(", seed {}", TrainingSeed(config, seed)) : "",
+                        parsed.error()));
         return;
       }
       const rl::TrainSummary& summary = *parsed;
       ++result.trainings;
-      const fs::path folder = fs::path(dir) / r.folder;
-      base::Status written = WriteTraining(folder, out->summary, summary, out->planned_steps,
-                                           out->train_seconds, out->policy, out->curve_csv);
-      if (written.ok() && out->evaluated)
-        written = WriteEvaluation(folder, out->eval, out->trials, out->feedback);
+      const fs::path folder = SeedFolder(fs::path(dir) / r.folder, config, seed);
+      std::error_code ec;
+      fs::create_directories(folder, ec);
+      base::Status written =
+          WriteTraining(folder, out->summary, summary, out->planned_steps, out->train_seconds,
+                        out->policy, out->curve_csv, TrainingSeed(config, seed));
+      if (written.ok() && out->evaluated) {
+        if (seed == 0 && config.train_seeds > 1) {
+          // feedback.txt waits for the other seeds (Assess)
+          written = WriteEvaluationData(folder, out->eval, out->trials);
+          outcomes[k].feedback = out->feedback;
+        } else {
+          written = WriteEvaluation(folder, out->eval, out->trials, out->feedback);
+        }
+      }
       if (!written.ok() && result.ok()) result.error = written.message();
-      outcomes[k].eval_seconds = out->eval_seconds;
+      if (seed == 0) outcomes[k].eval_seconds = out->eval_seconds;
     };
     dist::Map(
         items, [&](const nlohmann::json& item) { return RunWorkItem(item, &task, make_env); },
@@ -455,6 +614,12 @@ nlohmann::json RoundRecord::ToJson() const {
   j["success_rate"] = evaluated ? nlohmann::json(success_rate) : nlohmann::json(nullptr);
   j["robustness"] = evaluated ? NumberOrNull(robustness) : nlohmann::json(nullptr);
   j["verdict"] = evaluated ? nlohmann::json(verdict) : nlohmann::json(nullptr);
+  if (train_seeds > 1) {
+    // success_rate above is the mean over these seeds
+    j["train_seeds"] = train_seeds;
+    j["worst_success_rate"] = evaluated ? nlohmann::json(worst_success_rate) : nlohmann::json();
+    j["seed_success_rates"] = evaluated ? nlohmann::json(seed_success_rates) : nlohmann::json();
+  }
   return j;
 }
 
@@ -478,6 +643,8 @@ nlohmann::json DesignResult::ToJson(const std::string& task) const {
   j["best_robustness"] = b ? NumberOrNull(b->robustness) : nlohmann::json(nullptr);
   j["best_reward"] = b ? nlohmann::json(b->reward) : nlohmann::json(nullptr);
   j["best_eval"] = best_eval;
+  j["ranked_by"] = ranked_by;
+  if (b != nullptr && b->train_seeds > 1) j["best_worst_success_rate"] = b->worst_success_rate;
   return j;
 }
 
@@ -486,8 +653,12 @@ std::string DesignResult::Table() const {
                               "kind", "iter", "cand", "errors", "success", "robustness", "note");
   for (size_t i = 0; i < rounds.size(); ++i) {
     const RoundRecord& r = rounds[i];
-    const std::string success = r.evaluated ? fmt::format("{:.0f}%", 100 * r.success_rate) : "-";
     const std::string robust = r.evaluated ? fmt::format("{:.3g}", r.robustness) : "-";
+    const std::string success =
+        !r.evaluated ? "-"
+        : r.train_seeds > 1
+            ? fmt::format("{:.0f}%/{:.0f}%", 100 * r.success_rate, 100 * r.worst_success_rate)
+            : fmt::format("{:.0f}%", 100 * r.success_rate);
     s += fmt::format("{:>5}  {:<8} {:>4} {:>4}  {:>6}  {:>8}  {:>10}  {}{}\n", r.round, r.kind,
                      r.iteration, r.candidate, r.errors, success, robust, r.message,
                      static_cast<int>(i) == best ? "  <- best" : "");
@@ -500,6 +671,13 @@ DesignResult RunDesign(const tasks::TaskSpec& task, llm::ChatClient& client,
                        const std::string& session_dir, const LogFn& log) {
   Loop loop{task, client, config, make_env, session_dir, log, {}};
   DesignResult& result = loop.result;
+  result.ranked_by =
+      config.train_seeds > 1
+          ? fmt::format(
+                "mean success rate over {} training seeds, then mean robustness (the "
+                "worst seed is shown beside it)",
+                config.train_seeds)
+          : "success rate, then mean robustness";
   // a killed run may have left temporary files of the step in flight: that
   // step is redone, so they go
   std::error_code ec;

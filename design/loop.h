@@ -29,6 +29,13 @@
 //   own reward, the tuned one is recorded beside it (tuned.py, tune.json)
 //   the best candidate of the iteration (success rate, then mean robustness)
 //   goes into the history the next request shows
+//   with train_seeds S > 1 (`--train-seeds S`), each candidate trains S
+//   times (seeds train_seed .. train_seed + S - 1, all work items at once);
+//   it is ranked by its mean success over the seeds (then mean robustness),
+//   its worst seed is shown beside it (round.json, result.json, the table,
+//   the feedback), a seed whose training fails counts as 0 %, and it is
+//   `good` only when every seed's evaluation is; with --tune, the tuner's
+//   points are scored over the same S seeds
 //   stop once a reward is `good` (success >= 95 %) or after `iterations`
 //   refinement iterations; the best reward over all rounds is the result.
 //
@@ -65,14 +72,17 @@ struct RoundRecord {
   std::string message;  // one line: what happened ("no code block in the answer", ...)
   bool compiled = false;
   bool evaluated = false;
-  double success_rate = 0.0;     // when evaluated
-  double robustness = 0.0;       // MeanRobustness, when evaluated
-  std::string verdict;           // "good" | "bad" when evaluated
-  std::string reward;            // the extracted code
-  int reward_first_line = 1;     // the answer's line that is the code's line 1
-  llm::Usage usage;              // tokens of this request
-  bool reused_answer = false;    // the answer came from the session folder
-  bool reused_training = false;  // the training came from the session folder
+  double success_rate = 0.0;        // when evaluated; with train_seeds > 1 the mean over seeds
+  int train_seeds = 1;              // trainings it was judged by
+  double worst_success_rate = 0.0;  // with train_seeds > 1: the worst seed's
+  std::vector<double> seed_success_rates;  // with train_seeds > 1: each seed's (a failed one: 0)
+  double robustness = 0.0;                 // MeanRobustness, when evaluated
+  std::string verdict;                     // "good" | "bad" when evaluated
+  std::string reward;                      // the extracted code
+  int reward_first_line = 1;               // the answer's line that is the code's line 1
+  llm::Usage usage;                        // tokens of this request
+  bool reused_answer = false;              // the answer came from the session folder
+  bool reused_training = false;            // the training came from the session folder
   double llm_seconds = 0.0, compile_seconds = 0.0, train_seconds = 0.0, eval_seconds = 0.0;
 
   nlohmann::json ToJson() const;
@@ -87,6 +97,7 @@ struct DesignResult {
   int llm_calls = 0;         // requests actually sent in this run
   int trainings = 0;         // trainings actually run in this run
   nlohmann::json best_eval;  // eval.json of the best round (null if none)
+  std::string ranked_by;     // which figure ranks the candidates (result.json says so)
 
   bool ok() const { return error.empty(); }
   const RoundRecord* best_round() const { return best >= 0 ? &rounds[best] : nullptr; }

@@ -33,6 +33,7 @@ nlohmann::json ToJson(const DesignConfig& c) {
       {"eval_seed", c.assess.eval_seed},
       {"native", c.assess.native},
   };
+  if (c.train_seeds > 1) j["train_seeds"] = c.train_seeds;  // absent for one seed, as before
   if (c.tune.enabled) j["tune"] = c.tune.ToJson();  // absent for untuned sessions, as before
   return j;
 }
@@ -59,6 +60,9 @@ base::Status FromJson(const nlohmann::json& j, DesignConfig* out) {
     c.assess.eval_trials = j.value("eval_trials", c.assess.eval_trials);
     c.assess.eval_seed = j.value("eval_seed", c.assess.eval_seed);
     c.assess.native = j.value("native", c.assess.native);
+    c.train_seeds = j.value("train_seeds", c.train_seeds);
+    if (c.train_seeds < 1 || c.train_seeds > 64)
+      return base::Status::Error("session.json: train_seeds must be 1 to 64");
     if (j.contains("tune")) c.tune = TuneConfig::FromJson(j["tune"]);
     if (c.task.empty()) return base::Status::Error("session.json names no task");
     *out = std::move(c);

@@ -21,6 +21,10 @@
 //     trials.json            every trial's outcome and a few trials' traces (for the report)
 //     tuned.py, tune.json, history.csv      with --tune: the tuned reward, the tuning
 //                            summary and every evaluation (design/tune_round.h)
+//     seed-<S>/              with --train-seeds: training seed S's summary.json, curve.csv,
+//                            policy.bin, eval.json, trials.json, feedback.txt (the round
+//                            folder's own files are the first seed's)
+//     seeds.json             with --train-seeds: every seed's success, the mean and the worst
 //     timings.json           seconds per step of this round
 //     round.json             the round's outcome (written last)
 // What counts as done, for resuming: a round's answer when answer.txt exists,
@@ -57,7 +61,11 @@ struct DesignConfig {
   int max_tokens = 2048;        // answer length limit of every request
   uint64_t llm_seed = 1;        // request r is sent with seed llm_seed + r (where supported)
   AssessOptions assess;         // training and evaluation
-  TuneConfig tune;              // `--tune`: tune each round's reward before its feedback is written
+  // training seeds per candidate: seed k (0-based) trains with
+  // assess.train_seed + k; a candidate is ranked by its mean success over
+  // them and shown its worst (design/loop.h); 1..64
+  int train_seeds = 1;
+  TuneConfig tune;  // `--tune`: tune each round's reward before its feedback is written
 };
 
 nlohmann::json ToJson(const DesignConfig& config);

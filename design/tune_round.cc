@@ -1,6 +1,7 @@
 #include "design/tune_round.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <map>
@@ -12,6 +13,8 @@
 #include "compiler/rewrite.h"
 #include "compiler/spec.h"
 #include "design/session.h"
+#include "design/work.h"
+#include "dist/dist.h"
 #include "rl/ppo_settings.h"
 
 namespace rewardc::design {
@@ -42,54 +45,129 @@ TuneConfig TuneConfig::FromJson(const nlohmann::json& j) {
   return c;
 }
 
+tuner::Outcome EvaluateTunePoint(const tasks::TaskSpec& task, runtime::Program& program,
+                                 const std::vector<int>& params, const std::vector<double>& values,
+                                 const AssessOptions& assess, const EnvFactory& make_env) {
+  tuner::Outcome out;
+  const auto start = std::chrono::steady_clock::now();
+  program.ResetParams();
+  for (size_t i = 0; i < params.size() && i < values.size(); ++i)
+    program.SetParam(params[i], values[i]);
+  program.set_non_finite_policy(runtime::NonFinitePolicy::kFail);
+  AssessOptions options = assess;
+  options.quick.trials = 0;  // only the score counts here
+  options.trace_trials = 0;
+  const int64_t before = program.non_finite().cumulative;  // cumulative over the program's life
+  base::Expected<Training> training = TrainReward(task, program, options, make_env);
+  if (!training) {
+    out.error = training.error();
+  } else {
+    out.steps = training->summary.total_steps;
+    const int64_t nonfinite =
+        std::max(training->summary.nonfinite_rewards, program.non_finite().cumulative - before);
+    if (nonfinite > 0) out.error = fmt::format("{} non-finite rewards during training", nonfinite);
+  }
+  if (out.error.empty()) {
+    base::Expected<eval::EvalReport> report =
+        EvaluatePolicy(task, training->policy, options, make_env);
+    if (report) {
+      out.ok = true;
+      out.success_rate = report->success_rate;
+      out.robustness = MeanRobustness(*report);
+    } else {
+      out.error = report.error();
+    }
+  }
+  out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return out;
+}
+
+namespace {
+
+// The progress line of one evaluation.
+std::string EvaluationLine(const std::vector<double>& values, const tuner::Seeds& seeds,
+                           const tuner::Outcome& out) {
+  std::string v;
+  for (size_t i = 0; i < values.size(); ++i) v += fmt::format("{}{}", i ? ", " : "", values[i]);
+  const std::string head =
+      fmt::format("  [{}] {} steps, seeds {}/{}", v, out.steps, seeds.train_seed, seeds.eval_seed);
+  return out.ok ? fmt::format("{}: success {:.0f} %, robustness {:.3f} ({:.1f} s)", head,
+                              100 * out.success_rate, out.robustness, out.seconds)
+                : fmt::format("{}: failed: {}", head, out.error);
+}
+
+std::vector<int> ParamIndices(const std::vector<tuner::TunableParam>& params) {
+  std::vector<int> out;
+  for (const tuner::TunableParam& p : params) out.push_back(p.index);
+  return out;
+}
+
+// The options of one request: the assessment's, with its seeds and steps.
+AssessOptions RequestOptions(const AssessOptions& assess, const tuner::Request& r) {
+  AssessOptions options = assess;
+  options.train_seed = r.seeds.train_seed;
+  options.eval_seed = r.seeds.eval_seed;
+  if (r.steps > 0) options.steps = r.steps;
+  return options;
+}
+
+// The batch objective: each request a work item (dist::Map); rank 0 runs
+// its share on the program given, the other ranks compile the source.
+tuner::BatchObjective MakeBatchObjective(const tasks::TaskSpec& task, runtime::Program& program,
+                                         const compiler::SourceFile& source,
+                                         const std::string& task_ref,
+                                         const std::vector<tuner::TunableParam>& params,
+                                         const AssessOptions& assess, const EnvFactory& make_env,
+                                         const TuneLogFn& log) {
+  return [&task, &program, &source, task_ref, indices = ParamIndices(params), assess, make_env,
+          log](const std::vector<tuner::Request>& requests) {
+    std::vector<nlohmann::json> items;
+    for (const tuner::Request& r : requests) {
+      TunePointItem item;
+      item.task = task_ref.empty() ? task.id : task_ref;
+      item.reward_name = source.name();
+      item.reward = source.text();
+      item.params = indices;
+      item.values = r.values;
+      item.options = RequestOptions(assess, r);
+      items.push_back(ToJson(item));
+    }
+    std::vector<tuner::Outcome> out(requests.size());
+    const auto on_result = [&](size_t i, const base::Expected<nlohmann::json>& result) {
+      base::Expected<tuner::Outcome> o =
+          result ? OutcomeFromJson(*result)
+                 : base::Expected<tuner::Outcome>(base::Unexpected(result.error()));
+      if (o) {
+        out[i] = *o;
+      } else {
+        out[i].error = o.error();
+      }
+      if (log) log(EvaluationLine(requests[i].values, requests[i].seeds, out[i]));
+    };
+    // rank 0's items: the program here (one at a time: dist::Map runs one
+    // local item at once)
+    const auto run_here = [&](const nlohmann::json& j) -> base::Expected<nlohmann::json> {
+      base::Expected<TunePointItem> item = TunePointItemFromJson(j);
+      if (!item) return base::Unexpected(item.error());
+      return ToJson(
+          EvaluateTunePoint(task, program, item->params, item->values, item->options, make_env));
+    };
+    dist::Map(items, run_here, on_result);
+    return out;
+  };
+}
+
+}  // namespace
+
 tuner::Objective MakeTuneObjective(const tasks::TaskSpec& task, runtime::Program& program,
                                    const std::vector<tuner::TunableParam>& params,
                                    const AssessOptions& assess, const EnvFactory& make_env,
                                    const TuneLogFn& log) {
-  return [&task, &program, params, assess, make_env, log](
+  return [&task, &program, indices = ParamIndices(params), assess, make_env, log](
              const std::vector<double>& values, const tuner::Seeds& seeds, int64_t steps) {
-    tuner::Outcome out;
-    program.ResetParams();
-    for (size_t i = 0; i < params.size(); ++i) program.SetParam(params[i].index, values[i]);
-    program.set_non_finite_policy(runtime::NonFinitePolicy::kFail);
-    AssessOptions options = assess;
-    options.train_seed = seeds.train_seed;
-    options.eval_seed = seeds.eval_seed;
-    options.quick.trials = 0;  // only the score counts here
-    options.trace_trials = 0;
-    if (steps > 0) options.steps = steps;
-    const int64_t before = program.non_finite().cumulative;  // cumulative over the program's life
-    base::Expected<Training> training = TrainReward(task, program, options, make_env);
-    if (!training) {
-      out.error = training.error();
-    } else {
-      out.steps = training->summary.total_steps;
-      const int64_t nonfinite =
-          std::max(training->summary.nonfinite_rewards, program.non_finite().cumulative - before);
-      if (nonfinite > 0)
-        out.error = fmt::format("{} non-finite rewards during training", nonfinite);
-    }
-    if (out.error.empty()) {
-      base::Expected<eval::EvalReport> report =
-          EvaluatePolicy(task, training->policy, options, make_env);
-      if (report) {
-        out.ok = true;
-        out.success_rate = report->success_rate;
-        out.robustness = MeanRobustness(*report);
-      } else {
-        out.error = report.error();
-      }
-    }
-    if (log) {
-      std::string v;
-      for (size_t i = 0; i < values.size(); ++i) v += fmt::format("{}{}", i ? ", " : "", values[i]);
-      const std::string head = fmt::format("  [{}] {} steps, seeds {}/{}", v, out.steps,
-                                           seeds.train_seed, seeds.eval_seed);
-      log(out.ok ? fmt::format("{}: success {:.0f} %, robustness {:.3f} ({:.0f} s training)", head,
-                               100 * out.success_rate, out.robustness,
-                               training->summary.wall_time_seconds)
-                 : fmt::format("{}: failed: {}", head, out.error));
-    }
+    const tuner::Outcome out = EvaluateTunePoint(
+        task, program, indices, values, RequestOptions(assess, {values, seeds, steps}), make_env);
+    if (log) log(EvaluationLine(values, seeds, out));
     return out;
   };
 }
@@ -132,6 +210,10 @@ void PlanTuning(const tasks::TaskSpec& task, const runtime::Program& program,
     return;
   }
   options.budget = config.budget;
+  options.seeds_per_point = config.train_seeds;
+  // a rung's points at once on many ranks; one at a time alone (the same result)
+  const dist::World* world = dist::CurrentWorld();
+  options.batch_points = world != nullptr && world->size() > 1 ? 0 : 1;
   options.search.max_seconds = config.time_budget;
   // the assessment's seeds for the search; others, fixed, for the held-out comparison
   options.search_seeds = {assess.train_seed, assess.eval_seed};
@@ -185,8 +267,10 @@ TuneRun TuneProgram(const tasks::TaskSpec& task, runtime::Program& program,
   if (announce) announce(run.plan);
   const tuner::TuneOptions& options = run.options;
   const AssessOptions& a = run.assess;
-  run.summary = tuner::Tune(
-      run.params, MakeTuneObjective(task, program, run.params, a, make_env, log), options);
+  run.summary = tuner::TuneBatch(
+      run.params,
+      MakeBatchObjective(task, program, source, config.task_ref, run.params, a, make_env, log),
+      options);
   run.summary.fixed = run.fixed;
   std::vector<runtime::Param> params = program.params;
   for (auto& p : params) p.value = p.original;
@@ -202,6 +286,7 @@ TuneRun TuneProgram(const tasks::TaskSpec& task, runtime::Program& program,
   run.json["time_budget"] = config.time_budget;
   run.json["range"] = config.range;
   run.json["steps_per_training"] = options.full_steps;
+  run.json["train_seeds"] = options.seeds_per_point;
   run.json["trials"] = a.eval_trials;
   run.json["search_seeds"] = {{"train", options.search_seeds.train_seed},
                               {"eval", options.search_seeds.eval_seed}};

@@ -35,6 +35,9 @@ struct TuneConfig {
   double range = 100.0;              // a weight w is searched in [w / range, w * range]
   std::vector<std::string> params;   // explicit parameters (name or line:col); empty: the weights
   std::vector<std::string> roles = {"weight"};
+  // not in ToJson: set by the command that runs the tuning
+  int train_seeds = 1;   // training seeds per point (tuner::TuneOptions::seeds_per_point)
+  std::string task_ref;  // the task as work items name it (id or .toml path); empty: its id
 
   nlohmann::json ToJson() const;
   // Reads what ToJson wrote (missing keys keep their defaults).
@@ -44,10 +47,16 @@ struct TuneConfig {
 // One progress line per evaluation; may be empty.
 using TuneLogFn = std::function<void(const std::string& line)>;
 
-// The objective: set the program's parameters, train with AssessOptions
-// (steps and seeds from the call), evaluate. Non-finite rewards (counted by
-// the program under NonFinitePolicy::kFail, or by the trainer) fail the
-// evaluation. The program must outlive the objective.
+// One evaluation: set the program's parameters (params[i].index to
+// values[i]), train with options (its seeds and steps), evaluate. Non-finite
+// rewards (counted by the program under NonFinitePolicy::kFail, or by the
+// trainer) fail the evaluation. Leaves the parameters set.
+tuner::Outcome EvaluateTunePoint(const tasks::TaskSpec& task, runtime::Program& program,
+                                 const std::vector<int>& params, const std::vector<double>& values,
+                                 const AssessOptions& options, const EnvFactory& make_env);
+
+// The objective: EvaluateTunePoint with AssessOptions (steps and seeds from
+// the call). The program must outlive the objective.
 tuner::Objective MakeTuneObjective(const tasks::TaskSpec& task, runtime::Program& program,
                                    const std::vector<tuner::TunableParam>& params,
                                    const AssessOptions& assess, const EnvFactory& make_env,
@@ -76,7 +85,11 @@ void PlanTuning(const tasks::TaskSpec& task, const runtime::Program& program,
 
 // PlanTuning, then announce(run.plan) before the first training, the search,
 // and the source rewritten with the tuned values. The program's parameters
-// are reset afterwards.
+// are reset afterwards. The search's evaluations are work items
+// (design/work.h, kind "tune_point"): each batch tuner::TuneBatch forms runs
+// on the ranks of mpirun at once (rank 0 with the program given, the others
+// compiling source.text()), one after another here otherwise; the results
+// do not depend on which.
 TuneRun TuneProgram(const tasks::TaskSpec& task, runtime::Program& program,
                     const compiler::SourceFile& source, const TuneConfig& config,
                     const AssessOptions& assess, const EnvFactory& make_env,

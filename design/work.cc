@@ -2,9 +2,12 @@
 
 #include <chrono>
 #include <exception>
+#include <memory>
+#include <mutex>
 
 #include "compiler/compile.h"
 #include "compiler/render.h"
+#include "design/tune_round.h"
 #include "eval/report.h"
 #include "rl/policy_file.h"
 #include "runtime/native.h"
@@ -19,23 +22,49 @@ double SecondsSince(std::chrono::steady_clock::time_point start) {
 
 }  // namespace
 
+namespace {
+
+// The settings both kinds of item carry, as fields of the item's object.
+void AddOptions(const AssessOptions& o, nlohmann::json* j) {
+  (*j)["steps"] = o.steps;
+  (*j)["train_seed"] = o.train_seed;
+  (*j)["threads"] = o.threads;
+  (*j)["ppo_set"] = o.ppo_set;
+  (*j)["eval_trials"] = o.eval_trials;
+  (*j)["eval_seed"] = o.eval_seed;
+  (*j)["native"] = o.native;
+  (*j)["trace_trials"] = o.trace_trials;
+  (*j)["quick"] = {{"trials", o.quick.trials}, {"every", o.quick.every}, {"seed", o.quick.seed}};
+}
+
+// Throws (nlohmann::json) on a missing or mistyped field.
+AssessOptions ReadOptions(const nlohmann::json& j) {
+  AssessOptions o;
+  o.steps = j.at("steps").get<int64_t>();
+  o.train_seed = j.at("train_seed").get<uint64_t>();
+  o.threads = j.at("threads").get<int>();
+  o.ppo_set = j.at("ppo_set").get<std::vector<std::string>>();
+  o.eval_trials = j.at("eval_trials").get<int>();
+  o.eval_seed = j.at("eval_seed").get<uint64_t>();
+  o.native = j.at("native").get<bool>();
+  o.trace_trials = j.at("trace_trials").get<int>();
+  const nlohmann::json& q = j.at("quick");
+  o.quick.trials = q.at("trials").get<int>();
+  o.quick.every = q.at("every").get<int>();
+  o.quick.seed = q.at("seed").get<uint64_t>();
+  return o;
+}
+
+}  // namespace
+
 nlohmann::json ToJson(const AssessItem& item) {
-  const AssessOptions& o = item.options;
-  return {
-      {"kind", "assess"},
-      {"task", item.task},
-      {"reward_name", item.reward_name},
-      {"reward", item.reward},
-      {"evaluate", item.evaluate},
-      {"steps", o.steps},
-      {"train_seed", o.train_seed},
-      {"threads", o.threads},
-      {"ppo_set", o.ppo_set},
-      {"eval_trials", o.eval_trials},
-      {"eval_seed", o.eval_seed},
-      {"native", o.native},
-      {"trace_trials", o.trace_trials},
-      {"quick", {{"trials", o.quick.trials}, {"every", o.quick.every}, {"seed", o.quick.seed}}}};
+  nlohmann::json j = {{"kind", "assess"},
+                      {"task", item.task},
+                      {"reward_name", item.reward_name},
+                      {"reward", item.reward},
+                      {"evaluate", item.evaluate}};
+  AddOptions(item.options, &j);
+  return j;
 }
 
 base::Expected<AssessItem> AssessItemFromJson(const nlohmann::json& j) {
@@ -48,23 +77,66 @@ base::Expected<AssessItem> AssessItemFromJson(const nlohmann::json& j) {
     item.reward_name = j.at("reward_name").get<std::string>();
     item.reward = j.at("reward").get<std::string>();
     item.evaluate = j.at("evaluate").get<bool>();
-    AssessOptions& o = item.options;
-    o.steps = j.at("steps").get<int64_t>();
-    o.train_seed = j.at("train_seed").get<uint64_t>();
-    o.threads = j.at("threads").get<int>();
-    o.ppo_set = j.at("ppo_set").get<std::vector<std::string>>();
-    o.eval_trials = j.at("eval_trials").get<int>();
-    o.eval_seed = j.at("eval_seed").get<uint64_t>();
-    o.native = j.at("native").get<bool>();
-    o.trace_trials = j.at("trace_trials").get<int>();
-    const nlohmann::json& q = j.at("quick");
-    o.quick.trials = q.at("trials").get<int>();
-    o.quick.every = q.at("every").get<int>();
-    o.quick.seed = q.at("seed").get<uint64_t>();
-    if (o.threads < 1 || o.threads > 64) return base::Unexpected("threads must be 1 to 64");
+    item.options = ReadOptions(j);
+    if (item.options.threads < 1 || item.options.threads > 64)
+      return base::Unexpected("threads must be 1 to 64");
     return item;
   } catch (const std::exception& e) {
     return base::Unexpected(std::string("malformed work item: ") + e.what());
+  }
+}
+
+nlohmann::json ToJson(const TunePointItem& item) {
+  nlohmann::json j = {
+      {"kind", "tune_point"},  {"task", item.task},     {"reward_name", item.reward_name},
+      {"reward", item.reward}, {"params", item.params}, {"values", item.values}};
+  AddOptions(item.options, &j);
+  return j;
+}
+
+base::Expected<TunePointItem> TunePointItemFromJson(const nlohmann::json& j) {
+  try {
+    if (!j.is_object() || j.value("kind", "") != "tune_point") {
+      return base::Unexpected("not a tuner work item");
+    }
+    TunePointItem item;
+    item.task = j.at("task").get<std::string>();
+    item.reward_name = j.at("reward_name").get<std::string>();
+    item.reward = j.at("reward").get<std::string>();
+    item.params = j.at("params").get<std::vector<int>>();
+    item.values = j.at("values").get<std::vector<double>>();
+    item.options = ReadOptions(j);
+    if (item.params.size() != item.values.size())
+      return base::Unexpected("a tuner work item needs one value per parameter");
+    if (item.options.threads < 1 || item.options.threads > 64)
+      return base::Unexpected("threads must be 1 to 64");
+    return item;
+  } catch (const std::exception& e) {
+    return base::Unexpected(std::string("malformed work item: ") + e.what());
+  }
+}
+
+nlohmann::json ToJson(const tuner::Outcome& o) {
+  return {{"ok", o.ok},
+          {"error", o.error},
+          {"success_rate", o.success_rate},
+          {"robustness", o.robustness},
+          {"steps", o.steps},
+          {"seconds", o.seconds}};
+}
+
+base::Expected<tuner::Outcome> OutcomeFromJson(const nlohmann::json& j) {
+  try {
+    tuner::Outcome o;
+    o.ok = j.at("ok").get<bool>();
+    o.error = j.at("error").get<std::string>();
+    o.success_rate = j.at("success_rate").get<double>();
+    o.robustness = j.at("robustness").get<double>();
+    o.steps = j.at("steps").get<int64_t>();
+    o.seconds = j.at("seconds").get<double>();
+    return o;
+  } catch (const std::exception& e) {
+    return base::Unexpected(std::string("malformed tuner result: ") + e.what());
   }
 }
 
@@ -164,8 +236,58 @@ base::Expected<AssessOutput> RunAssess(const AssessItem& item, const tasks::Task
   return out;
 }
 
+namespace {
+
+// A worker's compiled reward for tuner items: the tuner sends the same
+// reward many times, and compiling it (natively, with --native) each time
+// would cost more than a short training.
+struct CompiledReward {
+  std::string task, name, text;
+  bool native = false;
+  tasks::LoadResult loaded;
+  compiler::Compiled compiled;
+};
+
+base::Expected<nlohmann::json> RunTunePoint(const TunePointItem& item, const tasks::TaskSpec* given,
+                                            const EnvFactory& make_env) {
+  static std::mutex mutex;
+  static std::unique_ptr<CompiledReward> cache;
+  const std::lock_guard<std::mutex> lock(mutex);
+  if (cache == nullptr || cache->task != item.task || cache->name != item.reward_name ||
+      cache->text != item.reward || cache->native != item.options.native) {
+    auto c = std::make_unique<CompiledReward>();
+    c->task = item.task;
+    c->name = item.reward_name;
+    c->text = item.reward;
+    c->native = item.options.native;
+    if (given == nullptr) {
+      c->loaded = tasks::LoadTask(item.task);
+      if (!c->loaded.spec) return base::Unexpected("task `" + item.task + "` does not load");
+    }
+    const tasks::TaskSpec& task = given != nullptr ? *given : *c->loaded.spec;
+    c->compiled = compiler::Compile(item.reward_name, item.reward, task);
+    if (!c->compiled.program) return base::Unexpected(std::string("the reward does not compile"));
+    if (item.options.native) (void)runtime::AttachNative(*c->compiled.program);
+    cache = std::move(c);
+  }
+  const tasks::TaskSpec& task = given != nullptr ? *given : *cache->loaded.spec;
+  runtime::Program& program = *cache->compiled.program;
+  for (int index : item.params) {
+    if (index < 0 || static_cast<size_t>(index) >= program.params.size())
+      return base::Unexpected("a tuner work item names a parameter the reward does not have");
+  }
+  return ToJson(EvaluateTunePoint(task, program, item.params, item.values, item.options, make_env));
+}
+
+}  // namespace
+
 base::Expected<nlohmann::json> RunWorkItem(const nlohmann::json& item, const tasks::TaskSpec* task,
                                            const EnvFactory& make_env) {
+  if (item.is_object() && item.value("kind", "") == "tune_point") {
+    base::Expected<TunePointItem> decoded = TunePointItemFromJson(item);
+    if (!decoded) return base::Unexpected(decoded.error());
+    return RunTunePoint(*decoded, task, make_env);
+  }
   base::Expected<AssessItem> decoded = AssessItemFromJson(item);
   if (!decoded) return base::Unexpected(decoded.error());
   base::Expected<AssessOutput> output = RunAssess(*decoded, task, make_env);

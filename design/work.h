@@ -1,5 +1,6 @@
 // One reward's assessment as a work item (dist/dist.h): what a worker rank
-// needs to compile, train and evaluate it, and what it sends back.
+// needs to compile, train and evaluate it, and what it sends back. And one
+// tuner evaluation as a work item (kind "tune_point", below).
 //
 // Consumes: an AssessItem (task id or path, reward text, PPO overrides,
 // training seed, thread count, evaluation settings), as JSON on the wire.
@@ -22,6 +23,7 @@
 
 #include "base/status.h"
 #include "design/assess.h"
+#include "tuner/tune.h"
 
 namespace rewardc::design {
 
@@ -57,8 +59,28 @@ base::Expected<AssessOutput> AssessOutputFromJson(const nlohmann::json& j);
 base::Expected<AssessOutput> RunAssess(const AssessItem& item, const tasks::TaskSpec* task,
                                        const EnvFactory& make_env);
 
-// The work-item runner: decodes an item, runs it (on task when given, as
-// RunAssess), encodes the output ({"kind": "assess", ...} is the one kind).
+// One evaluation of the tuner (design/tune_round.h): the reward with the
+// parameters params[i] (indices into its Program::params) set to values[i],
+// trained and evaluated with options (seeds and steps included). Produces a
+// tuner::Outcome.
+struct TunePointItem {
+  std::string task;
+  std::string reward_name;
+  std::string reward;
+  std::vector<int> params;
+  std::vector<double> values;
+  AssessOptions options;
+};
+
+nlohmann::json ToJson(const TunePointItem& item);
+base::Expected<TunePointItem> TunePointItemFromJson(const nlohmann::json& j);
+nlohmann::json ToJson(const tuner::Outcome& outcome);
+base::Expected<tuner::Outcome> OutcomeFromJson(const nlohmann::json& j);
+
+// The work-item runner: decodes an item, runs it (on task when given),
+// encodes the output. Kinds: "assess" (RunAssess) and "tune_point" (the
+// reward compiled once per worker and reused while items name the same
+// task and text).
 base::Expected<nlohmann::json> RunWorkItem(const nlohmann::json& item, const tasks::TaskSpec* task,
                                            const EnvFactory& make_env);
 

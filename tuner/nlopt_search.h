@@ -6,9 +6,10 @@
 // that includes it, and every exception NLopt can throw comes back as a
 // termination reason, never as an exception.
 //
-// Evaluations run one after another: each of ours is a PPO training that
-// already uses both cores, so a parallel batch (as CRS2 or ESCH would allow)
-// would only share the same two cores.
+// Evaluations run one after another: NLopt calls the function once per
+// point and waits for its value, the population algorithms too. What runs
+// in parallel is what tuner/tune.h batches (a point's training seeds, a
+// halving rung's points).
 #pragma once
 
 #include <cstdint>

@@ -20,22 +20,67 @@ double Seconds(Clock::time_point since) {
   return std::chrono::duration<double>(Clock::now() - since).count();
 }
 
-// Runs the objective; a throw or a non-finite number becomes a failed outcome.
-Outcome RunObjective(const Objective& objective, const std::vector<double>& values,
-                     const Seeds& seeds, int64_t steps) {
-  Outcome out;
-  try {
-    out = objective(values, seeds, steps);
-  } catch (const std::exception& e) {
-    out = Outcome{};
-    out.error = std::string("the objective threw: ") + e.what();
-  } catch (...) {
-    out = Outcome{};
-    out.error = "the objective threw";
-  }
+// A throw or a non-finite number becomes a failed outcome.
+Outcome Checked(Outcome out) {
   if (out.ok && (!std::isfinite(out.success_rate) || !std::isfinite(out.robustness))) {
     out.ok = false;
     out.error = "the objective returned a non-finite success rate or robustness";
+  }
+  return out;
+}
+
+// Runs the batch; a throw fails every request of it.
+std::vector<Outcome> RunBatch(const BatchObjective& objective,
+                              const std::vector<Request>& requests) {
+  std::vector<Outcome> out;
+  std::string error;
+  try {
+    out = objective(requests);
+  } catch (const std::exception& e) {
+    error = std::string("the objective threw: ") + e.what();
+  } catch (...) {
+    error = "the objective threw";
+  }
+  if (error.empty() && out.size() != requests.size())
+    error = "the objective returned a wrong number of outcomes";
+  if (!error.empty()) {
+    out.assign(requests.size(), Outcome{});
+    for (Outcome& o : out) o.error = error;
+  }
+  for (Outcome& o : out) o = Checked(std::move(o));
+  return out;
+}
+
+// Each point's outcome over options.seeds_per_point training seeds (one
+// batch for every point and seed): the means, the sum of the steps and
+// seconds, failed when a seed failed.
+std::vector<Outcome> RunPoints(const BatchObjective& objective,
+                               const std::vector<std::vector<double>>& points, const Seeds& seeds,
+                               int64_t steps, int seeds_per_point) {
+  const size_t s = static_cast<size_t>(std::max(1, seeds_per_point));
+  std::vector<Request> requests;
+  for (const std::vector<double>& values : points) {
+    for (size_t k = 0; k < s; ++k)
+      requests.push_back({values, {seeds.train_seed + k, seeds.eval_seed}, steps});
+  }
+  const std::vector<Outcome> outcomes = RunBatch(objective, requests);
+  std::vector<Outcome> out(points.size());
+  for (size_t p = 0; p < points.size(); ++p) {
+    Outcome& o = out[p];
+    o.ok = true;
+    for (size_t k = 0; k < s; ++k) {
+      const Outcome& one = outcomes[p * s + k];
+      o.steps += one.steps > 0 ? one.steps : steps;
+      o.seconds += one.seconds;
+      if (!one.ok && o.ok) {
+        o.ok = false;
+        o.error = s == 1 ? one.error
+                         : fmt::format("training seed {}: {}", seeds.train_seed + k, one.error);
+      }
+      o.success_rate += one.success_rate / static_cast<double>(s);
+      o.robustness += one.robustness / static_cast<double>(s);
+    }
+    if (!o.ok) o.success_rate = o.robustness = 0.0;
   }
   return out;
 }
@@ -134,6 +179,8 @@ base::Status TuneOptions::Validate() const {
   if (base::Status valid = halving.Validate(); !valid) return valid;
   if (!(budget >= 1) || !std::isfinite(budget))
     return base::Status::Error("the budget must be at least one full training");
+  if (seeds_per_point < 1 || seeds_per_point > 64)
+    return base::Status::Error("seeds_per_point must be in 1..64");
   if (full_steps < 1) return base::Status::Error("full_steps must be at least 1");
   if (step_multiple < 1) return base::Status::Error("step_multiple must be at least 1");
   if (!(robustness_weight >= 0 && robustness_weight < 0.5))
@@ -156,7 +203,7 @@ namespace {
 // The search's state: evaluations, the cache, the incumbent and the budget.
 class Search {
  public:
-  Search(const std::vector<TunableParam>& params, const Objective& objective,
+  Search(const std::vector<TunableParam>& params, const BatchObjective& objective,
          const TuneOptions& options, TuneSummary* summary)
       : params_(params), objective_(objective), options_(options), s_(*summary) {}
 
@@ -175,27 +222,97 @@ class Search {
   // Returns its index in the history, or -1 when the budget (or the time) is
   // spent: nothing was trained.
   int Evaluate(const std::vector<double>& x, int64_t steps, int bracket, int rung) {
-    std::vector<double> values(x.size());
-    for (size_t i = 0; i < x.size(); ++i) values[i] = ToValue(params_[i], x[i]);
-    if (auto it = seen_.find({values, steps}); it != seen_.end()) return it->second;
-    const double cost = static_cast<double>(steps) / static_cast<double>(options_.full_steps);
-    if (spent_ + cost > options_.budget + 1e-9) {
-      out_of_budget_ = true;
-      return -1;
+    return EvaluateBatch({x}, steps, bracket, rung).front();
+  }
+
+  // Evaluate for each point, the new ones in one batch. What it records is
+  // what one Evaluate after another would: the points in order until the
+  // budget or the time is spent (-1 from there on), and none after the
+  // first that reaches the target (-1 for those too; their trainings are
+  // dropped).
+  std::vector<int> EvaluateBatch(const std::vector<std::vector<double>>& xs, int64_t steps,
+                                 int bracket, int rung) {
+    std::vector<int> out(xs.size(), -1);
+    std::vector<std::vector<double>> values(xs.size());
+    std::vector<std::vector<double>> fresh;  // the points to train, in order, each once
+    std::vector<long> slot(xs.size(), -1);   // xs[i] is fresh[slot[i]] (or cached: -1)
+    const double cost = static_cast<double>(steps) / static_cast<double>(options_.full_steps) *
+                        options_.seeds_per_point;
+    double planned = spent_;
+    size_t asked = 0;  // xs[0 .. asked) are cached or planned
+    for (; asked < xs.size(); ++asked) {
+      values[asked].resize(xs[asked].size());
+      for (size_t k = 0; k < xs[asked].size(); ++k)
+        values[asked][k] = ToValue(params_[k], xs[asked][k]);
+      if (seen_.count({values[asked], steps}) > 0) continue;
+      const auto again = std::find(fresh.begin(), fresh.end(), values[asked]);
+      if (again != fresh.end()) {
+        slot[asked] = again - fresh.begin();
+        continue;
+      }
+      if (planned + cost > options_.budget + 1e-9) {
+        out_of_budget_ = true;
+        break;
+      }
+      if (options_.search.max_seconds > 0 && Seconds(start_) >= options_.search.max_seconds) {
+        out_of_time_ = true;
+        break;
+      }
+      slot[asked] = static_cast<long>(fresh.size());
+      fresh.push_back(values[asked]);
+      planned += cost;
     }
-    if (options_.search.max_seconds > 0 && Seconds(start_) >= options_.search.max_seconds) {
-      out_of_time_ = true;
-      return -1;
+    const Clock::time_point t0 = Clock::now();
+    const std::vector<Outcome> outcomes =
+        fresh.empty()
+            ? std::vector<Outcome>{}
+            : RunPoints(objective_, fresh, options_.search_seeds, steps, options_.seeds_per_point);
+    const double wall = Seconds(t0);
+    std::vector<int> recorded(fresh.size(), -1);  // history index of fresh[j]
+    for (size_t i = 0; i < asked; ++i) {
+      if (auto it = seen_.find({values[i], steps}); it != seen_.end()) {
+        out[i] = it->second;
+        continue;
+      }
+      const size_t j = static_cast<size_t>(slot[i]);
+      if (recorded[j] < 0) {
+        if (reached_) break;  // the sequential search would have stopped before this one
+        recorded[j] = Record(values[i], outcomes[j], steps, cost, bracket, rung,
+                             outcomes[j].seconds > 0 ? outcomes[j].seconds
+                                                     : wall / static_cast<double>(fresh.size()));
+      }
+      out[i] = recorded[j];
     }
+    if (reached_) {
+      // nothing after the evaluation that reached the target
+      bool after = false;
+      for (int& i : out) {
+        if (after) i = -1;
+        if (i >= 0 && s_.history[i].full && s_.history[i].outcome.ok &&
+            s_.history[i].outcome.success_rate >= options_.stop_success_rate)
+          after = true;
+      }
+    }
+    return out;
+  }
+
+  double spent() const { return spent_; }
+  bool reached() const { return reached_; }
+  bool out_of_budget() const { return out_of_budget_; }
+  bool out_of_time() const { return out_of_time_; }
+  Clock::time_point start() const { return start_; }
+
+ private:
+  int Record(const std::vector<double>& values, const Outcome& outcome, int64_t steps, double cost,
+             int bracket, int rung, double seconds) {
     Evaluation e;
     e.number = static_cast<int>(s_.history.size()) + 1;
     e.values = values;
     e.bracket = bracket;
     e.rung = rung;
     e.full = steps >= options_.full_steps;
-    const Clock::time_point t0 = Clock::now();
-    e.outcome = RunObjective(objective_, values, options_.search_seeds, steps);
-    e.seconds = Seconds(t0);
+    e.outcome = outcome;
+    e.seconds = seconds;
     e.steps = e.outcome.steps > 0 ? e.outcome.steps : steps;
     e.objective = ObjectiveValue(e.outcome, options_.robustness_weight);
     spent_ += cost;  // what was asked for: the budget's unit
@@ -208,15 +325,8 @@ class Search {
     return index;
   }
 
-  double spent() const { return spent_; }
-  bool reached() const { return reached_; }
-  bool out_of_budget() const { return out_of_budget_; }
-  bool out_of_time() const { return out_of_time_; }
-  Clock::time_point start() const { return start_; }
-
- private:
   const std::vector<TunableParam>& params_;
-  const Objective& objective_;
+  const BatchObjective& objective_;
   const TuneOptions& options_;
   TuneSummary& s_;
   const Clock::time_point start_ = Clock::now();
@@ -235,7 +345,9 @@ void RunFull(Search& search, const std::vector<double>& x0, const std::vector<do
     summary->message = "the untuned reward already reaches the target success rate";
     return;
   }
-  const int trainings = static_cast<int>(std::floor(options.budget + 1e-9));
+  // points the budget pays for (each trains seeds_per_point times)
+  const int trainings =
+      static_cast<int>(std::floor(options.budget / options.seeds_per_point + 1e-9));
   if (trainings <= 1) {
     summary->termination = ToString(Termination::kMaxEvaluations);
     summary->message = "evaluation budget spent";
@@ -289,7 +401,7 @@ void RunHalving(Search& search, const std::vector<double>& x0, const std::vector
   bool stopped = false;
   for (int bracket = 0; !stopped; ++bracket) {
     // as many points as the rest of the budget pays for (at worst)
-    const double left = options.budget - search.spent();
+    const double left = (options.budget - search.spent()) / options.seeds_per_point;
     int points = 0;
     while (points < cap && BracketCost(points + 1, h.eta, rungs, options.full_steps) <= left + 1e-9)
       ++points;
@@ -312,16 +424,22 @@ void RunHalving(Search& search, const std::vector<double>& x0, const std::vector
       xs.push_back(std::move(x));
     for (int rung = 0; rung <= last && !stopped; ++rung) {
       std::vector<int> scored;  // history indices of this rung's evaluations
-      for (const std::vector<double>& x : xs) {
-        const int i = search.Evaluate(x, rungs[rung], bracket, rung);
-        if (i < 0) {
-          stopped = true;
-          break;
-        }
-        scored.push_back(i);
-        if (search.reached()) {
-          stopped = true;
-          break;
+      // the rung's points do not depend on each other: one batch (or
+      // batches of batch_points)
+      const size_t chunk = options.batch_points > 0 ? options.batch_points : xs.size();
+      for (size_t from = 0; from < xs.size() && !stopped; from += chunk) {
+        const std::vector<std::vector<double>> part(xs.begin() + from,
+                                                    xs.begin() + std::min(xs.size(), from + chunk));
+        for (const int i : search.EvaluateBatch(part, rungs[rung], bracket, rung)) {
+          if (i < 0) {
+            stopped = true;
+            break;
+          }
+          scored.push_back(i);
+          if (search.reached()) {
+            stopped = true;
+            break;
+          }
         }
       }
       if (stopped || rung == last) break;
@@ -355,8 +473,37 @@ void RunHalving(Search& search, const std::vector<double>& x0, const std::vector
 
 }  // namespace
 
+BatchObjective OneAtATime(const Objective& objective) {
+  return [objective](const std::vector<Request>& requests) {
+    std::vector<Outcome> out;
+    for (const Request& r : requests) {
+      const Clock::time_point t0 = Clock::now();
+      Outcome o;
+      try {
+        o = objective(r.values, r.seeds, r.steps);
+      } catch (const std::exception& e) {
+        o = Outcome{};
+        o.error = std::string("the objective threw: ") + e.what();
+      } catch (...) {
+        o = Outcome{};
+        o.error = "the objective threw";
+      }
+      if (o.seconds <= 0) o.seconds = Seconds(t0);
+      out.push_back(std::move(o));
+    }
+    return out;
+  };
+}
+
 TuneSummary Tune(const std::vector<TunableParam>& params, const Objective& objective,
                  const TuneOptions& options) {
+  TuneOptions one = options;
+  one.batch_points = 1;  // nothing runs at once: a batch would only train more
+  return TuneBatch(params, OneAtATime(objective), one);
+}
+
+TuneSummary TuneBatch(const std::vector<TunableParam>& params, const BatchObjective& objective,
+                      const TuneOptions& options) {
   const Clock::time_point start = Clock::now();
   TuneSummary summary;
   summary.params = params;
@@ -386,19 +533,17 @@ TuneSummary Tune(const std::vector<TunableParam>& params, const Objective& objec
   }
   if (summary.incumbent >= 0) summary.tuned_values = summary.history[summary.incumbent].values;
 
-  // held-out seeds: the untuned reward and the incumbent, trained afresh at full length
+  // held-out seeds: the untuned reward and the incumbent, trained afresh at
+  // full length (one batch)
   if (options.heldout) {
-    auto heldout = [&](const std::vector<double>& values) {
-      Outcome o = RunObjective(objective, values, options.heldout_seeds, options.full_steps);
-      summary.heldout_steps += o.steps > 0 ? o.steps : options.full_steps;
-      return o;
-    };
-    summary.untuned_heldout = heldout(summary.history.front().values);
-    if (summary.tuned_values == summary.history.front().values) {
-      summary.tuned_heldout = summary.untuned_heldout;  // the incumbent is the untuned reward
-    } else {
-      summary.tuned_heldout = heldout(summary.tuned_values);
-    }
+    std::vector<std::vector<double>> points = {summary.history.front().values};
+    // the incumbent may be the untuned reward
+    if (summary.tuned_values != points.front()) points.push_back(summary.tuned_values);
+    const std::vector<Outcome> heldout = RunPoints(objective, points, options.heldout_seeds,
+                                                   options.full_steps, options.seeds_per_point);
+    for (const Outcome& o : heldout) summary.heldout_steps += o.steps;
+    summary.untuned_heldout = heldout.front();
+    summary.tuned_heldout = heldout.back();
   }
   summary.wall_seconds = Seconds(start);
   return summary;

@@ -76,12 +76,30 @@ struct Outcome {
   double success_rate = 0.0;  // over the evaluation's trials
   double robustness = 0.0;    // the mean over goals of each goal's mean robustness
   int64_t steps = 0;          // env steps the training ran (0: as many as asked for)
+  double seconds = 0.0;       // the training's and evaluation's own time (0: not known)
 };
 
 // values: one per TunableParam, in the same order; steps: env steps to train
 // for. May throw; a throw counts as a failed Outcome.
 using Objective =
     std::function<Outcome(const std::vector<double>& values, const Seeds& seeds, int64_t steps)>;
+
+// One training + evaluation the search asks for.
+struct Request {
+  std::vector<double> values;  // one per TunableParam
+  Seeds seeds;
+  int64_t steps = 0;
+};
+
+// Runs several requests at once (design/tune_round.h: as work items on the
+// ranks of mpirun) and returns one Outcome per request, in request order.
+// Each outcome must depend on its request alone, never on the batch it came
+// in or where it ran: that keeps a tuning the same on any number of ranks.
+// May throw; a throw fails the whole batch.
+using BatchObjective = std::function<std::vector<Outcome>(const std::vector<Request>& requests)>;
+
+// The objective run on each request in turn.
+BatchObjective OneAtATime(const Objective& objective);
 
 enum class Schedule {
   kHalving,  // successive halving over training length (the file comment)
@@ -132,6 +150,16 @@ struct TuneOptions {
   double robustness_weight = 0.004;  // see the file comment; in [0, 0.5)
   double stop_success_rate = 1.0;    // stop the search once an evaluation reaches it (> 1: never)
   bool heldout = true;               // run the held-out comparison
+  // training seeds per point: seed k (0-based) trains with train_seed + k
+  // and the same eval_seed; a point's success rate and robustness are the
+  // means over its seeds, it fails when one of them fails, and the budget
+  // counts every seed's training; 1..64
+  int seeds_per_point = 1;
+  // TuneBatch: at most this many points per batch (0: a whole rung). It
+  // decides only how many trainings run at once, never the result: a
+  // sequential objective wants 1, so that a rung that reaches the target
+  // trains nothing after it; many ranks want 0
+  int batch_points = 0;
 
   base::Status Validate() const;
 };
@@ -195,5 +223,17 @@ double ObjectiveValue(const Outcome& outcome, double robustness_weight);
 
 TuneSummary Tune(const std::vector<TunableParam>& params, const Objective& objective,
                  const TuneOptions& options);
+
+// The same search with its evaluations in batches: the seeds of a point
+// together; every point of a halving rung together (a rung's points do not
+// depend on each other's scores); the untuned and the tuned reward's
+// held-out trainings together. The full schedule's NLopt algorithms propose
+// one point at a time (NLopt's interface calls back once per point, CRS2's
+// and ESCH's populations included), so there a batch is one point's seeds.
+// The summary is the one Tune gives for the same objective: a rung whose
+// evaluation reaches the target records the evaluations before it and that
+// one, as the sequential search would, and drops the rest.
+TuneSummary TuneBatch(const std::vector<TunableParam>& params, const BatchObjective& objective,
+                      const TuneOptions& options);
 
 }  // namespace rewardc::tuner

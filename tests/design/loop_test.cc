@@ -220,6 +220,73 @@ TEST(LoopTest, ResumeRepeatsNothingFinished) {
   }
 }
 
+// --train-seeds 2: each candidate trains twice (in its folder and in
+// seed-<seed + 1>/), is ranked by the mean and shown its worst; resuming
+// after the second seed's files (and the feedback waiting for them) are
+// lost trains that seed alone and ends with the same files.
+TEST(LoopTest, TrainSeedsRankByTheMeanAndShowTheWorst) {
+  const std::string dir = testing::FreshDir("train_seeds");
+  DesignConfig c = testing::TinyConfig();
+  c.samples = 2;
+  c.train_seeds = 2;
+  FakeChat chat({testing::GoodAnswer(), testing::RefinedAnswer()});
+  const DesignResult r = RunOn(chat, c, dir);
+  ASSERT_TRUE(r.ok()) << r.error;
+  ASSERT_EQ(r.rounds.size(), 2u);
+  EXPECT_EQ(r.trainings, 4);
+  const std::string second = "seed-" + std::to_string(c.assess.train_seed + 1);
+  for (const RoundRecord& round : r.rounds) {
+    ASSERT_TRUE(round.evaluated) << round.message;
+    const std::string folder = dir + "/" + round.folder;
+    EXPECT_EQ(ReadJson(folder + "/summary.json")["seed"], c.assess.train_seed);
+    EXPECT_EQ(ReadJson(folder + "/" + second + "/summary.json")["seed"], c.assess.train_seed + 1);
+    EXPECT_NE(base::ReadFile(folder + "/policy.bin").value(),
+              base::ReadFile(folder + "/" + second + "/policy.bin").value());
+    const nlohmann::json seeds = ReadJson(folder + "/seeds.json");
+    ASSERT_EQ(seeds["seeds"].size(), 2u) << seeds.dump();
+    const double a = seeds["seeds"][0]["success_rate"], b = seeds["seeds"][1]["success_rate"];
+    EXPECT_DOUBLE_EQ(round.success_rate, (a + b) / 2);
+    EXPECT_DOUBLE_EQ(round.worst_success_rate, std::min(a, b));
+    EXPECT_EQ(round.train_seeds, 2);
+    const nlohmann::json record = ReadJson(folder + "/round.json");
+    EXPECT_EQ(record["train_seeds"], 2);
+    EXPECT_DOUBLE_EQ(record["worst_success_rate"].get<double>(), std::min(a, b));
+    const std::string feedback = base::ReadFile(folder + "/feedback.txt").value();
+    EXPECT_NE(feedback.find("Success rate per seed"), std::string::npos) << feedback;
+    EXPECT_NE(feedback.find("ranked by the mean"), std::string::npos) << feedback;
+    EXPECT_NE(round.message.find("worst"), std::string::npos) << round.message;
+  }
+  const nlohmann::json result = ResultJson(dir);
+  EXPECT_NE(result["ranked_by"].get<std::string>().find("mean success rate over 2 training seeds"),
+            std::string::npos)
+      << result["ranked_by"];
+  EXPECT_TRUE(result.contains("best_worst_success_rate"));
+  EXPECT_EQ(ReadJson(dir + "/session.json")["train_seeds"], 2);
+
+  const std::map<std::string, std::string> before = testing::ReadTree(dir);
+  const std::string last = dir + "/" + r.rounds[1].folder;
+  fs::remove_all(last + "/" + second);
+  for (const char* f : {"feedback.txt", "seeds.json", "timings.json", "round.json"})
+    fs::remove(last + "/" + f);
+  fs::remove(dir + "/result.json");
+  FakeChat none({});
+  const DesignResult resumed = RunOn(none, c, dir);
+  ASSERT_TRUE(resumed.ok()) << resumed.error;
+  EXPECT_EQ(none.calls(), 0);
+  EXPECT_EQ(resumed.trainings, 1);
+  EXPECT_EQ(resumed.Table(), r.Table());
+  const std::map<std::string, std::string> after = testing::ReadTree(dir);
+  EXPECT_EQ(after.size(), before.size());
+  for (const auto& [path, text] : before) {
+    const std::string file = fs::path(path).filename().string();
+    if (file == "timings.json" || file == "summary.json" || file == "result.json" ||
+        file == "report.html")
+      continue;  // clock readings and this run's counts
+    ASSERT_TRUE(after.count(path) > 0) << path;
+    EXPECT_EQ(after.at(path), text) << path;
+  }
+}
+
 TEST(LoopTest, ModelFailureStopsWithTheSessionSaved) {
   const std::string dir = testing::FreshDir("failure");
   FakeChat chat({testing::BrokenAnswer()});

@@ -12,7 +12,10 @@
 #include <fstream>
 #include <iterator>
 #include <map>
+#include <set>
+#include <sstream>
 #include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -223,6 +226,115 @@ TEST(Mpi, AWorkerThatDiesEndsTheJobAndResumeFinishesTheSession) {
     j->erase("llm_calls_this_run");
   }
   EXPECT_EQ(ra, rb);
+}
+
+// --train-seeds 2 on 3 ranks: the session of one process (each candidate's
+// two trainings are items); a job whose workers die holding their first
+// item resumes, without mpirun, to the same session, asking nothing again.
+TEST(Mpi, DesignTrainSeedsOnThreeRanksAndResumedWritesTheSessionOfOneProcess) {
+  const std::string answers = Answers();
+  // two of the four recorded answers, each trained with seeds 1 and 2
+  const auto args = [&](const std::string& out) {
+    std::string a = DesignArgs(answers, out);
+    return a.replace(a.find("--samples 4"), 11, "--samples 2 --train-seeds 2");
+  };
+  const std::string one = Fresh("seeds-1"), three = Fresh("seeds-3"), killed = Fresh("seeds-k");
+  const Result a = Rewardc(args(one));
+  ASSERT_EQ(a.status, 0) << a.out;
+  const Result b = Rewardc(args(three), 3);
+  ASSERT_EQ(b.status, 0) << b.out;
+  ExpectSameTree(one, three);
+  const nlohmann::json result = nlohmann::json::parse(Read(fs::path(three) / "result.json"));
+  ASSERT_EQ(result["rounds"].size(), 2u) << result.dump(2);
+  for (const nlohmann::json& r : result["rounds"]) {
+    EXPECT_TRUE(r["evaluated"]) << r.dump();
+    EXPECT_EQ(r["train_seeds"], 2) << r.dump();
+    EXPECT_TRUE(
+        fs::exists(fs::path(three) / r["folder"].get<std::string>() / "seed-2" / "policy.bin"));
+  }
+  // which items finish before the job ends depends on timing; the resumed
+  // session does not
+  const Result dead = Rewardc(args(killed), 3, "REWARDC_DIST_TEST_DIE_AFTER=0");
+  EXPECT_NE(dead.status, 0) << dead.out;
+  const Result resumed = Rewardc("design --resume " + killed + " --quiet");
+  ASSERT_EQ(resumed.status, 0) << resumed.out;
+  nlohmann::json ra = nlohmann::json::parse(Read(fs::path(one) / "result.json"));
+  nlohmann::json rb = nlohmann::json::parse(Read(fs::path(killed) / "result.json"));
+  EXPECT_EQ(rb["llm_calls_this_run"], 0) << rb.dump(2);
+  for (nlohmann::json* j : {&ra, &rb}) {
+    j->erase("trainings_this_run");
+    j->erase("llm_calls_this_run");
+  }
+  EXPECT_EQ(ra, rb);
+  std::map<std::string, std::string> ta = Tree(one), tb = Tree(killed);
+  ta.erase("result.json");
+  tb.erase("result.json");
+  EXPECT_EQ(ta.size(), tb.size());
+  for (const auto& [path, text] : ta) EXPECT_TRUE(tb[path] == text) << path << " differs";
+}
+
+// A reward with two weights, for `rewardc tune`.
+std::string TunedReward() {
+  const std::string path = ProcessDir() + "/weighted.py";
+  std::ofstream(path) << "import numpy as np\n\n"
+                         "def reward_function(copter_pos, target_pos):\n"
+                         "    d = np.linalg.norm(target_pos - copter_pos)\n"
+                         "    return 2.0 * np.exp(-d) - 0.1 * d\n";
+  return path;
+}
+
+// tune.json, tuned.py and history.csv without clock readings.
+std::map<std::string, std::string> TuneFiles(const std::string& dir) {
+  std::map<std::string, std::string> files;
+  nlohmann::json j = nlohmann::json::parse(Read(fs::path(dir) / "tune.json"));
+  j.erase("wall_seconds");
+  for (nlohmann::json& h : j["history"]) h.erase("seconds");
+  files["tune.json"] = j.dump(1);
+  files["tuned.py"] = Read(fs::path(dir) / "tuned.py");
+  // history.csv: ..., ok, seconds, steps, bracket, rung
+  std::string csv;
+  std::istringstream in(Read(fs::path(dir) / "history.csv"));
+  for (std::string line; std::getline(in, line);) {
+    std::vector<std::string> cells;
+    std::istringstream row(line);
+    for (std::string cell; std::getline(row, cell, ',');) cells.push_back(cell);
+    if (cells.size() >= 8) cells.erase(cells.end() - 4);  // seconds
+    for (const std::string& cell : cells) csv += cell + ",";
+    csv += "\n";
+  }
+  files["history.csv"] = csv;
+  return files;
+}
+
+// `rewardc tune` on 3 ranks (a halving rung's points and each point's two
+// training seeds as items) gives the tuning of one process.
+TEST(Mpi, TuneOnThreeRanksGivesTheTuningOfOneProcess) {
+  const std::string reward = TunedReward();
+  const std::string args = "tune --task quadcopter/hovering --reward " + reward +
+                           " --steps 12288 --trials 2 --budget 6 --train-seeds 2 --threads 1 "
+                           "--quiet --out ";
+  const std::string one = Fresh("tune-1"), three = Fresh("tune-3");
+  const Result a = Rewardc(args + one);
+  ASSERT_EQ(a.status, 0) << a.out;
+  const std::string stats = ProcessDir() + "/tune-stats.jsonl";
+  fs::remove(stats);
+  const Result b = Rewardc(args + three, 3, "REWARDC_DIST_STATS=" + stats);
+  ASSERT_EQ(b.status, 0) << b.out;
+  // both workers ran evaluations (a rung's 3 points x 2 seeds are one batch)
+  std::set<int> workers;
+  std::istringstream lines(Read(stats));
+  for (std::string line; std::getline(lines, line);)
+    workers.insert(nlohmann::json::parse(line)["rank"].get<int>());
+  EXPECT_EQ(workers, (std::set<int>{1, 2}));
+  const nlohmann::json j = nlohmann::json::parse(Read(fs::path(three) / "tune.json"));
+  EXPECT_EQ(j["train_seeds"], 2);
+  EXPECT_GE(j["evaluations"].get<int>(), 3) << j.dump(2);
+  // two seeds per point: every evaluation trained twice its length
+  for (const nlohmann::json& h : j["history"]) {
+    EXPECT_TRUE(h["ok"]) << h.dump();
+    EXPECT_EQ(h["steps"].get<int64_t>() % 2, 0) << h.dump();
+  }
+  EXPECT_EQ(TuneFiles(one), TuneFiles(three));
 }
 
 }  // namespace

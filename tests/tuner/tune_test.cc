@@ -9,6 +9,7 @@
 #include <vector>
 
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
 namespace rewardc::tuner {
 namespace {
@@ -327,6 +328,90 @@ TEST(Tune, AFlatSuccessRateStillMovesTheSearch) {
         << ToString(schedule);
     EXPECT_GT(best.objective, s.history.front().objective) << ToString(schedule);
   }
+}
+
+// The history without its clock readings: what must not depend on how the
+// evaluations were batched.
+nlohmann::json Deterministic(const TuneSummary& s) {
+  nlohmann::json j = s.ToJson();
+  j.erase("wall_seconds");
+  for (nlohmann::json& h : j["history"]) h.erase("seconds");
+  return j;
+}
+
+// The same search in batches (as the ranks of mpirun run them) gives the
+// summary of the one-at-a-time search: halving with whole rungs at once,
+// with a target reached inside a rung, the full schedule, and two seeds per
+// point; the batches are what tune.h says.
+TEST(TuneBatch, BatchesGiveTheSummaryOfOneAtATime) {
+  for (const double target : {1.0, 0.3}) {
+    for (Schedule schedule : {Schedule::kHalving, Schedule::kFull}) {
+      for (int seeds : {1, 2}) {
+        TuneOptions o = Options(schedule, 15);
+        o.stop_success_rate = target;
+        o.seeds_per_point = seeds;
+        FakeObjective one;
+        const TuneSummary sequential = Tune(TwoWeights(), std::ref(one), o);
+        FakeObjective fake;
+        std::vector<size_t> sizes;
+        BatchObjective batch = [&](const std::vector<Request>& requests) {
+          sizes.push_back(requests.size());
+          std::vector<Outcome> out;
+          for (const Request& r : requests) out.push_back(fake(r.values, r.seeds, r.steps));
+          return out;
+        };
+        const TuneSummary batched = TuneBatch(TwoWeights(), batch, o);
+        const std::string what = ToString(schedule) + ", target " + std::to_string(target) +
+                                 ", seeds " + std::to_string(seeds);
+        ASSERT_TRUE(batched.ok()) << what << ": " << batched.message;
+        EXPECT_EQ(Deterministic(batched), Deterministic(sequential)) << what;
+        const size_t largest = *std::max_element(sizes.begin(), sizes.end());
+        if (schedule == Schedule::kHalving) {
+          EXPECT_GT(largest, static_cast<size_t>(2 * seeds)) << what;  // a rung at once
+        } else {
+          // NLopt asks for one point at a time; the held-out pair comes together
+          EXPECT_EQ(largest, static_cast<size_t>(2 * seeds)) << what;
+        }
+        // seed k trains with train_seed + k, the same initial states
+        for (size_t i = 0; i < fake.calls.size(); ++i) {
+          EXPECT_TRUE(
+              fake.calls[i].train_seed == 1 || fake.calls[i].train_seed == 7 ||
+              (seeds == 2 && (fake.calls[i].train_seed == 2 || fake.calls[i].train_seed == 8)))
+              << fake.calls[i].train_seed;
+        }
+      }
+    }
+  }
+}
+
+// Two seeds per point: the point scores their mean, costs two trainings,
+// and fails when one of them fails.
+TEST(TuneBatch, SeedsOfAPointAreAveragedAndEachCounts) {
+  TuneOptions o = Options(Schedule::kFull, 6);
+  o.seeds_per_point = 2;
+  o.heldout = false;
+  BatchObjective batch = [](const std::vector<Request>& requests) {
+    std::vector<Outcome> out;
+    for (const Request& r : requests) {
+      Outcome x;
+      // seed 2 fails off the start point
+      x.ok = r.seeds.train_seed != 2 || r.values == std::vector<double>{5.0, 6.0};
+      if (!x.ok) x.error = "diverged";
+      x.success_rate = r.seeds.train_seed == 1 ? 0.5 : 0.7;
+      x.steps = r.steps;
+      out.push_back(x);
+    }
+    return out;
+  };
+  const TuneSummary s = TuneBatch(TwoWeights(), batch, o);
+  ASSERT_GE(s.evaluations(), 2);
+  EXPECT_LE(s.evaluations(), 3);  // 6 trainings of budget, 2 per point
+  EXPECT_DOUBLE_EQ(s.history[0].outcome.success_rate, 0.6);
+  EXPECT_EQ(s.history[0].steps, 2 * kFull);
+  EXPECT_FALSE(s.history[1].outcome.ok);
+  EXPECT_NE(s.history[1].outcome.error.find("training seed 2: diverged"), std::string::npos)
+      << s.history[1].outcome.error;
+  EXPECT_EQ(s.search_steps(), 2 * kFull * s.evaluations());
 }
 
 }  // namespace
