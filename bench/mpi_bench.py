@@ -2,10 +2,15 @@
 """The design loop's candidates on MPI ranks vs one process.
 
 Runs `rewardc design --samples 4 --iterations 0` on quadcopter/hovering with
-four recorded answers (`--llm replay:`, no model is asked) twice:
+four recorded answers (`--llm replay:`, no model is asked) three times:
 
-  one process, --threads 2             (today's loop: candidates one after another)
+  one process, --threads 2             (candidates one after another, PPO on 2 threads)
+  one process, --threads 1             (candidates one after another, 1 thread)
   mpirun -n 2 --oversubscribe, --threads 1  (two 1-thread trainings side by side)
+
+(--no-one-thread leaves out the second). Against the first, two ranks win
+only what PPO loses by splitting a training over two threads; against the
+second, what a second core gives (docs/mpi.md, "What a round costs").
 
 and prints wall time, CPU time (user + system of rewardc and its ranks), the
 machine's load average before and after each run, whether the two sessions
@@ -15,7 +20,8 @@ item from REWARDC_DIST_STATS (round trip seen by rank 0 minus the worker's own
 time: encoding, MPI transfer, polling latency, decoding) against the training
 it carries. Writes mpi_bench.json.
 
-Usage: bench/mpi_bench.py [--build build] [--steps 131072] [--trials 20] [--json mpi_bench.json]
+Usage: bench/mpi_bench.py [--build build] [--steps 131072] [--trials 20] [--no-one-thread]
+                          [--json mpi_bench.json]
 Needs a build with MPI (REWARDC_MPI) and mpirun on PATH.
 """
 import argparse
@@ -81,6 +87,8 @@ def main():
     ap.add_argument("--build", default="build")
     ap.add_argument("--steps", type=int, default=131072)
     ap.add_argument("--trials", type=int, default=20)
+    ap.add_argument("--no-one-thread", action="store_true",
+                    help="leave out the one-process --threads 1 run")
     ap.add_argument("--json", default="mpi_bench.json")
     a = ap.parse_args()
     rewardc = str(pathlib.Path(a.build).resolve() / "rewardc")
@@ -99,17 +107,22 @@ def main():
                 str(a.trials), "--threads", str(threads), "--quiet", "--out", str(work / out)]
 
     one = run(["nice"] + design("one", 2), env)
+    single = None if a.no_one_thread else run(["nice"] + design("single", 1), env)
     ranks = run(["nice", mpirun, "-n", "2", "--oversubscribe"] + design("mpi", 1),
                 dict(env, REWARDC_DIST_STATS=str(stats)))
     same = tree(work / "one") == tree(work / "mpi")
+    if single is not None:
+        same = same and tree(work / "single") == tree(work / "mpi")
 
     items = [json.loads(line) for line in stats.read_text().splitlines()] if stats.exists() else []
     overhead_ms = [1000 * (i["round_trip_seconds"] - i["run_seconds"]) for i in items]
     share = [(i["round_trip_seconds"] - i["run_seconds"]) / i["run_seconds"] for i in items if i["run_seconds"] > 0]
     result = {
         "task": "quadcopter/hovering", "candidates": 4, "steps": a.steps, "eval_trials": a.trials,
-        "one_process_2_threads": one, "mpirun_2_ranks_1_thread": ranks,
+        "one_process_2_threads": one, "one_process_1_thread": single,
+        "mpirun_2_ranks_1_thread": ranks,
         "wall_ratio": one["wall_seconds"] / ranks["wall_seconds"],
+        "wall_ratio_1_thread": single["wall_seconds"] / ranks["wall_seconds"] if single else None,
         "cpu_ratio": one["cpu_seconds"] / ranks["cpu_seconds"],
         "same_files": same,
         "worker_items": items,
@@ -122,10 +135,16 @@ def main():
     print(f"4 candidates of quadcopter/hovering, {a.steps} steps each, {a.trials} evaluation trials "
           f"({os.cpu_count()} cores)")
     print(f"{'run':<34} {'wall s':>8} {'CPU s':>8}  load before -> after (1 min)")
-    for name, r in (("one process, --threads 2", one), ("mpirun -n 2, --threads 1", ranks)):
+    rows = [("one process, --threads 2", one)]
+    if single is not None:
+        rows.append(("one process, --threads 1", single))
+    rows.append(("mpirun -n 2, --threads 1", ranks))
+    for name, r in rows:
         print(f"{name:<34} {r['wall_seconds']:>8.2f} {r['cpu_seconds']:>8.2f}  "
               f"{r['load_before'][0]:.2f} -> {r['load_after'][0]:.2f}")
-    print(f"wall ratio (one process / mpirun): {result['wall_ratio']:.2f}x; CPU ratio {result['cpu_ratio']:.2f}x")
+    print(f"wall ratio (one process / mpirun): {result['wall_ratio']:.2f}x against --threads 2"
+          + (f", {result['wall_ratio_1_thread']:.2f}x against --threads 1" if single else "")
+          + f"; CPU ratio {result['cpu_ratio']:.2f}x")
     print(f"same session files: {'yes' if same else 'NO'}")
     for i, ms in zip(items, overhead_ms):
         print(f"item {i['index']} on rank {i['rank']}: sent {i['item_bytes']} B, got {i['result_bytes']} B, "
