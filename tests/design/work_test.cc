@@ -1,5 +1,6 @@
-// Tests for design/work.h: one reward's assessment as a work item, through
-// its JSON (and CBOR, as dist/ sends it) and back.
+// Tests for design/work.h: one reward's assessment, and one tuner
+// evaluation, as work items, through their JSON (and CBOR, as dist/ sends
+// it) and back.
 #include "design/work.h"
 
 #include <gtest/gtest.h>
@@ -7,6 +8,7 @@
 #include <string>
 
 #include "compiler/compile.h"
+#include "design/tune_round.h"
 #include "fake_chat.h"
 #include "rl/policy_file.h"
 
@@ -94,6 +96,60 @@ TEST(Work, FailuresAreTheItemsErrors) {
   base::Expected<AssessOutput> c = RunAssess(no_task, nullptr, testing::Envs());
   ASSERT_FALSE(c.ok());
   EXPECT_NE(c.error().find("no/such_task"), std::string::npos) << c.error();
+}
+
+// A tuner evaluation as a work item: through CBOR and back, a worker's run
+// (the reward compiled from the item's text) scores what the objective on
+// the caller's program scores, and a parameter the reward lacks is the
+// item's error.
+TEST(Work, ATunerItemScoresWhatTheObjectiveScores) {
+  TunePointItem item;
+  item.task = "quadcopter/hovering";
+  item.reward_name = "w.py";
+  item.reward =
+      "import numpy as np\n"
+      "def reward_function(copter_pos, target_pos):\n"
+      "    d = np.linalg.norm(target_pos - copter_pos)\n"
+      "    return 2.0 * np.exp(-d) - 0.1 * d\n";
+  item.params = {0, 1};
+  item.values = {3.5, 0.02};
+  item.options = Item().options;
+  const nlohmann::json j = ToJson(item);
+  base::Expected<TunePointItem> back =
+      TunePointItemFromJson(nlohmann::json::from_cbor(nlohmann::json::to_cbor(j)));
+  ASSERT_TRUE(back.ok()) << back.error();
+  EXPECT_EQ(ToJson(*back), j);
+
+  base::Expected<nlohmann::json> sent = RunWorkItem(j, nullptr, testing::Envs());
+  ASSERT_TRUE(sent.ok()) << sent.error();
+  base::Expected<tuner::Outcome> worker =
+      OutcomeFromJson(nlohmann::json::from_cbor(nlohmann::json::to_cbor(*sent)));
+  ASSERT_TRUE(worker.ok()) << worker.error();
+  ASSERT_TRUE(worker->ok) << worker->error;
+  EXPECT_EQ(worker->steps, 4096);
+
+  compiler::Compiled compiled =
+      compiler::Compile(item.reward_name, item.reward, testing::Hovering());
+  ASSERT_NE(compiled.program, nullptr);
+  const tuner::Outcome here = EvaluateTunePoint(testing::Hovering(), *compiled.program, item.params,
+                                                item.values, item.options, testing::Envs());
+  EXPECT_EQ(worker->success_rate, here.success_rate);
+  EXPECT_EQ(worker->robustness, here.robustness);
+  // other values: another score from the same worker's compiled reward
+  TunePointItem other = item;
+  other.values = {0.05, 5.0};
+  base::Expected<nlohmann::json> again = RunWorkItem(ToJson(other), nullptr, testing::Envs());
+  ASSERT_TRUE(again.ok()) << again.error();
+  EXPECT_NE((*again)["robustness"], (*sent)["robustness"]);
+
+  TunePointItem missing = item;
+  missing.params = {0, 9};
+  base::Expected<nlohmann::json> bad = RunWorkItem(ToJson(missing), nullptr, testing::Envs());
+  ASSERT_FALSE(bad.ok());
+  EXPECT_NE(bad.error().find("parameter"), std::string::npos) << bad.error();
+  nlohmann::json uneven = j;
+  uneven["values"] = {1.0};
+  EXPECT_FALSE(TunePointItemFromJson(uneven).ok());
 }
 
 }  // namespace

@@ -67,8 +67,31 @@ std::string Read(const fs::path& path) {
   return std::string(std::istreambuf_iterator<char>(f), {});
 }
 
+// tune.json and history.csv without their clock readings.
+std::string TuneWithoutClock(const std::string& name, const std::string& text) {
+  if (name == "tune.json") {
+    nlohmann::json j = nlohmann::json::parse(text);
+    j.erase("wall_seconds");
+    for (nlohmann::json& h : j["history"]) h.erase("seconds");
+    return j.dump(1);
+  }
+  // history.csv: ..., ok, seconds, steps, bracket, rung
+  std::string csv;
+  std::istringstream in(text);
+  for (std::string line; std::getline(in, line);) {
+    std::vector<std::string> cells;
+    std::istringstream row(line);
+    for (std::string cell; std::getline(row, cell, ',');) cells.push_back(cell);
+    if (cells.size() >= 8) cells.erase(cells.end() - 4);  // seconds
+    for (const std::string& cell : cells) csv += cell + ",";
+    csv += "\n";
+  }
+  return csv;
+}
+
 // Every file below dir whose content does not depend on timing: relative
-// path -> contents. summary.json and usage.json are kept without their clock readings;
+// path -> contents. summary.json, usage.json, tune.json and history.csv are
+// kept without their clock readings;
 // timings.json and report.html (which shows them) are left out.
 std::map<std::string, std::string> Tree(const std::string& dir) {
   std::map<std::string, std::string> files;
@@ -84,6 +107,7 @@ std::map<std::string, std::string> Tree(const std::string& dir) {
         j.erase(key);
       text = j.dump();
     }
+    if (name == "tune.json" || name == "history.csv") text = TuneWithoutClock(name, text);
     files[fs::relative(e.path(), dir).string()] = text;
   }
   return files;
@@ -283,31 +307,9 @@ std::string TunedReward() {
   return path;
 }
 
-// tune.json, tuned.py and history.csv without clock readings.
-std::map<std::string, std::string> TuneFiles(const std::string& dir) {
-  std::map<std::string, std::string> files;
-  nlohmann::json j = nlohmann::json::parse(Read(fs::path(dir) / "tune.json"));
-  j.erase("wall_seconds");
-  for (nlohmann::json& h : j["history"]) h.erase("seconds");
-  files["tune.json"] = j.dump(1);
-  files["tuned.py"] = Read(fs::path(dir) / "tuned.py");
-  // history.csv: ..., ok, seconds, steps, bracket, rung
-  std::string csv;
-  std::istringstream in(Read(fs::path(dir) / "history.csv"));
-  for (std::string line; std::getline(in, line);) {
-    std::vector<std::string> cells;
-    std::istringstream row(line);
-    for (std::string cell; std::getline(row, cell, ',');) cells.push_back(cell);
-    if (cells.size() >= 8) cells.erase(cells.end() - 4);  // seconds
-    for (const std::string& cell : cells) csv += cell + ",";
-    csv += "\n";
-  }
-  files["history.csv"] = csv;
-  return files;
-}
-
 // `rewardc tune` on 3 ranks (a halving rung's points and each point's two
-// training seeds as items) gives the tuning of one process.
+// training seeds as items) gives the tuning of one process; so does
+// `design --tune` (the same tuner, its evaluations items too).
 TEST(Mpi, TuneOnThreeRanksGivesTheTuningOfOneProcess) {
   const std::string reward = TunedReward();
   const std::string args = "tune --task quadcopter/hovering --reward " + reward +
@@ -334,7 +336,26 @@ TEST(Mpi, TuneOnThreeRanksGivesTheTuningOfOneProcess) {
     EXPECT_TRUE(h["ok"]) << h.dump();
     EXPECT_EQ(h["steps"].get<int64_t>() % 2, 0) << h.dump();
   }
-  EXPECT_EQ(TuneFiles(one), TuneFiles(three));
+  ExpectSameTree(one, three);  // tune.json, tuned.py, history.csv: clock readings aside
+}
+
+TEST(Mpi, DesignTuneOnThreeRanksWritesTheSessionOneProcessWrites) {
+  const std::string answers = Answers();
+  const auto args = [&](const std::string& out) {
+    std::string a = DesignArgs(answers, out);
+    return a.replace(a.find("--samples 4"), 11, "--samples 2 --tune --tune-budget 3");
+  };
+  const std::string one = Fresh("design-tune-1"), three = Fresh("design-tune-3");
+  const Result a = Rewardc(args(one));
+  ASSERT_EQ(a.status, 0) << a.out;
+  const Result b = Rewardc(args(three), 3);
+  ASSERT_EQ(b.status, 0) << b.out;
+  // the first answer has constants to tune; the second (-distance) has none
+  const nlohmann::json j =
+      nlohmann::json::parse(Read(fs::path(three) / "round-001-initial" / "tune.json"));
+  EXPECT_GE(j["evaluations"].get<int>(), 2) << j.dump(2);
+  EXPECT_FALSE(fs::exists(fs::path(three) / "round-002-initial" / "tune.json"));
+  ExpectSameTree(one, three);
 }
 
 }  // namespace
