@@ -525,10 +525,14 @@ struct Loop {
     }
     if (items.empty()) return outcomes;
     const dist::World* world = dist::CurrentWorld();
+    size_t candidates = 0;  // with a training to run (a resumed round may have some done)
+    for (size_t i = 0; i < which.size(); ++i)
+      candidates += i == 0 || which[i].first != which[i - 1].first ? 1 : 0;
     Log(fmt::format(
-        "training {} candidate{}{}{} ...", rounds.size(), rounds.size() == 1 ? "" : "s",
+        "training {} candidate{}{}{} ...", candidates, candidates == 1 ? "" : "s",
         config.train_seeds > 1
-            ? fmt::format(" with {} seeds each ({} trainings)", config.train_seeds, items.size())
+            ? fmt::format(" of {} training seeds ({} training{} to run)", config.train_seeds,
+                          items.size(), items.size() == 1 ? "" : "s")
             : "",
         world != nullptr && world->size() > 1 ? fmt::format(" on {} ranks", world->size()) : ""));
     const auto on_result = [&](size_t i, const base::Expected<nlohmann::json>& item_result) {
