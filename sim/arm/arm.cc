@@ -151,15 +151,16 @@ ArmTaskConfig PushingConfig() {
   config.ball_start_z = {0.45, 0.45};
   config.ball_start_vx = config.ball_start_vy = config.ball_start_vz = {0.0, 0.0};
   config.terminate_ball_z_below = 0.1;  // [UP]
-  config.observables = {"gripper_pos", "ball_pos", "hole_pos", "ball_vel", "actions"};
+  config.observables = {"gripper_pos",    "ball_pos", "hole_pos",
+                        "ball_start_pos", "ball_vel", "actions"};
   return config;
 }
 
 int ArmObservableDim(std::string_view name) {
   if (name == "container_rot" || name == "tray_rot") return 4;
   if (name == "ball_pos" || name == "ball_vel" || name == "ball_angvel" ||
-      name == "container_pos" || name == "tray_pos" || name == "gripper_pos" ||
-      name == "hole_pos") {
+      name == "ball_start_pos" || name == "container_pos" || name == "tray_pos" ||
+      name == "gripper_pos" || name == "hole_pos") {
     return 3;
   }
   if (name == "joint_pos" || name == "joint_vel" || name == "actions") return kArmJoints;

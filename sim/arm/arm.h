@@ -203,9 +203,9 @@ ArmTaskConfig PushingConfig();
 
 // Dimension of a named observable (or evaluation-only signal) the arm env
 // can fill, or 0 if the name is unknown. Known: ball_pos, ball_vel,
-// ball_angvel (3); tool_pos (3) and tool_rot (4, w x y z) under the scene's
-// names container_pos / container_rot (basket), tray_pos / tray_rot (plate);
-// gripper_pos (3, the TCP); hole_pos (3); joint_pos, joint_vel, actions (7).
+// ball_angvel, ball_start_pos (3, where the ball was placed at reset); tool_pos (3) and tool_rot
+// (4, w x y z) under the scene's names container_pos / container_rot (basket), tray_pos / tray_rot
+// (plate); gripper_pos (3, the TCP); hole_pos (3); joint_pos, joint_vel, actions (7).
 int ArmObservableDim(std::string_view name);
 
 // Reads a task's [env] section. The scene follows from the tool keys: any

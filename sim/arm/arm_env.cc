@@ -134,6 +134,7 @@ ArmEnv::ArmEnv(const ArmModel& model, const ArmTaskConfig& config, const ArmEnvO
     if (name == "joint_pos") off_joint_pos_ = offset;
     if (name == "joint_vel") off_joint_vel_ = offset;
     if (name == "actions") off_actions_ = offset;
+    if (name == "ball_start_pos") off_ball_start_pos_ = offset;
   }
   AllocateObservables();
 
@@ -141,7 +142,7 @@ ArmEnv::ArmEnv(const ArmModel& model, const ArmTaskConfig& config, const ArmEnvO
   worlds_.resize(n);
   for (int i = 0; i < n; ++i) worlds_[i] = std::make_unique<World>(model_, config_);
   for (auto* v : {&q_, &qd_, &target_, &start_q_, &last_action_}) v->assign(n * kArmJoints, 0.0);
-  for (auto* v : {&ball_pos_, &ball_vel_, &ball_angvel_}) v->assign(n * 3, 0.0);
+  for (auto* v : {&ball_pos_, &ball_vel_, &ball_angvel_, &ball_start_pos_}) v->assign(n * 3, 0.0);
   poses_.resize(n);
   tool_frames_.resize(n);
   Reset(0);
@@ -175,6 +176,7 @@ void ArmEnv::ResetEnv(int i) {
   double ball[3], ball_vel[3];  // (3) m, (3) m/s
   DrawPoint(gen, config_.ball_start_x, config_.ball_start_y, config_.ball_start_z, ball);
   DrawPoint(gen, config_.ball_start_vx, config_.ball_start_vy, config_.ball_start_vz, ball_vel);
+  std::copy_n(ball, 3, &ball_start_pos_[i * 3]);
 
   World& w = *worlds_[i];
   JointVector qv;
@@ -342,6 +344,7 @@ void ArmEnv::WriteOutputs(int i) {
   put(off_ball_pos_, b, 3);
   put(off_ball_vel_, v, 3);
   put(off_ball_angvel_, w, 3);
+  put(off_ball_start_pos_, &ball_start_pos_[i * 3], 3);
   put(off_tool_pos_, tool.p.data(), 3);
   put(off_tool_rot_, quat, 4);
   put(off_gripper_pos_, tcp.data(), 3);

@@ -121,14 +121,15 @@ class ArmEnv final : public BatchEnv {
   // Component offset in the layout of each known observable, -1 when not declared.
   int off_ball_pos_ = -1, off_ball_vel_ = -1, off_ball_angvel_ = -1, off_tool_pos_ = -1;
   int off_tool_rot_ = -1, off_gripper_pos_ = -1, off_hole_pos_ = -1, off_joint_pos_ = -1;
-  int off_joint_vel_ = -1, off_actions_ = -1;
+  int off_joint_vel_ = -1, off_actions_ = -1, off_ball_start_pos_ = -1;
 
   std::vector<std::unique_ptr<World>> worlds_;  // (n)
 
   std::vector<double> q_, qd_, target_, start_q_, last_action_;  // (n x 7) each
   std::vector<double> ball_pos_, ball_vel_, ball_angvel_;        // (n x 3) each
-  std::vector<ArmPose> poses_;                                   // (n)
-  std::vector<Frame> tool_frames_;                               // (n)
+  std::vector<double> ball_start_pos_;  // (n x 3) where ResetEnv placed the ball
+  std::vector<ArmPose> poses_;          // (n)
+  std::vector<Frame> tool_frames_;      // (n)
 };
 
 // Builds an env for a loaded task spec. Returns nullptr and fills *errors if

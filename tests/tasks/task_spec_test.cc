@@ -54,8 +54,14 @@ const std::map<std::string, ObsList>& PaperObservables() {
         {"container_rot", "quat"}}},
       {"manipulator/ball_balancing",
        {{"ball_pos", "vec3"}, {"ball_vel", "vec3"}, {"tray_pos", "vec3"}, {"tray_rot", "quat"}}},
+      // ball_start_pos is not in the paper's prompt: its printed manual reward
+      // reads it (as ball_init_pos; docs/fidelity-arm.md)
       {"manipulator/ball_pushing",
-       {{"gripper_pos", "vec3"}, {"ball_pos", "vec3"}, {"hole_pos", "vec3"}, {"ball_vel", "vec3"}}},
+       {{"gripper_pos", "vec3"},
+        {"ball_pos", "vec3"},
+        {"hole_pos", "vec3"},
+        {"ball_start_pos", "vec3"},
+        {"ball_vel", "vec3"}}},
       {"quadruped/velocity_tracking", kWith(kQuadruped, {"target_vel", "vec3"})},
       {"quadruped/running", kQuadruped},
       {"quadruped/walking_to_target", kWith(kQuadruped, {"target_pos", "vec3"})},

@@ -419,6 +419,33 @@ TEST(ArmTaskTest, ActionsAreRecordedAsAnEvaluationOnlySignal) {
   EXPECT_EQ(env->observables().Component(field, 6)[0], 0.25);
 }
 
+TEST(ArmTaskTest, BallStartPosIsWhereTheBallWasPlacedAndStaysThere) {
+  auto env = ShippedEnv("manipulator/ball_pushing", 3);
+  env->Reset(5);
+  const int field = *env->layout().Find("ball_start_pos");
+  std::vector<double> start(9);
+  for (int i = 0; i < 3; ++i) {
+    for (int k = 0; k < 3; ++k) {
+      start[i * 3 + k] = env->observables().Component(field, k)[i];
+      EXPECT_EQ(start[i * 3 + k], env->ball_pos()[i * 3 + k]) << "env " << i;
+    }
+  }
+  // the scripted pusher moves the ball; its start position stays
+  std::vector<float> actions(3 * kArmActDim);
+  for (int s = 0; s < 120; ++s) {
+    ASSERT_TRUE(env->ScriptedActions("scripted:push", actions));
+    env->Step(actions);
+  }
+  double moved = 0.0;
+  for (int i = 0; i < 3; ++i) {
+    moved = std::max(moved, Distance(&start[i * 3], &env->ball_pos()[i * 3]));
+    for (int k = 0; k < 3; ++k) {
+      EXPECT_EQ(env->observables().Component(field, k)[i], start[i * 3 + k]) << "env " << i;
+    }
+  }
+  EXPECT_GT(moved, 0.1) << "the test must see a ball that moved";
+}
+
 std::string MisfitError(const std::string& env_toml_lines) {
   tasks::TaskSpec spec = LoadOrDie("manipulator/ball_catching");
   tasks::LoadResult patch = tasks::LoadTaskFromString(
