@@ -24,10 +24,17 @@
 //   cost    microseconds of CPU time per physics step of a standing robot
 //           (one thread; CPU time, so that other work on the machine does not
 //           count).
+// With a second argument `cost`, only the chosen setting and the same
+// setting without a torque limit run, three times in turn: the motor rows
+// are then unbounded, which ODE's direct solver factors with the joints'
+// rows instead of pivoting on them one by one, so the pair measures what the
+// bounded motor rows cost (a standing robot's torques stay far below the
+// limit, so both stand the same).
 #include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -50,6 +57,7 @@ struct Setting {
   int iterations;  // 0: dWorldStep
   double kp = q::QuadrupedModel{}.kp;
   double kd = q::QuadrupedModel{}.kd;
+  double effort_limit = q::QuadrupedModel{}.effort_limit;  // N m; infinite: unbounded motor rows
 };
 
 struct Result {
@@ -80,6 +88,7 @@ q::QuadrupedModel ModelFor(const Setting& s) {
   model.solver_iterations = s.iterations;
   model.kp = s.kp;
   model.kd = s.kd;
+  model.effort_limit = s.effort_limit;
   return model;
 }
 
@@ -207,49 +216,63 @@ Result Measure(const Setting& s) {
 
 int main(int argc, char** argv) {
   const std::string out_path = argc > 1 ? argv[1] : "quadruped_physics.json";
+  const bool cost_only = argc > 2 && std::string(argv[2]) == "cost";
   std::vector<Setting> settings;
   const auto implicit = q::DriveMode::kImplicitMotor;
   const auto explicit_pd = q::DriveMode::kExplicitPd;
-  // solver and step, at the chosen gains
-  for (q::DriveMode d : {implicit, explicit_pd}) {
-    for (double hz : {60.0, 120.0, 180.0, 240.0, 360.0, 480.0}) {
-      for (int it : {20, 0}) settings.push_back({d, hz, it});
+  const q::QuadrupedModel chosen;
+  if (cost_only) {
+    for (int round = 0; round < 3; ++round) {
+      settings.push_back({implicit, 1.0 / chosen.max_physics_step, 0});
+      settings.push_back({implicit, 1.0 / chosen.max_physics_step, 0, chosen.kp, chosen.kd,
+                          std::numeric_limits<double>::infinity()});
     }
-  }
-  // gains, with the direct solver at the coarse steps
-  for (double hz : {60.0, 120.0}) {
-    for (const auto& [kp, kd] : {std::pair{80.0, 2.0},
-                                 {200.0, 2.0},
-                                 {200.0, 3.0},
-                                 {300.0, 5.0},
-                                 {300.0, 6.0},
-                                 {400.0, 10.0}}) {
-      settings.push_back({implicit, hz, 0, kp, kd});
-      settings.push_back({explicit_pd, hz, 0, kp, kd});
+  } else {
+    // solver and step, at the chosen gains
+    for (q::DriveMode d : {implicit, explicit_pd}) {
+      for (double hz : {60.0, 120.0, 180.0, 240.0, 360.0, 480.0}) {
+        for (int it : {20, 0}) settings.push_back({d, hz, it});
+      }
+    }
+    // gains, with the direct solver at the coarse steps
+    for (double hz : {60.0, 120.0}) {
+      for (const auto& [kp, kd] : {std::pair{80.0, 2.0},
+                                   {200.0, 2.0},
+                                   {200.0, 3.0},
+                                   {300.0, 5.0},
+                                   {300.0, 6.0},
+                                   {400.0, 10.0}}) {
+        settings.push_back({implicit, hz, 0, kp, kd});
+        settings.push_back({explicit_pd, hz, 0, kp, kd});
+      }
     }
   }
   fmt::print(
-      "{:<9} {:>5} {:>6} {:>4} {:>4} | {:>6} {:>6} {:>8} {:>8} {:>8} {:>7} {:>5} | {:>9} | {:>9} "
+      "{:<9} {:>5} {:>6} {:>4} {:>4} {:>4} | {:>6} {:>6} {:>8} {:>8} {:>8} {:>7} {:>5} | {:>9} | "
+      "{:>9} "
       "{:>7} {:>7} | {:>8} | {:>6}\n",
-      "drive", "hz", "iters", "kp", "kd", "min z", "end z", "slip mm", "pen mm", "sep mm", "sag",
-      "up", "flight dE", "swing o/s", "max qd", "err", "fall +J", "us/st");
+      "drive", "hz", "iters", "kp", "kd", "tau", "min z", "end z", "slip mm", "pen mm", "sep mm",
+      "sag", "up", "flight dE", "swing o/s", "max qd", "err", "fall +J", "us/st");
   nlohmann::json rows = nlohmann::json::array();
   for (const Setting& s : settings) {
     const Result r = Measure(s);
     fmt::print(
-        "{:<9} {:>5.0f} {:>6} {:>4.0f} {:>4.1f} | {:>6.3f} {:>6.3f} {:>8.2f} {:>8.2f} {:>8.3f} "
+        "{:<9} {:>5.0f} {:>6} {:>4.0f} {:>4.1f} {:>4.0f} | {:>6.3f} {:>6.3f} {:>8.2f} {:>8.2f} "
+        "{:>8.3f} "
         "{:>7.3f} {:>5} | "
         "{:>9.2e} | {:>9.3f} {:>7.1f} {:>7.4f} | {:>8.2f} | {:>6.1f}\n",
         DriveName(s.drive), s.physics_hz,
-        s.iterations == 0 ? "direct" : std::to_string(s.iterations), s.kp, s.kd, r.stand_min_z,
-        r.stand_final_z, 1e3 * r.slip, 1e3 * r.penetration, 1e3 * r.separation, r.knee_sag,
-        r.stood ? "yes" : "no", r.flight_drift, r.swing_overshoot, r.swing_max_speed,
+        s.iterations == 0 ? "direct" : std::to_string(s.iterations), s.kp, s.kd, s.effort_limit,
+        r.stand_min_z, r.stand_final_z, 1e3 * r.slip, 1e3 * r.penetration, 1e3 * r.separation,
+        r.knee_sag, r.stood ? "yes" : "no", r.flight_drift, r.swing_overshoot, r.swing_max_speed,
         r.swing_final_error, r.fall_gain, r.us_per_step);
     rows.push_back({{"drive", DriveName(s.drive)},
                     {"physics_hz", s.physics_hz},
                     {"solver_iterations", s.iterations},
                     {"kp", s.kp},
                     {"kd", s.kd},
+                    {"effort_limit", std::isinf(s.effort_limit) ? nlohmann::json(nullptr)
+                                                                : nlohmann::json(s.effort_limit)},
                     {"stand_min_base_z", r.stand_min_z},
                     {"stand_final_base_z", r.stand_final_z},
                     {"stand_foot_slip_m", r.slip},
