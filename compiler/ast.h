@@ -63,6 +63,12 @@ struct Expr {
   std::vector<Span> keyword_spans;           // kCall
   std::vector<std::unique_ptr<Expr>> kwargs; // kCall
   Type type;           // set by the checker
+  // set by the checker for a subscript that picks components (a matrix's rows
+  // or columns, an index list) and for a reduction along one axis of a matrix
+  // or a stack: the flat indices of its operand's components, in the order
+  // the result takes them (a reduction: one group of equal size per result
+  // component)
+  std::vector<int> gather;
 };
 using ExprPtr = std::unique_ptr<Expr>;
 

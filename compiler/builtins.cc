@@ -156,6 +156,17 @@ std::vector<Builtin> MakeTable() {
   t.push_back({M::kNumpy, "ones", O::kOnes, R::kFill, 1, 1, {"dtype"}, "np.ones(n)", "a vector of n ones (n constant)"});
   t.push_back({M::kTorch, "zeros", O::kZeros, R::kFill, 1, 1, {"dtype", "device"}, "torch.zeros(n)", "a vector of n zeros"});
   t.push_back({M::kTorch, "ones", O::kOnes, R::kFill, 1, 1, {"dtype", "device"}, "torch.ones(n)", "a vector of n ones"});
+  // joining per-env values; the checker rules out the axes that would join the batch
+  t.push_back({M::kTorch, "stack", O::kStack, R::kStack, 1, 2, {"dim"}, "torch.stack([a, b], dim=-1)",
+               "scalars as a vector, vectors as the rows (dim=1) or columns (dim=-1) of a matrix"});
+  t.push_back({M::kTorch, "cat", O::kCat, R::kStack, 1, 2, {"dim"}, "torch.cat([u, v], dim=-1)",
+               "vectors joined end to end"});
+  t.push_back({M::kTorch, "concat", O::kCat, R::kStack, 1, 2, {"dim"}, "torch.concat([u, v], dim=-1)",
+               "vectors joined end to end"});
+  t.push_back({M::kNumpy, "stack", O::kStack, R::kStack, 1, 2, {"axis"}, "np.stack([a, b])",
+               "scalars as a vector, vectors as the rows (axis=0) or columns (axis=-1) of a matrix"});
+  t.push_back({M::kNumpy, "concatenate", O::kCat, R::kStack, 1, 2, {"axis"},
+               "np.concatenate([u, v])", "vectors joined end to end"});
   for (M m : {M::kNumpy, M::kTorch}) {
     t.push_back({m, "zeros_like", O::kZerosLike, R::kLike, 1, 1, {"dtype", "device"}, "", "zeros of the same shape"});
     t.push_back({m, "ones_like", O::kOnesLike, R::kLike, 1, 1, {"dtype", "device"}, "", "ones of the same shape"});

@@ -29,6 +29,8 @@ enum class BuiltinOp {
   kDot, kCross,
   // constructors
   kArray, kZeros, kOnes, kZerosLike, kOnesLike, kFullLike,
+  // joining values: stack along a new axis, concatenate along an existing one
+  kStack, kCat,
   // Python builtins with their own rules
   kPyMin, kPyMax, kPySum, kLen,
   // Isaac Gym's quaternion and vector helpers (torch_utils / torch_jit_utils), per env
@@ -57,6 +59,7 @@ enum class ShapeRule {
   kLen,            // len(vec) -> int constant
   kIsaacGym,       // the Isaac Gym helpers: each its own signature (quat, vec3, ...)
   kAxis,           // unsqueeze(x, dim) / squeeze(x, dim): scalar <-> vec1, or no change
+  kStack,          // stack([a, b], dim) / cat([u, v], dim): scalars -> vec, vectors -> mat or vec
   kConstant,       // not called: a value
 };
 

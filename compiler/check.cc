@@ -147,7 +147,9 @@ std::string Checker::ObservableList() const {
 }
 
 Type Checker::ObservableType(const tasks::Observable& o) const {
-  Type t = o.kind == tasks::ObsKind::kScalar ? Type::Float() : Type::Vec(o.dim);
+  Type t = o.kind == tasks::ObsKind::kScalar   ? Type::Float()
+           : o.kind == tasks::ObsKind::kMatrix ? Type::Mat(o.rows, o.cols)
+                                               : Type::Vec(o.dim);
   t.unit_norm = o.kind == tasks::ObsKind::kQuaternion;
   if (t.unit_norm) t.range = Range{-1, 1};
   t.from_observable = true;
@@ -194,11 +196,8 @@ void Checker::Import(const Stmt& s) {
     }
     Library m;
     if (!ModuleFromName(root, &m)) {
-      const Span where = s.kind == StmtKind::kFromImport ? s.module_span : s.name_spans[i];
       if (s.kind == StmtKind::kFromImport && i > 0) continue;  // one report per `from` line
-      Diagnostic& d =
-          Error(Code::E0105, where, fmt::format("`{}` cannot be imported in a reward", root));
-      d.notes.push_back("only `numpy`, `torch` and `math` are available");
+      ForeignImport(s, i, root);
       continue;
     }
     if (s.names[i] == "*") {
@@ -222,6 +221,47 @@ void Checker::Import(const Stmt& s) {
     }
     aliases_[s.aliases[i]] = {m, rest};
   }
+}
+
+void Checker::ForeignImport(const Stmt& s, size_t i, const std::string& root) {
+  // the names the statement binds: `os` for `import os.path`, each name of a `from` line
+  std::vector<std::string> bound;
+  if (s.kind == StmtKind::kImport) {
+    bound.push_back(s.aliases[i]);
+  } else {
+    bound = s.aliases;
+  }
+  // a bound name is used when it occurs outside the import lines (conservatively: any
+  // occurrence as a word, so nothing that reads the module passes as unused)
+  static const auto outside_imports = [](const Checker& c) {
+    std::map<std::string, int> count = IdentifierCounts(c.src_.text());
+    for (const StmtPtr& imp : c.module_.imports) {
+      for (const auto& [name, n] : IdentifierCounts(c.src_.Text(imp->span))) count[name] -= n;
+    }
+    return count;
+  };
+  if (!import_uses_) import_uses_ = outside_imports(*this);
+  std::string used;
+  for (const std::string& name : bound) {
+    if (auto it = import_uses_->find(name); it != import_uses_->end() && it->second > 0) {
+      used = name;
+      break;
+    }
+  }
+  const Span where = s.kind == StmtKind::kFromImport ? s.module_span : s.name_spans[i];
+  if (!used.empty()) {
+    foreign_names_.insert(bound.begin(), bound.end());  // their uses add nothing to this error
+    Diagnostic& d =
+        Error(Code::E0105, where, fmt::format("`{}` cannot be imported in a reward", root));
+    d.notes.push_back("only `numpy`, `torch` and `math` are available");
+    if (used != root) d.notes.push_back(fmt::format("the reward uses `{}` from it", used));
+    return;
+  }
+  Diagnostic& d =
+      Warn(Code::W0105, where, fmt::format("`{}` is imported but never used; it is ignored", root));
+  d.notes.push_back(
+      "only `numpy`, `torch` and `math` are available; a reward that used it would be E0105");
+  d.helps.push_back("remove the import");
 }
 
 void Checker::ModuleStatement(Stmt& s) {

@@ -9,6 +9,33 @@
 #include "compiler/fold.h"
 
 namespace rewardc::compiler::check_internal {
+namespace {
+
+// A float value of x's shape (no facts): a scalar, vector or matrix.
+Type ShapeOf(const Type& x) {
+  if (x.kind == TypeKind::kVec) return Type::Vec(x.dim);
+  if (x.kind == TypeKind::kMat) return Type::Mat(x.rows, x.dim);
+  return Type::Float();
+}
+
+// Whether argument i of a builtin may be a matrix: the elementwise functions,
+// clip and where, the reductions (their first argument) and zeros_like. Not
+// Python's float / bool / round of one, nor `.item()` and `.flatten()` (which
+// in batched torch code would flatten the batch into the matrix).
+bool TakesMatrix(const Builtin& b, size_t i) {
+  switch (b.rule) {
+    case ShapeRule::kElementwise1:
+      if (b.library == Library::kBuiltins && b.op != BuiltinOp::kAbs) return false;
+      return std::string_view(b.name) != "item" && std::string_view(b.name) != "flatten";
+    case ShapeRule::kElementwise2:
+    case ShapeRule::kElementwise3:
+    case ShapeRule::kLike: return true;
+    case ShapeRule::kReduce: return i == 0;
+    default: return false;
+  }
+}
+
+}  // namespace
 
 Type Checker::BuiltinType(const Builtin* b) {
   if (b->rule == ShapeRule::kConstant) return Type::Constant(ConstantValue(b->op));
@@ -88,10 +115,12 @@ Type Checker::CheckBuiltin(const Builtin& b, const Type* receiver, Expr& call,
   if (receiver) args.insert(args.begin(), *receiver);
   for (size_t i = 0; i < args.size(); ++i) {
     const bool numeric_ok =
-        args[i].is_numeric() || (b.rule == ShapeRule::kArray && args[i].kind == TypeKind::kTuple) ||
+        args[i].is_numeric() || (args[i].kind == TypeKind::kMat && TakesMatrix(b, i)) ||
+        (b.rule == ShapeRule::kArray && args[i].kind == TypeKind::kTuple) ||
         (b.rule == ShapeRule::kFill && args[i].kind == TypeKind::kTuple) ||
         (b.rule == ShapeRule::kPySum && args[i].kind == TypeKind::kTuple) ||
         (b.rule == ShapeRule::kLen && args[i].kind == TypeKind::kTuple) ||
+        (b.rule == ShapeRule::kStack && i == 0 && args[i].kind == TypeKind::kTuple) ||
         (b.op == BuiltinOp::kFloat && args[i].kind == TypeKind::kString) ||
         (b.rule == ShapeRule::kReduce && i == 1 && args[i].kind == TypeKind::kNone) ||
         // torch.clip(x, 0.0, None) / x.clamp(None, 1.0): a bound left open
@@ -120,6 +149,7 @@ Type Checker::CheckBuiltin(const Builtin& b, const Type* receiver, Expr& call,
     case ShapeRule::kConstant: return CheckConstantCall(bc);
     case ShapeRule::kIsaacGym: return CheckIsaacGym(bc);
     case ShapeRule::kAxis: return CheckAxis(bc);
+    case ShapeRule::kStack: return CheckStack(bc);
   }
   return Type::Error();
 }
@@ -138,12 +168,12 @@ Type Checker::CheckElementwise1(BuiltinCall& bc) {
     Error(Code::E0207, call.span, "`float` of a string is only supported for \"inf\" and \"nan\"");
     return Type::Error();
   }
-  Type out = x.kind == TypeKind::kVec ? Type::Vec(x.dim) : Type::Float();
+  Type out = ShapeOf(x);
   const bool to_bool = b.op == BuiltinOp::kIsNan || b.op == BuiltinOp::kIsInf ||
                        b.op == BuiltinOp::kIsFinite || b.op == BuiltinOp::kLogicalNot ||
                        b.op == BuiltinOp::kBool;
   if (to_bool) {
-    if (out.kind == TypeKind::kVec)
+    if (!out.is_scalar())
       out.elem_bool = true;
     else
       out.kind = TypeKind::kBool;
@@ -172,7 +202,7 @@ Type Checker::CheckElementwise2(BuiltinCall& bc) {
   const bool logical = b.op == BuiltinOp::kLogicalAnd || b.op == BuiltinOp::kLogicalOr ||
                        b.op == BuiltinOp::kLogicalXor;
   if (logical) {
-    if (out.kind == TypeKind::kVec)
+    if (!out.is_scalar())
       out.elem_bool = true;
     else
       out.kind = TypeKind::kBool;
@@ -186,12 +216,12 @@ Type Checker::CheckElementwise2(BuiltinCall& bc) {
   } else if (b.op == BuiltinOp::kHypot) {
     out.range = Range{0, kInf};
   } else if (b.op == BuiltinOp::kFullLike) {
-    if (args[0].kind != TypeKind::kVec && args[1].kind == TypeKind::kVec) {
+    if (args[0].is_scalar() && !args[1].is_scalar()) {
       Error(Code::E0201, call.span,
             fmt::format("`{}` of a scalar cannot be filled with a {}", name, TypeName(args[1])));
       return Type::Error();
     }
-    out = args[0].kind == TypeKind::kVec ? Type::Vec(args[0].dim) : Type::Float();
+    out = ShapeOf(args[0]);
     out.range = args[1].range;
   }
   if (args[0].is_scalar() && args[1].is_scalar() && args[0].constant && args[1].constant) {
@@ -240,7 +270,7 @@ Type Checker::CheckElementwise3(BuiltinCall& bc) {
     Error(Code::E0203, call.span, fmt::format("`{}` needs at least one bound", name));
     return Type::Error();
   }
-  Type out = args[0].kind == TypeKind::kVec ? Type::Vec(args[0].dim) : Type::Float();
+  Type out = ShapeOf(args[0]);
   for (const Type* bound : {&lo, &hi}) {
     if (bound->kind == TypeKind::kNone || bound->kind == TypeKind::kError) continue;
     if (!bound->is_numeric()) {
@@ -283,6 +313,83 @@ void Checker::WarnBatchReduction(const Expr& call, const Type& x) {
         "rewardc reads a reward per environment, where this reduces the vector's components");
     d.helps.push_back("write `dim=-1` to say so");
   }
+}
+
+// A reduction of a matrix: over all of it without an axis, else along its rows
+// (the last axis: one result per row) or its columns. The checker records the
+// groups in call.gather for lowering.
+Type Checker::ReduceMatrix(BuiltinCall& bc) {
+  const Builtin& b = bc.builtin;
+  Expr& call = bc.call;
+  const Type& x = bc.args[0];
+  const std::string& name = bc.name;
+  call.gather.clear();
+  const bool logical = b.op == BuiltinOp::kAll || b.op == BuiltinOp::kAny;
+  for (size_t k = 0; k < call.keywords.size(); ++k) {
+    const Type& kt = call.kwargs[k]->type;
+    if ((call.keywords[k] == "keepdim" || call.keywords[k] == "keepdims") && kt.constant &&
+        *kt.constant != 0) {
+      Diagnostic& d = Error(Code::E0204, call.keyword_spans[k],
+                            fmt::format("`{}` of a {} with `{}=True` is not supported", name,
+                                        TypeName(x), call.keywords[k]));
+      d.notes.push_back("the kept axis would change how the result broadcasts");
+      d.helps.push_back("reduce without it, and index the result");
+      return Type::Error();
+    }
+  }
+  if (!bc.has_axis || !bc.axis) {
+    if (b.op == BuiltinOp::kNorm && bc.order) {
+      Error(Code::E0204, call.span,
+            fmt::format("`{}` of a {} with an order is a matrix norm, which is not supported", name,
+                        TypeName(x)))
+          .helps.push_back("give the axis of the vector norm, e.g. `dim=-1`");
+      return Type::Error();
+    }
+    if (x.from_observable &&
+        (b.library == Library::kTorch || (b.library == Library::kMethod && torch_style_)) &&
+        b.op != BuiltinOp::kNorm)
+      WarnBatchReduction(call, x);
+    Type out = logical ? Type::Bool() : Type::Float();
+    if (b.op == BuiltinOp::kNorm) out.range = Range{0, kInf};
+    out.from_observable = x.from_observable;
+    return out;
+  }
+  const bool batched = b.library == Library::kTorch || torch_style_;
+  const int rank = batched ? 3 : 2;
+  const double given = *bc.axis;
+  const double a = given < 0 ? given + rank : given;
+  if (a != rank - 1 && a != rank - 2) {
+    Diagnostic& d =
+        Error(Code::E0204, bc.axis_span,
+              fmt::format("`{}` over axis {} of a {} is not supported", name, given, TypeName(x)));
+    if (batched && a == 0)
+      d.notes.push_back("in batched (torch-style) code, axis 0 is the batch of environments");
+    d.helps.push_back(fmt::format("`dim=-1` reduces each row, `dim=-2` each column{}",
+                                  batched ? " (2 and 1 in torch's numbering)" : ""));
+    return Type::Error();
+  }
+  const bool per_row = a == rank - 1;
+  const int groups = per_row ? x.rows : x.dim;
+  if (per_row) {
+    for (int k = 0; k < x.rows * x.dim; ++k) call.gather.push_back(k);
+  } else {
+    for (int c = 0; c < x.dim; ++c) {
+      for (int r = 0; r < x.rows; ++r) call.gather.push_back(r * x.dim + c);
+    }
+  }
+  Type out = Type::Vec(groups);
+  out.elem_bool = logical;
+  if (logical) out.range = Range{0, 1};
+  if (b.op == BuiltinOp::kNorm) out.range = Range{0, kInf};
+  if (b.op == BuiltinOp::kMin || b.op == BuiltinOp::kMax) out.range = x.range;
+  out.from_observable = x.from_observable;
+  if (b.library == Library::kTorch && (b.op == BuiltinOp::kMax || b.op == BuiltinOp::kMin)) {
+    Type pair = Type::Make(TypeKind::kTuple, 0);  // (values, indices)
+    pair.elems = {out, Type::Vec(groups)};
+    pair.elems[1].from_observable = x.from_observable;
+    return pair;
+  }
+  return out;
 }
 
 Type Checker::CheckReduce(BuiltinCall& bc) {
@@ -330,6 +437,7 @@ Type Checker::CheckReduce(BuiltinCall& bc) {
           fmt::format("norm order {} is not supported; use 1, 2 or inf", *order));
     return Type::Error();
   }
+  if (x.kind == TypeKind::kMat) return ReduceMatrix(bc);
   if (has_axis && axis) {
     const bool batched_lib = b.library == Library::kTorch || torch_style_ ||
                              (b.library == Library::kMethod && torch_style_);
@@ -482,7 +590,7 @@ Type Checker::CheckFill(BuiltinCall& bc) {
 Type Checker::CheckLike(BuiltinCall& bc) {
   const Builtin& b = bc.builtin;
   std::vector<Type>& args = bc.args;
-  Type out = args[0].kind == TypeKind::kVec ? Type::Vec(args[0].dim) : Type::Float();
+  Type out = ShapeOf(args[0]);
   const double v = b.op == BuiltinOp::kZerosLike ? 0 : 1;
   out.range = Range{v, v};
   // the shape of an observable's value: in torch it has the batch axis (unsqueeze)
@@ -690,6 +798,23 @@ Type Checker::CheckIsaacGym(BuiltinCall& bc) {
   return Type::Error();
 }
 
+bool Checker::DimArgument(BuiltinCall& bc, std::optional<double>& dim, Span& where) {
+  dim = bc.axis;
+  where = bc.axis_span;
+  if (bc.args.size() <= 1) return true;
+  if (bc.has_axis) {
+    Error(Code::E0204, bc.call.span, fmt::format("`{}` is given its dim twice", bc.name));
+    return false;
+  }
+  dim = bc.args[1].kind == TypeKind::kInt ? bc.args[1].constant : std::nullopt;
+  where = ArgSpan(bc.call, bc.receiver, 1);
+  if (!dim) {
+    Error(Code::E0208, where, fmt::format("the dim of `{}` must be an integer constant", bc.name));
+    return false;
+  }
+  return true;
+}
+
 // x.unsqueeze(dim) / x.squeeze(dim) as torch computes them on the batched
 // tensor: a value read from the observables is (num_envs, ...), a task
 // constant (or a literal) has no batch axis.
@@ -699,20 +824,9 @@ Type Checker::CheckAxis(BuiltinCall& bc) {
   std::vector<Type>& args = bc.args;
   const std::string& name = bc.name;
   const Type& x = args[0];
-  std::optional<double> dim = bc.axis;
-  Span where = bc.axis_span;
-  if (args.size() > 1) {
-    if (bc.has_axis) {
-      Error(Code::E0204, call.span, fmt::format("`{}` is given its dim twice", name));
-      return Type::Error();
-    }
-    dim = args[1].kind == TypeKind::kInt ? args[1].constant : std::nullopt;
-    where = ArgSpan(call, bc.receiver, 1);
-    if (!dim) {
-      Error(Code::E0208, where, fmt::format("the dim of `{}` must be an integer constant", name));
-      return Type::Error();
-    }
-  }
+  std::optional<double> dim;
+  Span where;
+  if (!DimArgument(bc, dim, where)) return Type::Error();
   const bool batched = x.from_observable;
   const int rank = (x.kind == TypeKind::kVec ? 1 : 0) + (batched ? 1 : 0);  // torch's ndim
   if (b.op == BuiltinOp::kSqueeze) {
@@ -761,6 +875,137 @@ Type Checker::CheckAxis(BuiltinCall& bc) {
                                     TextOf(call), TypeName(x)));
   d.notes.push_back("per environment the language has scalars and vectors");
   return Type::Error();
+}
+
+// stack([...], dim) / cat([...], dim) as numpy computes them on one env's
+// values, or torch on the batched tensors (an observable's value is
+// (num_envs, ...)): the axis that would join or stack along the batch is E0309.
+// call.gather records where each component of the result comes from among the
+// elements' components, in order.
+Type Checker::CheckStack(BuiltinCall& bc) {
+  const Builtin& b = bc.builtin;
+  Expr& call = bc.call;
+  std::vector<Type>& args = bc.args;
+  const std::string& name = bc.name;
+  call.gather.clear();
+  const Type& list = args[0];
+  if (list.kind != TypeKind::kTuple || list.elems.empty()) {
+    Error(Code::E0207, ArgSpan(call, bc.receiver, 0),
+          fmt::format("`{}` takes a list of values, as in `{}`", name, b.signature));
+    return Type::Error();
+  }
+  std::optional<double> dim;
+  Span where;
+  if (!DimArgument(bc, dim, where)) return Type::Error();
+  if (!dim && !bc.has_axis && args.size() == 1) dim = 0;  // numpy's and torch's default
+  if (!dim || std::isnan(*dim)) {
+    Error(Code::E0208, where, fmt::format("the dim of `{}` must be an integer constant", name));
+    return Type::Error();
+  }
+  // every element a scalar or a vector; stack wants one shape
+  const Type& first = list.elems[0];
+  bool all_bool = true, from_observable = false;
+  int total = 0;
+  for (size_t i = 0; i < list.elems.size(); ++i) {
+    const Type& el = list.elems[i];
+    if (el.is_error()) return el;
+    const Span at = call.args.size() > 1 && call.args[1]->kind != ExprKind::kName &&
+                            i < call.args[1]->args.size()
+                        ? call.args[1]->args[i]->span
+                        : call.span;
+    if (!el.is_numeric()) {
+      Error(Code::E0207, at,
+            fmt::format("`{}` joins scalars and vectors, not a {}", name, TypeName(el)));
+      return Type::Error();
+    }
+    if (b.op == BuiltinOp::kStack &&
+        (el.width() != first.width() ||
+         (el.kind == TypeKind::kVec) != (first.kind == TypeKind::kVec))) {
+      Error(Code::E0201, at,
+            fmt::format("`{}` needs values of one shape: a {} and a {}", name, TypeName(first),
+                        TypeName(el)));
+      return Type::Error();
+    }
+    all_bool =
+        all_bool && (el.kind == TypeKind::kBool || (el.kind == TypeKind::kVec && el.elem_bool));
+    from_observable = from_observable || el.from_observable;
+    total += el.width();
+  }
+  const bool batched = b.library == Library::kTorch || torch_style_;
+  const int per_env_rank = first.kind == TypeKind::kVec ? 1 : 0;
+  const int rank = per_env_rank + (batched ? 1 : 0);  // of each element
+  const bool stack = b.op == BuiltinOp::kStack;
+  const int axes = stack ? rank + 1 : rank;  // the result's dims the axis may name
+  const double at = *dim < 0 ? *dim + axes : *dim;
+  if (!(at >= 0 && at < axes) || (!stack && rank == 0)) {
+    if (!stack && rank == 0) {
+      Diagnostic& d = Error(Code::E0201, call.span,
+                            fmt::format("`{}` of scalars: zero-dimensional values cannot be "
+                                        "concatenated",
+                                        name));
+      d.helps.push_back(fmt::format("`{}.stack([...])` makes a vector of them",
+                                    b.library == Library::kTorch ? "torch" : "np"));
+    } else {
+      Error(Code::E0208, where,
+            fmt::format("dim {} is out of range for `{}` of {}", *dim, name,
+                        per_env_rank ? "vectors" : "scalars"));
+    }
+    return Type::Error();
+  }
+  if (batched && at == 0) {
+    Diagnostic& d =
+        Error(Code::E0309,
+              where.begin == call.span.begin && where.end == call.span.end ? call.span : where,
+              fmt::format("`{}` with dim={} {} the batch of environments", name, *dim,
+                          stack ? "stacks along" : "concatenates"));
+    d.notes.push_back(
+        rank == 1 && !stack
+            ? "in batched torch code a per-env scalar is a (num_envs,) tensor: its one axis is "
+              "the batch"
+            : "in batched torch code an observable's value is (num_envs, ...): axis 0 is the "
+              "batch");
+    d.helps.push_back(
+        stack       ? fmt::format("`{}([...], dim=-1)` makes a vector of per-env values", name)
+        : rank == 1 ? fmt::format("`torch.stack([...], dim=-1)` makes a "
+                                  "vector of per-env scalars")
+                    : fmt::format("`{}([...], dim=-1)` joins the vectors", name));
+    return Type::Error();
+  }
+  const int p = static_cast<int>(at) - (batched ? 1 : 0);  // the per-env axis
+  const int k = static_cast<int>(list.elems.size());
+  Type out;
+  if (!stack) {  // vectors end to end
+    if (total > kMaxVectorLength) {
+      Error(Code::E0207, call.span,
+            fmt::format("`{}` would make a vector of {} numbers (at most {})", name, total,
+                        kMaxVectorLength));
+      return Type::Error();
+    }
+    for (int c = 0; c < total; ++c) call.gather.push_back(c);
+    out = Type::Vec(total);
+  } else if (per_env_rank == 0) {  // scalars side by side
+    for (int c = 0; c < k; ++c) call.gather.push_back(c);
+    out = Type::Vec(k);
+  } else {
+    const int n = first.dim;
+    if (p == 0) {  // element i is row i
+      for (int c = 0; c < k * n; ++c) call.gather.push_back(c);
+      out = Type::Mat(k, n);
+    } else {  // element i is column i
+      for (int j = 0; j < n; ++j) {
+        for (int i = 0; i < k; ++i) call.gather.push_back(i * n + j);
+      }
+      out = Type::Mat(n, k);
+    }
+  }
+  out.elem_bool = all_bool;
+  out.from_observable = from_observable;
+  bool first_range = true;
+  for (const Type& el : list.elems) {
+    out.range = first_range ? el.range : interval::Union(out.range, el.range);
+    first_range = false;
+  }
+  return out;
 }
 
 // np.pi(...): a constant is not a function

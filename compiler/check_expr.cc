@@ -106,7 +106,7 @@ Type Checker::CheckExprInner(Expr& e, State& st, bool as_callee) {
       const Type a = CheckExpr(*e.args[1], st);
       const Type b = CheckExpr(*e.args[2], st);
       if (c.is_error() || a.is_error() || b.is_error()) return Type::Error();
-      if (!a.is_numeric() || !b.is_numeric()) {
+      if (!a.is_array() || !b.is_array()) {
         return a.kind == b.kind
                    ? a
                    : (Error(Code::E0207, e.span, "the two branches have different kinds"),
@@ -232,12 +232,19 @@ Type Checker::CheckAttribute(Expr& e, State& st) {
     d.notes.push_back("`rewardc builtins` lists every function a reward can call");
     return Type::Error();
   }
-  if (b.is_numeric()) {
+  if (b.is_array()) {
     if (const Builtin* f = FindBuiltin(Library::kMethod, e.text)) {
       Type t = Type::Make(TypeKind::kBuiltin, 0);
       t.builtin = f;
       t.elems.push_back(b);  // the receiver
       return t;
+    }
+    if (e.text == "T" && b.kind == TypeKind::kMat) {
+      Error(Code::E0207, e.span,
+            fmt::format("`{}` transposes a {}, which the language does not do yet", TextOf(e),
+                        TypeName(b)))
+          .helps.push_back("index the rows or columns it needs (`m[:, j]` is column j)");
+      return Type::Error();
     }
     if (e.text == "T" || e.text == "real") return b;
     if (e.text == "device") {
@@ -348,12 +355,12 @@ Type Checker::CheckUnary(Expr& e, State& st) {
   const Type t = CheckExpr(*e.args[0], st);
   if (t.is_error()) return t;
   if (e.op == Op::kInvert) {
-    if (t.kind == TypeKind::kBool || (t.kind == TypeKind::kVec && t.elem_bool)) return t;
+    if (t.kind == TypeKind::kBool || (!t.is_scalar() && t.is_array() && t.elem_bool)) return t;
     Error(Code::E0207, e.span,
           fmt::format("`~` applies to truth values, not to a {}", TypeName(t)));
     return Type::Error();
   }
-  if (!t.is_numeric()) {
+  if (!t.is_array()) {
     Error(Code::E0207, e.span, fmt::format("cannot negate a {}", TypeName(t)));
     return Type::Error();
   }
@@ -361,6 +368,7 @@ Type Checker::CheckUnary(Expr& e, State& st) {
   if (out.kind == TypeKind::kBool) out = Type::Float(), out.from_observable = t.from_observable;
   out.elem_bool = false;
   out.unit_norm = false;
+  out.indices.clear();
   if (e.op == Op::kNeg) {
     out.range = interval::Neg(t.range);
     if (t.constant) out.constant = -*t.constant;
@@ -372,6 +380,27 @@ Type Checker::CheckUnary(Expr& e, State& st) {
 }
 
 Type Checker::Broadcast(const Type& a, const Type& b, Span span, const std::string& what) {
+  if (a.kind == TypeKind::kMat || b.kind == TypeKind::kMat) {
+    // a matrix with a scalar, a vec1, a matrix of its shape, or a vector as long as its rows
+    // (numpy and torch broadcast the vector along the rows)
+    const Type& m = a.kind == TypeKind::kMat ? a : b;
+    const Type& o = a.kind == TypeKind::kMat ? b : a;
+    const bool fits = o.is_scalar() ||
+                      (o.kind == TypeKind::kVec && (o.dim == 1 || o.dim == m.dim)) ||
+                      (o.kind == TypeKind::kMat && o.rows == m.rows && o.dim == m.dim);
+    if (!fits) {
+      Diagnostic& d =
+          Error(Code::E0201, span,
+                fmt::format("{}: a {} and a {} do not broadcast", what, TypeName(a), TypeName(b)));
+      if (o.kind == TypeKind::kVec)
+        d.notes.push_back(fmt::format(
+            "a vector combines with each row of a matrix, so its length must be {}", m.dim));
+      return Type::Error();
+    }
+    Type out = Type::Mat(m.rows, m.dim);
+    out.from_observable = a.from_observable || b.from_observable;
+    return out;
+  }
   // numpy's broadcasting: a vec1 (torch's `x.unsqueeze(-1)`) stretches to the other length
   if (a.kind == TypeKind::kVec && b.kind == TypeKind::kVec && a.dim != b.dim && a.dim != 1 &&
       b.dim != 1) {
@@ -395,7 +424,7 @@ Type Checker::BinaryType(Op op, const Type& a, const Type& b, const Expr& lhs, c
     Error(Code::E0305, span, fmt::format("`{}` is not part of the language", sym));
     return Type::Error();
   }
-  if (!a.is_numeric() || !b.is_numeric()) {
+  if (!a.is_array() || !b.is_array()) {
     Diagnostic& d =
         Error(Code::E0207, span,
               fmt::format("`{}` cannot combine a {} and a {}", sym, TypeName(a), TypeName(b)));
@@ -405,8 +434,8 @@ Type Checker::BinaryType(Op op, const Type& a, const Type& b, const Expr& lhs, c
     return Type::Error();
   }
   if (op == Op::kBitAnd || op == Op::kBitOr || op == Op::kBitXor) {
-    const bool abool = a.kind == TypeKind::kBool || (a.kind == TypeKind::kVec && a.elem_bool);
-    const bool bbool = b.kind == TypeKind::kBool || (b.kind == TypeKind::kVec && b.elem_bool);
+    const bool abool = a.kind == TypeKind::kBool || (!a.is_scalar() && a.elem_bool);
+    const bool bbool = b.kind == TypeKind::kBool || (!b.is_scalar() && b.elem_bool);
     if (!abool || !bbool) {
       Error(Code::E0207, span,
             fmt::format("`{}` applies to truth values (comparisons), not to a {} and a {}", sym,
@@ -415,7 +444,7 @@ Type Checker::BinaryType(Op op, const Type& a, const Type& b, const Expr& lhs, c
     }
     Type out = Broadcast(a, b, span, fmt::format("`{}`", sym));
     if (out.is_error()) return out;
-    if (out.kind == TypeKind::kVec)
+    if (out.kind == TypeKind::kVec || out.kind == TypeKind::kMat)
       out.elem_bool = true;
     else
       out.kind = TypeKind::kBool;
@@ -512,20 +541,20 @@ Type Checker::CheckCompare(Expr& e, State& st) {
             fmt::format("`{}` is not part of the language", OpText(op)));
       return Type::Error();
     }
-    if (!a.is_numeric() || !b.is_numeric()) {
+    if (!a.is_array() || !b.is_array()) {
       Error(Code::E0207, Join(e.args[i]->span, e.args[i + 1]->span),
             fmt::format("cannot compare a {} and a {}", TypeName(a), TypeName(b)));
       return Type::Error();
     }
     Type pair = Broadcast(a, b, e.span, fmt::format("`{}`", OpText(op)));
     if (pair.is_error()) return pair;
-    if (pair.kind == TypeKind::kVec) {
+    if (pair.kind == TypeKind::kVec || pair.kind == TypeKind::kMat) {
       if (e.ops.size() > 1) {
         Error(Code::E0209, e.span,
               "a chained comparison needs scalars; compare vectors one pair at a time");
         return Type::Error();
       }
-      out = Type::Vec(pair.dim);
+      out = pair.kind == TypeKind::kMat ? Type::Mat(pair.rows, pair.dim) : Type::Vec(pair.dim);
       out.elem_bool = true;
     }
     // decided at compile time?
@@ -626,8 +655,145 @@ Type Checker::ReadEntry(const Type& dict, const std::vector<Expr*>& idx, Expr& e
   return Type::Error();
 }
 
+bool Checker::PickAxis(Expr* index, long n, State& st, const std::string& what, AxisPick& out,
+                       const Type* checked) {
+  out = AxisPick{};
+  if (!index || index->kind == ExprKind::kEllipsis) {
+    for (long k = 0; k < n; ++k) out.picks.push_back(k);
+    return true;
+  }
+  if (index->kind == ExprKind::kSlice) {
+    std::optional<long> bounds[3];
+    for (int i = 0; i < 3; ++i) {
+      if (!index->args[i]) continue;
+      const Type t = CheckExpr(*index->args[i], st);
+      if (t.is_error()) return false;
+      if (t.kind != TypeKind::kInt || !t.constant || std::isnan(*t.constant)) {
+        Error(Code::E0208, index->args[i]->span, "slice bounds must be integer constants");
+        return false;
+      }
+      const double bound = *t.constant;
+      bounds[i] = ExactLong(bound).value_or(bound < 0 ? -(n + 1) : n + 1);
+    }
+    if (bounds[2] && *bounds[2] == 0) {
+      Error(Code::E0208, index->span, "slice step cannot be zero");
+      return false;
+    }
+    out.picks = SliceIndices(n, bounds[0], bounds[1], bounds[2].value_or(1));
+    if (out.picks.empty()) {
+      Error(Code::E0202, index->span, fmt::format("the slice selects nothing of {}", what));
+      return false;
+    }
+    return true;
+  }
+  const Type t = checked ? *checked : CheckExpr(*index, st);
+  if (t.is_error()) return false;
+  std::vector<double> values;
+  if (t.kind == TypeKind::kInt && t.constant) {
+    values = {*t.constant};
+    out.keep = false;
+  } else if (t.kind == TypeKind::kVec && !t.indices.empty()) {
+    values = t.indices;  // a task's index list
+  } else if (t.kind == TypeKind::kTuple && !t.elems.empty()) {
+    for (const Type& el : t.elems) {
+      if (el.kind != TypeKind::kInt || !el.constant) {
+        values.clear();
+        break;
+      }
+      values.push_back(*el.constant);
+    }
+  }
+  if (values.empty()) {
+    Diagnostic& d =
+        Error(Code::E0208, index->span, "an index must be an integer constant or a list of them");
+    if (t.kind == TypeKind::kFloat && t.constant)
+      d.notes.push_back("this is a float; write an integer");
+    if (t.kind == TypeKind::kVec)
+      d.notes.push_back("an index list is a [constants] entry of whole numbers, or a literal list");
+    return false;
+  }
+  for (double v : values) {
+    const long k = ExactLong(v).value_or(n);  // too large: out of range
+    if (k < -n || k >= n) {
+      Diagnostic& d =
+          Error(Code::E0202, index->span, fmt::format("index {} is out of range for {}", v, what));
+      d.notes.push_back(fmt::format("valid indices are 0 to {} (or -{} to -1)", n - 1, n));
+      return false;
+    }
+    out.picks.push_back(k < 0 ? k + n : k);
+  }
+  return true;
+}
+
+Type Checker::IndexMatrix(const Type& base, Expr& e, State& st) {
+  std::vector<Expr*> idx;
+  for (size_t i = 1; i < e.args.size(); ++i) idx.push_back(e.args[i].get());
+  auto whole = [](const Expr* x) {
+    return x->kind == ExprKind::kEllipsis ||
+           (x->kind == ExprKind::kSlice && !x->args[0] && !x->args[1] && !x->args[2]);
+  };
+  const std::string what = fmt::format(
+      "{} (a {})",
+      e.args[0]->kind == ExprKind::kName ? Quote(e.args[0]->text) : std::string("the matrix"),
+      TypeName(base));
+  // the batched forms: three indices, the first the batch's `:` or `...`; `m[:, i]` of an
+  // observable (row i of the batched (num_envs, rows, cols) tensor); `m[..., j]`
+  if (idx.size() == 3) {
+    if (!whole(idx[0])) {
+      Diagnostic& d = Error(Code::E0309, idx[0]->span,
+                            fmt::format("`{}` picks environments of the batch", TextOf(e)));
+      d.notes.push_back(
+          "a reward is written for one environment: the first of three indices is the batch");
+      d.helps.push_back("write `:` for the batch, as in `contact_forces[:, feet_indices, 2]`");
+      return Type::Error();
+    }
+    idx.erase(idx.begin());
+    torch_style_ = true;
+  } else if (idx.size() == 2 && idx[0]->kind == ExprKind::kEllipsis) {
+    idx[0] = nullptr;  // `m[..., j]`: column j
+  } else if (idx.size() == 2 && whole(idx[0]) && base.from_observable) {
+    // `m[:, i]`: as for vectors, a leading `:` before another index is the batch (torch
+    // code); a task constant has no batch axis, so there it selects every row
+    idx.erase(idx.begin());
+    torch_style_ = true;
+  }
+  if (idx.size() == 1 && e.args.size() == 2 && base.from_observable && torch_style_) {
+    // torch code holds the batch: `m[i]` of a (num_envs, rows, cols) tensor is env i
+    Diagnostic& d =
+        Error(Code::E0309, e.span,
+              fmt::format("`{}` in torch code picks environments of the batch", TextOf(e)));
+    d.helps.push_back(
+        fmt::format("write `{}[:, {}]` for the rows", TextOf(*e.args[0]), TextOf(*e.args[1])));
+    return Type::Error();
+  }
+  if (idx.size() > 2) {
+    Error(Code::E0207, e.span,
+          fmt::format("{} takes at most two indices (three with the batch's `:`)", what));
+    return Type::Error();
+  }
+  AxisPick rows, cols;
+  if (!PickAxis(idx[0], base.rows, st, what, rows) ||
+      !PickAxis(idx.size() > 1 ? idx[1] : nullptr, base.dim, st, what, cols))
+    return Type::Error();
+  e.gather.clear();
+  for (long r : rows.picks) {
+    for (long c : cols.picks) e.gather.push_back(static_cast<int>(r * base.dim + c));
+  }
+  Type out = rows.keep && cols.keep ? Type::Mat(static_cast<int>(rows.picks.size()),
+                                                static_cast<int>(cols.picks.size()))
+             : rows.keep            ? Type::Vec(static_cast<int>(rows.picks.size()))
+             : cols.keep            ? Type::Vec(static_cast<int>(cols.picks.size()))
+                                    : (base.elem_bool ? Type::Bool() : Type::Float());
+  if (out.kind == TypeKind::kVec || out.kind == TypeKind::kMat) out.elem_bool = base.elem_bool;
+  out.from_observable = base.from_observable;
+  out.range = base.range;
+  return out;
+}
+
 Type Checker::CheckSubscript(Expr& e, State& st) {
   const Type base = CheckExpr(*e.args[0], st);
+  e.gather.clear();  // (a helper is checked once per call, with its arguments' types)
+  if (base.kind == TypeKind::kMat) return IndexMatrix(base, e, st);
   std::vector<Expr*> idx;
   for (size_t i = 1; i < e.args.size(); ++i) idx.push_back(e.args[i].get());
   // the batched forms: a leading `:` or `...` selects every env
@@ -727,6 +893,20 @@ Type Checker::CheckSubscript(Expr& e, State& st) {
   }
   const Type t = CheckExpr(index, st);
   if (t.is_error()) return t;
+  if ((t.kind == TypeKind::kVec && !t.indices.empty()) || t.kind == TypeKind::kTuple) {
+    // `v[feet_indices]`, `v[[0, 2]]`: the listed components
+    AxisPick pick;
+    const std::string what = e.args[0]->kind == ExprKind::kName
+                                 ? fmt::format("`{}` (a {})", e.args[0]->text, TypeName(base))
+                                 : fmt::format("a {}", TypeName(base));
+    if (!PickAxis(&index, n, st, what, pick, &t)) return Type::Error();
+    e.gather.assign(pick.picks.begin(), pick.picks.end());
+    Type out = Type::Vec(static_cast<int>(pick.picks.size()));
+    out.elem_bool = base.elem_bool;
+    out.from_observable = base.from_observable;
+    out.range = base.range;
+    return out;
+  }
   if (t.kind != TypeKind::kInt || !t.constant) {
     Diagnostic& d = Error(Code::E0208, index.span, "an index must be an integer constant");
     if (t.kind == TypeKind::kFloat && t.constant)

@@ -216,21 +216,9 @@ Type Checker::CallUser(const Function& fn, Expr& call, const std::vector<Type>& 
   return out;
 }
 
-Type Checker::ReadObservable(const tasks::Observable& o, Span span) {
-  if (o.kind != tasks::ObsKind::kMatrix) return ObservableType(o);
-  // Read as a flat vector, `contact_forces[:, 0]` would be one number where
-  // torch code means row 0: an error until matrices have their own type.
-  Diagnostic& d = Error(Code::E0308, span,
-                        fmt::format("the observable `{}` is a {}, which a reward cannot read yet",
-                                    o.name, tasks::ObsTypeName(o)));
-  d.notes.push_back(
-      "per-environment matrices are declared for the tools that read task files; "
-      "the reward language has vectors only");
-  d.helps.push_back("declare the rows the reward needs as vector observables of their own");
-  return Type::Error();
-}
+Type Checker::ReadObservable(const tasks::Observable& o, Span) { return ObservableType(o); }
 
-Type Checker::TaskConstantType(const tasks::Constant& c, const Param& p) {
+Type Checker::TaskConstantType(const tasks::Constant& c, const Param&) {
   using K = tasks::Constant::Kind;
   switch (c.kind) {
     case K::kNumber: return c.integer ? Type::Int(c.values[0]) : Type::Constant(c.values[0]);
@@ -240,25 +228,18 @@ Type Checker::TaskConstantType(const tasks::Constant& c, const Param& p) {
       t.range = Range{c.values[0], c.values[0]};
       return t;
     }
-    case K::kVector: return Type::Vec(static_cast<int>(c.values.size()));
+    case K::kVector: {
+      Type t = Type::Vec(static_cast<int>(c.values.size()));
+      if (c.integer) t.indices = c.values;  // an index list
+      return t;
+    }
+    case K::kMatrix: return Type::Mat(c.rows, c.cols);
     case K::kDict: {  // named numbers: `rew_scales["lin_vel"]` is a constant
       Type t = Type::Make(TypeKind::kDict, 0);
       t.name = c.name;
       return t;
     }
-    case K::kMatrix: break;
   }
-  const bool dict = c.kind == K::kDict;
-  Diagnostic& d =
-      Error(Code::E0308, p.span,
-            fmt::format("the task constant `{}` is a {}, which a reward cannot read yet", c.name,
-                        dict ? "dict of named numbers" : "matrix"));
-  d.notes.push_back(
-      fmt::format("`{}` is declared at {}:{}", c.name, task_.path.filename().string(), c.line));
-  d.helps.push_back(dict ? fmt::format("declare the entries the reward reads as numbers in "
-                                       "[constants] (e.g. `{}_{} = ...`) and pass those",
-                                       c.name, c.keys.empty() ? "name" : c.keys[0])
-                         : "declare its rows as vectors in [constants] and pass those");
   return Type::Error();
 }
 

@@ -84,6 +84,9 @@ bool MayBeZeroNonneg(const Type& t);
 // Whether two expressions are the same text with the same meaning.
 bool SameExpr(const Expr* a, const Expr* b);
 
+// How often each identifier occurs in text, outside comments and strings.
+std::map<std::string, int> IdentifierCounts(std::string_view text);
+
 // Names assigned anywhere in a block (for "used before assignment").
 void CollectAssigned(const Block& block, std::set<std::string>& out);
 
@@ -128,10 +131,9 @@ class Checker {
   std::string ObservableList() const;
 
   Type ObservableType(const tasks::Observable& o) const;
-  // An observable as a reward reads it: ObservableType, or E0308 for a matrix.
+  // An observable as a reward reads it (every kind is read: ObservableType).
   Type ReadObservable(const tasks::Observable& o, Span span);
-  // A parameter that names a task constant ([constants]): its value's type; E0308 for the
-  // kinds a reward cannot read.
+  // A parameter that names a task constant ([constants]): its value's type.
   Type TaskConstantType(const tasks::Constant& c, const Param& p);
 
   // The list of observables, once per file (later diagnostics would only repeat it).
@@ -142,6 +144,10 @@ class Checker {
   // --- module level ---
 
   void Import(const Stmt& s);
+  // An import of a module outside the language: E0105 when a name it binds
+  // occurs in the file, W0105 when it is unused (nothing is executed, so an
+  // unused import changes nothing).
+  void ForeignImport(const Stmt& s, size_t i, const std::string& root);
 
   void ModuleStatement(Stmt& s);
 
@@ -232,6 +238,18 @@ class Checker {
 
   // x[k], x[a:b], x[:, k], x[..., a:b]
   Type CheckSubscript(Expr& e, State& st);
+  // What one index picks along an axis of n components: a constant (the axis is
+  // dropped), or a slice, an index list or a list of constants (the axis is kept).
+  struct AxisPick {
+    std::vector<long> picks;
+    bool keep = true;
+  };
+  // null index: the whole axis; checked: the index's type when already checked. False
+  // after an error.
+  bool PickAxis(Expr* index, long n, State& st, const std::string& what, AxisPick& out,
+                const Type* checked = nullptr);
+  // m[i], m[i, j], m[:, i, :], m[:, feet_indices, 2], m[..., j]: sets e.gather
+  Type IndexMatrix(const Type& base, Expr& e, State& st);
 
   // --- builtin calls ---
 
@@ -263,6 +281,7 @@ class Checker {
   Type CheckElementwise3(BuiltinCall& bc);  // ShapeRule::kElementwise3
   void WarnBatchReduction(const Expr& call, const Type& x);
   Type CheckReduce(BuiltinCall& bc);          // ShapeRule::kReduce
+  Type ReduceMatrix(BuiltinCall& bc);         // ShapeRule::kReduce of a matrix
   Type CheckDotOrCross(BuiltinCall& bc);      // ShapeRule::kDot, ShapeRule::kCross
   Type CheckArray(BuiltinCall& bc);           // ShapeRule::kArray
   Type CheckFill(BuiltinCall& bc);            // ShapeRule::kFill
@@ -273,6 +292,10 @@ class Checker {
   Type CheckConstantCall(BuiltinCall& bc);    // ShapeRule::kConstant
   Type CheckIsaacGym(BuiltinCall& bc);        // ShapeRule::kIsaacGym
   Type CheckAxis(BuiltinCall& bc);            // ShapeRule::kAxis
+  Type CheckStack(BuiltinCall& bc);           // ShapeRule::kStack
+  // The dim of unsqueeze / squeeze / stack / cat: dim= (axis=) or the second positional
+  // argument, an integer constant. False after an error (given twice, not a constant).
+  bool DimArgument(BuiltinCall& bc, std::optional<double>& dim, Span& where);
   bool BatchOperation(const Expr& call);      // E0309 for a reshape of the batch
   void AssignComponent(Expr& target, const Type& t, State& st);  // v[k] = x
   Type ReadEntry(const Type& dict, const std::vector<Expr*>& idx, Expr& e);  // d["key"]
@@ -297,6 +320,8 @@ class Checker {
   std::map<std::string, const Builtin*> imported_builtins_;
   std::map<std::string, const Function*> functions_;
   std::map<std::string, Type> module_constants_;
+  std::optional<std::map<std::string, int>> import_uses_;  // see ForeignImport
+  std::set<std::string> foreign_names_;  // bound by an import of a module outside the language
   std::set<std::string> free_observables_;
   std::set<std::string> unknown_names_;
   bool listed_observables_ = false;
@@ -307,6 +332,7 @@ class Checker {
   std::vector<const Function*> call_stack_;
   const Expr* outer_attribute_ = nullptr;
   bool torch_style_ = false;
+  std::optional<bool> torch_file_;   // see TorchFile
   int64_t checked_expressions_ = 0;  // see OverBudget
   bool over_budget_ = false;
   std::vector<Span> unrolling_;  // the `for` keywords of the loops being unrolled, outermost first

@@ -54,8 +54,7 @@ void Checker::WarnUnreadGoalObservables(const Function& fn) {
   }
 }
 
-void Checker::MarkTextualUses(const Function& fn) {
-  const std::string_view text = src_.Text(fn.span);
+std::map<std::string, int> IdentifierCounts(std::string_view text) {
   std::map<std::string, int> count;
   for (size_t i = 0; i < text.size();) {
     const char c = text[i];
@@ -80,6 +79,11 @@ void Checker::MarkTextualUses(const Function& fn) {
       ++i;
     }
   }
+  return count;
+}
+
+void Checker::MarkTextualUses(const Function& fn) {
+  std::map<std::string, int> count = IdentifierCounts(src_.Text(fn.span));
   std::map<std::string, int> defs_seen;
   for (const Def& d : defs_) ++defs_seen[d.name];
   for (Def& d : defs_) {
@@ -325,6 +329,7 @@ Type Checker::ReadName(Expr& e, State& st, bool as_callee) {
     return Type::Error();
   }
   if (!unknown_names_.insert(name).second) return Type::Error();  // reported at its first use
+  if (foreign_names_.count(name)) return Type::Error();           // its import is E0105
   Diagnostic& d = Error(Code::E0101, e.span, fmt::format("unknown name `{}`", name));
   if (kForbiddenBuiltins.count(name)) {
     d.notes.push_back(fmt::format("`{}` is Python, but not part of the reward language", name));

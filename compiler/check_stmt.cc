@@ -238,11 +238,14 @@ Type Checker::JoinTypes(const Type& a, const Type& b, Span at, const std::string
   Type out;
   if (a.is_scalar() && b.is_scalar()) {
     out = a.kind == b.kind ? a : Type::Float();
-  } else if (a.kind == TypeKind::kVec && b.kind == TypeKind::kVec && a.dim == b.dim) {
+  } else if ((a.kind == TypeKind::kVec || a.kind == TypeKind::kMat) && a.kind == b.kind &&
+             a.dim == b.dim && a.rows == b.rows) {
     out = a;
     out.unit_norm = a.unit_norm && b.unit_norm;
     out.elem_bool = a.elem_bool && b.elem_bool;
-  } else if (a.kind == b.kind && a.kind != TypeKind::kVec && a.kind != TypeKind::kTuple) {
+    if (a.indices != b.indices) out.indices.clear();  // an index list only when both agree
+  } else if (a.kind == b.kind && a.kind != TypeKind::kVec && a.kind != TypeKind::kMat &&
+             a.kind != TypeKind::kTuple) {
     return a;
   } else if (a.kind == TypeKind::kTuple && b.kind == TypeKind::kTuple &&
              a.elems.size() == b.elems.size()) {

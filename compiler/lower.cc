@@ -152,12 +152,13 @@ class Lowerer {
     return LoweredValue::Vector(comps);
   }
 
-  // A task constant ([constants]): numbers, truth values (0 or 1) and vectors
-  // (the checker rules out the other kinds).
+  // A task constant ([constants]): a number, truth value (0 or 1), vector,
+  // matrix (row-major) or dict of named numbers.
   static LoweredValue ConstantValue(const tasks::Constant& c) {
     std::vector<Value> scalars;
     for (double x : c.values) scalars.push_back(Constant(x));
-    if (c.kind == tasks::Constant::Kind::kVector) return LoweredValue::Vector(scalars);
+    if (c.kind == tasks::Constant::Kind::kVector || c.kind == tasks::Constant::Kind::kMatrix)
+      return LoweredValue::Vector(scalars);        // a matrix row-major
     if (c.kind == tasks::Constant::Kind::kDict) {  // `rew_scales["lin_vel"]`
       LoweredValue dict;
       dict.kind = LoweredValue::kDict;
@@ -379,8 +380,8 @@ class Lowerer {
     std::vector<Value> out;
     out.reserve(n);
     for (size_t i = 0; i < n; ++i)
-      out.push_back(
-          f(a.scalars[a.scalars.size() == 1 ? 0 : i], b.scalars[b.scalars.size() == 1 ? 0 : i]));
+      // a scalar or vec1 broadcasts; a matrix's rows combine with a vector of their length
+      out.push_back(f(a.scalars[i % a.scalars.size()], b.scalars[i % b.scalars.size()]));
     LoweredValue l;
     l.scalars = std::move(out);
     l.is_vector = a.is_vector || b.is_vector;
@@ -698,6 +699,13 @@ class Lowerer {
 
   LoweredValue LowerSubscript(const Expr& e, BlockState& state) {
     const LoweredValue base = LowerExpr(*e.args[0], state, "constant");
+    if (!e.gather.empty()) {  // a matrix's rows and columns, an index list (checked)
+      std::vector<Value> out;
+      for (int k : e.gather) out.push_back(base.scalars[static_cast<size_t>(k)]);
+      if (e.type.kind != TypeKind::kVec && e.type.kind != TypeKind::kMat)
+        return LoweredValue::Scalar(out[0]);
+      return LoweredValue::Vector(out);
+    }
     std::vector<const Expr*> idx;
     for (size_t i = 1; i < e.args.size(); ++i) idx.push_back(e.args[i].get());
     while (idx.size() > 1 && (idx[0]->kind == ExprKind::kEllipsis ||
@@ -757,6 +765,49 @@ class Lowerer {
       args.push_back(LowerExpr(*call.args[i], state, role));
       Refine(args.back(), role);
     }
+    if (b.rule == ShapeRule::kReduce && !call.gather.empty())
+      return ReduceGroups(b, call, std::move(args), state);
+    if (b.rule == ShapeRule::kStack) {  // the elements' components, in the checker's order
+      const std::vector<Value> all = Flatten(args[0]);
+      std::vector<Value> out;
+      for (int k : call.gather) out.push_back(all[static_cast<size_t>(k)]);
+      return LoweredValue::Vector(out);
+    }
+    return LowerBuiltin(b, call, std::move(args), state);
+  }
+
+  // A reduction along one axis of a matrix: the checker's call.gather lists the
+  // operand's components group by group; each group reduces to one component.
+  LoweredValue ReduceGroups(const Builtin& b, const Expr& call, std::vector<LoweredValue> args,
+                            BlockState& state) {
+    const Type& t = call.type.kind == TypeKind::kTuple ? call.type.elems[0] : call.type;
+    const size_t groups = static_cast<size_t>(std::max(t.dim, 1));
+    const size_t size = call.gather.size() / groups;
+    const LoweredValue x = args[0];
+    std::vector<LoweredValue> parts;
+    for (size_t g = 0; g < groups; ++g) {
+      std::vector<Value> group;
+      for (size_t k = 0; k < size; ++k)
+        group.push_back(x.scalars[static_cast<size_t>(call.gather[g * size + k])]);
+      args[0] = LoweredValue::Vector(group);
+      parts.push_back(LowerBuiltin(b, call, args, state));
+    }
+    auto column = [&](size_t element) {  // the g-th result's scalar, or its tuple's element
+      std::vector<Value> out;
+      for (const LoweredValue& p : parts)
+        out.push_back(p.kind == LoweredValue::kTuple ? p.elements[element].scalars[0]
+                                                     : p.scalars[0]);
+      return LoweredValue::Vector(out);
+    };
+    if (call.type.kind != TypeKind::kTuple) return column(0);
+    LoweredValue pair;  // torch.max(m, dim=...): (values, indices)
+    pair.kind = LoweredValue::kTuple;
+    pair.elements = {column(0), column(1)};
+    return pair;
+  }
+
+  LoweredValue LowerBuiltin(const Builtin& b, const Expr& call, std::vector<LoweredValue> args,
+                            BlockState& state) {
     auto kwarg = [&](const char* name) -> const Expr* {
       for (size_t k = 0; k < call.keywords.size(); ++k) {
         if (call.keywords[k] == name) return call.kwargs[k].get();
@@ -835,7 +886,7 @@ class Lowerer {
         LoweredValue out;
         out.is_vector = c.is_vector || args[1].is_vector || args[2].is_vector;
         for (size_t i = 0; i < n; ++i) {
-          auto at = [&](const LoweredValue& l) { return l.scalars[l.scalars.size() == 1 ? 0 : i]; };
+          auto at = [&](const LoweredValue& l) { return l.scalars[i % l.scalars.size()]; };
           out.scalars.push_back(graph_.Op(OpCode::kSelect, at(c), at(args[1]), at(args[2]), sp));
         }
         return out;
@@ -963,6 +1014,8 @@ class Lowerer {
         return LoweredValue::Scalar(Fold(code, xs, sp));
       }
       case BuiltinOp::kLen: return LoweredValue::Scalar(Constant(call.type.constant.value_or(0)));
+      case BuiltinOp::kStack:
+      case BuiltinOp::kCat: break;  // LowerCall joins them
       case BuiltinOp::kUnsqueeze:
       case BuiltinOp::kSqueeze:  // the checker decided the shape: a scalar, a vec1, or as it was
         if (call.type.kind == TypeKind::kVec && !args[0].is_vector)

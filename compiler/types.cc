@@ -27,6 +27,9 @@ std::string TypeName(const Type& t) {
     case TypeKind::kVec:
       if (t.unit_norm && t.dim == 4) return "quat";
       return std::string(t.elem_bool ? "bvec" : "vec") + std::to_string(t.dim);
+    case TypeKind::kMat:
+      return std::string(t.elem_bool ? "bmat" : "mat") + std::to_string(t.rows) + "x" +
+             std::to_string(t.dim);
     case TypeKind::kString: return "str";
     case TypeKind::kNone: return "None";
     case TypeKind::kModule: return "module `" + t.name + "`";

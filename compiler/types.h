@@ -2,8 +2,9 @@
 //
 // Per-env semantics: every value is one environment's value; the batch is
 // implicit. A vec<n> is a fixed-length vector (n >= 1), a quaternion is a
-// vec<4> with a unit-norm invariant. Ints exist only as compile-time
-// constants (indices, range bounds, len()).
+// vec<4> with a unit-norm invariant, a mat<r>x<c> is r rows of c numbers
+// (row-major: a task's matrix observable, or `torch.stack` of vectors). Ints exist only as
+// compile-time constants (indices, range bounds, len()).
 #pragma once
 
 #include <limits>
@@ -22,6 +23,7 @@ enum class TypeKind {
   kInt,       // an integer constant
   kFloat,     // a float64 scalar
   kVec,       // vec<dim> of floats (elem_bool: of truth values)
+  kMat,       // mat<rows>x<dim>: rows of dim floats, row-major (elem_bool: of truth values)
   kString,    // only as dict keys, docstrings and keyword values
   kNone,      // None
   kModule,    // an imported module or submodule: name = "numpy", "numpy.linalg"
@@ -44,13 +46,17 @@ struct Range {
 
 struct Type {
   TypeKind kind = TypeKind::kError;
-  int dim = 0;               // kVec: number of components
+  int dim = 0;               // kVec: number of components; kMat: number of columns
+  int rows = 0;              // kMat: number of rows
   bool elem_bool = false;    // kVec: components are truth values
   bool unit_norm = false;    // kVec: a unit quaternion (norm is always 1)
   std::string name;          // kModule: module path; kFunction: function name
   const Builtin* builtin = nullptr;   // kBuiltin
   const Function* function = nullptr; // kFunction
   std::vector<Type> elems;   // kTuple
+  // kVec of whole numbers known when the reward is compiled (a task's index
+  // list, `feet_indices = [4, 8, 12, 16]`): usable as an index
+  std::vector<double> indices;
   // facts
   std::optional<double> constant;  // a scalar known at compile time
   Range range;                     // possible values
@@ -62,6 +68,11 @@ struct Type {
   static Type Int(double v);
   static Type Constant(double v);  // a float constant
   static Type Vec(int dim) { return Make(TypeKind::kVec, dim); }
+  static Type Mat(int rows, int cols) {
+    Type t = Make(TypeKind::kMat, cols);
+    t.rows = rows;
+    return t;
+  }
   static Type Make(TypeKind kind, int dim) {
     Type t;
     t.kind = kind;
@@ -76,8 +87,13 @@ struct Type {
     return kind == TypeKind::kBool || kind == TypeKind::kInt || kind == TypeKind::kFloat;
   }
   bool is_numeric() const { return is_scalar() || kind == TypeKind::kVec; }
-  // components: 1 for scalars, dim for vectors
-  int width() const { return kind == TypeKind::kVec ? dim : 1; }
+  // numbers of any shape: scalars, vectors, matrices (the operations that take matrices
+  // ask for this; the others keep asking is_numeric)
+  bool is_array() const { return is_numeric() || kind == TypeKind::kMat; }
+  // components: 1 for scalars, dim for vectors, rows * dim for matrices
+  int width() const {
+    return kind == TypeKind::kVec ? dim : kind == TypeKind::kMat ? rows * dim : 1;
+  }
 };
 
 // "float", "vec3", "quat", "bool", "int", "tuple(float, dict)" ...

@@ -160,7 +160,12 @@ json ConstantJson(const tasks::Constant& c) {
     case tasks::Constant::Kind::kBool: return c.values[0] != 0;
     case tasks::Constant::Kind::kNumber:
       return c.integer ? json(static_cast<long long>(c.values[0])) : json(c.values[0]);
-    case tasks::Constant::Kind::kVector: return c.values;
+    case tasks::Constant::Kind::kVector: {
+      if (!c.integer) return c.values;
+      json ints = json::array();  // an index list: whole numbers, as Python gets them
+      for (double v : c.values) ints.push_back(static_cast<long long>(v));
+      return ints;
+    }
     case tasks::Constant::Kind::kMatrix: {
       json rows = json::array();
       for (int r = 0; r < c.rows; ++r) {
@@ -424,10 +429,9 @@ TEST(Differential, ShippedRewardsMatchPython) {
   }
   // every manual reward compiles and is compared
   EXPECT_EQ(not_compiled_by_kind.count("manual"), 0u);
-  // the external corpus: the 18 files that check clean today compile and are compared; the
-  // other 16 have errors (15 as tests/wild/README.md expects, and igym_anymal, correct, which
-  // reads a per-env matrix: tests/wild/EXPECTED.tsv)
-  EXPECT_EQ(not_compiled_by_kind["wild"], 16);
+  // the external corpus: the 19 files that check clean compile and are compared; the other
+  // 15 have the errors tests/wild/README.md expects
+  EXPECT_EQ(not_compiled_by_kind["wild"], 15);
   // the 9 manual rewards and the clean golden files; with the paper corpus, 25 more
   EXPECT_GE(s.cases, testing::SharedDir().empty() ? 20 : 45);
 }

@@ -287,7 +287,7 @@ class Generator {
 
   std::string Vector(int d, int depth) {
     if (depth <= 0 || Chance(0.3)) return VectorLeaf(d);
-    switch (Pick(8)) {
+    switch (Pick(9)) {
       case 0:
       case 1: {
         static const std::vector<std::string> ops = {"+", "-", "*", "/"};
@@ -319,6 +319,19 @@ class Generator {
           return Chance(0.5)
                      ? "quat_mul(" + Vector(4, depth - 1) + ", " + Vector(4, depth - 1) + ")"
                      : "quat_conjugate(" + Vector(4, depth - 1) + ")";
+        }
+        [[fallthrough]];
+      case 7:
+        // joined per-env values: scalars side by side, vectors end to end
+        if (d <= 4 && Chance(0.5)) {
+          std::string s = "np.stack([";
+          for (int k = 0; k < d; ++k) s += (k ? ", " : "") + Scalar(depth - 1).s;
+          return s + (Chance(0.5) ? "], axis=-1)" : "])");
+        }
+        if (d >= 2 && Chance(0.6)) {
+          const int a = 1 + static_cast<int>(Pick(static_cast<uint64_t>(d - 1)));
+          return "np.concatenate([" + Vector(a, depth - 1) + ", " + Vector(d - a, depth - 1) +
+                 (Chance(0.5) ? "])" : "], axis=0)");
         }
         [[fallthrough]];
       default: {

@@ -6,7 +6,8 @@
 // reward source text over those observables, exercising arithmetic (including
 // ** // %), comparisons and chains, and/or/not, conditional expressions,
 // if/elif/else with assignments in the branches, early returns, unrolled
-// loops with x[i], tuple unpacking, the common numpy and Python builtins, and
+// loops with x[i], tuple unpacking, the common numpy and Python builtins,
+// np.stack / np.concatenate of per-env scalars and vectors, and
 // `return total, {...}` or a bare sum of named terms.
 #pragma once
 

@@ -1084,6 +1084,31 @@ class Interpreter {
         if (x.kind == Value::kNum || x.kind == Value::kVec) return x;
         return Value::Vec(Elements(x, b.name));
       }
+      case BuiltinOp::kStack:
+      case BuiltinOp::kCat: {
+        // numpy on one env's values, torch on the batched tensors (dim 0 is the batch)
+        const bool torch = b.library == Library::kTorch;
+        double dim = 0;
+        if (auto it = kw.find(torch ? "dim" : "axis"); it != kw.end())
+          dim = Scalar(it->second, "dim");
+        if (args.size() > 1) dim = Scalar(arg(1), "dim");
+        const Value& list = arg(0);
+        if (list.kind != Value::kTuple || list.items.empty()) Unsupported("stack of a non-list");
+        const bool vectors = list.items[0].kind == Value::kVec;
+        const int rank = (vectors ? 1 : 0) + (torch ? 1 : 0);
+        const bool stack = b.op == BuiltinOp::kStack;
+        const int axes = stack ? rank + 1 : rank;
+        const double at = dim < 0 ? dim + axes : dim;
+        if (at != axes - 1 || (torch && at == 0)) Unsupported("stack along another axis");
+        if (stack && vectors) Unsupported("a stack of vectors (a matrix)");
+        std::vector<double> out;
+        for (const Value& v : list.items) {
+          if (stack && v.kind != Value::kNum) Raises("stack of values of different shapes");
+          if (!stack && v.kind != Value::kVec) Raises("concatenation of a zero-dimensional value");
+          for (size_t i = 0; i < v.width(); ++i) out.push_back(v.at(i));
+        }
+        return Value::Vec(std::move(out));
+      }
       case BuiltinOp::kZeros:
       case BuiltinOp::kOnes: {
         const Value& n = arg(0);

@@ -407,6 +407,13 @@ std::vector<std::string> BuiltinCalls(const Builtin& b, const std::string& f) {
     case ShapeRule::kVariadicMinMax: return {f + "(x, y)", f + "(x, y, 1.0)", f + "(v)", f + "(q)"};
     case ShapeRule::kPySum: return {f + "(v)", f + "([x, y, 1.0])", f + "(q)"};
     case ShapeRule::kLen: return {f + "(v) * x"};
+    case ShapeRule::kStack: {
+      const std::string dim = b.library == Library::kTorch ? "dim=-1" : "axis=-1";
+      if (b.op == BuiltinOp::kStack)
+        return {f + "([x, y, x * y], " + dim + ") + v", "np.sum(" + f + "([x, (x > y)], -1))"};
+      return {"np.sum(" + f + "([v, w, q], " + dim + "))",
+              f + "((v, w)" + (b.library == Library::kTorch ? ", 1" : "") + ")[3]"};
+    }
     case ShapeRule::kAxis:
       if (b.op == BuiltinOp::kUnsqueeze) {
         return {"np.sum(" + call("x", "-1") + " * v)", "np.sum(" + call("x", "1") + " + w)",

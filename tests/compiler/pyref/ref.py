@@ -100,7 +100,9 @@ def constant_value(v, torch_style):
         return v
     if isinstance(v, dict):
         return dict(v)
-    a = np.array(v, dtype=np.float64)
+    # a list of whole numbers is an index list (an int64 tensor in Isaac Gym's code)
+    whole = all(isinstance(x, int) and not isinstance(x, bool) for x in v)
+    a = np.array(v, dtype=np.int64 if whole else np.float64)
     return torch.as_tensor(a) if torch_style else a
 
 

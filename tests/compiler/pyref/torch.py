@@ -84,7 +84,9 @@ class Tensor(np.ndarray):
 
 
 def as_tensor(x):
-    return np.asarray(x, dtype=np.float64).view(Tensor)
+    a = np.asarray(x)
+    # integer tensors (index lists) stay integer, as torch's long tensors do
+    return (a if a.dtype.kind in "iu" else a.astype(np.float64)).view(Tensor)
 
 
 def _wrap(x):
@@ -156,6 +158,9 @@ def stack(tensors, dim=0):
 
 def cat(tensors, dim=0):
     return _wrap(np.concatenate([np.asarray(t, dtype=np.float64) for t in tensors], axis=dim))
+
+
+concat = cat
 
 
 def any(x, dim=None, keepdim=False):  # noqa: A001
