@@ -93,6 +93,10 @@ CheckResult Checker::Run() {
     functions_[fn->name] = fn.get();
   }
   if (module_.functions.empty()) {
+    for (const StmtPtr& s : module_.other) {
+      if (s->kind == StmtKind::kUnsupported && s->text == "class" && !s->methods.empty())
+        return result_;  // the class's error names the method that would be the reward
+    }
     Diagnostic& d = sink_.Emit(Code::E0107, Span{0, 0}, "no reward function is defined");
     d.helps.push_back("define the reward as `def reward_function(<observables>):`");
     return result_;
@@ -279,6 +283,30 @@ void Checker::ModuleStatement(Stmt& s) {
     return;
   }
   if (s.kind == StmtKind::kPass || s.kind == StmtKind::kError) return;
+  if (s.kind == StmtKind::kUnsupported && s.text == "class" && !s.names.empty()) {
+    // a reward written as a method of an environment class (a Text2Reward or legged_gym
+    // habit): the class, by name, and the method that would be the reward
+    Diagnostic& d = Error(
+        Code::E0301, Join(s.keyword, s.name_spans[0]),
+        fmt::format("`class {}` is not part of the language: a reward is a function of the "
+                    "task's observables, not a method of an object",
+                    s.names[0]));
+    const Function* method = nullptr;
+    for (const char* name : kEntryNames) {
+      for (const auto& m : s.methods) {
+        if (!method && m->name == name) method = m.get();
+      }
+    }
+    if (!method && !s.methods.empty()) method = s.methods.back().get();
+    if (method) {
+      d.labels.push_back({method->name_span, "the reward would be this method"});
+      d.helps.push_back(fmt::format(
+          "write `{}` as a top-level `def` whose parameters are the observables it reads "
+          "(no `self`)",
+          method->name));
+    }
+    return;
+  }
   if (s.kind == StmtKind::kExpr && s.value && s.value->kind == ExprKind::kString)
     return;  // docstring
   Diagnostic& d = Error(Code::E0301, s.span,
