@@ -97,6 +97,18 @@ endif()
 message(STATUS "rewardc instruction set: ${REWARDC_ARCH_FLAG} (REWARDC_ARCH=${REWARDC_ARCH})")
 
 # rewardc_target_defaults(target): warnings and the repo-root include path.
+# The tests' and the command line's own code runs no hot loop (training,
+# simulation and reward evaluation are in the libraries they link), so a
+# Release build compiles tests/ and cli/ at -O1: these files are most of the
+# build, and -O1 halves their compile time against -O3 (tests/cli/cli_test.cc:
+# 6.7 s of CPU against 12.2). Results do not depend on the level:
+# -ffp-contract=off and no fast-math. bench/ keeps -O3 (its hand-written
+# reference rewards are timed).
+set(REWARDC_LIGHT_OPT "")
+if(CMAKE_BUILD_TYPE STREQUAL "Release")
+  set(REWARDC_LIGHT_OPT -O1)
+endif()
+
 function(rewardc_target_defaults target)
   target_compile_options(${target} PRIVATE ${REWARDC_WARNINGS})
   target_include_directories(${target} PUBLIC ${PROJECT_SOURCE_DIR})

@@ -1,4 +1,6 @@
 # cli: the rewardc executable. May include every other folder.
+# -O1 in a Release build: see REWARDC_LIGHT_OPT in the top CMakeLists.txt.
+add_compile_options(${REWARDC_LIGHT_OPT})
 add_library(rewardc_cli_lib io.cc check.cc compile.cc eval.cc info.cc train.cc design.cc tune.cc report.cc version.cc)
 rewardc_target_defaults(rewardc_cli_lib)
 target_link_libraries(rewardc_cli_lib PUBLIC rewardc_design rewardc_dist rewardc_report rewardc_tuner rewardc_llm rewardc_compiler rewardc_eval rewardc_rl rewardc_sim rewardc_tasks CLI11::CLI11 fmt::fmt nlohmann_json::nlohmann_json)

@@ -1,3 +1,5 @@
+# -O1 in a Release build: see REWARDC_LIGHT_OPT in the top CMakeLists.txt.
+add_compile_options(${REWARDC_LIGHT_OPT})
 # One test binary per source folder; tests/<folder>/ mirrors <folder>/.
 # A test fails after 300 s; under the sanitizers (scripts/sanitize-tests),
 # where the slowest take 5-20x as long, after 900 s.
