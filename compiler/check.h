@@ -42,7 +42,7 @@ struct CheckResult {
   std::vector<std::string> observables;  // observables it reads, in task order
   std::vector<Component> components;     // named dict entries, or the terms of the sum
   bool returns_components_dict = false;  // `return total, {...}`
-  bool torch_style = false;              // uses torch calls or batched `x[:, k]` subscripts
+  bool torch_style = false;              // names torch or uses batched `x[:, k]` subscripts
 };
 
 struct CheckOptions {

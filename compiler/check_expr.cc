@@ -278,10 +278,7 @@ bool Checker::BatchOperation(const Expr& call) {
   const bool product = torch_call && (callee.text == "bmm" || callee.text == "matmul");
   if (!product && (torch_call || !kReshapes.count(callee.text))) return false;
   // numpy's per-env `v.reshape(-1)` and `v.transpose()` reshape nothing but the vector
-  bool torch_file = torch_style_;
-  for (const auto& [alias, target] : aliases_)
-    torch_file = torch_file || target.module == Library::kTorch;
-  if (!product && !torch_file && (callee.text == "reshape" || callee.text == "transpose"))
+  if (!product && !TorchCode() && (callee.text == "reshape" || callee.text == "transpose"))
     return false;
   // `torch.bmm(a.view(n, 1, 3), ...)`: the reshape names the construct best
   const Expr* reshape = nullptr;
@@ -751,19 +748,27 @@ Type Checker::IndexMatrix(const Type& base, Expr& e, State& st) {
     torch_style_ = true;
   } else if (idx.size() == 2 && idx[0]->kind == ExprKind::kEllipsis) {
     idx[0] = nullptr;  // `m[..., j]`: column j
-  } else if (idx.size() == 2 && whole(idx[0]) && base.from_observable) {
-    // `m[:, i]`: as for vectors, a leading `:` before another index is the batch (torch
-    // code); a task constant has no batch axis, so there it selects every row
+  } else if (idx.size() == 2 && whole(idx[0]) && base.from_observable && TorchCode()) {
+    // `m[:, i]`: as for vectors, a leading `:` before another index is the batch in torch
+    // code; a task constant has no batch axis, and numpy code holds one env's (rows, cols)
+    // array, so there it selects every row (column i)
     idx.erase(idx.begin());
     torch_style_ = true;
   }
-  if (idx.size() == 1 && e.args.size() == 2 && base.from_observable && torch_style_) {
-    // torch code holds the batch: `m[i]` of a (num_envs, rows, cols) tensor is env i
+  if (idx.size() + 1 == e.args.size() && idx[0] && !whole(idx[0]) && base.from_observable &&
+      TorchCode()) {
+    // torch code holds the batch: `m[i]` and `m[i, j]` of a (num_envs, rows, cols) tensor
+    // pick env i
     Diagnostic& d =
         Error(Code::E0309, e.span,
               fmt::format("`{}` in torch code picks environments of the batch", TextOf(e)));
-    d.helps.push_back(
-        fmt::format("write `{}[:, {}]` for the rows", TextOf(*e.args[0]), TextOf(*e.args[1])));
+    d.notes.push_back(
+        fmt::format("`{}` is a {} per environment: in torch it is a (num_envs, {}, {}) tensor, "
+                    "whose first axis is the batch",
+                    TextOf(*e.args[0]), TypeName(base), base.rows, base.dim));
+    d.helps.push_back(fmt::format("write `{}[:, {}]` for the {}", TextOf(*e.args[0]),
+                                  TextOf(*idx[0]) + (idx.size() > 1 ? ", " + TextOf(*idx[1]) : ""),
+                                  idx.size() > 1 ? "number" : "rows"));
     return Type::Error();
   }
   if (idx.size() > 2) {
@@ -788,6 +793,49 @@ Type Checker::IndexMatrix(const Type& base, Expr& e, State& st) {
   out.from_observable = base.from_observable;
   out.range = base.range;
   return out;
+}
+
+bool Checker::TorchCode() {
+  if (torch_style_) return true;
+  if (!torch_file_) {
+    // the whole file, once: a `torch.` call after the subscript counts too
+    // (`torch` is bound without an import, so the bare alias tells nothing)
+    const std::map<std::string, int> count = IdentifierCounts(src_.text());
+    bool torch = false;
+    for (const auto& [alias, target] : aliases_)
+      torch = torch || (target.module == Library::kTorch && count.count(alias));
+    for (const auto& [name, builtin] : imported_builtins_)  // Isaac Gym's helpers are torch's
+      torch =
+          torch || builtin->library == Library::kTorch || builtin->library == Library::kIsaacGym;
+    torch_file_ = torch;
+  }
+  return *torch_file_;
+}
+
+// `x[i]` of a (num_envs, k) tensor is environment i's row, not component i;
+// so are `x[0:3]` and `x[feet_indices]`: read per environment they would
+// silently mean something else than in torch. A vector that depends on no
+// observable (`torch.tensor([0., 0., 1.])`, a task constant) has no batch axis,
+// and its `v[i]` is component i in both readings.
+bool Checker::RefuseEnvIndex(const Type& base, const Expr& subscript, const Expr& index, bool one) {
+  if (!base.from_observable || !TorchCode()) return false;
+  const std::string name = TextOf(*subscript.args[0]);
+  const std::string picks = TextOf(index);
+  Diagnostic& d =
+      Error(Code::E0309, subscript.span,
+            one ? fmt::format("`{}` in torch code picks environment {} of the batch, not "
+                              "component {}",
+                              TextOf(subscript), picks, picks)
+                : fmt::format("`{}` in torch code picks environments of the batch, not "
+                              "components",
+                              TextOf(subscript)));
+  d.notes.push_back(fmt::format(
+      "`{}` is a {} per environment: in torch it is a (num_envs, {}) tensor, whose first axis is "
+      "the batch",
+      name, TypeName(base), base.dim));
+  d.helps.push_back(
+      fmt::format("write `{}[:, {}]` for the {}", name, picks, one ? "component" : "components"));
+  return true;
 }
 
 Type Checker::CheckSubscript(Expr& e, State& st) {
@@ -848,6 +896,12 @@ Type Checker::CheckSubscript(Expr& e, State& st) {
     return Type::Error();
   }
   const long n = base.dim;
+  const bool whole =
+      index.kind == ExprKind::kEllipsis ||
+      (index.kind == ExprKind::kSlice && !index.args[0] && !index.args[1] && !index.args[2]);
+  if (!batched && index.kind == ExprKind::kSlice && !whole &&
+      RefuseEnvIndex(base, e, index, /*one=*/false))
+    return Type::Error();
   Type comp = base.elem_bool ? Type::Bool() : Type::Float();
   comp.from_observable = base.from_observable;
   comp.range = base.range;
@@ -893,6 +947,8 @@ Type Checker::CheckSubscript(Expr& e, State& st) {
   }
   const Type t = CheckExpr(index, st);
   if (t.is_error()) return t;
+  if (!batched && !whole && RefuseEnvIndex(base, e, index, /*one=*/t.kind == TypeKind::kInt))
+    return Type::Error();
   if ((t.kind == TypeKind::kVec && !t.indices.empty()) || t.kind == TypeKind::kTuple) {
     // `v[feet_indices]`, `v[[0, 2]]`: the listed components
     AxisPick pick;

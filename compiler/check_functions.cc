@@ -109,7 +109,7 @@ void Checker::CheckEntry(const Function& fn) {
       result_.observables.push_back(o.name);
     }
   }
-  result_.torch_style = torch_style_;
+  result_.torch_style = TorchCode();
   if (sink_.error_count() == 0) WarnUnreadGoalObservables(fn);
   ctx_ = saved;
 }

@@ -296,8 +296,13 @@ class Checker {
   // The dim of unsqueeze / squeeze / stack / cat: dim= (axis=) or the second positional
   // argument, an integer constant. False after an error (given twice, not a constant).
   bool DimArgument(BuiltinCall& bc, std::optional<double>& dim, Span& where);
-  bool BatchOperation(const Expr& call);      // E0309 for a reshape of the batch
+  bool BatchOperation(const Expr& call);                         // E0309 for a reshape of the batch
   void AssignComponent(Expr& target, const Type& t, State& st);  // v[k] = x
+  // torch code: the file imports torch, or the code so far used torch's calls or
+  // its batched subscripts (`x[:, k]`); there, an observable is a batched tensor
+  bool TorchCode();
+  // E0309 for `v[k]` of a per-env vector in torch code, where it is environment k
+  bool RefuseEnvIndex(const Type& base, const Expr& subscript, const Expr& index, bool one);
   Type ReadEntry(const Type& dict, const std::vector<Expr*>& idx, Expr& e);  // d["key"]
 
   static Range UnaryRange(BuiltinOp op, Range r);
@@ -332,7 +337,7 @@ class Checker {
   std::vector<const Function*> call_stack_;
   const Expr* outer_attribute_ = nullptr;
   bool torch_style_ = false;
-  std::optional<bool> torch_file_;   // see TorchFile
+  std::optional<bool> torch_file_;   // see TorchCode
   int64_t checked_expressions_ = 0;  // see OverBudget
   bool over_budget_ = false;
   std::vector<Span> unrolling_;  // the `for` keywords of the loops being unrolled, outermost first

@@ -206,6 +206,7 @@ void Checker::AssignComponent(Expr& target, const Type& t, State& st) {
                              !idx[0]->args[1] && !idx[0]->args[2]))) {
     idx.erase(idx.begin());
   }
+  const bool batched = idx.size() + 1 < target.args.size();
   auto var = base.kind == ExprKind::kName ? st.vars.find(base.text) : st.vars.end();
   if (var == st.vars.end()) {
     refuse(base.kind == ExprKind::kName && task_.FindObservable(base.text)
@@ -248,6 +249,7 @@ void Checker::AssignComponent(Expr& target, const Type& t, State& st) {
     Error(Code::E0208, idx[0]->span, "the index of a component must be an integer constant");
     return;
   }
+  if (!batched && RefuseEnvIndex(vec, target, *idx[0], /*one=*/true)) return;
   if (*k.constant < -vec.dim || *k.constant >= vec.dim) {
     Error(Code::E0202, idx[0]->span,
           fmt::format("index {} is out of range for a {}", *k.constant, TypeName(vec)));

@@ -412,7 +412,8 @@ std::vector<std::string> BuiltinCalls(const Builtin& b, const std::string& f) {
       if (b.op == BuiltinOp::kStack)
         return {f + "([x, y, x * y], " + dim + ") + v", "np.sum(" + f + "([x, (x > y)], -1))"};
       return {"np.sum(" + f + "([v, w, q], " + dim + "))",
-              f + "((v, w)" + (b.library == Library::kTorch ? ", 1" : "") + ")[3]"};
+              f + "((v, w)" + (b.library == Library::kTorch ? ", 1" : "") + ")" +
+                  (b.library == Library::kTorch ? "[:, 3]" : "[3]")};
     }
     case ShapeRule::kAxis:
       if (b.op == BuiltinOp::kUnsqueeze) {
@@ -471,15 +472,21 @@ TEST(Reference, EveryBuiltinAgrees) {
     }
     for (const auto& [import, callee] : spellings) {
       for (const std::string& expr : BuiltinCalls(b, callee)) {
-        const std::string text =
-            "import math\nimport numpy as np\nimport torch\n" + import +
-            "\ndef reward_function(copter_pos, target_pos, actions):\n"
-            "    x = copter_pos[0]\n    y = target_pos[1]\n    v = copter_pos\n"
-            "    w = target_pos\n    q = actions\n"
-            "    r = " +
-            expr +
-            "\n"
-            "    return np.sum(r) + 0.5 * x\n";
+        // torch code reads a component as `x[:, k]` (`x[k]` would be env k: E0309)
+        const bool torch = b.library == Library::kTorch || b.library == Library::kMethod ||
+                           b.library == Library::kIsaacGym ||
+                           (expr + import).find("torch") != std::string::npos;
+        const std::string text = std::string("import math\nimport numpy as np\n") +
+                                 (torch ? "import torch\n" : "") + import +
+                                 "\ndef reward_function(copter_pos, target_pos, actions):\n" +
+                                 (torch ? "    x = copter_pos[:, 0]\n    y = target_pos[:, 1]\n"
+                                        : "    x = copter_pos[0]\n    y = target_pos[1]\n") +
+                                 "    v = copter_pos\n"
+                                 "    w = target_pos\n    q = actions\n"
+                                 "    r = " +
+                                 expr +
+                                 "\n"
+                                 "    return np.sum(r) + 0.5 * x\n";
         ++calls;
         Compiled c = Compile("builtin.py", text, task);
         if (c.program == nullptr) {
