@@ -27,8 +27,9 @@ inline constexpr int kMaxCallDepth = 16;
 // golden files checks under 200; two nested loops of 64 with a short body
 // (about 25,000) fit, three do not. Checking takes about 1 us an expression.
 inline constexpr int kMaxCheckedExpressions = 50000;
-// Longest vector the language builds (np.zeros(n), np.array([...])).
-inline constexpr int kMaxVectorLength = 256;
+// Longest vector or matrix the language builds (np.zeros(n), np.array([...]),
+// torch.cat, torch.stack): as many components as an observable may have.
+inline constexpr int kMaxVectorLength = tasks::kMaxComponents;
 
 // One additive term of the reward, as found in the returned expression.
 struct Component {

@@ -973,14 +973,16 @@ Type Checker::CheckStack(BuiltinCall& bc) {
   }
   const int p = static_cast<int>(at) - (batched ? 1 : 0);  // the per-env axis
   const int k = static_cast<int>(list.elems.size());
+  const long size = stack ? static_cast<long>(k) * (per_env_rank ? first.dim : 1) : total;
+  if (size > kMaxVectorLength) {
+    Error(Code::E0207, call.span,
+          fmt::format("`{}` would make {} numbers per environment (at most {}, as many as an "
+                      "observable may have)",
+                      name, size, kMaxVectorLength));
+    return Type::Error();
+  }
   Type out;
   if (!stack) {  // vectors end to end
-    if (total > kMaxVectorLength) {
-      Error(Code::E0207, call.span,
-            fmt::format("`{}` would make a vector of {} numbers (at most {})", name, total,
-                        kMaxVectorLength));
-      return Type::Error();
-    }
     for (int c = 0; c < total; ++c) call.gather.push_back(c);
     out = Type::Vec(total);
   } else if (per_env_rank == 0) {  // scalars side by side

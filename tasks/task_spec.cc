@@ -27,12 +27,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// Most components an observable may declare. A humanoid's observation buffer
-// has 108, a dexterous hand's full state about 200, a height scan a few
-// hundred; lowering scalarises every component, so the limit keeps programs
-// small and catches typos like "vec30000".
-constexpr int kMaxObservableComponents = 1024;
-
 // Keys each table may hold; anything else is reported as a typo.
 constexpr std::array<std::string_view, 14> kTopLevelKeys = {"id",
                                                             "robot",
@@ -421,10 +415,10 @@ void ReadObservables(Reader& r, const toml::table& root, const char* section, Qu
                             "`quat`, `vec<N>` or `mat<R>x<C>` (e.g. `vec12`, `mat17x3`)",
                             *type));
         ok = false;
-      } else if (obs.dim > kMaxObservableComponents) {
+      } else if (obs.dim > kMaxComponents) {
         r.Error(node.source(),
                 fmt::format("observable type `{}` has {} components; at most {} are supported",
-                            *type, obs.dim, kMaxObservableComponents));
+                            *type, obs.dim, kMaxComponents));
         ok = false;
       }
     } else {
@@ -542,9 +536,9 @@ std::optional<Constant> ToConstant(Reader& r, std::string_view name, const toml:
       if (!values) return std::nullopt;
       c.values = std::move(*values);
     }
-    if (static_cast<int>(c.values.size()) > kMaxObservableComponents) {
+    if (static_cast<int>(c.values.size()) > kMaxComponents) {
       r.Error(node.source(), fmt::format("{} has {} numbers; at most {} are supported", what,
-                                         c.values.size(), kMaxObservableComponents));
+                                         c.values.size(), kMaxComponents));
       return std::nullopt;
     }
     return c;

@@ -18,6 +18,13 @@
 
 namespace rewardc::tasks {
 
+// Most components an observable or a constant may hold (rows times columns for
+// a matrix), and the longest vector a reward builds. A humanoid's observation
+// buffer has 108, a dexterous hand's full state about 200, a height scan a few
+// hundred; lowering scalarises every component, so the limit keeps programs
+// small and catches typos like "vec30000".
+inline constexpr int kMaxComponents = 1024;
+
 // The shape of an observable, as the reward language sees it.
 enum class ObsKind {
   kScalar,      // float, int or bool
