@@ -39,6 +39,7 @@ struct Value {
   enum Kind { kNone, kNum, kVec, kTuple, kDict, kStr } kind = kNone;
   double num = 0;
   std::vector<double> vec;        // kVec
+  size_t rows = 0;                // kVec: > 0 for a matrix of `rows` rows
   std::vector<Value> items;       // kTuple (tuples and lists); kDict: the values
   std::vector<std::string> keys;  // kDict
   std::string str;                // kStr
@@ -55,7 +56,15 @@ struct Value {
     v.vec = std::move(xs);
     return v;
   }
+  // rows x (xs.size() / rows), row-major, as numpy holds one env's 2-d array
+  static Value Mat(std::vector<double> xs, size_t rows) {
+    Value v = Vec(std::move(xs));
+    v.rows = rows;
+    return v;
+  }
   bool numeric() const { return kind == kNum || kind == kVec; }
+  bool is_mat() const { return kind == kVec && rows > 0; }
+  size_t cols() const { return rows ? vec.size() / rows : vec.size(); }
   size_t width() const { return kind == kVec ? vec.size() : 1; }
   double at(size_t i) const { return kind == kVec ? vec[i] : num; }
 };
@@ -64,7 +73,7 @@ const char* KindName(Value::Kind k) {
   switch (k) {
     case Value::kNone: return "None";
     case Value::kNum: return "number";
-    case Value::kVec: return "vector";
+    case Value::kVec: return "vector or matrix";
     case Value::kTuple: return "tuple";
     case Value::kDict: return "dict";
     case Value::kStr: return "string";
@@ -91,7 +100,39 @@ Value Map(const Value& a, const std::function<double(double)>& f, const char* wh
   if (a.kind == Value::kNum) return Value::Num(f(a.num));
   std::vector<double> out(a.vec.size());
   for (size_t i = 0; i < out.size(); ++i) out[i] = f(a.vec[i]);
-  return Value::Vec(std::move(out));
+  return Value::Mat(std::move(out), a.rows);
+}
+
+// The shape numeric operands broadcast to, numpy's way on one env's values: a
+// scalar or a length-1 vector stretches to anything, a vector combines with
+// every row of a matrix as long as a row, matrices only with their own shape.
+struct Shape {
+  size_t n = 1;     // numbers in the result
+  size_t rows = 0;  // > 0: a matrix
+};
+Shape Broadcast(std::initializer_list<const Value*> values, const char* what) {
+  Shape s;
+  for (const Value* v : values) {
+    if (v->is_mat()) {
+      if (s.rows && (s.rows != v->rows || s.n != v->vec.size()))
+        Unsupported(fmt::format("{}: matrices of different shapes", what));
+      s = Shape{v->vec.size(), v->rows};
+    }
+  }
+  for (const Value* v : values) {
+    if (v->is_mat() || v->width() == 1) continue;
+    const size_t want = s.rows ? s.n / s.rows : std::max(s.n, v->width());
+    if (v->width() != want || (!s.rows && s.n != 1 && s.n != want))
+      Unsupported(fmt::format("{}: vectors of lengths {} and {}", what, s.n, v->width()));
+    if (!s.rows) s.n = want;
+  }
+  return s;
+}
+// The number of v that element i of a result of shape s reads.
+double BroadcastAt(const Value& v, size_t i, const Shape& s) {
+  if (v.width() == 1) return v.at(0);
+  if (s.rows && !v.is_mat()) return v.vec[i % (s.n / s.rows)];
+  return v.vec[i];
 }
 
 // f elementwise over two values, a scalar broadcast against a vector.
@@ -100,15 +141,10 @@ Value Zip(const Value& a, const Value& b, const std::function<double(double, dou
   RequireNumeric(a, what);
   RequireNumeric(b, what);
   if (a.kind == Value::kNum && b.kind == Value::kNum) return Value::Num(f(a.num, b.num));
-  const size_t n = std::max(a.width(), b.width());
-  // numpy broadcasting: a vector of length 1 stretches to the other's length
-  if ((a.width() != 1 && a.width() != n) || (b.width() != 1 && b.width() != n)) {
-    Unsupported(fmt::format("{}: vectors of lengths {} and {}", what, a.width(), b.width()));
-  }
-  std::vector<double> out(n);
-  for (size_t i = 0; i < n; ++i)
-    out[i] = f(a.at(a.width() == 1 ? 0 : i), b.at(b.width() == 1 ? 0 : i));
-  return Value::Vec(std::move(out));
+  const Shape s = Broadcast({&a, &b}, what);
+  std::vector<double> out(s.n);
+  for (size_t i = 0; i < s.n; ++i) out[i] = f(BroadcastAt(a, i, s), BroadcastAt(b, i, s));
+  return Value::Mat(std::move(out), s.rows);
 }
 
 Value Zip3(const Value& a, const Value& b, const Value& c,
@@ -119,15 +155,11 @@ Value Zip3(const Value& a, const Value& b, const Value& c,
   if (a.kind == Value::kNum && b.kind == Value::kNum && c.kind == Value::kNum) {
     return Value::Num(f(a.num, b.num, c.num));
   }
-  const size_t n = std::max({a.width(), b.width(), c.width()});
-  for (const Value* v : {&a, &b, &c}) {
-    if (v->width() != 1 && v->width() != n)
-      Unsupported(fmt::format("{}: vector lengths differ", what));
-  }
-  auto at = [](const Value& v, size_t i) { return v.at(v.width() == 1 ? 0 : i); };
-  std::vector<double> out(n);
-  for (size_t i = 0; i < n; ++i) out[i] = f(at(a, i), at(b, i), at(c, i));
-  return Value::Vec(std::move(out));
+  const Shape s = Broadcast({&a, &b, &c}, what);
+  std::vector<double> out(s.n);
+  for (size_t i = 0; i < s.n; ++i)
+    out[i] = f(BroadcastAt(a, i, s), BroadcastAt(b, i, s), BroadcastAt(c, i, s));
+  return Value::Mat(std::move(out), s.rows);
 }
 
 // The numbers of a vector, a scalar, or a tuple / list of scalars.
@@ -403,6 +435,7 @@ class Interpreter {
       if (task_.observables[f].name != o.name) continue;
       if (f >= obs_.size()) Unsupported("observation missing: " + o.name);
       if (o.kind == tasks::ObsKind::kScalar) return Value::Num(obs_[f].at(0));
+      if (o.kind == tasks::ObsKind::kMatrix) return Value::Mat(obs_[f], o.rows);
       return Value::Vec(obs_[f]);
     }
     Unsupported("unknown observable " + o.name);
@@ -439,6 +472,7 @@ class Interpreter {
       if (v.kind == Value::kTuple) {
         parts = v.items;
       } else if (v.kind == Value::kVec) {
+        if (v.is_mat()) Unsupported("unpacking a matrix");
         for (double x : v.vec) parts.push_back(Value::Num(x));
       } else {
         Raises(fmt::format("cannot unpack a {}", KindName(v.kind)));
@@ -453,6 +487,7 @@ class Interpreter {
       // `v[k] = x` / `v[:, k] = x`: component k of a local vector
       auto it = vars.find(target.args[0]->text);
       if (it == vars.end() || it->second.kind != Value::kVec) Raises("component of a non-vector");
+      if (it->second.is_mat()) Unsupported("assigning a component of a matrix");
       std::vector<double>& vec = it->second.vec;
       const std::optional<double> index = target.args.back()->type.constant;
       if (!index) Unsupported("component index that is not a constant");
@@ -521,6 +556,7 @@ class Interpreter {
       }
     } else {
       const Value seq = Eval(iter, frame);
+      if (seq.is_mat()) Unsupported("loop over a matrix");
       if (seq.kind == Value::kVec) {
         for (double x : seq.vec) items.push_back(Value::Num(x));
       } else if (seq.kind == Value::kTuple) {
@@ -557,8 +593,8 @@ class Interpreter {
     Raises("unbound name " + n);
   }
 
-  // A task constant as the reward receives it: a number, a vector or a dict
-  // of named numbers (matrices are not read).
+  // A task constant as the reward receives it: a number, a vector, a matrix
+  // or a dict of named numbers.
   static Value ConstantParam(const tasks::Constant& c) {
     using K = tasks::Constant::Kind;
     switch (c.kind) {
@@ -572,9 +608,9 @@ class Interpreter {
         for (double v : c.values) d.items.push_back(Value::Num(v));
         return d;
       }
-      case K::kMatrix: break;
+      case K::kMatrix: return Value::Mat(c.values, static_cast<size_t>(c.rows));
     }
-    Unsupported("a matrix constant");
+    Unsupported("a constant of an unknown kind");
   }
 
   static Value ConstantOf(const Builtin& b) {
@@ -713,7 +749,8 @@ class Interpreter {
         return Zip(
             a, b, [](double x, double y) { return Truth(x) != Truth(y) ? 1.0 : 0.0; }, "^");
       case Op::kMatMul: {
-        if (a.kind != Value::kVec || b.kind != Value::kVec || a.width() != b.width())
+        if (a.kind != Value::kVec || b.kind != Value::kVec || a.width() != b.width() ||
+            a.is_mat() || b.is_mat())
           Unsupported("@ of non-vectors");
         return Value::Num(Dot(a.vec, b.vec));
       }
@@ -770,15 +807,89 @@ class Interpreter {
     return static_cast<long>(v);
   }
 
+  static bool Whole(const Expr* x) {
+    return x->kind == ExprKind::kEllipsis ||
+           (x->kind == ExprKind::kSlice && !x->args[0] && !x->args[1] && !x->args[2]);
+  }
+
+  // The positions of an axis of length n that one index names: all of them
+  // (no index, `:`, `...`), a slice's, an index list's (a literal list or a
+  // vector of whole numbers), or one; *keep says whether the axis stays.
+  std::vector<long> PickAxis(const Expr* index, long n, Frame& frame, bool* keep) {
+    *keep = true;
+    std::vector<long> out;
+    if (index == nullptr || Whole(index)) {
+      for (long k = 0; k < n; ++k) out.push_back(k);
+      return out;
+    }
+    if (index->kind == ExprKind::kSlice) {
+      std::optional<long> b[3];
+      for (int i = 0; i < 3; ++i) {
+        if (!index->args[i] || index->args[i]->kind == ExprKind::kNone) continue;
+        // Python clamps slice bounds to the sequence, however large
+        const double v = Scalar(Eval(*index->args[i], frame), "slice bound");
+        if (v != std::floor(v)) Raises("slice bound is not an integer");
+        b[i] = static_cast<long>(std::clamp(v, -1e15, 1e15));
+      }
+      out = SliceIndices(b[0], b[1], b[2], n);
+      if (out.empty()) Unsupported("empty slice");
+      return out;
+    }
+    const Value v = Eval(*index, frame);
+    std::vector<double> picks;
+    if (v.kind == Value::kNum) {
+      picks = {v.num};
+      *keep = false;
+    } else if ((v.kind == Value::kVec && !v.is_mat()) || v.kind == Value::kTuple) {
+      picks = Elements(v, "index list");
+    } else {
+      Unsupported(fmt::format("an index that is a {}", KindName(v.kind)));
+    }
+    for (double d : picks) {
+      if (d != std::floor(d) || std::fabs(d) > 1e9) Raises("index is not an integer");
+      long k = static_cast<long>(d);
+      if (k < 0) k += n;
+      if (k < 0 || k >= n) Raises("index out of range");
+      out.push_back(k);
+    }
+    return out;
+  }
+
+  // One env's matrix indexed as numpy indexes its (rows, cols) array; in torch
+  // code an observable is the batched (num_envs, rows, cols) tensor, whose
+  // first index is the batch.
+  Value MatrixSubscript(const Value& m, const Expr& e, std::vector<const Expr*> idx, Frame& frame) {
+    const bool batched = fe_.check.torch_style && e.args[0]->type.from_observable;
+    if (idx.size() == 3) {
+      if (!Whole(idx[0])) Unsupported("an index of the batch");
+      idx.erase(idx.begin());
+    } else if (idx.size() == 2 && idx[0]->kind == ExprKind::kEllipsis) {
+      idx[0] = nullptr;
+    } else if (idx.size() == 2 && batched && Whole(idx[0])) {
+      idx.erase(idx.begin());
+    } else if (batched) {
+      Unsupported("an index of the batch");
+    }
+    if (idx.size() > 2) Unsupported("too many indices of a matrix");
+    bool keep_rows = true, keep_cols = true;
+    const std::vector<long> rows = PickAxis(idx[0], static_cast<long>(m.rows), frame, &keep_rows);
+    const std::vector<long> cols =
+        PickAxis(idx.size() > 1 ? idx[1] : nullptr, static_cast<long>(m.cols()), frame, &keep_cols);
+    std::vector<double> out;
+    for (long r : rows) {
+      for (long c : cols) out.push_back(m.vec[r * m.cols() + c]);
+    }
+    if (!keep_rows && !keep_cols) return Value::Num(out.at(0));
+    return Value::Mat(std::move(out), keep_rows && keep_cols ? rows.size() : 0);
+  }
+
   Value Subscript(const Expr& e, Frame& frame) {
     const Value base = Eval(*e.args[0], frame);
     std::vector<const Expr*> idx;
     for (size_t i = 1; i < e.args.size(); ++i) idx.push_back(e.args[i].get());
+    if (base.is_mat()) return MatrixSubscript(base, e, idx, frame);
     // batched (torch-style) forms: a leading `:` or `...` is the batch of envs
-    auto whole = [](const Expr* x) {
-      return x->kind == ExprKind::kEllipsis ||
-             (x->kind == ExprKind::kSlice && !x->args[0] && !x->args[1] && !x->args[2]);
-    };
+    auto whole = [](const Expr* x) { return Whole(x); };
     while (idx.size() > 1 && whole(idx[0])) idx.erase(idx.begin());
     if (idx.size() != 1) Unsupported("several indices");
     const Expr& index = *idx[0];
@@ -802,26 +913,14 @@ class Interpreter {
       Unsupported("indexing a scalar");
     }
     if (base.kind != Value::kVec) Unsupported(fmt::format("indexing a {}", KindName(base.kind)));
-    const long n = static_cast<long>(base.vec.size());
     if (index.kind == ExprKind::kEllipsis) return base;
-    if (index.kind == ExprKind::kSlice) {
-      std::optional<long> b[3];
-      for (int i = 0; i < 3; ++i) {
-        if (!index.args[i] || index.args[i]->kind == ExprKind::kNone) continue;
-        // Python clamps slice bounds to the sequence, however large
-        const double v = Scalar(Eval(*index.args[i], frame), "slice bound");
-        if (v != std::floor(v)) Raises("slice bound is not an integer");
-        b[i] = static_cast<long>(std::clamp(v, -1e15, 1e15));
-      }
-      std::vector<double> out;
-      for (long k : SliceIndices(b[0], b[1], b[2], n)) out.push_back(base.vec[k]);
-      if (out.empty()) Unsupported("empty slice");
-      return Value::Vec(std::move(out));
-    }
-    long k = IndexValue(index, frame);
-    if (k < 0) k += n;
-    if (k < 0 || k >= n) Raises("index out of range");
-    return Value::Num(base.vec[k]);
+    // a slice, an index list (`v[[0, 2]]`, `v[feet_indices]`) or one component
+    bool keep = true;
+    const std::vector<long> picks =
+        PickAxis(&index, static_cast<long>(base.vec.size()), frame, &keep);
+    std::vector<double> out;
+    for (long k : picks) out.push_back(base.vec[k]);
+    return keep ? Value::Vec(std::move(out)) : Value::Num(out.at(0));
   }
 
   // --- calls ---
@@ -889,9 +988,72 @@ class Interpreter {
     return std::nullopt;
   }
 
+  // A reduction of a matrix along one axis, as numpy reduces one env's
+  // (rows, cols) array and torch the batched (num_envs, rows, cols) tensor:
+  // the same reduction of each row (the last axis) or of each column. nullopt
+  // when no axis is given (a reduction of every number).
+  std::optional<Value> ReduceAlongAxis(const Builtin& b, const Expr& call, std::vector<Value> args,
+                                       std::vector<const Expr*> arg_exprs,
+                                       std::map<std::string, Value> kw) {
+    const Value m = args[0];
+    std::optional<double> axis;
+    for (const char* k : {"dim", "axis"}) {
+      if (auto it = kw.find(k); it != kw.end()) {
+        axis = Scalar(it->second, "axis");
+        kw.erase(it);
+      }
+    }
+    // norm(x, ord, axis) and x.norm(p, dim); the others f(x, axis) and x.f(axis)
+    const size_t pos = b.op == BuiltinOp::kNorm ? 2 : 1;
+    if (!axis && args.size() > pos && arg_exprs[pos]->type.kind == TypeKind::kInt &&
+        args[pos].kind == Value::kNum) {
+      axis = args[pos].num;
+      args.erase(args.begin() + static_cast<long>(pos));
+      arg_exprs.erase(arg_exprs.begin() + static_cast<long>(pos));
+    }
+    if (!axis) return std::nullopt;
+    const bool batched =
+        b.library == Library::kTorch || (b.library == Library::kMethod && fe_.check.torch_style);
+    const int rank = batched ? 3 : 2;
+    const double a = *axis < 0 ? *axis + rank : *axis;
+    if (a != rank - 1 && a != rank - 2) Unsupported("a reduction along the batch");
+    const bool per_row = a == rank - 1;
+    const size_t groups = per_row ? m.rows : m.cols(), len = per_row ? m.cols() : m.rows;
+    std::vector<double> values, indices;
+    bool tuple = false;
+    for (size_t g = 0; g < groups; ++g) {
+      std::vector<double> xs(len);
+      for (size_t i = 0; i < len; ++i)
+        xs[i] = per_row ? m.vec[g * m.cols() + i] : m.vec[i * m.cols() + g];
+      args[0] = Value::Vec(std::move(xs));
+      const Value r = CallBuiltin(b, call, args, arg_exprs, kw);
+      if (r.kind == Value::kTuple && r.items.size() == 2) {  // torch.max(x, dim): (values, indices)
+        tuple = true;
+        values.push_back(Scalar(r.items[0], b.name));
+        indices.push_back(Scalar(r.items[1], b.name));
+      } else {
+        values.push_back(Scalar(r, b.name));
+      }
+    }
+    if (!tuple) return Value::Vec(std::move(values));
+    Value t;
+    t.kind = Value::kTuple;
+    t.items = {Value::Vec(std::move(values)), Value::Vec(std::move(indices))};
+    return t;
+  }
+
   Value CallBuiltin(const Builtin& b, const Expr& call, const std::vector<Value>& args,
                     const std::vector<const Expr*>& arg_exprs,
                     const std::map<std::string, Value>& kw) {
+    if (b.rule == ShapeRule::kReduce && !args.empty() && args[0].is_mat()) {
+      if (auto r = ReduceAlongAxis(b, call, args, arg_exprs, kw)) return *r;
+    } else if (b.rule != ShapeRule::kElementwise1 && b.rule != ShapeRule::kElementwise2 &&
+               b.rule != ShapeRule::kElementwise3 && b.rule != ShapeRule::kLike &&
+               b.rule != ShapeRule::kStack && b.op != BuiltinOp::kFloat) {
+      for (const Value& v : args) {  // the rest read a vector's numbers as one flat row
+        if (v.is_mat()) Unsupported(fmt::format("`{}` of a matrix", b.name));
+      }
+    }
     auto arg = [&](size_t i) -> const Value& {
       if (i >= args.size()) Unsupported(fmt::format("`{}` is missing argument {}", b.name, i));
       return args[i];
@@ -1099,8 +1261,30 @@ class Interpreter {
         const bool stack = b.op == BuiltinOp::kStack;
         const int axes = stack ? rank + 1 : rank;
         const double at = dim < 0 ? dim + axes : dim;
-        if (at != axes - 1 || (torch && at == 0)) Unsupported("stack along another axis");
-        if (stack && vectors) Unsupported("a stack of vectors (a matrix)");
+        if (at < 0 || at >= axes || (torch && at == 0)) Unsupported("stack along the batch");
+        for (const Value& v : list.items) {
+          if (v.is_mat()) Unsupported("a stack of matrices");
+        }
+        if (stack && vectors) {  // a matrix: element i is row i (axis 0) or column i
+          const size_t n = list.items[0].width(), k = list.items.size();
+          for (const Value& v : list.items) {
+            if (v.kind != Value::kVec || v.width() != n)
+              Raises("stack of values of different shapes");
+          }
+          const bool rows = at - (torch ? 1 : 0) == 0;
+          std::vector<double> out(k * n);
+          for (size_t i = 0; i < k; ++i) {
+            for (size_t j = 0; j < n; ++j) {
+              if (rows) {
+                out[i * n + j] = list.items[i].vec[j];
+              } else {
+                out[j * k + i] = list.items[i].vec[j];
+              }
+            }
+          }
+          return Value::Mat(std::move(out), rows ? k : n);
+        }
+        if (at != axes - 1) Unsupported("stack along another axis");
         std::vector<double> out;
         for (const Value& v : list.items) {
           if (stack && v.kind != Value::kNum) Raises("stack of values of different shapes");

@@ -7,7 +7,9 @@
 // component values the compiled runtime::Program must also produce.
 //
 // It shares nothing with lowering (compiler/lower.cc) or the runtime's scalar
-// rules (runtime/scalar_ops.h): values are small arrays, statements run the
+// rules (runtime/scalar_ops.h): values are small arrays (numbers, vectors and
+// one env's row-major matrices, indexed and reduced along an axis the way
+// numpy treats a (rows, cols) array and torch the batched tensor), statements run the
 // way Python runs them (only the branch taken, early returns leave at once,
 // loops really loop, helpers are called), and the numeric rules are written
 // out again here from numpy's definitions (float64; // and % as numpy's
