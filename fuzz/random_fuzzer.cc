@@ -10,7 +10,9 @@
 //
 // Input bytes: [0, 8) generator seed, [8] statements, [9] expression depth,
 // [10] early returns allowed, [11, 19) observation seed, [19] NaN/inf in the
-// observations. Missing bytes take defaults.
+// observations, [20] the generator's wider language: bit 0 matrices and index
+// lists, bit 1 batched torch code (random_program.h). Missing bytes take
+// defaults (numpy code without matrices, as before byte 20 existed).
 //
 // The issue asked for a random typed AST printed to text; the generator of
 // tests/compiler/random_program.cc writes the text directly instead, and it
@@ -66,6 +68,10 @@ int rewardc::fuzz::RandomTarget(const uint8_t* data, size_t size) {
   if (size > 10) options.allow_early_return = (data[10] & 1) != 0;
   const uint64_t obs_seed = Read64(data, size, 11, seed ^ 0x9E3779B97F4A7C15ull);
   const bool nan_and_inf = size <= 19 || (data[19] & 3) != 0;
+  if (size > 20) {
+    options.matrices = (data[20] & 1) != 0;
+    options.torch = (data[20] & 2) != 0;
+  }
 
   const tasks::TaskSpec& task = fuzz::Task();
   const std::string text = compiler::testing::RandomProgram(task, seed, options);

@@ -21,6 +21,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <map>
 #include <memory>
 #include <random>
@@ -436,15 +437,19 @@ TEST(Differential, ShippedRewardsMatchPython) {
   EXPECT_GE(s.cases, testing::SharedDir().empty() ? 20 : 45);
 }
 
-TEST(Differential, RandomProgramsMatchPython) {
-  if (!HavePython()) GTEST_SKIP() << "no python3 that can import numpy";
+// Generated programs of every task, `per_task` each with the options `make`
+// gives the i-th, run by the compiled program and by CPython; every program
+// must compile.
+void RandomProgramsMatch(const char* what, int per_task,
+                         const std::function<testing::RandomProgramOptions(int)>& make,
+                         uint64_t salt) {
   std::vector<std::unique_ptr<Case>> owned;
   int not_compiled = 0;
   for (const std::string& id : tasks::ListTaskIds()) {
     const tasks::TaskSpec& task = testing::Task(id);
-    for (int i = 0; i < kRandomProgramsPerTask; ++i) {
-      const uint64_t seed = std::hash<std::string>{}(id) ^ (0x9e3779b97f4a7c15ull * (i + 1));
-      const std::string text = testing::RandomProgram(task, seed);
+    for (int i = 0; i < per_task; ++i) {
+      const uint64_t seed = std::hash<std::string>{}(id) ^ (salt * (i + 1));
+      const std::string text = testing::RandomProgram(task, seed, make(i));
       owned.push_back(
           MakeCase(fmt::format("random:{}#{}", id, i), text, task, kRandomEnvsPerCase, seed));
       if (owned.back()->compiled->program == nullptr) {
@@ -463,8 +468,31 @@ TEST(Differential, RandomProgramsMatchPython) {
   const std::vector<json> results = RunPython(cases);
   ASSERT_EQ(results.size(), cases.size()) << "ref.py failed";
   const Summary s = Compare(cases, results);
-  Print("random programs", s, not_compiled);
+  Print(what, s, not_compiled);
   EXPECT_EQ(not_compiled, 0);
+}
+
+TEST(Differential, RandomProgramsMatchPython) {
+  if (!HavePython()) GTEST_SKIP() << "no python3 that can import numpy";
+  RandomProgramsMatch(
+      "random programs", kRandomProgramsPerTask,
+      [](int) { return testing::RandomProgramOptions{}; }, 0x9e3779b97f4a7c15ull);
+}
+
+// The generator's wider language: matrices and index lists in numpy code, and
+// batched torch code (run with pyref/torch.py's numpy-backed tensors) with and
+// without matrices.
+TEST(Differential, RandomMatrixAndTorchProgramsMatchPython) {
+  if (!HavePython()) GTEST_SKIP() << "no python3 that can import numpy";
+  RandomProgramsMatch(
+      "random programs with matrices / in torch style", 3 * 30,
+      [](int i) {
+        testing::RandomProgramOptions options;
+        options.matrices = i % 3 != 1;
+        options.torch = i % 3 != 0;
+        return options;
+      },
+      0xd1b54a32d192ed03ull);
 }
 
 }  // namespace

@@ -9,6 +9,16 @@
 // loops with x[i], tuple unpacking, the common numpy and Python builtins,
 // np.stack / np.concatenate of per-env scalars and vectors, and
 // `return total, {...}` or a bare sum of named terms.
+//
+// Two options widen the language exercised. `matrices`: per-env matrices
+// (np.stack of vectors as rows or columns), their rows, columns and numbers,
+// reductions along either axis, and index lists (`v[[0, 2]]`, `m[[1, 0]]`).
+// `torch`: the program is written as batched torch code, the way Isaac Gym
+// rewards are: `import torch`, often `@torch.jit.script`, `x[:, k]`
+// components, `torch.*` calls with `dim=-1`, torch.stack / torch.cat,
+// torch.clamp and torch.clip with one bound None, `.unsqueeze(-1)` /
+// `.squeeze(-1)`, torch.where instead of Python's branches and `and`/`or`,
+// and sometimes `return reward, reset` with a termination flag.
 #pragma once
 
 #include <cstdint>
@@ -20,9 +30,11 @@
 namespace rewardc::compiler::testing {
 
 struct RandomProgramOptions {
-  int statements = 8;  // top-level statements before the final return
-  int max_depth = 3;   // expression nesting
-  bool allow_early_return = true;
+  int statements = 8;              // top-level statements before the final return
+  int max_depth = 3;               // expression nesting
+  bool allow_early_return = true;  // numpy style only: torch code has no per-env branches
+  bool matrices = false;
+  bool torch = false;
 };
 
 // One program over task's observables; the same (task, seed) gives the same text.

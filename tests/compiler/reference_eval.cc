@@ -1560,7 +1560,10 @@ class Interpreter {
       }
       return;
     }
-    result->total = Scalar(ret, "the returned reward");
+    // Isaac Gym's `return reward, reset`: the reward, the termination flag ignored
+    const bool with_flag =
+        ret.kind == Value::kTuple && ret.items.size() == 2 && ret.items[1].kind == Value::kNum;
+    result->total = Scalar(with_flag ? ret.items[0] : ret, "the returned reward");
     if (!traced_) return;
     for (size_t i = 0; i < fe_.check.components.size(); ++i) {
       RefComponent c;

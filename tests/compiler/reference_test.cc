@@ -345,6 +345,45 @@ TEST(Reference, RandomProgramsAgree) {
   EXPECT_EQ(t.skipped_envs, 0);
 }
 
+// The generator's wider language (random_program.h): matrices and index
+// lists, batched torch code, and both, each on every task.
+TEST(Reference, RandomMatrixAndTorchProgramsAgree) {
+  constexpr int kPerMode = 60;
+  Tally t;
+  int not_compiled = 0, torch_style = 0;
+  for (const std::string& id : tasks::ListTaskIds()) {
+    const tasks::TaskSpec& task = testing::Task(id);
+    for (int mode = 1; mode <= 3; ++mode) {
+      for (int i = 0; i < kPerMode; ++i) {
+        const uint64_t seed =
+            std::hash<std::string>{}(id) ^ (0x9E3779B97F4A7C15ull * (mode * 1000 + i + 1));
+        testing::RandomProgramOptions options;
+        options.statements = 4 + i % 10;
+        options.max_depth = 2 + i % 3;
+        options.matrices = (mode & 1) != 0;
+        options.torch = (mode & 2) != 0;
+        const std::string text = testing::RandomProgram(task, seed, options);
+        const FrontEnd fe = RunFrontEnd("random.py", text, task);
+        torch_style += fe.check.torch_style ? 1 : 0;
+        const int before = t.rewards;
+        DiffOne(fmt::format("random:{}#{}/{}", id, mode, i), text, task, seed, t);
+        if (t.rewards == before && ++not_compiled <= kMaxReported) {
+          ADD_FAILURE() << "generated program does not compile:\n"
+                        << text << "\n"
+                        << testing::Rendered(fe);
+        }
+      }
+    }
+  }
+  Print("random programs with matrices / in torch style", t);
+  const int n = 3 * kPerMode * static_cast<int>(tasks::ListTaskIds().size());
+  EXPECT_EQ(not_compiled, 0);
+  EXPECT_EQ(t.mismatched, 0);
+  EXPECT_EQ(t.rewards, n);
+  EXPECT_EQ(t.skipped_envs, 0);
+  EXPECT_EQ(torch_style, 2 * n / 3);  // the checker reads modes 2 and 3 as torch code
+}
+
 // Every entry of the builtin table, in every library that has it, as an
 // attribute call, a method, or a name imported with `from ... import`, on
 // scalar, vector and truth-value arguments: the compiled program agrees with

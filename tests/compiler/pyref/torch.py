@@ -206,6 +206,11 @@ class jit:  # noqa: N801 (torch.jit)
         return f
 
 
+def cross(a, b, dim=None):
+    # torch.cross(a, b, dim=-1) of (N, 3) tensors
+    return _wrap(np.cross(a, b, axis=-1 if dim is None else dim))
+
+
 def __getattr__(name):
     # every other elementwise function (tanh, exp, sqrt, square, abs, ...) is numpy's
     f = getattr(np, name)
