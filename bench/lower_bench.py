@@ -41,12 +41,19 @@ def ball_catching(ball_pos, ball_vel, container_pos):
     return center + velocity + caught, [center, velocity, caught]
 
 
-def ball_pushing(ball_pos, hole_pos):
+def ball_pushing(ball_pos, hole_pos, gripper_pos, ball_start_pos):
     distance_xy = norm(hole_pos[:, 0:2] - ball_pos[:, 0:2])
-    distance_reward = 1.0 - np.tanh(3.0 * distance_xy)
-    distance_reward = np.where(ball_pos[:, 0] > hole_pos[:, 0], 0.0, distance_reward)
-    in_hole = np.where((distance_xy < 0.1) & (ball_pos[:, 2] < 0.38), 1.0, 0.0)
-    return 10.0 * distance_reward + 100.0 * in_hole, [10.0 * distance_reward, 100.0 * in_hole]
+    closeness = np.tanh(3.0 * distance_xy)  # the reward's two tanh(3 d_xy), computed once
+    distance_reward = np.where(ball_pos[:, 0] > hole_pos[:, 0], 0.0, 1.0 - closeness)
+    moved = norm(ball_pos[:, 0:2] - ball_start_pos[:, 0:2])
+    unmoved_penalty = np.where(moved < 0.3, np.tanh(15.0 * (0.3 - moved)), 0.0)
+    gripper_reward = 1.0 / (1.0 + norm(gripper_pos - ball_pos) ** 2)
+    below = ball_pos[:, 2] < 0.38
+    in_hole = np.where((distance_xy < 0.1) & below, 1.0, 0.0)
+    falling_penalty = np.where((distance_xy > 0.001) & below, 10.0, 0.0)
+    parts = [10.0 * distance_reward, -unmoved_penalty, 100.0 * in_hole, -falling_penalty, gripper_reward,
+             -0.1 * closeness]
+    return sum(parts[1:], parts[0]), parts
 
 
 def hovering(copter_pos, target_pos, copter_angvels, actions, wind=None):
