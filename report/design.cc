@@ -205,6 +205,42 @@ Colour KindColour(const std::string& kind) {
   return Colour::kBlue;  // refine
 }
 
+// Trainings a round's candidate was judged by (design --train-seeds): 1
+// for the sessions before that option and for one seed.
+int64_t TrainSeeds(const json& r) { return std::max<int64_t>(1, Int(r, "train_seeds", 1)); }
+
+// "success 95 %", or with several training seeds "success 95 % mean, 80 %
+// worst of 3 seeds".
+std::string SuccessText(const json& r) {
+  if (TrainSeeds(r) <= 1) return "success " + Percent(Num(r, "success_rate"));
+  return fmt::format("success {} mean, {} worst of {} seeds", Percent(Num(r, "success_rate")),
+                     Percent(Num(r, "worst_success_rate")), TrainSeeds(r));
+}
+
+// seeds.json: each training seed's success, robustness and verdict (or error).
+std::string SeedsSection(const json& seeds) {
+  std::string out = Heading(3, "Training seeds");
+  out += Para(fmt::format("The candidate is ranked by its mean success over the seeds ({}); the "
+                          "worst seed is shown beside it.",
+                          Escape(Percent(Num(seeds, "mean_success_rate")))),
+              "sub");
+  Table t;
+  t.head = {"seed", "folder", "success", "robustness", "verdict"};
+  t.numeric = {true, false, true, true, false};
+  for (const json& s : Get(seeds, "seeds")) {
+    const bool failed = !Str(s, "error").empty();
+    t.rows.push_back({Count(Num(s, "seed")),
+                      Str(s, "folder").empty() ? "this folder" : Escape(Str(s, "folder")),
+                      failed ? "failed" : Escape(Percent(Num(s, "success_rate"))),
+                      failed ? "–" : Escape(Number(Num(s, "robustness"))),
+                      failed ? Escape(Str(s, "error")) : Escape(Str(s, "verdict"))});
+  }
+  t.rows.push_back({"mean", "", Escape(Percent(Num(seeds, "mean_success_rate"))),
+                    Escape(Number(Num(seeds, "mean_robustness"))), ""});
+  t.rows.push_back({"worst", "", Escape(Percent(Num(seeds, "worst_success_rate"))), "", ""});
+  return out + t.Html();
+}
+
 std::string RoundSection(const std::string& dir, const json& r, bool best) {
   const std::string folder_name = Str(r, "folder");
   const std::string folder = (fs::path(dir) / folder_name).string();
@@ -214,8 +250,7 @@ std::string RoundSection(const std::string& dir, const json& r, bool best) {
   std::string badges{};
   if (Bool(r, "evaluated")) {
     const std::string verdict = Str(r, "verdict");
-    badges +=
-        Badge("success " + Percent(Num(r, "success_rate")), verdict == "good" ? "good" : "bad");
+    badges += Badge(SuccessText(r), verdict == "good" ? "good" : "bad");
   } else if (!Bool(r, "compiled")) {
     badges += Badge("did not compile", "bad");
   }
@@ -251,6 +286,8 @@ std::string RoundSection(const std::string& dir, const json& r, bool best) {
     out += Heading(3, "Feedback given to the model");
     out += Pre(*feedback, "fb");
   }
+  const json seeds = ReadJson((fs::path(folder) / "seeds.json").string());
+  if (Get(seeds, "seeds").is_array()) out += SeedsSection(seeds);
   if (Bool(r, "compiled")) {
     out += Heading(3, "Training");
     out += TrainingSection(folder, 4);
@@ -283,6 +320,10 @@ std::string DesignBody(const std::string& dir) {
     return out;
   }
   const int64_t best = Int(result, "best_round", -1);
+  // design --train-seeds: success columns are means over seeds, with the worst beside them
+  int64_t seed_count = 1;
+  for (const json& r : rounds) seed_count = std::max(seed_count, TrainSeeds(r));
+  const bool several = seed_count > 1;
   // overview
   double prompt_tokens = 0, completion_tokens = 0;
   std::vector<json> timings{};
@@ -297,10 +338,15 @@ std::string DesignBody(const std::string& dir) {
                                  : stop == "max_iterations" ? "the refinement iterations ran out"
                                  : stop == "error"          ? "of an error"
                                                             : stop)},
-      {"best round", best >= 0
-                         ? fmt::format("<a href=\"#round-{}\">round {}</a>, success {}", best, best,
-                                       Escape(Percent(Num(result, "best_success_rate"))))
-                         : std::string("none (no reward compiled and was evaluated)")},
+      {"best round",
+       best >= 0 ? fmt::format("<a href=\"#round-{}\">round {}</a>, success {}", best, best,
+                               Escape(Percent(Num(result, "best_success_rate")))) +
+                       (several && Get(result, "best_worst_success_rate").is_number()
+                            ? fmt::format(" mean, {} worst of {} training seeds",
+                                          Escape(Percent(Num(result, "best_worst_success_rate"))),
+                                          seed_count)
+                            : std::string())
+                 : std::string("none (no reward compiled and was evaluated)")},
       {"rounds", Count(static_cast<double>(rounds.size()))},
       {"tokens (prompt + completion)", Count(prompt_tokens) + " + " + Count(completion_tokens)},
       {"refinement iterations, samples, repairs",
@@ -310,6 +356,8 @@ std::string DesignBody(const std::string& dir) {
        Int(session, "steps") > 0 ? Count(Num(session, "steps")) : std::string("the task's")},
       {"evaluation trials", Count(Num(session, "eval_trials"))},
   };
+  if (several && !Str(result, "ranked_by").empty())
+    overview.push_back({"candidates ranked by", Escape(Str(result, "ranked_by"))});
   out += KeyValues(overview);
   const std::string error = Str(result, "error");
   if (!error.empty()) out += Para("The session stopped with an error: " + error, "note");
@@ -320,10 +368,19 @@ std::string DesignBody(const std::string& dir) {
             "warnings", "success",      "robustness", "prompt tokens", "completion tokens",
             "time",     "what happened"};
   t.numeric = {true, false, true, true, true, true, true, true, true, true, true, false};
+  if (several) {
+    t.head[6] = "mean success";
+    t.head.insert(t.head.begin() + 7, "worst seed");
+    t.numeric.insert(t.numeric.begin() + 7, true);
+  }
   BarChart success;
   success.title = "Success rate per round";
   success.x_label = "round";
   success.y_label = "share of trials meeting every goal";
+  if (several) {
+    success.title = fmt::format("Mean success rate over {} training seeds per round", seed_count);
+    success.y_label = "share of trials meeting every goal, mean over seeds";
+  }
   success.percent = true;
   success.stacks.push_back({"", Colour::kBlue, {}});
   BarChart tokens;
@@ -351,15 +408,27 @@ std::string DesignBody(const std::string& dir) {
     const json& tm = timings[i];
     const double total = Num(tm, "llm_seconds") + Num(tm, "compile_seconds") +
                          Num(tm, "train_seconds") + Num(tm, "eval_seconds");
-    t.rows.push_back({fmt::format("<a href=\"#round-{}\">{}</a>{}", number, number,
-                                  number == best ? Badge("best", "best") : ""),
-                      Escape(kind), Count(Num(r, "iteration")), Count(Num(r, "candidate")),
-                      Count(Num(r, "errors")), Count(Num(r, "warnings")),
-                      evaluated ? Escape(Percent(Num(r, "success_rate"))) : "–",
-                      evaluated ? Escape(Number(Num(r, "robustness"))) : "–",
-                      Count(Num(Get(r, "tokens"), "prompt")),
-                      Count(Num(Get(r, "tokens"), "completion")), Escape(Duration(total)),
-                      Escape(Str(r, "message"))});
+    std::vector<std::string> row = {fmt::format("<a href=\"#round-{}\">{}</a>{}", number, number,
+                                                number == best ? Badge("best", "best") : ""),
+                                    Escape(kind),
+                                    Count(Num(r, "iteration")),
+                                    Count(Num(r, "candidate")),
+                                    Count(Num(r, "errors")),
+                                    Count(Num(r, "warnings")),
+                                    evaluated ? Escape(Percent(Num(r, "success_rate"))) : "–",
+                                    evaluated ? Escape(Number(Num(r, "robustness"))) : "–",
+                                    Count(Num(Get(r, "tokens"), "prompt")),
+                                    Count(Num(Get(r, "tokens"), "completion")),
+                                    Escape(Duration(total)),
+                                    Escape(Str(r, "message"))};
+    if (several) {
+      // a round of one seed among seeded ones (an older resumed session): its one figure
+      row.insert(row.begin() + 7, !evaluated ? "–"
+                                  : TrainSeeds(r) > 1
+                                      ? Escape(Percent(Num(r, "worst_success_rate")))
+                                      : Escape(Percent(Num(r, "success_rate"))));
+    }
+    t.rows.push_back(std::move(row));
     const std::string label = std::to_string(number);
     success.categories.push_back(label);
     success.stacks[0].values.push_back(evaluated ? Num(r, "success_rate") : kNaN);

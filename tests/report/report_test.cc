@@ -323,6 +323,82 @@ TEST(ReportTest, HostileAnswerAndDiagnosticsInADesignSession) {
   EXPECT_NE(html.find("\xEF\xBF\xBD\xEF\xBF\xBD bad bytes \xEF\xBF\xBD"), std::string::npos);
 }
 
+// design --train-seeds S: the rounds table, the overview and each round say
+// the mean and the worst success over seeds, and seeds.json is a table; a
+// one-seed session has none of it.
+TEST(ReportTest, TrainingSeedsShowMeanAndWorstSuccess) {
+  const std::string plain = StripTags(Render(DataDir() / "design"));
+  EXPECT_EQ(plain.find("worst seed"), std::string::npos);
+  EXPECT_EQ(plain.find("mean success"), std::string::npos);
+  EXPECT_EQ(plain.find("Training seeds"), std::string::npos);
+
+  const fs::path dir = CopyFixture("design", "train_seeds");
+  nlohmann::json result = ReadJson((dir / "result.json").string());
+  for (int i : {1, 2}) {
+    nlohmann::json& r = result["rounds"][i];
+    r["train_seeds"] = 3;
+    r["success_rate"] = i == 1 ? 0.5 : 0.8;
+    r["worst_success_rate"] = i == 1 ? 0.2 : 0.6;
+    r["seed_success_rates"] =
+        i == 1 ? nlohmann::json{0.2, 0.5, 0.8} : nlohmann::json{0.6, 0.9, 0.9};
+  }
+  result["best_round"] = 3;
+  result["best_success_rate"] = 0.8;
+  result["best_worst_success_rate"] = 0.6;
+  result["ranked_by"] = "mean success rate over 3 training seeds, then mean robustness";
+  WriteAll(dir / "result.json", result.dump());
+  const nlohmann::json seeds = {
+      {"ranked_by", "mean_success_rate"},
+      {"seeds",
+       {{{"seed", 1}, {"success_rate", 0.6}, {"robustness", 0.1}, {"verdict", "bad"}},
+        {{"seed", 2},
+         {"folder", "seed-2"},
+         {"success_rate", 0.9},
+         {"robustness", 0.2},
+         {"verdict", "bad"}},
+        {{"seed", 3},
+         {"folder", "seed-3"},
+         {"success_rate", 0.0},
+         {"error", "training diverged: <non-finite> loss"}}}},
+      {"mean_success_rate", 0.5},
+      {"worst_success_rate", 0.0},
+      {"mean_robustness", 0.15},
+      {"all_good", false}};
+  WriteAll(dir / "round-003-refine" / "seeds.json", seeds.dump());
+  const std::string html = Render(dir);
+  ExpectSelfContained(html, false);
+  ExpectWellFormed(html);
+  const std::string outline = Outline(html);
+  EXPECT_NE(outline.find("mean success | worst seed"), std::string::npos) << outline;
+  EXPECT_NE(outline.find("figure Mean success rate over 3 training seeds per round"),
+            std::string::npos)
+      << outline;
+  EXPECT_NE(outline.find("h3 Training seeds"), std::string::npos) << outline;
+  EXPECT_NE(outline.find("table seed | folder | success | robustness | verdict"), std::string::npos)
+      << outline;
+  const std::string text = StripTags(html);
+  EXPECT_NE(text.find("success 80% mean, 60% worst of 3 seeds"), std::string::npos) << text;
+  EXPECT_NE(text.find("success 50% mean, 20% worst of 3 seeds"), std::string::npos);
+  EXPECT_NE(text.find("round 3, success 80% mean, 60% worst of 3 training seeds"),
+            std::string::npos);
+  EXPECT_NE(text.find("mean success rate over 3 training seeds, then mean robustness"),
+            std::string::npos);
+  // the failed seed's error, as text
+  EXPECT_NE(html.find("training diverged: &lt;non-finite&gt; loss"), std::string::npos);
+  // the table's worst column: 20% (round 2) and 60% (round 3) in their rows
+  static const std::regex kRow(R"re(<tr><td[^>]*>(?:(?!</tr>).)*</tr>)re");
+  int rows_with_worst = 0;
+  for (auto it = std::sregex_iterator(html.begin(), html.end(), kRow); it != std::sregex_iterator();
+       ++it) {
+    const std::string row = StripTags(it->str());
+    if (row.find("50%") != std::string::npos && row.find("20%") != std::string::npos)
+      ++rows_with_worst;
+    if (row.find("80%") != std::string::npos && row.find("60%") != std::string::npos)
+      ++rows_with_worst;
+  }
+  EXPECT_EQ(rows_with_worst, 2);
+}
+
 TEST(ReportTest, BrokenFilesAreNamedNotFatal) {
   const fs::path dir = Scratch("broken") / "train";
   fs::create_directories(dir);
