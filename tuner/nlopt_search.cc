@@ -13,6 +13,8 @@
 #include <fmt/format.h>
 #include <nlopt.hpp>
 
+#include "base/lock_step.h"
+
 namespace rewardc::tuner {
 namespace {
 
@@ -257,6 +259,37 @@ SearchSummary Minimize(const SearchFunction& f, const std::vector<double>& x0,
   }
   summary.wall_seconds = Seconds(start);
   return summary;
+}
+
+std::vector<SearchSummary> MinimizeLockStep(const BatchSearchFunction& f,
+                                            const std::vector<StartPoint>& starts,
+                                            const std::vector<double>& lower,
+                                            const std::vector<double>& upper) {
+  struct Answer {
+    double value = std::numeric_limits<double>::quiet_NaN();
+    bool stop = true;  // a search without an answer ends
+  };
+  base::LockStep<std::vector<double>, Answer> lock_step(starts.size());
+  std::vector<SearchSummary> out(starts.size());
+  lock_step.Run(
+      [&](size_t k) {
+        const SearchFunction ask = [&, k](const std::vector<double>& x, bool* stop) {
+          const Answer a = lock_step.Ask(k, x);
+          *stop = a.stop;
+          return a.value;  // a non-finite one counts as a failure in Callback
+        };
+        out[k] = Minimize(ask, starts[k].x0, lower, upper, starts[k].options);
+      },
+      [&](const std::vector<size_t>& runs, std::vector<std::vector<double>>& xs) {
+        std::vector<int> ids(runs.begin(), runs.end());
+        std::vector<bool> stop(xs.size(), false);
+        std::vector<double> values = f(xs, ids, &stop);
+        values.resize(xs.size(), std::numeric_limits<double>::quiet_NaN());
+        std::vector<Answer> answers(xs.size());
+        for (size_t i = 0; i < xs.size(); ++i) answers[i] = {values[i], stop[i]};
+        return answers;
+      });
+  return out;
 }
 
 std::string NloptVersion() {

@@ -6,10 +6,12 @@
 // that includes it, and every exception NLopt can throw comes back as a
 // termination reason, never as an exception.
 //
-// Evaluations run one after another: NLopt calls the function once per
-// point and waits for its value, the population algorithms too. What runs
-// in parallel is what tuner/tune.h batches (a point's training seeds, a
-// halving rung's points).
+// Minimize's evaluations run one after another: NLopt calls the function
+// once per point and waits for its value, the population algorithms too.
+// MinimizeLockStep runs several independent searches (multi-starts) side by
+// side and hands their points to the caller together, one point per search
+// and round, so that what evaluates them (tuner/tune.h: as work items on the
+// ranks of mpirun) has a batch to spread.
 #pragma once
 
 #include <cstdint>
@@ -89,6 +91,36 @@ struct SearchSummary {
 SearchSummary Minimize(const SearchFunction& f, const std::vector<double>& x0,
                        const std::vector<double>& lower, const std::vector<double>& upper,
                        const SearchOptions& options);
+
+// One search of a lock-step multi-start: where it starts and its options
+// (each its own seed).
+struct StartPoint {
+  std::vector<double> x0;
+  SearchOptions options;
+};
+
+// The function of a lock-step search, for one round: xs[i] is the point the
+// search runs[i] asks for (the searches still going, in start order). It
+// returns one value per point and may set (*stop)[i] (sized like xs, all
+// false) to end that search after this evaluation. A non-finite value
+// counts as that search's failure_value. It must not throw.
+using BatchSearchFunction =
+    std::function<std::vector<double>(const std::vector<std::vector<double>>& xs,
+                                      const std::vector<int>& runs, std::vector<bool>* stop)>;
+
+// Minimize from each start, all in lock-step: each round every search still
+// going runs until it asks for its next point (or ends), then f evaluates
+// those points together and each search gets its value. Returns one summary
+// per start. The results are those of each search run alone with f's values
+// (the searches share nothing; each gets its own seed), whatever thread runs
+// what: each search runs on a thread of its own, because NLopt's interface
+// is a callback that must return the value (a search cannot be paused and
+// resumed any other way without changing its algorithm; base/lock_step.h), but only one of
+// them runs at a time, in start order, and f runs on the calling thread.
+std::vector<SearchSummary> MinimizeLockStep(const BatchSearchFunction& f,
+                                            const std::vector<StartPoint>& starts,
+                                            const std::vector<double>& lower,
+                                            const std::vector<double>& upper);
 
 // The version of the NLopt library this process runs with, e.g. "NLopt 2.7.1".
 std::string NloptVersion();

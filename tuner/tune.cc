@@ -189,7 +189,41 @@ base::Status TuneOptions::Validate() const {
         "step");
   if (!std::isfinite(stop_success_rate))
     return base::Status::Error("stop_success_rate must be finite");
+  if (starts < 1 || starts > 64) return base::Status::Error("starts must be in 1..64");
+  if (starts > 1 && schedule != Schedule::kFull)
+    return base::Status::Error(
+        "multi-starts are NLopt searches: they need the full schedule (the halving schedule "
+        "batches a rung's points already)");
   return base::Status::Ok();
+}
+
+StartPoint MultiStart(const std::vector<double>& x0, const std::vector<double>& lower,
+                      const std::vector<double>& upper, const TuneOptions& options, int k) {
+  StartPoint p{x0, options.search};
+  if (k == 0) return p;
+  // a stream of its own per (session seed, start): the draws of start k do
+  // not depend on how many starts there are
+  base::Rng rng =
+      base::Rng::ForStream(options.search.seed ^ (options.search_seeds.train_seed << 20),
+                           0x6d756c7469ULL + static_cast<uint64_t>(k));
+  p.options.seed = rng.NextU64();
+  const Algorithm a = options.search.algorithm;
+  if (a == Algorithm::kCrs2 || a == Algorithm::kEsch) return p;
+  // BOBYQA moves a start closer to a bound than its first step onto that
+  // distance (Powell's rule), which with the default step of half the range
+  // is the box's centre: so the point keeps 15 % of the range from the
+  // bounds and the first step is at most its distance to the nearest one
+  double step = options.search.initial_step;
+  for (size_t i = 0; i < x0.size(); ++i) {
+    const double range = upper[i] - lower[i];
+    const double centre = std::clamp(x0[i], lower[i], upper[i]);
+    const double x = std::clamp(centre + range * rng.Uniform(-0.3, 0.3), lower[i] + 0.15 * range,
+                                upper[i] - 0.15 * range);
+    p.x0[i] = x;
+    step = std::min(step, std::min(x - lower[i], upper[i] - x) / range);
+  }
+  p.options.initial_step = step;
+  return p;
 }
 
 double ObjectiveValue(const Outcome& outcome, double robustness_weight) {
@@ -213,6 +247,7 @@ class Search {
     if (a.objective != b.objective) return a.objective > b.objective;
     if (a.outcome.ok && b.outcome.ok && a.outcome.robustness != b.outcome.robustness)
       return a.outcome.robustness > b.outcome.robustness;
+    if (a.start != b.start) return a.start < b.start;
     return a.number < b.number;
   }
 
@@ -229,9 +264,9 @@ class Search {
   // what one Evaluate after another would: the points in order until the
   // budget or the time is spent (-1 from there on), and none after the
   // first that reaches the target (-1 for those too; their trainings are
-  // dropped).
+  // dropped). starts: the multi-start of each point (empty: all 0).
   std::vector<int> EvaluateBatch(const std::vector<std::vector<double>>& xs, int64_t steps,
-                                 int bracket, int rung) {
+                                 int bracket, int rung, const std::vector<int>& starts = {}) {
     std::vector<int> out(xs.size(), -1);
     std::vector<std::vector<double>> values(xs.size());
     std::vector<std::vector<double>> fresh;  // the points to train, in order, each once
@@ -279,7 +314,8 @@ class Search {
         if (reached_) break;  // the sequential search would have stopped before this one
         recorded[j] = Record(values[i], outcomes[j], steps, cost, bracket, rung,
                              outcomes[j].seconds > 0 ? outcomes[j].seconds
-                                                     : wall / static_cast<double>(fresh.size()));
+                                                     : wall / static_cast<double>(fresh.size()),
+                             i < starts.size() ? starts[i] : 0);
       }
       out[i] = recorded[j];
     }
@@ -304,12 +340,13 @@ class Search {
 
  private:
   int Record(const std::vector<double>& values, const Outcome& outcome, int64_t steps, double cost,
-             int bracket, int rung, double seconds) {
+             int bracket, int rung, double seconds, int start) {
     Evaluation e;
     e.number = static_cast<int>(s_.history.size()) + 1;
     e.values = values;
     e.bracket = bracket;
     e.rung = rung;
+    e.start = start;
     e.full = steps >= options_.full_steps;
     e.outcome = outcome;
     e.seconds = seconds;
@@ -360,28 +397,64 @@ void RunFull(Search& search, const std::vector<double>& x0, const std::vector<do
   nlopt.max_evaluations = 4 * trainings + 10;
   if (nlopt.max_seconds > 0)
     nlopt.max_seconds = std::max(1e-3, nlopt.max_seconds - Seconds(search.start()));
+  std::vector<StartPoint> starts;
+  for (int k = 0; k < options.starts; ++k) {
+    starts.push_back(MultiStart(x0, lower, upper, options, k));
+    starts.back().options.max_evaluations = nlopt.max_evaluations;
+    starts.back().options.max_seconds = nlopt.max_seconds;
+  }
   bool spent = false;
-  const SearchSummary s = Minimize(
-      [&](const std::vector<double>& x, bool* stop) {
-        const int i = search.Evaluate(x, options.full_steps, 0, 0);
-        if (i < 0) {
-          spent = true;
-          *stop = true;
-          return -kFailedObjective;  // not evaluated; the search stops here
+  // one lock-step round: the searches' points in start order, in batches of
+  // batch_points (0: all); what cannot be trained any more (budget, time,
+  // the target reached before it) ends its search
+  const BatchSearchFunction round = [&](const std::vector<std::vector<double>>& xs,
+                                        const std::vector<int>& runs, std::vector<bool>* stop) {
+    std::vector<double> values(xs.size(), -kFailedObjective);
+    const size_t chunk =
+        options.batch_points > 0 ? static_cast<size_t>(options.batch_points) : xs.size();
+    bool ended = false;
+    for (size_t from = 0; from < xs.size(); from += chunk) {
+      const size_t to = std::min(xs.size(), from + chunk);
+      std::vector<int> index(to - from, -1);
+      if (!ended && !search.reached()) {
+        const std::vector<std::vector<double>> part(xs.begin() + from, xs.begin() + to);
+        const std::vector<int> of(runs.begin() + from, runs.begin() + to);
+        index = search.EvaluateBatch(part, options.full_steps, 0, 0, of);
+      }
+      for (size_t i = from; i < to; ++i) {
+        const int e = index[i - from];
+        if (e < 0) {
+          // not evaluated; the search stops here
+          if (!search.reached()) spent = true;
+          ended = true;
+          (*stop)[i] = true;
+          continue;
         }
-        *stop = search.reached();
-        return -summary->history[i].objective;  // NLopt minimises
-      },
-      x0, lower, upper, nlopt);
+        values[i] = -summary->history[e].objective;  // NLopt minimises
+      }
+    }
+    for (size_t i = 0; i < xs.size(); ++i) (*stop)[i] = (*stop)[i] || search.reached();
+    return values;
+  };
+  const std::vector<SearchSummary> runs = MinimizeLockStep(round, starts, lower, upper);
+  // the search that found the incumbent speaks for the multi-start
+  size_t speaker = 0;
+  if (summary->incumbent >= 0)
+    speaker =
+        std::min(runs.size() - 1, static_cast<size_t>(summary->history[summary->incumbent].start));
+  const SearchSummary& s = runs[speaker];
+  if (options.starts > 1) summary->start_searches = runs;
   summary->termination = ToString(s.termination);
-  summary->message = s.message;
+  summary->message = options.starts > 1 ? fmt::format("{} starts; start {} (the best point's): {}",
+                                                      options.starts, speaker, s.message)
+                                        : s.message;
   if (spent && search.out_of_time()) {
     summary->termination = ToString(Termination::kMaxTime);
     summary->message = "time budget spent";
   } else if (spent) {
     summary->termination = ToString(Termination::kMaxEvaluations);
     summary->message = "evaluation budget spent";
-  } else if (s.termination == Termination::kStoppedByCaller) {
+  } else if (search.reached()) {
     summary->termination = "target_reached";
     summary->message =
         fmt::format("an evaluation reached {:.0f} % success", 100 * options.stop_success_rate);
@@ -510,6 +583,7 @@ TuneSummary TuneBatch(const std::vector<TunableParam>& params, const BatchObject
   summary.schedule = ToString(options.schedule);
   summary.full_steps = options.full_steps;
   summary.budget = options.budget;
+  summary.starts = options.starts;
   for (const TunableParam& p : params) summary.tuned_values.push_back(p.original);
   std::string error = options.Validate().message();
   if (error.empty() && params.empty()) error = "no parameters to tune";
@@ -568,13 +642,15 @@ int64_t TuneSummary::search_steps() const {
 std::string TuneSummary::HistoryCsv() const {
   std::string csv = "evaluation";
   for (const TunableParam& p : params) csv += "," + base::CsvField(p.name);
-  csv += ",objective,success_rate,robustness,ok,seconds,steps,bracket,rung\n";
+  csv += ",objective,success_rate,robustness,ok,seconds,steps,bracket,rung";
+  csv += starts > 1 ? ",start\n" : "\n";
   for (const Evaluation& e : history) {
     csv += std::to_string(e.number);
     for (double v : e.values) csv += fmt::format(",{}", v);
-    csv += fmt::format(",{},{},{},{},{:.3f},{},{},{}\n", e.objective, e.outcome.success_rate,
+    csv += fmt::format(",{},{},{},{},{:.3f},{},{},{}", e.objective, e.outcome.success_rate,
                        e.outcome.robustness, e.outcome.ok ? 1 : 0, e.seconds, e.steps, e.bracket,
                        e.rung);
+    csv += starts > 1 ? fmt::format(",{}\n", e.start) : "\n";
   }
   return csv;
 }
@@ -617,6 +693,7 @@ nlohmann::json TuneSummary::ToJson() const {
                         {"robustness", e.outcome.robustness},
                         {"seconds", e.seconds}};
     if (!e.outcome.ok) h["error"] = e.outcome.error;
+    if (starts > 1) h["start"] = e.start;
     hs.push_back(std::move(h));
   }
   nlohmann::json j = {
@@ -635,6 +712,19 @@ nlohmann::json TuneSummary::ToJson() const {
       {"total_training_steps", total_steps()},
       {"history", hs},
       {"incumbent", incumbent >= 0 ? nlohmann::json(history[incumbent].number) : nlohmann::json()}};
+  if (starts > 1) {
+    // absent for one start, as before multi-starts
+    j["starts"] = starts;
+    nlohmann::json each = nlohmann::json::array();
+    for (size_t k = 0; k < start_searches.size(); ++k) {
+      each.push_back({{"start", k},
+                      {"termination", ToString(start_searches[k].termination)},
+                      {"message", start_searches[k].message},
+                      {"nlopt_evaluations", start_searches[k].evaluations},
+                      {"best_objective", -start_searches[k].best_value}});
+    }
+    j["start_results"] = each;
+  }
   if (!history.empty()) {
     // the untuned reward's first evaluation (halving: a short training; see its steps)
     j["untuned_search_objective"] = history.front().objective;

@@ -36,6 +36,18 @@
 //    become the incumbent.
 //  - full: every evaluation is a full training; NLopt (tuner/nlopt_search.h)
 //    proposes the points. The search before the halving schedule existed.
+//    With starts M > 1 it is a multi-start: M independent NLopt searches
+//    share the budget and advance in lock-step (MinimizeLockStep), so each
+//    round's M points (times their training seeds) are one batch. The local
+//    algorithms (BOBYQA, SBPLX, COBYLA) start from the untuned point and
+//    from M - 1 points drawn around it inside the box; the global ones (CRS2,
+//    ESCH) all start from the untuned point with M different NLopt seeds.
+//    Start 0 is the one-start search (its point and seed), and M = 1 is
+//    exactly the search of before. The history lists a round's points in
+//    start order (each evaluation says its start); a point two starts ask for
+//    trains once. The incumbent is the best over all starts (ties: the lower
+//    start, then the earlier evaluation); a failed evaluation is the worst
+//    value for the search that asked for it and no other.
 // The budget counts full trainings' worth of env steps (a training of a
 // ninth of the length costs a ninth), the held-out trainings excluded.
 //
@@ -160,9 +172,23 @@ struct TuneOptions {
   // sequential objective wants 1, so that a rung that reaches the target
   // trains nothing after it; many ranks want 0
   int batch_points = 0;
+  // the full schedule's independent NLopt searches, in lock-step (the file
+  // comment); 1: one search; 1..64
+  int starts = 1;
 
   base::Status Validate() const;
 };
+
+// Where start k (0-based) of a multi-start begins and with which NLopt seed:
+// start 0 at x0 with options.search.seed; a later one, for a local
+// algorithm, at a point drawn uniformly within 30 % of each range around x0
+// and at least 15 % of the range inside the box, with a first step no
+// larger than its distance to the nearest bound (else BOBYQA would move it
+// back to the centre); for a global one at x0. Its seed from
+// (options.search.seed, options.search_seeds.train_seed, k). The same for
+// the same options, on any machine.
+StartPoint MultiStart(const std::vector<double>& x0, const std::vector<double>& lower,
+                      const std::vector<double>& upper, const TuneOptions& options, int k);
 
 // The halving schedule's training lengths: full / eta^(rungs - 1), ...,
 // full, each rounded to a multiple of step_multiple (at least one), equal
@@ -179,6 +205,7 @@ struct Evaluation {
   bool full = true;   // a full-length training (only these can be the incumbent)
   int bracket = 0;    // halving: bracket and rung (0-based); full schedule: 0, 0
   int rung = 0;
+  int start = 0;  // the full schedule's multi-start that asked for it first (0-based)
 };
 
 struct TuneSummary {
@@ -190,6 +217,8 @@ struct TuneSummary {
   int64_t full_steps = 0;           // env steps of a full training
   std::vector<int64_t> rung_steps;  // halving: the training length of each rung
   double budget = 0.0;              // in full trainings
+  int starts = 1;                   // the full schedule's multi-starts
+  std::vector<SearchSummary> start_searches;  // with starts > 1: how each search ended
   std::vector<Evaluation> history;
   int incumbent = -1;                      // index into history of the best evaluation, -1 if none
   std::vector<double> tuned_values;        // the incumbent's values (the originals when none)
@@ -203,7 +232,7 @@ struct TuneSummary {
   int64_t search_steps() const;  // env steps of the search's trainings
   int64_t total_steps() const { return search_steps() + heldout_steps; }
   // evaluation, one column per parameter (by name), objective, success_rate, robustness, ok,
-  // seconds, steps, bracket, rung
+  // seconds, steps, bracket, rung (and start, with starts > 1)
   std::string HistoryCsv() const;
   // {"evaluations", "untuned_heldout_success_rate", "tuned_heldout_success_rate",
   //  "parameters": [{"name", "role", "line", "column", "old", "new", "lower", "upper", "scale"}],
@@ -212,6 +241,8 @@ struct TuneSummary {
   //  "search_training_steps", "heldout_training_steps", "total_training_steps",
   //  "history": [{"number", "values", "steps", "full", "bracket", "rung", "objective",
   //               "success_rate", "robustness", "ok", "seconds"}], ...}
+  // (with starts > 1 also "starts", each history entry's "start", and
+  // "start_results": each search's termination, message and evaluations)
   nlohmann::json ToJson() const;
   // The parameter table (name, old, new) and the summary lines, for a terminal.
   std::string BriefReport() const;
@@ -229,7 +260,8 @@ TuneSummary Tune(const std::vector<TunableParam>& params, const Objective& objec
 // depend on each other's scores); the untuned and the tuned reward's
 // held-out trainings together. The full schedule's NLopt algorithms propose
 // one point at a time (NLopt's interface calls back once per point, CRS2's
-// and ESCH's populations included), so there a batch is one point's seeds.
+// and ESCH's populations included), so there a batch is one point's seeds
+// per start: with starts M, the M points of a lock-step round together.
 // The summary is the one Tune gives for the same objective: a rung whose
 // evaluation reaches the target records the evaluations before it and that
 // one, as the sequential search would, and drops the rest.

@@ -2,14 +2,20 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
+#include <fstream>
 #include <functional>
 #include <limits>
+#include <set>
+#include <sstream>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
+
+#include "base/files.h"
 
 namespace rewardc::tuner {
 namespace {
@@ -382,6 +388,224 @@ TEST(TuneBatch, BatchesGiveTheSummaryOfOneAtATime) {
       }
     }
   }
+}
+
+// The full schedule of every algorithm, one and two seeds per point, a
+// target inside the budget or not: what the search did before multi-starts
+// (tests/tuner/golden/full_schedule.json, written by that version of the
+// tuner with REWARDC_UPDATE_GOLDEN=1). One start (the default) must keep
+// giving it, to the byte.
+TEST(TuneBatch, OneStartIsTheSearchOfBeforeMultiStarts) {
+  nlohmann::json all = nlohmann::json::object();
+  for (Algorithm a : {Algorithm::kBobyqa, Algorithm::kSbplx, Algorithm::kCobyla, Algorithm::kCrs2,
+                      Algorithm::kEsch}) {
+    for (int seeds : {1, 2}) {
+      for (const double target : {1.0, 0.5}) {
+        TuneOptions o = Options(Schedule::kFull, 20);
+        o.search.algorithm = a;
+        o.seeds_per_point = seeds;
+        o.stop_success_rate = target;
+        FakeObjective fake;
+        all[ToString(a) + " seeds " + std::to_string(seeds) + " target " + std::to_string(target)] =
+            Deterministic(Tune(TwoWeights(), std::ref(fake), o));
+      }
+    }
+  }
+  const std::string path =
+      std::string(REWARDC_SOURCE_DIR) + "/tests/tuner/golden/full_schedule.json";
+  if (const char* update = std::getenv("REWARDC_UPDATE_GOLDEN"); update && *update == '1')
+    std::ofstream(path, std::ios::binary) << all.dump(1) << "\n";
+  base::Expected<std::string> golden = base::ReadFile(path);
+  ASSERT_TRUE(golden) << path;
+  // one known change: CRS2 may call the objective again after it was told
+  // to stop; the search before trained that point, dropped it and said
+  // "budget spent". Now it trains nothing more and says the target was
+  // reached (the history is the same)
+  nlohmann::json expected = nlohmann::json::parse(*golden);
+  nlohmann::json& crs2 = expected["crs2 seeds 1 target 0.500000"];
+  ASSERT_EQ(crs2["termination"], "max_evaluations");
+  crs2["termination"] = "target_reached";
+  crs2["message"] = "an evaluation reached 50 % success";
+  EXPECT_EQ(all.dump(1), expected.dump(1));
+}
+
+// The search coordinates of TwoWeights: start point and box.
+struct Box {
+  std::vector<double> x0, lower, upper;
+};
+Box SearchBox(const std::vector<TunableParam>& params) {
+  Box b;
+  for (const TunableParam& p : params) {
+    b.x0.push_back(ToSearch(p, p.original));
+    b.lower.push_back(SearchLower(p));
+    b.upper.push_back(SearchUpper(p));
+  }
+  return b;
+}
+
+// A batch objective over FakeObjective that records each batch's size; the
+// points in `failing` fail (as a non-finite training does).
+struct FakeBatch {
+  FakeObjective fake;
+  std::vector<size_t> sizes;
+  std::vector<std::vector<double>> failing;
+  std::vector<Outcome> operator()(const std::vector<Request>& requests) {
+    sizes.push_back(requests.size());
+    std::vector<Outcome> out;
+    for (const Request& r : requests) {
+      Outcome o = fake(r.values, r.seeds, r.steps);
+      if (std::find(failing.begin(), failing.end(), r.values) != failing.end()) {
+        o.ok = false;
+        o.error = "3 non-finite rewards during training";
+      }
+      out.push_back(o);
+    }
+    return out;
+  }
+};
+
+// Multi-starts: three NLopt searches in lock-step give, batched (a round's
+// points x seeds at once), the summary of evaluating one point at a time;
+// several points go in one batch; the starts differ as MultiStart says.
+TEST(MultiStart, BatchedGivesTheSummaryOfOneAtATime) {
+  for (Algorithm a : {Algorithm::kBobyqa, Algorithm::kCrs2, Algorithm::kEsch}) {
+    for (int seeds : {1, 2}) {
+      for (const double target : {1.0, 0.5}) {
+        TuneOptions o = Options(Schedule::kFull, 24);
+        o.search.algorithm = a;
+        o.seeds_per_point = seeds;
+        o.stop_success_rate = target;
+        o.starts = 3;
+        const std::string what =
+            ToString(a) + ", seeds " + std::to_string(seeds) + ", target " + std::to_string(target);
+        FakeObjective one;
+        const TuneSummary sequential = Tune(TwoWeights(), std::ref(one), o);
+        FakeBatch batch;
+        const TuneSummary batched = TuneBatch(TwoWeights(), std::ref(batch), o);
+        ASSERT_TRUE(batched.ok()) << what << ": " << batched.message;
+        EXPECT_EQ(Deterministic(batched), Deterministic(sequential)) << what;
+        // and again: nothing depends on the threads' timing
+        FakeBatch again;
+        EXPECT_EQ(Deterministic(TuneBatch(TwoWeights(), std::ref(again), o)),
+                  Deterministic(batched))
+            << what;
+        if (target == 1.0) {
+          // a round of three starts is one batch (the held-out pair too)
+          EXPECT_EQ(*std::max_element(batch.sizes.begin(), batch.sizes.end()),
+                    static_cast<size_t>(3 * seeds))
+              << what;
+          std::set<int> starts;
+          for (const Evaluation& e : batched.history) starts.insert(e.start);
+          EXPECT_EQ(starts, (std::set<int>{0, 1, 2})) << what;
+          const nlohmann::json j = batched.ToJson();
+          EXPECT_EQ(j["starts"], 3);
+          EXPECT_EQ(j["start_results"].size(), 3u);
+          EXPECT_TRUE(j["history"][0].contains("start"));
+        }
+      }
+    }
+    // the starts: 0 is the one-start search; local algorithms move the
+    // point, global ones the seed
+    TuneOptions o = Options(Schedule::kFull, 24);
+    o.search.algorithm = a;
+    const Box box = SearchBox(TwoWeights());
+    const StartPoint s0 = MultiStart(box.x0, box.lower, box.upper, o, 0);
+    const StartPoint s1 = MultiStart(box.x0, box.lower, box.upper, o, 1);
+    const StartPoint s2 = MultiStart(box.x0, box.lower, box.upper, o, 2);
+    EXPECT_EQ(s0.x0, box.x0);
+    EXPECT_EQ(s0.options.seed, o.search.seed);
+    EXPECT_NE(s1.options.seed, s2.options.seed);
+    if (a == Algorithm::kBobyqa) {
+      EXPECT_NE(s1.x0, box.x0);
+      EXPECT_NE(s1.x0, s2.x0);
+      for (const StartPoint* s : {&s1, &s2}) {
+        for (size_t i = 0; i < box.x0.size(); ++i) {
+          EXPECT_GE(s->x0[i], box.lower[i]);
+          EXPECT_LE(s->x0[i], box.upper[i]);
+          // the first step fits: BOBYQA starts where it was told
+          const double range = box.upper[i] - box.lower[i];
+          EXPECT_LE(s->options.initial_step * range, s->x0[i] - box.lower[i] + 1e-12);
+          EXPECT_LE(s->options.initial_step * range, box.upper[i] - s->x0[i] + 1e-12);
+        }
+      }
+    } else {
+      EXPECT_EQ(s1.x0, box.x0);
+    }
+    EXPECT_EQ(MultiStart(box.x0, box.lower, box.upper, o, 2).x0, s2.x0);  // the same again
+  }
+}
+
+// Each search of a lock-step multi-start is the search it would be alone
+// (NLopt from its start, the objective's values), and an evaluation that
+// fails is the worst value of the search that asked for it only: start 1's
+// first point fails, starts 0 and 2 end as they do alone.
+TEST(MultiStart, EachStartIsItsSearchAloneAndAFailureStaysInIt) {
+  const std::vector<TunableParam> params = TwoWeights();
+  const Box box = SearchBox(params);
+  TuneOptions o = Options(Schedule::kFull, 400);  // more than the searches use
+  o.starts = 3;
+  o.heldout = false;
+  o.stop_success_rate = 2;  // never: each search ends on its own
+  const auto values_of = [&](const std::vector<double>& x) {
+    std::vector<double> v;
+    for (size_t i = 0; i < x.size(); ++i) v.push_back(ToValue(params[i], x[i]));
+    return v;
+  };
+  FakeBatch batch;
+  batch.failing = {values_of(MultiStart(box.x0, box.lower, box.upper, o, 1).x0)};
+  const TuneSummary s = TuneBatch(params, std::ref(batch), o);
+  ASSERT_TRUE(s.ok()) << s.termination << ": " << s.message;
+  ASSERT_EQ(s.start_searches.size(), 3u);
+  // the untuned point (start 0's first), then start 1's failed first point
+  ASSERT_GE(s.history.size(), 3u);
+  EXPECT_EQ(s.history[1].start, 1);
+  EXPECT_FALSE(s.history[1].outcome.ok);
+  EXPECT_EQ(s.history[1].objective, kFailedObjective);
+  EXPECT_TRUE(s.history[2].outcome.ok);
+  EXPECT_EQ(s.history[2].start, 2);
+  int failed = 0;
+  for (const Evaluation& e : s.history) failed += e.outcome.ok ? 0 : 1;
+  EXPECT_EQ(failed, 1);
+  for (int k = 0; k < 3; ++k) {
+    StartPoint start = MultiStart(box.x0, box.lower, box.upper, o, k);
+    start.options.max_evaluations = 4 * 400 + 10;
+    FakeObjective fake;
+    const SearchFunction alone = [&](const std::vector<double>& x, bool* stop) {
+      *stop = false;
+      const std::vector<double> v = values_of(x);
+      Outcome out = fake(v, o.search_seeds, kFull);
+      if (std::find(batch.failing.begin(), batch.failing.end(), v) != batch.failing.end())
+        out.ok = false;
+      return -ObjectiveValue(out, o.robustness_weight);
+    };
+    const SearchSummary solo = Minimize(alone, start.x0, box.lower, box.upper, start.options);
+    const SearchSummary& mine = s.start_searches[k];
+    EXPECT_EQ(ToString(mine.termination), ToString(solo.termination)) << "start " << k;
+    EXPECT_EQ(mine.evaluations, solo.evaluations) << "start " << k;
+    EXPECT_EQ(mine.best_value, solo.best_value) << "start " << k;
+    EXPECT_EQ(mine.best_x, solo.best_x) << "start " << k;
+  }
+  // the incumbent: the best over starts, ties to the lower start
+  for (const Evaluation& e : s.history) {
+    EXPECT_LE(e.objective, s.history[s.incumbent].objective);
+    if (e.objective == s.history[s.incumbent].objective &&
+        e.outcome.robustness == s.history[s.incumbent].outcome.robustness) {
+      EXPECT_GE(e.start, s.history[s.incumbent].start);
+    }
+  }
+}
+
+TEST(MultiStart, NeedsTheFullScheduleAndAtMost64) {
+  FakeObjective fake;
+  TuneOptions o = Options(Schedule::kHalving, 10);
+  o.starts = 2;
+  TuneSummary s = Tune(TwoWeights(), std::ref(fake), o);
+  EXPECT_EQ(s.termination, "invalid_options");
+  EXPECT_NE(s.message.find("full schedule"), std::string::npos) << s.message;
+  o.schedule = Schedule::kFull;
+  o.starts = 65;
+  EXPECT_EQ(Tune(TwoWeights(), std::ref(fake), o).termination, "invalid_options");
+  EXPECT_TRUE(fake.calls.empty());
 }
 
 // Two seeds per point: the point scores their mean, costs two trainings,
