@@ -234,6 +234,10 @@ void AddDesign(CLI::App& app, Runner* run) {
   cmd->add_option("--tune-budget", c.tune.budget, "full trainings' worth of env steps per tuning")
       ->check(CLI::Range(1, 10000));
   cmd->add_option("--tune-time-budget", c.tune.time_budget, "seconds per tuning (0: no limit)");
+  cmd->add_option("--tune-starts", c.tune.starts,
+                  "NLopt searches per tuning, in lock-step (--tune-schedule full; see rewardc "
+                  "tune --help)")
+      ->check(CLI::Range(1, 64));
   cmd->add_option("--tune-steps", c.tune.steps,
                   "env steps of a full tuning training (default: --steps)");
   cmd->add_flag(

@@ -140,6 +140,11 @@ void AddTune(CLI::App& app, Runner* run) {
       ->check(CLI::IsMember({"halving", "full"}));
   cmd->add_option("--algorithm,-a", a->tune.algorithm, "search algorithm of --schedule full")
       ->check(CLI::IsMember({"bobyqa", "sbplx", "cobyla", "crs2", "esch"}));
+  cmd->add_option("--starts", a->tune.starts,
+                  "--schedule full: independent NLopt searches sharing the budget, advanced in "
+                  "lock-step so that each round's points train at once (under mpirun, on the "
+                  "ranks); 1: one search")
+      ->check(CLI::Range(1, 64));
   cmd->add_option("--budget,-n", a->tune.budget,
                   "full trainings' worth of env steps for the search (a training of a ninth of "
                   "the length costs a ninth)")

@@ -22,11 +22,13 @@ namespace rewardc::design {
 namespace fs = std::filesystem;
 
 nlohmann::json TuneConfig::ToJson() const {
-  return {{"enabled", enabled},         {"schedule", schedule},
-          {"algorithm", algorithm},     {"budget", budget},
-          {"time_budget", time_budget}, {"steps", steps},
-          {"trials", trials},           {"range", range},
-          {"params", params},           {"roles", roles}};
+  nlohmann::json j = {{"enabled", enabled},         {"schedule", schedule},
+                      {"algorithm", algorithm},     {"budget", budget},
+                      {"time_budget", time_budget}, {"steps", steps},
+                      {"trials", trials},           {"range", range},
+                      {"params", params},           {"roles", roles}};
+  if (starts > 1) j["starts"] = starts;  // absent for one start, as before multi-starts
+  return j;
 }
 
 TuneConfig TuneConfig::FromJson(const nlohmann::json& j) {
@@ -42,6 +44,7 @@ TuneConfig TuneConfig::FromJson(const nlohmann::json& j) {
   c.trials = j.value("trials", c.trials);
   c.params = j.value("params", c.params);
   c.roles = j.value("roles", c.roles);
+  c.starts = j.value("starts", c.starts);
   return c;
 }
 
@@ -211,6 +214,7 @@ void PlanTuning(const tasks::TaskSpec& task, const runtime::Program& program,
   }
   options.budget = config.budget;
   options.seeds_per_point = config.train_seeds;
+  options.starts = config.starts;
   // a rung's points at once on many ranks; one at a time alone (the same result)
   const dist::World* world = dist::CurrentWorld();
   options.batch_points = world != nullptr && world->size() > 1 ? 0 : 1;
@@ -251,8 +255,10 @@ void PlanTuning(const tasks::TaskSpec& task, const runtime::Program& program,
         lengths, config.budget);
   } else {
     run->plan += fmt::format(
-        "search: {}, every evaluation a full training of {:.3g}M env steps, at most {} of them",
-        config.algorithm, options.full_steps / 1e6, config.budget);
+        "search: {}{}, every evaluation a full training of {:.3g}M env steps, at most {} of them",
+        config.algorithm,
+        options.starts > 1 ? fmt::format(" from {} starts in lock-step", options.starts) : "",
+        options.full_steps / 1e6, config.budget);
   }
   run->plan += "; then the untuned and the tuned reward once more on held-out seeds\n";
 }

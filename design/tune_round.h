@@ -35,6 +35,7 @@ struct TuneConfig {
   double range = 100.0;              // a weight w is searched in [w / range, w * range]
   std::vector<std::string> params;   // explicit parameters (name or line:col); empty: the weights
   std::vector<std::string> roles = {"weight"};
+  int starts = 1;  // the full schedule's NLopt multi-starts (tuner::TuneOptions::starts)
   // not in ToJson: set by the command that runs the tuning
   int train_seeds = 1;   // training seeds per point (tuner::TuneOptions::seeds_per_point)
   std::string task_ref;  // the task as work items name it (id or .toml path); empty: its id

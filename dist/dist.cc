@@ -252,8 +252,9 @@ std::vector<base::Expected<nlohmann::json>> Map(const std::vector<nlohmann::json
     std::vector<long> in_flight(static_cast<size_t>(world->size()), -1);
     std::vector<size_t> sent_bytes(static_cast<size_t>(world->size()), 0);
     std::vector<std::chrono::steady_clock::time_point> sent_at(static_cast<size_t>(world->size()));
-    // REWARDC_DIST_STATS=FILE: one JSON line per item a worker ran (sizes,
-    // round trip, the worker's own time), for bench/mpi_bench.py
+    // REWARDC_DIST_STATS=FILE: one JSON line per item a worker ran (its
+    // index, the number of items of its Map call, sizes, round trip, the
+    // worker's own time), for bench/mpi_bench.py and the mpi tests
     const char* stats_path = std::getenv("REWARDC_DIST_STATS");
     std::FILE* stats = stats_path == nullptr ? nullptr : std::fopen(stats_path, "a");
     std::future<base::Expected<nlohmann::json>> local;
@@ -291,6 +292,7 @@ std::vector<base::Expected<nlohmann::json>> Map(const std::vector<nlohmann::json
         if (stats != nullptr && message.is_object()) {
           const nlohmann::json line = {
               {"index", index},
+              {"batch_items", n},
               {"rank", w},
               {"item_bytes", sent_bytes[static_cast<size_t>(w)]},
               {"result_bytes", received_bytes},

@@ -7,6 +7,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -75,14 +76,19 @@ std::string TuneWithoutClock(const std::string& name, const std::string& text) {
     for (nlohmann::json& h : j["history"]) h.erase("seconds");
     return j.dump(1);
   }
-  // history.csv: ..., ok, seconds, steps, bracket, rung
+  // history.csv: ..., ok, seconds, steps, bracket, rung (, start)
   std::string csv;
   std::istringstream in(text);
+  long seconds = -1;  // its column, from the header
   for (std::string line; std::getline(in, line);) {
     std::vector<std::string> cells;
     std::istringstream row(line);
     for (std::string cell; std::getline(row, cell, ',');) cells.push_back(cell);
-    if (cells.size() >= 8) cells.erase(cells.end() - 4);  // seconds
+    if (seconds < 0) {
+      seconds = std::find(cells.begin(), cells.end(), "seconds") - cells.begin();
+    } else if (seconds < static_cast<long>(cells.size())) {
+      cells.erase(cells.begin() + seconds);
+    }
     for (const std::string& cell : cells) csv += cell + ",";
     csv += "\n";
   }
@@ -337,6 +343,40 @@ TEST(Mpi, TuneOnThreeRanksGivesTheTuningOfOneProcess) {
     EXPECT_EQ(h["steps"].get<int64_t>() % 2, 0) << h.dump();
   }
   ExpectSameTree(one, three);  // tune.json, tuned.py, history.csv: clock readings aside
+}
+
+// The most items of one dist::Map call in a REWARDC_DIST_STATS file.
+int LargestBatch(const std::string& stats) {
+  int largest = 0;
+  std::istringstream lines(Read(stats));
+  for (std::string line; std::getline(lines, line);)
+    largest = std::max(largest, nlohmann::json::parse(line)["batch_items"].get<int>());
+  return largest;
+}
+
+// `tune --schedule full --starts 3`: three NLopt searches in lock-step, a
+// round's points as one batch, give on 3 ranks the tuning of one process.
+TEST(Mpi, TuneMultiStartOnThreeRanksGivesTheTuningOfOneProcess) {
+  const std::string reward = TunedReward();
+  const std::string args = "tune --task quadcopter/hovering --reward " + reward +
+                           " --steps 8192 --trials 2 --schedule full --starts 3 --budget 7 "
+                           "--threads 1 --quiet --out ";
+  const std::string one = Fresh("tune-starts-1"), three = Fresh("tune-starts-3");
+  const Result a = Rewardc(args + one);
+  ASSERT_EQ(a.status, 0) << a.out;
+  const std::string stats = ProcessDir() + "/tune-starts-stats.jsonl";
+  fs::remove(stats);
+  const Result b = Rewardc(args + three, 3, "REWARDC_DIST_STATS=" + stats);
+  ASSERT_EQ(b.status, 0) << b.out;
+  const nlohmann::json j = nlohmann::json::parse(Read(fs::path(three) / "tune.json"));
+  EXPECT_EQ(j["starts"], 3) << j.dump(2);
+  EXPECT_EQ(j["start_results"].size(), 3u);
+  std::set<int> starts;
+  for (const nlohmann::json& h : j["history"]) starts.insert(h["start"].get<int>());
+  EXPECT_GE(starts.size(), 2u) << j.dump(2);
+  // a round's points went out together (one process would run them in turn)
+  EXPECT_GE(LargestBatch(stats), 3);
+  ExpectSameTree(one, three);
 }
 
 TEST(Mpi, DesignTuneOnThreeRanksWritesTheSessionOneProcessWrites) {
