@@ -11,6 +11,7 @@
 #include <fmt/format.h>
 
 #include "base/files.h"
+#include "base/lock_step.h"
 #include "compiler/compile.h"
 #include "compiler/render.h"
 #include "design/prompt.h"
@@ -280,8 +281,9 @@ struct Loop {
   // Returns false (with result.error set) on failures that stop the loop.
   // With --train-seeds, item (the first seed's work item, when it ran in
   // this run) holds that seed's feedback and the other seeds' errors.
+  // map: how the tuning's work items run (Tune).
   bool Assess(runtime::Program& program, const compiler::SourceFile& source, const fs::path& folder,
-              RoundRecord* r, const ItemOutcome* item = nullptr) {
+              RoundRecord* r, const ItemOutcome* item = nullptr, const TuneItemMap& map = {}) {
     const std::string policy_path = (folder / "policy.bin").string();
     const std::string summary_path = (folder / "summary.json").string();
     rl::Policy policy;
@@ -348,7 +350,7 @@ struct Loop {
       r->eval_seconds = SecondsSince(start);
       eval_json = eval::ToJson(report);
       feedback = eval::RenderFeedback(report, task, &summary);
-      if (config.tune.enabled && !Tune(program, source, folder, r, &*feedback)) return false;
+      if (config.tune.enabled && !Tune(program, source, folder, r, &*feedback, map)) return false;
       base::Status written = add_seeds(&*feedback);
       if (written)
         written = WriteEvaluation(folder, eval_json, eval::TrialsToJson(report), *feedback);
@@ -373,9 +375,10 @@ struct Loop {
   // `--tune`: tunes the round's reward (or reads tune.json when it is there)
   // and adds what the tuner changed to the feedback. Returns false (with
   // result.error set) on a failure to write; a reward the tuner cannot work
-  // on (no weights, say) only gets a note.
+  // on (no weights, say) only gets a note. map: how its work items run
+  // (default: dist::Map).
   bool Tune(runtime::Program& program, const compiler::SourceFile& source, const fs::path& folder,
-            RoundRecord* r, std::string* feedback) {
+            RoundRecord* r, std::string* feedback, const TuneItemMap& map) {
     const std::string tune_path = (folder / "tune.json").string();
     nlohmann::json tune_json = ReadJson(tune_path);
     if (tune_json.is_discarded()) {
@@ -383,7 +386,8 @@ struct Loop {
       TuneConfig tune = config.tune;
       tune.train_seeds = config.train_seeds;  // the points scored as the candidates are
       tune.task_ref = config.task.empty() ? task.id : config.task;
-      const TuneRun run = TuneProgram(task, program, source, tune, config.assess, make_env, log);
+      const TuneRun run =
+          TuneProgram(task, program, source, tune, config.assess, make_env, log, {}, map);
       if (!run.error.empty()) {
         Log(fmt::format("round {} ({}): not tuned: {}", r->round, r->kind, run.error));
         return true;
@@ -448,8 +452,9 @@ struct Loop {
   // folder when a work item wrote it), tuning with --tune, the message. A
   // work item that failed (item.error) leaves the round compiled but not
   // evaluated, with the error as its message. Returns false when the loop
-  // must stop.
-  bool Back(RoundRecord* r, compiler::Compiled& compiled, const ItemOutcome& item) {
+  // must stop. map: how a tuning's work items run (Tune).
+  bool Back(RoundRecord* r, compiler::Compiled& compiled, const ItemOutcome& item,
+            const TuneItemMap& map = {}) {
     const fs::path folder = fs::path(dir) / r->folder;
     if (!item.error.empty()) {
       r->message = "training failed: " + item.error;
@@ -461,7 +466,7 @@ struct Loop {
       if (!built.warning.empty()) Log("warning: " + built.warning);
       if (!built.ok) Log("warning: no native kernel, the reward stays interpreted: " + built.error);
     }
-    if (!Assess(*compiled.program, *compiled.front_end.source, folder, r, &item)) return false;
+    if (!Assess(*compiled.program, *compiled.front_end.source, folder, r, &item, map)) return false;
     const std::string success =
         r->train_seeds > 1
             ? fmt::format("success mean {:.0f}%, worst {:.0f}% over {} seeds",
@@ -471,6 +476,58 @@ struct Loop {
                              r->warnings > 0 ? " with " + compiler::Summary(0, r->warnings) : "",
                              success, r->verdict);
     return true;
+  }
+
+  // Back for every compiled candidate of an iteration with --tune, their
+  // tunings' batches merged: each candidate's Back runs on a task of a
+  // base::LockStep (one at a time, in candidate order), and each round of
+  // the lock-step runs the work items every tuning asked for as one
+  // dist::Map, so the ranks train points of several candidates at once.
+  // Each tuning sees the outcomes of its own items only, so its tune.json
+  // is the one the candidate-by-candidate loop writes. (*backs)[k] is
+  // candidate k's record after Back, (*went_on)[k] what Back returned.
+  void BackTogether(const std::vector<int>& indices, std::vector<compiler::Compiled>& compiled,
+                    const std::vector<ItemOutcome>& outcomes, std::vector<RoundRecord>* backs,
+                    std::vector<char>* went_on) {
+    struct Batch {
+      const std::vector<nlohmann::json>* items = nullptr;
+      const dist::Runner* run_here = nullptr;
+    };
+    using Results = std::vector<base::Expected<nlohmann::json>>;
+    const size_t n = indices.size();
+    backs->assign(n, RoundRecord{});
+    went_on->assign(n, 0);
+    base::LockStep<Batch, Results> lock_step(n);
+    lock_step.Run(
+        [&](size_t k) {
+          RoundRecord r = result.rounds[indices[k]];
+          const TuneItemMap map = [&lock_step, k](const std::vector<nlohmann::json>& items,
+                                                  const dist::Runner& run_here) {
+            return lock_step.Ask(k, Batch{&items, &run_here});
+          };
+          (*went_on)[k] = Back(&r, compiled[k], outcomes[k], map) ? 1 : 0;
+          (*backs)[k] = std::move(r);
+        },
+        [&](const std::vector<size_t>& tasks, std::vector<Batch>& batches) {
+          // one list of every tuning's items, in candidate order; item i is batch owner[i]'s
+          std::vector<nlohmann::json> items;
+          std::vector<size_t> owner;
+          for (size_t b = 0; b < batches.size(); ++b) {
+            for (const nlohmann::json& item : *batches[b].items) {
+              items.push_back(item);
+              owner.push_back(b);
+            }
+          }
+          if (tasks.size() > 1)
+            Log(fmt::format("tuning {} candidates together: {} trainings", tasks.size(),
+                            items.size()));
+          const Results merged = dist::MapIndexed(items, [&](size_t i, const nlohmann::json& item) {
+            return (*batches[owner[i]].run_here)(item);
+          });
+          std::vector<Results> answers(batches.size());
+          for (size_t i = 0; i < merged.size(); ++i) answers[owner[i]].push_back(merged[i]);
+          return answers;
+        });
   }
 
   // A round's last files: timings.json, then round.json. Returns false when
@@ -770,10 +827,20 @@ DesignResult RunDesign(const tasks::TaskSpec& task, llm::ChatClient& client,
       answers.push_back(&compiled_answers[k]);
     }
     const std::vector<ItemOutcome> outcomes = loop.TrainCandidates(to_train, answers);
+    std::vector<RoundRecord> backs;
+    std::vector<char> back_went_on;
+    if (config.tune.enabled && compiled_rounds.size() > 1)
+      loop.BackTogether(compiled_rounds, compiled_rewards, outcomes, &backs, &back_went_on);
     for (size_t k = 0; k < compiled_rounds.size() && result.ok(); ++k) {
       const int index = compiled_rounds[k];
       RoundRecord r = result.rounds[index];
-      bool went_on = loop.Back(&r, compiled_rewards[k], outcomes[k]);
+      bool went_on = true;
+      if (!backs.empty()) {
+        r = backs[k];  // evaluated and tuned together with the others (BackTogether)
+        went_on = back_went_on[k] != 0;
+      } else {
+        went_on = loop.Back(&r, compiled_rewards[k], outcomes[k]);
+      }
       if (went_on) went_on = loop.Finish(&r);
       result.rounds[index] = r;
       if (const base::Status written = loop.WriteResult(); !written && result.ok()) {

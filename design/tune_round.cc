@@ -121,9 +121,9 @@ tuner::BatchObjective MakeBatchObjective(const tasks::TaskSpec& task, runtime::P
                                          const std::string& task_ref,
                                          const std::vector<tuner::TunableParam>& params,
                                          const AssessOptions& assess, const EnvFactory& make_env,
-                                         const TuneLogFn& log) {
-  return [&task, &program, &source, task_ref, indices = ParamIndices(params), assess, make_env,
-          log](const std::vector<tuner::Request>& requests) {
+                                         const TuneLogFn& log, const TuneItemMap& map) {
+  return [&task, &program, &source, task_ref, indices = ParamIndices(params), assess, make_env, log,
+          map](const std::vector<tuner::Request>& requests) {
     std::vector<nlohmann::json> items;
     for (const tuner::Request& r : requests) {
       TunePointItem item;
@@ -155,7 +155,15 @@ tuner::BatchObjective MakeBatchObjective(const tasks::TaskSpec& task, runtime::P
       return ToJson(
           EvaluateTunePoint(task, program, item->params, item->values, item->options, make_env));
     };
-    dist::Map(items, run_here, on_result);
+    if (map) {
+      const std::vector<base::Expected<nlohmann::json>> results = map(items, run_here);
+      for (size_t i = 0; i < items.size(); ++i)
+        on_result(i, i < results.size() ? results[i]
+                                        : base::Expected<nlohmann::json>(base::Unexpected(
+                                              std::string("no result for this work item"))));
+    } else {
+      dist::Map(items, run_here, on_result);
+    }
     return out;
   };
 }
@@ -266,7 +274,7 @@ void PlanTuning(const tasks::TaskSpec& task, const runtime::Program& program,
 TuneRun TuneProgram(const tasks::TaskSpec& task, runtime::Program& program,
                     const compiler::SourceFile& source, const TuneConfig& config,
                     const AssessOptions& assess, const EnvFactory& make_env, const TuneLogFn& log,
-                    const TuneLogFn& announce) {
+                    const TuneLogFn& announce, const TuneItemMap& map) {
   TuneRun run;
   PlanTuning(task, program, config, assess, &run);
   if (!run.error.empty()) return run;
@@ -275,7 +283,7 @@ TuneRun TuneProgram(const tasks::TaskSpec& task, runtime::Program& program,
   const AssessOptions& a = run.assess;
   run.summary = tuner::TuneBatch(
       run.params,
-      MakeBatchObjective(task, program, source, config.task_ref, run.params, a, make_env, log),
+      MakeBatchObjective(task, program, source, config.task_ref, run.params, a, make_env, log, map),
       options);
   run.summary.fixed = run.fixed;
   std::vector<runtime::Param> params = program.params;

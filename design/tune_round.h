@@ -16,6 +16,7 @@
 #include "base/status.h"
 #include "compiler/source.h"
 #include "design/assess.h"
+#include "dist/dist.h"
 #include "runtime/program.h"
 #include "tasks/task_spec.h"
 #include "tuner/params.h"
@@ -47,6 +48,13 @@ struct TuneConfig {
 
 // One progress line per evaluation; may be empty.
 using TuneLogFn = std::function<void(const std::string& line)>;
+
+// Runs a batch of the search's work items and returns one result per item,
+// in order; run_here runs an item on this rank (with the program given).
+// The default is dist::Map. design/ swaps it to put several tunings' items
+// into one batch (the round's candidates tuned together).
+using TuneItemMap = std::function<std::vector<base::Expected<nlohmann::json>>(
+    const std::vector<nlohmann::json>& items, const dist::Runner& run_here)>;
 
 // One evaluation: set the program's parameters (params[i].index to
 // values[i]), train with options (its seeds and steps), evaluate. Non-finite
@@ -90,11 +98,13 @@ void PlanTuning(const tasks::TaskSpec& task, const runtime::Program& program,
 // (design/work.h, kind "tune_point"): each batch tuner::TuneBatch forms runs
 // on the ranks of mpirun at once (rank 0 with the program given, the others
 // compiling source.text()), one after another here otherwise; the results
-// do not depend on which.
+// do not depend on which. map, when set, runs the batches instead of
+// dist::Map.
 TuneRun TuneProgram(const tasks::TaskSpec& task, runtime::Program& program,
                     const compiler::SourceFile& source, const TuneConfig& config,
                     const AssessOptions& assess, const EnvFactory& make_env,
-                    const TuneLogFn& log = {}, const TuneLogFn& announce = {});
+                    const TuneLogFn& log = {}, const TuneLogFn& announce = {},
+                    const TuneItemMap& map = {});
 
 // Writes tuned.py, tune.json and history.csv into folder (atomically).
 base::Status WriteTuneRun(const TuneRun& run, const std::string& folder);

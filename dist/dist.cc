@@ -234,7 +234,18 @@ base::Expected<nlohmann::json> RunGuarded(const Runner& run, const nlohmann::jso
 
 std::vector<base::Expected<nlohmann::json>> Map(const std::vector<nlohmann::json>& items,
                                                 const Runner& run, const ResultFn& on_result) {
+  return MapIndexed(
+      items, [&run](size_t, const nlohmann::json& item) { return run(item); }, on_result);
+}
+
+std::vector<base::Expected<nlohmann::json>> MapIndexed(const std::vector<nlohmann::json>& items,
+                                                       const IndexedRunner& run_indexed,
+                                                       const ResultFn& on_result) {
   const size_t n = items.size();
+  // rank 0's runner for item i (RunGuarded turns its exceptions into errors)
+  const auto local_run = [&](size_t i) {
+    return RunGuarded([&](const nlohmann::json& item) { return run_indexed(i, item); }, items[i]);
+  };
   std::vector<std::optional<base::Expected<nlohmann::json>>> results(n);
   size_t done = 0;
   const auto deliver = [&](size_t index, base::Expected<nlohmann::json> result) {
@@ -244,7 +255,7 @@ std::vector<base::Expected<nlohmann::json>> Map(const std::vector<nlohmann::json
   };
   const World* world = CurrentWorld();
   if (world == nullptr || world->size() <= 1) {
-    for (size_t i = 0; i < n; ++i) deliver(i, RunGuarded(run, items[i]));
+    for (size_t i = 0; i < n; ++i) deliver(i, local_run(i));
   } else {
 #ifdef REWARDC_HAVE_MPI
     std::deque<int> idle;
@@ -272,9 +283,8 @@ std::vector<base::Expected<nlohmann::json>> Map(const std::vector<nlohmann::json
       }
       if (!local.valid() && next < n) {
         local_index = next++;
-        local = std::async(std::launch::async, [&run, &items, local_index] {
-          return RunGuarded(run, items[local_index]);
-        });
+        local = std::async(std::launch::async,
+                           [&local_run, local_index] { return local_run(local_index); });
       }
       bool any = false;
       if (local.valid() && local.wait_for(std::chrono::seconds(0)) == std::future_status::ready) {

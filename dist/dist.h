@@ -79,6 +79,15 @@ World* CurrentWorld();
 std::vector<base::Expected<nlohmann::json>> Map(const std::vector<nlohmann::json>& items,
                                                 const Runner& run, const ResultFn& on_result = {});
 
+// Map with a runner told which item it runs (its index in items): for a
+// caller that merged several lists of items into one, to run each on rank 0
+// with what its own list needs.
+using IndexedRunner =
+    std::function<base::Expected<nlohmann::json>(size_t index, const nlohmann::json& item)>;
+std::vector<base::Expected<nlohmann::json>> MapIndexed(const std::vector<nlohmann::json>& items,
+                                                       const IndexedRunner& run,
+                                                       const ResultFn& on_result = {});
+
 // A runner that turns exceptions into the item's error.
 base::Expected<nlohmann::json> RunGuarded(const Runner& run, const nlohmann::json& item);
 

@@ -379,6 +379,55 @@ TEST(Mpi, TuneMultiStartOnThreeRanksGivesTheTuningOfOneProcess) {
   ExpectSameTree(one, three);
 }
 
+// Three answers with weights to tune, for design --tune.
+std::string WeightedAnswers() {
+  const std::string dir = Fresh("weighted-answers");
+  const char* bodies[] = {
+      "    d = np.linalg.norm(target_pos - copter_pos)\n    return 2.0 * np.exp(-d) - 0.1 * d\n",
+      "    d = np.linalg.norm(target_pos - copter_pos)\n    return 1.5 / (1.0 + d) - 0.2 * d\n",
+      "    d = np.linalg.norm(target_pos - copter_pos)\n    return 3.0 * np.exp(-2.0 * d) - "
+      "0.05 * d\n",
+  };
+  for (int i = 0; i < 3; ++i) {
+    const fs::path round = fs::path(dir) / ("round-00" + std::to_string(i + 1) + "-initial");
+    fs::create_directories(round);
+    std::ofstream(round / "answer.txt") << "Here it is.\n\n```python\nimport numpy as np\n\n"
+                                           "def reward_function(copter_pos, target_pos):\n"
+                                        << bodies[i] << "```\n";
+  }
+  return dir;
+}
+
+// design --tune with 3 candidates: their tunings' work items go out in the
+// same batches (more items at once than any one tuning has), and 3 ranks
+// write the session one process writes.
+TEST(Mpi, DesignTuneTunesARoundsCandidatesTogether) {
+  const std::string answers = WeightedAnswers();
+  const auto args = [&](const std::string& out) {
+    std::string a = DesignArgs(answers, out);
+    return a.replace(a.find("--samples 4"), 11, "--samples 3 --tune --tune-budget 3");
+  };
+  const std::string one = Fresh("design-tune-all-1"), three = Fresh("design-tune-all-3");
+  const Result a = Rewardc(args(one));
+  ASSERT_EQ(a.status, 0) << a.out;
+  const std::string stats = ProcessDir() + "/design-tune-stats.jsonl";
+  fs::remove(stats);
+  const Result b = Rewardc(args(three), 3, "REWARDC_DIST_STATS=" + stats);
+  ASSERT_EQ(b.status, 0) << b.out;
+  int most = 0;  // the most evaluations (and held-out trainings) of one tuning
+  for (int i = 1; i <= 3; ++i) {
+    const fs::path path =
+        fs::path(three) / ("round-00" + std::to_string(i) + "-initial") / "tune.json";
+    ASSERT_TRUE(fs::exists(path)) << path;
+    const nlohmann::json j = nlohmann::json::parse(Read(path));
+    EXPECT_GE(j["evaluations"].get<int>(), 2) << j.dump(2);
+    most = std::max(most, j["evaluations"].get<int>());
+  }
+  // the trainings of the round come first (3 items); then the tunings'
+  EXPECT_GT(LargestBatch(stats), std::max(most, 3));
+  ExpectSameTree(one, three);
+}
+
 TEST(Mpi, DesignTuneOnThreeRanksWritesTheSessionOneProcessWrites) {
   const std::string answers = Answers();
   const auto args = [&](const std::string& out) {
