@@ -20,8 +20,15 @@ item from REWARDC_DIST_STATS (round trip seen by rank 0 minus the worker's own
 time: encoding, MPI transfer, polling latency, decoding) against the training
 it carries. Writes mpi_bench.json.
 
+With --tune it measures the tuner instead: `rewardc tune --schedule full
+--starts 2` (two NLopt searches in lock-step, a round's two points one batch)
+of a two-weight hovering reward, one process --threads 1 against mpirun -n 2
+--threads 1, the same table, whether tune.json, tuned.py and history.csv are
+the same (clock readings left out), and the messaging per item.
+
 Usage: bench/mpi_bench.py [--build build] [--steps 131072] [--trials 20] [--no-one-thread]
                           [--json mpi_bench.json]
+       bench/mpi_bench.py --tune [--budget 7] [--steps ...] [--trials ...] [--json ...]
 Needs a build with MPI (REWARDC_MPI) and mpirun on PATH.
 """
 import argparse
@@ -42,6 +49,11 @@ ANSWERS = [
     "    d = np.linalg.norm(target_pos - copter_pos)\n    return np.exp(-d)\n",
     "    d = np.linalg.norm(target_pos - copter_pos)\n    return np.exp(-2.0 * d)\n",
 ]
+TUNED_REWARD = (
+    "import numpy as np\n\n"
+    "def reward_function(copter_pos, target_pos):\n"
+    "    d = np.linalg.norm(target_pos - copter_pos)\n"
+    "    return 2.0 * np.exp(-d) - 0.1 * d\n")
 TIMING_KEYS = {"wall_time_seconds", "steps_per_second", "timings_seconds", "design_train_seconds", "seconds"}
 
 
@@ -69,6 +81,26 @@ def tree(root):
     return files
 
 
+def tune_tree(root):
+    """tune.json, tuned.py and history.csv without clock readings."""
+    files = {}
+    for p in sorted(root.iterdir()):
+        if p.name == "tune.json":
+            j = json.loads(p.read_text())
+            j.pop("wall_seconds", None)
+            for h in j["history"]:
+                h.pop("seconds", None)
+            files[p.name] = json.dumps(j, sort_keys=True)
+        elif p.name == "history.csv":
+            lines = p.read_text().splitlines()
+            col = lines[0].split(",").index("seconds")
+            files[p.name] = "\n".join(",".join(c for k, c in enumerate(l.split(",")) if k != col)
+                                      for l in lines)
+        elif p.name == "tuned.py":
+            files[p.name] = p.read_text()
+    return files
+
+
 def run(cmd, env):
     load_before = os.getloadavg()
     usage_before = resource.getrusage(resource.RUSAGE_CHILDREN)
@@ -90,6 +122,9 @@ def main():
     ap.add_argument("--no-one-thread", action="store_true",
                     help="leave out the one-process --threads 1 run")
     ap.add_argument("--json", default="mpi_bench.json")
+    ap.add_argument("--tune", action="store_true",
+                    help="measure tune --schedule full --starts 2 instead of design")
+    ap.add_argument("--budget", type=int, default=7, help="--tune: full trainings of the search")
     a = ap.parse_args()
     rewardc = str(pathlib.Path(a.build).resolve() / "rewardc")
     mpirun = shutil.which("mpirun")
@@ -100,6 +135,9 @@ def main():
     write_answers(answers)
     env = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1")
     stats = work / "stats.jsonl"
+
+    if a.tune:
+        return bench_tune(a, rewardc, mpirun, work, env, stats)
 
     def design(out, threads):
         return [rewardc, "design", "--task", "quadcopter/hovering", "--llm", f"replay:{answers}",
@@ -114,9 +152,7 @@ def main():
     if single is not None:
         same = same and tree(work / "single") == tree(work / "mpi")
 
-    items = [json.loads(line) for line in stats.read_text().splitlines()] if stats.exists() else []
-    overhead_ms = [1000 * (i["round_trip_seconds"] - i["run_seconds"]) for i in items]
-    share = [(i["round_trip_seconds"] - i["run_seconds"]) / i["run_seconds"] for i in items if i["run_seconds"] > 0]
+    items, overhead_ms, share = messaging(stats)
     result = {
         "task": "quadcopter/hovering", "candidates": 4, "steps": a.steps, "eval_trials": a.trials,
         "one_process_2_threads": one, "one_process_1_thread": single,
@@ -150,15 +186,70 @@ def main():
         print(f"item {i['index']} on rank {i['rank']}: sent {i['item_bytes']} B, got {i['result_bytes']} B, "
               f"worker {i['run_seconds']:.2f} s, messaging {ms:.1f} ms "
               f"({100 * ms / 1000 / i['run_seconds']:.2f} %)")
-    if overhead_ms:
-        print(f"messaging per item: mean {result['overhead_ms_mean']:.1f} ms, "
-              f"{100 * result['overhead_share_mean']:.2f} % of the item's own time")
+    return wrap_up(a, result, work, same, "sessions")
+
+
+def wrap_up(a, result, work, same, what):
+    """The messaging line, the JSON's name; the work folder goes when the runs agree."""
+    if result["overhead_ms_mean"] is not None:
+        print(f"messaging per item ({len(result['worker_items'])} worker items): mean "
+              f"{result['overhead_ms_mean']:.1f} ms, {100 * result['overhead_share_mean']:.2f} % "
+              f"of the item's own time")
     print(f"wrote {a.json}")
     if same:
         shutil.rmtree(work)
     else:
-        print(f"the sessions differ: kept in {work}")
+        print(f"the {what} differ: kept in {work}")
     return 0 if same else 1
+
+
+def messaging(stats):
+    items = [json.loads(line) for line in stats.read_text().splitlines()] if stats.exists() else []
+    overhead_ms = [1000 * (i["round_trip_seconds"] - i["run_seconds"]) for i in items]
+    share = [(i["round_trip_seconds"] - i["run_seconds"]) / i["run_seconds"] for i in items if i["run_seconds"] > 0]
+    return items, overhead_ms, share
+
+
+def bench_tune(a, rewardc, mpirun, work, env, stats):
+    reward = work / "weighted.py"
+    reward.write_text(TUNED_REWARD)
+
+    def tune(out):
+        return [rewardc, "tune", "--task", "quadcopter/hovering", "--reward", str(reward),
+                "--schedule", "full", "--starts", "2", "--budget", str(a.budget),
+                "--steps", str(a.steps), "--trials", str(a.trials), "--threads", "1",
+                "--quiet", "--out", str(work / out)]
+
+    one = run(["nice"] + tune("one"), env)
+    ranks = run(["nice", mpirun, "-n", "2", "--oversubscribe"] + tune("mpi"),
+                dict(env, REWARDC_DIST_STATS=str(stats)))
+    same = tune_tree(work / "one") == tune_tree(work / "mpi")
+    items, overhead_ms, share = messaging(stats)
+    tuned = json.loads((work / "mpi" / "tune.json").read_text())
+    result = {
+        "task": "quadcopter/hovering", "command": "tune --schedule full --starts 2",
+        "budget": a.budget, "steps": a.steps, "eval_trials": a.trials,
+        "evaluations": tuned["evaluations"], "termination": tuned["termination"],
+        "one_process_1_thread": one, "mpirun_2_ranks_1_thread": ranks,
+        "wall_ratio": one["wall_seconds"] / ranks["wall_seconds"],
+        "cpu_ratio": one["cpu_seconds"] / ranks["cpu_seconds"],
+        "same_files": same, "worker_items": items,
+        "overhead_ms_mean": statistics.mean(overhead_ms) if overhead_ms else None,
+        "overhead_share_mean": statistics.mean(share) if share else None,
+        "cpu_count": os.cpu_count(),
+    }
+    pathlib.Path(a.json).write_text(json.dumps(result, indent=2) + "\n")
+    print(f"tune --schedule full --starts 2 --budget {a.budget} of a two-weight hovering reward, "
+          f"{a.steps} steps a training, {a.trials} trials ({os.cpu_count()} cores): "
+          f"{tuned['evaluations']} evaluations, {tuned['termination']}")
+    print(f"{'run':<34} {'wall s':>8} {'CPU s':>8}  load before -> after (1 min)")
+    for name, r in [("one process, --threads 1", one), ("mpirun -n 2, --threads 1", ranks)]:
+        print(f"{name:<34} {r['wall_seconds']:>8.2f} {r['cpu_seconds']:>8.2f}  "
+              f"{r['load_before'][0]:.2f} -> {r['load_after'][0]:.2f}")
+    print(f"wall ratio (one process / mpirun): {result['wall_ratio']:.2f}x; "
+          f"CPU ratio {result['cpu_ratio']:.2f}x")
+    print(f"same tune.json, tuned.py, history.csv: {'yes' if same else 'NO'}")
+    return wrap_up(a, result, work, same, "tunings")
 
 
 if __name__ == "__main__":
