@@ -376,15 +376,31 @@ TEST(Differential, ShippedRewardsMatchPython) {
   std::vector<std::unique_ptr<Case>> owned;
   int not_compiled = 0;
   std::map<std::string, int> not_compiled_by_kind;  // manual | golden | corpus
-  uint64_t seed = 1;
+  int batch_reductions = 0;
   auto add = [&](std::string id, const fs::path& path, const std::string& task) {
     const std::string kind = id.substr(0, id.find(':'));
-    owned.push_back(MakeCase(std::move(id), testing::ReadFile(path), testing::Task(task),
-                             kEnvsPerCase, seed++));
+    // Each case's states follow from its own id, so they do not depend on
+    // which other cases exist (the paper corpus is there or not).
+    uint64_t seed = 14695981039346656037ull;  // FNV-1a of the id
+    for (unsigned char ch : id) seed = (seed ^ ch) * 1099511628211ull;
+    owned.push_back(
+        MakeCase(std::move(id), testing::ReadFile(path), testing::Task(task), kEnvsPerCase, seed));
     if (owned.back()->compiled->program == nullptr) {
       ++not_compiled;
       ++not_compiled_by_kind[kind];
       owned.pop_back();
+      return;
+    }
+    // W0206: a torch reduction without `dim`, whose batched meaning (over the
+    // environments) differs from the per-env one by design; the compiled
+    // reward keeps the per-env meaning, Python the batch's, so the two agree
+    // only when the other environments happen to add nothing.
+    for (const compiler::Diagnostic& d : owned.back()->compiled->front_end.sink.diagnostics()) {
+      if (d.code == compiler::Code::W0206) {
+        ++batch_reductions;
+        owned.pop_back();
+        return;
+      }
     }
   };
   // the tasks' manual rewards
@@ -393,10 +409,6 @@ TEST(Differential, ShippedRewardsMatchPython) {
   // golden files (the ones without errors compile)
   for (const auto& entry : fs::directory_iterator(fs::path(REWARDC_SOURCE_DIR) / "tests/golden")) {
     if (entry.path().extension() != ".py") continue;
-    // W0206 marks a torch reduction whose batched meaning differs from the per-env one
-    // by design: the compiled reward keeps the per-env meaning, Python the batch's
-    if (testing::ReadFile(entry.path()).find("expect: warning W0206") != std::string::npos)
-      continue;
     add("golden:" + entry.path().filename().string(), entry.path(),
         GoldenTask(testing::ReadFile(entry.path())));
   }
@@ -428,6 +440,8 @@ TEST(Differential, ShippedRewardsMatchPython) {
     std::printf("[differential]   did not compile (errors expected): %s x%d\n", kind.c_str(),
                 count);
   }
+  std::printf("[differential]   not compared (W0206, a torch reduction over the batch): %d\n",
+              batch_reductions);
   // every manual reward compiles and is compared
   EXPECT_EQ(not_compiled_by_kind.count("manual"), 0u);
   // the external corpus: the 19 files that check clean compile and are compared; the other
