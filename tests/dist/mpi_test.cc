@@ -11,6 +11,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <iterator>
 #include <map>
 #include <set>
@@ -313,6 +314,31 @@ std::string TunedReward() {
   return path;
 }
 
+// A command run in one process and then on 3 ranks, each into a fresh folder
+// (`<name>-1`, `<name>-3`); the 3-rank run writes its work-item statistics
+// (REWARDC_DIST_STATS) to `stats`. ok: both runs exited 0.
+struct OneAndThree {
+  std::string one, three, stats;
+  bool ok = false;
+};
+OneAndThree RunOnOneAndThreeRanks(const std::function<std::string(const std::string&)>& args,
+                                  const std::string& name) {
+  OneAndThree r{Fresh(name + "-1"), Fresh(name + "-3"), ProcessDir() + "/" + name + "-stats.jsonl"};
+  const Result a = Rewardc(args(r.one));
+  if (a.status != 0) {
+    ADD_FAILURE() << "one process: " << a.out;
+    return r;
+  }
+  fs::remove(r.stats);
+  const Result b = Rewardc(args(r.three), 3, "REWARDC_DIST_STATS=" + r.stats);
+  if (b.status != 0) {
+    ADD_FAILURE() << "3 ranks: " << b.out;
+    return r;
+  }
+  r.ok = true;
+  return r;
+}
+
 // `rewardc tune` on 3 ranks (a halving rung's points and each point's two
 // training seeds as items) gives the tuning of one process; so does
 // `design --tune` (the same tuner, its evaluations items too).
@@ -321,13 +347,10 @@ TEST(Mpi, TuneOnThreeRanksGivesTheTuningOfOneProcess) {
   const std::string args = "tune --task quadcopter/hovering --reward " + reward +
                            " --steps 12288 --trials 2 --budget 6 --train-seeds 2 --threads 1 "
                            "--quiet --out ";
-  const std::string one = Fresh("tune-1"), three = Fresh("tune-3");
-  const Result a = Rewardc(args + one);
-  ASSERT_EQ(a.status, 0) << a.out;
-  const std::string stats = ProcessDir() + "/tune-stats.jsonl";
-  fs::remove(stats);
-  const Result b = Rewardc(args + three, 3, "REWARDC_DIST_STATS=" + stats);
-  ASSERT_EQ(b.status, 0) << b.out;
+  const OneAndThree r =
+      RunOnOneAndThreeRanks([&](const std::string& out) { return args + out; }, "tune");
+  ASSERT_TRUE(r.ok);
+  const std::string &one = r.one, &three = r.three, &stats = r.stats;
   // both workers ran evaluations (a rung's 3 points x 2 seeds are one batch)
   std::set<int> workers;
   std::istringstream lines(Read(stats));
@@ -361,13 +384,10 @@ TEST(Mpi, TuneMultiStartOnThreeRanksGivesTheTuningOfOneProcess) {
   const std::string args = "tune --task quadcopter/hovering --reward " + reward +
                            " --steps 8192 --trials 2 --schedule full --starts 3 --budget 7 "
                            "--threads 1 --quiet --out ";
-  const std::string one = Fresh("tune-starts-1"), three = Fresh("tune-starts-3");
-  const Result a = Rewardc(args + one);
-  ASSERT_EQ(a.status, 0) << a.out;
-  const std::string stats = ProcessDir() + "/tune-starts-stats.jsonl";
-  fs::remove(stats);
-  const Result b = Rewardc(args + three, 3, "REWARDC_DIST_STATS=" + stats);
-  ASSERT_EQ(b.status, 0) << b.out;
+  const OneAndThree r =
+      RunOnOneAndThreeRanks([&](const std::string& out) { return args + out; }, "tune-starts");
+  ASSERT_TRUE(r.ok);
+  const std::string &one = r.one, &three = r.three, &stats = r.stats;
   const nlohmann::json j = nlohmann::json::parse(Read(fs::path(three) / "tune.json"));
   EXPECT_EQ(j["starts"], 3) << j.dump(2);
   EXPECT_EQ(j["start_results"].size(), 3u);
@@ -407,13 +427,9 @@ TEST(Mpi, DesignTuneTunesARoundsCandidatesTogether) {
     std::string a = DesignArgs(answers, out);
     return a.replace(a.find("--samples 4"), 11, "--samples 3 --tune --tune-budget 3");
   };
-  const std::string one = Fresh("design-tune-all-1"), three = Fresh("design-tune-all-3");
-  const Result a = Rewardc(args(one));
-  ASSERT_EQ(a.status, 0) << a.out;
-  const std::string stats = ProcessDir() + "/design-tune-stats.jsonl";
-  fs::remove(stats);
-  const Result b = Rewardc(args(three), 3, "REWARDC_DIST_STATS=" + stats);
-  ASSERT_EQ(b.status, 0) << b.out;
+  const OneAndThree r = RunOnOneAndThreeRanks(args, "design-tune-all");
+  ASSERT_TRUE(r.ok);
+  const std::string &one = r.one, &three = r.three, &stats = r.stats;
   int most = 0;  // the most evaluations (and held-out trainings) of one tuning
   for (int i = 1; i <= 3; ++i) {
     const fs::path path =
