@@ -4,6 +4,8 @@
 
 #include <algorithm>
 #include <bit>
+#include <cassert>
+#include <iterator>
 
 #include <fmt/format.h>
 
@@ -157,27 +159,74 @@ void RequireFloat(const py::array& a, const std::string& what) {
       py::str(py::handle(dt)).cast<std::string>()));
 }
 
+namespace {
+
+// The view of a float64 / float32 ndarray of rank 1 or 2 read where it is,
+// or false when it must be copied first (another byte order, misaligned,
+// strides that are not whole items). Reads numpy's structs directly: no
+// reference counting, no Python calls.
+bool ViewInPlace(PyObject* array, ArrayView* v) {
+  const auto* a = py::detail::array_proxy(array);
+  const auto* d = py::detail::array_descriptor_proxy(a->descr);
+  // 4 or 8 bytes (the caller checked): whole items are tested with a mask
+  const int shift = d->elsize == 8 ? 3 : 2;
+  const uintptr_t mask = (uintptr_t{1} << shift) - 1;
+  const bool native = d->byteorder == '=' || d->byteorder == '|' ||
+                      d->byteorder == (std::endian::native == std::endian::little ? '<' : '>');
+  uintptr_t misaligned = reinterpret_cast<uintptr_t>(a->data);
+  for (int k = 0; k < a->nd; ++k) misaligned |= static_cast<uintptr_t>(a->strides[k]);
+  if (!native || (misaligned & mask) != 0) return false;
+  v->data = a->data;
+  v->f32 = shift == 2;
+  v->ndim = a->nd;
+  v->rows = a->nd >= 1 ? a->dimensions[0] : 1;
+  v->cols = a->nd >= 2 ? a->dimensions[1] : 1;
+  v->stride0 = a->nd >= 1 ? a->strides[0] >> shift : 0;
+  v->stride1 = a->nd >= 2 ? a->strides[1] >> shift : 0;
+  return true;
+}
+
+}  // namespace
+
 ArrayView ViewOf(py::array* a) {
-  const py::ssize_t item = a->itemsize();
-  const char order = a->dtype().byteorder();
-  const bool native = order == '=' || order == '|' ||
-                      order == (std::endian::native == std::endian::little ? '<' : '>');
-  bool usable =
-      native && reinterpret_cast<uintptr_t>(a->data()) % static_cast<uintptr_t>(item) == 0;
-  for (py::ssize_t d = 0; d < a->ndim(); ++d) usable = usable && a->strides(d) % item == 0;
-  if (!usable) {
-    *a = py::module_::import("numpy").attr("ascontiguousarray")(
-        *a, item == 8 ? py::dtype::of<double>() : py::dtype::of<float>());
-  }
   ArrayView v;
-  v.data = a->data();
-  v.f32 = a->itemsize() == 4;
-  v.ndim = static_cast<int>(a->ndim());
-  v.rows = a->ndim() >= 1 ? a->shape(0) : 1;
-  v.cols = a->ndim() >= 2 ? a->shape(1) : 1;
-  v.stride0 = a->ndim() >= 1 ? a->strides(0) / a->itemsize() : 0;
-  v.stride1 = a->ndim() >= 2 ? a->strides(1) / a->itemsize() : 0;
+  if (ViewInPlace(a->ptr(), &v)) return v;
+  *a = py::module_::import("numpy").attr("ascontiguousarray")(
+      *a, a->itemsize() == 8 ? py::dtype::of<double>() : py::dtype::of<float>());
+  if (!ViewInPlace(a->ptr(), &v))
+    throw py::value_error("numpy.ascontiguousarray gave an array it cannot read");
   return v;
+}
+
+PyObject* NewArrayObject(PyObject* descr, std::initializer_list<ptrdiff_t> shape) {
+  Py_intptr_t dims[4] = {};
+  assert(shape.size() <= std::size(dims));
+  std::copy(shape.begin(), shape.end(), dims);
+  auto& api = py::detail::npy_api::get();
+  // steals the reference to descr
+  PyObject* array = api.PyArray_NewFromDescr_(
+      api.PyArray_Type_, descr, static_cast<int>(shape.size()), dims, nullptr, nullptr, 0, nullptr);
+  if (array == nullptr) throw py::error_already_set();
+  return array;
+}
+
+py::dict RowsAsDict(const py::array_t<double>& block, std::span<const py::object> keys) {
+  auto& api = py::detail::npy_api::get();
+  const auto* b = py::detail::array_proxy(block.ptr());
+  Py_intptr_t n = b->nd == 2 ? b->dimensions[1] : 0;
+  py::dict out;
+  for (size_t r = 0; r < keys.size(); ++r) {
+    py::object row = py::reinterpret_steal<py::object>(
+        api.PyArray_NewFromDescr_(api.PyArray_Type_, py::dtype::of<double>().release().ptr(), 1, &n,
+                                  nullptr, b->data + r * static_cast<size_t>(n) * sizeof(double),
+                                  py::detail::npy_api::NPY_ARRAY_WRITEABLE_, nullptr));
+    if (!row) throw py::error_already_set();
+    // steals a reference to the block: the row keeps it alive
+    if (api.PyArray_SetBaseObject_(row.ptr(), block.inc_ref().ptr()) != 0)
+      throw py::error_already_set();
+    if (PyDict_SetItem(out.ptr(), keys[r].ptr(), row.ptr()) != 0) throw py::error_already_set();
+  }
+  return out;
 }
 
 std::string BatchedShape(int dim) { return dim == 1 ? "(N,)" : fmt::format("(N, {})", dim); }

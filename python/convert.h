@@ -12,7 +12,9 @@
 #include <pybind11/pybind11.h>
 
 #include <cstddef>
+#include <initializer_list>
 #include <memory>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -89,10 +91,19 @@ std::string ShapeText(const py::array& a);
 // without the GIL (it touches no Python object).
 void CopyComponentMajor(const ArrayView& v, double* block);
 
-// A new C-contiguous array of the given shape whose data the caller fills.
+// A new C-contiguous array of the given shape (at most 4 dimensions) whose
+// data the caller fills. Made by numpy's C API directly: pybind11's array
+// constructor builds shape and stride vectors, which was a fifth of what a
+// reward call on one env added to the program's time.
+PyObject* NewArrayObject(PyObject* descr, std::initializer_list<ptrdiff_t> shape);
 template <typename T>
-py::array_t<T> NewArray(std::vector<ptrdiff_t> shape) {
-  return py::array_t<T>(std::vector<py::ssize_t>(shape.begin(), shape.end()));
+py::array_t<T> NewArray(std::initializer_list<ptrdiff_t> shape) {
+  return py::reinterpret_steal<py::array_t<T>>(
+      NewArrayObject(py::dtype::of<T>().release().ptr(), shape));
 }
+
+// {keys[r]: row r of block}: the rows of a C-contiguous (keys.size() x n)
+// float64 array as (n,) arrays that share its data (and keep it alive).
+py::dict RowsAsDict(const py::array_t<double>& block, std::span<const py::object> keys);
 
 }  // namespace rewardc::python

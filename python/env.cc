@@ -193,14 +193,11 @@ class PyEnv {
       const std::span<const float> after = env_->policy_obs();
       std::copy(after.begin(), after.end(), obs_data);
     }
-    py::dict parts;
-    for (ptrdiff_t c = 0; c < num_components; ++c) {
-      parts[py::str(reward->program().components[c].name)] = py::array_t<double>(
-          {n}, {static_cast<py::ssize_t>(sizeof(double))}, components_data + c * n, components);
-    }
+    const py::dict parts =
+        reward != nullptr ? RowsAsDict(components, reward->component_keys()) : py::dict();
     return py::make_tuple(std::move(obs), std::move(rewards), std::move(terminated),
                           std::move(truncated), std::move(final_obs), std::move(done),
-                          observables.ToDict(env_->layout()), std::move(parts), non_finite);
+                          observables.ToDict(env_->layout()), parts, non_finite);
   }
 
   py::array_t<float> ScriptedActions(const std::string& name) {

@@ -4,6 +4,7 @@
 #include <pybind11/stl.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <optional>
@@ -61,37 +62,36 @@ std::string UnknownName(const std::string& name, const tasks::TaskSpec& task,
   return text + "; its observables are " + ObservableList(layout);
 }
 
-// Checks one value of the mapping against its field and adds it to inputs.
-// The usual case (a float64 or float32 ndarray) formats no text.
-void AddInput(std::string_view name, py::handle value, int field, const runtime::ObsField& f,
-              ptrdiff_t* n, std::string* n_from, std::vector<Input>* inputs) {
-  const auto what = [&] { return fmt::format("observable `{}`", name); };
+// Checks one value of the mapping against its field and stores it in *in.
+// The usual case (a float64 or float32 ndarray) formats no text and calls
+// no Python code: the dtype and shape are read from numpy's structs.
+void AddInput(py::handle value, int field, const runtime::ObsField& f, ptrdiff_t* n, int* n_field,
+              const runtime::ObsLayout& layout, Input* in) {
+  const auto what = [&] { return fmt::format("observable `{}`", f.name); };
   py::array array = py::isinstance<py::array>(value) ? py::reinterpret_borrow<py::array>(value)
                                                      : AsArray(value, what());
-  const py::dtype dt = array.dtype();
-  if (dt.kind() != 'f' || (dt.itemsize() != 8 && dt.itemsize() != 4)) RequireFloat(array, what());
-  const bool shape_ok = f.dim == 1
-                            ? (array.ndim() == 1 || (array.ndim() == 2 && array.shape(1) == 1))
-                            : (array.ndim() == 2 && array.shape(1) == f.dim);
+  const auto* a = py::detail::array_proxy(array.ptr());
+  const auto* d = py::detail::array_descriptor_proxy(a->descr);
+  if (d->kind != 'f' || (d->elsize != 8 && d->elsize != 4)) RequireFloat(array, what());
+  const bool shape_ok = f.dim == 1 ? (a->nd == 1 || (a->nd == 2 && a->dimensions[1] == 1))
+                                   : (a->nd == 2 && a->dimensions[1] == f.dim);
   if (!shape_ok) {
     throw py::value_error(fmt::format("{} must have shape {}{}, got {}", what(),
                                       BatchedShape(f.dim), f.dim == 1 ? " or (N, 1)" : "",
                                       ShapeText(array)));
   }
-  const ptrdiff_t rows = array.shape(0);
+  const ptrdiff_t rows = a->dimensions[0];
   if (*n < 0) {
     *n = rows;
-    *n_from = name;
+    *n_field = field;
   } else if (rows != *n) {
     throw py::value_error(
         fmt::format("{} has {} rows but `{}` has {}: every array needs one row per env", what(),
-                    rows, *n_from, *n));
+                    rows, layout.fields()[*n_field].name, *n));
   }
-  Input in;
-  in.field = field;
-  in.view = ViewOf(&array);
-  in.array = std::move(array);
-  inputs->push_back(std::move(in));
+  in->field = field;
+  in->view = ViewOf(&array);
+  in->array = std::move(array);
 }
 
 // The parameter a key of set_params names, by tuner/params.h's rules (a
@@ -155,6 +155,21 @@ PyReward::PyReward(TaskPtr task, std::unique_ptr<compiler::Compiled> compiled)
   strides_.assign(compiled_->layout.total_dim(), 1);
 }
 
+int PyReward::FieldOf(py::handle key) {
+  // the same str object as in an earlier call: its field, without comparing text
+  for (const auto& [cached, field] : key_fields_) {
+    if (cached.ptr() == key.ptr()) return field;
+  }
+  const runtime::ObsLayout& lay = layout();
+  const std::string_view name = KeyName(key);
+  const std::optional<int> field = lay.Find(name);
+  if (!field) throw py::value_error(UnknownName(std::string(name), *task_, lay));
+  // a reference is kept, so the address cannot be reused by another object
+  if (key_fields_.size() < kMaxCachedKeys)
+    key_fields_.emplace_back(py::reinterpret_borrow<py::object>(key), *field);
+  return *field;
+}
+
 py::tuple PyReward::Call(py::handle obs) {
   const runtime::ObsLayout& lay = layout();
   const bool is_dict = PyDict_Check(obs.ptr()) != 0;
@@ -163,17 +178,17 @@ py::tuple PyReward::Call(py::handle obs) {
         fmt::format("obs must be a mapping from observable name to array (a dict), not {}",
                     py::str(py::type::handle_of(obs).attr("__name__")).cast<std::string>()));
   }
-  std::vector<Input> inputs;
-  inputs.reserve(lay.fields().size());
-  std::vector<bool> given(lay.fields().size(), false);
+  // one slot per field of the layout (an empty array: not given); on the
+  // stack for the tasks' sizes, so a call allocates nothing of its own
+  const size_t num_fields = lay.fields().size();
+  std::array<Input, kInlineFields> inline_inputs;
+  std::vector<Input> more_inputs(num_fields > kInlineFields ? num_fields : 0);
+  Input* inputs = more_inputs.empty() ? inline_inputs.data() : more_inputs.data();
   ptrdiff_t n = -1;
-  std::string n_from;
+  int n_field = -1;
   auto take = [&](py::handle key, py::handle value) {
-    const std::string_view name = KeyName(key);
-    const std::optional<int> field = lay.Find(name);
-    if (!field) throw py::value_error(UnknownName(std::string(name), *task_, lay));
-    given[*field] = true;
-    AddInput(name, value, *field, lay.fields()[*field], &n, &n_from, &inputs);
+    const int field = FieldOf(key);
+    AddInput(value, field, lay.fields()[field], &n, &n_field, lay, &inputs[field]);
   };
   if (is_dict) {
     // borrowed references, valid while the dict is untouched (nothing here runs Python code
@@ -189,8 +204,8 @@ py::tuple PyReward::Call(py::handle obs) {
     for (py::handle key : obs.attr("keys")()) take(key, obs[key]);
   }
   std::string missing;
-  for (size_t f = 0; f < lay.fields().size(); ++f) {
-    if (reads_[f] && !given[f]) {
+  for (size_t f = 0; f < num_fields; ++f) {
+    if (reads_[f] && !inputs[f].array) {
       const runtime::ObsField& field = lay.fields()[f];
       missing += fmt::format("{}`{}` {}", missing.empty() ? "" : ", ", field.name,
                              BatchedShape(field.dim));
@@ -217,13 +232,23 @@ py::tuple PyReward::Call(py::handle obs) {
   double* rewards_data = rewards.mutable_data();
   double* components_data = components.mutable_data();
   {
-    py::gil_scoped_release release;
-    std::lock_guard<std::mutex> lock(mutex_);
+    // The GIL is released for a call with enough work to be worth it (and
+    // whenever another thread is evaluating this reward: a waiting thread
+    // never blocks the interpreter). Releasing and taking it back costs
+    // about 0.1 us, a tenth of what a call on a few envs costs in all.
+    const ptrdiff_t work = n * static_cast<ptrdiff_t>(prog.varying_code.size() + 1);
+    std::unique_lock<std::mutex> lock(mutex_, std::try_to_lock);
+    std::optional<py::gil_scoped_release> released;
+    if (work >= kReleaseGilWork || !lock.owns_lock()) {
+      released.emplace();
+      if (!lock.owns_lock()) lock.lock();
+    }
     // float64 arrays are read where they are (any strides); float32 ones are
     // converted into the batch, component-major
-    for (const Input& in : inputs) {
-      if (!reads_[in.field]) continue;
-      const runtime::ObsField& f = lay.fields()[in.field];
+    for (size_t field = 0; field < num_fields; ++field) {
+      const Input& in = inputs[field];
+      if (!reads_[field] || !in.array) continue;
+      const runtime::ObsField& f = lay.fields()[field];
       const ArrayView& v = in.view;
       if (v.f32) {
         if (batch_.size() != n || batch_.data().empty()) {
@@ -250,20 +275,13 @@ py::tuple PyReward::Call(py::handle obs) {
                {rewards_data, static_cast<size_t>(n)},
                {components_data, static_cast<size_t>(num_components * n)});
     last_non_finite_ = p.non_finite().total;
+    lock.unlock();  // before the GIL is taken back
   }
-  py::dict parts;
-  for (ptrdiff_t c = 0; c < num_components; ++c) {
-    // row c of the (components x N) block, a view that keeps the block alive
-    // (numpy's own indexing: no shape vectors to build)
-    PyObject* row = PySequence_GetItem(components.ptr(), c);
-    if (row == nullptr) throw py::error_already_set();
-    if (PyDict_SetItem(parts.ptr(), component_keys_[c].ptr(), row) != 0) {
-      Py_DECREF(row);
-      throw py::error_already_set();
-    }
-    Py_DECREF(row);
-  }
-  return py::make_tuple(std::move(rewards), std::move(parts));
+  py::dict parts = RowsAsDict(components, component_keys_);
+  py::tuple result(2);
+  PyTuple_SET_ITEM(result.ptr(), 0, rewards.release().ptr());
+  PyTuple_SET_ITEM(result.ptr(), 1, parts.release().ptr());
+  return result;
 }
 
 void PyReward::SetParams(py::handle values) {

@@ -47,6 +47,8 @@ class PyReward {
   // reward(obs) -> (rewards, components)
   py::tuple Call(py::handle obs);
   int64_t last_non_finite() const { return last_non_finite_; }
+  // The components' names as str, in the program's order (made once).
+  const std::vector<py::object>& component_keys() const { return component_keys_; }
 
   // The names (or line:col, role@line:col) of values -> new values, all or none applied.
   void SetParams(py::handle values);
@@ -57,14 +59,25 @@ class PyReward {
   std::string native_error;       // why the kernel was not built, when it was asked for
 
  private:
+  // Fields up to which Call keeps its inputs on the stack.
+  static constexpr size_t kInlineFields = 16;
+  // Envs x (ops + 1) from which Call releases the GIL while evaluating.
+  static constexpr ptrdiff_t kReleaseGilWork = 16384;
+  static constexpr size_t kMaxCachedKeys = 64;
+  // The field an obs key names, or a ValueError; needs the GIL (it guards key_fields_).
+  int FieldOf(py::handle key);
+
   TaskPtr task_;
   std::unique_ptr<compiler::Compiled> compiled_;  // heap: the batch points at its layout
   std::vector<bool> reads_;                       // (fields of the layout)
   std::mutex mutex_;
-  runtime::ObsBatch batch_;                   // float32 inputs; reused while N stays the same
-  std::vector<const double*> columns_;        // (total_dim) where each component is read,
-  std::vector<ptrdiff_t> strides_;            // (total_dim) see runtime::ObsColumns
-  std::vector<py::object> component_keys_;    // the components' names as str, made once
+  runtime::ObsBatch batch_;                 // float32 inputs; reused while N stays the same
+  std::vector<const double*> columns_;      // (total_dim) where each component is read,
+  std::vector<ptrdiff_t> strides_;          // (total_dim) see runtime::ObsColumns
+  std::vector<py::object> component_keys_;  // the components' names as str, made once
+  // obs keys met before (str objects, held) -> their fields: a dict built
+  // once and passed on every call is looked up by address
+  std::vector<std::pair<py::object, int>> key_fields_;
   std::atomic<int64_t> last_non_finite_ = 0;  // read without the mutex
 };
 
