@@ -60,7 +60,7 @@ double FoldUnary(BuiltinOp op, double x) {
     case BuiltinOp::kExpm1: return std::expm1(x);
     case BuiltinOp::kSqrt: return std::sqrt(x);
     case BuiltinOp::kSquare: return x * x;
-    case BuiltinOp::kTanh: return std::tanh(x);
+    case BuiltinOp::kTanh: return runtime::ops::Tanh(x);
     case BuiltinOp::kSinh: return std::sinh(x);
     case BuiltinOp::kCosh: return std::cosh(x);
     case BuiltinOp::kSin: return std::sin(x);

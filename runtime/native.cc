@@ -90,7 +90,7 @@ std::string Expr(const Instr& in, const std::string& a, const std::string& b,
     case OpCode::kExpm1: return call1("std::expm1");
     case OpCode::kSqrt: return call1("std::sqrt");
     case OpCode::kSquare: return fmt::format("{0} * {0}", a);
-    case OpCode::kTanh: return call1("std::tanh");
+    case OpCode::kTanh: return call1("ops::Tanh");
     case OpCode::kSinh: return call1("std::sinh");
     case OpCode::kCosh: return call1("std::cosh");
     case OpCode::kSin: return call1("std::sin");

@@ -56,6 +56,13 @@ inline void Ternary(double* __restrict d, Arg a, Arg b, Arg c, int m, F f) {
   }
 }
 
+// d = tanh(x) over m envs, in a function of its own: inside Interpret, which
+// is large, GCC does not inline ops::Tanh (its growth limit is reached) and
+// the loop would call it per value instead of vectorising.
+[[gnu::noinline]] void TanhLoop(double* __restrict d, const double* __restrict x, int m) {
+  for (int i = 0; i < m; ++i) d[i] = ops::Tanh(x[i]);
+}
+
 // Rows of a strided array into K runs: to[j * kChunk + i] = from[i * stride + j]
 // for the m rows of a chunk (exact copies). Rows of exactly K values (a
 // C-contiguous (n x K) array) take a loop with the stride known, which the
@@ -201,7 +208,7 @@ double ApplyScalar(OpCode code, double a, double b, double c) {
     case OpCode::kExpm1: return std::expm1(a);
     case OpCode::kSqrt: return std::sqrt(a);
     case OpCode::kSquare: return a * a;
-    case OpCode::kTanh: return std::tanh(a);
+    case OpCode::kTanh: return ops::Tanh(a);
     case OpCode::kSinh: return std::sinh(a);
     case OpCode::kCosh: return std::cosh(a);
     case OpCode::kSin: return std::sin(a);
@@ -533,7 +540,7 @@ void Program::Interpret(const ObsColumns& obs, std::span<double> rewards, std::s
         // unary functions: one loop each (no per-element dispatch)
         case OpCode::kExp: Unary(d, a, m, [](double x) { return std::exp(x); }); break;
         case OpCode::kLog: Unary(d, a, m, [](double x) { return std::log(x); }); break;
-        case OpCode::kTanh: Unary(d, a, m, [](double x) { return std::tanh(x); }); break;
+        case OpCode::kTanh: TanhLoop(d, a.p, m); break;
         case OpCode::kSin: Unary(d, a, m, [](double x) { return std::sin(x); }); break;
         case OpCode::kCos: Unary(d, a, m, [](double x) { return std::cos(x); }); break;
         case OpCode::kFloor: Unary(d, a, m, [](double x) { return std::floor(x); }); break;

@@ -62,6 +62,15 @@ bool Close(double want, double got) {
   return std::fabs(want - got) <= kRelTol * std::max(std::fabs(want), std::fabs(got)) + kAbsTol;
 }
 
+// A value of a reward that calls tanh, against Python's runs with every tanh
+// result moved down (lo) and up (hi) by the bound on how far rewardc's tanh
+// may be from libm's: it matches either, or lies between them.
+bool WithinTanhBounds(double lo, double hi, double got) {
+  if (Close(lo, got) || Close(hi, got)) return true;
+  if (std::isnan(lo) || std::isnan(hi) || std::isnan(got)) return false;
+  return std::min(lo, hi) <= got && got <= std::max(lo, hi);
+}
+
 std::string Hex(double x) {
   char buf[64];
   std::snprintf(buf, sizeof buf, "%a", x);
@@ -253,6 +262,9 @@ struct Summary {
   int mismatched = 0;  // cases with at least one mismatch
   int from_dict = 0, traced = 0, torch_style = 0;
   int untraced = 0;  // traced components not compared: a name in them is rebound
+  // values that differ from Python's but lie within its runs with tanh moved by
+  // pyref's TANH_ULPS (rewardc's tanh is its own, not libm's)
+  int within_tanh_bounds = 0;
   std::map<std::string, int> skip_reasons;
 };
 
@@ -275,23 +287,42 @@ Summary Compare(const std::vector<const Case*>& cases, const std::vector<json>& 
     if (!p.components.empty()) ++(r["from_dict"].get<bool>() ? s.from_dict : s.traced);
     const int n = c.obs.size();
     std::string diff;
-    auto check = [&](const std::string& what, const json& want, const double* got) {
+    // want: the plain run's values; low / high: the runs with tanh moved down and up
+    // (null when the source calls no tanh; see ref.py)
+    auto check = [&](const std::string& what, const json& want, const json* low, const json* high,
+                     const double* got) {
       for (int e = 0; e < n; ++e) {
         ++s.values;
         const double w = FromHex(want[e].get<std::string>());
-        if (!Close(w, got[e]) && diff.size() < 4000) {
+        if (Close(w, got[e])) continue;
+        if (low != nullptr && high != nullptr) {
+          const double lo = FromHex((*low)[e].get<std::string>());
+          const double hi = FromHex((*high)[e].get<std::string>());
+          if (WithinTanhBounds(lo, hi, got[e])) {
+            ++s.within_tanh_bounds;
+            continue;
+          }
+        }
+        if (diff.size() < 4000) {
           diff += fmt::format("{} env {}: python {:.17g}, compiled {:.17g}\n{}", what, e, w, got[e],
                               EnvText(c, e));
         }
       }
     };
-    check("total", r["totals"], c.totals.data());
+    const auto bound = [&](const char* side, const std::string& component) -> const json* {
+      if (!r.contains(side)) return nullptr;
+      const json& b = r[side];
+      const json& values = component.empty() ? b["totals"] : b["components"][component];
+      return values.is_null() ? nullptr : &values;
+    };
+    check("total", r["totals"], bound("low", ""), bound("high", ""), c.totals.data());
     for (size_t k = 0; k < p.components.size(); ++k) {
-      if (r["components"][p.components[k].name].is_null()) {
+      const std::string& name = p.components[k].name;
+      if (r["components"][name].is_null()) {
         ++s.untraced;
         continue;
       }
-      check("component " + p.components[k].name, r["components"][p.components[k].name],
+      check("component " + name, r["components"][name], bound("low", name), bound("high", name),
             c.components.data() + k * n);
     }
     if (!diff.empty()) {
@@ -305,11 +336,10 @@ Summary Compare(const std::vector<const Case*>& cases, const std::vector<json>& 
 void Print(const char* what, const Summary& s, int not_compiled) {
   std::printf(
       "[differential] %s: %d cases compared (%d values; %d torch-style; components from dict %d, "
-      "traced %d; %d traced components not comparable), %d mismatched, %d skipped (python raised), "
-      "%d did not "
-      "compile\n",
+      "traced %d; %d traced components not comparable), %d mismatched, %d within the tanh "
+      "bounds, %d skipped (python raised), %d did not compile\n",
       what, s.cases, s.values, s.torch_style, s.from_dict, s.traced, s.untraced, s.mismatched,
-      s.skipped, not_compiled);
+      s.within_tanh_bounds, s.skipped, not_compiled);
   for (const auto& [reason, count] : s.skip_reasons)
     std::printf("[differential]   skipped: %s x%d\n", reason.c_str(), count);
 }

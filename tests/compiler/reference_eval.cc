@@ -5,6 +5,8 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdint>
+#include <cstdlib>
 #include <functional>
 #include <limits>
 #include <map>
@@ -271,6 +273,18 @@ double PairwiseBlock(const double* x, size_t n) {
   half -= half % 8;
   return PairwiseBlock(x, half) + PairwiseBlock(x + half, n - half);
 }
+// libm's tanh moved `ulps` doubles down (< 0) or up (> 0), kept within [-1, 1]
+// (see ReferenceOptions).
+double MovedTanh(double x, int ulps) {
+  double y = std::tanh(x);
+  const double towards = ulps < 0 ? -kInf : kInf;
+  for (int i = 0; i < std::abs(ulps); ++i) y = std::nextafter(y, towards);
+  return ulps == 0 ? y : std::clamp(y, -1.0, 1.0);
+}
+
+// Whether a reward's text may call tanh (np.tanh, math.tanh, torch.tanh, x.tanh()).
+bool UsesTanh(const FrontEnd& fe) { return fe.source->text().find("tanh") != std::string::npos; }
+
 double NumpySum(const std::vector<double>& x) {
   if (x.empty()) return 0.0;
   return 0.0 + PairwiseBlock(x.data(), x.size());
@@ -298,8 +312,8 @@ enum class Flow { kNext, kReturn };
 class Interpreter {
  public:
   Interpreter(const FrontEnd& fe, const tasks::TaskSpec& task,
-              const std::vector<std::vector<double>>& obs)
-      : fe_(fe), task_(task), obs_(obs) {}
+              const std::vector<std::vector<double>>& obs, int tanh_ulps)
+      : fe_(fe), task_(task), obs_(obs), tanh_ulps_(tanh_ulps) {}
 
   RefResult Run() {
     RefResult result;
@@ -1073,7 +1087,10 @@ class Interpreter {
       case BuiltinOp::kExpm1: return un([](double x) { return std::expm1(x); });
       case BuiltinOp::kSqrt: return un([](double x) { return std::sqrt(x); });
       case BuiltinOp::kSquare: return un([](double x) { return x * x; });
-      case BuiltinOp::kTanh: return un([](double x) { return std::tanh(x); });
+      case BuiltinOp::kTanh: {
+        const int ulps = tanh_ulps_;
+        return un_fn([ulps](double x) { return MovedTanh(x, ulps); });
+      }
       case BuiltinOp::kSinh: return un([](double x) { return std::sinh(x); });
       case BuiltinOp::kCosh: return un([](double x) { return std::cosh(x); });
       case BuiltinOp::kSin: return un([](double x) { return std::sin(x); });
@@ -1577,6 +1594,7 @@ class Interpreter {
   const FrontEnd& fe_;
   const tasks::TaskSpec& task_;
   const std::vector<std::vector<double>>& obs_;
+  const int tanh_ulps_;  // see ReferenceOptions
   std::map<std::string, const Function*> functions_;
   std::map<std::string, Value> module_constants_;
   std::map<std::string, const Builtin*> imported_;
@@ -1591,8 +1609,9 @@ std::string Num(double x) { return fmt::format("{:.17g}", x); }
 }  // namespace
 
 RefResult ReferenceEvaluate(const FrontEnd& fe, const tasks::TaskSpec& task,
-                            const std::vector<std::vector<double>>& obs) {
-  return Interpreter(fe, task, obs).Run();
+                            const std::vector<std::vector<double>>& obs,
+                            const ReferenceOptions& options) {
+  return Interpreter(fe, task, obs, options.tanh_ulps).Run();
 }
 
 bool SameValue(double want, double got, double rel_tol) {
@@ -1603,8 +1622,32 @@ bool SameValue(double want, double got, double rel_tol) {
 }
 
 std::string CompareOutputs(const RefResult& want, const ProgramOutputs& got, bool by_position) {
+  return CompareOutputs(want, got, by_position, nullptr, nullptr);
+}
+
+std::string CompareOutputs(const RefResult& want, const ProgramOutputs& got, bool by_position,
+                           const RefResult* low, const RefResult* high) {
+  // a value agrees with the reference's, or lies within the runs with tanh
+  // moved (low, high: the same components by position or name, when present)
+  const auto bound = [&](const RefResult* r, size_t k, const std::string& name) -> const double* {
+    if (r == nullptr) return nullptr;
+    if (k == SIZE_MAX) return &r->total;
+    for (size_t j = 0; j < r->components.size(); ++j) {
+      const RefComponent& c = r->components[j];
+      if (c.known && (by_position ? j == k : c.name == name)) return &c.value;
+    }
+    return nullptr;
+  };
+  const auto agree = [&](double w, double g, size_t k = SIZE_MAX, const std::string& name = "") {
+    if (SameValue(w, g)) return true;
+    const double* lo = bound(low, k, name);
+    const double* hi = bound(high, k, name);
+    if (lo == nullptr || hi == nullptr) return false;
+    if (SameValue(*lo, g) || SameValue(*hi, g)) return true;
+    return !std::isnan(g) && std::min(*lo, *hi) <= g && g <= std::max(*lo, *hi);
+  };
   std::string out;
-  if (!SameValue(want.total, got.total)) {
+  if (!agree(want.total, got.total)) {
     out += fmt::format("  total: reference {}, compiled {}\n", Num(want.total), Num(got.total));
   }
   if (by_position) {
@@ -1615,7 +1658,7 @@ std::string CompareOutputs(const RefResult& want, const ProgramOutputs& got, boo
     }
     for (size_t k = 0; k < want.components.size(); ++k) {
       const RefComponent& c = want.components[k];
-      if (c.known && !SameValue(c.value, got.components[k])) {
+      if (c.known && !agree(c.value, got.components[k], k, c.name)) {
         out += fmt::format("  component {} (`{}` / `{}`): reference {}, compiled {}\n", k, c.name,
                            got.component_names[k], Num(c.value), Num(got.components[k]));
       }
@@ -1643,7 +1686,7 @@ std::string CompareOutputs(const RefResult& want, const ProgramOutputs& got, boo
                          name, Num(got.components[k]));
       continue;
     }
-    if (it->second->known && !SameValue(it->second->value, got.components[k])) {
+    if (it->second->known && !agree(it->second->value, got.components[k], k, name)) {
       out += fmt::format("  component `{}`: reference {}, compiled {}\n", name,
                          Num(it->second->value), Num(got.components[k]));
     }
@@ -1744,7 +1787,17 @@ DiffSummary DiffWithReference(const FrontEnd& fe, const tasks::TaskSpec& task,
     got.component_names = names;
     for (size_t k = 0; k < names.size(); ++k) got.components.push_back(comps[k * n + e]);
     s.values += 1 + static_cast<int>(names.size());
-    const std::string diff = CompareOutputs(want, got, components_by_position);
+    std::string diff = CompareOutputs(want, got, components_by_position);
+    if (!diff.empty() && UsesTanh(fe)) {
+      // the program's tanh is rewardc's (runtime::ops::Tanh), not libm's: within
+      // kTanhUlps of it, which a comparison or % after it can make visible
+      const RefResult low = ReferenceEvaluate(fe, task, env_obs, {.tanh_ulps = -kTanhUlps});
+      const RefResult high = ReferenceEvaluate(fe, task, env_obs, {.tanh_ulps = kTanhUlps});
+      if (low.ok() && high.ok()) {
+        diff = CompareOutputs(want, got, components_by_position, &low, &high);
+        if (diff.empty()) ++s.within_tanh_bounds;
+      }
+    }
     if (!diff.empty() && s.mismatches.size() < 8000) {
       std::string inputs;
       for (size_t f = 0; f < task.observables.size(); ++f) {

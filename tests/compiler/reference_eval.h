@@ -52,10 +52,22 @@ struct RefResult {
   bool ok() const { return status == kOk; }
 };
 
+// tanh: the program computes rewardc's own (runtime::ops::Tanh, within 2 ulp
+// of the exact value), this evaluator libm's (glibc documents 2 ulp), so the
+// two may differ by kTanhUlps. tanh_ulps moves each of the reference's tanh
+// results that many doubles down (< 0) or up (> 0), kept within [-1, 1]:
+// DiffWithReference brackets a disagreeing env of a reward that calls tanh
+// between the runs with -kTanhUlps and +kTanhUlps.
+constexpr int kTanhUlps = 4;
+struct ReferenceOptions {
+  int tanh_ulps = 0;
+};
+
 // Evaluates fe's reward for one env. obs[f] holds the values of the task's
 // observable f (task order; 1 value for a scalar).
 RefResult ReferenceEvaluate(const FrontEnd& fe, const tasks::TaskSpec& task,
-                            const std::vector<std::vector<double>>& obs);
+                            const std::vector<std::vector<double>>& obs,
+                            const ReferenceOptions& options = {});
 
 // The agreement rule: equal within 1e-12 relative, or both NaN, or the same
 // infinity (+0 and -0 are equal).
@@ -74,6 +86,10 @@ struct ProgramOutputs {
 // and recompiled program names term components by their printed text).
 std::string CompareOutputs(const RefResult& want, const ProgramOutputs& got,
                            bool by_position = false);
+// The same, also accepting a value that equals low's or high's (the
+// reference run with tanh moved down and up; see kTanhUlps) or lies between.
+std::string CompareOutputs(const RefResult& want, const ProgramOutputs& got, bool by_position,
+                           const RefResult* low, const RefResult* high);
 
 // Edge-value observations: env 0 all zeros, 1 negatives, 2 huge (1e200),
 // 3 tiny (1e-160), 4 ones; then (with nan_and_inf) a row of NaN and a row of
@@ -90,6 +106,7 @@ struct DiffSummary {
   int values = 0;       // numbers compared
   int unsupported = 0;  // envs the reference could not evaluate
   int python_raises = 0;
+  int within_tanh_bounds = 0;  // envs that agree only within the tanh bounds
   std::string first_skip_reason;
   std::string mismatches;  // one block per disagreeing env (empty: agreement)
   bool agree() const { return mismatches.empty(); }

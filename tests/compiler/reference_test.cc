@@ -99,6 +99,27 @@ TEST(Reference, CompareOutputsReportsEveryKindOfDisagreement) {
   EXPECT_NE(CompareOutputs(want, nan_total), "");
 }
 
+// With the reference's runs with tanh moved down and up, a value between
+// theirs (or equal to one) agrees; one outside them, or NaN, still does not.
+TEST(Reference, CompareOutputsAcceptsValuesWithinTheTanhBounds) {
+  RefResult want, low, high;
+  want.total = 1.0;
+  want.components = {{"a", 1.0, true}};
+  low = want;
+  high = want;
+  low.total = 0.0;  // e.g. `1.0 if np.tanh(x) > 0.5 else 0.0` next to the threshold
+  high.total = 1.0;
+  low.components[0].value = 0.25;
+  high.components[0].value = 0.75;
+  const ProgramOutputs between{0.0, {"a"}, {0.5}};
+  EXPECT_NE(CompareOutputs(want, between), "");
+  EXPECT_EQ(CompareOutputs(want, between, false, &low, &high), "");
+  const ProgramOutputs outside{0.0, {"a"}, {0.8}};
+  EXPECT_NE(CompareOutputs(want, outside, false, &low, &high).find("`a`"), std::string::npos);
+  const ProgramOutputs nan_total{kNan, {"a"}, {0.5}};
+  EXPECT_NE(CompareOutputs(want, nan_total, false, &low, &high).find("total"), std::string::npos);
+}
+
 // A program changed after compiling (one literal's parameter slot) disagrees
 // with the reference, which reads the literal from the source.
 TEST(Reference, DetectsAWrongProgram) {
@@ -247,6 +268,7 @@ TEST(Reference, PythonWouldRaise) {
 
 struct Tally {
   int rewards = 0, envs = 0, values = 0, skipped_envs = 0, mismatched = 0, reported = 0;
+  int within_tanh_bounds = 0;  // envs that agree only within the tanh bounds (kTanhUlps)
   std::map<std::string, int> skip_reasons;
 };
 
@@ -261,6 +283,7 @@ void DiffOne(const std::string& id, const std::string& text, const tasks::TaskSp
   tally.envs += s.envs;
   tally.values += s.values;
   tally.skipped_envs += s.unsupported + s.python_raises;
+  tally.within_tanh_bounds += s.within_tanh_bounds;
   if (!s.first_skip_reason.empty()) ++tally.skip_reasons[s.first_skip_reason];
   if (!s.agree()) {
     ++tally.mismatched;
@@ -271,8 +294,9 @@ void DiffOne(const std::string& id, const std::string& text, const tasks::TaskSp
 
 void Print(const char* what, const Tally& t) {
   std::printf(
-      "[reference] %s: %d rewards, %d envs, %d values compared, %d mismatched, %d envs skipped\n",
-      what, t.rewards, t.envs, t.values, t.mismatched, t.skipped_envs);
+      "[reference] %s: %d rewards, %d envs, %d values compared, %d mismatched, %d envs within "
+      "the tanh bounds, %d envs skipped\n",
+      what, t.rewards, t.envs, t.values, t.mismatched, t.within_tanh_bounds, t.skipped_envs);
   for (const auto& [why, n] : t.skip_reasons)
     std::printf("[reference]   skipped: %s x%d\n", why.c_str(), n);
 }

@@ -23,6 +23,16 @@ RESULTS.json: {"results": [{"id", "style", "from_dict", "error",
 "totals": [hex], "components": {name: [hex] or null}}]}; error is set (and
 the values absent) when Python raised; a component is null when it cannot be
 traced (see assigned_once).
+
+tanh: rewardc computes it with its own vectorisable formula
+(runtime::ops::Tanh, within 2 ulp of the exact value; glibc documents 2 ulp
+for its own), so the two may differ by up to TANH_ULPS ulp, which an
+operation after it (a comparison, %, floor, a large factor after a
+cancellation) can make visible. A case whose source calls tanh is therefore
+run twice more, with every tanh result moved TANH_ULPS ulp down and up (kept
+within [-1, 1]), and its result carries "low" and "high": {"totals",
+"components"} of those runs. The test accepts a value that equals the plain
+result, or either of these, or lies between them.
 """
 import json
 import math
@@ -39,6 +49,29 @@ import torch  # noqa: E402  (the stand-in)
 import isaacgym_helpers  # noqa: E402
 
 np.seterr(all="ignore")
+TANH_ULPS = 4  # rewardc's bound (2 ulp) plus glibc's (2 ulp)
+_numpy_tanh = np.tanh
+_math_tanh = math.tanh
+
+
+def shifted_tanh(direction):
+    """numpy's tanh with each result moved TANH_ULPS doubles towards direction (+-inf)."""
+
+    def tanh(x, *args, **kwargs):
+        y = _numpy_tanh(x, *args, **kwargs)
+        for _ in range(TANH_ULPS):
+            y = np.nextafter(y, direction)
+        return np.clip(y, -1.0, 1.0)
+
+    return tanh
+
+
+def use_tanh(np_tanh):
+    """Every spelling of tanh a reward may call (np.tanh, math.tanh, torch.tanh) becomes np_tanh."""
+    np.tanh = np_tanh
+    math.tanh = _math_tanh if np_tanh is _numpy_tanh else (lambda x: float(np_tanh(float(x))))
+
+
 # `from isaacgym.torch_utils import quat_mul` (and IsaacGymEnvs' spellings) finds the helpers
 for _name in ("isaacgym", "isaacgym.torch_utils", "isaacgymenvs", "isaacgymenvs.utils",
               "isaacgymenvs.utils.torch_jit_utils", "utils", "utils.torch_jit_utils"):
@@ -215,6 +248,17 @@ def main():
     for case in cases:
         try:
             r = run_case(case)
+            if "tanh" in case["source"]:
+                for key, direction in (("low", -np.inf), ("high", np.inf)):
+                    use_tanh(shifted_tanh(direction))
+                    try:
+                        bound = run_case(case)
+                    except Exception:  # nothing to widen with: the plain result stands
+                        bound = None
+                    finally:
+                        use_tanh(_numpy_tanh)
+                    if bound is not None:
+                        r[key] = {"totals": bound["totals"], "components": bound["components"]}
         except Exception as ex:  # a Python exception skips the case (counted by the test)
             r = {"error": f"{type(ex).__name__}: {ex}"}
         r["id"] = case["id"]
