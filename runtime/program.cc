@@ -82,6 +82,34 @@ inline void Deinterleave(const double* __restrict from, ptrdiff_t stride, int m,
   }
 }
 
+// The same for the row lengths of the tasks' observables (3: a position or
+// velocity, 4: a quaternion, 7: a pose) with the stride known, so that the
+// loads are at fixed offsets: K components of rows of S values.
+template <int K, int S>
+inline void DeinterleaveRows(const double* __restrict from, int m, double* __restrict to) {
+  for (int i = 0; i < m; ++i) {
+    for (int j = 0; j < K; ++j) to[j * Program::kChunk + i] = from[i * S + j];
+  }
+}
+
+template <int K>
+inline void DeinterleaveStrided(const double* __restrict from, ptrdiff_t stride, int m,
+                                double* __restrict to) {
+  switch (stride) {
+    case 3:
+      if constexpr (K < 3) return DeinterleaveRows<K, 3>(from, m, to);
+      break;
+    case 4:
+      if constexpr (K < 4) return DeinterleaveRows<K, 4>(from, m, to);
+      break;
+    case 7:
+      if constexpr (K < 7) return DeinterleaveRows<K, 7>(from, m, to);
+      break;
+    default: break;
+  }
+  Deinterleave<K>(from, stride, m, to);
+}
+
 inline void DeinterleaveAny(const double* __restrict from, ptrdiff_t stride, uint32_t count, int m,
                             double* __restrict to) {
   for (int i = 0; i < m; ++i) {
@@ -430,9 +458,9 @@ void Program::Interpret(const ObsColumns& obs, std::span<double> rewards, std::s
       const double* from = g.first + static_cast<ptrdiff_t>(start) * g.stride;
       double* to = gathered_.data() + g.slot * kChunk;
       switch (g.count) {
-        case 1: Deinterleave<1>(from, g.stride, m, to); break;
-        case 2: Deinterleave<2>(from, g.stride, m, to); break;
-        case 3: Deinterleave<3>(from, g.stride, m, to); break;
+        case 1: DeinterleaveStrided<1>(from, g.stride, m, to); break;
+        case 2: DeinterleaveStrided<2>(from, g.stride, m, to); break;
+        case 3: DeinterleaveStrided<3>(from, g.stride, m, to); break;
         case 4: Deinterleave<4>(from, g.stride, m, to); break;
         default: DeinterleaveAny(from, g.stride, g.count, m, to);
       }
