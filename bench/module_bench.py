@@ -11,7 +11,8 @@ Usage (from the repository root, after building):
 The arrays are C-contiguous float64 (N, dim) (row-major: what a Python
 caller has); f32 is the same as float32, F/C++ the same as column-major
 arrays (each component one contiguous run, the C++ batch's own layout)
-over C++. The last column is what the module adds to a call on one env
+over C++; rm/C++ is the C++ call itself given the row-major arrays (what
+the layout costs without the module), over C++. The last column is what the module adds to a call on one env
 (module minus C++, N = 1), the part of its cost that does not grow with N.
 
 Times are CPU time of the calling thread per call (time.thread_time here,
@@ -104,8 +105,8 @@ def main():
     rows = []
     print(f"N = {n}; CPU time per call of the calling thread, best of {REPEATS} runs (us)\n")
     print(f"{'':<30} {'interpreted':>26}  {'':>8} {'':>8} {'native kernel':>26}  {'':>8}")
-    print(f"{'reward':<30} {'C++':>8} {'module':>8} {'mod/C++':>8}  {'f32':>8} {'F/C++':>8} {'C++':>8} {'module':>8} "
-          f"{'mod/C++':>8}  {'numpy':>8} {'np/int':>7} {'np/nat':>7}  {'N=1 +':>6}")
+    print(f"{'reward':<30} {'C++':>8} {'module':>8} {'mod/C++':>8}  {'f32':>8} {'F/C++':>8} {'rm/C++':>8} {'C++':>8} "
+          f"{'module':>8} {'mod/C++':>8} {'rm/C++':>8}  {'numpy':>8} {'np/int':>7} {'np/nat':>7}  {'N=1 +':>6}")
     for task_id in rewardc.tasks():
         task = rewardc.Task(task_id)
         reward = rewardc.compile(pathlib.Path(task.manual_reward), task)
@@ -137,7 +138,11 @@ def main():
             "module_float32_cpu_us": f32_cpu,
             "module_column_major_cpu_us": colmajor_cpu,
             "module_column_major_over_cpp": colmajor_cpu / cpp["cpu_us"],
+            "cpp_row_major_cpu_us": cpp["row_major_cpu_us"],
+            "cpp_row_major_over_cpp": cpp["row_major_cpu_us"] / cpp["cpu_us"],
             "cpp_native_cpu_us": cpp_native,
+            "cpp_native_row_major_cpu_us": cpp.get("native_row_major_cpu_us", float("nan")),
+            "cpp_native_row_major_over_cpp_native": cpp.get("native_row_major_cpu_us", float("nan")) / cpp_native,
             "module_native_cpu_us": native_cpu,
             "numpy_cpu_us": numpy_cpu,
             "numpy_wall_us": numpy_wall,
@@ -152,8 +157,9 @@ def main():
         }
         rows.append(row)
         print(f"{task_id:<30} {cpp['cpu_us']:8.1f} {module_cpu:8.1f} {row['module_over_cpp']:8.2f}  {f32_cpu:8.1f} "
-              f"{row['module_column_major_over_cpp']:8.2f} "
-              f"{cpp_native:8.1f} {native_cpu:8.1f} {row['module_native_over_cpp_native']:8.2f}  "
+              f"{row['module_column_major_over_cpp']:8.2f} {row['cpp_row_major_over_cpp']:8.2f} "
+              f"{cpp_native:8.1f} {native_cpu:8.1f} {row['module_native_over_cpp_native']:8.2f} "
+              f"{row['cpp_native_row_major_over_cpp_native']:8.2f}  "
               f"{numpy_cpu:8.1f} {row['numpy_over_module']:7.2f} {row['numpy_over_module_native']:7.2f}  "
               f"{row['module_fixed_cost_us']:6.2f}")
 

@@ -5,7 +5,9 @@
 // manual reward, the CPU time of one runtime::Program::Evaluate on an
 // ObsBatch of N random envs (standard normal values, quaternions scaled to unit
 // norm as the Python side does), interpreted and with the native kernel (when
-// the system compiler can build it), and, for the quadcopter hovering
+// the system compiler can build it), each also on the same values row-major
+// (one C-contiguous (N x dim) array per observable, read in place through
+// runtime::ObsColumns, as the module reads them), and, for the quadcopter hovering
 // task, the CPU time of one control step of N envs (Step + ResetDone, as
 // bench/sim_bench steps, with zero actions) without and with that reward.
 // Times are the calling thread's CPU time per call, the best of 7 runs of
@@ -112,13 +114,35 @@ int main(int argc, char** argv) {
       }
     }
     std::vector<double> out(n), comps(c.program->components.size() * n);
+    // the same values row-major, one (n x dim) array per field, read in
+    // place as the module reads a C-contiguous float64 array: what the
+    // layout costs without the module
+    const int total_dim = c.layout.total_dim();
+    std::vector<double> rows(static_cast<size_t>(total_dim) * n);
+    std::vector<const double*> columns(total_dim);
+    std::vector<ptrdiff_t> strides(total_dim);
+    for (const runtime::ObsField& f : c.layout.fields()) {
+      double* block = rows.data() + static_cast<size_t>(f.offset) * n;
+      for (int k = 0; k < f.dim; ++k) {
+        for (int e = 0; e < n; ++e) {
+          block[static_cast<size_t>(e) * f.dim + k] =
+              batch.data()[static_cast<size_t>(f.offset + k) * n + e];
+        }
+        columns[f.offset + k] = block + k;
+        strides[f.offset + k] = f.dim;
+      }
+    }
+    const runtime::ObsColumns row_major{n, columns, strides};
     const Timing t = Time([&] { c.program->Evaluate(batch, out, comps); });
-    rewards[id] = {{"cpu_us", t.cpu_us}, {"wall_us", t.wall_us}};
+    const Timing rt = Time([&] { c.program->Evaluate(row_major, out, comps); });
+    rewards[id] = {{"cpu_us", t.cpu_us}, {"wall_us", t.wall_us}, {"row_major_cpu_us", rt.cpu_us}};
     const runtime::NativeResult built = runtime::AttachNative(*c.program);
     if (built.ok) {
       const Timing nt = Time([&] { c.program->Evaluate(batch, out, comps); });
+      const Timing nrt = Time([&] { c.program->Evaluate(row_major, out, comps); });
       rewards[id]["native_cpu_us"] = nt.cpu_us;
       rewards[id]["native_wall_us"] = nt.wall_us;
+      rewards[id]["native_row_major_cpu_us"] = nrt.cpu_us;
     }
   }
 
