@@ -44,6 +44,19 @@ void ReadPositive(const tasks::ValueMap& env, const std::string& key, double* ou
   *out = value;
 }
 
+void ReadEitherOr(const tasks::ValueMap& env, const std::string& key, std::string_view first,
+                  std::string_view second, bool* is_second, std::vector<std::string>* errors) {
+  const auto it = env.find(key);
+  if (it == env.end()) return;
+  const std::string* word = std::get_if<std::string>(&it->second);
+  if (word != nullptr && (*word == first || *word == second)) {
+    *is_second = *word == second;
+  } else {
+    ReportEnvError(errors,
+                   fmt::format("env key `{}` must be \"{}\" or \"{}\"", key, first, second));
+  }
+}
+
 void ReadNonNegative(const tasks::ValueMap& env, const std::string& key, double* out,
                      std::vector<std::string>* errors) {
   double value = *out;

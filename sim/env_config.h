@@ -52,6 +52,11 @@ void ReadList(const tasks::ValueMap& env, const std::string& key, int n, double*
 void ReadInterval(const tasks::ValueMap& env, const std::string& key, Interval* out,
                   std::vector<std::string>* errors);
 
+// One of two words: sets *is_second to whether the value is `second`; keeps
+// it when the key is absent and reports any other value.
+void ReadEitherOr(const tasks::ValueMap& env, const std::string& key, std::string_view first,
+                  std::string_view second, bool* is_second, std::vector<std::string>* errors);
+
 // Matches the task's declared observables against what a robot's env can
 // fill: dim(name) is the number of components the env gives `name`, 0 when it
 // has no such observable. Returns the names that fit, in declaration order,

@@ -73,10 +73,10 @@ QuadcopterTaskConfig ConfigFromSpec(const tasks::TaskSpec& spec, std::vector<std
       {"control_hz", "episode_seconds", "start_pos", "target_x", "target_y", "target_z",
        "hover_height", "target_vel_x", "target_vel_y", "target_vel_z", "target_vx", "target_vy",
        "target_vz", "safe_box_min", "safe_box_max", "wind_force", "wind_region_x", "wind_region_y",
-       "wind_region_z", "wind_x_min", "wind_x_max", "policy_target",
+       "wind_region_z", "wind_x_min", "wind_x_max", "policy_target", "actions_observable",
        // model constants (ModelFromSpec)
        "mass", "inertia", "arm_length", "thrust_to_weight", "motor_time_constant",
-       "yaw_torque_per_thrust", "thrust_noise", "linear_drag", "angular_drag"},
+       "yaw_torque_per_thrust", "thrust_noise", "linear_drag", "angular_drag", "thrust_frame"},
       errors);
 
   ReadPositive(env, "control_hz", &config.control_hz, errors);
@@ -110,14 +110,8 @@ QuadcopterTaskConfig ConfigFromSpec(const tasks::TaskSpec& spec, std::vector<std
   ReadInterval(env, "wind_region_y", &config.wind_region_y, errors);
   ReadInterval(env, "wind_region_z", &config.wind_region_z, errors);
 
-  if (const auto it = env.find("policy_target"); it != env.end()) {
-    const std::string* mode = std::get_if<std::string>(&it->second);
-    if (mode != nullptr && (*mode == "relative" || *mode == "absolute")) {
-      config.absolute_target_obs = *mode == "absolute";
-    } else {
-      ReportEnvError(errors, "env key `policy_target` must be \"relative\" or \"absolute\"");
-    }
-  }
+  ReadEitherOr(env, "policy_target", "relative", "absolute", &config.absolute_target_obs, errors);
+  ReadEitherOr(env, "actions_observable", "clamped", "raw", &config.raw_actions_observable, errors);
 
   config.observables = MatchObservables(spec, "quadcopter", &QuadcopterObservableDim, errors);
   return config;
@@ -144,6 +138,9 @@ QuadcopterModel ModelFromSpec(const tasks::TaskSpec& spec, const QuadcopterModel
   ReadNonNegative(env, "thrust_noise", &m.thrust_noise, errors);
   ReadNonNegative(env, "linear_drag", &m.linear_drag, errors);
   ReadNonNegative(env, "angular_drag", &m.angular_drag, errors);
+  bool transposed = m.thrust_frame == ThrustFrame::kTransposedR;
+  ReadEitherOr(env, "thrust_frame", "body_z", "transposed", &transposed, errors);
+  m.thrust_frame = transposed ? ThrustFrame::kTransposedR : ThrustFrame::kBodyZ;
   return m;
 }
 

@@ -35,6 +35,12 @@ inline constexpr std::array<double, 4> kRotorDirY = {-1.0, -1.0, 1.0, 1.0};
 // Sign of each rotor's reaction (drag) torque about body +z per unit thrust.
 inline constexpr std::array<double, 4> kRotorSpin = {-1.0, 1.0, -1.0, 1.0};
 
+// How a rotor's thrust is oriented in the world (QuadcopterModel::thrust_frame).
+enum class ThrustFrame {
+  kBodyZ,        // R e_z: along the body z axis
+  kTransposedR,  // R^T e_z: upstream's rotation of the thrust, applied at the rotor
+};
+
 // Physical constants of a Crazyflie-2-class quadcopter. Sources in brackets:
 //   [OIGE]  OmniIsaacGymEnvs crazyflie.py, the paper's upstream task
 //           (docs/upstream.md §4.2)
@@ -76,6 +82,16 @@ struct QuadcopterModel {
   // (no published value): weak enough (time constant I / c of 7 s to 11 s)
   // that the controller, not the damping, stabilises the attitude.
   double angular_drag = 2e-6;  // N m s / rad
+  // Direction of the rotor thrusts. kBodyZ: along the body z axis, R e_z
+  // (R the body-to-world rotation), as on a real quadcopter. kTransposedR:
+  // along R^T e_z, as [OIGE] applies them: its task rotates the body-frame
+  // thrust (0, 0, T) by a matrix whose rows, not columns, are the body axes,
+  // i.e. by R^T, and applies the result as a world-frame force at each rotor.
+  // For a level copter the two agree; tilted, the horizontal push is mirrored
+  // (tilting toward +x pushes toward -x) and no longer turns with the yaw, and
+  // unequal rotor thrusts on a tilted copter twist it about body z
+  // (docs/fidelity.md). A task may set it ([env] `thrust_frame`).
+  ThrustFrame thrust_frame = ThrustFrame::kBodyZ;
   // Physics substeps per control step. Two keep the motor lag and the rotation
   // well resolved at 100 Hz control at little cost.
   int substeps = 2;
@@ -117,6 +133,11 @@ struct QuadcopterTaskConfig {
   // (relative, as upstream), or the target and the copter's own position
   // side by side (absolute; see quadcopter_env.h for the layout).
   bool absolute_target_obs = false;
+  // What the reward's `actions` observable holds: the commands as the rotors
+  // get them, clamped to [-1, 1] (default), or the policy's output before the
+  // clamp, as upstream's task keeps it (`self.actions` is stored before its
+  // clamp; its rewards read that). The physics always uses the clamped command.
+  bool raw_actions_observable = false;
   // A constant force on the centre of mass while it is inside the open box
   // wind_region_x * wind_region_y * wind_region_z. Zero force: no wind.
   std::array<double, 3> wind_force = {0.0, 0.0, 0.0};  // N, world frame
@@ -155,6 +176,7 @@ int QuadcopterObservableDim(std::string_view name);
 //   wind_region_x, wind_region_y, wind_region_z    [lo, hi]
 //   wind_x_min, wind_x_max                         numbers (= wind_region_x)
 //   policy_target                                  "relative" (default) | "absolute"
+//   actions_observable                             "clamped" (default) | "raw"
 // and the model keys of ModelFromSpec (read there, accepted here).
 // A spec with a target velocity key, or whose id ends in "velocity_tracking",
 // is a velocity-tracking task. Problems (an unknown key, a wrong type or
@@ -169,6 +191,7 @@ QuadcopterTaskConfig ConfigFromSpec(const tasks::TaskSpec& spec,
 //   inertia                                                    [xx, yy, zz] > 0
 //   yaw_torque_per_thrust, thrust_noise, linear_drag,
 //   angular_drag                                               number >= 0
+//   thrust_frame                      "body_z" (default) | "transposed" (upstream's)
 // Problems are appended to *errors and leave the constant as it was.
 QuadcopterModel ModelFromSpec(const tasks::TaskSpec& spec, const QuadcopterModel& model = {},
                               std::vector<std::string>* errors = nullptr);

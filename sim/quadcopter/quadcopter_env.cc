@@ -135,8 +135,9 @@ bool QuadcopterEnv::StepEnv(int i, const float* action) {
   double speed_target[4];                  // (4) steady-state rotor speed for the command
   double noise[4] = {0.0, 0.0, 0.0, 0.0};  // (4) added to the thrust fraction
   for (int k = 0; k < 4; ++k) {
-    act[k] = ClampAction(action[k]);
-    command[k] = 0.5 * (act[k] + 1.0);
+    const double clamped = ClampAction(action[k]);
+    act[k] = config_.raw_actions_observable && std::isfinite(action[k]) ? action[k] : clamped;
+    command[k] = 0.5 * (clamped + 1.0);
     speed_target[k] = std::sqrt(command[k]);
   }
   if (model_.thrust_noise > 0.0) {
@@ -156,8 +157,20 @@ bool QuadcopterEnv::StepEnv(int i, const float* action) {
     double total = 0.0;
     double torque[3];  // (3) body frame, N m
     MixForward(model_, thrust, &total, torque);
-    dBodyAddRelForce(body, 0, 0, total);
-    dBodyAddRelTorque(body, torque[0], torque[1], torque[2]);
+    if (model_.thrust_frame == ThrustFrame::kBodyZ) {
+      dBodyAddRelForce(body, 0, 0, total);
+      dBodyAddRelTorque(body, torque[0], torque[1], torque[2]);
+    } else {
+      // upstream's: each thrust along R^T e_z (the third row of R, world
+      // frame), applied at its rotor; only the yaw drag torque stays a torque
+      const dReal* r = dBodyGetRotation(body);  // 3 x 4, row-major, padded
+      const double l = model_.rotor_offset();
+      for (int k = 0; k < 4; ++k) {
+        dBodyAddForceAtRelPos(body, thrust[k] * r[8], thrust[k] * r[9], thrust[k] * r[10],
+                              l * kRotorDirX[k], l * kRotorDirY[k], 0.0);
+      }
+      dBodyAddRelTorque(body, 0, 0, torque[2]);
+    }
 
     // drag and wind, world frame
     const dReal* p = dBodyGetPosition(body);

@@ -6,13 +6,13 @@
 //
 // Per control step and env: the commands map to thrust fractions (a + 1) / 2;
 // the normalised rotor speeds follow sqrt(command) through a first-order lag;
-// each rotor pushes along body +z with max_rotor_thrust * speed^2 (plus a small
-// per-env noise) and twists the body about z with yaw_torque_per_thrust times
-// that thrust (zero by default, as upstream). Gravity, linear drag (zero by
-// default), rotational drag and, inside the wind region, the wind force act
-// on the body. The episode terminates when the
-// copter leaves the safe box or turns upside down, and is truncated at
-// max_episode_steps.
+// each rotor pushes along body +z (or, with the model's thrust_frame
+// kTransposedR, along upstream's R^T e_z at the rotor) with max_rotor_thrust *
+// speed^2 (plus a small per-env noise) and twists the body about z with
+// yaw_torque_per_thrust times that thrust (zero by default, as upstream). Gravity, linear drag
+// (zero by default), rotational drag and, inside the wind region, the wind force act on the body.
+// The episode terminates when the copter leaves the safe box or turns upside down, and is truncated
+// at max_episode_steps.
 //
 // Policy observation (float), in order, world frame:
 //   [0, 3)    kReachTarget: target_pos - pos (m);  kTrackVelocity: target_vel - vel (m/s)
@@ -73,7 +73,8 @@ class QuadcopterEnv final : public BatchEnv {
   std::span<const double> target_pos() const { return target_pos_; }    // (n x 3) m
   std::span<const double> target_vel() const { return target_vel_; }    // (n x 3) m/s
   std::span<const double> rotor_speed() const { return rotor_speed_; }  // (n x 4) in [0, 1]
-  std::span<const double> last_action() const { return last_action_; }  // (n x 4) in [-1, 1]
+  // (n x 4) in [-1, 1], or the raw policy output with raw_actions_observable
+  std::span<const double> last_action() const { return last_action_; }
 
  private:
   // BatchEnv
@@ -104,7 +105,7 @@ class QuadcopterEnv final : public BatchEnv {
   std::vector<double> target_pos_;   // (n x 3)
   std::vector<double> target_vel_;   // (n x 3)
   std::vector<double> rotor_speed_;  // (n x 4) normalised rotor speed, lagged
-  std::vector<double> last_action_;  // (n x 4) clamped actions of the last step
+  std::vector<double> last_action_;  // (n x 4) the last step's actions, as last_action()
 };
 
 // Builds an env for a loaded task spec: ConfigFromSpec, and the model with

@@ -120,6 +120,64 @@ TEST(QuadcopterEnvTest, HoverCommandBalancesGravity) {
   EXPECT_NEAR(env.pos()[1], 0.0, 1e-12);
 }
 
+// Upstream's thrust frame (R^T e_z, applied at the rotors) agrees with the
+// body z axis while the copter is level and mirrors the horizontal push once it
+// tilts: a nose-down copter (body z leaning toward +x) drifts toward -x.
+TEST(QuadcopterEnvTest, TransposedThrustFrameMirrorsTheHorizontalPush) {
+  QuadcopterModel body_z = IdealModel();
+  QuadcopterModel transposed = IdealModel();
+  transposed.thrust_frame = ThrustFrame::kTransposedR;
+  QuadcopterEnv a(body_z, HoveringConfig(), {});
+  QuadcopterEnv b(transposed, HoveringConfig(), {});
+  const float hover = HoverAction(body_z);
+  const std::vector<float> level = Uniform(a, hover);
+  for (int step = 0; step < 20; ++step) {
+    a.Step(level);
+    b.Step(level);
+  }
+  for (int k = 0; k < 3; ++k) {
+    EXPECT_NEAR(a.pos()[k], b.pos()[k], 1e-12);
+    EXPECT_NEAR(a.linvel()[k], b.linvel()[k], 1e-12);
+  }
+  // back rotors (1, 2) a little stronger: a torque about +y tips body z toward +x
+  const std::vector<float> pitch = {hover, hover + 0.02f, hover + 0.02f, hover};
+  for (int step = 0; step < 5; ++step) {
+    a.Step(pitch);
+    b.Step(pitch);
+  }
+  for (int step = 0; step < 30; ++step) {
+    a.Step(level);
+    b.Step(level);
+  }
+  // rot() is row-major R: element (0, 2) is the x component of body z
+  ASSERT_GT(a.rot()[2], 0.01);
+  ASSERT_GT(b.rot()[2], 0.01);
+  EXPECT_GT(a.linvel()[0], 0.01);
+  EXPECT_LT(b.linvel()[0], -0.01);
+}
+
+// actions_observable = "raw": the reward sees the policy's output before the
+// clamp, as upstream's rewards do; the rotors still get the clamped command.
+TEST(QuadcopterEnvTest, RawActionsObservableKeepsThePolicyOutput) {
+  const QuadcopterModel model = IdealModel();
+  QuadcopterTaskConfig raw_config = HoveringConfig();
+  raw_config.raw_actions_observable = true;
+  QuadcopterEnv clamped(model, HoveringConfig(), {});
+  QuadcopterEnv raw(model, raw_config, {});
+  const std::vector<float> action = {2.5f, -3.0f, 0.25f, 1.0f};
+  for (int step = 0; step < 10; ++step) {
+    clamped.Step(action);
+    raw.Step(action);
+  }
+  for (int k = 0; k < 3; ++k) EXPECT_EQ(clamped.pos()[k], raw.pos()[k]);
+  const double expect_clamped[4] = {1.0, -1.0, 0.25, 1.0};
+  const double expect_raw[4] = {2.5, -3.0, 0.25, 1.0};
+  for (int k = 0; k < 4; ++k) {
+    EXPECT_EQ(clamped.last_action()[k], expect_clamped[k]);
+    EXPECT_EQ(raw.last_action()[k], expect_raw[k]);
+  }
+}
+
 TEST(QuadcopterEnvTest, MoreThanHoverThrustClimbsLessSinks) {
   const QuadcopterModel model = IdealModel();
   const float hover = HoverAction(model);
@@ -479,14 +537,18 @@ TEST(QuadcopterConfigTest, ModelConstantsComeFromTheEnvSection) {
   spec.env["linear_drag"] = 0.05;
   spec.env["yaw_torque_per_thrust"] = 0.0251;
   spec.env["inertia"] = std::vector<double>{2e-5, 2e-5, 3e-5};
+  spec.env["thrust_frame"] = std::string("transposed");
+  spec.env["actions_observable"] = std::string("raw");
   std::vector<std::string> errors;
   EXPECT_TRUE(ConfigFromSpec(spec, &errors).observables.size() == 2 && errors.empty());
+  EXPECT_TRUE(ConfigFromSpec(spec).raw_actions_observable);
   const QuadcopterModel model = ModelFromSpec(spec, QuadcopterModel{}, &errors);
   EXPECT_TRUE(errors.empty()) << (errors.empty() ? "" : errors[0]);
   EXPECT_EQ(model.linear_drag, 0.05);
   EXPECT_EQ(model.yaw_torque_per_thrust, 0.0251);
   EXPECT_EQ(model.inertia_zz, 3e-5);
   EXPECT_EQ(model.mass, QuadcopterModel{}.mass);
+  EXPECT_EQ(model.thrust_frame, ThrustFrame::kTransposedR);
   // without yaw drag (the default) the mixer asks for no yaw torque instead
   // of dividing by zero
   const QuadcopterModel upstream;
@@ -498,11 +560,14 @@ TEST(QuadcopterConfigTest, ModelConstantsComeFromTheEnvSection) {
 
   spec.env["mass"] = -1.0;
   spec.env["angular_drag"] = -2.0;
+  spec.env["thrust_frame"] = std::string("rows");
   errors.clear();
   const QuadcopterModel bad = ModelFromSpec(spec, QuadcopterModel{}, &errors);
-  ASSERT_EQ(errors.size(), 2u);
+  ASSERT_EQ(errors.size(), 3u);
   EXPECT_EQ(errors[0], "env key `mass` must be positive");
   EXPECT_EQ(errors[1], "env key `angular_drag` must be zero or positive");
+  EXPECT_EQ(errors[2], "env key `thrust_frame` must be \"body_z\" or \"transposed\"");
+  EXPECT_EQ(bad.thrust_frame, ThrustFrame::kBodyZ);
   EXPECT_EQ(bad.mass, QuadcopterModel{}.mass);
   EXPECT_EQ(MakeQuadcopterEnv(spec, {}, nullptr), nullptr);
 }
