@@ -63,9 +63,11 @@ struct QuadcopterModel {
   // damping below, that torque let small thrust imbalances spin policies up
   // to hundreds of rad/s (docs/fidelity.md). A task may set it ([env]).
   double yaw_torque_per_thrust = 0.0;  // m
-  // Time constant of the first-order lag on the normalised rotor speed.
-  // [OIGE] filters the speed with a per-step gain 4 dt / 0.15 at dt = 0.01,
-  // i.e. a time constant of 0.15 / 4 s; here it is discretised exactly.
+  // Time constant of the first-order lag on the normalised rotor speed,
+  // discretised exactly. [OIGE] filters the speed with a per-step gain
+  // 4 dt / 0.15 = 0.267 at dt = 0.01, which amounts to a time constant of
+  // -0.01 / ln(1 - 0.267) = 0.032 s; 0.15 / 4 = 0.0375 s here makes the motors
+  // about 14 % slower than upstream's (a known mismatch, docs/fidelity.md).
   double motor_time_constant = 0.0375;  // s
   // Thrust noise: each control step the rotor's thrust fraction is perturbed
   // by command * noise * N(0, 1), as in [OIGE] (there one draw is shared by
