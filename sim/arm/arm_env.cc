@@ -88,7 +88,6 @@ struct ArmEnv::World {
     // faster than this, so that deep penetration does not become a bounce.
     dWorldSetContactMaxCorrectingVel(world.id(), kMaxCorrectingVel);
     dWorldSetContactSurfaceLayer(world.id(), kSurfaceLayer);
-    dWorldSetQuickStepNumIterations(world.id(), kSolverIterations);
     ball = dBodyCreate(world.id());
     dMass mass;
     dMassSetSphereTotal(&mass, config.ball_mass, config.ball_radius);

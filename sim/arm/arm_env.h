@@ -12,7 +12,7 @@
 // moved along the new forward kinematics as a kinematic body (pose at the
 // start of the substep, velocity carrying it to the end), the ball's contacts
 // with the tool, the table and the ground are found, and the world steps
-// (QuickStep).
+// with ODE's exact solver (dWorldStep).
 // The episode terminates when the ball's centre drops below
 // terminate_ball_z_below or leaves the tool by more than
 // terminate_ball_tool_distance_above, and is truncated at max_episode_steps.
@@ -57,11 +57,12 @@ inline constexpr double kBounceThreshold = 0.2;  // m/s, below it no bounce (ups
 // basket sinks by at most the surface layer) [EST].
 inline constexpr double kMaxCorrectingVel = 0.1;  // m/s
 inline constexpr double kSurfaceLayer = 0.0005;   // m
-// The world steps with ODE's iterative solver (QuickStep): the exact one
-// (dWorldStep) fails ("LCP internal error") when the gripper squeezes the
-// ball against the table, a contact set with no solution. One body and a few
-// contacts converge well within this many iterations [EST].
-inline constexpr int kSolverIterations = 20;
+// The world steps with ODE's exact solver (dWorldStep), not the iterative
+// one (QuickStep), which reorders its constraints with a process-wide random
+// generator and so made results depend on the thread count. When the gripper
+// squeezes the ball against the table (a contact set with no solution) the
+// exact solver reports an "LCP internal error" and recovers; sim/ode.h counts
+// those messages (docs/fidelity-arm.md, "Contacts").
 
 struct ArmEnvOptions {
   int num_envs = 1;     // batch size
