@@ -26,6 +26,7 @@ struct Args {
   std::string file;
   std::string task;
   std::string obs;
+  std::string constants;  // a constants overlay (--constants)
   std::string format = "text";
   bool dump = false;
   bool emit_cpp = false;
@@ -42,6 +43,10 @@ bool CompileOrReport(const Args& a, compiler::Compiled* out, tasks::TaskSpec* ta
     return false;
   }
   *task = std::move(*r.spec);
+  if (!ApplyConstantsOrReport(a.constants, task)) {
+    *status = kExitUsage;
+    return false;
+  }
   base::Expected<std::string> text = ReadInput(a.file);
   if (!text) {
     std::cerr << "rewardc: " << text.error() << "\n";
@@ -102,15 +107,20 @@ int RunParams(const Args& a) {
            {"line", p.line},
            {"column", p.column},
            {"compared_with", p.compared_with},
-           {"text", std::string(c.front_end.source->Text(compiler::Span{p.begin, p.end}))}});
+           {"task_constant", p.task_constant},
+           // a task constant has no text in the reward: it is written in the task file
+           {"text", p.task_constant ? nlohmann::json(nullptr)
+                                    : nlohmann::json(std::string(c.front_end.source->Text(
+                                          compiler::Span{p.begin, p.end})))}});
     }
     std::cout << nlohmann::json{{"file", a.file}, {"params", list}}.dump(2) << "\n";
     return kExitOk;
   }
   std::cout << fmt::format("{:<28} {:<10} {:>12}  {}\n", "name", "role", "value", "at");
   for (const runtime::Param& p : c.program->params) {
-    std::cout << fmt::format("{:<28} {:<10} {:>12}  {}:{}\n", p.name, p.role, p.value, p.line,
-                             p.column);
+    std::cout << fmt::format("{:<28} {:<10} {:>12}  {}\n", p.name, p.role, p.value,
+                             p.task_constant ? fmt::format("task {}:{}", p.line, p.column)
+                                             : fmt::format("{}:{}", p.line, p.column));
   }
   return kExitOk;
 }
@@ -237,6 +247,7 @@ int RunReward(const Args& a) {
 void Common(CLI::App* cmd, Args* a) {
   cmd->add_option("file", a->file, "reward source; - for stdin")->required();
   cmd->add_option("--task,-t", a->task, "task id or path to a task .toml")->required();
+  cmd->add_option("--constants", a->constants, kConstantsHelp);
 }
 
 }  // namespace

@@ -26,6 +26,13 @@ base::Expected<std::string> ReadInput(const std::string& path) {
   return base::ReadFile(path);
 }
 
+bool ApplyConstantsOrReport(const std::string& overlay, tasks::TaskSpec* task) {
+  if (overlay.empty()) return true;
+  const std::vector<tasks::TaskError> errors = tasks::LoadConstantOverlay(overlay, task);
+  for (const tasks::TaskError& e : errors) std::cerr << tasks::ToString(e) << "\n";
+  return errors.empty();
+}
+
 bool StdoutIsTerminal() { return ::isatty(STDOUT_FILENO) == 1; }
 
 namespace {

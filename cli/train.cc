@@ -39,6 +39,7 @@ namespace fs = std::filesystem;
 struct TrainArgs {
   std::string task;
   std::string reward = "manual";
+  std::string constants;  // a constants overlay (--constants)
   std::string out = "train-out";
   int64_t steps = 0;  // 0: the task's [ppo] total_steps
   uint64_t seed = 1;
@@ -235,6 +236,7 @@ int RunTrain(const TrainArgs& a) {
     for (const tasks::TaskError& e : r.errors) std::cerr << tasks::ToString(e) << "\n";
     return kExitUsage;
   }
+  if (!ApplyConstantsOrReport(a.constants, &*r.spec)) return kExitUsage;
   const tasks::TaskSpec& task = *r.spec;
   // the reward: a file, or the task's manual reward
   std::string reward_path = a.reward;
@@ -391,6 +393,7 @@ void AddTrain(CLI::App& app, Runner* run) {
   cmd->add_option("--task,-t", a->task, "task id or path to a task .toml")->required();
   cmd->add_option("--reward,-r", a->reward,
                   "reward source file, or `manual` for the task's manual reward");
+  cmd->add_option("--constants", a->constants, kConstantsHelp);
   cmd->add_option("--out,-o", a->out, "output folder (policy.bin, summary.json, curve.csv)");
   cmd->add_option("--steps", a->steps,
                   "env steps to train (default: the task's [ppo] total_steps)");

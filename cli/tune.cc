@@ -30,6 +30,7 @@ namespace fs = std::filesystem;
 struct TuneArgs {
   std::string task;
   std::string reward;
+  std::string constants;  // a constants overlay (--constants)
   std::string out = "tune-out";
   design::TuneConfig tune;
   design::AssessOptions assess;
@@ -43,6 +44,7 @@ int RunTune(TuneArgs a) {
     for (const tasks::TaskError& e : r.errors) std::cerr << tasks::ToString(e) << "\n";
     return kExitUsage;
   }
+  if (!ApplyConstantsOrReport(a.constants, &*r.spec)) return kExitUsage;
   const tasks::TaskSpec& task = *r.spec;
   std::string error;
   base::Expected<std::string> text = ReadInput(a.reward);
@@ -113,7 +115,12 @@ int RunTune(TuneArgs a) {
   }
   const base::Status report = report::WriteReport(a.out);
   std::cout << run.summary.BriefReport();
-  std::cout << fmt::format("wrote {}/tuned.py, tune.json, history.csv{}\n", a.out,
+  std::cout << fmt::format("wrote {}/tuned.py, {}tune.json, history.csv{}\n", a.out,
+                           run.tuned_constants.empty()
+                               ? ""
+                               : fmt::format("{} (the tuned task constants; use it with "
+                                             "--constants), ",
+                                             design::kTunedConstantsFile),
                            report ? ", report.html" : "");
   if (!report) std::cerr << "rewardc: warning: no report.html: " << report.message() << "\n";
   return run.summary.ok() ? kExitOk : kExitErrors;
@@ -128,6 +135,7 @@ void AddTune(CLI::App& app, Runner* run) {
       "tune", "tune a reward's weights: train, evaluate, search (successive halving or NLopt)");
   cmd->add_option("--task,-t", a->task, "task id or path to a task .toml")->required();
   cmd->add_option("--reward,-r", a->reward, "reward source file; - for stdin")->required();
+  cmd->add_option("--constants", a->constants, kConstantsHelp);
   cmd->add_option(
          "--params", a->tune.params,
          "parameters to tune, by name or line:col (default: the weights; goal bounds stay)")

@@ -167,6 +167,35 @@ void AnnotateParams(ValueGraph& graph, const Liveness& liveness, Value total,
   }
 }
 
+// Drops the parameters of task constants no output reads (a dict's other
+// entries, a constant read only where the result is not used): the program
+// lists a task constant when the reward's value depends on it. A reward's
+// literals all stay, read or not: they are text of the source.
+void DropUnreadTaskConstants(ValueGraph& graph, const Liveness& live) {
+  std::vector<int> new_index(graph.params.size(), -1);
+  std::vector<bool> read(graph.params.size(), false);
+  for (size_t i = 0; i < graph.uniform.size(); ++i) {
+    if (graph.uniform[i].kind == Node::kParam && live.uniform[i])
+      read[graph.uniform[i].index] = true;
+  }
+  std::vector<runtime::Param> kept;
+  for (size_t p = 0; p < graph.params.size(); ++p) {
+    if (graph.params[p].task_constant && !read[p]) continue;
+    new_index[p] = static_cast<int>(kept.size());
+    kept.push_back(std::move(graph.params[p]));
+  }
+  for (Node& n : graph.uniform) {
+    if (n.kind != Node::kParam) continue;
+    if (new_index[n.index] >= 0) {
+      n.index = static_cast<uint32_t>(new_index[n.index]);
+    } else {  // dead: a node the emitter skips
+      n = Node{};
+      n.a = Constant(0);
+    }
+  }
+  graph.params = std::move(kept);
+}
+
 // x * y + z in one instruction instead of two, where the product has no other
 // reader.
 void FuseMultiplyAdd(ValueGraph& graph, const std::vector<bool>& live, Value total,
@@ -225,6 +254,7 @@ std::unique_ptr<runtime::Program> EmitProgram(ValueGraph& graph, Value total,
     }
   }
   const Liveness before_fusion = MarkLive(graph, total, components);
+  DropUnreadTaskConstants(graph, before_fusion);
   AnnotateParams(graph, before_fusion, total, components, prog->obs_names);
   FuseMultiplyAdd(graph, before_fusion.varying, total, components);
   const Liveness live = MarkLive(graph, total, components);  // the fused products are dead now

@@ -153,10 +153,21 @@ class Lowerer {
   }
 
   // A task constant ([constants]): a number, truth value (0 or 1), vector,
-  // matrix (row-major) or dict of named numbers.
-  static LoweredValue ConstantValue(const tasks::Constant& c) {
+  // matrix (row-major) or dict of named numbers. A float number and a dict's
+  // entries are parameters (tasks::IsTunableConstant); the emitter drops those
+  // the outputs do not need.
+  LoweredValue ConstantValue(const tasks::Constant& c) {
     std::vector<Value> scalars;
-    for (double x : c.values) scalars.push_back(Constant(x));
+    for (size_t i = 0; i < c.values.size(); ++i) {
+      if (!tasks::IsTunableConstant(c)) {
+        scalars.push_back(Constant(c.values[i]));
+        continue;
+      }
+      const bool entry = c.kind == tasks::Constant::Kind::kDict && i < c.entry_positions.size();
+      scalars.push_back(graph_.TaskConstant(tasks::ConstantParamName(c, i), c.values[i],
+                                            entry ? c.entry_positions[i].first : c.line,
+                                            entry ? c.entry_positions[i].second : c.column));
+    }
     if (c.kind == tasks::Constant::Kind::kVector || c.kind == tasks::Constant::Kind::kMatrix)
       return LoweredValue::Vector(scalars);        // a matrix row-major
     if (c.kind == tasks::Constant::Kind::kDict) {  // `rew_scales["lin_vel"]`
@@ -1303,7 +1314,8 @@ class Lowerer {
       const Expr* value = last_return_->value.get();
       if (total.kind == LoweredValue::kTuple && total.elements.size() == 2) {
         total = total.elements[0];  // `reward, reset`: the termination flag is not used (W0104)
-        if (value->kind == ExprKind::kTuple && value->args.size() == 2) value = value->args[0].get();
+        if (value->kind == ExprKind::kTuple && value->args.size() == 2)
+          value = value->args[0].get();
       }
       const DefinitionOf definition = [&](const Expr& name) -> const Expr* {
         auto it = defs_at_return_.find(name.text);
@@ -1355,7 +1367,8 @@ class Lowerer {
   ValueGraph graph_;
   std::map<std::string, const Function*> functions_;
   std::map<std::string, LoweredValue> module_constants_;
-  std::unordered_map<const Expr*, LoweredValue> lowered_;  // each expression as last lowered (for the components)
+  std::unordered_map<const Expr*, LoweredValue>
+      lowered_;  // each expression as last lowered (for the components)
   std::map<std::string, const Expr*> defs_at_return_;
   const Stmt* last_return_ = nullptr;
   bool single_return_ = false;

@@ -24,9 +24,12 @@ std::string FormatLiteral(double value, bool as_int) {
 std::string RewriteParams(const SourceFile& source, const std::vector<runtime::Param>& params) {
   std::vector<const runtime::Param*> changed;
   for (const runtime::Param& p : params) {
-    if (std::bit_cast<uint64_t>(p.value) != std::bit_cast<uint64_t>(p.original)) changed.push_back(&p);
+    if (p.task_constant) continue;  // the task's: an overlay (tasks::FormatConstantOverlay)
+    if (std::bit_cast<uint64_t>(p.value) != std::bit_cast<uint64_t>(p.original))
+      changed.push_back(&p);
   }
-  std::sort(changed.begin(), changed.end(), [](const auto* a, const auto* b) { return a->begin < b->begin; });
+  std::sort(changed.begin(), changed.end(),
+            [](const auto* a, const auto* b) { return a->begin < b->begin; });
   const std::string& text = source.text();
   std::string out;
   out.reserve(text.size() + 16 * changed.size());

@@ -18,6 +18,8 @@ namespace rewardc::compiler {
 // double, an integer where the literal was one, parenthesised when negative.
 std::string FormatLiteral(double value, bool as_int);
 
+// Task constants (runtime::Param::task_constant) are not the source's: they
+// are left to a constants overlay.
 std::string RewriteParams(const SourceFile& source, const std::vector<runtime::Param>& params);
 
 }  // namespace rewardc::compiler

@@ -65,6 +65,29 @@ Value ValueGraph::Param(const Expr& literal, const SourceFile& source, const std
   return v;
 }
 
+Value ValueGraph::TaskConstant(const std::string& name, double value, int line, int column) {
+  auto it = task_constant_of_.find(name);
+  if (it != task_constant_of_.end()) return it->second;
+  for (runtime::Param& q : params) {  // names are unique: a literal's gets its position
+    if (q.name == name) q.name = fmt::format("{}@{}:{}", q.name, q.line, q.column);
+  }
+  runtime::Param p;
+  p.name = name;
+  p.role = "constant";  // until its use shows more (the lowering's Refine)
+  p.value = p.original = value;
+  p.task_constant = true;
+  p.line = line;
+  p.column = column;
+  params.push_back(p);
+  Node n;
+  n.kind = Node::kParam;
+  n.index = static_cast<uint32_t>(params.size() - 1);
+  uniform.push_back(n);
+  const Value v{Value::kUniform, 0, static_cast<uint32_t>(uniform.size() - 1)};
+  task_constant_of_[name] = v;
+  return v;
+}
+
 runtime::Param* ValueGraph::AsParam(const Value& v) {
   if (v.kind != Value::kUniform || uniform[v.id].kind != Node::kParam) return nullptr;
   return &params[uniform[v.id].index];

@@ -61,6 +61,10 @@ class ValueGraph {
   Value Param(const Expr& literal, const SourceFile& source, const std::string& name,
               const std::string& role);
 
+  // The parameter for a tunable task constant (tasks::IsTunableConstant):
+  // one slot per name, however often the reward reads it.
+  Value TaskConstant(const std::string& name, double value, int line, int column);
+
   // The parameter a value is, if it is one directly.
   runtime::Param* AsParam(const Value& v);
 
@@ -80,6 +84,7 @@ class ValueGraph {
   std::map<NodeKey, Value> made_;
   std::unordered_map<uint32_t, Value> observable_of_;  // by layout component
   std::unordered_map<uint32_t, Value> param_of_;       // by the literal's first byte
+  std::map<std::string, Value> task_constant_of_;      // by name
 };
 
 }  // namespace rewardc::compiler

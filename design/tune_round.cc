@@ -291,10 +291,26 @@ TuneRun TuneProgram(const tasks::TaskSpec& task, runtime::Program& program,
   for (size_t i = 0; i < run.params.size(); ++i)
     params[run.params[i].index].value = run.summary.tuned_values[i];
   run.tuned_text = compiler::RewriteParams(source, params);
+  const bool tuned_task_constant =
+      std::any_of(run.params.begin(), run.params.end(),
+                  [](const tuner::TunableParam& p) { return p.task_constant; });
+  if (tuned_task_constant) {
+    std::vector<std::pair<std::string, double>> values;
+    for (const runtime::Param& p : params) {
+      if (p.task_constant) values.emplace_back(p.name, p.value);
+    }
+    run.tuned_constants = tasks::FormatConstantOverlay(
+        task, values,
+        fmt::format("Task constants tuned by `rewardc tune` for {}, beside tuned.py; the task "
+                    "file is unchanged.\nUse them with --constants {}, e.g. `rewardc train "
+                    "--task {} --reward tuned.py --constants {}`.",
+                    task.id, kTunedConstantsFile, task.id, kTunedConstantsFile));
+  }
   program.ResetParams();
   program.set_non_finite_policy(runtime::NonFinitePolicy::kReplaceWithZero);
   run.json = run.summary.ToJson();
   run.json["task"] = task.id;
+  if (!run.tuned_constants.empty()) run.json["constants_overlay"] = kTunedConstantsFile;
   run.json["algorithm"] = config.algorithm;
   run.json["budget"] = config.budget;
   run.json["time_budget"] = config.time_budget;
@@ -314,6 +330,10 @@ TuneRun TuneProgram(const tasks::TaskSpec& task, runtime::Program& program,
 base::Status WriteTuneRun(const TuneRun& run, const std::string& folder) {
   base::Status written =
       base::WriteFileAtomic((fs::path(folder) / "tuned.py").string(), run.tuned_text);
+  if (written && !run.tuned_constants.empty()) {
+    written = base::WriteFileAtomic((fs::path(folder) / kTunedConstantsFile).string(),
+                                    run.tuned_constants);
+  }
   if (written) {
     written = base::WriteFileAtomic((fs::path(folder) / "history.csv").string(),
                                     run.summary.HistoryCsv());
@@ -329,6 +349,9 @@ std::string SelectionLine(const nlohmann::json& j) {
   const nlohmann::json fixed = j.value("fixed", nlohmann::json::array());
   if (tuned.empty() && fixed.empty()) return "";
   auto at = [](const nlohmann::json& p) {
+    if (p.value("task_constant", false))
+      return fmt::format("the task's {} = {}", p.value("name", std::string()),
+                         p.value("old", p.value("value", 0.0)));
     return fmt::format("{} at {}:{}", p.value("old", p.value("value", 0.0)), p.value("line", 0),
                        p.value("column", 0));
   };
@@ -367,6 +390,12 @@ std::string TuneFeedback(const nlohmann::json& j) {
   for (const nlohmann::json& p : j["parameters"]) {
     const double o = p.value("old", 0.0), n = p.value("new", 0.0);
     if (o == n) continue;
+    if (p.value("task_constant", false)) {
+      changed += fmt::format("- the task constant `{}` (a {} of the reward): {} -> {}\n",
+                             p.value("name", std::string()),
+                             p.value("role", std::string("constant")), o, n);
+      continue;
+    }
     changed += fmt::format("- the {} `{}` at line {}, column {}: {} -> {}\n",
                            p.value("role", std::string("constant")), p.value("name", std::string()),
                            p.value("line", 0), p.value("column", 0), o, n);

@@ -4,7 +4,9 @@
 // Consumes: a task, a compiled program with its source, TuneConfig, the
 // assessment settings and an env factory. Produces: a tuner::TuneSummary and,
 // in a folder, tuned.py (the source with the changed literals rewritten),
-// tune.json and history.csv; and the paragraph the model is shown about it.
+// tuned-constants.toml (the tuned task constants, when there are any: the
+// task file is never rewritten), tune.json and history.csv; and the paragraph the model is shown
+// about it.
 #pragma once
 
 #include <functional>
@@ -80,7 +82,10 @@ struct TuneRun {
   AssessOptions assess;        // the assessment of a full training
   tuner::TuneSummary summary;
   std::string tuned_text;  // the source with the tuned literals
-  nlohmann::json json;     // what tune.json holds
+  // the tuned task constants as a constants overlay (tasks::FormatConstantOverlay)
+  // holding every task constant the reward reads; empty when none was tuned
+  std::string tuned_constants;
+  nlohmann::json json;  // what tune.json holds
 };
 
 // The task's success formulas' bounds, for tuner::SelectOptions::formula_bounds.
@@ -106,7 +111,11 @@ TuneRun TuneProgram(const tasks::TaskSpec& task, runtime::Program& program,
                     const TuneLogFn& log = {}, const TuneLogFn& announce = {},
                     const TuneItemMap& map = {});
 
-// Writes tuned.py, tune.json and history.csv into folder (atomically).
+// The name of the constants overlay WriteTuneRun writes beside tuned.py.
+inline constexpr const char* kTunedConstantsFile = "tuned-constants.toml";
+
+// Writes tuned.py, tuned-constants.toml (when run.tuned_constants is not
+// empty), tune.json and history.csv into folder (atomically).
 base::Status WriteTuneRun(const TuneRun& run, const std::string& folder);
 
 // The paragraph for the model: what the tuner tuned and what it left (one

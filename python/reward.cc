@@ -330,12 +330,29 @@ std::string PyReward::SourceWithParams() {
   return compiler::RewriteParams(*compiled_->front_end.source, program().params);
 }
 
-void RegisterReward(py::module_& m) {
-  py::class_<runtime::Param>(m, "Param", R"doc(A tunable constant of a reward: one numeric literal.
+std::string PyReward::ConstantsOverlay() {
+  py::gil_scoped_release release;
+  std::lock_guard<std::mutex> lock(mutex_);
+  std::vector<std::pair<std::string, double>> values;
+  for (const runtime::Param& p : program().params) {
+    if (p.task_constant) values.emplace_back(p.name, p.value);
+  }
+  if (values.empty()) return "";
+  return tasks::FormatConstantOverlay(
+      *task_, values,
+      fmt::format("Task constants of {} set from Python (Reward.constants_overlay); the task "
+                  "file is unchanged.",
+                  task_->id));
+}
 
-name is the variable the literal is assigned to, or '<role>@line:col'; role
-is what the literal does (weight, threshold, exponent, offset, epsilon,
-bound, constant); value the current value, original the one in the text.)doc")
+void RegisterReward(py::module_& m) {
+  py::class_<runtime::Param>(m, "Param", R"doc(A tunable constant of a reward: one numeric literal,
+or one float constant of the task file that the reward reads (task_constant).
+
+name is the variable the literal is assigned to, or '<role>@line:col' (a
+task constant's is its name in the task file: 'dt', 'rew_scales.lin_vel');
+role is what the value does (weight, threshold, exponent, offset, epsilon,
+bound, constant); value the current value, original the one written.)doc")
       .def_readonly("name", &runtime::Param::name)
       .def_readonly("role", &runtime::Param::role)
       .def_readonly("value", &runtime::Param::value)
@@ -343,6 +360,9 @@ bound, constant); value the current value, original the one in the text.)doc")
       .def_readonly("line", &runtime::Param::line)
       .def_readonly("column", &runtime::Param::column)
       .def_readonly("is_int", &runtime::Param::is_int, "written as an integer literal")
+      .def_readonly("task_constant", &runtime::Param::task_constant,
+                    "a [constants] value of the task file (line and column are the task "
+                    "file's); Reward.constants_overlay() writes it, never the source")
       .def_readonly("compared_with", &runtime::Param::compared_with,
                     "the observable components ('copter_pos[2]') a threshold or bound is "
                     "compared with; empty for a literal compared with none")
@@ -350,8 +370,8 @@ bound, constant); value the current value, original the one in the text.)doc")
           "at", [](const runtime::Param& p) { return fmt::format("{}:{}", p.line, p.column); },
           "'line:col', another way to name it in set_params")
       .def("__repr__", [](const runtime::Param& p) {
-        return fmt::format("<Param {} ({}) = {} at {}:{}>", p.name, p.role, p.value, p.line,
-                           p.column);
+        return fmt::format("<Param {} ({}) = {} at {}{}:{}>", p.name, p.role, p.value,
+                           p.task_constant ? "task " : "", p.line, p.column);
       });
 
   py::class_<PyReward>(m, "Reward", R"doc(A compiled reward (rewardc.compile makes one).
@@ -414,6 +434,9 @@ is unknown or ambiguous (ValueError), none.)doc")
       .def("source_with_params", &PyReward::SourceWithParams,
            "The source with the changed literals rewritten (everything else byte for byte), as "
            "`rewardc tune` writes tuned.py.")
+      .def("constants_overlay", &PyReward::ConstantsOverlay,
+           "The task constants' current values as a constants overlay (TOML), as `rewardc tune` "
+           "writes tuned-constants.toml; '' when the reward reads no tunable task constant.")
       .def_property_readonly(
           "native", [](const PyReward& r) { return r.program().native(); },
           "whether calls run the native kernel (compile(..., native=True))")

@@ -54,6 +54,9 @@ class PyReward {
   void SetParams(py::handle values);
   void ResetParams();
   std::string SourceWithParams();
+  // The task constants' current values as a constants overlay
+  // (tasks::FormatConstantOverlay); empty when the reward reads none.
+  std::string ConstantsOverlay();
 
   bool native_requested = false;  // compile(..., native=True)
   std::string native_error;       // why the kernel was not built, when it was asked for

@@ -115,13 +115,20 @@ struct Operand {
   uint32_t index = 0;
 };
 
-// A named tunable constant: a numeric literal of the source.
+// A named tunable constant: a numeric literal of the source, or a float
+// constant of the task file that the reward reads (task_constant).
 struct Param {
-  std::string name;  // the variable it is assigned to, or "<role>@line:col"
+  // the variable it is assigned to, or "<role>@line:col"; a task constant's
+  // name in the task file ("dt", "rew_scales.lin_vel": tasks::ConstantParamName)
+  std::string name;
   std::string role;  // weight | threshold | exponent | offset | epsilon | bound | constant
   double value = 0;
   double original = 0;
-  bool is_int = false;          // written as an integer literal
+  bool is_int = false;  // written as an integer literal
+  // a [constants] value of the task: shared by every read, written back into
+  // a constants overlay (tasks::FormatConstantOverlay), never into the source;
+  // begin = end = 0 and line, column are the task file's
+  bool task_constant = false;
   uint32_t begin = 0, end = 0;  // source span (code point offsets)
   int line = 0, column = 0;
   // What the literal does, for the tuner (tuner/params.h); set by lowering.

@@ -12,6 +12,7 @@
 #include <algorithm>
 #include <array>
 #include <cctype>
+#include <cmath>
 #include <cstdlib>
 #include <exception>
 #include <fstream>
@@ -561,6 +562,8 @@ std::optional<Constant> ToConstant(Reader& r, std::string_view name, const toml:
         return std::nullopt;
       }
       c.keys.emplace_back(key.str());
+      c.entry_positions.emplace_back(static_cast<int>(value.source().begin.line),
+                                     static_cast<int>(value.source().begin.column));
     }
     return c;
   }
@@ -897,6 +900,147 @@ LoadResult LoadTask(std::string_view id_or_path) {
 
 LoadResult LoadTaskFromString(std::string_view text, std::string file) {
   return Load(text, std::move(file));
+}
+
+bool IsTunableConstant(const Constant& c) {
+  return (c.kind == Constant::Kind::kNumber && !c.integer) || c.kind == Constant::Kind::kDict;
+}
+
+std::string ConstantParamName(const Constant& c, size_t entry) {
+  if (c.kind != Constant::Kind::kDict) return c.name;
+  const std::string& key = c.keys.at(entry);
+  const bool bare = !key.empty() && std::all_of(key.begin(), key.end(), [](char ch) {
+    return std::isalnum(static_cast<unsigned char>(ch)) || ch == '_' || ch == '-';
+  });
+  if (bare) return c.name + "." + key;
+  // a TOML basic string: quotes, backslashes and control characters escaped
+  std::string quoted = "\"";
+  for (const char ch : key) {
+    if (ch == '"' || ch == '\\') {
+      quoted += '\\';
+      quoted += ch;
+    } else if (static_cast<unsigned char>(ch) < 0x20 || ch == 0x7f) {
+      quoted += fmt::format("\\u{:04x}", static_cast<unsigned char>(ch));
+    } else {
+      quoted += ch;
+    }
+  }
+  return c.name + "." + quoted + "\"";
+}
+
+std::vector<TaskError> ApplyConstantOverlay(std::string_view text, const std::string& file,
+                                            TaskSpec* task) {
+  Reader r(file);
+  toml::table root;
+  try {
+    root = toml::parse(text, std::string_view(file));
+  } catch (const toml::parse_error& e) {
+    r.Error(e.source(), "invalid toml: " + Lowercase(std::string(e.description())));
+    return std::move(r.errors());
+  } catch (const std::exception& e) {
+    r.Error(0, 0, "invalid toml: " + Lowercase(e.what()));
+    return std::move(r.errors());
+  }
+  constexpr std::array<std::string_view, 2> kOverlayKeys = {"task", "constants"};
+  CheckKeys(r, root, kOverlayKeys, "a constants overlay");
+  if (auto id = GetString(r, root, "task", "", false); id && *id != task->id) {
+    r.Error(root.get("task")->source(),
+            fmt::format("the overlay is for task `{}`, not `{}`", *id, task->id));
+  }
+  std::vector<Constant> updated = task->constants;
+  auto number = [&](const toml::node& node, std::string_view what) -> std::optional<double> {
+    if (const auto* i = node.as_integer()) return static_cast<double>(i->get());
+    if (const auto* f = node.as_floating_point()) return f->get();
+    r.Error(node.source(), fmt::format("{} must be a number, not {}", what, Describe(node.type())));
+    return std::nullopt;
+  };
+  if (const toml::table* table = GetTable(r, root, "constants", "", /*required=*/false)) {
+    for (auto&& [key, node] : *table) {
+      const std::string_view name = key.str();
+      auto it = std::find_if(updated.begin(), updated.end(),
+                             [&](const Constant& c) { return c.name == name; });
+      if (it == updated.end()) {
+        std::string names;
+        for (const Constant& c : updated) {
+          if (IsTunableConstant(c))
+            names += (names.empty() ? "" : ", ") + fmt::format("`{}`", c.name);
+        }
+        r.Error(key.source(),
+                fmt::format("`{}` is not a constant of {} (its tunable constants: {})", name,
+                            task->id, names.empty() ? "none" : names));
+        continue;
+      }
+      if (!IsTunableConstant(*it)) {
+        r.Error(key.source(),
+                fmt::format("`{}` cannot be overlaid: only float numbers and the entries of a dict "
+                            "are tunable (an integer, truth value, vector or matrix is a "
+                            "compile-time value)",
+                            name));
+        continue;
+      }
+      const std::string what = fmt::format("`{}` in [constants]", name);
+      if (it->kind == Constant::Kind::kNumber) {
+        if (std::optional<double> v = number(node, what)) it->values[0] = *v;
+        continue;
+      }
+      const toml::table* entries = node.as_table();
+      if (entries == nullptr) {
+        r.Error(node.source(), fmt::format("{} is a dict; give its entries (`{}.{} = ...`)", what,
+                                           name, it->keys.empty() ? "key" : it->keys[0]));
+        continue;
+      }
+      for (auto&& [entry, value] : *entries) {
+        const auto k = std::find(it->keys.begin(), it->keys.end(), entry.str());
+        if (k == it->keys.end()) {
+          std::string keys;
+          for (const std::string& s : it->keys) keys += (keys.empty() ? "" : ", ") + s;
+          r.Error(entry.source(),
+                  fmt::format("`{}` has no entry `{}` (its entries: {})", name, entry.str(), keys));
+          continue;
+        }
+        if (std::optional<double> v =
+                number(value, fmt::format("`{}.{}` in [constants]", name, entry.str())))
+          it->values[static_cast<size_t>(k - it->keys.begin())] = *v;
+      }
+    }
+  }
+  if (r.errors().empty()) task->constants = std::move(updated);
+  return std::move(r.errors());
+}
+
+std::vector<TaskError> LoadConstantOverlay(const std::string& path, TaskSpec* task) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return FileError(path, "cannot open constants overlay").errors;
+  std::ostringstream text;
+  text << in.rdbuf();
+  if (in.bad()) return FileError(path, "cannot read constants overlay").errors;
+  return ApplyConstantOverlay(text.str(), path, task);
+}
+
+std::string FormatConstantOverlay(const TaskSpec& task,
+                                  const std::vector<std::pair<std::string, double>>& values,
+                                  std::string_view comment) {
+  std::string out;
+  std::istringstream lines{std::string(comment)};
+  for (std::string line; std::getline(lines, line);) out += "# " + line + "\n";
+  // the id as a TOML basic string (ids are paths of identifiers; escape anyway)
+  std::string id;
+  for (const char ch : task.id) {
+    if (ch == '"' || ch == '\\') id += '\\';
+    id += ch;
+  }
+  out += fmt::format("task = \"{}\"\n\n[constants]\n", id);
+  for (const auto& [name, value] : values) {
+    std::string v = fmt::format("{}", value);  // shortest round-trip form
+    if (std::isnan(value))
+      v = "nan";
+    else if (std::isinf(value))
+      v = value > 0 ? "inf" : "-inf";
+    else if (v.find_first_of(".eE") == std::string::npos)
+      v += ".0";
+    out += fmt::format("{} = {}\n", name, v);
+  }
+  return out;
 }
 
 std::vector<std::string> ListTaskIds() {

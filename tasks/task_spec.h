@@ -13,6 +13,7 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <variant>
 #include <vector>
 
@@ -81,7 +82,18 @@ struct Constant {
   std::vector<std::string> keys;  // kDict only, in the order of `values`
   int line = 0;                   // where the value is written (for diagnostics)
   int column = 0;
+  std::vector<std::pair<int, int>> entry_positions;  // kDict only: line, column of each value
 };
+
+// Whether lowering makes the constant's numbers parameters of the program,
+// which the tuner may change like a reward's literals: a float number
+// (`dt = 0.0166`) and every entry of a dict (`rew_scales`). Integers (indices,
+// episode lengths), truth values, vectors and matrices stay compile-time values.
+bool IsTunableConstant(const Constant& c);
+// The name number `entry` of a tunable constant has as a program parameter
+// and in a constants overlay: `dt`, `rew_scales.lin_vel` (a TOML dotted key;
+// a key that is not a bare TOML key is quoted, `rew_scales."lin-vel"`).
+std::string ConstantParamName(const Constant& c, size_t entry);
 
 // Machine-checked task rules (besides the prose rules in the prompt).
 struct TaskRules {
@@ -177,6 +189,28 @@ std::filesystem::path TasksDir();
 LoadResult LoadTask(std::string_view id_or_path);
 // Loads a task from TOML text (file is used for locations only).
 LoadResult LoadTaskFromString(std::string_view text, std::string file);
+
+// A constants overlay: a TOML file of new values for some of a task's
+// tunable constants (what `rewardc tune` writes as tuned-constants.toml), so
+// that tuned values are used without rewriting the user's task file:
+//
+//   task = "isaacgym/anymal"          # optional; must be the task's id
+//   [constants]
+//   dt = 0.02
+//   rew_scales.lin_vel_xy = 0.031     # one entry of a dict; the others stay
+//
+// Every key must name a tunable constant (or an entry of a dict) of the task
+// and hold a number. Applies every value or, on any error, none; errors are
+// located in the overlay file.
+std::vector<TaskError> ApplyConstantOverlay(std::string_view text, const std::string& file,
+                                            TaskSpec* task);
+// The same, reading the file at path.
+std::vector<TaskError> LoadConstantOverlay(const std::string& path, TaskSpec* task);
+// The overlay text for values by ConstantParamName (what ApplyConstantOverlay
+// reads back to the same doubles), after a comment of one or more lines.
+std::string FormatConstantOverlay(const TaskSpec& task,
+                                  const std::vector<std::pair<std::string, double>>& values,
+                                  std::string_view comment);
 
 // Ids of every shipped task, sorted.
 std::vector<std::string> ListTaskIds();

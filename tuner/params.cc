@@ -132,11 +132,17 @@ const GoalBound* RepeatedBound(const runtime::Param& p, const std::vector<GoalBo
   return nullptr;
 }
 
+// How --params names p: a task constant by its name, a literal by its position.
+std::string Handle(const runtime::Param& p) {
+  return p.task_constant ? p.name : fmt::format("{}:{}", p.line, p.column);
+}
+
 FixedLiteral Fixed(const runtime::Param& p, int index, FixedReason why, std::string reason) {
   FixedLiteral f;
   f.index = index;
   f.name = p.name;
   f.role = p.role;
+  f.task_constant = p.task_constant;
   f.line = p.line;
   f.column = p.column;
   f.value = p.original;
@@ -229,7 +235,8 @@ base::Status SelectParams(const std::vector<runtime::Param>& params, const tasks
       for (size_t i = 0; i < params.size(); ++i) {
         const runtime::Param& p = params[i];
         const std::string pos = fmt::format("{}:{}", p.line, p.column);
-        if (want == p.name || want == pos || want == p.role + "@" + pos)
+        // a task constant's position is in another file: it goes by its name
+        if (want == p.name || (!p.task_constant && (want == pos || want == p.role + "@" + pos)))
           hits.push_back(static_cast<int>(i));
       }
       if (hits.empty())
@@ -261,21 +268,20 @@ base::Status SelectParams(const std::vector<runtime::Param>& params, const tasks
       // a goal bound is reported as such whatever its role: it is the reason
       // that matters to someone reading the list
       if (const GoalBound* b = RepeatedBound(p, bounds)) {
-        kept.push_back(
-            Fixed(p, index, FixedReason::kGoalBound,
-                  fmt::format("a goal bound: compared with {}, as in {} (tune it with "
-                              "--params {}:{})",
-                              Observables(p.compared_with), b->where, p.line, p.column)));
+        kept.push_back(Fixed(p, index, FixedReason::kGoalBound,
+                             fmt::format("a goal bound: compared with {}, as in {} (tune it with "
+                                         "--params {})",
+                                         Observables(p.compared_with), b->where, Handle(p))));
         continue;
       }
       if (std::find(options.roles.begin(), options.roles.end(), p.role) == options.roles.end()) {
         const bool vowel = !p.role.empty() && std::strchr("aeiou", p.role[0]) != nullptr;
-        kept.push_back(Fixed(
-            p, index, FixedReason::kRole,
-            p.role == "weight"
-                ? std::string("weights are not among the selected roles (--roles)")
-                : fmt::format("{} {}, not a weight (tune it with --roles {} or --params {}:{})",
-                              vowel ? "an" : "a", p.role, p.role, p.line, p.column)));
+        kept.push_back(
+            Fixed(p, index, FixedReason::kRole,
+                  p.role == "weight"
+                      ? std::string("weights are not among the selected roles (--roles)")
+                      : fmt::format("{} {}, not a weight (tune it with --roles {} or --params {})",
+                                    vowel ? "an" : "a", p.role, p.role, Handle(p))));
         continue;
       }
       if (options.one_per_product && p.product >= 0) {
@@ -284,9 +290,9 @@ base::Status SelectParams(const std::vector<runtime::Param>& params, const tasks
         if (it != products.end()) {
           const runtime::Param& first = params[it->second];
           kept.push_back(Fixed(p, index, FixedReason::kSameProduct,
-                               fmt::format("scales the same term as the weight at {}:{}, which is "
+                               fmt::format("scales the same term as the weight at {}, which is "
                                            "tuned: one factor per term is enough",
-                                           first.line, first.column)));
+                                           Where(first.task_constant, first.line, first.column))));
           continue;
         }
         products.emplace_back(p.product, index);
@@ -306,12 +312,14 @@ base::Status SelectParams(const std::vector<runtime::Param>& params, const tasks
     t.index = i;
     t.name = p.name;
     t.role = p.role;
+    t.task_constant = p.task_constant;
     t.line = p.line;
     t.column = p.column;
     out->push_back(std::move(t));
   }
   std::sort(kept.begin(), kept.end(), [](const FixedLiteral& a, const FixedLiteral& b) {
-    return std::tie(a.line, a.column) < std::tie(b.line, b.column);
+    return std::tie(a.task_constant, a.line, a.column) <
+           std::tie(b.task_constant, b.line, b.column);
   });
   if (fixed) *fixed = kept;
   return base::Status::Ok();
@@ -328,16 +336,21 @@ std::string SelectionReport(const std::vector<TunableParam>& tuned,
   for (const TunableParam& p : tuned) {
     out +=
         fmt::format("  {:<24} {:>7}  {:<9} {:>10}  [{}, {}] {}\n", p.name,
-                    fmt::format("{}:{}", p.line, p.column), p.role, fmt::format("{}", p.original),
+                    Where(p.task_constant, p.line, p.column), p.role, fmt::format("{}", p.original),
                     p.lower, p.upper, p.scale == Scale::kLog ? "log" : "linear");
   }
   if (fixed.empty()) return out;
   out += fmt::format("kept as written ({}):\n", fixed.size());
   for (const FixedLiteral& f : fixed) {
-    out += fmt::format("  {:>10} {:>7}  {:<9} {}\n", fmt::format("{}", f.value),
-                       fmt::format("{}:{}", f.line, f.column), f.role, f.reason);
+    out += fmt::format("  {:>10} {:>7}  {:<9} {}{}\n", fmt::format("{}", f.value),
+                       Where(f.task_constant, f.line, f.column), f.role,
+                       f.task_constant ? f.name + ": " : "", f.reason);
   }
   return out;
+}
+
+std::string Where(bool task_constant, int line, int column) {
+  return fmt::format("{}{}:{}", task_constant ? "task " : "", line, column);
 }
 
 double RoundSignificant(double v, int digits) {

@@ -48,6 +48,7 @@ struct TunableParam {
   int index = 0;  // into runtime::Program::params
   std::string name;
   std::string role;
+  bool task_constant = false;  // a [constants] value: line, column are the task file's
   int line = 0, column = 0;
   double original = 0;
   double lower = 0, upper = 0;  // the box, in the value's own units (lower < upper)
@@ -69,6 +70,7 @@ struct FixedLiteral {
   int index = 0;  // into runtime::Program::params
   std::string name;
   std::string role;
+  bool task_constant = false;  // a [constants] value: line, column are the task file's
   int line = 0, column = 0;
   double value = 0;
   FixedReason why = FixedReason::kRole;
@@ -104,8 +106,9 @@ std::vector<GoalBound> PromptBounds(const tasks::PromptParts& prompt);
 
 struct SelectOptions {
   std::vector<std::string> roles = {"weight"};  // roles selected by default
-  // Explicit parameters: a name ("angular_penalty"), a position ("21:22") or
-  // a full slot name ("weight@21:22"). When non-empty, replaces the roles
+  // Explicit parameters: a name ("angular_penalty", a task constant's
+  // "rew_scales.lin_vel"), a position in the reward ("21:22") or a full slot
+  // name ("weight@21:22"). When non-empty, replaces the roles
   // and the rules of the file comment.
   std::vector<std::string> explicit_params;
   bool fix_goal_bounds = true;  // goal-bound thresholds stay fixed (file comment)
@@ -136,6 +139,10 @@ base::Status SelectParams(const std::vector<runtime::Param>& params, const tasks
 // value, range) and what stays (value, position, role, reason).
 std::string SelectionReport(const std::vector<TunableParam>& tuned,
                             const std::vector<FixedLiteral>& fixed);
+
+// Where a parameter is written, for people: "12:5" in the reward, "task
+// 12:5" for a task constant (the task file's line and column).
+std::string Where(bool task_constant, int line, int column);
 
 // The search coordinate of a value and back. ToValue rounds to 4 significant
 // digits, so what is evaluated is exactly what tuned.py will say.

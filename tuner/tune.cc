@@ -668,6 +668,7 @@ nlohmann::json TuneSummary::ToJson() const {
                   {"lower", p.lower},
                   {"upper", p.upper},
                   {"scale", p.scale == Scale::kLog ? "log" : "linear"}});
+    if (p.task_constant) ps.back()["task_constant"] = true;  // a reward's literals: absent
   }
   nlohmann::json fx = nlohmann::json::array();
   for (const FixedLiteral& f : fixed) {
@@ -678,6 +679,7 @@ nlohmann::json TuneSummary::ToJson() const {
                   {"value", f.value},
                   {"why", ToString(f.why)},
                   {"reason", f.reason}});
+    if (f.task_constant) fx.back()["task_constant"] = true;
   }
   nlohmann::json hs = nlohmann::json::array();
   for (const Evaluation& e : history) {

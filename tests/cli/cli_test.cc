@@ -577,6 +577,91 @@ TEST(CliTune, SmallBudgetWritesTunedSourceAndReport) {
             0);
 }
 
+// A reward that reads a task constant: tune tunes it like a literal, writes
+// it into tuned-constants.toml (never into the task file), and a re-run with
+// --constants starts from the tuned value.
+TEST(CliTune, TaskConstantsGoToAnOverlay) {
+  // the hovering task with reward scales, in a folder that matches its id
+  const std::string dir = ProcessDir() + "/scaled/quadcopter";
+  std::filesystem::create_directories(dir);
+  std::ifstream in(std::string(REWARDC_SOURCE_DIR) + "/tasks/quadcopter/hovering.toml");
+  std::string toml((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  toml.erase(toml.find("manual_reward"),
+             toml.find('\n', toml.find("manual_reward")) + 1 - toml.find("manual_reward"));
+  toml += "\n[constants]\nrew_scales = { near = 4.0, spin = 0.02 }\n";
+  const std::string task = dir + "/hovering.toml";
+  {
+    std::ofstream f(task, std::ios::binary);
+    f << toml;
+  }
+  const std::string reward = Write("scaled.py",
+                                   "import numpy as np\n\n"
+                                   "def reward_function(copter_pos, target_pos, copter_angvels, "
+                                   "rew_scales):\n"
+                                   "    d = np.linalg.norm(target_pos - copter_pos)\n"
+                                   "    spin = np.sum(np.abs(copter_angvels))\n"
+                                   "    return rew_scales[\"near\"] / (1.0 + d) - "
+                                   "rew_scales[\"spin\"] * spin\n");
+  const Result params = Rewardc("params " + reward + " --task " + task + " --format json");
+  ASSERT_EQ(params.status, 0) << params.out;
+  const nlohmann::json listed = nlohmann::json::parse(params.out)["params"];
+  bool near = false;
+  for (const auto& p : listed) {
+    if (p["name"] != "rew_scales.near") continue;
+    near = true;
+    EXPECT_EQ(p["task_constant"], true);
+    EXPECT_EQ(p["value"], 4.0);
+    EXPECT_TRUE(p["text"].is_null());
+  }
+  EXPECT_TRUE(near) << params.out;
+  const std::string out = ProcessDir() + "/tune_constants";
+  std::filesystem::remove_all(out);
+  const Result t =
+      Rewardc("tune --task " + task + " --reward " + reward +
+              " --params rew_scales.near --budget 2 --steps 4096 --trials 4 --threads 1 --quiet "
+              "--out " +
+              out);
+  ASSERT_EQ(t.status, 0) << t.out;
+  EXPECT_NE(t.out.find("rew_scales.near"), std::string::npos) << t.out;
+  EXPECT_NE(t.out.find("tuned-constants.toml"), std::string::npos) << t.out;
+  std::ifstream tuned_json(out + "/tune.json");
+  const nlohmann::json j = nlohmann::json::parse(tuned_json);
+  ASSERT_EQ(j["parameters"].size(), 1u);
+  EXPECT_EQ(j["parameters"][0]["task_constant"], true);
+  EXPECT_EQ(j["constants_overlay"], "tuned-constants.toml");
+  const double tuned = j["parameters"][0]["new"].get<double>();
+  // the reward's text is unchanged, the task file too
+  std::ifstream tuned_py(out + "/tuned.py");
+  std::ifstream original(reward);
+  EXPECT_EQ(std::string((std::istreambuf_iterator<char>(tuned_py)), {}),
+            std::string((std::istreambuf_iterator<char>(original)), {}));
+  std::ifstream task_again(task);
+  EXPECT_EQ(std::string((std::istreambuf_iterator<char>(task_again)), {}), toml);
+  // a re-run with the overlay starts from the tuned value
+  const Result again = Rewardc("params " + reward + " --task " + task + " --constants " + out +
+                               "/tuned-constants.toml --format json");
+  ASSERT_EQ(again.status, 0) << again.out;
+  bool found = false;
+  const nlohmann::json again_json = nlohmann::json::parse(again.out);
+  for (const auto& p : again_json["params"]) {
+    if (p["name"] == "rew_scales.near") {
+      found = true;
+      EXPECT_EQ(p["value"].get<double>(), tuned);
+    }
+    if (p["name"] == "rew_scales.spin") {
+      EXPECT_EQ(p["value"], 0.02);
+    }
+  }
+  EXPECT_TRUE(found) << again.out;
+  // an overlay for a constant the task lacks: exit 2, located
+  const Result bad = Rewardc("params " + reward + " --task " + task + " --constants " +
+                             Write("bad-constants.toml", "[constants]\ndt = 0.1\n"));
+  EXPECT_EQ(bad.status, 2) << bad.out;
+  EXPECT_NE(bad.out.find("bad-constants.toml:2:1: error: `dt` is not a constant"),
+            std::string::npos)
+      << bad.out;
+}
+
 // The reward of the issue: its wrong weights are numbers of the prompt.
 TEST(CliTune, DryRunSaysWhatWouldBeTunedAndWhy) {
   const std::string reward =

@@ -353,5 +353,68 @@ TEST(SelectParams, RewrittenSourceChangesOnlyTheTunedLiterals) {
     EXPECT_EQ(again.program->params[i].original, params[i].value) << i;
 }
 
+// A task constant the reward reads is selected like a literal of the same
+// role, named by its name (its position is the task file's, not the reward's).
+TEST(SelectParams, TaskConstantsLikeLiterals) {
+  tasks::LoadResult r = tasks::LoadTaskFromString(R"toml(id = "toy/scales"
+robot = "toy"
+title = "Scales"
+
+[prompt]
+environment = "a point"
+goals = ["reach the target"]
+
+[[observables]]
+name = "pos"
+type = "vec3"
+unit = "m"
+meaning = "position"
+
+[constants]
+rew_scales = { near = 2.5, far = 0.5 }
+margin = 0.1
+)toml",
+                                                  "<toy>");
+  ASSERT_TRUE(r.spec.has_value()) << tasks::ToString(r.errors.at(0));
+  const tasks::TaskSpec& task = *r.spec;
+  compiler::Compiled c =
+      compiler::Compile("r.py",
+                        "import numpy as np\n"
+                        "\n"
+                        "def compute_reward(pos, rew_scales, margin):\n"
+                        "    d = np.linalg.norm(pos)\n"
+                        "    return rew_scales[\"near\"] / (margin + d) - 0.3 * d\n",
+                        task);
+  ASSERT_TRUE(c.program) << compiler::DumpProgram(*c.program, *c.front_end.source);
+  std::vector<TunableParam> sel;
+  std::vector<FixedLiteral> fixed;
+  ASSERT_TRUE(SelectParams(c.program->params, task, SelectOptions{}, &sel, &fixed).ok());
+  std::vector<std::string> names;
+  for (const TunableParam& p : sel) names.push_back(p.name);
+  EXPECT_NE(std::find(names.begin(), names.end(), "rew_scales.near"), names.end());
+  for (const TunableParam& p : sel) {
+    if (p.name != "rew_scales.near") continue;
+    EXPECT_TRUE(p.task_constant);
+    EXPECT_EQ(p.line, 16);
+    EXPECT_EQ(p.original, 2.5);
+  }
+  // margin is an offset: kept, with the way to tune it by name
+  auto m = std::find_if(fixed.begin(), fixed.end(),
+                        [](const FixedLiteral& f) { return f.name == "margin"; });
+  ASSERT_NE(m, fixed.end());
+  EXPECT_TRUE(m->task_constant);
+  EXPECT_NE(m->reason.find("--params margin"), std::string::npos) << m->reason;
+  const std::string report = SelectionReport(sel, fixed);
+  EXPECT_NE(report.find("task 16:"), std::string::npos) << report;
+  // by name; the task file's position names no literal of the reward
+  SelectOptions o;
+  o.explicit_params = {"margin"};
+  ASSERT_TRUE(SelectParams(c.program->params, task, o, &sel).ok());
+  ASSERT_EQ(sel.size(), 1u);
+  EXPECT_EQ(sel[0].original, 0.1);
+  o.explicit_params = {"17:10"};
+  EXPECT_FALSE(SelectParams(c.program->params, task, o, &sel).ok());
+}
+
 }  // namespace
 }  // namespace rewardc::tuner
