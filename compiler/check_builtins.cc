@@ -828,7 +828,10 @@ Type Checker::CheckAxis(BuiltinCall& bc) {
   Span where;
   if (!DimArgument(bc, dim, where)) return Type::Error();
   const bool batched = x.from_observable;
-  const int rank = (x.kind == TypeKind::kVec ? 1 : 0) + (batched ? 1 : 0);  // torch's ndim
+  const int rank = (x.kind == TypeKind::kVec   ? 1
+                    : x.kind == TypeKind::kMat ? 2
+                                               : 0) +
+                   (batched ? 1 : 0);  // torch's ndim
   if (b.op == BuiltinOp::kSqueeze) {
     // squeeze() drops every size-1 axis, squeeze(d) axis d if its size is 1: per env, a
     // vec1 becomes a scalar (the batch axis has the batch's size)
@@ -862,7 +865,7 @@ Type Checker::CheckAxis(BuiltinCall& bc) {
     d.helps.push_back("`unsqueeze(-1)` makes a per-env scalar broadcast against vectors");
     return Type::Error();
   }
-  if (at == rank && x.kind != TypeKind::kVec) {  // a scalar as a vec1
+  if (at == rank && x.is_scalar()) {  // a scalar as a vec1
     Type out = Type::Vec(1);
     out.elem_bool = x.kind == TypeKind::kBool;
     out.range = x.range;
@@ -870,9 +873,22 @@ Type Checker::CheckAxis(BuiltinCall& bc) {
     return out;
   }
   if (!batched && at == 0) return x;  // a constant: the axis the batch broadcasts along
-  Diagnostic& d = Error(Code::E0201, call.span,
-                        fmt::format("`{}` makes a {} a matrix, which a reward cannot hold",
-                                    TextOf(call), TypeName(x)));
+  if (at == rank && x.kind == TypeKind::kVec && x.dim == 1) {
+    // `s.unsqueeze(-1).unsqueeze(-1)`: (num_envs, 1, 1), one number per env that scales a
+    // matrix's every component
+    Type out = Type::Mat(1, 1);
+    out.elem_bool = x.elem_bool;
+    out.range = x.range;
+    out.from_observable = x.from_observable;
+    return out;
+  }
+  Diagnostic& d =
+      Error(Code::E0201, call.span,
+            x.kind == TypeKind::kMat
+                ? fmt::format("`{}` gives a {} a third axis, which a reward cannot hold",
+                              TextOf(call), TypeName(x))
+                : fmt::format("`{}` makes a {} a matrix, which a reward cannot hold", TextOf(call),
+                              TypeName(x)));
   d.notes.push_back("per environment the language has scalars and vectors");
   return Type::Error();
 }

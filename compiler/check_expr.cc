@@ -380,11 +380,14 @@ Type Checker::Broadcast(const Type& a, const Type& b, Span span, const std::stri
   if (a.kind == TypeKind::kMat || b.kind == TypeKind::kMat) {
     // a matrix with a scalar, a vec1, a matrix of its shape, or a vector as long as its rows
     // (numpy and torch broadcast the vector along the rows)
-    const Type& m = a.kind == TypeKind::kMat ? a : b;
-    const Type& o = a.kind == TypeKind::kMat ? b : a;
-    const bool fits = o.is_scalar() ||
-                      (o.kind == TypeKind::kVec && (o.dim == 1 || o.dim == m.dim)) ||
-                      (o.kind == TypeKind::kMat && o.rows == m.rows && o.dim == m.dim);
+    // a 1x1 matrix (`s.unsqueeze(-1).unsqueeze(-1)`) broadcasts like a scalar
+    auto one = [](const Type& t) { return t.kind == TypeKind::kMat && t.rows == 1 && t.dim == 1; };
+    const bool a_first = a.kind == TypeKind::kMat && !(one(a) && b.kind == TypeKind::kMat);
+    const Type& m = a_first ? a : b;
+    const Type& o = a_first ? b : a;
+    const bool fits =
+        o.is_scalar() || (o.kind == TypeKind::kVec && (o.dim == 1 || o.dim == m.dim)) ||
+        (o.kind == TypeKind::kMat && ((o.rows == m.rows && o.dim == m.dim) || one(o)));
     if (!fits) {
       Diagnostic& d =
           Error(Code::E0201, span,
@@ -411,6 +414,53 @@ Type Checker::Broadcast(const Type& a, const Type& b, Span span, const std::stri
   if (a.kind == TypeKind::kInt && b.kind == TypeKind::kInt) out = Type::Make(TypeKind::kInt, 0);
   out.from_observable = a.from_observable || b.from_observable;
   return out;
+}
+
+void Checker::WarnBatchBroadcast(const Type& a, const Type& b, const Expr& lhs, const Expr& rhs,
+                                 Span span, const char* sym) {
+  const bool a_scalar = a.is_scalar() && a.from_observable;
+  const bool b_scalar = b.is_scalar() && b.from_observable;
+  if (a_scalar == b_scalar) return;
+  const Type& v = a_scalar ? b : a;
+  const bool wide = (v.kind == TypeKind::kVec && v.dim > 1) || v.kind == TypeKind::kMat;
+  if (!wide || !TorchCode()) return;
+  const Expr& s = a_scalar ? lhs : rhs;
+  const Expr& other = a_scalar ? rhs : lhs;
+  auto shape = [](const Type& t) {
+    const std::string batch = t.from_observable ? "num_envs, " : "";
+    if (t.kind == TypeKind::kMat) return fmt::format("({}{}, {})", batch, t.rows, t.dim);
+    return t.from_observable ? fmt::format("(num_envs, {})", t.dim) : fmt::format("({},)", t.dim);
+  };
+  // an operand as written in a product: parenthesised unless it binds tighter
+  auto operand = [this](const Expr& x) {
+    const bool simple = x.kind == ExprKind::kName || x.kind == ExprKind::kSubscript ||
+                        x.kind == ExprKind::kCall || x.kind == ExprKind::kAttribute ||
+                        x.kind == ExprKind::kNumber;
+    return simple ? TextOf(x) : "(" + TextOf(x) + ")";
+  };
+  const std::string s_text = TextOf(s);
+  const std::string fixed = operand(s);
+  const std::string other_text = operand(other);
+  Diagnostic& d =
+      Warn(Code::W0207, span,
+           fmt::format("`{}` is a (num_envs,) tensor in torch code and `{}` a {}: torch does not "
+                       "combine them per environment",
+                       s_text, TextOf(other), shape(v)));
+  d.notes.push_back(
+      "torch aligns shapes from the last axis: this raises a shape error, or, with as many "
+      "environments as components, scales along the wrong axis; rewardc computes it per "
+      "environment");
+  const std::string col = fixed + ".unsqueeze(-1)";
+  const std::string idx = fixed + "[:, None]";
+  d.helps.push_back(a_scalar ? fmt::format("write `{} {} {}` or `{} {} {}`", col, sym, other_text,
+                                           idx, sym, other_text)
+                             : fmt::format("write `{} {} {}` or `{} {} {}`", other_text, sym, col,
+                                           other_text, sym, idx));
+  if (v.kind == TypeKind::kMat)
+    d.helps.back() = fmt::format(
+        "write `{}.unsqueeze(-1).unsqueeze(-1)` for a scalar per "
+        "environment that scales a matrix",
+        fixed);
 }
 
 Type Checker::BinaryType(Op op, const Type& a, const Type& b, const Expr& lhs, const Expr& rhs,
@@ -461,6 +511,7 @@ Type Checker::BinaryType(Op op, const Type& a, const Type& b, const Expr& lhs, c
   }
   Type out = Broadcast(a, b, span, fmt::format("`{}`", sym));
   if (out.is_error()) return out;
+  WarnBatchBroadcast(a, b, lhs, rhs, span, sym);
   // constant folding and value ranges
   if (a.constant && b.constant && a.is_scalar() && b.is_scalar()) {
     const double v = FoldBinary(op, *a.constant, *b.constant);
@@ -887,6 +938,14 @@ Type Checker::CheckSubscript(Expr& e, State& st) {
         (index.kind == ExprKind::kEllipsis ||
          (index.kind == ExprKind::kSlice && !index.args[0] && !index.args[1]))) {
       return base;  // x[:] / x[...] of a per-env scalar is the scalar
+    }
+    if (base.is_scalar() && batched && index.kind == ExprKind::kNone) {
+      // `s[:, None]`, `s[..., None]`: torch's (num_envs, 1), a vec1 (as `s.unsqueeze(-1)`)
+      Type out = Type::Vec(1);
+      out.elem_bool = base.kind == TypeKind::kBool;
+      out.range = base.range;
+      out.from_observable = base.from_observable;
+      return out;
     }
     Diagnostic& d =
         Error(Code::E0207, e.span, fmt::format("a {} cannot be indexed", TypeName(base)));

@@ -231,6 +231,10 @@ class Checker {
   // Broadcast shape of two numeric operands; reports vecN vs vecM.
   Type Broadcast(const Type& a, const Type& b, Span span, const std::string& what);
 
+  // W0207: in torch code, a per-env scalar (a (num_envs,) tensor) with a
+  // vector or matrix, which torch does not broadcast per environment.
+  void WarnBatchBroadcast(const Type& a, const Type& b, const Expr& lhs, const Expr& rhs, Span span,
+                          const char* sym);
   Type BinaryType(Op op, const Type& a, const Type& b, const Expr& lhs, const Expr& rhs, Span span,
                   const Expr* whole = nullptr);
 

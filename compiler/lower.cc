@@ -737,6 +737,8 @@ class Lowerer {
       return base.elements[k];
     }
     const long n = static_cast<long>(base.scalars.size());
+    if (index.kind == ExprKind::kNone)  // `s[:, None]` (checked): a vec1
+      return LoweredValue::Vector(base.scalars);
     if (index.kind == ExprKind::kEllipsis) return base;
     if (index.kind == ExprKind::kSlice) {
       if (!base.is_vector) return base;  // x[:] of a scalar
@@ -1029,6 +1031,7 @@ class Lowerer {
       case BuiltinOp::kCat: break;  // LowerCall joins them
       case BuiltinOp::kUnsqueeze:
       case BuiltinOp::kSqueeze:  // the checker decided the shape: a scalar, a vec1, or as it was
+        if (call.type.kind == TypeKind::kMat) return LoweredValue::Vector(args[0].scalars);
         if (call.type.kind == TypeKind::kVec && !args[0].is_vector)
           return LoweredValue::Vector({args[0].scalars[0]});
         if (call.type.kind != TypeKind::kVec && args[0].is_vector)

@@ -407,6 +407,7 @@ TEST(Differential, ShippedRewardsMatchPython) {
   int not_compiled = 0;
   std::map<std::string, int> not_compiled_by_kind;  // manual | golden | corpus
   int batch_reductions = 0;
+  int batch_broadcasts = 0;
   auto add = [&](std::string id, const fs::path& path, const std::string& task) {
     const std::string kind = id.substr(0, id.find(':'));
     // Each case's states follow from its own id, so they do not depend on
@@ -424,10 +425,13 @@ TEST(Differential, ShippedRewardsMatchPython) {
     // W0206: a torch reduction without `dim`, whose batched meaning (over the
     // environments) differs from the per-env one by design; the compiled
     // reward keeps the per-env meaning, Python the batch's, so the two agree
-    // only when the other environments happen to add nothing.
+    // only when the other environments happen to add nothing. W0207: a
+    // per-env scalar times a per-env vector, which torch does not broadcast
+    // per environment (Python raises, or with as many envs as components
+    // combines along the other axis).
     for (const compiler::Diagnostic& d : owned.back()->compiled->front_end.sink.diagnostics()) {
-      if (d.code == compiler::Code::W0206) {
-        ++batch_reductions;
+      if (d.code == compiler::Code::W0206 || d.code == compiler::Code::W0207) {
+        ++(d.code == compiler::Code::W0206 ? batch_reductions : batch_broadcasts);
         owned.pop_back();
         return;
       }
@@ -472,6 +476,9 @@ TEST(Differential, ShippedRewardsMatchPython) {
   }
   std::printf("[differential]   not compared (W0206, a torch reduction over the batch): %d\n",
               batch_reductions);
+  std::printf(
+      "[differential]   not compared (W0207, a per-env scalar times a vector in torch): %d\n",
+      batch_broadcasts);
   // every manual reward compiles and is compared
   EXPECT_EQ(not_compiled_by_kind.count("manual"), 0u);
   // the external corpus: the 19 files that check clean compile and are compared; the other

@@ -389,8 +389,12 @@ class Generator {
         return "np.clip(" + Vector(d, depth - 1) + ", -1.0, 1.0)";
       case 5: {
         if (torch_ && Chance(0.3)) {
-          // a per-env scalar as a vec1, broadcast against the vector
-          return "(" + ObservableComponent().s + ").unsqueeze(-1) * " + Vector(d, depth - 1);
+          // a per-env scalar as a vec1, broadcast against the vector: `.unsqueeze(-1)` or
+          // `[:, None]`, torch's two spellings of the (N, 1) tensor
+          // (alternating without a draw: the programs stay those of the seeds before)
+          const std::string s = "(" + ObservableComponent().s + ")";
+          return s + (variant_++ % 2 == 0 ? ".unsqueeze(-1) * " : "[:, None] * ") +
+                 Vector(d, depth - 1);
         }
         static const std::vector<std::string> fns = {"np.minimum", "np.maximum"};
         static const std::vector<std::string> torch_fns = {"torch.minimum", "torch.maximum"};
@@ -483,9 +487,17 @@ class Generator {
         return "(" + Matrix(r, c, depth - 1) + " " + OneOf(ops) + " " + Matrix(r, c, depth - 1) +
                ")";
       case 1: {
-        // torch: a (N,) scalar would meet (N, r, c) as (N, 1, 1), and a matrix
-        // cannot be held per env: a Python float broadcasts as it is
-        const std::string ks = torch_ ? Constant() : Scalar(depth - 1).s;
+        // torch: a (N,) scalar meets (N, r, c) only as (N, 1, 1); a Python float
+        // broadcasts as it is
+        // as (N, 1, 1) through `.unsqueeze(-1).unsqueeze(-1)`: every third one scaled by
+        // the first parameter's first component (no draw: the programs stay those of the
+        // seeds before this form was added)
+        std::string ks = torch_ ? Constant() : Scalar(depth - 1).s;
+        if (torch_ && variant_++ % 3 == 0 && params_.front().rows == 0) {
+          const Var& v = params_.front();
+          ks = "(" + (v.dim == 0 ? v.name : Comp(v.name, "0")) + " * " + ks +
+               ").unsqueeze(-1).unsqueeze(-1)";
+        }
         return "(" + Matrix(r, c, depth - 1) + " " + OneOf(ops) + " " + ks + ")";
       }
       case 2:
@@ -699,6 +711,7 @@ class Generator {
   std::vector<Var> matrices_;  // matrix variables defined so far
   bool torch_ = false;
   int counter_ = 0;
+  int variant_ = 0;  // picks between spellings of one construct without a draw
   bool dict_return_ = false;
 };
 

@@ -116,6 +116,9 @@ Shape Broadcast(std::initializer_list<const Value*> values, const char* what) {
   Shape s;
   for (const Value* v : values) {
     if (v->is_mat()) {
+      // a 1x1 matrix (`s.unsqueeze(-1).unsqueeze(-1)`) stretches to any other
+      if (v->vec.size() == 1 && s.rows) continue;
+      if (s.rows == 1 && s.n == 1) s = Shape{};
       if (s.rows && (s.rows != v->rows || s.n != v->vec.size()))
         Unsupported(fmt::format("{}: matrices of different shapes", what));
       s = Shape{v->vec.size(), v->rows};
@@ -924,6 +927,8 @@ class Interpreter {
     if (base.kind == Value::kNum) {
       if (whole(&index) || (index.kind == ExprKind::kSlice && !index.args[0] && !index.args[1]))
         return base;
+      // `s[:, None]` of a batched scalar: its (num_envs, 1) tensor, a vec1
+      if (index.kind == ExprKind::kNone && e.args.size() > 2) return Value::Vec({base.num});
       Unsupported("indexing a scalar");
     }
     if (base.kind != Value::kVec) Unsupported(fmt::format("indexing a {}", KindName(base.kind)));
@@ -1359,6 +1364,8 @@ class Interpreter {
       case BuiltinOp::kUnsqueeze:
       case BuiltinOp::kSqueeze: {  // the shape the checker decided
         const Value& x = arg(0);
+        if (call.type.kind == TypeKind::kMat) return Value::Mat(Elements(x, "unsqueeze"), 1);
+        if (call.type.kind == TypeKind::kVec && x.is_mat()) return Value::Vec(x.vec);
         if (call.type.kind == TypeKind::kVec && x.kind == Value::kNum) return Value::Vec({x.num});
         if (call.type.kind != TypeKind::kVec && x.kind == Value::kVec) {
           if (x.vec.size() != 1) Unsupported("squeeze of a vector");
