@@ -11,6 +11,7 @@
 
 #include <fmt/format.h>
 
+#include "base/files.h"
 #include "cli/commands.h"
 #include "cli/io.h"
 #include "compiler/compile.h"
@@ -95,7 +96,15 @@ int RunTune(TuneArgs a) {
   const design::TuneLogFn announce = [](const std::string& text) {
     std::cout << text << std::flush;
   };
-  a.tune.task_ref = a.task;  // what a worker rank loads
+  a.tune.task_ref = a.task;  // what a worker rank loads, with the same overlay
+  if (!a.constants.empty()) {
+    base::Expected<std::string> overlay = base::ReadFile(a.constants);
+    if (!overlay) {
+      std::cerr << "rewardc: " << overlay.error() << "\n";
+      return kExitUsage;
+    }
+    a.tune.constants = std::move(overlay).value();
+  }
   const design::TuneRun run =
       design::TuneProgram(task, *compiled.program, *compiled.front_end.source, a.tune, a.assess,
                           make_env, log, announce);

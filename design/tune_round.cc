@@ -118,16 +118,17 @@ AssessOptions RequestOptions(const AssessOptions& assess, const tuner::Request& 
 // its share on the program given, the other ranks compile the source.
 tuner::BatchObjective MakeBatchObjective(const tasks::TaskSpec& task, runtime::Program& program,
                                          const compiler::SourceFile& source,
-                                         const std::string& task_ref,
+                                         const std::string& task_ref, const std::string& constants,
                                          const std::vector<tuner::TunableParam>& params,
                                          const AssessOptions& assess, const EnvFactory& make_env,
                                          const TuneLogFn& log, const TuneItemMap& map) {
-  return [&task, &program, &source, task_ref, indices = ParamIndices(params), assess, make_env, log,
-          map](const std::vector<tuner::Request>& requests) {
+  return [&task, &program, &source, task_ref, constants, indices = ParamIndices(params), assess,
+          make_env, log, map](const std::vector<tuner::Request>& requests) {
     std::vector<nlohmann::json> items;
     for (const tuner::Request& r : requests) {
       TunePointItem item;
       item.task = task_ref.empty() ? task.id : task_ref;
+      item.constants = constants;
       item.reward_name = source.name();
       item.reward = source.text();
       item.params = indices;
@@ -281,10 +282,11 @@ TuneRun TuneProgram(const tasks::TaskSpec& task, runtime::Program& program,
   if (announce) announce(run.plan);
   const tuner::TuneOptions& options = run.options;
   const AssessOptions& a = run.assess;
-  run.summary = tuner::TuneBatch(
-      run.params,
-      MakeBatchObjective(task, program, source, config.task_ref, run.params, a, make_env, log, map),
-      options);
+  run.summary =
+      tuner::TuneBatch(run.params,
+                       MakeBatchObjective(task, program, source, config.task_ref, config.constants,
+                                          run.params, a, make_env, log, map),
+                       options);
   run.summary.fixed = run.fixed;
   std::vector<runtime::Param> params = program.params;
   for (auto& p : params) p.value = p.original;

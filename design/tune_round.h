@@ -42,6 +42,9 @@ struct TuneConfig {
   // not in ToJson: set by the command that runs the tuning
   int train_seeds = 1;   // training seeds per point (tuner::TuneOptions::seeds_per_point)
   std::string task_ref;  // the task as work items name it (id or .toml path); empty: its id
+  // the constants overlay's text (tasks::ApplyConstantOverlay) already applied
+  // to the task given; work items carry it so that other ranks apply it too
+  std::string constants;
 
   nlohmann::json ToJson() const;
   // Reads what ToJson wrote (missing keys keep their defaults).

@@ -90,6 +90,7 @@ nlohmann::json ToJson(const TunePointItem& item) {
   nlohmann::json j = {
       {"kind", "tune_point"},  {"task", item.task},     {"reward_name", item.reward_name},
       {"reward", item.reward}, {"params", item.params}, {"values", item.values}};
+  if (!item.constants.empty()) j["constants"] = item.constants;
   AddOptions(item.options, &j);
   return j;
 }
@@ -103,6 +104,7 @@ base::Expected<TunePointItem> TunePointItemFromJson(const nlohmann::json& j) {
     item.task = j.at("task").get<std::string>();
     item.reward_name = j.at("reward_name").get<std::string>();
     item.reward = j.at("reward").get<std::string>();
+    item.constants = j.value("constants", std::string());
     item.params = j.at("params").get<std::vector<int>>();
     item.values = j.at("values").get<std::vector<double>>();
     item.options = ReadOptions(j);
@@ -242,7 +244,7 @@ namespace {
 // reward many times, and compiling it (natively, with --native) each time
 // would cost more than a short training.
 struct CompiledReward {
-  std::string task, name, text;
+  std::string task, constants, name, text;
   bool native = false;
   tasks::LoadResult loaded;
   compiler::Compiled compiled;
@@ -253,16 +255,26 @@ base::Expected<nlohmann::json> RunTunePoint(const TunePointItem& item, const tas
   static std::mutex mutex;
   static std::unique_ptr<CompiledReward> cache;
   const std::lock_guard<std::mutex> lock(mutex);
-  if (cache == nullptr || cache->task != item.task || cache->name != item.reward_name ||
-      cache->text != item.reward || cache->native != item.options.native) {
+  if (cache == nullptr || cache->task != item.task || cache->constants != item.constants ||
+      cache->name != item.reward_name || cache->text != item.reward ||
+      cache->native != item.options.native) {
     auto c = std::make_unique<CompiledReward>();
     c->task = item.task;
+    c->constants = item.constants;
     c->name = item.reward_name;
     c->text = item.reward;
     c->native = item.options.native;
     if (given == nullptr) {
       c->loaded = tasks::LoadTask(item.task);
       if (!c->loaded.spec) return base::Unexpected("task `" + item.task + "` does not load");
+      // the caller's task had the overlay applied (a given task has it already)
+      if (!item.constants.empty()) {
+        const std::vector<tasks::TaskError> errors =
+            tasks::ApplyConstantOverlay(item.constants, "<constants overlay>", &*c->loaded.spec);
+        if (!errors.empty())
+          return base::Unexpected("the work item's constants overlay does not apply: " +
+                                  tasks::ToString(errors.front()));
+      }
     }
     const tasks::TaskSpec& task = given != nullptr ? *given : *c->loaded.spec;
     c->compiled = compiler::Compile(item.reward_name, item.reward, task);

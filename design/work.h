@@ -65,6 +65,7 @@ base::Expected<AssessOutput> RunAssess(const AssessItem& item, const tasks::Task
 // tuner::Outcome.
 struct TunePointItem {
   std::string task;
+  std::string constants;  // a constants overlay's text to apply to task; may be empty
   std::string reward_name;
   std::string reward;
   std::vector<int> params;

@@ -5,8 +5,12 @@
 
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+#include <filesystem>
+#include <regex>
 #include <string>
 
+#include "base/files.h"
 #include "compiler/compile.h"
 #include "design/tune_round.h"
 #include "fake_chat.h"
@@ -14,6 +18,8 @@
 
 namespace rewardc::design {
 namespace {
+
+namespace fs = std::filesystem;
 
 AssessItem Item() {
   AssessItem item;
@@ -150,6 +156,70 @@ TEST(Work, ATunerItemScoresWhatTheObjectiveScores) {
   nlohmann::json uneven = j;
   uneven["values"] = {1.0};
   EXPECT_FALSE(TunePointItemFromJson(uneven).ok());
+}
+
+// A task constant set by a constants overlay: the tuner's work items carry
+// the overlay, so a worker that loads the task file itself scores what the
+// caller, whose task has the overlay applied, scores; without the overlay it
+// would start from the task file's value.
+TEST(Work, ATunerItemCarriesTheConstantsOverlay) {
+  const fs::path dir =
+      fs::path(::testing::TempDir()) / "design_tests" / ("constants-" + std::to_string(::getpid()));
+  fs::create_directories(dir / "quadcopter");  // the id follows the file's place
+  std::string text = *base::ReadFile((tasks::TasksDir() / "quadcopter/hovering.toml").string());
+  text = std::regex_replace(text, std::regex("\nmanual_reward = [^\n]*"), "");
+  text += "\n[constants]\nreach = 0.5\n";
+  const fs::path task_file = dir / "quadcopter" / "hovering.toml";
+  ASSERT_TRUE(base::WriteFileAtomic(task_file.string(), text).ok());
+  tasks::LoadResult loaded = tasks::LoadTask(task_file.string());
+  ASSERT_TRUE(loaded.spec.has_value()) << tasks::ToString(loaded.errors.at(0));
+  const std::string overlay = "[constants]\nreach = 8.0\n";
+  tasks::TaskSpec tuned_task = *loaded.spec;
+  ASSERT_TRUE(tasks::ApplyConstantOverlay(overlay, "o.toml", &tuned_task).empty());
+
+  TunePointItem item;
+  item.task = task_file.string();
+  item.constants = overlay;
+  item.reward_name = "c.py";
+  item.reward =
+      "import numpy as np\n"
+      "def reward_function(copter_pos, target_pos, reach):\n"
+      "    d = np.linalg.norm(target_pos - copter_pos)\n"
+      "    return np.exp(-d / reach) + 0.5\n";
+  compiler::Compiled here = compiler::Compile(item.reward_name, item.reward, tuned_task);
+  ASSERT_NE(here.program, nullptr);
+  for (size_t i = 0; i < here.program->params.size(); ++i) {
+    // the literal 0.5 is tuned; reach keeps the overlay's value
+    if (!here.program->params[i].task_constant) item.params = {static_cast<int>(i)};
+  }
+  ASSERT_EQ(item.params.size(), 1u);
+  item.values = {0.25};
+  item.options = Item().options;
+  const nlohmann::json j = ToJson(item);
+  base::Expected<TunePointItem> back = TunePointItemFromJson(j);
+  ASSERT_TRUE(back.ok()) << back.error();
+  EXPECT_EQ(back->constants, overlay);
+
+  const tuner::Outcome expected = EvaluateTunePoint(tuned_task, *here.program, item.params,
+                                                    item.values, item.options, testing::Envs());
+  base::Expected<nlohmann::json> sent = RunWorkItem(j, nullptr, testing::Envs());
+  ASSERT_TRUE(sent.ok()) << sent.error();
+  base::Expected<tuner::Outcome> worker = OutcomeFromJson(*sent);
+  ASSERT_TRUE(worker.ok()) << worker.error();
+  EXPECT_EQ(worker->robustness, expected.robustness);
+
+  TunePointItem plain = item;
+  plain.constants.clear();
+  base::Expected<nlohmann::json> without = RunWorkItem(ToJson(plain), nullptr, testing::Envs());
+  ASSERT_TRUE(without.ok()) << without.error();
+  EXPECT_NE((*without)["robustness"], (*sent)["robustness"]);
+
+  TunePointItem bad = item;
+  bad.constants = "[constants]\nspeed = 1.0\n";
+  base::Expected<nlohmann::json> refused = RunWorkItem(ToJson(bad), nullptr, testing::Envs());
+  ASSERT_FALSE(refused.ok());
+  EXPECT_NE(refused.error().find("overlay"), std::string::npos) << refused.error();
+  fs::remove_all(dir);
 }
 
 }  // namespace
