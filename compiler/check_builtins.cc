@@ -887,9 +887,14 @@ Type Checker::CheckAxis(BuiltinCall& bc) {
             x.kind == TypeKind::kMat
                 ? fmt::format("`{}` gives a {} a third axis, which a reward cannot hold",
                               TextOf(call), TypeName(x))
-                : fmt::format("`{}` makes a {} a matrix, which a reward cannot hold", TextOf(call),
+                : fmt::format("`{}` makes a {} a matrix, which is not supported", TextOf(call),
                               TypeName(x)));
-  d.notes.push_back("per environment the language has scalars and vectors");
+  d.notes.push_back(
+      x.kind == TypeKind::kMat
+          ? "per environment a value is a scalar, a vector or a matrix, never three axes"
+          : "`unsqueeze` and `[:, None]` add an axis only to a per-env scalar (to scale a vector "
+            "or matrix); a reward's matrices are the task's matrix observables and what "
+            "`stack` builds");
   return Type::Error();
 }
 
