@@ -16,6 +16,7 @@
 #include <unordered_map>
 
 #include "compiler/builtins.h"
+#include "runtime/scalar_ops.h"
 
 namespace rewardc::compiler::testing {
 namespace {
@@ -315,8 +316,12 @@ enum class Flow { kNext, kReturn };
 class Interpreter {
  public:
   Interpreter(const FrontEnd& fe, const tasks::TaskSpec& task,
-              const std::vector<std::vector<double>>& obs, int tanh_ulps)
-      : fe_(fe), task_(task), obs_(obs), tanh_ulps_(tanh_ulps) {}
+              const std::vector<std::vector<double>>& obs, const ReferenceOptions& options)
+      : fe_(fe),
+        task_(task),
+        obs_(obs),
+        tanh_ulps_(options.tanh_ulps),
+        rewardc_tanh_(options.rewardc_tanh) {}
 
   RefResult Run() {
     RefResult result;
@@ -1093,6 +1098,7 @@ class Interpreter {
       case BuiltinOp::kSqrt: return un([](double x) { return std::sqrt(x); });
       case BuiltinOp::kSquare: return un([](double x) { return x * x; });
       case BuiltinOp::kTanh: {
+        if (rewardc_tanh_) return un_fn([](double x) { return runtime::ops::Tanh(x); });
         const int ulps = tanh_ulps_;
         return un_fn([ulps](double x) { return MovedTanh(x, ulps); });
       }
@@ -1601,7 +1607,8 @@ class Interpreter {
   const FrontEnd& fe_;
   const tasks::TaskSpec& task_;
   const std::vector<std::vector<double>>& obs_;
-  const int tanh_ulps_;  // see ReferenceOptions
+  const int tanh_ulps_;      // see ReferenceOptions
+  const bool rewardc_tanh_;  // see ReferenceOptions
   std::map<std::string, const Function*> functions_;
   std::map<std::string, Value> module_constants_;
   std::map<std::string, const Builtin*> imported_;
@@ -1618,7 +1625,7 @@ std::string Num(double x) { return fmt::format("{:.17g}", x); }
 RefResult ReferenceEvaluate(const FrontEnd& fe, const tasks::TaskSpec& task,
                             const std::vector<std::vector<double>>& obs,
                             const ReferenceOptions& options) {
-  return Interpreter(fe, task, obs, options.tanh_ulps).Run();
+  return Interpreter(fe, task, obs, options).Run();
 }
 
 bool SameValue(double want, double got, double rel_tol) {
@@ -1802,8 +1809,16 @@ DiffSummary DiffWithReference(const FrontEnd& fe, const tasks::TaskSpec& task,
       const RefResult high = ReferenceEvaluate(fe, task, env_obs, {.tanh_ulps = kTanhUlps});
       if (low.ok() && high.ok()) {
         diff = CompareOutputs(want, got, components_by_position, &low, &high);
-        if (diff.empty()) ++s.within_tanh_bounds;
       }
+      if (!diff.empty()) {
+        // an op that is not monotone after the tanh (`tanh(x) % tiny`, a
+        // floor) turns those ulps into any value: the reference with
+        // rewardc's tanh then checks everything but tanh's last bits, whose
+        // accuracy tests/runtime/scalar_ops_test.cc checks against tanhl
+        const RefResult own = ReferenceEvaluate(fe, task, env_obs, {.rewardc_tanh = true});
+        if (own.ok() && CompareOutputs(own, got, components_by_position).empty()) diff.clear();
+      }
+      if (diff.empty()) ++s.within_tanh_bounds;
     }
     if (!diff.empty() && s.mismatches.size() < 8000) {
       std::string inputs;

@@ -57,10 +57,14 @@ struct RefResult {
 // two may differ by kTanhUlps. tanh_ulps moves each of the reference's tanh
 // results that many doubles down (< 0) or up (> 0), kept within [-1, 1]:
 // DiffWithReference brackets a disagreeing env of a reward that calls tanh
-// between the runs with -kTanhUlps and +kTanhUlps.
+// between the runs with -kTanhUlps and +kTanhUlps, and, when an op after
+// the tanh is not monotone (`%`, floor, a comparison) so that no bracket
+// holds, accepts it when it equals a run with rewardc's own tanh
+// (rewardc_tanh): that run still checks the lowering of everything else.
 constexpr int kTanhUlps = 4;
 struct ReferenceOptions {
   int tanh_ulps = 0;
+  bool rewardc_tanh = false;
 };
 
 // Evaluates fe's reward for one env. obs[f] holds the values of the task's
@@ -106,7 +110,8 @@ struct DiffSummary {
   int values = 0;       // numbers compared
   int unsupported = 0;  // envs the reference could not evaluate
   int python_raises = 0;
-  int within_tanh_bounds = 0;  // envs that agree only within the tanh bounds
+  int within_tanh_bounds = 0;  // envs that agree only within the tanh bounds (or with
+                               // rewardc's tanh, see kTanhUlps)
   std::string first_skip_reason;
   std::string mismatches;  // one block per disagreeing env (empty: agreement)
   bool agree() const { return mismatches.empty(); }
