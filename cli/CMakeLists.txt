@@ -3,6 +3,10 @@
 add_compile_options(${REWARDC_LIGHT_OPT})
 add_library(rewardc_cli_lib io.cc check.cc compile.cc eval.cc info.cc train.cc design.cc tune.cc report.cc version.cc)
 rewardc_target_defaults(rewardc_cli_lib)
+# One translation unit per 8 sources (CMake's unity build): each subcommand
+# file includes CLI11, which is header-only in Debian 12 (2.1.2) and costs
+# about 3.5 s of CPU per file that includes it.
+set_target_properties(rewardc_cli_lib PROPERTIES UNITY_BUILD ON)
 target_link_libraries(rewardc_cli_lib PUBLIC rewardc_design rewardc_dist rewardc_report rewardc_tuner rewardc_llm rewardc_compiler rewardc_eval rewardc_rl rewardc_sim rewardc_tasks CLI11::CLI11 fmt::fmt nlohmann_json::nlohmann_json)
 
 # what `rewardc --version` says of this build

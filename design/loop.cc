@@ -10,6 +10,7 @@
 
 #include <fmt/format.h>
 
+#include "base/clock.h"
 #include "base/files.h"
 #include "base/lock_step.h"
 #include "compiler/compile.h"
@@ -30,10 +31,6 @@ namespace fs = std::filesystem;
 namespace {
 
 constexpr double kNegInf = -std::numeric_limits<double>::infinity();
-
-double SecondsSince(std::chrono::steady_clock::time_point start) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-}
 
 nlohmann::json NumberOrNull(double x) {
   return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(nullptr);
@@ -222,7 +219,7 @@ struct Loop {
                   reply.error().message);
     }
     llm::ChatResponse response = std::move(reply).value();
-    if (response.seconds <= 0) response.seconds = SecondsSince(start);
+    if (response.seconds <= 0) response.seconds = base::SecondsSince(start);
     r->usage = response.usage;
     r->llm_seconds = response.seconds;
     // usage first: answer.txt is what marks the request as answered
@@ -310,7 +307,7 @@ struct Loop {
       if (!trained) return Fail("round " + std::to_string(r->round) + ": " + trained.error());
       Training& t = *trained;
       ++result.trainings;
-      r->train_seconds = SecondsSince(start);
+      r->train_seconds = base::SecondsSince(start);
       if (const base::Status written =
               WriteTraining(folder, t.summary, t.planned_steps, r->train_seconds,
                             rl::SerializePolicy(t.policy), t.curve_csv);
@@ -347,7 +344,7 @@ struct Loop {
           EvaluatePolicy(task, policy, config.assess, make_env);
       if (!evaluated) return Fail("round " + std::to_string(r->round) + ": " + evaluated.error());
       const eval::EvalReport& report = *evaluated;
-      r->eval_seconds = SecondsSince(start);
+      r->eval_seconds = base::SecondsSince(start);
       eval_json = eval::ToJson(report);
       feedback = eval::RenderFeedback(report, task, &summary);
       if (config.tune.enabled && !Tune(program, source, folder, r, &*feedback, map)) return false;
@@ -419,7 +416,7 @@ struct Loop {
     const auto compile_start = std::chrono::steady_clock::now();
     *compiled = compiler::Compile("answer", *answer, task);
     const compiler::FrontEnd& fe = compiled->front_end;
-    r->compile_seconds = SecondsSince(compile_start);
+    r->compile_seconds = base::SecondsSince(compile_start);
     r->errors = fe.sink.error_count();
     r->warnings = fe.sink.warning_count();
     r->reward = ExtractedCode(fe.source->code(), &r->reward_first_line);

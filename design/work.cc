@@ -5,6 +5,7 @@
 #include <memory>
 #include <mutex>
 
+#include "base/clock.h"
 #include "compiler/compile.h"
 #include "compiler/render.h"
 #include "design/tune_round.h"
@@ -14,14 +15,6 @@
 #include "tasks/task_spec.h"
 
 namespace rewardc::design {
-namespace {
-
-double SecondsSince(std::chrono::steady_clock::time_point start) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-}
-
-}  // namespace
-
 namespace {
 
 // The settings both kinds of item carry, as fields of the item's object.
@@ -219,7 +212,7 @@ base::Expected<AssessOutput> RunAssess(const AssessItem& item, const tasks::Task
   auto start = std::chrono::steady_clock::now();
   base::Expected<Training> training = TrainReward(task, *compiled.program, item.options, make_env);
   if (!training) return base::Unexpected(training.error());
-  out.train_seconds = SecondsSince(start);
+  out.train_seconds = base::SecondsSince(start);
   out.summary = training->summary.ToJson();
   out.planned_steps = training->planned_steps;
   out.curve_csv = std::move(training->curve_csv);
@@ -230,7 +223,7 @@ base::Expected<AssessOutput> RunAssess(const AssessItem& item, const tasks::Task
   base::Expected<eval::EvalReport> report =
       EvaluatePolicy(task, training->policy, item.options, make_env);
   if (!report) return base::Unexpected(report.error());
-  out.eval_seconds = SecondsSince(start);
+  out.eval_seconds = base::SecondsSince(start);
   out.evaluated = true;
   out.eval = eval::ToJson(*report);
   out.trials = eval::TrialsToJson(*report);

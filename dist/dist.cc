@@ -13,6 +13,8 @@
 #include <mpi.h>
 #endif
 
+#include "base/clock.h"
+
 namespace rewardc::dist {
 namespace {
 
@@ -46,10 +48,6 @@ class Backoff {
 };
 
 #ifdef REWARDC_HAVE_MPI
-double SecondsSince(std::chrono::steady_clock::time_point start) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-}
-
 // The item's result as the message carries it.
 nlohmann::json ResultMessage(size_t index, const base::Expected<nlohmann::json>& result) {
   nlohmann::json m = {{"index", index}};
@@ -206,7 +204,7 @@ int World::Serve(const Runner& run) {
                                  ? base::Unexpected("item " + std::to_string(index) +
                                                     " failed (REWARDC_DIST_TEST_FAIL_ITEM)")
                                  : RunGuarded(run, message.value("item", nlohmann::json())));
-    reply["run_seconds"] = SecondsSince(start);
+    reply["run_seconds"] = base::SecondsSince(start);
     Send(reply, 0, kResultTag);
     ++sent;
   }
@@ -306,7 +304,7 @@ std::vector<base::Expected<nlohmann::json>> MapIndexed(const std::vector<nlohman
               {"rank", w},
               {"item_bytes", sent_bytes[static_cast<size_t>(w)]},
               {"result_bytes", received_bytes},
-              {"round_trip_seconds", SecondsSince(sent_at[static_cast<size_t>(w)])},
+              {"round_trip_seconds", base::SecondsSince(sent_at[static_cast<size_t>(w)])},
               {"run_seconds", message.value("run_seconds", 0.0)}};
           std::fprintf(stats, "%s\n", line.dump().c_str());
           std::fflush(stats);

@@ -10,7 +10,7 @@
 
 #include <gtest/gtest.h>
 
-namespace rewardc::compiler {
+namespace rewardc::compiler::builtins_test {
 namespace {
 
 TEST(BuiltinsTest, NoDuplicateNames) {
@@ -111,4 +111,4 @@ TEST(BuiltinsTest, ModulesAndNames) {
 }
 
 }  // namespace
-}  // namespace rewardc::compiler
+}  // namespace rewardc::compiler::builtins_test

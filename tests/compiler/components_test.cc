@@ -10,7 +10,7 @@
 #include "compiler/compile.h"
 #include "tests/compiler/test_util.h"
 
-namespace rewardc::compiler {
+namespace rewardc::compiler::components_test {
 namespace {
 
 struct Components {
@@ -105,4 +105,4 @@ TEST(Components, ADictNamesThemAndASingleTermHasNone) {
 }
 
 }  // namespace
-}  // namespace rewardc::compiler
+}  // namespace rewardc::compiler::components_test

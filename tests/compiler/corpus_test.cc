@@ -10,7 +10,7 @@
 
 #include "tests/compiler/test_util.h"
 
-namespace rewardc::compiler {
+namespace rewardc::compiler::corpus_test {
 namespace {
 
 using testing::SharedDir;
@@ -146,4 +146,4 @@ TEST(Corpus, NoCascades) {
 }
 
 }  // namespace
-}  // namespace rewardc::compiler
+}  // namespace rewardc::compiler::corpus_test

@@ -9,7 +9,7 @@
 
 #include <gtest/gtest.h>
 
-namespace rewardc::compiler {
+namespace rewardc::compiler::diagnostics_test {
 namespace {
 
 TEST(DiagnosticCodesTest, IdsAreUniqueAndWellFormed) {
@@ -133,4 +133,4 @@ TEST(DiagnosticSinkTest, CountsAndSorts) {
 }
 
 }  // namespace
-}  // namespace rewardc::compiler
+}  // namespace rewardc::compiler::diagnostics_test

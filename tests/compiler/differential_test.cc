@@ -25,7 +25,6 @@
 #include <map>
 #include <memory>
 #include <random>
-#include <regex>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -38,7 +37,7 @@
 #include "tests/compiler/random_program.h"
 #include "tests/compiler/test_util.h"
 
-namespace rewardc::compiler {
+namespace rewardc::compiler::differential_test {
 namespace {
 
 namespace fs = std::filesystem;
@@ -346,13 +345,6 @@ void Print(const char* what, const Summary& s, int not_compiled) {
 
 bool HavePython() { return std::string(REWARDC_NUMPY_PYTHON).size() > 0; }
 
-// The task a golden file names (`# task: ...`), quadcopter/hovering by default.
-std::string GoldenTask(const std::string& text) {
-  std::smatch m;
-  static const std::regex re("# task: (\\S+)");
-  return std::regex_search(text, m, re) ? m[1].str() : "quadcopter/hovering";
-}
-
 // Found by this test: an index over a loop variable read the checker's
 // annotation (the last iteration's value) instead of the iteration being
 // unrolled, so `x[i]` was x[2] in every iteration of `for i in range(3)`.
@@ -444,7 +436,7 @@ TEST(Differential, ShippedRewardsMatchPython) {
   for (const auto& entry : fs::directory_iterator(fs::path(REWARDC_SOURCE_DIR) / "tests/golden")) {
     if (entry.path().extension() != ".py") continue;
     add("golden:" + entry.path().filename().string(), entry.path(),
-        GoldenTask(testing::ReadFile(entry.path())));
+        testing::GoldenTask(testing::ReadFile(entry.path())));
   }
   // the paper corpus
   for (const testing::CorpusRow& row : testing::CorpusIndex()) {
@@ -547,4 +539,4 @@ TEST(Differential, RandomMatrixAndTorchProgramsMatchPython) {
 }
 
 }  // namespace
-}  // namespace rewardc::compiler
+}  // namespace rewardc::compiler::differential_test

@@ -11,7 +11,7 @@
 #include "compiler/source.h"
 #include "tasks/task_spec.h"
 
-namespace rewardc::compiler {
+namespace rewardc::compiler::extract_test {
 namespace {
 
 const tasks::TaskSpec& Hovering() {
@@ -174,4 +174,4 @@ TEST(ExtractTest, PythonBlockChosenAmongOthers) {
 }
 
 }  // namespace
-}  // namespace rewardc::compiler
+}  // namespace rewardc::compiler::extract_test

@@ -22,15 +22,15 @@
 
 #include <gtest/gtest.h>
 
+#include "compiler/compile.h"
 #include "compiler/diagnostics.h"
 #include "compiler/frontend.h"
-#include "compiler/compile.h"
 #include "compiler/render.h"
 #include "compiler/spec.h"
 #include "tasks/task_spec.h"
 #include "tests/compiler/test_util.h"
 
-namespace rewardc::compiler {
+namespace rewardc::compiler::golden_test {
 namespace {
 
 constexpr const char* kDefaultTask = "quadcopter/hovering";
@@ -167,4 +167,4 @@ TEST(GoldenCoverageTest, ExpectationsNameRegisteredCodesWithTheirSeverity) {
 }
 
 }  // namespace
-}  // namespace rewardc::compiler
+}  // namespace rewardc::compiler::golden_test

@@ -24,7 +24,7 @@
 #include "tests/compiler/random_program.h"
 #include "tests/compiler/test_util.h"
 
-namespace rewardc::compiler {
+namespace rewardc::compiler::native_test {
 namespace {
 
 namespace fs = std::filesystem;
@@ -121,13 +121,6 @@ std::unique_ptr<Compiled> CompileFor(const std::string& name, const std::string&
   return std::make_unique<Compiled>(Compile(name, text, testing::Task(task)));
 }
 
-std::string GoldenTask(const std::string& text) {
-  const size_t at = text.find("# task: ");
-  if (at == std::string::npos) return "quadcopter/hovering";
-  const size_t end = text.find('\n', at);
-  return text.substr(at + 8, end - at - 8);
-}
-
 TEST(Native, ShippedRewardsMatchTheInterpreter) {
   std::vector<Item> items;
   auto add = [&](const std::string& id, const std::string& text, const std::string& task) {
@@ -142,7 +135,7 @@ TEST(Native, ShippedRewardsMatchTheInterpreter) {
   for (const auto& entry : fs::directory_iterator(fs::path(REWARDC_SOURCE_DIR) / "tests/golden")) {
     if (entry.path().extension() != ".py") continue;
     const std::string text = testing::ReadFile(entry.path());
-    add("golden:" + entry.path().filename().string(), text, GoldenTask(text));
+    add("golden:" + entry.path().filename().string(), text, testing::GoldenTask(text));
   }
   for (const testing::CorpusRow& row : testing::CorpusIndex()) {
     add("corpus:" + row.file, testing::ReadFile(testing::SharedDir() / "corpus/paper" / row.file),
@@ -224,4 +217,4 @@ TEST(Native, SquaresAreCorrectlyRoundedOnEveryPath) {
 }
 
 }  // namespace
-}  // namespace rewardc::compiler
+}  // namespace rewardc::compiler::native_test

@@ -9,7 +9,7 @@
 #include "compiler/compile.h"
 #include "tests/compiler/test_util.h"
 
-namespace rewardc::compiler {
+namespace rewardc::compiler::param_context_test {
 namespace {
 
 const char* kReward =
@@ -94,4 +94,4 @@ TEST(ParamContext, ALiteralReadTwiceIsNoSingleFactor) {
 }
 
 }  // namespace
-}  // namespace rewardc::compiler
+}  // namespace rewardc::compiler::param_context_test

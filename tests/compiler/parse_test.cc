@@ -13,7 +13,7 @@
 #include "compiler/render.h"
 #include "tests/compiler/test_util.h"
 
-namespace rewardc::compiler {
+namespace rewardc::compiler::parse_test {
 namespace {
 
 // Restores the default bound however a test ends.
@@ -112,4 +112,4 @@ TEST(PredictionCache, ResetsWhileOtherThreadsParse) {
 }
 
 }  // namespace
-}  // namespace rewardc::compiler
+}  // namespace rewardc::compiler::parse_test

@@ -15,7 +15,7 @@
 #include "compiler/frontend.h"
 #include "compiler/render.h"
 
-namespace rewardc::compiler {
+namespace rewardc::compiler::printer_test {
 namespace {
 
 std::string ReadFile(const std::filesystem::path& path) {
@@ -54,7 +54,7 @@ std::string Reprint(const std::string& name, const std::string& text) {
   return PrintModule(fe.module);
 }
 
-class PrinterRoundTripTest : public testing::TestWithParam<std::filesystem::path> {};
+class PrinterRoundTripTest : public ::testing::TestWithParam<std::filesystem::path> {};
 
 TEST_P(PrinterRoundTripTest, PrintIsIdempotent) {
   const std::string name = GetParam().filename().string();
@@ -63,8 +63,8 @@ TEST_P(PrinterRoundTripTest, PrintIsIdempotent) {
   EXPECT_EQ(once, twice);
 }
 
-INSTANTIATE_TEST_SUITE_P(Files, PrinterRoundTripTest, testing::ValuesIn(PrintableFiles()),
-                         [](const testing::TestParamInfo<std::filesystem::path>& info) {
+INSTANTIATE_TEST_SUITE_P(Files, PrinterRoundTripTest, ::testing::ValuesIn(PrintableFiles()),
+                         [](const ::testing::TestParamInfo<std::filesystem::path>& info) {
                            std::string name = info.param.parent_path().filename().string() + "_" +
                                               info.param.stem().string();
                            for (char& c : name) {
@@ -127,4 +127,4 @@ TEST(PrinterTest, PrintsFourSpaceBlocks) {
 }
 
 }  // namespace
-}  // namespace rewardc::compiler
+}  // namespace rewardc::compiler::printer_test

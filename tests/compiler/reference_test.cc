@@ -23,7 +23,7 @@
 #include "tests/compiler/reference_eval.h"
 #include "tests/compiler/test_util.h"
 
-namespace rewardc::compiler {
+namespace rewardc::compiler::reference_test {
 namespace {
 
 namespace fs = std::filesystem;
@@ -301,13 +301,6 @@ void Print(const char* what, const Tally& t) {
     std::printf("[reference]   skipped: %s x%d\n", why.c_str(), n);
 }
 
-std::string GoldenTask(const std::string& text) {
-  const size_t at = text.find("# task: ");
-  if (at == std::string::npos) return "quadcopter/hovering";
-  const size_t end = text.find_first_of(" \n", at + 8);
-  return text.substr(at + 8, end - at - 8);
-}
-
 TEST(Reference, ShippedRewardsAgree) {
   Tally t;
   uint64_t seed = 1;
@@ -320,8 +313,8 @@ TEST(Reference, ShippedRewardsAgree) {
   for (const auto& entry : fs::directory_iterator(fs::path(REWARDC_SOURCE_DIR) / "tests/golden")) {
     if (entry.path().extension() != ".py") continue;
     const std::string text = testing::ReadFile(entry.path());
-    DiffOne("golden:" + entry.path().filename().string(), text, testing::Task(GoldenTask(text)),
-            seed++, t);
+    DiffOne("golden:" + entry.path().filename().string(), text,
+            testing::Task(testing::GoldenTask(text)), seed++, t);
   }
   const int golden = t.rewards - manual;
   EXPECT_GE(golden, 8);  // the clean_* and warning-only files
@@ -608,4 +601,4 @@ TEST(Reference, PrintedRandomProgramsAgree) {
 }
 
 }  // namespace
-}  // namespace rewardc::compiler
+}  // namespace rewardc::compiler::reference_test

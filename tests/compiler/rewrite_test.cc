@@ -9,7 +9,7 @@
 #include "compiler/rewrite.h"
 #include "tests/compiler/test_util.h"
 
-namespace rewardc::compiler {
+namespace rewardc::compiler::rewrite_test {
 namespace {
 
 const char* kReward =
@@ -22,7 +22,9 @@ const char* kReward =
     "    bonus = 1 if d < 0.25 else 0\n"
     "    return W_POS / (1.0 + d) + bonus - spin\n";
 
-Compiled Build(const std::string& text) { return Compile("r.py", text, testing::Task("quadcopter/hovering")); }
+Compiled Build(const std::string& text) {
+  return Compile("r.py", text, testing::Task("quadcopter/hovering"));
+}
 
 std::vector<double> Rewards(runtime::Program& p, const runtime::ObsLayout& layout, uint32_t seed) {
   runtime::ObsBatch obs(&layout, 64);
@@ -87,4 +89,4 @@ TEST(Rewrite, FormatLiteral) {
 }
 
 }  // namespace
-}  // namespace rewardc::compiler
+}  // namespace rewardc::compiler::rewrite_test

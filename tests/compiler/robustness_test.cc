@@ -10,7 +10,7 @@
 #include "grammar/limits.h"
 #include "tests/compiler/test_util.h"
 
-namespace rewardc::compiler {
+namespace rewardc::compiler::robustness_test {
 namespace {
 
 FrontEnd CheckText(const std::string& text) {
@@ -235,4 +235,4 @@ TEST(Robustness, TruncatedRewards) {
 }
 
 }  // namespace
-}  // namespace rewardc::compiler
+}  // namespace rewardc::compiler::robustness_test

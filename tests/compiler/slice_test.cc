@@ -7,7 +7,7 @@
 #include <optional>
 #include <vector>
 
-namespace rewardc::compiler {
+namespace rewardc::compiler::slice_test {
 namespace {
 
 using V = std::vector<long>;
@@ -32,4 +32,4 @@ TEST(Slice, MatchesPython) {
 }
 
 }  // namespace
-}  // namespace rewardc::compiler
+}  // namespace rewardc::compiler::slice_test

@@ -2,12 +2,12 @@
 // metrics compile, and compiled signals give the margins the docs promise.
 #include <gtest/gtest.h>
 
-#include "compiler/frontend.h"
 #include "compiler/compile.h"
+#include "compiler/frontend.h"
 #include "compiler/spec.h"
 #include "tests/compiler/test_util.h"
 
-namespace rewardc::compiler {
+namespace rewardc::compiler::spec_test {
 namespace {
 
 TEST(Spec, EveryShippedTaskCompiles) {
@@ -24,7 +24,9 @@ TEST(Spec, EveryShippedTaskCompiles) {
 TEST(Spec, PredicateSignalsAreMargins) {
   const tasks::TaskSpec& task = testing::Task("quadcopter/hovering");
   const runtime::ObsLayout layout = MakeLayout(task);
-  SourceFile src("f.stl", "always[0, 7](0.5 <= copter_pos[2] <= 5.0) and eventually[0, 7](norm(copter_pos - target_pos) < 0.2)");
+  SourceFile src("f.stl",
+                 "always[0, 7](0.5 <= copter_pos[2] <= 5.0) and eventually[0, 7](norm(copter_pos - "
+                 "target_pos) < 0.2)");
   DiagnosticSink sink;
   CompiledGoal goal;
   ASSERT_TRUE(CompileStl(src, task, layout, sink, &goal)) << testing::Rendered(FrontEnd{});
@@ -77,4 +79,4 @@ TEST(Spec, MetricsReadEvalSignalsThatRewardsCannot) {
 }
 
 }  // namespace
-}  // namespace rewardc::compiler
+}  // namespace rewardc::compiler::spec_test

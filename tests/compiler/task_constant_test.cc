@@ -14,7 +14,7 @@
 #include "tasks/task_spec.h"
 #include "tests/compiler/test_util.h"
 
-namespace rewardc::compiler {
+namespace rewardc::compiler::task_constant_test {
 namespace {
 
 // A task written the way an Isaac Gym user writes one (lines matter: the
@@ -231,4 +231,4 @@ TEST(TaskConstants, RewardsWithoutConstantsKeepTheirParameters) {
 }
 
 }  // namespace
-}  // namespace rewardc::compiler
+}  // namespace rewardc::compiler::task_constant_test

@@ -54,6 +54,15 @@ inline std::vector<CorpusRow> CorpusIndex() {
   return rows;
 }
 
+// The task a golden file names in its `# task: ID` line; quadcopter/hovering
+// when it names none.
+inline std::string GoldenTask(const std::string& text) {
+  const size_t at = text.find("# task: ");
+  if (at == std::string::npos) return "quadcopter/hovering";
+  const size_t end = text.find_first_of(" \t\r\n", at + 8);
+  return text.substr(at + 8, end == std::string::npos ? std::string::npos : end - at - 8);
+}
+
 // A task id, or a task file: a relative path ending in .toml is relative to
 // the source tree (tests/wild/tasks/isaacgym/anymal.toml).
 inline std::string TaskArgument(const std::string& id) {

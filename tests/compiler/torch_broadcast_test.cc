@@ -12,7 +12,7 @@
 #include "runtime/obs_layout.h"
 #include "tests/compiler/test_util.h"
 
-namespace rewardc::compiler {
+namespace rewardc::compiler::torch_broadcast_test {
 namespace {
 
 // The totals of a compiled reward on `n` seeded random envs.
@@ -112,4 +112,4 @@ TEST(TorchBroadcast, ChainedUnsqueezeScalesAMatrix) {
 }
 
 }  // namespace
-}  // namespace rewardc::compiler
+}  // namespace rewardc::compiler::torch_broadcast_test

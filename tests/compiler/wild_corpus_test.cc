@@ -19,7 +19,7 @@
 #include "compiler/compile.h"
 #include "tests/compiler/test_util.h"
 
-namespace rewardc::compiler {
+namespace rewardc::compiler::wild_corpus_test {
 namespace {
 
 namespace fs = std::filesystem;
@@ -128,4 +128,4 @@ TEST(WildCorpus, EveryFileHasItsPinnedOutcome) {
 }
 
 }  // namespace
-}  // namespace rewardc::compiler
+}  // namespace rewardc::compiler::wild_corpus_test

@@ -9,7 +9,7 @@
 
 #include "tests/llm/fake_server.h"
 
-namespace rewardc::llm {
+namespace rewardc::llm::anthropic_test {
 namespace {
 
 using fake_http::AnthropicAnswer;
@@ -134,4 +134,4 @@ TEST(AnthropicOptionsTest, BaseUrlIsRequired) {
 }
 
 }  // namespace
-}  // namespace rewardc::llm
+}  // namespace rewardc::llm::anthropic_test

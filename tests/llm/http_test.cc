@@ -7,7 +7,7 @@
 
 #include "tests/llm/fake_server.h"
 
-namespace rewardc::llm {
+namespace rewardc::llm::http_test {
 namespace {
 
 using ::testing::HasSubstr;
@@ -122,4 +122,4 @@ TEST(FakeServerTest, HandlerSeesRequests) {
 }
 
 }  // namespace
-}  // namespace rewardc::llm
+}  // namespace rewardc::llm::http_test

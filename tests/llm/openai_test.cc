@@ -10,7 +10,7 @@
 
 #include "tests/llm/fake_server.h"
 
-namespace rewardc::llm {
+namespace rewardc::llm::openai_test {
 namespace {
 
 using fake_http::FakeServer;
@@ -329,4 +329,4 @@ TEST(OpenAiResponseTest, MissingUsageCountsAsZero) {
 }
 
 }  // namespace
-}  // namespace rewardc::llm
+}  // namespace rewardc::llm::openai_test

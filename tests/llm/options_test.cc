@@ -5,7 +5,7 @@
 #include <gtest/gtest.h>
 #include <stdlib.h>
 
-namespace rewardc::llm {
+namespace rewardc::llm::options_test {
 namespace {
 
 using ::testing::HasSubstr;
@@ -134,4 +134,4 @@ TEST(MakeChatClientTest, BuildsEitherProvider) {
 }
 
 }  // namespace
-}  // namespace rewardc::llm
+}  // namespace rewardc::llm::options_test
