@@ -58,10 +58,15 @@ std::string Expr(const Instr& in, const std::string& a, const std::string& b,
     case OpCode::kFloorDiv: return call2("ops::FloorDiv");
     case OpCode::kMod: return call2("ops::Mod");
     case OpCode::kPow:
-      // ops::Pow squares for an exponent of 2; a uniform one is tested once per
-      // batch (the compiler hoists the test out of the loop).
+      // ops::Pow squares for an exponent of 2. A uniform exponent is tested
+      // once per call, outside the loop (kSquares: every uniform exponent of
+      // the program is 2; the loop is built both ways): GCC does not unswitch
+      // a loop of a reward's size itself, and a test in the loop keeps it from
+      // vectorising. Without kSquares the test stays per env (some exponents
+      // may be 2 and others not), which costs nothing beside pow's call.
       if (in.b.source == Source::kUniform)
-        return fmt::format("({1} == 2.0 ? {0} * {0} : std::pow({0}, {1}))", a, b);
+        return fmt::format("(kSquares ? {0} * {0} : ({1} == 2.0 ? {0} * {0} : std::pow({0}, {1})))",
+                           a, b);
       return call2("ops::Pow");
     case OpCode::kMinimum: return call2("ops::Minimum");
     case OpCode::kMaximum: return call2("ops::Maximum");
@@ -431,7 +436,7 @@ std::string KernelSource(const Program& p, int id) {
   std::string body;     // the loop body
   std::string columns;  // obs column pointers
   std::string loads;    // uniforms read once per call
-  std::map<uint32_t, bool> obs_used, uniform_used, reciprocal_used;
+  std::map<uint32_t, bool> obs_used, uniform_used, reciprocal_used, exponent_used;
   std::vector<std::string> reg_name(p.num_registers);
 
   auto operand = [&](const Operand& o) -> std::string {
@@ -463,6 +468,8 @@ std::string KernelSource(const Program& p, int id) {
     const std::string name = fmt::format("v{}", i);
     if (in.code == OpCode::kDiv && in.b.source == Source::kUniform)
       reciprocal_used[in.b.index] = true;
+    if (in.code == OpCode::kPow && in.b.source == Source::kUniform)
+      exponent_used[in.b.index] = true;
     // the comment: the op's position and its name from OpCodeName's fixed table
     body += fmt::format("    const double {} = {};  // {} (op {})\n", name, Expr(in, a, b, c),
                         OpCodeName(in.code), i);
@@ -508,7 +515,6 @@ std::string KernelSource(const Program& p, int id) {
     mark_init += fmt::format("  uint64_t m{} = 0;\n", c + 1);
     mark_store += fmt::format("  if (kComponents) marks[{0}] = m{0};\n", c + 1);
   }
-  // a stride of 1 is a constant in the contiguous variant, so its loads vectorise
   std::string strided = "false";
   for (const auto& [index, used] : obs_used) {
     columns += fmt::format("  const double* __restrict c{0} = columns[{0}];\n", index);
@@ -522,12 +528,15 @@ std::string KernelSource(const Program& p, int id) {
     loads += fmt::format("  const double u{0}_inv = 1.0 / u{0};\n", index);
     exact += fmt::format(" && rewardc_native::ops::ExactReciprocal(uniforms[{}])", index);
   }
+  std::string squares = "true";
+  for (const auto& [index, used] : exponent_used)
+    squares += fmt::format(" && uniforms[{}] == 2.0", index);
 
   std::string src;
   src += fmt::format("// kernel {}: {} varying ops, {} components\n", id, p.varying_code.size(),
                      p.components.size());
   src += fmt::format("namespace rewardc_native::kernel{} {{\n", id);
-  src += "template <bool kComponents, bool kReciprocals, bool kStrided>\n";
+  src += "template <bool kComponents, bool kReciprocals, bool kSquares, bool kStrided>\n";
   src +=
       "void Run(int n, const double* const* __restrict columns, const std::ptrdiff_t* __restrict "
       "strides,\n";
@@ -539,7 +548,13 @@ std::string KernelSource(const Program& p, int id) {
   src += columns + loads + mark_init;
   src +=
       "  (void)nn; (void)columns; (void)strides; (void)uniforms; (void)components; "
-      "(void)kReciprocals;\n";
+      "(void)kReciprocals; (void)kSquares;\n";
+  // No iteration reads what another writes (the outputs are restrict and
+  // each component's row is its own): said outright, because GCC cannot see
+  // that components[i * nn + e] and components[j * nn + e] never meet and
+  // gives up on vectorising once the pairs to check at run time pass ten
+  // (from six components on). Other compilers ignore the pragma (-w).
+  src += "#pragma GCC ivdep\n";
   src += "  for (std::ptrdiff_t e = 0; e < nn; ++e) {\n";
   src += body + stores;
   if (!comp_stores.empty()) src += "    if constexpr (kComponents) {\n" + comp_stores + "    }\n";
@@ -554,18 +569,32 @@ std::string KernelSource(const Program& p, int id) {
       "uint64_t* marks) {\n";
   src += fmt::format("  using rewardc_native::kernel{}::Run;\n", id);
   src += "  const bool reciprocals = " + exact + ";\n";
+  src += "  const bool squares = " + squares + ";\n";
   src += "  const bool strided = " + strided + ";\n";
   src +=
       "  using K = void (*)(int, const double* const*, const std::ptrdiff_t*, const double*, "
       "double*, double*, uint64_t*);\n";
-  // strided: always divides (multiplying by an exact reciprocal gives the same bits, so the
-  // variant without it is enough, and the library has six copies of the loop, not eight)
-  src += "  static const K kRuns[6] = {Run<false, false, false>, Run<false, true, false>,\n";
-  src += "                             Run<true, false, false>,  Run<true, true, false>,\n";
-  src += "                             Run<false, false, true>,  Run<true, false, true>};\n";
-  src += "  const int which = strided ? 4 + (components != nullptr)\n";
-  src += "                            : (components != nullptr) * 2 + reciprocals;\n";
-  src += "  kRuns[which](n, columns, strides, uniforms, rewards, components, marks);\n";
+  // Which copies of the loop the library holds: with and without
+  // components; contiguous (a stride of 1 is a constant, so loads
+  // vectorise) with and without reciprocals, or strided, which always
+  // divides (multiplying by an exact reciprocal gives the same bits). Each
+  // with every uniform exponent 2 (kSquares); a program with uniform
+  // exponents has two more copies, strided ones, that test them per env and
+  // serve any call where one is not 2 (they call pow, so neither a stride
+  // of 1 nor a reciprocal would gain anything there). Six copies, or eight.
+  const std::string unsquared = exponent_used.empty() ? "true" : "false";
+  src += "  static const K kRuns[2][2] = {  // [components][reciprocals]\n";
+  src += "      {Run<false, false, true, false>, Run<false, true, true, false>},\n";
+  src += "      {Run<true, false, true, false>, Run<true, true, true, false>}};\n";
+  src += "  static const K kStridedRuns[2][2] = {  // [components][squares]\n";
+  src += fmt::format("      {{Run<false, false, {0}, true>, Run<false, false, true, true>}},\n",
+                     unsquared);
+  src += fmt::format("      {{Run<true, false, {0}, true>, Run<true, false, true, true>}}}};\n",
+                     unsquared);
+  src += "  const bool with_components = components != nullptr;\n";
+  src += "  const K run = strided || !squares ? kStridedRuns[with_components][squares]\n";
+  src += "                                    : kRuns[with_components][reciprocals];\n";
+  src += "  run(n, columns, strides, uniforms, rewards, components, marks);\n";
   src += "}\n\n";
   return src;
 }

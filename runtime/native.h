@@ -58,9 +58,23 @@ struct NativeOptions {
 
 // -O3 like the hand-written baseline; contraction off so a * b + c is never
 // fused into one rounding (the interpreter rounds twice); no errno from libm,
-// which lets sqrt inline and vectorise without changing any result.
-inline const std::vector<std::string> kDefaultNativeFlags = {
-    "-O3", "-std=c++17", "-fPIC", "-shared", "-ffp-contract=off", "-fno-math-errno", "-w"};
+// which lets sqrt inline and vectorise without changing any result; and no
+// floating-point traps: rewardc never unmasks them nor reads the exception
+// flags, and only with this may GCC compute both sides of a comparison's
+// select and blend them (a compare may raise a flag, so under the default
+// it stays a branch and the loop scalar). It changes no value: the
+// optimisations that do have flags of their own (-fassociative-math,
+// -ffinite-math-only, -fno-signed-zeros, ...), none set here, and it is
+// clang's default. The tests of the native tier check every op, bit for
+// bit, under these flags.
+inline const std::vector<std::string> kDefaultNativeFlags = {"-O3",
+                                                             "-std=c++17",
+                                                             "-fPIC",
+                                                             "-shared",
+                                                             "-ffp-contract=off",
+                                                             "-fno-math-errno",
+                                                             "-fno-trapping-math",
+                                                             "-w"};
 
 struct NativeResult {
   bool ok = false;

@@ -53,10 +53,11 @@ bool SameValue(double a, double b) {
 
 // Values that exercise every op's corner cases.
 const std::vector<double>& EdgeValues() {
-  static const std::vector<double> v = {0.0,   -0.0,   1.0,   -1.0,  2.0,   -2.0, 0.5,   3.0,
-                                        -3.5,  1e-300, 1e300, kInf,  -kInf, kNan, 0.1,   7.25,
-                                        -0.75, 100.0,  1e-5,  2.5,   -2.5,  0.25, 1e308, -1e308,
-                                        4.0,   9.0,    0.999, 1.001, M_PI,  -M_PI};
+  static const std::vector<double> v = {
+      0.0, -0.0, 1.0, -1.0, 2.0, -2.0, 0.5, 3.0, -3.5, 1e-300, 1e300, kInf, -kInf, kNan, 0.1, 7.25,
+      -0.75, 100.0, 1e-5, 2.5, -2.5, 0.25, 1e308, -1e308, 4.0, 9.0, 0.999, 1.001, M_PI, -M_PI,
+      // where floor, ceil and round are easy to get wrong
+      0.49999999999999994, -0.5, 4503599627370497.0, -4503599627370495.5};
   return v;
 }
 
@@ -239,6 +240,53 @@ TEST_F(NativeTest, ParametersChangeWithoutRebuilding) {
     ip.SetParam(0, w);
     np.SetParam(0, w);
     ExpectSameResults(ip, np, f.obs, "a ** " + std::to_string(w));
+  }
+}
+
+TEST_F(NativeTest, UniformExponentsChosenOncePerCallGiveTheInterpretersBits) {
+  // a ** p + b ** q, p and q parameters: the kernel picks its loop by whether
+  // every uniform exponent is 2 (then it squares, a loop that vectorises) or
+  // not (then it tests each exponent per env, as one may be 2 and another
+  // not); every mix, on contiguous and strided observables, with components.
+  Program interpreted;
+  interpreted.uniform_init = {2.0, 2.0};
+  for (const char* name : {"p", "q"}) {
+    Param param;
+    param.name = name;
+    param.role = "exponent";
+    param.value = param.original = 2.0;
+    interpreted.params.push_back(param);
+  }
+  interpreted.param_uniform = {0, 1};
+  interpreted.obs_names = {"a", "b", "c"};
+  interpreted.obs_map = {{0, 0}, {1, 0}, {2, 0}};
+  interpreted.varying_code = {
+      Instr{OpCode::kPow, false, 0, {Source::kObs, 0}, {Source::kUniform, 0}, {}},
+      Instr{OpCode::kPow, false, 1, {Source::kObs, 1}, {Source::kUniform, 1}, {}},
+      Instr{OpCode::kAdd, false, 2, {Source::kRegister, 0}, {Source::kRegister, 1}, {}}};
+  interpreted.num_registers = 3;
+  interpreted.total = Output{"total", {Source::kRegister, 2}};
+  interpreted.components = {Output{"first", {Source::kRegister, 0}},
+                            Output{"second", {Source::kRegister, 1}}};
+  interpreted.Finalize();
+  Program native = interpreted;
+  ASSERT_TRUE(AttachNative(native, Options()).ok);
+  EXPECT_NE(NativeSource(native).find("kSquares ?"), std::string::npos);
+  Fixture f(static_cast<int>(EdgeValues().size() * EdgeValues().size()));
+  for (double p : {2.0, 3.0, 0.5, -2.0, kNan}) {
+    for (double q : {2.0, -1.0, kInf}) {
+      interpreted.SetParam(0, p);
+      native.SetParam(0, p);
+      interpreted.SetParam(1, q);
+      native.SetParam(1, q);
+      const std::string what = "a ** " + std::to_string(p) + " + b ** " + std::to_string(q);
+      ExpectSameResults(interpreted, native, f.obs, what);
+      ExpectSameOnColumns(native, f.obs, what + " native");
+      std::vector<double> r1(f.obs.size()), r2(f.obs.size());
+      interpreted.Evaluate(f.obs, r1, {});
+      native.Evaluate(f.obs, r2, {});
+      ExpectSameBits(r1, r2, {}, {}, what + ", no components", "interpreted", "native");
+    }
   }
 }
 
