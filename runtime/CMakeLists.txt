@@ -16,6 +16,11 @@ file(CONFIGURE OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/native_prelude.inc
 target_include_directories(rewardc_runtime PRIVATE ${CMAKE_CURRENT_BINARY_DIR})
 # The compiler kernels are built with unless REWARDC_CXX says otherwise.
 target_compile_definitions(rewardc_runtime PRIVATE REWARDC_NATIVE_DEFAULT_CXX="${CMAKE_CXX_COMPILER}")
+# ... and the instruction set rewardc itself is built for (REWARDC_ARCH, the
+# top CMakeLists.txt; empty for the baseline): a kernel then runs wherever
+# rewardc does, and its loops are as wide as the interpreter's (AVX2: four
+# doubles, not SSE2's two).
+target_compile_definitions(rewardc_runtime PRIVATE REWARDC_NATIVE_ARCH_FLAG="${REWARDC_ARCH_FLAG}")
 # The interpreter's loops: without errno from libm, std::sqrt vectorises (the
 # same correctly rounded results; the native tier's kernels are built so too).
 set_source_files_properties(program.cc PROPERTIES COMPILE_OPTIONS -fno-math-errno)

@@ -660,6 +660,7 @@ std::string NativeCompiler(const NativeOptions& options) {
 std::vector<std::string> NativeFlags(const NativeOptions& options) {
   if (!options.flags.empty()) return options.flags;
   std::vector<std::string> flags = kDefaultNativeFlags;
+  if (const std::string arch = REWARDC_NATIVE_ARCH_FLAG; !arch.empty()) flags.push_back(arch);
   if (const char* env = std::getenv("REWARDC_NATIVE_FLAGS"); env != nullptr) {
     std::istringstream in(env);
     for (std::string f; in >> f;) flags.push_back(f);

@@ -47,7 +47,8 @@ namespace rewardc::runtime {
 struct NativeOptions {
   // The C++ compiler: empty means $REWARDC_CXX, else the compiler rewardc was built with.
   std::string compiler;
-  // Flags before the source file; empty means kDefaultNativeFlags plus $REWARDC_NATIVE_FLAGS.
+  // Flags before the source file; empty means kDefaultNativeFlags, the -march= rewardc was
+  // built with (if any), then $REWARDC_NATIVE_FLAGS.
   std::vector<std::string> flags;
   // Where libraries are kept: empty means $REWARDC_CACHE_DIR/native, else
   // $XDG_CACHE_HOME/rewardc/native, else ~/.cache/rewardc/native, else the temp dir.

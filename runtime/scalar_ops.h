@@ -63,8 +63,10 @@ inline double Sigmoid(double x) { return 1.0 / (1.0 + std::exp(-x)); }
 // conditional expression into a jump that, under the default
 // -ftrapping-math, it will not undo (it may not move a floating-point
 // compare, which can trap, into straight-line code), and the loop stays
-// scalar. These use 64-bit integer +, -, shifts and logic only, which even
-// SSE2 has (it has no 64-bit compares; the native tier is built for it).
+// scalar (the native tier's kernels are built with -fno-trapping-math, but
+// the interpreter is not). These use 64-bit integer +, -, shifts and logic
+// only, which even SSE2 has (it has no 64-bit compares; a build for the
+// x86-64 baseline, with REWARDC_ARCH=none, targets SSE2 in both tiers).
 // All ones when x < y, else 0, for x and y below 2^63 (the sign of x - y).
 inline uint64_t LessMask(uint64_t x, uint64_t y) { return uint64_t{0} - ((x - y) >> 63); }
 // x where mask is set, else y.
