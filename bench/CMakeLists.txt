@@ -59,3 +59,8 @@ target_link_libraries(report_bench PRIVATE rewardc_design rewardc_report rewardc
 add_executable(quadruped_physics quadruped_physics.cc)
 rewardc_target_defaults(quadruped_physics)
 target_link_libraries(quadruped_physics PRIVATE rewardc_sim fmt::fmt nlohmann_json::nlohmann_json)
+
+# quadruped_gait: foot penetration, landing speed and base contacts of a trained quadruped policy.
+add_executable(quadruped_gait quadruped_gait.cc)
+rewardc_target_defaults(quadruped_gait)
+target_link_libraries(quadruped_gait PRIVATE rewardc_rl rewardc_sim rewardc_tasks fmt::fmt nlohmann_json::nlohmann_json)

@@ -24,6 +24,9 @@
 //   cost    microseconds of CPU time per physics step of a standing robot
 //           (one thread; CPU time, so that other work on the machine does not
 //           count).
+// With a second argument `steps`, only the chosen drive and solver run, at
+// physics steps of 1/60, 1/120 and 1/240 s (a task's `physics_substeps` of
+// 1, 2 and 4 at 60 Hz).
 // With a second argument `cost`, only the chosen setting and the same
 // setting without a torque limit run, three times in turn: the motor rows
 // are then unbounded, which ODE's direct solver factors with the joints'
@@ -84,7 +87,6 @@ std::string DriveName(q::DriveMode d) {
 q::QuadrupedModel ModelFor(const Setting& s) {
   q::QuadrupedModel model;
   model.drive_mode = s.drive;
-  model.max_physics_step = 1.0 / s.physics_hz;
   model.solver_iterations = s.iterations;
   model.kp = s.kp;
   model.kd = s.kd;
@@ -103,6 +105,7 @@ Result Measure(const Setting& s) {
   r.s = s;
   const q::QuadrupedModel model = ModelFor(s);
   q::QuadrupedTaskConfig config = q::RunningConfig();
+  config.physics_substeps = static_cast<int>(std::lround(s.physics_hz / config.control_hz));
   config.start_joint_velocity_noise = 0.0;
   const std::array<double, q::kNumJoints> angles = DefaultAngles(model);
   config.start_pos[2] = q::StandingHeight(model, angles.data()) + 0.005;
@@ -216,17 +219,22 @@ Result Measure(const Setting& s) {
 
 int main(int argc, char** argv) {
   const std::string out_path = argc > 1 ? argv[1] : "quadruped_physics.json";
-  const bool cost_only = argc > 2 && std::string(argv[2]) == "cost";
+  const std::string mode = argc > 2 ? argv[2] : "";
+  const bool cost_only = mode == "cost";
   std::vector<Setting> settings;
   const auto implicit = q::DriveMode::kImplicitMotor;
   const auto explicit_pd = q::DriveMode::kExplicitPd;
   const q::QuadrupedModel chosen;
+  const double chosen_hz = q::RunningConfig().control_hz * q::RunningConfig().physics_substeps;
   if (cost_only) {
     for (int round = 0; round < 3; ++round) {
-      settings.push_back({implicit, 1.0 / chosen.max_physics_step, 0});
-      settings.push_back({implicit, 1.0 / chosen.max_physics_step, 0, chosen.kp, chosen.kd,
-                          std::numeric_limits<double>::infinity()});
+      settings.push_back({implicit, chosen_hz, 0});
+      settings.push_back(
+          {implicit, chosen_hz, 0, chosen.kp, chosen.kd, std::numeric_limits<double>::infinity()});
     }
+  } else if (mode == "steps") {
+    // the chosen drive and solver at the physics steps a task may choose
+    for (double hz : {60.0, 120.0, 240.0}) settings.push_back({implicit, hz, 0});
   } else {
     // solver and step, at the chosen gains
     for (q::DriveMode d : {implicit, explicit_pd}) {

@@ -11,8 +11,9 @@
 // ("arm/<task>") step random actions, redrawn every 30 steps so that the arm
 // keeps moving and the ball meets the tool; the quadruped rows
 // ("quadruped/<task>") stand ("stand", the PD drives holding the default
-// pose, 2 physics steps per control step) or fall and reset ("zero", limp
-// joints). steps/s/core divides by wall time
+// pose, at the task's physics step unless the row sets one) or fall and
+// reset ("zero", limp joints). "substeps" is the physics steps per control
+// step of each row. steps/s/core divides by wall time
 // times threads; steps/cpu-s by the process's CPU time, which a machine
 // shared with other work does not inflate.
 #include <time.h>
@@ -45,10 +46,12 @@ struct Case {
                        // "stand"
   int num_envs = 1;
   int num_threads = 1;
+  int physics_substeps = 0;  // quadruped: physics steps per control step (0: the task's)
 };
 
 struct Result {
   Case c;
+  int physics_substeps = 0;  // physics steps per control step of the env that ran
   long steps = 0;
   double seconds = 0.0;
   double cpu_seconds = 0.0;  // the process's CPU time over the same span
@@ -102,7 +105,9 @@ Result RunArm(const Case& c) {
       env.ResetDone();
     }
   };
-  return TimeSteps(c, control_steps, run);
+  Result r = TimeSteps(c, control_steps, run);
+  r.physics_substeps = ArmConfigFor(c.task).substeps;
+  return r;
 }
 
 rewardc::sim::QuadcopterTaskConfig ConfigFor(const std::string& task) {
@@ -120,7 +125,9 @@ rewardc::sim::quadruped::QuadrupedTaskConfig QuadrupedConfigFor(const std::strin
 
 Result RunQuadruped(const Case& c) {
   namespace q = rewardc::sim::quadruped;
-  q::QuadrupedEnv env(q::QuadrupedModel{}, QuadrupedConfigFor(c.task),
+  q::QuadrupedTaskConfig config = QuadrupedConfigFor(c.task);
+  if (c.physics_substeps > 0) config.physics_substeps = c.physics_substeps;
+  q::QuadrupedEnv env(q::QuadrupedModel{}, config,
                       {.num_envs = c.num_envs, .num_threads = c.num_threads});
   env.Reset(1);
   std::vector<float> actions(static_cast<size_t>(c.num_envs) * q::kActDim, 0.0f);
@@ -134,7 +141,9 @@ Result RunQuadruped(const Case& c) {
       env.ResetDone();
     }
   };
-  return TimeSteps(c, control_steps, run);
+  Result r = TimeSteps(c, control_steps, run);
+  r.physics_substeps = config.physics_substeps;
+  return r;
 }
 
 Result Run(const Case& c) {
@@ -155,7 +164,9 @@ Result Run(const Case& c) {
       env.ResetDone();
     }
   };
-  return TimeSteps(c, control_steps, run);
+  Result r = TimeSteps(c, control_steps, run);
+  r.physics_substeps = rewardc::sim::QuadcopterModel{}.substeps;
+  return r;
 }
 
 }  // namespace
@@ -184,21 +195,26 @@ int main(int argc, char** argv) {
   cases.push_back({"quadruped/velocity_tracking", "stand", 256});
   cases.push_back({"quadruped/walking_to_target", "stand", 256});
   cases.push_back({"quadruped/running", "stand", 256, 2});
+  // the same standing batch at one and at two physics steps per control step
+  // (1/60 s and 1/120 s; docs/quadruped.md compares them)
+  for (int substeps : {1, 2}) cases.push_back({"quadruped/running", "stand", 256, 1, substeps});
 
-  fmt::print("{:<28} {:<7} {:>6} {:>8} {:>12} {:>14} {:>10} {:>12}\n", "task", "policy", "envs",
-             "threads", "env steps", "steps/s/core", "ns/step", "steps/cpu-s");
+  fmt::print("{:<28} {:<7} {:>6} {:>8} {:>9} {:>12} {:>14} {:>10} {:>12}\n", "task", "policy",
+             "envs", "threads", "substeps", "env steps", "steps/s/core", "ns/step", "steps/cpu-s");
   nlohmann::json rows = nlohmann::json::array();
   for (const Case& c : cases) {
     if (!c.task.starts_with(only)) continue;
     const Result r = Run(c);
     const double sps = r.steps_per_second();
     const double cpu_sps = r.steps / r.cpu_seconds;
-    fmt::print("{:<28} {:<7} {:>6} {:>8} {:>12} {:>14.0f} {:>10.1f} {:>12.0f}\n", c.task, c.policy,
-               c.num_envs, c.num_threads, r.steps, sps, 1e9 / sps, cpu_sps);
+    fmt::print("{:<28} {:<7} {:>6} {:>8} {:>9} {:>12} {:>14.0f} {:>10.1f} {:>12.0f}\n", c.task,
+               c.policy, c.num_envs, c.num_threads, r.physics_substeps, r.steps, sps, 1e9 / sps,
+               cpu_sps);
     rows.push_back({{"task", c.task},
                     {"policy", c.policy},
                     {"num_envs", c.num_envs},
                     {"threads", c.num_threads},
+                    {"physics_substeps", r.physics_substeps},
                     {"env_steps", r.steps},
                     {"seconds", r.seconds},
                     {"cpu_seconds", r.cpu_seconds},
@@ -218,7 +234,7 @@ int main(int argc, char** argv) {
                         {"arm_control_hz", 60.0},
                         {"arm_goal_steps_per_second_per_core", 50000},
                         {"quadruped_physics_steps_per_control_step",
-                         rewardc::sim::quadruped::QuadrupedModel{}.Substeps(1.0 / 60.0)},
+                         rewardc::sim::quadruped::RunningConfig().physics_substeps},
                         {"quadruped_goal_steps_per_second_per_core", 10000},
                         {"results", rows}};
   std::FILE* f = std::fopen(out_path.c_str(), "w");

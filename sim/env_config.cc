@@ -1,6 +1,7 @@
 #include "sim/env_config.h"
 
 #include <algorithm>
+#include <cmath>
 #include <utility>
 #include <variant>
 
@@ -66,6 +67,19 @@ void ReadNonNegative(const tasks::ValueMap& env, const std::string& key, double*
     return;
   }
   *out = value;
+}
+
+void ReadWholeNumber(const tasks::ValueMap& env, const std::string& key, int lo, int hi, int* out,
+                     std::vector<std::string>* errors) {
+  const auto it = env.find(key);
+  if (it == env.end()) return;
+  const double* d = std::get_if<double>(&it->second);
+  if (d == nullptr || !(*d >= lo && *d <= hi) || *d != std::floor(*d)) {
+    ReportEnvError(errors,
+                   fmt::format("env key `{}` must be a whole number from {} to {}", key, lo, hi));
+    return;
+  }
+  *out = static_cast<int>(*d);
 }
 
 void ReadList(const tasks::ValueMap& env, const std::string& key, int n, double* out,

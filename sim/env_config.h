@@ -45,6 +45,10 @@ void ReadPositive(const tasks::ValueMap& env, const std::string& key, double* ou
 // A number that must be >= 0 (a drag coefficient, a noise level); keeps *out otherwise.
 void ReadNonNegative(const tasks::ValueMap& env, const std::string& key, double* out,
                      std::vector<std::string>* errors);
+// A whole number in [lo, hi] (a count such as physics steps per control
+// step); keeps *out when the key is absent or the value does not fit.
+void ReadWholeNumber(const tasks::ValueMap& env, const std::string& key, int lo, int hi, int* out,
+                     std::vector<std::string>* errors);
 // A list of exactly n numbers into out[0..n).
 void ReadList(const tasks::ValueMap& env, const std::string& key, int n, double* out,
               std::vector<std::string>* errors);

@@ -273,13 +273,7 @@ ArmTaskConfig ConfigFromSpec(const tasks::TaskSpec& spec, std::vector<std::strin
 
   ReadPositive(env, "control_hz", &config.control_hz, errors);
   ReadPositive(env, "episode_seconds", &config.episode_seconds, errors);
-  double substeps = config.substeps;
-  ReadPositive(env, "physics_substeps", &substeps, errors);
-  if (substeps != std::floor(substeps) || substeps > 64) {
-    ReportEnvError(errors, "env key `physics_substeps` must be a whole number from 1 to 64");
-  } else {
-    config.substeps = static_cast<int>(substeps);
-  }
+  ReadWholeNumber(env, "physics_substeps", 1, 64, &config.substeps, errors);
   ReadList(env, "arm_base_pos", 3, config.base_pos.data(), errors);
   const ArmModel model;
   JointVector q = config.start_q;

@@ -122,13 +122,16 @@ QuadrupedTaskConfig ConfigFromSpec(const tasks::TaskSpec& spec, std::vector<std:
                                                                      : RunningConfig();
   config.observables.clear();
 
-  CheckKnownEnvKeys(env, "quadruped",
-                    {"control_hz", "episode_seconds", "start_pos", "start_joint_velocity_noise",
-                     "target_x", "target_y", "target_z", "target_vx", "target_vy", "target_vz",
-                     "action_scale", "action_increments", "safe_box_min", "safe_box_max"},
-                    errors);
+  CheckKnownEnvKeys(
+      env, "quadruped",
+      {"control_hz", "episode_seconds", "physics_substeps", "start_pos",
+       "start_joint_velocity_noise", "target_x", "target_y", "target_z", "target_vx", "target_vy",
+       "target_vz", "action_scale", "action_increments", "safe_box_min", "safe_box_max"},
+      errors);
   ReadPositive(env, "control_hz", &config.control_hz, errors);
   ReadPositive(env, "episode_seconds", &config.episode_seconds, errors);
+  ReadWholeNumber(env, "physics_substeps", 1, kMaxPhysicsSubsteps, &config.physics_substeps,
+                  errors);
   ReadList(env, "start_pos", 3, config.start_pos.data(), errors);
   ReadNumber(env, "start_joint_velocity_noise", &config.start_joint_velocity_noise, errors);
   ReadInterval(env, "target_x", &config.target_x, errors);
@@ -158,7 +161,18 @@ QuadrupedTaskConfig ConfigFromSpec(const tasks::TaskSpec& spec, std::vector<std:
     }
   };
   within("control_hz", config.control_hz, kMinControlHz, kMaxControlHz,
-         "the physics steps per control step must stay few");
+         "a control step from 1 ms to 1 s");
+  if (config.control_hz >= kMinControlHz &&
+      !(config.physics_dt() <= kMaxPhysicsStep * (1 + 1e-9))) {
+    ReportEnvError(
+        errors,
+        fmt::format("env keys `control_hz` and `physics_substeps` give a physics step "
+                    "of {:.4g} s: it must be at most 1/{:g} s, the longest step "
+                    "measured to keep the robot stable (docs/quadruped.md); raise "
+                    "`physics_substeps` to at least {}",
+                    config.physics_dt(), 1.0 / kMaxPhysicsStep,
+                    static_cast<int>(std::ceil(config.control_dt() / kMaxPhysicsStep - 1e-9))));
+  }
   within("episode_seconds", config.episode_seconds, config.control_dt(), kMaxEpisodeSeconds,
          "at least one control step, at most an hour");
   within("start_joint_velocity_noise", config.start_joint_velocity_noise, 0.0, model.velocity_limit,

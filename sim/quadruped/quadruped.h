@@ -166,13 +166,11 @@ struct QuadrupedModel {
   double contact_stiffness = 2.0e5;  // N / m
   double contact_damping = 4.0e3;    // N s / m
 
-  // Integration [here, by measurement in docs/quadruped.md]: the longest
-  // physics step (a control step is split into the fewest equal steps no
-  // longer than this) and ODE's QuickStep iterations (0: the direct LCP
-  // solver dWorldStep).
+  // Integration [here, by measurement in docs/quadruped.md]: ODE's
+  // QuickStep iterations (0: the direct LCP solver dWorldStep). The physics
+  // step is the task's (QuadrupedTaskConfig::physics_substeps).
   // QuickStep lets a standing robot's feet slide by centimetres; the direct
   // solver holds them to hundredths of a millimetre at twice the cost.
-  double max_physics_step = 1.0 / 120.0;  // s
   int solver_iterations = 0;
 
   // Mirrors a left-front-leg vector to leg `leg`.
@@ -182,10 +180,6 @@ struct QuadrupedModel {
   // Default angle of joint j, and its limits [lo, hi], mirrored to its leg.
   double DefaultAngle(int joint) const;
   std::array<double, 2> Limits(int joint) const;
-  // Physics steps per control step of length control_dt.
-  int Substeps(double control_dt) const {
-    return std::max(1, static_cast<int>(std::ceil(control_dt / max_physics_step - 1e-9)));
-  }
   // Total mass of the robot (kg).
   double TotalMass() const { return base.mass + kNumLegs * (hip.mass + thigh.mass + shank.mass); }
 };
@@ -223,16 +217,24 @@ enum class ActionMode {
 };
 
 // Bounds ConfigFromSpec checks [env] values against.
-inline constexpr double kMinControlHz = 1.0;          // at most 120 physics steps per control step
-inline constexpr double kMaxControlHz = 1000.0;       // one physics step of 1 ms
-inline constexpr double kMaxEpisodeSeconds = 3600.0;  // episodes are seconds long
-inline constexpr double kMaxCoordinate = 1.0e4;       // m or m/s: finite, far beyond any task
+inline constexpr double kMinControlHz = 1.0;     // a control step of at most a second
+inline constexpr double kMaxControlHz = 1000.0;  // a control step of 1 ms
+inline constexpr int kMaxPhysicsSubsteps = 64;   // as the manipulator's
+// The longest physics step measured to stand and to swing a leg stably with
+// the direct solver and the implicit drives (bench/quadruped_physics,
+// docs/quadruped.md); longer ones were not measured.
+inline constexpr double kMaxPhysicsStep = 1.0 / 60.0;  // s
+inline constexpr double kMaxEpisodeSeconds = 3600.0;   // episodes are seconds long
+inline constexpr double kMaxCoordinate = 1.0e4;        // m or m/s: finite, far beyond any task
 
 // Settings of one quadruped task, from the task file's [env] section.
 struct QuadrupedTaskConfig {
   QuadrupedGoal goal = QuadrupedGoal::kRunForward;
   double control_hz = 60.0;      // policy steps per simulated second
   double episode_seconds = 5.0;  // time-out (truncation) after this long
+  // Physics steps per control step, each of control_dt / physics_substeps
+  // (docs/quadruped.md measures the choice).
+  int physics_substeps = 2;
   // Base origin at reset; level, facing +x, joints at the default angles.
   std::array<double, 3> start_pos = {0.0, 0.0, 0.56};  // m
   double start_joint_velocity_noise = 0.1;             // rad/s, uniform in [-v, v]
@@ -254,6 +256,7 @@ struct QuadrupedTaskConfig {
   std::vector<std::string> observables;
 
   double control_dt() const { return 1.0 / control_hz; }
+  double physics_dt() const { return control_dt() / physics_substeps; }
   int max_episode_steps() const {
     return static_cast<int>(std::lround(episode_seconds * control_hz));
   }
@@ -273,6 +276,9 @@ int ObservableDim(std::string_view name);
 
 // Reads a task's [env] section. Keys (all optional; defaults as above):
 //   control_hz, episode_seconds, start_joint_velocity_noise   number
+//   physics_substeps                                          whole number
+//       from 1 to kMaxPhysicsSubsteps, giving a physics step of at most
+//       kMaxPhysicsStep
 //   start_pos                                                 [x, y, z]
 //   target_x, target_y, target_z                              [lo, hi]
 //   target_vx, target_vy, target_vz                           [lo, hi]

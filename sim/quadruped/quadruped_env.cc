@@ -160,9 +160,8 @@ QuadrupedEnv::QuadrupedEnv(const QuadrupedModel& model, const QuadrupedTaskConfi
                 .control_dt = config.control_dt(),
                 .max_episode_steps = config.max_episode_steps()}),
       model_(model),
-      config_(config),
-      substeps_(model.Substeps(config.control_dt())) {
-  assert(model_.max_physics_step > 0.0 && "a positive physics step");
+      config_(config) {
+  assert(config_.physics_substeps >= 1 && "at least one physics step per control step");
   for (int j = 0; j < kNumJoints; ++j) {
     default_angles_[j] = model_.DefaultAngle(j);
     limits_[j] = model_.Limits(j);
@@ -345,7 +344,7 @@ bool QuadrupedEnv::StepEnv(int i, const float* action) {
   base_contact_[i] = 0;
   // (a state set from outside may already be out of bounds)
   if (Diverged(robot)) diverged_[i] = 1;
-  for (int s = 0; s < substeps_ && !diverged_[i]; ++s) {
+  for (int s = 0; s < config_.physics_substeps && !diverged_[i]; ++s) {
     ApplyDrives(i, limp);
     AddContacts(i, h);
     if (model_.solver_iterations > 0) {

@@ -6,7 +6,7 @@
 //
 // Per control step and env: the commands become joint position targets
 // (default pose + action_scale * a, or increments of the last targets); then
-// `Substeps` physics steps, each with the PD drives (explicit torques or
+// config.physics_substeps physics steps, each with the PD drives (explicit torques or
 // ODE motor rows, QuadrupedModel::drive_mode), the contacts of the four foot
 // spheres and the base box with the ground (friction proportional to the
 // normal force), and one ODE step. The episode terminates when the base
@@ -102,8 +102,8 @@ class QuadrupedEnv final : public BatchEnv {
 
   const QuadrupedModel& model() const { return model_; }
   const QuadrupedTaskConfig& config() const { return config_; }
-  int substeps() const { return substeps_; }
-  double physics_dt() const { return config_.control_dt() / substeps_; }
+  int substeps() const { return config_.physics_substeps; }
+  double physics_dt() const { return config_.physics_dt(); }
 
   // State after the last Step / reset, row-major per env, world frame.
   std::span<const double> pos() const { return pos_; }                    // (n x 3) base origin, m
@@ -123,6 +123,8 @@ class QuadrupedEnv final : public BatchEnv {
   // (n) deepest penetration of a foot into the ground over the last
   // control step's physics steps (m, 0 without contact)
   std::span<const double> max_penetration() const { return max_penetration_; }
+  // (n) 1 where the base touched the ground in the last control step
+  std::span<const uint8_t> base_contact() const { return base_contact_; }
 
   // Kinetic plus potential energy of env i's robot (J), the ground at z = 0.
   double MechanicalEnergy(int i) const;
@@ -162,7 +164,6 @@ class QuadrupedEnv final : public BatchEnv {
 
   const QuadrupedModel model_;
   const QuadrupedTaskConfig config_;
-  const int substeps_;
   std::array<double, kNumJoints> default_angles_{};
   std::array<std::array<double, 2>, kNumJoints> limits_{};
 

@@ -339,9 +339,9 @@ TEST(QuadrupedDriveTest, ImplicitPdSettlesWithTheSagOfAStiffness) {
 TEST(QuadrupedEnvTest, ADivergingSimulationEndsTheEpisode) {
   QuadrupedModel model;
   model.drive_mode = DriveMode::kExplicitPd;
-  model.max_physics_step = 1.0 / 60.0;
   model.gravity = 0.0;
   QuadrupedTaskConfig config = RunningConfig();
+  config.physics_substeps = 1;
   config.start_pos[2] = 50.0;
   QuadrupedEnv env(model, config, {});
   std::vector<float> jump(kActDim, 0.6f);
@@ -388,7 +388,7 @@ TEST(QuadrupedConfigTest, MisfittingSettingsAreReported) {
   spec.env["action_scale"] = -1.0;
   spec.env["action_increments"] = 2.0;
   spec.env["episode_seconds"] = std::string("five");
-  spec.env["control_hz"] = 1e-9;                   // 1e11 physics steps per control step
+  spec.env["control_hz"] = 1e-9;                   // a control step of 30 years
   spec.env["start_joint_velocity_noise"] = 1e300;  // beyond any drive
   spec.env["target_x"] = std::vector<double>{-INFINITY, INFINITY};
   spec.env["safe_box_min"] = std::vector<double>{-INFINITY, NAN, 0.5};
@@ -406,6 +406,48 @@ TEST(QuadrupedConfigTest, MisfittingSettingsAreReported) {
         "no observable `copter_pos`"}) {
     EXPECT_NE(error.find(part), std::string::npos) << part << "\n" << error;
   }
+}
+
+// The physics step is the task's: physics_substeps steps per control step,
+// a whole number, none longer than kMaxPhysicsStep.
+TEST(QuadrupedConfigTest, ThePhysicsStepIsATaskSetting) {
+  tasks::TaskSpec spec = LoadShipped("quadruped/running");
+  for (double substeps : {1.0, 2.0, 4.0}) {
+    spec.env["physics_substeps"] = substeps;
+    std::vector<std::string> errors;
+    const QuadrupedTaskConfig config = ConfigFromSpec(spec, &errors);
+    EXPECT_TRUE(errors.empty()) << errors[0];
+    EXPECT_EQ(config.physics_substeps, static_cast<int>(substeps));
+    auto made = MakeTaskEnv(spec, 1, 1);
+    ASSERT_TRUE(made) << made.error();
+    const auto* env = dynamic_cast<const QuadrupedEnv*>(made->get());
+    ASSERT_NE(env, nullptr);
+    EXPECT_EQ(env->substeps(), static_cast<int>(substeps));
+    EXPECT_DOUBLE_EQ(env->physics_dt(), 1.0 / (60.0 * substeps));
+  }
+  for (const auto& [value, part] :
+       {std::pair{tasks::Value{1.5}, "`physics_substeps` must be a whole number from 1 to 64"},
+        {tasks::Value{0.0}, "`physics_substeps` must be a whole number from 1 to 64"},
+        {tasks::Value{65.0}, "`physics_substeps` must be a whole number from 1 to 64"},
+        {tasks::Value{std::string("two")}, "`physics_substeps` must be a whole number"}}) {
+    spec.env["physics_substeps"] = value;
+    auto made = MakeTaskEnv(spec, 1, 1);
+    ASSERT_FALSE(made) << part;
+    EXPECT_NE(made.error().find(part), std::string::npos) << made.error();
+  }
+  // one physics step per control step at 30 Hz would be 1/30 s
+  spec.env["physics_substeps"] = 1.0;
+  spec.env["control_hz"] = 30.0;
+  spec.env["episode_seconds"] = 1.0;
+  auto made = MakeTaskEnv(spec, 1, 1);
+  ASSERT_FALSE(made);
+  EXPECT_NE(made.error().find("physics step of 0.03333 s: it must be at most 1/60 s"),
+            std::string::npos)
+      << made.error();
+  EXPECT_NE(made.error().find("raise `physics_substeps` to at least 2"), std::string::npos)
+      << made.error();
+  spec.env["physics_substeps"] = 2.0;
+  EXPECT_TRUE(MakeTaskEnv(spec, 1, 1));
 }
 
 }  // namespace
