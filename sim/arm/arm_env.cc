@@ -142,6 +142,7 @@ ArmEnv::ArmEnv(const ArmModel& model, const ArmTaskConfig& config, const ArmEnvO
   for (int i = 0; i < n; ++i) worlds_[i] = std::make_unique<World>(model_, config_);
   for (auto* v : {&q_, &qd_, &target_, &start_q_, &last_action_}) v->assign(n * kArmJoints, 0.0);
   for (auto* v : {&ball_pos_, &ball_vel_, &ball_angvel_, &ball_start_pos_}) v->assign(n * 3, 0.0);
+  blocked_joint_steps_.assign(n, 0);
   poses_.resize(n);
   tool_frames_.resize(n);
   Reset(0);
@@ -207,11 +208,8 @@ void ArmEnv::SetBallState(int i, const double pos[3], const double vel[3]) {
 void ArmEnv::PlaceTool(int i, const Frame& from, const Frame& to, double h) {
   dBodyID body = worlds_[i]->scene.tool_body();
   dBodySetPosition(body, from.p[0], from.p[1], from.p[2]);
-  dMatrix3 r;  // ODE: 3 x 4, row-major, padded
-  for (int row = 0; row < 3; ++row) {
-    for (int col = 0; col < 3; ++col) r[row * 4 + col] = from.r[row * 3 + col];
-    r[row * 4 + 3] = 0.0;
-  }
+  dMatrix3 r;
+  ToOdeRotation(from, r);
   dBodySetRotation(body, r);
   dBodySetLinearVel(body, (to.p[0] - from.p[0]) / h, (to.p[1] - from.p[1]) / h,
                     (to.p[2] - from.p[2]) / h);
@@ -261,12 +259,16 @@ bool ArmEnv::StepEnv(int i, const float* action) {
   }
 
   const double h = config_.physics_dt();
-  JointVector qv;
+  JointVector before, after;
   for (int s = 0; s < config_.substeps; ++s) {
+    std::copy_n(q, kArmJoints, before.begin());
     for (int j = 0; j < kArmJoints; ++j) StepJointDrive(model_, j, target[j], h, &q[j], &qd[j]);
-    std::copy_n(q, kArmJoints, qv.begin());
-    ForwardKinematics(model_, config_.base_pos, qv, &poses_[i]);
-    const Frame next = poses_[i].tcp * mount_;
+    std::copy_n(q, kArmJoints, after.begin());
+    ForwardKinematics(model_, config_.base_pos, after, &poses_[i]);
+    Frame next = poses_[i].tcp * mount_;
+    if (w.scene.Penetration(poses_[i], next, PinchBall(i)) > kArmSlop) {
+      next = Block(i, before, after, h);
+    }
     PlaceTool(i, tool_frames_[i], next, h);
     AddContacts(i);
     dWorldStep(w.world.id(), h);
@@ -277,6 +279,41 @@ bool ArmEnv::StepEnv(int i, const float* action) {
   ReadBallState(i);
   WriteOutputs(i);
   return Failed(i);
+}
+
+dGeomID ArmEnv::PinchBall(int i) const {
+  // only the gripper meets a ball resting on something static
+  return config_.scene == ArmScene::kTable ? worlds_[i]->ball_geom : nullptr;
+}
+
+double ArmEnv::Depth(int i, const JointVector& q, dGeomID ball) {
+  ForwardKinematics(model_, config_.base_pos, q, &poses_[i]);
+  return worlds_[i]->scene.Penetration(poses_[i], poses_[i].tcp * mount_, ball);
+}
+
+Frame ArmEnv::Block(int i, const JointVector& before, const JointVector& after, double h) {
+  const dGeomID ball = PinchBall(i);
+  // no deeper than the arm already is (a start pose may touch), nor than the slop
+  const double allowed = std::max(kArmSlop, Depth(i, before, ball));
+  JointVector q = before;
+  for (int j = 0; j < kArmJoints; ++j) {
+    q[j] = after[j];
+    if (after[j] == before[j] || Depth(i, q, ball) <= allowed) continue;
+    // the largest fraction of this joint's step that keeps the arm out
+    double lo = 0.0, hi = 1.0;
+    for (int k = 0; k < kBlockBisections; ++k) {
+      const double mid = 0.5 * (lo + hi);
+      q[j] = before[j] + mid * (after[j] - before[j]);
+      (Depth(i, q, ball) <= allowed ? lo : hi) = mid;
+    }
+    q[j] = before[j] + lo * (after[j] - before[j]);
+    // the joint stops where it was held: its speed is what it moved
+    qd_[i * kArmJoints + j] = (q[j] - before[j]) / h;
+    q_[i * kArmJoints + j] = q[j];
+    ++blocked_joint_steps_[i];
+  }
+  ForwardKinematics(model_, config_.base_pos, q, &poses_[i]);
+  return poses_[i].tcp * mount_;
 }
 
 void ArmEnv::ReadBallState(int i) {

@@ -13,6 +13,18 @@
 // start of the substep, velocity carrying it to the end), the ball's contacts
 // with the tool, the table and the ground are found, and the world steps
 // with ODE's exact solver (dWorldStep).
+//
+// Blocking. The links are not ODE bodies, so nothing pushes them out of the
+// table or the ground; instead the arm is not moved into them. After the
+// drives' substep, the arm's probes (sim/arm/arm_scenes.h) are tested at the
+// new pose; if any penetrates a static geom by more than kArmSlop (or, on
+// the table, the tool presses a resting ball into its support), the joints
+// are advanced one at a time from the old pose, each as far as it can go
+// without penetrating deeper than the old pose did (a bisection on its
+// step), and a held joint's speed becomes what it moved. The arm so stops at
+// the surface, as a stiff arm against a rigid table does, and keeps moving
+// along it with the joints that do not drive it in; its drive targets keep
+// integrating the actions (upstream's drives also push on against a table).
 // The episode terminates when the ball's centre drops below
 // terminate_ball_z_below or leaves the tool by more than
 // terminate_ball_tool_distance_above, and is truncated at max_episode_steps.
@@ -64,6 +76,16 @@ inline constexpr double kSurfaceLayer = 0.0005;   // m
 // exact solver reports an "LCP internal error" and recovers; sim/ode.h counts
 // those messages (docs/fidelity-arm.md, "Contacts").
 
+// How deep the arm's probes may enter the table or the ground before a
+// step is blocked, and how finely a blocked joint's step is cut [EST: the
+// TCP moves at most about 2 cm per 120 Hz step, so 4 halvings stop the arm
+// within about 1.3 mm of the surface, and the next steps close the gap; the
+// slop keeps an arm resting on the surface from being blocked by round-off.
+// 6 halvings cost a third more per blocked step in sim_bench for nothing a
+// policy would notice].
+inline constexpr double kArmSlop = 0.001;  // m
+inline constexpr int kBlockBisections = 4;
+
 struct ArmEnvOptions {
   int num_envs = 1;     // batch size
   int num_threads = 1;  // threads stepping the batch (the caller counts as one)
@@ -101,6 +123,9 @@ class ArmEnv final : public BatchEnv {
   // The arm's frames of env i (joints and TCP), and the tool's frame.
   const ArmPose& pose(int i) const { return poses_[i]; }
   const Frame& tool_frame(int i) const { return tool_frames_[i]; }
+  // Joint substeps env i's blocking held back since construction (see
+  // "Blocking" above), for tests and diagnostics.
+  long blocked_joint_steps(int i) const { return blocked_joint_steps_[i]; }
 
  private:
   struct World;  // one env's ODE objects
@@ -111,6 +136,15 @@ class ArmEnv final : public BatchEnv {
 
   void PlaceTool(int i, const Frame& from, const Frame& to, double h);
   void AddContacts(int i);
+  // The ball, if the tool must not press it into what it rests on (the
+  // table scene), else nullptr.
+  dGeomID PinchBall(int i) const;
+  // The deepest penetration of env i's arm at joint angles q (poses_[i] is
+  // left at q).
+  double Depth(int i, const JointVector& q, dGeomID ball);
+  // Moves env i's joints (q_, qd_) from `before` towards `after` as far as
+  // blocking allows; returns the tool frame there (poses_[i] is set).
+  Frame Block(int i, const JointVector& before, const JointVector& after, double h);
   void ReadBallState(int i);
   bool Failed(int i) const;  // the ball dropped or left the tool
   void WriteOutputs(int i);
@@ -128,9 +162,10 @@ class ArmEnv final : public BatchEnv {
 
   std::vector<double> q_, qd_, target_, start_q_, last_action_;  // (n x 7) each
   std::vector<double> ball_pos_, ball_vel_, ball_angvel_;        // (n x 3) each
-  std::vector<double> ball_start_pos_;  // (n x 3) where ResetEnv placed the ball
-  std::vector<ArmPose> poses_;          // (n)
-  std::vector<Frame> tool_frames_;      // (n)
+  std::vector<double> ball_start_pos_;     // (n x 3) where ResetEnv placed the ball
+  std::vector<ArmPose> poses_;             // (n)
+  std::vector<Frame> tool_frames_;         // (n)
+  std::vector<long> blocked_joint_steps_;  // (n)
 };
 
 // Builds an env for a loaded task spec. Returns nullptr and fills *errors if

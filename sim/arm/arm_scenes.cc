@@ -1,6 +1,40 @@
 #include "sim/arm/arm_scenes.h"
 
+#include <algorithm>
+#include <cmath>
+
 namespace rewardc::sim::arm {
+namespace {
+
+constexpr int kMaxProbeContacts = 4;
+
+// Places a bodiless geom at a world frame.
+void SetGeomFrame(dGeomID geom, const Frame& f) {
+  dGeomSetPosition(geom, f.p[0], f.p[1], f.p[2]);
+  dMatrix3 r;
+  ToOdeRotation(f, r);
+  dGeomSetRotation(geom, r);
+}
+
+bool Overlap(const dReal a[6], const std::array<double, 6>& b) {
+  return a[0] <= b[1] && b[0] <= a[1] && a[2] <= b[3] && b[2] <= a[3] && a[4] <= b[5] &&
+         b[4] <= a[5];
+}
+
+Frame Offset(double x, double y, double z) {
+  Frame f;
+  f.p = {x, y, z};
+  return f;
+}
+
+}  // namespace
+
+void ToOdeRotation(const Frame& f, dMatrix3 r) {
+  for (int row = 0; row < 3; ++row) {
+    for (int col = 0; col < 3; ++col) r[row * 4 + col] = f.r[row * 3 + col];
+    r[row * 4 + 3] = 0.0;
+  }
+}
 
 Frame ToolMount(const ArmModel& model, const ArmTaskConfig& config) {
   if (config.scene == ArmScene::kTable) return Frame{};  // the gripper: the TCP itself
@@ -29,7 +63,15 @@ SceneGeoms::SceneGeoms(dWorldID world, const ArmModel& model, const ArmTaskConfi
     AddStaticBox(hx.lo, hx.hi, ty.lo, hy.lo, floor, top);  // beside the hole
     AddStaticBox(hx.lo, hx.hi, hy.hi, ty.hi, floor, top);
   }
-  const int static_count = static_cast<int>(colliders_.size());
+  static_count_ = static_cast<int>(colliders_.size());
+  static_top_ = 0.0;  // the ground's
+  for (int s = 0; s < static_count_; ++s) {
+    dReal aabb[6];
+    dGeomGetAABB(colliders_[s], aabb);
+    if (s == 0) aabb[5] = 0.0;  // the ground plane: nothing of it above z = 0
+    static_aabbs_.push_back({aabb[0], aabb[1], aabb[2], aabb[3], aabb[4], aabb[5]});
+    static_top_ = std::max(static_top_, static_cast<double>(aabb[5]));
+  }
 
   tool_body_ = dBodyCreate(world);
   dBodySetKinematic(tool_body_);
@@ -52,6 +94,12 @@ SceneGeoms::SceneGeoms(dWorldID world, const ArmModel& model, const ArmTaskConfi
       dGeomSetBody(plate, tool_body_);
       dGeomSetOffsetPosition(plate, 0, 0, -0.5 * config.tray_thickness);  // top at z = 0
       colliders_.push_back(plate);
+      Probe probe;
+      probe.geom = dCreateCylinder(nullptr, config.tray_radius, config.tray_thickness);
+      probe.local = Offset(0, 0, -0.5 * config.tray_thickness);
+      probe.bound = std::hypot(config.tray_radius, 0.5 * config.tray_thickness);
+      probe.tool = true;
+      probes_.push_back(probe);
       break;
     }
     case ArmScene::kTable: {
@@ -65,12 +113,87 @@ SceneGeoms::SceneGeoms(dWorldID world, const ArmModel& model, const ArmTaskConfi
       break;
     }
   }
-  tool_geom_count_ = static_cast<int>(colliders_.size()) - static_count;
+  tool_geom_count_ = static_cast<int>(colliders_.size()) - static_count_;
+
+  // the links: the forearm runs 0.384 m along frame 5's z up to its origin
+  // (the wrist), the wrist 0.088 m along frame 6's x to frame 7, the last
+  // link 0.107 m along frame 7's z to the flange
+  const double forearm = model.dh_d[4];
+  AddCapsule(kForearmRadius, forearm - 2.0 * kForearmRadius, 4, Offset(0, 0, -0.5 * forearm));
+  Frame along_x = Offset(0.5 * model.dh_a[6], 0, 0);
+  along_x.r = {0, 0, 1, 0, 1, 0, -1, 0, 0};  // Rot_y(90 degrees): the capsule's z along x
+  AddCapsule(kWristRadius, model.dh_a[6], 5, along_x);
+  AddCapsule(kFlangeRadius, model.flange_d, 6, Offset(0, 0, 0.5 * model.flange_d));
 }
 
 SceneGeoms::~SceneGeoms() {
   // geoms are not owned by the world (its bodies are)
   for (dGeomID g : colliders_) dGeomDestroy(g);
+  for (const Probe& p : probes_) dGeomDestroy(p.geom);
+}
+
+void SceneGeoms::AddCapsule(double radius, double length, int parent, const Frame& local) {
+  Probe probe;
+  probe.geom = dCreateCapsule(nullptr, radius, std::max(length, 0.0));
+  probe.parent = parent;
+  probe.local = local;
+  probe.bound = 0.5 * std::max(length, 0.0) + radius;
+  probes_.push_back(probe);
+}
+
+bool SceneGeoms::Supported(dGeomID ball) const {
+  dContactGeom found[kMaxProbeContacts];
+  dReal aabb[6];
+  dGeomGetAABB(ball, aabb);
+  for (int s = 0; s < static_count_; ++s) {
+    if (!Overlap(aabb, static_aabbs_[s])) continue;
+    if (dCollide(ball, colliders_[s], kMaxProbeContacts, found, sizeof(dContactGeom)) > 0) {
+      return true;
+    }
+  }
+  return false;
+}
+
+double SceneGeoms::Penetration(const ArmPose& pose, const Frame& tool, dGeomID ball) const {
+  dContactGeom found[kMaxProbeContacts];
+  double deepest = 0.0;
+  const dReal* centre = ball != nullptr ? dGeomGetPosition(ball) : nullptr;
+  const double radius = ball != nullptr ? dGeomSphereGetRadius(ball) : 0.0;
+  int supported = -1;  // whether the ball rests on a static geom; found when needed
+  for (const Probe& probe : probes_) {
+    const Frame& parent = probe.parent == kToolParent ? tool : pose.joint[probe.parent];
+    const Frame at = parent * probe.local;
+    // a probe wholly above every static geom, and away from the ball,
+    // touches nothing: no ODE call
+    const bool near_static = at.p[2] - probe.bound < static_top_;
+    bool near_ball = false;
+    if (centre != nullptr && probe.tool) {
+      const double dx = at.p[0] - centre[0], dy = at.p[1] - centre[1], dz = at.p[2] - centre[2];
+      const double reach = probe.bound + radius;
+      near_ball = dx * dx + dy * dy + dz * dz < reach * reach;
+    }
+    if (!near_static && !near_ball) continue;
+    SetGeomFrame(probe.geom, at);
+    dReal aabb[6];
+    dGeomGetAABB(probe.geom, aabb);
+    for (int s = 0; near_static && s < static_count_; ++s) {
+      if (!Overlap(aabb, static_aabbs_[s])) continue;
+      const int n =
+          dCollide(probe.geom, colliders_[s], kMaxProbeContacts, found, sizeof(dContactGeom));
+      for (int c = 0; c < n; ++c) deepest = std::max(deepest, static_cast<double>(found[c].depth));
+    }
+    if (!near_ball) continue;
+    const int n = dCollide(probe.geom, ball, kMaxProbeContacts, found, sizeof(dContactGeom));
+    for (int c = 0; c < n; ++c) {
+      // where on the ball the tool touches: on its upper cap, it presses
+      // the ball into what it rests on (if it rests on anything)
+      const double up = (found[c].pos[2] - centre[2]) / radius;
+      if (up <= kPinchCosine || found[c].depth <= deepest) continue;
+      if (supported < 0) supported = Supported(ball) ? 1 : 0;
+      if (supported == 1) deepest = found[c].depth;
+    }
+  }
+  return deepest;
 }
 
 dGeomID SceneGeoms::AddStaticBox(double x0, double x1, double y0, double y1, double z0, double z1) {
@@ -85,6 +208,12 @@ dGeomID SceneGeoms::AddToolBox(double sx, double sy, double sz, double cx, doubl
   dGeomSetBody(box, tool_body_);
   dGeomSetOffsetPosition(box, cx, cy, cz);
   colliders_.push_back(box);
+  Probe probe;  // its copy for the arm's tests
+  probe.geom = dCreateBox(nullptr, sx, sy, sz);
+  probe.local = Offset(cx, cy, cz);
+  probe.bound = 0.5 * std::sqrt(sx * sx + sy * sy + sz * sz);
+  probe.tool = true;
+  probes_.push_back(probe);
   return box;
 }
 

@@ -13,13 +13,17 @@
 // transform, found by placing the tool level at tool_nominal_pos with the arm
 // in its (noise-free) start pose.
 //
-// Only the ball collides, and only with these geoms: the arm's links are not
-// colliders, and the tool does not collide with the table or the ground.
-// docs/fidelity-arm.md says why this is enough for the three tasks.
+// The ball collides with these geoms, dynamically (ODE contacts). The arm
+// is kept out of the table and the ground kinematically: a second set of
+// geoms, the arm's probes (copies of the tool's geoms and capsules around the
+// forearm and the wrist), is placed at a candidate pose and tested against
+// the static geoms (Penetration); the env does not move the arm deeper into
+// them (sim/arm/arm_env.h, "Blocking"). docs/fidelity-arm.md says why.
 #pragma once
 
 #include <ode/ode.h>
 
+#include <array>
 #include <vector>
 
 #include "sim/arm/arm.h"
@@ -41,6 +45,25 @@ struct GripperGeometry {
   double finger_base = 0.0584;    // m, finger joints beyond the flange [FE]
 };
 
+// Capsules around the links that can reach the table or the ground [EST:
+// the Panda's forearm and wrist castings are about 0.11 to 0.12 m across,
+// the flange about 0.09 m; FE data sheet drawings]. Each runs along a
+// segment fixed in a link frame (sim/arm/arm.h, modified DH).
+inline constexpr double kForearmRadius = 0.06;  // m, link 4 to the wrist (frame 5's -z, 0.384 m)
+inline constexpr double kWristRadius = 0.055;   // m, frame 6 to frame 7 (frame 6's x, 0.088 m)
+inline constexpr double kFlangeRadius = 0.045;  // m, frame 7 to the flange (frame 7's z, 0.107 m)
+
+// A squeezed ball. The ball blocks the tool's motion (as the table does)
+// where the tool touches it on its upper cap, within this angle of straight
+// down, while the ball rests on a static geom: a push there drives the ball
+// into its support, a contact set with no rigid solution (docs/fidelity-arm.md,
+// "Blocking"). 45 degrees: with friction 1 a steeper push wedges the ball
+// (its friction cone holds it), a shallower one rolls it away.
+inline constexpr double kPinchCosine = 0.7071;  // cos 45 degrees
+
+// A frame's rotation as ODE's matrix (3 x 4, row-major, the fourth column 0).
+void ToOdeRotation(const Frame& f, dMatrix3 r);
+
 // The tool's frame relative to the TCP.
 Frame ToolMount(const ArmModel& model, const ArmTaskConfig& config);
 
@@ -59,7 +82,28 @@ class SceneGeoms {
   // How many of colliders() are the tool's (the last ones).
   int tool_geom_count() const { return tool_geom_count_; }
 
+  // The deepest penetration (m, 0 when none) of the arm's probes, placed at
+  // `pose` with the tool at `tool`, into the static geoms (the ground, the
+  // table), and, if `ball` is given and the ball rests on a static geom, of
+  // the tool's probes into the ball on its upper cap (kPinchCosine). Pairs
+  // whose bounding boxes do not overlap are skipped.
+  double Penetration(const ArmPose& pose, const Frame& tool, dGeomID ball = nullptr) const;
+  // Whether the ball geom touches a static geom.
+  bool Supported(dGeomID ball) const;
+
  private:
+  // A geom of the arm placed at frames[parent] * local; parent kToolParent
+  // is the tool frame, 0..6 the link frames.
+  static constexpr int kToolParent = -1;
+  struct Probe {
+    dGeomID geom = nullptr;
+    int parent = kToolParent;
+    Frame local;
+    double bound = 0.0;  // m, the radius of a sphere about local.p enclosing the geom
+    bool tool = false;   // a copy of a tool geom (tested against the ball)
+  };
+  void AddCapsule(double radius, double length, int parent, const Frame& local);
+
   dGeomID AddStaticBox(double x0, double x1, double y0, double y1, double z0, double z1);
   // A box on the tool body, centred at (cx, cy, cz) in the tool frame.
   dGeomID AddToolBox(double sx, double sy, double sz, double cx, double cy, double cz);
@@ -67,6 +111,10 @@ class SceneGeoms {
   dBodyID tool_body_ = nullptr;
   std::vector<dGeomID> colliders_;
   int tool_geom_count_ = 0;
+  int static_count_ = 0;
+  double static_top_ = 0.0;                          // m, the highest point of any static geom
+  std::vector<std::array<double, 6>> static_aabbs_;  // (static_count_) ODE order: x0 x1 y0 y1 z0 z1
+  std::vector<Probe> probes_;
 };
 
 }  // namespace rewardc::sim::arm

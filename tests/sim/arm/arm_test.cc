@@ -7,6 +7,7 @@
 #include <cmath>
 #include <ctime>
 #include <functional>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -14,6 +15,7 @@
 #include "sim/arm/arm.h"
 #include "sim/arm/arm_controllers.h"
 #include "sim/arm/arm_env.h"
+#include "sim/arm/arm_scenes.h"
 #include "sim/task_env.h"
 #include "tasks/task_spec.h"
 
@@ -362,6 +364,192 @@ TEST(ArmTunnellingTest, TheBallCannotPassThroughTheTableOrTheGripper) {
   double past = 0.0;  // how far beyond the finger's plane the ball went along `across`
   for (int k = 0; k < 3; ++k) past += (hit[k] - finger[k]) * across[k];
   EXPECT_LT(past, 0.0) << "through a finger";
+}
+
+// --- blocking: the arm cannot enter the table or the ground ----------------------
+
+// Actions that move every env's TCP at the velocity vel(i) (3, m/s) as
+// far as full actions allow: damped least squares on the Jacobian's linear
+// rows, dq = J^T (J J^T + 1e-4 I)^-1 v, the targets moved by dq per second.
+void VelocityActions(const ArmEnv& env, const std::function<std::array<double, 3>(int)>& vel,
+                     std::span<float> actions) {
+  for (int i = 0; i < env.num_envs(); ++i) {
+    std::array<double, 6 * kArmJoints> jac;
+    TcpJacobian(env.pose(i), &jac);
+    double a[9];  // J J^T + 1e-4 I, (3 x 3)
+    for (int r = 0; r < 3; ++r) {
+      for (int c = 0; c < 3; ++c) {
+        double sum = r == c ? 1e-4 : 0.0;
+        for (int j = 0; j < kArmJoints; ++j)
+          sum += jac[r * kArmJoints + j] * jac[c * kArmJoints + j];
+        a[r * 3 + c] = sum;
+      }
+    }
+    const std::array<double, 3> v = vel(i);
+    // Cramer's rule for a y = v
+    auto det = [](const double* m) {
+      return m[0] * (m[4] * m[8] - m[5] * m[7]) - m[1] * (m[3] * m[8] - m[5] * m[6]) +
+             m[2] * (m[3] * m[7] - m[4] * m[6]);
+    };
+    const double d = det(a);
+    double y[3];
+    for (int k = 0; k < 3; ++k) {
+      double m[9];
+      std::copy_n(a, 9, m);
+      for (int r = 0; r < 3; ++r) m[r * 3 + k] = v[r];
+      y[k] = det(m) / d;
+    }
+    for (int j = 0; j < kArmJoints; ++j) {
+      double dq = 0.0;
+      for (int r = 0; r < 3; ++r) dq += jac[r * kArmJoints + j] * y[r];
+      actions[i * kArmActDim + j] =
+          static_cast<float>(std::clamp(dq / env.model().action_scale, -1.0, 1.0));
+    }
+  }
+}
+
+// Over the table's solid top (x = 0.55), then straight down at 1 m/s.
+std::array<double, 3> OverTheTableThenDown(const ArmEnv& env, int i, int step) {
+  const std::array<double, 3>& p = env.pose(i).tcp.p;
+  const double vx = std::clamp(4.0 * (0.55 - p[0]), -1.0, 1.0);
+  const double vy = std::clamp(-4.0 * p[1], -1.0, 1.0);
+  return {vx, vy, step < 40 ? 0.0 : -1.0};
+}
+
+// The lowest corner of the gripper's outline (the hand and the two fingers,
+// GripperGeometry in the TCP frame), in the world frame.
+std::array<double, 3> LowestGripperCorner(const ArmEnv& env, int i) {
+  const GripperGeometry g;
+  const double flange = -env.model().tcp_d;
+  struct Box {
+    double sx, sy, sz, cx, cy, cz;
+  };
+  const double finger_z = flange + g.finger_base + 0.5 * g.finger_length;
+  const double finger_y = g.finger_opening + 0.5 * g.finger_width;
+  const Box boxes[] = {
+      {g.hand_depth, g.hand_width, g.hand_length, 0, 0, flange + 0.5 * g.hand_length},
+      {g.finger_depth, g.finger_width, g.finger_length, 0, finger_y, finger_z},
+      {g.finger_depth, g.finger_width, g.finger_length, 0, -finger_y, finger_z}};
+  std::array<double, 3> lowest = {0, 0, 1e9};
+  for (const Box& b : boxes) {
+    for (int corner = 0; corner < 8; ++corner) {
+      const std::array<double, 3> local = {b.cx + ((corner & 1) ? 0.5 : -0.5) * b.sx,
+                                           b.cy + ((corner & 2) ? 0.5 : -0.5) * b.sy,
+                                           b.cz + ((corner & 4) ? 0.5 : -0.5) * b.sz};
+      const std::array<double, 3> w = env.pose(i).tcp.Apply(local);
+      if (w[2] < lowest[2]) lowest = w;
+    }
+  }
+  return lowest;
+}
+
+TEST(ArmBlockingTest, AHandDrivenDownStopsOnTheTableTop) {
+  ArmTaskConfig config;
+  const int n = 8;
+  auto env = ShippedEnv("manipulator/ball_pushing", n, 1, &config);
+  env->Reset(3);
+  // the ball out of the way (in the hole), so that only the table stops the hand
+  const double away[3] = {1.025, 0.0, 0.34}, still[3] = {0, 0, 0};
+  std::vector<float> actions(n * kArmActDim);
+  double lowest = 1e9;
+  for (int s = 0; s < 160; ++s) {
+    for (int i = 0; i < n; ++i) env->SetBallState(i, away, still);
+    VelocityActions(
+        *env, [&](int i) { return OverTheTableThenDown(*env, i, s); }, actions);
+    env->Step(actions);
+    if (s < 40) continue;
+    for (int i = 0; i < n; ++i) {
+      const std::array<double, 3>& tcp = env->pose(i).tcp.p;
+      ASSERT_TRUE(config.table_top_x.Contains(tcp[0]) && config.table_top_y.Contains(tcp[1]))
+          << "env " << i << " is not over the table top at step " << s;
+      const double tip = LowestGripperCorner(*env, i)[2];
+      ASSERT_GE(tip, config.table_top_z - 2.0 * kArmSlop) << "env " << i << " step " << s;
+      lowest = std::min(lowest, tip);
+    }
+  }
+  // the hand did come down to the table and was stopped there
+  EXPECT_LT(lowest, config.table_top_z + 0.005);
+  for (int i = 0; i < n; ++i) EXPECT_GT(env->blocked_joint_steps(i), 0) << "env " << i;
+}
+
+TEST(ArmBlockingTest, ABasketDrivenDownStopsOnTheGround) {
+  ArmTaskConfig config;
+  const int n = 4;
+  auto env = ShippedEnv("manipulator/ball_catching", n, 1, &config);
+  env->Reset(4);
+  std::vector<float> actions(n * kArmActDim);
+  const double half = config.container_inner_half_width + config.container_wall_thickness;
+  const double floor = config.container_floor_thickness;
+  double lowest = 1e9;
+  const auto down = [](int) { return std::array<double, 3>{0.0, 0.0, -1.0}; };
+  for (int s = 0; s < 180; ++s) {
+    // the ball kept resting in the basket, so that the episode goes on
+    for (int i = 0; i < n; ++i) {
+      const std::array<double, 3> in = env->tool_frame(i).Apply({0.0, 0.0, config.ball_radius});
+      const double still[3] = {0, 0, 0};
+      env->SetBallState(i, in.data(), still);
+    }
+    VelocityActions(*env, down, actions);
+    env->Step(actions);
+    for (int i = 0; i < n; ++i) {
+      ASSERT_FALSE(env->terminated()[i]) << "env " << i << " step " << s;
+      for (double x : {-half, half}) {
+        for (double y : {-half, half}) {
+          const double z = env->tool_frame(i).Apply({x, y, -floor})[2];
+          ASSERT_GE(z, -2.0 * kArmSlop) << "basket corner below the ground, env " << i;
+          lowest = std::min(lowest, z);
+        }
+      }
+    }
+  }
+  EXPECT_LT(lowest, 0.01) << "the basket came down to the ground";
+}
+
+TEST(ArmBlockingTest, TheHandComingDownOnTheBallDoesNotShootItOut) {
+  ArmTaskConfig config;
+  const int n = 4;
+  auto env = ShippedEnv("manipulator/ball_pushing", n, 1, &config);
+  env->Reset(5);
+  std::vector<float> actions(n * kArmActDim);
+  const double away[3] = {1.025, 0.0, 0.34}, still[3] = {0, 0, 0};  // in the hole
+  double fastest = 0.0;
+  std::vector<int> placed(n, 0);
+  for (int s = 0; s < 160; ++s) {
+    for (int i = 0; i < n; ++i) {
+      if (placed[i]) continue;
+      const std::array<double, 3> low = LowestGripperCorner(*env, i);
+      if (s >= 40 && low[2] < config.table_top_z + 2.0 * config.ball_radius + 0.01) {
+        // the ball resting on the table right under the gripper's lowest
+        // corner, 1 cm below it: the hand comes down on top of it
+        const double pos[3] = {low[0], low[1], config.table_top_z + config.ball_radius};
+        env->SetBallState(i, pos, still);
+        placed[i] = 1;
+      } else {
+        env->SetBallState(i, away, still);
+      }
+    }
+    VelocityActions(
+        *env, [&](int i) { return OverTheTableThenDown(*env, i, s); }, actions);
+    env->Step(actions);
+    for (int i = 0; i < n; ++i) {
+      if (!placed[i]) continue;
+      const double* v = &env->ball_vel()[i * 3];
+      const double* b = &env->ball_pos()[i * 3];
+      const double r = config.ball_radius;
+      if (b[0] > config.table_top_x.lo + r && b[0] < config.table_top_x.hi - r &&
+          b[1] > config.table_top_y.lo + r && b[1] < config.table_top_y.hi - r) {
+        // on the table: not pressed into it (a resting ball sinks by less
+        // than 1 mm), and not shot out (a ball falling off is faster)
+        ASSERT_GE(b[2], config.table_top_z + config.ball_radius - 0.002) << "env " << i;
+        const double speed = std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+        fastest = std::max(fastest, speed);
+      }
+    }
+  }
+  // The hand comes down at up to 1 m/s and kicks the ball aside at up to
+  // about 1 m/s. Without the ball blocking the hand, one of these envs
+  // pressed the ball 6 mm into the table and shot it out at 4.5 m/s.
+  EXPECT_LT(fastest, 1.5);
 }
 
 // --- determinism -----------------------------------------------------------------
