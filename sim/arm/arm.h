@@ -19,8 +19,9 @@
 // torque limits, and the links are not ODE bodies. Only the ball is a
 // dynamic body; the tool is an ODE kinematic body moved along the arm's
 // forward kinematics, so the ball feels the tool's motion but not the other
-// way round. Why, and how far this matches the upstream's dynamic arm, is in
-// docs/fidelity-arm.md ("Kinematic arm").
+// way round; in the table scene the env stops the arm at the table and the
+// ground (sim/arm/arm_env.h, "Blocking"). Why, and how far this matches the upstream's dynamic arm,
+// is in docs/fidelity-arm.md ("Kinematic arm").
 #pragma once
 
 #include <array>

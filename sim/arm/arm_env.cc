@@ -266,7 +266,9 @@ bool ArmEnv::StepEnv(int i, const float* action) {
     std::copy_n(q, kArmJoints, after.begin());
     ForwardKinematics(model_, config_.base_pos, after, &poses_[i]);
     Frame next = poses_[i].tcp * mount_;
-    if (w.scene.Penetration(poses_[i], next, PinchBall(i)) > kArmSlop) {
+    // only on the table (arm_env.h, "Blocking": why not the basket and the tray)
+    if (config_.scene == ArmScene::kTable &&
+        w.scene.Penetration(poses_[i], next, PinchBall(i)) > kArmSlop) {
       next = Block(i, before, after, h);
     }
     PlaceTool(i, tool_frames_[i], next, h);

@@ -25,6 +25,12 @@
 // the surface, as a stiff arm against a rigid table does, and keeps moving
 // along it with the joints that do not drive it in; its drive targets keep
 // integrating the actions (upstream's drives also push on against a table).
+// This is done in the table scene only: in catching, a basket stopped on
+// the ground let the manual reward's policy (seed 2) catch the ball and
+// then set the basket down on the ground, ball and all, in every trial
+// (a basket that passes through the ground drops the ball there and ends
+// the episode); docs/fidelity-arm.md, "Blocking". The basket and the tray
+// still pass through the ground.
 // The episode terminates when the ball's centre drops below
 // terminate_ball_z_below or leaves the tool by more than
 // terminate_ball_tool_distance_above, and is truncated at max_episode_steps.

@@ -17,8 +17,9 @@
 // is kept out of the table and the ground kinematically: a second set of
 // geoms, the arm's probes (copies of the tool's geoms and capsules around the
 // forearm and the wrist), is placed at a candidate pose and tested against
-// the static geoms (Penetration); the env does not move the arm deeper into
-// them (sim/arm/arm_env.h, "Blocking"). docs/fidelity-arm.md says why.
+// the static geoms (Penetration); in the table scene the env does not move
+// the arm deeper into them (sim/arm/arm_env.h, "Blocking").
+// docs/fidelity-arm.md says why.
 #pragma once
 
 #include <ode/ode.h>

@@ -472,39 +472,6 @@ TEST(ArmBlockingTest, AHandDrivenDownStopsOnTheTableTop) {
   for (int i = 0; i < n; ++i) EXPECT_GT(env->blocked_joint_steps(i), 0) << "env " << i;
 }
 
-TEST(ArmBlockingTest, ABasketDrivenDownStopsOnTheGround) {
-  ArmTaskConfig config;
-  const int n = 4;
-  auto env = ShippedEnv("manipulator/ball_catching", n, 1, &config);
-  env->Reset(4);
-  std::vector<float> actions(n * kArmActDim);
-  const double half = config.container_inner_half_width + config.container_wall_thickness;
-  const double floor = config.container_floor_thickness;
-  double lowest = 1e9;
-  const auto down = [](int) { return std::array<double, 3>{0.0, 0.0, -1.0}; };
-  for (int s = 0; s < 180; ++s) {
-    // the ball kept resting in the basket, so that the episode goes on
-    for (int i = 0; i < n; ++i) {
-      const std::array<double, 3> in = env->tool_frame(i).Apply({0.0, 0.0, config.ball_radius});
-      const double still[3] = {0, 0, 0};
-      env->SetBallState(i, in.data(), still);
-    }
-    VelocityActions(*env, down, actions);
-    env->Step(actions);
-    for (int i = 0; i < n; ++i) {
-      ASSERT_FALSE(env->terminated()[i]) << "env " << i << " step " << s;
-      for (double x : {-half, half}) {
-        for (double y : {-half, half}) {
-          const double z = env->tool_frame(i).Apply({x, y, -floor})[2];
-          ASSERT_GE(z, -2.0 * kArmSlop) << "basket corner below the ground, env " << i;
-          lowest = std::min(lowest, z);
-        }
-      }
-    }
-  }
-  EXPECT_LT(lowest, 0.01) << "the basket came down to the ground";
-}
-
 TEST(ArmBlockingTest, TheHandComingDownOnTheBallDoesNotShootItOut) {
   ArmTaskConfig config;
   const int n = 4;
