@@ -19,6 +19,11 @@ option(REWARDC_WERROR "treat warnings in project code as errors" ON)
 option(REWARDC_BUILD_TESTS "build the test suite" ON)
 option(REWARDC_BUILD_BENCH "build the benchmarks" ON)
 option(REWARDC_SANITIZE "build with AddressSanitizer and UBSan" OFF)
+# The test binaries, cli/, design/ and report/ (no hot loop, many heavy
+# headers) compile 8 sources per translation unit (README, "Quick start");
+# OFF gives one translation unit per source, e.g. for tools that read
+# compile_commands.json file by file.
+option(REWARDC_UNITY_BUILD "unity builds for the tests and the command line" ON)
 
 # Warnings apply to project targets only (generated ANTLR code opts out).
 set(REWARDC_WARNINGS -Wall -Wextra)

@@ -6,7 +6,7 @@ rewardc_target_defaults(rewardc_cli_lib)
 # One translation unit per 8 sources (CMake's unity build): each subcommand
 # file includes CLI11, which is header-only in Debian 12 (2.1.2) and costs
 # about 3.5 s of CPU per file that includes it.
-set_target_properties(rewardc_cli_lib PROPERTIES UNITY_BUILD ON)
+set_target_properties(rewardc_cli_lib PROPERTIES UNITY_BUILD ${REWARDC_UNITY_BUILD})
 target_link_libraries(rewardc_cli_lib PUBLIC rewardc_design rewardc_dist rewardc_report rewardc_tuner rewardc_llm rewardc_compiler rewardc_eval rewardc_rl rewardc_sim rewardc_tasks CLI11::CLI11 fmt::fmt nlohmann_json::nlohmann_json)
 
 # what `rewardc --version` says of this build
