@@ -41,6 +41,7 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include "bench/bench_json.h"
 #include "rl/policy.h"
 #include "rl/policy_file.h"
 #include "sim/quadruped/quadruped.h"
@@ -192,13 +193,6 @@ int main(int argc, char** argv) {
       {"mean_forward_speed_m_s", vx_sum / static_cast<double>(steps)},
       {"cpu_seconds", cpu},
       {"control_steps", steps}};
-  std::FILE* f = std::fopen(out_path.c_str(), "w");
-  if (f == nullptr) {
-    fmt::print(stderr, "quadruped_gait: cannot write {}\n", out_path);
-    return 1;
-  }
-  const std::string text = doc.dump(2) + "\n";
-  std::fwrite(text.data(), 1, text.size(), f);
-  std::fclose(f);
+  if (!rewardc::bench::WriteJson("quadruped_gait", out_path, doc)) return 1;
   return 0;
 }

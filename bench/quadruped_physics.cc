@@ -46,6 +46,7 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include "bench/bench_json.h"
 #include "sim/quadruped/quadruped.h"
 #include "sim/quadruped/quadruped_controllers.h"
 #include "sim/quadruped/quadruped_env.h"
@@ -296,14 +297,7 @@ int main(int argc, char** argv) {
                     {"us_per_physics_step", r.us_per_step}});
   }
   nlohmann::json doc = {{"benchmark", "quadruped_physics"}, {"results", rows}};
-  std::FILE* f = std::fopen(out_path.c_str(), "w");
-  if (f == nullptr) {
-    fmt::print(stderr, "quadruped_physics: cannot write {}\n", out_path);
-    return 1;
-  }
-  const std::string text = doc.dump(2) + "\n";
-  std::fwrite(text.data(), 1, text.size(), f);
-  std::fclose(f);
+  if (!rewardc::bench::WriteJson("quadruped_physics", out_path, doc)) return 1;
   fmt::print("wrote {}\n", out_path);
   return 0;
 }

@@ -28,6 +28,7 @@
 #include <nlohmann/json.hpp>
 
 #include "base/rng.h"
+#include "bench/bench_json.h"
 #include "sim/arm/arm.h"
 #include "sim/arm/arm_env.h"
 #include "sim/quadcopter/quadcopter.h"
@@ -237,14 +238,7 @@ int main(int argc, char** argv) {
                          rewardc::sim::quadruped::RunningConfig().physics_substeps},
                         {"quadruped_goal_steps_per_second_per_core", 10000},
                         {"results", rows}};
-  std::FILE* f = std::fopen(out_path.c_str(), "w");
-  if (f == nullptr) {
-    fmt::print(stderr, "sim_bench: cannot write {}\n", out_path);
-    return 1;
-  }
-  const std::string text = doc.dump(2) + "\n";
-  std::fwrite(text.data(), 1, text.size(), f);
-  std::fclose(f);
+  if (!rewardc::bench::WriteJson("sim_bench", out_path, doc)) return 1;
   fmt::print("wrote {}\n", out_path);
   return 0;
 }
