@@ -26,6 +26,7 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include "bench/bench_json.h"
 #include "compiler/frontend.h"
 #include "tasks/task_spec.h"
 
@@ -253,7 +254,7 @@ int main(int argc, char** argv) {
                         {"corpus_one_process_warm_ms", corpus_warm_ms},
                         {"corpus_cli_ms", cli_s * 1000},
                         {"repeats", repeats}};
-  std::ofstream(json_path) << out.dump(2) << "\n";
+  if (!rewardc::bench::WriteJson("check_bench", json_path, out)) return 1;
   std::cout << "wrote " << json_path << "\n";
   return 0;
 }

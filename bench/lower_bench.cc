@@ -22,6 +22,7 @@
 #include <unistd.h>
 #include <nlohmann/json.hpp>
 
+#include "bench/bench_json.h"
 #include "bench/handwritten_rewards.h"
 #include "compiler/compile.h"
 #include "runtime/native.h"
@@ -262,7 +263,7 @@ int main(int argc, char** argv) {
                       {"compile_us", "< 1000"}}},
                     {"rows", json_rows},
                     {"compile", compile_rows}};
-  std::ofstream(out_path) << doc.dump(2) << "\n";
+  if (!rewardc::bench::WriteJson("lower_bench", out_path, doc)) return 1;
   std::printf("\nwrote %s\n", out_path.c_str());
   return 0;
 }

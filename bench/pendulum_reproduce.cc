@@ -13,13 +13,13 @@
 
 #include <chrono>
 #include <cstdlib>
-#include <fstream>
 #include <functional>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
+#include "bench/bench_json.h"
 #include "rl/policy.h"
 #include "rl/ppo.h"
 #include "sim/pendulum/pendulum.h"
@@ -200,7 +200,8 @@ int main(int argc, char** argv) {
   if (reached_count > 0) fmt::print(", mean time {:.2f} s", reached_seconds / reached_count);
   fmt::print("\n");
   if (!json_path.empty()) {
-    std::ofstream(json_path) << nlohmann::json{{"runs", runs}}.dump(2) << "\n";
+    if (!rewardc::bench::WriteJson("pendulum_reproduce", json_path, nlohmann::json{{"runs", runs}}))
+      return 1;
   }
   return reached_count > 0 ? 0 : 1;
 }

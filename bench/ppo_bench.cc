@@ -25,6 +25,7 @@
 #include <thread>
 #include <vector>
 
+#include "bench/bench_json.h"
 #include "compiler/compile.h"
 #include "rl/ppo.h"
 #include "rl/ppo_settings.h"
@@ -238,7 +239,7 @@ int main(int argc, char** argv) {
                               {"load_average_before", load_before},
                               {"load_average_after", load_after},
                               {"cores", std::thread::hardware_concurrency()}};
-  std::ofstream(json_path) << out.dump(2) << "\n";
+  if (!rewardc::bench::WriteJson("ppo_bench", json_path, out)) return 1;
   fmt::print("wrote {}\n", json_path);
   return 0;
 }

@@ -25,11 +25,11 @@
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
-#include <fstream>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
+#include "bench/bench_json.h"
 #include "bench/handwritten_rewards.h"
 #include "rl/policy.h"
 #include "rl/policy_file.h"
@@ -392,7 +392,7 @@ int main(int argc, char** argv) {
       {"per_trial", eval.per_trial},
       {"summary", s.ToJson()},
   };
-  std::ofstream(json_path) << out.dump(2) << "\n";
+  if (!rewardc::bench::WriteJson("quadcopter_train", json_path, out)) return 1;
   fmt::print("wrote {}\n", json_path);
   return eval.rate() >= kSuccessTarget ? 0 : 1;
 }

@@ -33,6 +33,7 @@
 #include <nlohmann/json.hpp>
 
 #include "base/files.h"
+#include "bench/bench_json.h"
 #include "design/loop.h"
 #include "llm/chat.h"
 #include "report/report.h"
@@ -228,6 +229,5 @@ int main(int argc, char** argv) {
       {"load_before", load_before},
       {"load_after", load_after},
       {"steps_per_training", steps}};
-  std::ofstream("report_bench.json") << j.dump(2) << "\n";
-  return 0;
+  return rewardc::bench::WriteJson("report_bench", "report_bench.json", j) ? 0 : 1;
 }

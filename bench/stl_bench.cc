@@ -7,7 +7,6 @@
 // per-sample cost should stay flat as the window grows.
 #include <chrono>
 #include <cstdint>
-#include <fstream>
 #include <random>
 #include <string>
 #include <vector>
@@ -16,6 +15,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "bench/bench_json.h"
 #include "runtime/stl.h"
 
 namespace {
@@ -75,7 +75,9 @@ int main(int argc, char** argv) {
                       {"checksum", sink}});
     }
   }
-  std::ofstream(out_path) << nlohmann::json{{"bench", "stl"}, {"rows", rows}}.dump(2) << "\n";
+  if (!rewardc::bench::WriteJson("stl_bench", out_path,
+                                 nlohmann::json{{"bench", "stl"}, {"rows", rows}}))
+    return 1;
   fmt::print("wrote {}\n", out_path);
   return 0;
 }
