@@ -51,7 +51,7 @@ target_link_libraries(lower_bench PRIVATE rewardc_bench_json rewardc_handwritten
 # overhead over the same calls made from C++).
 add_executable(module_bench_ref module_bench_ref.cc)
 rewardc_target_defaults(module_bench_ref)
-target_link_libraries(module_bench_ref PRIVATE rewardc_compiler rewardc_sim rewardc_tasks nlohmann_json::nlohmann_json)
+target_link_libraries(module_bench_ref PRIVATE rewardc_bench_json rewardc_compiler rewardc_sim rewardc_tasks nlohmann_json::nlohmann_json)
 
 # report_bench: size and render time of a 5-iteration, 4-candidate design session's report.
 add_executable(report_bench report_bench.cc)

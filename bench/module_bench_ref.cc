@@ -30,6 +30,7 @@
 #include <nlohmann/json.hpp>
 
 #include "base/rng.h"
+#include "bench/bench_json.h"
 #include "compiler/compile.h"
 #include "runtime/native.h"
 #include "sim/task_env.h"
@@ -171,6 +172,6 @@ int main(int argc, char** argv) {
       {"rewards", rewards},
       {"step", {{"cpu_us", bare.cpu_us}, {"wall_us", bare.wall_us}}},
       {"step_with_reward", {{"cpu_us", with_reward.cpu_us}, {"wall_us", with_reward.wall_us}}}};
-  std::ofstream(argv[2]) << doc.dump(2) << "\n";
+  if (!rewardc::bench::WriteJson("module_bench_ref", argv[2], doc)) return 1;
   return 0;
 }
