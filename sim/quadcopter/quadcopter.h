@@ -66,9 +66,10 @@ struct QuadcopterModel {
   // Time constant of the first-order lag on the normalised rotor speed,
   // discretised exactly. [OIGE] filters the speed with a per-step gain
   // 4 dt / 0.15 = 0.267 at dt = 0.01, which amounts to a time constant of
-  // -0.01 / ln(1 - 0.267) = 0.032 s; 0.15 / 4 = 0.0375 s here makes the motors
-  // about 14 % slower than upstream's (a known mismatch, docs/fidelity.md).
-  double motor_time_constant = 0.0375;  // s
+  // -0.01 / ln(1 - 0.04 / 0.15) = 0.03224 s: the same gain per control step
+  // here, split over the substeps. (Until 2026-12-18 this was 0.15 / 4 =
+  // 0.0375 s, motors about 14 % slower than upstream's; docs/fidelity.md.)
+  double motor_time_constant = 0.03224;  // s
   // Thrust noise: each control step the rotor's thrust fraction is perturbed
   // by command * noise * N(0, 1), as in [OIGE] (there one draw is shared by
   // all envs; here each env draws its own).
