@@ -5,25 +5,10 @@
 #include <nlohmann/json.hpp>
 #include <utility>
 
+#include "llm/answer.h"
+
 namespace rewardc::llm {
-namespace {
-
 using nlohmann::json;
-
-base::Unexpected<ChatError> ProtocolError(std::string message) {
-  ChatError error;
-  error.kind = ChatError::Kind::kProtocol;
-  error.message = std::move(message);
-  return base::Unexpected(std::move(error));
-}
-
-int64_t CountOrZero(const json& object, const char* key) {
-  if (!object.is_object() || !object.contains(key)) return 0;
-  const json& value = object[key];
-  return value.is_number() ? value.get<int64_t>() : 0;
-}
-
-}  // namespace
 
 std::string AnthropicRequestBody(std::string_view model, const ChatRequest& request) {
   std::string system;
@@ -45,12 +30,9 @@ std::string AnthropicRequestBody(std::string_view model, const ChatRequest& requ
 }
 
 base::Expected<ChatResponse, ChatError> ParseAnthropicResponse(std::string_view body) {
-  const json parsed = json::parse(body, nullptr, /*allow_exceptions=*/false);
-  if (parsed.is_discarded()) {
-    return ProtocolError(
-        fmt::format("answer is not valid JSON ({} bytes, truncated?)", body.size()));
-  }
-  if (!parsed.is_object()) return ProtocolError("answer is not a JSON object");
+  base::Expected<json, ChatError> answer = ParseAnswerObject(body);
+  if (!answer) return base::Unexpected(answer.error());
+  const json& parsed = answer.value();
   if (!parsed.contains("content") || !parsed["content"].is_array()) {
     return ProtocolError("answer has no content array");
   }
@@ -66,12 +48,8 @@ base::Expected<ChatResponse, ChatError> ParseAnthropicResponse(std::string_view 
     }
   }
   if (!any_text) return ProtocolError("answer has no text content block");
-  if (parsed.contains("model") && parsed["model"].is_string()) {
-    response.model = parsed["model"].get<std::string>();
-  }
-  if (parsed.contains("stop_reason") && parsed["stop_reason"].is_string()) {
-    response.finish_reason = parsed["stop_reason"].get<std::string>();
-  }
+  response.model = StringOrEmpty(parsed, "model");
+  response.finish_reason = StringOrEmpty(parsed, "stop_reason");
   if (parsed.contains("usage")) {
     response.usage.prompt_tokens = CountOrZero(parsed["usage"], "input_tokens");
     response.usage.completion_tokens = CountOrZero(parsed["usage"], "output_tokens");

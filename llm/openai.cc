@@ -5,27 +5,10 @@
 #include <nlohmann/json.hpp>
 #include <utility>
 
+#include "llm/answer.h"
+
 namespace rewardc::llm {
-namespace {
-
 using nlohmann::json;
-
-base::Unexpected<ChatError> ProtocolError(std::string message) {
-  ChatError error;
-  error.kind = ChatError::Kind::kProtocol;
-  error.message = std::move(message);
-  return base::Unexpected(std::move(error));
-}
-
-// A JSON integer field, or 0 when it is missing or not a number (some local
-// servers leave usage out).
-int64_t CountOrZero(const json& object, const char* key) {
-  if (!object.is_object() || !object.contains(key)) return 0;
-  const json& value = object[key];
-  return value.is_number() ? value.get<int64_t>() : 0;
-}
-
-}  // namespace
 
 std::string OpenAiRequestBody(std::string_view model, const ChatRequest& request) {
   json messages = json::array();
@@ -42,12 +25,9 @@ std::string OpenAiRequestBody(std::string_view model, const ChatRequest& request
 }
 
 base::Expected<ChatResponse, ChatError> ParseOpenAiResponse(std::string_view body) {
-  const json parsed = json::parse(body, nullptr, /*allow_exceptions=*/false);
-  if (parsed.is_discarded()) {
-    return ProtocolError(
-        fmt::format("answer is not valid JSON ({} bytes, truncated?)", body.size()));
-  }
-  if (!parsed.is_object()) return ProtocolError("answer is not a JSON object");
+  base::Expected<json, ChatError> answer = ParseAnswerObject(body);
+  if (!answer) return base::Unexpected(answer.error());
+  const json& parsed = answer.value();
   if (!parsed.contains("choices") || !parsed["choices"].is_array() || parsed["choices"].empty()) {
     return ProtocolError("answer has no choices");
   }
@@ -62,12 +42,8 @@ base::Expected<ChatResponse, ChatError> ParseOpenAiResponse(std::string_view bod
 
   ChatResponse response;
   response.content = message["content"].get<std::string>();
-  if (parsed.contains("model") && parsed["model"].is_string()) {
-    response.model = parsed["model"].get<std::string>();
-  }
-  if (choice.contains("finish_reason") && choice["finish_reason"].is_string()) {
-    response.finish_reason = choice["finish_reason"].get<std::string>();
-  }
+  response.model = StringOrEmpty(parsed, "model");
+  response.finish_reason = StringOrEmpty(choice, "finish_reason");
   if (parsed.contains("usage")) {
     response.usage.prompt_tokens = CountOrZero(parsed["usage"], "prompt_tokens");
     response.usage.completion_tokens = CountOrZero(parsed["usage"], "completion_tokens");
