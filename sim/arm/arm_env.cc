@@ -268,7 +268,7 @@ bool ArmEnv::StepEnv(int i, const float* action) {
     Frame next = poses_[i].tcp * mount_;
     // only on the table (arm_env.h, "Blocking": why not the basket and the tray)
     if (config_.scene == ArmScene::kTable &&
-        w.scene.Penetration(poses_[i], next, PinchBall(i)) > kArmSlop) {
+        w.scene.Penetration(poses_[i], next, PinchBall(i), &tool_frames_[i]) > kArmSlop) {
       next = Block(i, before, after, h);
     }
     PlaceTool(i, tool_frames_[i], next, h);
@@ -290,7 +290,8 @@ dGeomID ArmEnv::PinchBall(int i) const {
 
 double ArmEnv::Depth(int i, const JointVector& q, dGeomID ball) {
   ForwardKinematics(model_, config_.base_pos, q, &poses_[i]);
-  return worlds_[i]->scene.Penetration(poses_[i], poses_[i].tcp * mount_, ball);
+  // the tool's motion from where this substep started decides where it met the ball
+  return worlds_[i]->scene.Penetration(poses_[i], poses_[i].tcp * mount_, ball, &tool_frames_[i]);
 }
 
 Frame ArmEnv::Block(int i, const JointVector& before, const JointVector& after, double h) {

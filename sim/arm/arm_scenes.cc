@@ -21,6 +21,30 @@ bool Overlap(const dReal a[6], const std::array<double, 6>& b) {
          b[4] <= a[5];
 }
 
+// Where a point of the tool that moved from `from` to `to` (3 each, m) in
+// this step met the ball (centre (3), radius): the height of its entry into
+// the sphere relative to the centre, in radii (1 at the top). A point that
+// was inside already keeps the height of where it was; one that never
+// entered gives -1.
+double EntryHeight(const std::array<double, 3>& from, const std::array<double, 3>& to,
+                   const dReal* centre, double radius) {
+  double f[3], d[3];  // from - centre, to - from
+  for (int k = 0; k < 3; ++k) {
+    f[k] = from[k] - centre[k];
+    d[k] = to[k] - from[k];
+  }
+  const double ff = f[0] * f[0] + f[1] * f[1] + f[2] * f[2];
+  if (ff <= radius * radius) return ff > 0.0 ? f[2] / std::sqrt(ff) : 1.0;
+  // |f + t d| = radius: the first root in [0, 1]
+  const double a = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+  const double b = f[0] * d[0] + f[1] * d[1] + f[2] * d[2];
+  const double disc = b * b - a * (ff - radius * radius);
+  if (a <= 0.0 || disc < 0.0) return -1.0;
+  const double t = (-b - std::sqrt(disc)) / a;
+  if (t < 0.0 || t > 1.0) return -1.0;
+  return (f[2] + t * d[2]) / radius;
+}
+
 Frame Offset(double x, double y, double z) {
   Frame f;
   f.p = {x, y, z};
@@ -154,7 +178,8 @@ bool SceneGeoms::Supported(dGeomID ball) const {
   return false;
 }
 
-double SceneGeoms::Penetration(const ArmPose& pose, const Frame& tool, dGeomID ball) const {
+double SceneGeoms::Penetration(const ArmPose& pose, const Frame& tool, dGeomID ball,
+                               const Frame* tool_from) const {
   dContactGeom found[kMaxProbeContacts];
   double deepest = 0.0;
   const dReal* centre = ball != nullptr ? dGeomGetPosition(ball) : nullptr;
@@ -184,11 +209,15 @@ double SceneGeoms::Penetration(const ArmPose& pose, const Frame& tool, dGeomID b
     }
     if (!near_ball) continue;
     const int n = dCollide(probe.geom, ball, kMaxProbeContacts, found, sizeof(dContactGeom));
+    const Frame back = tool_from != nullptr ? (*tool_from * probe.local) * at.Inverse() : Frame{};
     for (int c = 0; c < n; ++c) {
+      if (found[c].depth <= deepest) continue;
       // where on the ball the tool touches: on its upper cap, it presses
       // the ball into what it rests on (if it rests on anything)
-      const double up = (found[c].pos[2] - centre[2]) / radius;
-      if (up <= kPinchCosine || found[c].depth <= deepest) continue;
+      const std::array<double, 3> p = {found[c].pos[0], found[c].pos[1], found[c].pos[2]};
+      double up = (p[2] - centre[2]) / radius;
+      if (tool_from != nullptr) up = std::max(up, EntryHeight(back.Apply(p), p, centre, radius));
+      if (up <= kPinchCosine) continue;
       if (supported < 0) supported = Supported(ball) ? 1 : 0;
       if (supported == 1) deepest = found[c].depth;
     }

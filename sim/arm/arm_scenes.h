@@ -87,8 +87,14 @@ class SceneGeoms {
   // `pose` with the tool at `tool`, into the static geoms (the ground, the
   // table), and, if `ball` is given and the ball rests on a static geom, of
   // the tool's probes into the ball on its upper cap (kPinchCosine). Pairs
-  // whose bounding boxes do not overlap are skipped.
-  double Penetration(const ArmPose& pose, const Frame& tool, dGeomID ball = nullptr) const;
+  // whose bounding boxes do not overlap are skipped. With `tool_from`, the
+  // tool's frame before this step, a contact counts as on the upper cap also
+  // where the tool's point entered the ball there on its way from tool_from:
+  // a hand coming down fast (1.5 m/s is 12 mm per 120 Hz step) is already
+  // past the cap's edge at the new pose, and ODE then squeezed the ball out at
+  // up to 4.5 times the hand's speed (docs/fidelity-arm.md, "Blocking").
+  double Penetration(const ArmPose& pose, const Frame& tool, dGeomID ball = nullptr,
+                     const Frame* tool_from = nullptr) const;
   // Whether the ball geom touches a static geom.
   bool Supported(dGeomID ball) const;
 

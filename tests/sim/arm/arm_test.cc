@@ -408,12 +408,12 @@ void VelocityActions(const ArmEnv& env, const std::function<std::array<double, 3
   }
 }
 
-// Over the table's solid top (x = 0.55), then straight down at 1 m/s.
-std::array<double, 3> OverTheTableThenDown(const ArmEnv& env, int i, int step) {
+// Over the table's solid top (x = 0.55), then straight down at `down` m/s.
+std::array<double, 3> OverTheTableThenDown(const ArmEnv& env, int i, int step, double down = 1.0) {
   const std::array<double, 3>& p = env.pose(i).tcp.p;
   const double vx = std::clamp(4.0 * (0.55 - p[0]), -1.0, 1.0);
   const double vy = std::clamp(-4.0 * p[1], -1.0, 1.0);
-  return {vx, vy, step < 40 ? 0.0 : -1.0};
+  return {vx, vy, step < 40 ? 0.0 : -down};
 }
 
 // The lowest corner of the gripper's outline (the hand and the two fingers,
@@ -472,7 +472,10 @@ TEST(ArmBlockingTest, AHandDrivenDownStopsOnTheTableTop) {
   for (int i = 0; i < n; ++i) EXPECT_GT(env->blocked_joint_steps(i), 0) << "env " << i;
 }
 
-TEST(ArmBlockingTest, TheHandComingDownOnTheBallDoesNotShootItOut) {
+// The fastest the ball moves on the table top while a hand comes down on it
+// at `down` m/s (the ball placed under the gripper's lowest corner, 1 cm below
+// it); fails the test if the hand presses the ball into the table.
+double FastestBallUnderAHandComingDown(double down) {
   ArmTaskConfig config;
   const int n = 4;
   auto env = ShippedEnv("manipulator/ball_pushing", n, 1, &config);
@@ -496,7 +499,7 @@ TEST(ArmBlockingTest, TheHandComingDownOnTheBallDoesNotShootItOut) {
       }
     }
     VelocityActions(
-        *env, [&](int i) { return OverTheTableThenDown(*env, i, s); }, actions);
+        *env, [&](int i) { return OverTheTableThenDown(*env, i, s, down); }, actions);
     env->Step(actions);
     for (int i = 0; i < n; ++i) {
       if (!placed[i]) continue;
@@ -507,16 +510,29 @@ TEST(ArmBlockingTest, TheHandComingDownOnTheBallDoesNotShootItOut) {
           b[1] > config.table_top_y.lo + r && b[1] < config.table_top_y.hi - r) {
         // on the table: not pressed into it (a resting ball sinks by less
         // than 1 mm), and not shot out (a ball falling off is faster)
-        ASSERT_GE(b[2], config.table_top_z + config.ball_radius - 0.002) << "env " << i;
+        EXPECT_GE(b[2], config.table_top_z + config.ball_radius - 0.002) << "env " << i;
         const double speed = std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
         fastest = std::max(fastest, speed);
       }
     }
   }
+  return fastest;
+}
+
+TEST(ArmBlockingTest, TheHandComingDownOnTheBallDoesNotShootItOut) {
   // The hand comes down at up to 1 m/s and kicks the ball aside at up to
   // about 1 m/s. Without the ball blocking the hand, one of these envs
   // pressed the ball 6 mm into the table and shot it out at 4.5 m/s.
-  EXPECT_LT(fastest, 1.5);
+  EXPECT_LT(FastestBallUnderAHandComingDown(1.0), 1.5);
+}
+
+TEST(ArmBlockingTest, AHandComingDownFastOnTheBallDoesNotShootItOut) {
+  // At 1.6 m/s the hand moves 13 mm per physics step: at the new pose its
+  // corner is already past the edge of the ball's upper cap. Judged there,
+  // the hand was not blocked and ODE squeezed the ball out at several times
+  // the hand's speed (a trained pushing policy did it on purpose, at up to
+  // 6.8 m/s); judged by where the corner entered the ball, it is blocked.
+  EXPECT_LT(FastestBallUnderAHandComingDown(1.6), 2.0);
 }
 
 // --- determinism -----------------------------------------------------------------
