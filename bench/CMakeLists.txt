@@ -13,7 +13,7 @@ target_link_libraries(check_bench PRIVATE rewardc_bench_json rewardc_compiler re
 # sim_bench: quadcopter and manipulator env steps per second per core.
 add_executable(sim_bench sim_bench.cc)
 rewardc_target_defaults(sim_bench)
-target_link_libraries(sim_bench PRIVATE rewardc_bench_json rewardc_sim fmt::fmt nlohmann_json::nlohmann_json)
+target_link_libraries(sim_bench PRIVATE rewardc_bench_json rewardc_sim rewardc_tasks fmt::fmt nlohmann_json::nlohmann_json)
 
 # ppo_bench: PPO samples per second and where the time goes (pendulum).
 add_executable(ppo_bench ppo_bench.cc)

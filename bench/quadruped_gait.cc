@@ -163,10 +163,12 @@ int main(int argc, char** argv) {
                                  : *std::max_element(landing_speeds.begin(), landing_speeds.end());
 
   fmt::print(
-      "{} substeps {} (h = 1/{:.0f} s), {} trials: deepest {:.2f} mm, trial mean {:.2f} mm, "
+      "{} substeps {} (h = 1/{:.0f} s), {} foot contacts, {} trials: deepest {:.2f} mm, trial mean "
+      "{:.2f} mm, "
       "p99 {:.2f} mm, > 5 mm {:.1f}%, > 10 mm {:.2f}%, landing speed mean {:.2f} max {:.2f} m/s "
       "({} landings), base contacts {}, ended early {}, vx {:.2f} m/s, {:.0f} us/step\n",
-      spec.id, env->substeps(), 1.0 / env->physics_dt(), trials, 1e3 * deepest,
+      spec.id, env->substeps(), 1.0 / env->physics_dt(),
+      env->config().speculative_contacts ? "speculative" : "penetrating", trials, 1e3 * deepest,
       1e3 * mean(trial_deepest), 1e3 * p99, 100.0 * share_above(contact_depths, 0.005),
       100.0 * share_above(contact_depths, 0.010), mean(landing_speeds), landing_max,
       landing_speeds.size(), base_contacts, ended_early, vx_sum / static_cast<double>(steps),
@@ -178,6 +180,7 @@ int main(int argc, char** argv) {
       {"policy", policy_path},
       {"physics_substeps", env->substeps()},
       {"physics_dt", env->physics_dt()},
+      {"foot_contacts", env->config().speculative_contacts ? "speculative" : "penetrating"},
       {"trials", trials},
       {"seed", seed},
       {"deepest_penetration_m", deepest},

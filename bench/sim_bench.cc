@@ -11,9 +11,11 @@
 // ("arm/<task>") step random actions, redrawn every 30 steps so that the arm
 // keeps moving and the ball meets the tool; the quadruped rows
 // ("quadruped/<task>") stand ("stand", the PD drives holding the default
-// pose, at the task's physics step unless the row sets one) or fall and
-// reset ("zero", limp joints). "substeps" is the physics steps per control
-// step of each row. steps/s/core divides by wall time
+// pose) or fall and reset ("zero", limp joints), with the [env] settings of
+// the shipped task file (tasks/quadruped/<task>.toml) unless the row sets
+// its physics step or foot contacts. "substeps" is the physics steps per
+// control step of each row, "contacts" the quadruped's foot contacts
+// (spec: speculative, pen: penetrating only). steps/s/core divides by wall time
 // times threads; steps/cpu-s by the process's CPU time, which a machine
 // shared with other work does not inflate.
 #include <time.h>
@@ -21,6 +23,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <string>
 #include <vector>
 
@@ -37,6 +40,7 @@
 #include "sim/quadruped/quadruped.h"
 #include "sim/quadruped/quadruped_controllers.h"
 #include "sim/quadruped/quadruped_env.h"
+#include "tasks/task_spec.h"
 
 namespace {
 
@@ -48,11 +52,13 @@ struct Case {
   int num_envs = 1;
   int num_threads = 1;
   int physics_substeps = 0;  // quadruped: physics steps per control step (0: the task's)
+  int speculative = -1;      // quadruped: foot contacts, 1 speculative, 0 not, -1 the task's
 };
 
 struct Result {
   Case c;
-  int physics_substeps = 0;  // physics steps per control step of the env that ran
+  int physics_substeps = 0;    // physics steps per control step of the env that ran
+  std::string contacts = "-";  // the quadruped's foot contacts ("spec" or "pen")
   long steps = 0;
   double seconds = 0.0;
   double cpu_seconds = 0.0;  // the process's CPU time over the same span
@@ -117,17 +123,28 @@ rewardc::sim::QuadcopterTaskConfig ConfigFor(const std::string& task) {
   return rewardc::sim::HoveringConfig();
 }
 
+// The [env] settings of the shipped task file, so that the bench measures
+// what training runs; exits if the file does not load or fit.
 rewardc::sim::quadruped::QuadrupedTaskConfig QuadrupedConfigFor(const std::string& task) {
   namespace q = rewardc::sim::quadruped;
-  if (task == "quadruped/velocity_tracking") return q::VelocityTrackingConfig();
-  if (task == "quadruped/walking_to_target") return q::WalkingToTargetConfig();
-  return q::RunningConfig();
+  const rewardc::tasks::LoadResult loaded = rewardc::tasks::LoadTask(task);
+  std::vector<std::string> errors;
+  q::QuadrupedTaskConfig config;
+  if (loaded.spec) config = q::ConfigFromSpec(*loaded.spec, &errors);
+  if (!loaded.spec || !errors.empty()) {
+    fmt::print(stderr, "sim_bench: task {} does not load or fit the quadruped\n", task);
+    for (const auto& e : loaded.errors) fmt::print(stderr, "  {}\n", e.message);
+    for (const std::string& e : errors) fmt::print(stderr, "  {}\n", e);
+    std::exit(1);
+  }
+  return config;
 }
 
 Result RunQuadruped(const Case& c) {
   namespace q = rewardc::sim::quadruped;
   q::QuadrupedTaskConfig config = QuadrupedConfigFor(c.task);
   if (c.physics_substeps > 0) config.physics_substeps = c.physics_substeps;
+  if (c.speculative >= 0) config.speculative_contacts = c.speculative == 1;
   q::QuadrupedEnv env(q::QuadrupedModel{}, config,
                       {.num_envs = c.num_envs, .num_threads = c.num_threads});
   env.Reset(1);
@@ -144,6 +161,7 @@ Result RunQuadruped(const Case& c) {
   };
   Result r = TimeSteps(c, control_steps, run);
   r.physics_substeps = config.physics_substeps;
+  r.contacts = config.speculative_contacts ? "spec" : "pen";
   return r;
 }
 
@@ -197,25 +215,32 @@ int main(int argc, char** argv) {
   cases.push_back({"quadruped/walking_to_target", "stand", 256});
   cases.push_back({"quadruped/running", "stand", 256, 2});
   // the same standing batch at one and at two physics steps per control step
-  // (1/60 s and 1/120 s; docs/quadruped.md compares them)
-  for (int substeps : {1, 2}) cases.push_back({"quadruped/running", "stand", 256, 1, substeps});
+  // (1/60 s and 1/120 s), with and without speculative foot contacts
+  // (docs/quadruped.md compares them)
+  for (int substeps : {1, 2}) {
+    for (int speculative : {1, 0}) {
+      cases.push_back({"quadruped/running", "stand", 256, 1, substeps, speculative});
+    }
+  }
 
-  fmt::print("{:<28} {:<7} {:>6} {:>8} {:>9} {:>12} {:>14} {:>10} {:>12}\n", "task", "policy",
-             "envs", "threads", "substeps", "env steps", "steps/s/core", "ns/step", "steps/cpu-s");
+  fmt::print("{:<28} {:<7} {:>6} {:>8} {:>9} {:>9} {:>12} {:>14} {:>10} {:>12}\n", "task", "policy",
+             "envs", "threads", "substeps", "contacts", "env steps", "steps/s/core", "ns/step",
+             "steps/cpu-s");
   nlohmann::json rows = nlohmann::json::array();
   for (const Case& c : cases) {
     if (!c.task.starts_with(only)) continue;
     const Result r = Run(c);
     const double sps = r.steps_per_second();
     const double cpu_sps = r.steps / r.cpu_seconds;
-    fmt::print("{:<28} {:<7} {:>6} {:>8} {:>9} {:>12} {:>14.0f} {:>10.1f} {:>12.0f}\n", c.task,
-               c.policy, c.num_envs, c.num_threads, r.physics_substeps, r.steps, sps, 1e9 / sps,
-               cpu_sps);
+    fmt::print("{:<28} {:<7} {:>6} {:>8} {:>9} {:>9} {:>12} {:>14.0f} {:>10.1f} {:>12.0f}\n",
+               c.task, c.policy, c.num_envs, c.num_threads, r.physics_substeps, r.contacts, r.steps,
+               sps, 1e9 / sps, cpu_sps);
     rows.push_back({{"task", c.task},
                     {"policy", c.policy},
                     {"num_envs", c.num_envs},
                     {"threads", c.num_threads},
                     {"physics_substeps", r.physics_substeps},
+                    {"foot_contacts", r.contacts},
                     {"env_steps", r.steps},
                     {"seconds", r.seconds},
                     {"cpu_seconds", r.cpu_seconds},
@@ -235,7 +260,7 @@ int main(int argc, char** argv) {
                         {"arm_control_hz", 60.0},
                         {"arm_goal_steps_per_second_per_core", 50000},
                         {"quadruped_physics_steps_per_control_step",
-                         rewardc::sim::quadruped::RunningConfig().physics_substeps},
+                         QuadrupedConfigFor("quadruped/running").physics_substeps},
                         {"quadruped_goal_steps_per_second_per_core", 10000},
                         {"results", rows}};
   if (!rewardc::bench::WriteJson("sim_bench", out_path, doc)) return 1;

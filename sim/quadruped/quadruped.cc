@@ -122,12 +122,12 @@ QuadrupedTaskConfig ConfigFromSpec(const tasks::TaskSpec& spec, std::vector<std:
                                                                      : RunningConfig();
   config.observables.clear();
 
-  CheckKnownEnvKeys(
-      env, "quadruped",
-      {"control_hz", "episode_seconds", "physics_substeps", "start_pos",
-       "start_joint_velocity_noise", "target_x", "target_y", "target_z", "target_vx", "target_vy",
-       "target_vz", "action_scale", "action_increments", "safe_box_min", "safe_box_max"},
-      errors);
+  CheckKnownEnvKeys(env, "quadruped",
+                    {"control_hz", "episode_seconds", "physics_substeps", "start_pos",
+                     "start_joint_velocity_noise", "target_x", "target_y", "target_z", "target_vx",
+                     "target_vy", "target_vz", "action_scale", "action_increments", "safe_box_min",
+                     "safe_box_max", "foot_contacts"},
+                    errors);
   ReadPositive(env, "control_hz", &config.control_hz, errors);
   ReadPositive(env, "episode_seconds", &config.episode_seconds, errors);
   ReadWholeNumber(env, "physics_substeps", 1, kMaxPhysicsSubsteps, &config.physics_substeps,
@@ -150,6 +150,8 @@ QuadrupedTaskConfig ConfigFromSpec(const tasks::TaskSpec& spec, std::vector<std:
   }
   ReadList(env, "safe_box_min", 3, config.safe_box_min.data(), errors);
   ReadList(env, "safe_box_max", 3, config.safe_box_max.data(), errors);
+  ReadEitherOr(env, "foot_contacts", "penetrating", "speculative", &config.speculative_contacts,
+               errors);
 
   // Ranges the simulation needs (each message names the bound and why): the
   // physics step count and the episode length must stay countable, the

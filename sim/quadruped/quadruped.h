@@ -165,6 +165,16 @@ struct QuadrupedModel {
   double friction = 1.0;
   double contact_stiffness = 2.0e5;  // N / m
   double contact_damping = 4.0e3;    // N s / m
+  // Speculative foot contacts (QuadrupedTaskConfig::speculative_contacts)
+  // [here]: a foot above the ground gets a contact when the gap is at most
+  // (its downward speed + this speed) times the physics step. The added
+  // speed covers what the drives can add to a foot's speed within one step
+  // (a knee reaches its 20 rad/s from rest within a step of 1/60 s), and
+  // lies above the fastest landing measured on trained gaits (9.6 m/s,
+  // docs/quadruped.md). A contact that is not needed applies no force, and
+  // the extra rows were measured to cost no CPU time that shows, so the
+  // bound is generous rather than tight.
+  double speculative_speed = 10.0;  // m/s
 
   // Integration [here, by measurement in docs/quadruped.md]: ODE's
   // QuickStep iterations (0: the direct LCP solver dWorldStep). The physics
@@ -233,8 +243,17 @@ struct QuadrupedTaskConfig {
   double control_hz = 60.0;      // policy steps per simulated second
   double episode_seconds = 5.0;  // time-out (truncation) after this long
   // Physics steps per control step, each of control_dt / physics_substeps
-  // (docs/quadruped.md measures the choice).
-  int physics_substeps = 2;
+  // (docs/quadruped.md measures the choice: with speculative contacts one
+  // step of 1/60 s keeps a trained gait's feet within 3 mm of the surface,
+  // closer than two steps of 1/120 s without them, at 1.8 times the speed).
+  int physics_substeps = 1;
+  // Foot contacts: false, a contact once the foot sphere is in the ground at
+  // the start of a physics step (the foot sinks by up to a step's travel
+  // before it acts: 3-4 cm at the 99th percentile of a trained gait at
+  // 1/120 s, 6-8 cm at 1/60 s); true, also a speculative contact for a foot
+  // that may reach the ground within the step, which lets it close the gap
+  // and no more (QuadrupedEnv::AddContacts; docs/quadruped.md).
+  bool speculative_contacts = true;
   // Base origin at reset; level, facing +x, joints at the default angles.
   std::array<double, 3> start_pos = {0.0, 0.0, 0.56};  // m
   double start_joint_velocity_noise = 0.1;             // rad/s, uniform in [-v, v]
@@ -287,6 +306,8 @@ int ObservableDim(std::string_view name);
 //       incremental targets (action_scale then per step), 0 for offsets
 //   safe_box_min, safe_box_max                                [x, y, z] (m;
 //       +-inf for no bound): leaving the box ends the episode
+//   foot_contacts                                             "penetrating"
+//       or "speculative" (QuadrupedTaskConfig::speculative_contacts)
 // The goal follows from the task: a target velocity key (or an id ending in
 // "velocity_tracking") makes a velocity-tracking task, a target position key
 // (or "walking_to_target") a target-reaching one, anything else running.

@@ -436,12 +436,33 @@ void QuadrupedEnv::AddContacts(int i, double h) {
 
   // foot spheres
   for (int leg = 0; leg < kNumLegs; ++leg) {
-    const Vec3 centre = FootCentre(model_, robot.bodies[BodyIndex(leg, 2)], leg);
-    const double depth = model_.foot_radius - centre[2];
+    dBodyID shank = robot.bodies[BodyIndex(leg, 2)];
+    const Vec3 centre = FootCentre(model_, shank, leg);
+    const Vec3 lowest = {centre[0], centre[1], centre[2] - model_.foot_radius};
+    const double depth = -lowest[2];
     if (depth > 0.0) {
-      add(robot.bodies[BodyIndex(leg, 2)], {centre[0], centre[1], centre[2] - model_.foot_radius},
-          depth);
+      add(shank, lowest, depth);
       max_penetration_[i] = std::max(max_penetration_[i], depth);
+    } else if (config_.speculative_contacts) {
+      // A speculative contact for a foot above the ground: ODE's contact
+      // row keeps the normal speed at the end of the step at least
+      // erp / h * depth + motionN (a negative depth counts as 0), so depth
+      // 0 and motionN = -gap / h let the foot approach by at most the gap
+      // within the step. While the foot's own motion closes less than the
+      // gap the row is slack: no normal force, and no friction (its bound
+      // is mu times the normal force). Only a foot that may reach the
+      // ground within the step gets one (model_.speculative_speed covers
+      // what the drives can add to its speed within the step).
+      const double gap = -depth;
+      dVector3 v;
+      dBodyGetPointVel(shank, lowest[0], lowest[1], lowest[2], v);
+      if (gap <= (std::max(0.0, -v[2]) + model_.speculative_speed) * h) {
+        contact.surface.mode |= dContactMotionN;
+        contact.surface.motionN = -gap / h;
+        add(shank, lowest, 0.0);
+        contact.surface.mode &= ~dContactMotionN;
+        contact.surface.motionN = 0.0;
+      }
     }
   }
   // base box corners

@@ -79,9 +79,12 @@ TEST(TrainTask, RunningPolicyBeatsTheLimpAndTheStandingRobot) {
   base::Expected<TaskPpoSettings> settings = ReadPpoConfig(spec);
   ASSERT_TRUE(settings.ok()) << settings.error();
   // a few seconds of the task's own settings: enough to stay up and start to
-  // creep forward, far from a run at 2 m/s
+  // creep forward, far from a run at 2 m/s (60,000 samples were enough with
+  // two physics steps of 1/120 s and ordinary contacts; at the shipped 1/60 s
+  // with speculative contacts 60,000 and 120,000 left the policy short of
+  // standing's reward, 59.1 and 52.7 against 60.0, and 200,000 beat it)
   PpoConfig config = settings->config;
-  config.total_steps = 60'000;
+  config.total_steps = 200'000;
   config.num_threads = 2;
   std::vector<std::string> errors;
   auto env = q::MakeQuadrupedEnv(spec, {.num_envs = settings->num_envs, .num_threads = 2}, &errors);

@@ -450,5 +450,73 @@ TEST(QuadrupedConfigTest, ThePhysicsStepIsATaskSetting) {
   EXPECT_TRUE(MakeTaskEnv(spec, 1, 1));
 }
 
+// Speculative foot contacts: a foot that will reach the ground within the
+// physics step stops at the surface instead of sinking by the step's travel,
+// and a contact that the foot does not reach applies no force at all (normal
+// or friction): the robot moves exactly as without it.
+TEST(QuadrupedEnvTest, SpeculativeContactsStopAFootAtTheSurfaceAndLeaveOthersAlone) {
+  const QuadrupedModel model;
+  const std::array<double, kNumJoints> angles = DefaultAngles(model);
+  const std::array<double, kNumJoints> still{};
+  const double standing = StandingHeight(model, angles.data());
+  // One control step of one physics step (1/60 s) from a level robot whose
+  // lowest feet are `gap` above the ground, moving at `v` (world frame).
+  // Returns the lowest foot's bottom (m) and the state after the step.
+  struct After {
+    double lowest_foot = 0.0;
+    std::vector<double> state;
+  };
+  auto step = [&](bool speculative, double gap, const std::array<double, 3>& v) {
+    QuadrupedTaskConfig config = RunningConfig();
+    config.physics_substeps = 1;
+    config.speculative_contacts = speculative;
+    QuadrupedEnv env(model, config, {});
+    env.SetState(0, {0.0, 0.0, standing + gap}, {1, 0, 0, 0}, v, {0, 0, 0}, angles, still);
+    std::vector<float> zero(kActDim, 0.0f);
+    env.Step(zero);
+    After after;
+    after.lowest_foot = 1.0;
+    for (int leg = 0; leg < kNumLegs; ++leg) {
+      after.lowest_foot =
+          std::min(after.lowest_foot, env.foot_pos()[leg * 3 + 2] - model.foot_radius);
+    }
+    for (auto values : {env.pos(), env.linvel(), env.angvel(), env.joint_pos(), env.joint_vel()}) {
+      after.state.insert(after.state.end(), values.begin(), values.end());
+    }
+    return after;
+  };
+
+  // landing at 3 m/s from 1 cm: a step's travel is 5 cm
+  const After sinks = step(false, 0.01, {0.5, 0.0, -3.0});
+  const After stops = step(true, 0.01, {0.5, 0.0, -3.0});
+  EXPECT_LT(sinks.lowest_foot, -0.03) << "without it the feet sink by the step's travel";
+  EXPECT_GT(stops.lowest_foot, -0.005) << "the speculative contact stops the feet at the surface";
+
+  // passing 3 cm above the ground at 1 m/s down and 1 m/s forward: within
+  // the margin, so the contacts exist, but the feet close only 1.7 cm
+  const After plain = step(false, 0.03, {1.0, 0.0, -1.0});
+  const After spec = step(true, 0.03, {1.0, 0.0, -1.0});
+  EXPECT_GT(spec.lowest_foot, 0.005);
+  ASSERT_EQ(plain.state.size(), spec.state.size());
+  for (size_t k = 0; k < plain.state.size(); ++k) {
+    EXPECT_NEAR(plain.state[k], spec.state[k], 1e-9) << "component " << k;
+  }
+}
+
+TEST(QuadrupedConfigTest, FootContactsAreATaskSetting) {
+  tasks::TaskSpec spec = LoadShipped("quadruped/running");
+  for (const auto& [word, speculative] :
+       {std::pair{"speculative", true}, std::pair{"penetrating", false}}) {
+    spec.env["foot_contacts"] = std::string(word);
+    std::vector<std::string> errors;
+    EXPECT_EQ(ConfigFromSpec(spec, &errors).speculative_contacts, speculative);
+    EXPECT_TRUE(errors.empty());
+  }
+  spec.env["foot_contacts"] = std::string("sticky");
+  auto made = MakeTaskEnv(spec, 1, 1);
+  ASSERT_FALSE(made);
+  EXPECT_NE(made.error().find("`foot_contacts`"), std::string::npos) << made.error();
+}
+
 }  // namespace
 }  // namespace rewardc::sim::quadruped
