@@ -54,9 +54,17 @@ OdeWorld::~OdeWorld() {
   dThreadingFreeImplementation(threading_);
 }
 
+void ToOdeRotation(const double* rotation, dMatrix3 out) {
+  for (int row = 0; row < 3; ++row) {
+    for (int col = 0; col < 3; ++col) out[row * 4 + col] = rotation[row * 3 + col];
+    out[row * 4 + 3] = 0.0;
+  }
+}
+
 std::string OdeVersion() {
   std::string text = std::string("ODE ") + REWARDC_ODE_VERSION;
-  text += dCheckConfiguration("ODE_double_precision") ? " (double precision)" : " (single precision)";
+  text +=
+      dCheckConfiguration("ODE_double_precision") ? " (double precision)" : " (single precision)";
   return text;
 }
 

@@ -37,6 +37,10 @@ class OdeWorld {
   dThreadingImplementationID threading_ = nullptr;
 };
 
+// A rotation (3 x 3, row-major) as ODE's matrix (3 x 4, row-major, the
+// fourth column 0), for dBodySetRotation and dGeomSetRotation.
+void ToOdeRotation(const double* rotation, dMatrix3 out);
+
 // The ODE version rewardc was built against (from pkg-config) and its precision.
 std::string OdeVersion();
 

@@ -209,7 +209,7 @@ void ArmEnv::PlaceTool(int i, const Frame& from, const Frame& to, double h) {
   dBodyID body = worlds_[i]->scene.tool_body();
   dBodySetPosition(body, from.p[0], from.p[1], from.p[2]);
   dMatrix3 r;
-  ToOdeRotation(from, r);
+  ToOdeRotation(from.r.data(), r);
   dBodySetRotation(body, r);
   dBodySetLinearVel(body, (to.p[0] - from.p[0]) / h, (to.p[1] - from.p[1]) / h,
                     (to.p[2] - from.p[2]) / h);

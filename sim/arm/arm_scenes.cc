@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "sim/ode.h"
+
 namespace rewardc::sim::arm {
 namespace {
 
@@ -12,7 +14,7 @@ constexpr int kMaxProbeContacts = 4;
 void SetGeomFrame(dGeomID geom, const Frame& f) {
   dGeomSetPosition(geom, f.p[0], f.p[1], f.p[2]);
   dMatrix3 r;
-  ToOdeRotation(f, r);
+  ToOdeRotation(f.r.data(), r);
   dGeomSetRotation(geom, r);
 }
 
@@ -52,13 +54,6 @@ Frame Offset(double x, double y, double z) {
 }
 
 }  // namespace
-
-void ToOdeRotation(const Frame& f, dMatrix3 r) {
-  for (int row = 0; row < 3; ++row) {
-    for (int col = 0; col < 3; ++col) r[row * 4 + col] = f.r[row * 3 + col];
-    r[row * 4 + 3] = 0.0;
-  }
-}
 
 Frame ToolMount(const ArmModel& model, const ArmTaskConfig& config) {
   if (config.scene == ArmScene::kTable) return Frame{};  // the gripper: the TCP itself

@@ -62,9 +62,6 @@ inline constexpr double kFlangeRadius = 0.045;  // m, frame 7 to the flange (fra
 // (its friction cone holds it), a shallower one rolls it away.
 inline constexpr double kPinchCosine = 0.7071;  // cos 45 degrees
 
-// A frame's rotation as ODE's matrix (3 x 4, row-major, the fourth column 0).
-void ToOdeRotation(const Frame& f, dMatrix3 r);
-
 // The tool's frame relative to the TCP.
 Frame ToolMount(const ArmModel& model, const ArmTaskConfig& config);
 

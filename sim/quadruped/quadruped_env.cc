@@ -312,10 +312,7 @@ void QuadrupedEnv::SetState(int i, const std::array<double, 3>& pos,
     const Vec3 com = Add(f.origin[b], arm);
     const Vec3 v = Add(f.vel[b], Cross(f.angvel[b], arm));
     dMatrix3 r;
-    for (int row = 0; row < 3; ++row) {
-      for (int col = 0; col < 3; ++col) r[row * 4 + col] = f.rot[b][row * 3 + col];
-      r[row * 4 + 3] = 0.0;
-    }
+    ToOdeRotation(f.rot[b].data(), r);
     dBodySetPosition(body, com[0], com[1], com[2]);
     dBodySetRotation(body, r);
     dBodySetLinearVel(body, v[0], v[1], v[2]);
