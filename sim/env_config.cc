@@ -23,6 +23,17 @@ void CheckKnownEnvKeys(const tasks::ValueMap& env, std::string_view robot,
   }
 }
 
+void ReadBool(const tasks::ValueMap& env, const std::string& key, bool* out,
+              std::vector<std::string>* errors) {
+  auto it = env.find(key);
+  if (it == env.end()) return;
+  if (const bool* b = std::get_if<bool>(&it->second)) {
+    *out = *b;
+  } else {
+    ReportEnvError(errors, fmt::format("env key `{}` must be true or false", key));
+  }
+}
+
 void ReadNumber(const tasks::ValueMap& env, const std::string& key, double* out,
                 std::vector<std::string>* errors) {
   auto it = env.find(key);

@@ -36,6 +36,9 @@ void CheckKnownEnvKeys(const tasks::ValueMap& env, std::string_view robot,
                        std::initializer_list<std::string_view> known,
                        std::vector<std::string>* errors);
 
+// A boolean (true / false); keeps *out when the key is absent or of another type.
+void ReadBool(const tasks::ValueMap& env, const std::string& key, bool* out,
+              std::vector<std::string>* errors);
 // A number; keeps *out when the key is absent or of another type.
 void ReadNumber(const tasks::ValueMap& env, const std::string& key, double* out,
                 std::vector<std::string>* errors);

@@ -113,6 +113,8 @@ ArmTaskConfig CatchingConfig() {
   // 480 Hz: at 240 Hz a ball meeting the 2 cm floor at 8 m/s passes through
   // it (docs/fidelity-arm.md, "Tunnelling"; the tunnelling tests)
   config.substeps = 8;
+  // a basket set down on the ground ends the episode (arm.h)
+  config.terminate_arm_touching_ground = true;
   config.observables = {"ball_pos", "ball_vel", "container_pos", "container_rot", "actions"};
   return config;
 }
@@ -268,7 +270,8 @@ ArmTaskConfig ConfigFromSpec(const tasks::TaskSpec& spec, std::vector<std::strin
                      "ball_start_vz",
                      "ball_start_vel",
                      "terminate_ball_z_below",
-                     "terminate_ball_tool_distance_above"},
+                     "terminate_ball_tool_distance_above",
+                     "terminate_arm_touching_ground"},
                     errors);
 
   ReadPositive(env, "control_hz", &config.control_hz, errors);
@@ -358,6 +361,7 @@ ArmTaskConfig ConfigFromSpec(const tasks::TaskSpec& spec, std::vector<std::strin
   ReadNumber(env, "terminate_ball_z_below", &config.terminate_ball_z_below, errors);
   ReadPositive(env, "terminate_ball_tool_distance_above",
                &config.terminate_ball_tool_distance_above, errors);
+  ReadBool(env, "terminate_arm_touching_ground", &config.terminate_arm_touching_ground, errors);
 
   // the task's observables, then its evaluation-only signals
   config.observables =

@@ -184,6 +184,12 @@ struct ArmTaskConfig {
   // from the tool's reference point (kUnbounded: never).
   double terminate_ball_z_below = 0.02;                    // m
   double terminate_ball_tool_distance_above = kUnbounded;  // m
+  // Also when the arm (the tool or a link) touches the ground, i.e. comes
+  // within kGroundTouchGap of it (sim/arm/arm_scenes.h), as a robot that
+  // hits the floor is stopped. Not upstream's: catching sets it, because a
+  // basket resting on the ground holds the ball above upstream's z < 0.02
+  // (docs/fidelity-arm.md, "Blocking").
+  bool terminate_arm_touching_ground = false;
 
   // Names of the observables the task declares, in declaration order, then
   // of its evaluation-only signals; the env fills exactly these (see
@@ -225,6 +231,7 @@ int ArmObservableDim(std::string_view name);
 //   ball_start_vx, ball_start_vy, ball_start_vz             [lo, hi]
 //   ball_start_vel                                          [vx, vy, vz] (fixed)
 //   terminate_ball_z_below, terminate_ball_tool_distance_above  number
+//   terminate_arm_touching_ground                           true / false
 // Problems (an unknown key, a wrong type or length, a value outside its
 // range, an unknown observable) are appended to *errors, if given, and the
 // default is kept.

@@ -143,6 +143,7 @@ ArmEnv::ArmEnv(const ArmModel& model, const ArmTaskConfig& config, const ArmEnvO
   for (auto* v : {&q_, &qd_, &target_, &start_q_, &last_action_}) v->assign(n * kArmJoints, 0.0);
   for (auto* v : {&ball_pos_, &ball_vel_, &ball_angvel_, &ball_start_pos_}) v->assign(n * 3, 0.0);
   blocked_joint_steps_.assign(n, 0);
+  touched_ground_.assign(n, 0);
   poses_.resize(n);
   tool_frames_.resize(n);
   Reset(0);
@@ -177,6 +178,7 @@ void ArmEnv::ResetEnv(int i) {
   DrawPoint(gen, config_.ball_start_x, config_.ball_start_y, config_.ball_start_z, ball);
   DrawPoint(gen, config_.ball_start_vx, config_.ball_start_vy, config_.ball_start_vz, ball_vel);
   std::copy_n(ball, 3, &ball_start_pos_[i * 3]);
+  touched_ground_[i] = 0;
 
   World& w = *worlds_[i];
   JointVector qv;
@@ -260,16 +262,19 @@ bool ArmEnv::StepEnv(int i, const float* action) {
 
   const double h = config_.physics_dt();
   JointVector before, after;
+  touched_ground_[i] = 0;
   for (int s = 0; s < config_.substeps; ++s) {
     std::copy_n(q, kArmJoints, before.begin());
     for (int j = 0; j < kArmJoints; ++j) StepJointDrive(model_, j, target[j], h, &q[j], &qd[j]);
     std::copy_n(q, kArmJoints, after.begin());
     ForwardKinematics(model_, config_.base_pos, after, &poses_[i]);
     Frame next = poses_[i].tcp * mount_;
-    // only on the table (arm_env.h, "Blocking": why not the basket and the tray)
-    if (config_.scene == ArmScene::kTable &&
-        w.scene.Penetration(poses_[i], next, PinchBall(i), &tool_frames_[i]) > kArmSlop) {
+    if (w.scene.Penetration(poses_[i], next, PinchBall(i), &tool_frames_[i]) > kArmSlop) {
       next = Block(i, before, after, h);
+    }
+    // poses_[i] is where the arm went
+    if (config_.terminate_arm_touching_ground && w.scene.TouchesGround(poses_[i], next)) {
+      touched_ground_[i] = 1;
     }
     PlaceTool(i, tool_frames_[i], next, h);
     AddContacts(i);
@@ -338,7 +343,7 @@ bool ArmEnv::Failed(int i) const {
   const double distance = std::sqrt(dx * dx + dy * dy + dz * dz);
   // written so that NaN counts as a failure
   return !(b[2] >= config_.terminate_ball_z_below) ||
-         !(distance <= config_.terminate_ball_tool_distance_above);
+         !(distance <= config_.terminate_ball_tool_distance_above) || touched_ground_[i] != 0;
 }
 
 void ArmEnv::WriteOutputs(int i) {

@@ -25,15 +25,16 @@
 // the surface, as a stiff arm against a rigid table does, and keeps moving
 // along it with the joints that do not drive it in; its drive targets keep
 // integrating the actions (upstream's drives also push on against a table).
-// This is done in the table scene only: in catching, a basket stopped on
-// the ground let the manual reward's policy (seed 2) catch the ball and
-// then set the basket down on the ground, ball and all, in every trial
-// (a basket that passes through the ground drops the ball there and ends
-// the episode); docs/fidelity-arm.md, "Blocking". The basket and the tray
-// still pass through the ground.
+// This is done in every scene: the gripper stops at the table and the
+// ground, the basket and the tray at the ground.
 // The episode terminates when the ball's centre drops below
 // terminate_ball_z_below or leaves the tool by more than
-// terminate_ball_tool_distance_above, and is truncated at max_episode_steps.
+// terminate_ball_tool_distance_above, or, with terminate_arm_touching_ground,
+// when the arm touches the ground in any physics substep
+// (SceneGeoms::TouchesGround): in catching a basket set down on the ground
+// keeps the ball above upstream's z < 0.02, and a policy learned to catch the
+// ball and put it down there (docs/fidelity-arm.md, "Blocking"). The episode
+// is truncated at max_episode_steps.
 //
 // Policy observation (float), clipped to [-5, 5] as upstream:
 //   basket, plate (23):  joint positions scaled to [-1, 1] by their limits (7),
@@ -152,7 +153,7 @@ class ArmEnv final : public BatchEnv {
   // blocking allows; returns the tool frame there (poses_[i] is set).
   Frame Block(int i, const JointVector& before, const JointVector& after, double h);
   void ReadBallState(int i);
-  bool Failed(int i) const;  // the ball dropped or left the tool
+  bool Failed(int i) const;  // the ball dropped or left the tool, or the arm touched the ground
   void WriteOutputs(int i);
 
   const ArmModel model_;
@@ -172,6 +173,7 @@ class ArmEnv final : public BatchEnv {
   std::vector<ArmPose> poses_;             // (n)
   std::vector<Frame> tool_frames_;         // (n)
   std::vector<long> blocked_joint_steps_;  // (n)
+  std::vector<uint8_t> touched_ground_;    // (n) in this control step (when it terminates)
 };
 
 // Builds an env for a loaded task spec. Returns nullptr and fills *errors if

@@ -67,6 +67,7 @@ Frame ToolMount(const ArmModel& model, const ArmTaskConfig& config) {
 SceneGeoms::SceneGeoms(dWorldID world, const ArmModel& model, const ArmTaskConfig& config) {
   // the ground, z = 0
   colliders_.push_back(dCreatePlane(nullptr, 0, 0, 1, 0));
+  touch_plane_ = dCreatePlane(nullptr, 0, 0, 1, kGroundTouchGap);
 
   if (config.scene == ArmScene::kTable) {
     const double top = config.table_top_z;
@@ -149,6 +150,7 @@ SceneGeoms::~SceneGeoms() {
   // geoms are not owned by the world (its bodies are)
   for (dGeomID g : colliders_) dGeomDestroy(g);
   for (const Probe& p : probes_) dGeomDestroy(p.geom);
+  dGeomDestroy(touch_plane_);
 }
 
 void SceneGeoms::AddCapsule(double radius, double length, int parent, const Frame& local) {
@@ -167,6 +169,20 @@ bool SceneGeoms::Supported(dGeomID ball) const {
   for (int s = 0; s < static_count_; ++s) {
     if (!Overlap(aabb, static_aabbs_[s])) continue;
     if (dCollide(ball, colliders_[s], kMaxProbeContacts, found, sizeof(dContactGeom)) > 0) {
+      return true;
+    }
+  }
+  return false;
+}
+
+bool SceneGeoms::TouchesGround(const ArmPose& pose, const Frame& tool) const {
+  dContactGeom found[kMaxProbeContacts];
+  for (const Probe& probe : probes_) {
+    const Frame& parent = probe.parent == kToolParent ? tool : pose.joint[probe.parent];
+    const Frame at = parent * probe.local;
+    if (at.p[2] - probe.bound >= kGroundTouchGap) continue;  // wholly above it
+    SetGeomFrame(probe.geom, at);
+    if (dCollide(probe.geom, touch_plane_, kMaxProbeContacts, found, sizeof(dContactGeom)) > 0) {
       return true;
     }
   }

@@ -17,9 +17,10 @@
 // is kept out of the table and the ground kinematically: a second set of
 // geoms, the arm's probes (copies of the tool's geoms and capsules around the
 // forearm and the wrist), is placed at a candidate pose and tested against
-// the static geoms (Penetration); in the table scene the env does not move
-// the arm deeper into them (sim/arm/arm_env.h, "Blocking").
-// docs/fidelity-arm.md says why.
+// the static geoms (Penetration); the env does not move the arm deeper into
+// them (sim/arm/arm_env.h, "Blocking"). TouchesGround tests the same probes
+// against the ground, for the termination of a task that ends when the arm
+// touches it. docs/fidelity-arm.md says why.
 #pragma once
 
 #include <ode/ode.h>
@@ -62,6 +63,12 @@ inline constexpr double kFlangeRadius = 0.045;  // m, frame 7 to the flange (fra
 // (its friction cone holds it), a shallower one rolls it away.
 inline constexpr double kPinchCosine = 0.7071;  // cos 45 degrees
 
+// The arm touches the ground where a probe comes within this height of it
+// [EST: more than blocking's gap, so that an arm the ground stopped counts
+// as touching: the bisection leaves at most 1/16 of a substep's travel,
+// about 0.4 mm for the basket and the tray at 2.5 m/s].
+inline constexpr double kGroundTouchGap = 0.002;  // m
+
 // The tool's frame relative to the TCP.
 Frame ToolMount(const ArmModel& model, const ArmTaskConfig& config);
 
@@ -94,6 +101,9 @@ class SceneGeoms {
                      const Frame* tool_from = nullptr) const;
   // Whether the ball geom touches a static geom.
   bool Supported(dGeomID ball) const;
+  // Whether a probe, placed at `pose` with the tool at `tool`, reaches
+  // below z = kGroundTouchGap.
+  bool TouchesGround(const ArmPose& pose, const Frame& tool) const;
 
  private:
   // A geom of the arm placed at frames[parent] * local; parent kToolParent
@@ -113,6 +123,7 @@ class SceneGeoms {
   dGeomID AddToolBox(double sx, double sy, double sz, double cx, double cy, double cz);
 
   dBodyID tool_body_ = nullptr;
+  dGeomID touch_plane_ = nullptr;  // z = kGroundTouchGap, in no contact
   std::vector<dGeomID> colliders_;
   int tool_geom_count_ = 0;
   int static_count_ = 0;

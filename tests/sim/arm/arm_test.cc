@@ -535,6 +535,137 @@ TEST(ArmBlockingTest, AHandComingDownFastOnTheBallDoesNotShootItOut) {
   EXPECT_LT(FastestBallUnderAHandComingDown(1.6), 2.0);
 }
 
+// --- the ground: the basket and the tray stop there, catching ends there ----------
+
+// The lowest point of env i's tool (the basket's outline or the tray's
+// cylinder), computed here without ODE.
+double LowestToolPoint(const ArmEnv& env, int i) {
+  const ArmTaskConfig& c = env.config();
+  const Frame& tool = env.tool_frame(i);
+  if (c.scene == ArmScene::kPlate) {
+    // a flat cylinder, its top at the tool's origin: its lowest point lies
+    // on the rim of the face that is lower
+    const double up = std::abs(tool.r[8]);  // the cylinder's axis, z component
+    const double centre = tool.Apply({0, 0, -0.5 * c.tray_thickness})[2];
+    return centre - 0.5 * c.tray_thickness * up -
+           c.tray_radius * std::sqrt(std::max(0.0, 1.0 - up * up));
+  }
+  // the basket: the floor and the walls fill the box
+  // [-e, e] x [-e, e] x [-floor, wall height] to its corners
+  const double e = c.container_inner_half_width + c.container_wall_thickness;
+  double lowest = 1e9;
+  for (int corner = 0; corner < 8; ++corner) {
+    const std::array<double, 3> local = {
+        (corner & 1) ? e : -e, (corner & 2) ? e : -e,
+        (corner & 4) ? c.container_wall_height : -c.container_floor_thickness};
+    lowest = std::min(lowest, tool.Apply(local)[2]);
+  }
+  return lowest;
+}
+
+// The lowest point of env i's arm: its tool and the capsules around the
+// forearm, the wrist and the last link (sim/arm/arm_scenes.h).
+double LowestArmPoint(const ArmEnv& env, int i) {
+  const ArmModel& m = env.model();
+  const ArmPose& pose = env.pose(i);
+  struct Segment {
+    int frame;
+    std::array<double, 3> a, b;  // its ends in the link frame
+    double radius;
+  };
+  const Segment segments[] = {
+      {4, {0, 0, -m.dh_d[4] + kForearmRadius}, {0, 0, -kForearmRadius}, kForearmRadius},
+      {5, {0, 0, 0}, {m.dh_a[6], 0, 0}, kWristRadius},
+      {6, {0, 0, 0}, {0, 0, m.flange_d}, kFlangeRadius}};
+  double lowest = LowestToolPoint(env, i);
+  for (const Segment& s : segments) {
+    const Frame& f = pose.joint[s.frame];
+    lowest = std::min(lowest, std::min(f.Apply(s.a)[2], f.Apply(s.b)[2]) - s.radius);
+  }
+  return lowest;
+}
+
+// Actions that move the TCP to x = 0.5, y = 0 and down at 1 m/s.
+void ForwardAndDown(const ArmEnv& env, std::span<float> actions) {
+  VelocityActions(
+      env,
+      [&](int i) -> std::array<double, 3> {
+        const std::array<double, 3>& p = env.pose(i).tcp.p;
+        return {std::clamp(4.0 * (0.5 - p[0]), -1.0, 1.0), std::clamp(-4.0 * p[1], -1.0, 1.0),
+                -1.0};
+      },
+      actions);
+}
+
+// Where the ball is kept while the arm goes down: behind the base, 1.5 m
+// up, out of every tool's way (it falls for one step, then is put back).
+constexpr double kBallAway[3] = {-0.6, 0.0, 1.5};
+constexpr double kBallStill[3] = {0.0, 0.0, 0.0};
+
+TEST(ArmBlockingTest, TheBasketAndTheTrayDrivenDownStopAtTheGround) {
+  for (const char* id : {"manipulator/ball_catching", "manipulator/ball_balancing"}) {
+    ArmTaskConfig config = ShippedConfig(id);
+    // no termination: only the ground stops the tool
+    config.terminate_ball_z_below = -kUnbounded;
+    config.terminate_ball_tool_distance_above = kUnbounded;
+    config.terminate_arm_touching_ground = false;
+    const int n = 4;
+    ArmEnv env(ArmModel{}, config, {.num_envs = n});
+    env.Reset(11);
+    std::vector<float> actions(n * kArmActDim);
+    std::vector<double> lowest_tool(n, 1e9);
+    for (int s = 0; s < 240; ++s) {
+      for (int i = 0; i < n; ++i) env.SetBallState(i, kBallAway, kBallStill);
+      ForwardAndDown(env, actions);
+      env.Step(actions);
+      for (int i = 0; i < n; ++i) {
+        ASSERT_FALSE(env.terminated()[i] || env.truncated()[i]) << id << " env " << i;
+        // no part of the arm deeper than the slop and a bisection's gap
+        ASSERT_GE(LowestArmPoint(env, i), -2.0 * kArmSlop) << id << " env " << i << " step " << s;
+        lowest_tool[i] = std::min(lowest_tool[i], LowestToolPoint(env, i));
+      }
+    }
+    for (int i = 0; i < n; ++i) {
+      // the tool itself came down to the ground and was held there
+      EXPECT_LT(lowest_tool[i], 0.005) << id << " env " << i;
+      EXPECT_GT(env.blocked_joint_steps(i), 0) << id << " env " << i;
+    }
+  }
+}
+
+TEST(ArmTerminationTest, CatchingEndsWhenTheArmTouchesTheGroundAndNotBefore) {
+  EXPECT_FALSE(ShippedConfig("manipulator/ball_balancing").terminate_arm_touching_ground);
+  ArmTaskConfig config;
+  const int n = 4;
+  auto env = ShippedEnv("manipulator/ball_catching", n, 1, &config);
+  ASSERT_TRUE(config.terminate_arm_touching_ground);
+  ASSERT_EQ(config.terminate_ball_tool_distance_above, kUnbounded);  // the ball may stay away
+  env->Reset(11);
+  std::vector<float> actions(n * kArmActDim);
+  std::vector<int> ended(n, -1);
+  for (int s = 0; s < 240; ++s) {
+    for (int i = 0; i < n; ++i) env->SetBallState(i, kBallAway, kBallStill);
+    ForwardAndDown(*env, actions);
+    env->Step(actions);
+    for (int i = 0; i < n; ++i) {
+      if (ended[i] >= 0) continue;
+      const double low = LowestArmPoint(*env, i);
+      if (env->terminated()[i]) {
+        ended[i] = s;
+        // it ended at the ground (the arm, driven down, stays as low as
+        // where it touched in an earlier substep)
+        EXPECT_LT(low, kGroundTouchGap + 1e-3) << "env " << i << " step " << s;
+      } else {
+        // above the gap in the step's last substep: not touching
+        ASSERT_GT(low, kGroundTouchGap - 1e-5) << "env " << i << " step " << s;
+      }
+    }
+  }
+  for (int i = 0; i < n; ++i) {
+    EXPECT_GE(ended[i], 30) << "env " << i << " went down and touched the ground";
+  }
+}
+
 // --- determinism -----------------------------------------------------------------
 
 TEST(ArmEnvTest, SameSeedGivesTheSameTraceOnOneAndTwoThreads) {
@@ -650,6 +781,10 @@ TEST(ArmTaskTest, MisfittingEnvSettingsGetClearErrors) {
   EXPECT_NE(
       MisfitError("tray_nominal_pos = [0.35, 0, 1]\nphysics_substeps = 2.5\n").find("whole number"),
       std::string::npos);
+  EXPECT_NE(MisfitError("container_nominal_pos = [0.35, 0, 0.88]\n"
+                        "terminate_arm_touching_ground = 1\n")
+                .find("`terminate_arm_touching_ground` must be true or false"),
+            std::string::npos);
 }
 
 TEST(ArmTaskTest, ObservablesOfAnotherSceneAreRefused) {
