@@ -1,8 +1,10 @@
 #include "runtime/program.h"
 
 #include <algorithm>
+#include <array>
 #include <cassert>
 #include <cmath>
+#include <map>
 
 #include <fmt/format.h>
 
@@ -59,8 +61,32 @@ inline void Ternary(double* __restrict d, Arg a, Arg b, Arg c, int m, F f) {
 // d = tanh(x) over m envs, in a function of its own: inside Interpret, which
 // is large, GCC does not inline ops::Tanh (its growth limit is reached) and
 // the loop would call it per value instead of vectorising.
+// ops::Tanh computes both of its branches for every value and keeps one (a
+// loop of it vectorises); a block of kTanhBlock values that all take the
+// same branch computes only that one, with the same bits.
+constexpr int kTanhBlock = 4;
 [[gnu::noinline]] void TanhLoop(double* __restrict d, const double* __restrict x, int m) {
-  for (int i = 0; i < m; ++i) d[i] = ops::Tanh(x[i]);
+  int i = 0;
+  for (; i + kTanhBlock <= m; i += kTanhBlock) {
+    const double* __restrict xb = x + i;
+    double* __restrict db = d + i;
+    uint64_t any = 0, all = ~uint64_t{0};
+    for (int j = 0; j < kTanhBlock; ++j) {
+      const uint64_t small = ops::TanhSmallMask(__builtin_bit_cast(uint64_t, std::fabs(xb[j])));
+      any |= small;
+      all &= small;
+    }
+    if (any == 0) {
+      for (int j = 0; j < kTanhBlock; ++j)
+        db[j] = std::copysign(ops::TanhLarge(std::fabs(xb[j])), xb[j]);
+    } else if (all != 0) {
+      for (int j = 0; j < kTanhBlock; ++j)
+        db[j] = std::copysign(ops::TanhSmall(std::fabs(xb[j])), xb[j]);
+    } else {
+      for (int j = 0; j < kTanhBlock; ++j) db[j] = ops::Tanh(xb[j]);
+    }
+  }
+  for (; i < m; ++i) d[i] = ops::Tanh(x[i]);
 }
 
 // Rows of a strided array into K runs: to[j * kChunk + i] = from[i * stride + j]
@@ -318,6 +344,7 @@ void Program::Finalize() {
   stats_ = NonFiniteStats{};
   stats_.components.assign(components.size(), 0);
   uniforms_dirty_ = true;
+  exec_dirty_ = true;
 }
 
 void Program::SetParam(int index, double value) {
@@ -344,6 +371,100 @@ void Program::RunUniforms() {
   for (const Instr& in : uniform_code)
     uniforms_[in.dst] = ApplyScalar(in.code, val(in.a), val(in.b), val(in.c));
   uniforms_dirty_ = false;
+  exec_dirty_ = true;
+}
+
+// An op of varying_code that computes what an earlier one computed (the same
+// op on the same observables, the same earlier values and uniforms of the
+// same bits) gives the same bits, so the interpreter reads the earlier
+// result instead: two literals of one value are two parameters, so
+// `np.tanh(3.0 * d)` written twice is two ops until the values are known.
+// The values are numbered as they are computed, the repeats dropped, and
+// registers allocated again (a value kept for a later reader lives longer).
+// A destination never shares a register with an operand (the batched ops
+// take __restrict pointers).
+void Program::BuildExec() {
+  using Key = std::array<uint64_t, 7>;
+  std::map<Key, uint32_t> known;
+  std::vector<uint32_t> reg_value(num_registers, 0);
+  std::vector<Instr> values;  // one per value; register operands and dst are value numbers
+  values.reserve(varying_code.size());
+  auto to_value = [&](Operand o) {
+    if (o.source == Source::kRegister) o.index = reg_value[o.index];
+    return o;
+  };
+  auto key_of = [&](const Operand& o, uint64_t* tag, uint64_t* id) {
+    *tag = static_cast<uint64_t>(o.source) + 1;
+    *id = o.source == Source::kUniform ? __builtin_bit_cast(uint64_t, uniforms_[o.index]) : o.index;
+  };
+  for (const Instr& in : varying_code) {
+    Instr v = in;
+    const int k = Arity(in.code);
+    v.a = to_value(in.a);
+    if (k >= 2) v.b = to_value(in.b);
+    if (k >= 3) v.c = to_value(in.c);
+    Key key{static_cast<uint64_t>(in.code), 0, 0, 0, 0, 0, 0};
+    key_of(v.a, &key[1], &key[2]);
+    if (k >= 2) key_of(v.b, &key[3], &key[4]);
+    if (k >= 3) key_of(v.c, &key[5], &key[6]);
+    const auto [it, added] = known.emplace(key, static_cast<uint32_t>(values.size()));
+    if (added) {
+      v.dst = it->second;
+      values.push_back(v);
+    }
+    reg_value[in.dst] = it->second;
+  }
+  exec_total_ = to_value(total.value);
+  exec_components_.clear();
+  for (const Output& c : components) exec_components_.push_back(to_value(c.value));
+  // the last op reading each value (values.size(): an output)
+  const uint32_t end = static_cast<uint32_t>(values.size());
+  std::vector<uint32_t> last(values.size(), 0);
+  std::vector<bool> read(values.size(), false);
+  auto note = [&](const Operand& o, uint32_t at) {
+    if (o.source != Source::kRegister) return;
+    last[o.index] = std::max(last[o.index], at);
+    read[o.index] = true;
+  };
+  for (uint32_t i = 0; i < values.size(); ++i) {
+    const int k = Arity(values[i].code);
+    note(values[i].a, i);
+    if (k >= 2) note(values[i].b, i);
+    if (k >= 3) note(values[i].c, i);
+  }
+  note(exec_total_, end);
+  for (const Operand& o : exec_components_) note(o, end);
+  std::vector<uint32_t> reg_of(values.size(), 0), free_regs;
+  exec_registers_ = 0;
+  auto reg = [&](Operand o) {
+    if (o.source == Source::kRegister) o.index = reg_of[o.index];
+    return o;
+  };
+  exec_code_.clear();
+  for (uint32_t i = 0; i < values.size(); ++i) {
+    Instr in = values[i];
+    const int k = Arity(in.code);
+    in.a = reg(in.a);
+    if (k >= 2) in.b = reg(in.b);
+    if (k >= 3) in.c = reg(in.c);
+    if (free_regs.empty()) free_regs.push_back(exec_registers_++);
+    reg_of[i] = free_regs.back();
+    free_regs.pop_back();
+    in.dst = reg_of[i];
+    exec_code_.push_back(in);
+    // operands read for the last time here, and a value nothing reads, free their registers
+    const Operand ops[3] = {values[i].a, values[i].b, values[i].c};
+    for (int j = 0; j < k; ++j) {
+      const Operand& o = ops[j];
+      if (o.source != Source::kRegister || last[o.index] != i) continue;
+      if (std::find(free_regs.begin(), free_regs.end(), reg_of[o.index]) == free_regs.end())
+        free_regs.push_back(reg_of[o.index]);
+    }
+    if (!read[i]) free_regs.push_back(reg_of[i]);
+  }
+  exec_total_ = reg(exec_total_);
+  for (Operand& o : exec_components_) o = reg(o);
+  exec_dirty_ = false;
 }
 
 void Program::AttachNativeKernel(NativeKernel kernel, std::shared_ptr<void> keep_alive) {
@@ -420,8 +541,9 @@ void Program::RunNative(const ObsColumns& obs, std::span<double> rewards, std::s
 void Program::Interpret(const ObsColumns& obs, std::span<double> rewards, std::span<double> comps) {
   using namespace ops;
   const int n = obs.n;
-  if (regs_.size() < static_cast<size_t>(num_registers) * kChunk)
-    regs_.assign(static_cast<size_t>(num_registers) * kChunk, 0.0);
+  if (exec_dirty_) BuildExec();
+  if (regs_.size() < static_cast<size_t>(exec_registers_) * kChunk)
+    regs_.assign(static_cast<size_t>(exec_registers_) * kChunk, 0.0);
   double* regs = regs_.data();
   const double** chunk_obs = chunk_obs_.data();
   // What to gather per chunk: the strided components in groups of neighbours
@@ -474,7 +596,7 @@ void Program::Interpret(const ObsColumns& obs, std::span<double> rewards, std::s
       }
       return Arg{nullptr, uniforms_[o.index], true};
     };
-    for (const Instr& in : varying_code) {
+    for (const Instr& in : exec_code_) {
       double* d = regs + static_cast<size_t>(in.dst) * kChunk;
       const Arg a = arg(in.a);
       switch (in.code) {
@@ -608,8 +730,8 @@ void Program::Interpret(const ObsColumns& obs, std::span<double> rewards, std::s
       }
     }
     // outputs, with non-finite values counted (and replaced by 0 unless the policy fails the run)
-    auto emit = [&](const Output& out, double* __restrict dst, int64_t* count) {
-      const Arg v = arg(out.value);
+    auto emit = [&](const Operand& value, double* __restrict dst, int64_t* count) {
+      const Arg v = arg(value);
       uint64_t mark = 0;
       if (v.scalar) {
         std::fill(dst, dst + m, v.s);
@@ -623,10 +745,10 @@ void Program::Interpret(const ObsColumns& obs, std::span<double> rewards, std::s
       }
       if (MarksNonFinite(mark)) FinishOutput(dst, m, count);
     };
-    emit(total, rewards.data() + start, &stats_.total);
+    emit(exec_total_, rewards.data() + start, &stats_.total);
     if (!comps.empty()) {
       for (size_t c = 0; c < components.size(); ++c) {
-        emit(components[c], comps.data() + c * static_cast<size_t>(n) + start,
+        emit(exec_components_[c], comps.data() + c * static_cast<size_t>(n) + start,
              &stats_.components[c]);
       }
     }

@@ -260,6 +260,8 @@ class Program : public RewardFunction {
 
  private:
   void RunUniforms();
+  // Fills exec_* from varying_code for the current uniform values (see program.cc).
+  void BuildExec();
   void Interpret(const ObsColumns& obs, std::span<double> rewards, std::span<double> comps);
   void RunNative(const ObsColumns& obs, std::span<double> rewards, std::span<double> comps);
   // Counts the non-finite values of dst[0..m) into *count and, under
@@ -286,6 +288,14 @@ class Program : public RewardFunction {
   };
   std::vector<Gather> gathers_;
   std::vector<uint32_t> contiguous_;  // components read in place
+  // What the interpreter runs: varying_code without the ops that repeat an
+  // earlier op for the current uniform values, and the outputs' operands in
+  // its registers; rebuilt after the uniforms change.
+  std::vector<Instr> exec_code_;
+  Operand exec_total_;
+  std::vector<Operand> exec_components_;
+  uint32_t exec_registers_ = 0;
+  bool exec_dirty_ = true;
   NonFinitePolicy policy_ = NonFinitePolicy::kReplaceWithZero;
   NonFiniteStats stats_;
   bool ok_ = true;

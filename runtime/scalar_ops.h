@@ -88,10 +88,16 @@ inline double Select(uint64_t mask, double x, double y) {
 // 2^k made from the bits of k (|x| is clamped at 20, where tanh rounds to 1).
 // The sign is copied back, so tanh(-0) = -0; NaN takes the first branch
 // and stays NaN.
-inline double Tanh(double x) {
-  const double a = std::fabs(x);
+// Tanh's parts, for |x| = a (its bits a_bits): whether the first branch is
+// taken (a below 0.55, or NaN), the first branch and the second. Tanh is
+// built from these, so a loop that takes one branch for a whole block of
+// values gets the same bits.
+inline uint64_t TanhSmallMask(uint64_t a_bits) {
   // the bits of a non-negative double are ordered as its values (NaN above inf)
-  const uint64_t a_bits = __builtin_bit_cast(uint64_t, a);
+  return LessMask(a_bits, __builtin_bit_cast(uint64_t, 0.55)) |
+         LessMask(__builtin_bit_cast(uint64_t, kInf), a_bits);  // NaN
+}
+inline double TanhSmall(double a) {
   const double s = a * a;
   double q = -0x1.59f2307ec30edp-16;
   q = q * s + 0x1.65198d19dcf37p-14;
@@ -104,7 +110,10 @@ inline double Tanh(double x) {
   q = q * s + -0x1.ba1ba1b9ff53dp-5;
   q = q * s + 0x1.1111111111037p-3;
   q = q * s + -0x1.5555555555555p-2;
-  const double small = a + a * s * q;
+  return a + a * s * q;
+}
+inline double TanhLarge(double a) {
+  const uint64_t a_bits = __builtin_bit_cast(uint64_t, a);
   const double y = 2.0 * Select(LessMask(a_bits, __builtin_bit_cast(uint64_t, 20.0)), a, 20.0);
   // k = round(y / ln 2) in the low bits of kd (0x1.8p52 + k: the addition rounds)
   const double kd = y * 0x1.71547652b82fep0 + 0x1.8p52;
@@ -127,10 +136,12 @@ inline double Tanh(double x) {
   p = p * r + 1.0;
   // the exponent field of 2^k (0 <= k <= 58)
   const double scale = __builtin_bit_cast(double, (__builtin_bit_cast(uint64_t, kd) + 1023) << 52);
-  const double large = 1.0 - 2.0 / (p * scale + 1.0);
-  const uint64_t take_small = LessMask(a_bits, __builtin_bit_cast(uint64_t, 0.55)) |
-                              LessMask(__builtin_bit_cast(uint64_t, kInf), a_bits);  // NaN
-  return std::copysign(Select(take_small, small, large), x);
+  return 1.0 - 2.0 / (p * scale + 1.0);
+}
+inline double Tanh(double x) {
+  const double a = std::fabs(x);
+  const uint64_t take_small = TanhSmallMask(__builtin_bit_cast(uint64_t, a));
+  return std::copysign(Select(take_small, TanhSmall(a), TanhLarge(a)), x);
 }
 inline double Relu(double x) { return x > 0 ? x : (std::isnan(x) ? kNan : 0.0); }
 inline double Truth(double x) { return x != 0 ? 1.0 : 0.0; }  // NaN is true, as in Python

@@ -106,6 +106,24 @@ Program OneOp(OpCode code, int uniform_slot, double uniform_value) {
   return p;
 }
 
+// A program over obs a, b, c with two parameters of one role and value
+// (uniforms 0 and 1); the code and outputs are the caller's.
+Program TwoParams(const char* first, const char* second, const char* role, double value) {
+  Program p;
+  p.uniform_init = {value, value};
+  for (const char* name : {first, second}) {
+    Param param;
+    param.name = name;
+    param.role = role;
+    param.value = param.original = value;
+    p.params.push_back(param);
+  }
+  p.param_uniform = {0, 1};
+  p.obs_names = {"a", "b", "c"};
+  p.obs_map = {{0, 0}, {1, 0}, {2, 0}};
+  return p;
+}
+
 // Totals and component values of two runs, bit for bit (at most 5 failures reported).
 void ExpectSameBits(const std::vector<double>& r1, const std::vector<double>& r2,
                     const std::vector<double>& c1, const std::vector<double>& c2,
@@ -219,6 +237,62 @@ TEST_F(NativeTest, EveryOpGivesTheInterpretersBits) {
   }
 }
 
+TEST_F(NativeTest, RepeatedOpsAndTanhBlocksGiveTheSameBits) {
+  // tanh(w1 * a) and tanh(w2 * a) with w1 = w2: the interpreter computes the
+  // second from the first (the repeat is found once the parameters' values
+  // are known, and r0 is reused, so the first result must live on in
+  // another register); tanh takes one branch for blocks of values that all
+  // take it. Values in blocks of 4 that are all small, all large, mixed and
+  // not finite, at two offsets, against ops::Tanh per value, in both tiers,
+  // then with w2 changed (no repeat).
+  Program interpreted = TwoParams("w1", "w2", "weight", 3.0);
+  const Operand a{Source::kObs, 0}, b{Source::kObs, 1}, w1{Source::kUniform, 0},
+      w2{Source::kUniform, 1};
+  auto r = [](uint32_t i) { return Operand{Source::kRegister, i}; };
+  interpreted.varying_code = {
+      Instr{OpCode::kMul, false, 0, w1, a, {}},      Instr{OpCode::kTanh, false, 1, r(0), {}, {}},
+      Instr{OpCode::kMul, false, 2, w2, a, {}},      Instr{OpCode::kTanh, false, 0, r(2), {}, {}},
+      Instr{OpCode::kSub, false, 2, r(1), r(0), {}}, Instr{OpCode::kMul, false, 3, w1, b, {}},
+      Instr{OpCode::kAdd, false, 1, r(2), r(3), {}},
+  };
+  interpreted.num_registers = 4;
+  interpreted.total = Output{"total", r(1)};
+  interpreted.components = {Output{"first", r(0)}, Output{"difference", r(2)}};
+  interpreted.Finalize();
+  interpreted.set_non_finite_policy(NonFinitePolicy::kFail);  // NaN stays NaN
+  Program native = interpreted;
+  ASSERT_TRUE(AttachNative(native, Options()).ok);
+  const int n = 301;
+  Fixture f(n);
+  for (int e = 0; e < n; ++e) {
+    const int block = (e + e / 64) / 4 % 4;  // the pattern shifts by one env every 64
+    double x = 0.0;
+    switch (block) {
+      case 0: x = 0.01 * (e % 7) - 0.03; break;  // |3 a| < 0.55: the first branch
+      case 1: x = (e % 2 ? -1.0 : 1.0) * (0.2 + 0.7 * (e % 9)); break;  // the second
+      case 2: x = e % 3 == 0 ? 0.05 : -0.4 * (e % 5); break;            // both
+      default: {
+        const double odd[] = {kNan, kInf, -kInf, -0.0, 0.0, 1e300, -1e-300, 7.0};
+        x = odd[e % 8];
+      }
+    }
+    f.obs.Component(0, 0)[e] = x;
+  }
+  for (const double w : {3.0, 2.5}) {
+    interpreted.SetParam(1, w);
+    native.SetParam(1, w);
+    ExpectSameResults(interpreted, native, f.obs, "w2 = " + std::to_string(w));
+    std::vector<double> rewards(n), comps(2 * n);
+    interpreted.Evaluate(f.obs, rewards, comps);
+    for (int e = 0; e < n; ++e) {
+      const double x = f.obs.Component(0, 0)[e];
+      const double t1 = ops::Tanh(3.0 * x), t2 = ops::Tanh(w * x);
+      ASSERT_TRUE(SameValue(comps[e], t2)) << "env " << e << ": tanh(" << w << " * " << x << ")";
+      ASSERT_TRUE(SameValue(comps[n + e], t1 - t2)) << "env " << e << ", w2 = " << w;
+    }
+  }
+}
+
 TEST_F(NativeTest, ParametersChangeWithoutRebuilding) {
   // a / w: w = 2 takes the multiply-by-reciprocal path, w = 3 a real division,
   // w = 2^-1074 (subnormal: no exact reciprocal) and 2^1023 (reciprocal subnormal) division again
@@ -248,18 +322,7 @@ TEST_F(NativeTest, UniformExponentsChosenOncePerCallGiveTheInterpretersBits) {
   // every uniform exponent is 2 (then it squares, a loop that vectorises) or
   // not (then it tests each exponent per env, as one may be 2 and another
   // not); every mix, on contiguous and strided observables, with components.
-  Program interpreted;
-  interpreted.uniform_init = {2.0, 2.0};
-  for (const char* name : {"p", "q"}) {
-    Param param;
-    param.name = name;
-    param.role = "exponent";
-    param.value = param.original = 2.0;
-    interpreted.params.push_back(param);
-  }
-  interpreted.param_uniform = {0, 1};
-  interpreted.obs_names = {"a", "b", "c"};
-  interpreted.obs_map = {{0, 0}, {1, 0}, {2, 0}};
+  Program interpreted = TwoParams("p", "q", "exponent", 2.0);
   interpreted.varying_code = {
       Instr{OpCode::kPow, false, 0, {Source::kObs, 0}, {Source::kUniform, 0}, {}},
       Instr{OpCode::kPow, false, 1, {Source::kObs, 1}, {Source::kUniform, 1}, {}},
