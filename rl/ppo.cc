@@ -89,6 +89,11 @@ base::Status ValidatePpoConfig(const PpoConfig& c, int num_envs) {
   return base::Status::Ok();
 }
 
+double AnnealFactor(const PpoConfig& config, int iteration, int iterations) {
+  if (!config.anneal_lr || iterations < 1) return 1.0;
+  return 1.0 - static_cast<double>(iteration) / iterations;
+}
+
 base::Expected<TrainResult> Train(sim::VecEnv& env, runtime::RewardFunction& reward,
                                   const PpoConfig& config, base::Rng& rng,
                                   const ProgressCallback& progress) {
@@ -349,6 +354,11 @@ base::Expected<TrainResult> Train(sim::VecEnv& env, runtime::RewardFunction& rew
     }
 
     // ===== update ==========================================================
+    const double anneal = AnnealFactor(config, iteration, iterations);
+    const double kl_target = config.kl_threshold * anneal;  // exactly kl_threshold unannealed
+    if (config.anneal_lr && !config.kl_adaptive_lr) {
+      adam.set_learning_rate(config.learning_rate * anneal);
+    }
     double policy_loss_sum = 0.0, value_loss_sum = 0.0, kl_sum = 0.0, clipped_sum = 0.0;
     int minibatches_done = 0;
     for (int epoch = 0; epoch < config.learning_epochs; ++epoch) {
@@ -427,9 +437,9 @@ base::Expected<TrainResult> Train(sim::VecEnv& env, runtime::RewardFunction& rew
       if (config.kl_adaptive_lr && epoch_minibatches > 0) {
         const double kl = epoch_kl / epoch_minibatches;
         double lr = adam.learning_rate();
-        if (kl > config.kl_threshold * config.kl_factor) {
+        if (kl > kl_target * config.kl_factor) {
           lr = std::max(lr / config.lr_factor, config.min_lr);
-        } else if (kl < config.kl_threshold / config.kl_factor) {
+        } else if (kl < kl_target / config.kl_factor) {
           lr = std::min(lr * config.lr_factor, config.max_lr);
         }
         adam.set_learning_rate(lr);

@@ -9,7 +9,8 @@
 // learning_epochs passes of mini_batches shuffled minibatches, each one Adam
 // step on the clipped surrogate + scaled (clipped) value loss - entropy
 // bonus, with the gradient norm clipped. After each epoch the learning rate
-// follows skrl's KL-adaptive rule.
+// follows skrl's KL-adaptive rule. With anneal_lr the step size decays
+// linearly to the end of the run (AnnealFactor).
 //
 // Where this differs from skrl, on purpose:
 //  - time-outs bootstrap from the value of the final observation (skrl's
@@ -66,6 +67,11 @@ struct PpoConfig {
   double lr_factor = 1.5;       // multiply or divide the rate by this
   double min_lr = 1e-6;         // lower bound on the rate
   double max_lr = 1e-2;         // upper bound on the rate
+  // Linear decay of the step size over the run, by AnnealFactor: of the rate
+  // itself without the KL-adaptive rule (CleanRL's anneal_lr), of the KL
+  // target (kl_threshold) with it. (Scaling the rate under the KL rule would
+  // be undone by the rule: it raises the rate until the KL is back on target.)
+  bool anneal_lr = false;
   // preprocessing
   bool normalize_observations = true;  // running mean / std of policy observations
   bool normalize_values = true;        // running mean / std of value targets
@@ -82,6 +88,11 @@ struct PpoConfig {
 // The first invalid field, or Ok. With num_envs > 0 also checks that the
 // minibatches divide the rollout.
 base::Status ValidatePpoConfig(const PpoConfig& config, int num_envs = 0);
+
+// The step-size factor of update `iteration` (0-based) of `iterations`: 1
+// without anneal_lr; with it 1 - iteration / iterations, from 1 for the first
+// update down to 1 / iterations for the last.
+double AnnealFactor(const PpoConfig& config, int iteration, int iterations);
 
 // Reported after every iteration (e.g. for a progress bar).
 struct TrainProgress {

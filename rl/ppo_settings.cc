@@ -105,6 +105,7 @@ const std::map<std::string, Entry, std::less<>>& Entries() {
         REWARDC_PPO_FIELD("lr_factor", config.lr_factor),
         REWARDC_PPO_FIELD("min_lr", config.min_lr),
         REWARDC_PPO_FIELD("max_lr", config.max_lr),
+        REWARDC_PPO_FIELD("anneal_lr", config.anneal_lr),
         REWARDC_PPO_FIELD("normalize_observations", config.normalize_observations),
         REWARDC_PPO_FIELD("normalize_values", config.normalize_values),
         REWARDC_PPO_FIELD("shared", config.network.shared),

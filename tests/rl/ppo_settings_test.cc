@@ -27,6 +27,7 @@ TEST(SetPpoField, AppliesEachKindOfField) {
   EXPECT_TRUE(SetPpoField("total_steps", Value{3e6}, &s).ok());
   EXPECT_TRUE(SetPpoField("learning_rate", Value{5e-4}, &s).ok());
   EXPECT_TRUE(SetPpoField("kl_adaptive_lr", Value{false}, &s).ok());
+  EXPECT_TRUE(SetPpoField("anneal_lr", ParsePpoValueText("true"), &s).ok());
   EXPECT_TRUE(SetPpoField("hidden", Value{std::vector<double>{128, 64}}, &s).ok());
   EXPECT_TRUE(SetPpoField("activation", Value{std::string("elu")}, &s).ok());
   EXPECT_TRUE(SetPpoField("initial_log_std", Value{-0.5}, &s).ok());
@@ -36,6 +37,7 @@ TEST(SetPpoField, AppliesEachKindOfField) {
   EXPECT_EQ(s.config.total_steps, 3'000'000);
   EXPECT_DOUBLE_EQ(s.config.learning_rate, 5e-4);
   EXPECT_FALSE(s.config.kl_adaptive_lr);
+  EXPECT_TRUE(s.config.anneal_lr);
   EXPECT_EQ(s.config.network.hidden, (std::vector<int>{128, 64}));
   EXPECT_EQ(s.config.network.activation, Activation::kElu);
   EXPECT_FLOAT_EQ(s.config.network.initial_log_std, -0.5f);
@@ -65,6 +67,8 @@ TEST(SetPpoField, TypeErrorsNameTheKeyAndLeaveTheField) {
       {"num_envs", Value{1e12}, "whole number"},
       {"gamma", Value{true}, "must be a number"},
       {"kl_adaptive_lr", Value{1.0}, "must be a boolean"},
+      {"anneal_lr", Value{1.0}, "must be a boolean"},
+      {"anneal_lr", ParsePpoValueText("linear"), "must be a boolean"},
       {"hidden", Value{64.0}, "list of layer widths"},
       {"hidden", Value{std::vector<double>{64, 0.5}}, "whole numbers"},
       {"activation", Value{1.0}, "must be a string"},
@@ -78,6 +82,8 @@ TEST(SetPpoField, TypeErrorsNameTheKeyAndLeaveTheField) {
   EXPECT_EQ(s.config.rollout_steps, defaults.rollout_steps);
   EXPECT_EQ(s.config.network.hidden, defaults.network.hidden);
   EXPECT_EQ(s.config.kl_adaptive_lr, defaults.kl_adaptive_lr);
+  EXPECT_EQ(s.config.anneal_lr, defaults.anneal_lr);
+  EXPECT_FALSE(defaults.anneal_lr);  // off unless a task asks for it
 }
 
 TEST(ApplyPpoValues, StopsAtTheFirstError) {

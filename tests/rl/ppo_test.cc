@@ -79,11 +79,12 @@ TEST(PpoTest, TrainReturnsTheValidationError) {
   EXPECT_NE(result.error().find("`mini_batches`"), std::string::npos);
 }
 
-base::Expected<TrainResult> ShortRun(int threads, bool shared) {
+base::Expected<TrainResult> ShortRun(int threads, bool shared, bool anneal = false) {
   sim::PendulumEnv env(sim::PendulumOptions{.num_envs = 4});
   sim::PendulumGymReward reward(env.layout());
   PpoConfig c = PendulumConfig(4 * 64 * 4);  // 4 iterations
   c.num_threads = threads;
+  c.anneal_lr = anneal;
   c.grad_chunk_size = 16;  // 64-sample minibatches in 4 chunks
   c.network.shared = shared;
   c.entropy_loss_scale = 0.001;
@@ -109,6 +110,66 @@ TEST(PpoTest, BitIdenticalAcrossThreadCounts) {
     fresh.Initialize(rng);
     EXPECT_NE(fresh.params(), one->policy.model.params());
   }
+}
+
+TEST(PpoTest, AnnealedRunsAreBitIdenticalAcrossThreadCounts) {
+  const base::Expected<TrainResult> one = ShortRun(1, false, true);
+  const base::Expected<TrainResult> two = ShortRun(2, false, true);
+  ASSERT_TRUE(one.ok()) << one.error();
+  ASSERT_TRUE(two.ok()) << two.error();
+  EXPECT_EQ(SerializePolicy(one->policy), SerializePolicy(two->policy));
+}
+
+// With the KL rule, annealing shrinks its KL target: towards the end of the
+// run the rule keeps lowering the rate that the unannealed run holds.
+TEST(PpoTest, AnnealedKlTargetLowersTheAdaptiveRate) {
+  const auto final_rate = [](bool anneal) {
+    sim::PendulumEnv env(sim::PendulumOptions{.num_envs = 2});
+    sim::PendulumGymReward reward(env.layout());
+    PpoConfig c = PendulumConfig(2 * 64 * 40);  // 40 iterations
+    c.anneal_lr = anneal;
+    base::Rng rng(7);
+    const base::Expected<TrainResult> r = Train(env, reward, c, rng);
+    EXPECT_TRUE(r.ok()) << r.error();
+    return r.ok() ? r->summary.final_learning_rate : 0.0;
+  };
+  const double plain = final_rate(false);
+  const double annealed = final_rate(true);
+  EXPECT_LT(annealed, plain / 2) << plain;
+}
+
+TEST(PpoTest, AnnealFactorDecaysLinearlyToTheLastUpdate) {
+  PpoConfig c;
+  EXPECT_DOUBLE_EQ(AnnealFactor(c, 0, 4), 1.0);  // off by default
+  EXPECT_DOUBLE_EQ(AnnealFactor(c, 3, 4), 1.0);
+  c.anneal_lr = true;
+  const std::vector<double> expected = {1.0, 0.75, 0.5, 0.25};
+  for (int i = 0; i < 4; ++i) EXPECT_DOUBLE_EQ(AnnealFactor(c, i, 4), expected[i]) << i;
+  EXPECT_DOUBLE_EQ(AnnealFactor(c, 0, 1), 1.0);                 // a one-update run is not annealed
+  EXPECT_NEAR(AnnealFactor(c, 1464, 1465), 1.0 / 1465, 1e-15);  // the last update keeps a step
+}
+
+// Without the KL rule the rate itself follows the factor: the last of 10
+// updates steps at a tenth of the rate.
+TEST(PpoTest, AnnealedRateWithoutTheKlRuleEndsAtItsLastFactor) {
+  sim::PendulumEnv env(sim::PendulumOptions{.num_envs = 2});
+  sim::PendulumGymReward reward(env.layout());
+  PpoConfig c = PendulumConfig(2 * 64 * 10);  // 10 iterations
+  c.kl_adaptive_lr = false;
+  std::vector<double> rates;
+  const auto record = [&](const TrainProgress& p) { rates.push_back(p.learning_rate); };
+  base::Rng rng(5);
+  base::Expected<TrainResult> constant = Train(env, reward, c, rng, record);
+  ASSERT_TRUE(constant.ok()) << constant.error();
+  EXPECT_DOUBLE_EQ(constant->summary.final_learning_rate, 1e-3);
+  c.anneal_lr = true;
+  rates.clear();
+  base::Rng rng2(5);
+  base::Expected<TrainResult> annealed = Train(env, reward, c, rng2, record);
+  ASSERT_TRUE(annealed.ok()) << annealed.error();
+  ASSERT_EQ(rates.size(), 10u);
+  for (int i = 0; i < 10; ++i) EXPECT_DOUBLE_EQ(rates[i], 1e-3 * (1.0 - i / 10.0)) << i;
+  EXPECT_DOUBLE_EQ(annealed->summary.final_learning_rate, 1e-4);
 }
 
 TEST(PpoTest, SummaryAndCurveDescribeTheRun) {
