@@ -178,8 +178,7 @@ bool SceneGeoms::Supported(dGeomID ball) const {
 bool SceneGeoms::TouchesGround(const ArmPose& pose, const Frame& tool) const {
   dContactGeom found[kMaxProbeContacts];
   for (const Probe& probe : probes_) {
-    const Frame& parent = probe.parent == kToolParent ? tool : pose.joint[probe.parent];
-    const Frame at = parent * probe.local;
+    const Frame at = probe.At(pose, tool);
     if (at.p[2] - probe.bound >= kGroundTouchGap) continue;  // wholly above it
     SetGeomFrame(probe.geom, at);
     if (dCollide(probe.geom, touch_plane_, kMaxProbeContacts, found, sizeof(dContactGeom)) > 0) {
@@ -197,8 +196,7 @@ double SceneGeoms::Penetration(const ArmPose& pose, const Frame& tool, dGeomID b
   const double radius = ball != nullptr ? dGeomSphereGetRadius(ball) : 0.0;
   int supported = -1;  // whether the ball rests on a static geom; found when needed
   for (const Probe& probe : probes_) {
-    const Frame& parent = probe.parent == kToolParent ? tool : pose.joint[probe.parent];
-    const Frame at = parent * probe.local;
+    const Frame at = probe.At(pose, tool);
     // a probe wholly above every static geom, and away from the ball,
     // touches nothing: no ODE call
     const bool near_static = at.p[2] - probe.bound < static_top_;

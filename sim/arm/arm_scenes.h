@@ -115,6 +115,10 @@ class SceneGeoms {
     Frame local;
     double bound = 0.0;  // m, the radius of a sphere about local.p enclosing the geom
     bool tool = false;   // a copy of a tool geom (tested against the ball)
+    // where the probe is with the arm at `pose` and the tool at `tool`
+    Frame At(const ArmPose& pose, const Frame& tool) const {
+      return (parent == kToolParent ? tool : pose.joint[parent]) * local;
+    }
   };
   void AddCapsule(double radius, double length, int parent, const Frame& local);
 
